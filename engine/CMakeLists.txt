@@ -22,6 +22,7 @@ add_library(kata_engine
   method/objective.cpp
   method/regression.cpp
   tables/tables.cpp
+  method/user_coordinates.cpp
   method/training.cpp
   method/evaluation.cpp
   method/alignment.cpp

@@ -1,9 +1,13 @@
 #include "engine/method/training.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <numeric>
+#include <span>
 #include <stdexcept>
+
+#include "engine/method/user_coordinates.hpp"
 
 namespace kata {
 
@@ -150,19 +154,14 @@ std::vector<float> positions_of(const Recording& r, std::size_t frame) {
 
 void root_relative_coordinates(const Recording& user, std::size_t frame, const std::vector<std::size_t>& root_markers,
                                Eigen::Ref<Eigen::VectorXd> out) {
-  Eigen::Vector3d root = Eigen::Vector3d::Zero();
-  int count = 0;
+  std::array<std::uint16_t, kMaxMarkers> root{};
+  std::size_t count = 0;
   for (std::size_t m : root_markers) {
-    if (!user.valid(frame, m)) continue;
-    root += user.position(frame, m).cast<double>();
-    ++count;
+    if (count < root.size()) root[count++] = static_cast<std::uint16_t>(m);
   }
-  for (std::size_t m = 0; m < user.marker_count(); ++m) {
-    const bool ok = count > 0 && user.valid(frame, m);
-    const Eigen::Vector3d p = ok ? Eigen::Vector3d(user.position(frame, m).cast<double>() - root / count)
-                                 : Eigen::Vector3d::Constant(kNaN);
-    out.segment<3>(static_cast<Eigen::Index>(3 * m)) = p;
-  }
+  const Frame f = user.frame(frame);
+  root_relative_coordinates(f, std::span<const std::uint16_t>(root.data(), count), 1.0,
+                            std::span<double>(out.data(), static_cast<std::size_t>(out.size())));
 }
 
 TrainingResult train(const std::vector<TrainingMotion>& motions, const TrainingParams& params) {

@@ -1,0 +1,25 @@
+#pragma once
+// Port: where pose packets go (the external display over UDP or serial, or a test).
+// Written from the output thread only. A failing link is counted, never thrown; the
+// sink tries to recover (reopen) on its own schedule without blocking the caller long.
+#include <cstdint>
+#include <span>
+
+namespace kata {
+
+struct SinkCounters {
+  std::uint64_t packets = 0;       // packets written whole
+  std::uint64_t failures = 0;      // packets lost to a link error
+  std::uint64_t reopens = 0;       // successful reopenings after a failure
+};
+
+class PoseSink {
+ public:
+  virtual ~PoseSink() = default;
+  // One encoded pose packet (docs/protocol.md, 48 bytes). True when written whole.
+  // No allocation after open.
+  virtual bool send(std::span<const std::uint8_t> packet) noexcept = 0;
+  virtual SinkCounters counters() const noexcept = 0;
+};
+
+}  // namespace kata

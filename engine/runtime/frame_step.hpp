@@ -1,0 +1,44 @@
+#pragma once
+// The run-time method (method sections 7-8) for one live frame: normalise as training
+// did, recognise the primitive, estimate the objective from the variables that are
+// visible (the precomputed subset regression), retrieve the actor frame. Built once from
+// loaded tables; step() never allocates, throws, locks or makes a system call.
+#include <memory>
+
+#include "engine/core/frame.hpp"
+#include "engine/runtime/pose_output.hpp"
+#include "engine/runtime/recogniser.hpp"
+#include "engine/runtime/retriever.hpp"
+#include "engine/tables/tables.hpp"
+
+namespace kata {
+
+struct FrameStepParams {
+  RecogniserParams recogniser;
+  RetrieverParams retriever;
+};
+
+class FrameStep {
+ public:
+  // tables must have passed validate_tables (read_tables does) and outlive the step.
+  FrameStep(const Tables& tables, const FrameStepParams& params);
+  ~FrameStep();
+  FrameStep(const FrameStep&) = delete;
+  FrameStep& operator=(const FrameStep&) = delete;
+
+  // The factor applied to root-relative coordinates (tables' body size / the live
+  // user's, from calibration); 1 until set.
+  void set_coordinate_scale(double scale) noexcept;
+  // A new user or sequence: forgets recognition and continuity history.
+  void reset() noexcept;
+
+  // frame.marker_count must equal tables.user_markers.size(), markers in that order
+  // (the source maps labels at open); a frame of any other count yields kPoseNoInput.
+  PoseOutput step(const Frame& frame) noexcept;
+
+ private:
+  struct State;
+  std::unique_ptr<State> state_;
+};
+
+}  // namespace kata

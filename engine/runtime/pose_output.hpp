@@ -1,0 +1,29 @@
+#pragma once
+// What the frame step decides for one live frame: which actor frame to show. The
+// control loop turns it into a pose packet (docs/protocol.md); `kata eval` into a CSV row.
+#include <cstdint>
+
+namespace kata {
+
+// Flag bits, the same as the pose packet's flags byte.
+enum PoseFlag : std::uint8_t {
+  kPoseValid = 1u << 0,      // estimate and actor frame are meaningful
+  kPoseSwitched = 1u << 1,   // the recognised motion changed at this frame
+  kPoseDegraded = 1u << 2,   // some selected markers were occluded: a subset regression was used
+  kPoseNoInput = 1u << 3,    // no usable input this period (no frame, or every marker invalid)
+};
+
+inline constexpr std::uint16_t kNoMotion = 0xFFFF;
+
+struct PoseOutput {
+  std::uint16_t motion = kNoMotion;     // index into Tables::motions
+  std::uint16_t primitive = kNoMotion;  // index into that motion's primitives
+  std::uint32_t actor_frame = 0;        // 0-based frame of the motion's actor recording at the tables' rate
+  float estimate = 0.0f;                // objective estimate y^, mm
+  float score = 0.0f;                   // the retrieval rule's score of the chosen frame (lower is better)
+  std::uint8_t flags = kPoseNoInput;
+  std::int64_t capture_time_ns = 0;     // copied from the input frame
+  std::uint64_t input_sequence = 0;     // copied from the input frame
+};
+
+}  // namespace kata
