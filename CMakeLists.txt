@@ -43,6 +43,8 @@ endif()
 set(KATA_SOURCE_ROOT "${CMAKE_CURRENT_SOURCE_DIR}")
 
 add_subdirectory(engine)
+add_subdirectory(platform)
+add_subdirectory(hal)
 add_subdirectory(tools)
 
 if(KATA_BUILD_TESTS)
