@@ -48,6 +48,7 @@ class ReactorSource final : public MocapSource {
   ReactorCounters reactor_counters() const noexcept;
   bool streaming() const noexcept { return transport_.streaming(); }
   const std::string& last_problem() const noexcept { return transport_.last_problem(); }
+  const std::string& last_disconnect_reason() const noexcept { return transport_.last_disconnect_reason(); }
 
  private:
   class Sink final : public UsbByteSink {

@@ -65,6 +65,7 @@ struct UsbTransport::State {
   UsbByteSink* sink = nullptr;  // only while poll() runs
   UsbTransportCounters counters;
   std::string last_problem;
+  std::string last_disconnect_reason;
   SteadyClock::time_point next_attempt{};
 
   std::size_t index_of(const libusb_transfer* t) const {
@@ -291,6 +292,7 @@ void UsbTransport::poll(std::int64_t timeout_ns, UsbByteSink& sink) noexcept {
       ++s.counters.disconnects;
       try {
         s.last_problem = s.loss_reason;
+        s.last_disconnect_reason = s.loss_reason;
       } catch (...) {
         // Out of memory for a message: the counter above still says what happened.
       }
@@ -327,5 +329,7 @@ bool UsbTransport::streaming() const noexcept { return state_->streaming; }
 const UsbTransportCounters& UsbTransport::counters() const noexcept { return state_->counters; }
 
 const std::string& UsbTransport::last_problem() const noexcept { return state_->last_problem; }
+
+const std::string& UsbTransport::last_disconnect_reason() const noexcept { return state_->last_disconnect_reason; }
 
 }  // namespace kata::reactor

@@ -87,8 +87,10 @@ class UsbTransport {
 
   bool streaming() const noexcept;
   const UsbTransportCounters& counters() const noexcept;
-  // The last reason the device could not be opened or was lost ("" when none).
+  // The last reason the device could not be opened or was lost ("" when streaming).
   const std::string& last_problem() const noexcept;
+  // Why the device was last lost ("" before the first loss).
+  const std::string& last_disconnect_reason() const noexcept;
 
   struct State;  // libusb objects; public only so libusb's C callback can reach it
 

@@ -5,8 +5,13 @@
 #  - With -DKATA_FUZZ=ON and clang (preset `fuzz`): fuzz_<parser>, a libFuzzer binary
 #    for long runs (tools/fuzz.sh; see docs/fuzzing.md). Not part of the test command.
 set(KATA_FUZZ_TARGETS c3d asf amc bvh trc tables)
+# The ReActor packet decoder (hal/reactor), built only when its folder is.
+if(TARGET kata_hal_reactor_codec)
+  list(APPEND KATA_FUZZ_TARGETS reactor)
+endif()
 # Libraries a target needs beyond the engine: fuzz_tables reseals its inputs' CRC.
 set(KATA_FUZZ_LIBRARIES_tables ZLIB::ZLIB)
+set(KATA_FUZZ_LIBRARIES_reactor kata_hal_reactor_codec)
 
 foreach(target IN LISTS KATA_FUZZ_TARGETS)
   add_executable(fuzz_${target}_replay fuzz_${target}.cpp replay_main.cpp)

@@ -1,0 +1,21 @@
+# The ReActor driver (hal/reactor, docs/reactor.md).
+#  - reactor_codec_tests: the packet format alone; its own binary because it counts
+#    allocations by replacing operator new. Label: unit.
+#  - reactor_umockdev_tests: the real libusb against a USB device emulated in the test
+#    (usb_device_model, umockdev's C API), run under umockdev-wrapper, which preloads
+#    umockdev's library so that /sys, /dev and the usbfs ioctls reach the testbed.
+#    A few seconds; label unit (tools/setup-debian.sh installs umockdev).
+add_executable(reactor_codec_tests reactor_codec_test.cpp)
+target_link_libraries(reactor_codec_tests PRIVATE kata::hal_reactor GTest::gtest_main kata_warnings)
+gtest_discover_tests(reactor_codec_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+
+pkg_check_modules(UMOCKDEV REQUIRED IMPORTED_TARGET umockdev-1.0)
+find_program(KATA_UMOCKDEV_WRAPPER umockdev-wrapper REQUIRED)
+add_executable(reactor_umockdev_tests reactor_umockdev_test.cpp usb_device_model.cpp)
+target_link_libraries(reactor_umockdev_tests PRIVATE kata::hal_reactor PkgConfig::UMOCKDEV GTest::gtest_main kata_warnings)
+add_test(NAME reactor_umockdev_tests COMMAND ${KATA_UMOCKDEV_WRAPPER} $<TARGET_FILE:reactor_umockdev_tests>)
+set_tests_properties(reactor_umockdev_tests PROPERTIES LABELS "unit;hardware-emulation" TIMEOUT 300)
+if(KATA_SANITIZE MATCHES "address")
+  # The wrapper's LD_PRELOAD puts umockdev's library before the ASan runtime.
+  set_tests_properties(reactor_umockdev_tests PROPERTIES ENVIRONMENT "ASAN_OPTIONS=verify_asan_link_order=0")
+endif()
