@@ -9,6 +9,13 @@ add_executable(reactor_codec_tests reactor_codec_test.cpp)
 target_link_libraries(reactor_codec_tests PRIVATE kata::hal_reactor GTest::gtest_main kata_warnings)
 gtest_discover_tests(reactor_codec_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 
+if(CMAKE_CROSSCOMPILING)
+  # umockdev's preload library would have to be the target's, loaded by the
+  # emulator into the guest process: not set up for cross builds.
+  message(STATUS "reactor_umockdev_tests: not built in a cross build (needs the target's umockdev); "
+                 "the codec tests still run")
+  return()
+endif()
 pkg_check_modules(UMOCKDEV REQUIRED IMPORTED_TARGET umockdev-1.0)
 find_program(KATA_UMOCKDEV_WRAPPER umockdev-wrapper REQUIRED)
 add_executable(reactor_umockdev_tests reactor_umockdev_test.cpp usb_device_model.cpp)
