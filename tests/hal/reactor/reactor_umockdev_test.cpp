@@ -8,12 +8,58 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <limits>
+#include <new>
 #include <random>
 #include <thread>
 
 #include "hal/reactor/reactor_source.hpp"
 #include "tests/hal/reactor/usb_device_model.hpp"
+
+// Allocation probe for the acquisition thread: counts operator new and, by
+// interposing glibc's malloc family (the process's calls, libusb's included, resolve
+// to these), C allocations, only while the calling thread has switched counting on.
+// Sanitizer runtimes own malloc themselves, so there the probe is left out.
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#define KATA_ALLOCATION_PROBE 0
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
+#define KATA_ALLOCATION_PROBE 0
+#endif
+#endif
+#ifndef KATA_ALLOCATION_PROBE
+#define KATA_ALLOCATION_PROBE 1
+#endif
+namespace {
+thread_local bool t_counting = false;
+std::atomic<std::size_t> g_c_allocations{0};
+std::atomic<std::size_t> g_cxx_allocations{0};
+}  // namespace
+#if KATA_ALLOCATION_PROBE
+extern "C" void* __libc_malloc(std::size_t);
+extern "C" void* __libc_calloc(std::size_t, std::size_t);
+extern "C" void* __libc_realloc(void*, std::size_t);
+extern "C" void* malloc(std::size_t size) {
+  if (t_counting) g_c_allocations.fetch_add(1, std::memory_order_relaxed);
+  return __libc_malloc(size);
+}
+extern "C" void* calloc(std::size_t count, std::size_t size) {
+  if (t_counting) g_c_allocations.fetch_add(1, std::memory_order_relaxed);
+  return __libc_calloc(count, size);
+}
+extern "C" void* realloc(void* p, std::size_t size) {
+  if (t_counting) g_c_allocations.fetch_add(1, std::memory_order_relaxed);
+  return __libc_realloc(p, size);
+}
+void* operator new(std::size_t size) {
+  if (t_counting) g_cxx_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = __libc_malloc(size == 0 ? 1 : size)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+#endif
 
 namespace kata::reactor {
 namespace {
@@ -130,6 +176,18 @@ TEST_F(ReactorUmockdev, FindsTheDeviceByVendorProductAndKeepsTransfersInFlight) 
   EXPECT_EQ(source.reactor_counters().usb.connects, 1u);
 }
 
+TEST_F(ReactorUmockdev, RefusesADeviceWithoutABulkInEndpointSayingWhy) {
+  model_->plug(2, /*bulk_in=*/false);
+  try {
+    ReactorSource source(burst_config(), clock_);
+    FAIL() << "a device without a bulk-IN endpoint must be refused";
+  } catch (const UsbError& e) {
+    EXPECT_NE(std::string(e.what()).find("interface 0 of 1209:0001 (bus 1, address 2) has no bulk-IN endpoint"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
 TEST_F(ReactorUmockdev, StreamedFramesComeOutIntact) {
   model_->plug(2);
   ReactorSource source(burst_config(), clock_);
@@ -162,6 +220,46 @@ TEST_F(ReactorUmockdev, StreamedFramesComeOutIntact) {
   EXPECT_EQ(c.decoder.sequence_gaps, 0u);
   EXPECT_EQ(c.usb.bytes_received, kFrames * kReactorPacketBytes);
   EXPECT_EQ(c.dropped_frames, 0u);
+}
+
+TEST_F(ReactorUmockdev, StreamingAllocatesNothingInKataCode) {
+  if (!KATA_ALLOCATION_PROBE) GTEST_SKIP() << "sanitizer build: its runtime owns malloc, no probe";
+  model_->plug(2);
+  ReactorSource source(burst_config(), clock_);
+  for (std::uint32_t i = 0; i < 30; ++i) model_->send(device_packet(i, i));
+  ASSERT_EQ(read_frames(source, 30).size(), 30u);  // warm: the stream is up
+
+  const ReactorCounters start = source.reactor_counters();
+  std::size_t c_allocations = 0;
+  std::size_t cxx_allocations = 0;
+  std::size_t frames = 0;
+  Frame frame;
+  // One packet at a time, as the device sends at 30 Hz: one transfer per frame.
+  for (std::uint32_t i = 30; i < 330; ++i) {
+    model_->send(device_packet(i, i));
+    const auto give_up = SteadyClock::now() + std::chrono::seconds(30);
+    while (frames < i - 29 && SteadyClock::now() < give_up) {
+      const std::size_t c0 = g_c_allocations.load();
+      const std::size_t cxx0 = g_cxx_allocations.load();
+      t_counting = true;
+      const SourceStatus status = source.next_frame(frame, 20'000'000);
+      t_counting = false;
+      c_allocations += g_c_allocations.load() - c0;
+      cxx_allocations += g_cxx_allocations.load() - cxx0;
+      if (status == SourceStatus::kFrame) ++frames;
+    }
+  }
+  ASSERT_EQ(frames, 300u);
+  const ReactorCounters end = source.reactor_counters();
+  const std::uint64_t transfers = end.usb.transfers_completed - start.usb.transfers_completed;
+  std::printf("[ measured ] acquisition thread over 300 frames (%llu transfers): %zu operator new, "
+              "%zu malloc/calloc/realloc\n",
+              static_cast<unsigned long long>(transfers), cxx_allocations, c_allocations);
+  EXPECT_EQ(cxx_allocations, 0u) << "kata's code allocated on the frame path";
+  // Shortfall, pinned: libusb 1.0.26 (linux_usbfs submit_bulk_transfer) callocs its
+  // URB array in every libusb_submit_transfer, i.e. once per resubmitted transfer.
+  // Nothing else may allocate: at most one C allocation per completed transfer.
+  EXPECT_LE(c_allocations, transfers);
 }
 
 TEST_F(ReactorUmockdev, OneMegabyteOfRandomBytesCostsOnlyTheFramesItTouches) {

@@ -19,7 +19,7 @@ namespace {
 // Device descriptor, one configuration with one vendor-specific interface holding one
 // bulk-IN endpoint (0x81, 512-byte packets: high speed), as the usbfs "descriptors"
 // sysfs attribute presents them.
-std::vector<std::uint8_t> descriptors(std::uint16_t vendor, std::uint16_t product) {
+std::vector<std::uint8_t> descriptors(std::uint16_t vendor, std::uint16_t product, bool bulk_in) {
   return {
       18, 1, 0x00, 0x02, 0xff, 0, 0, 64,                                  // device: USB 2.0, vendor class, ep0 64
       static_cast<std::uint8_t>(vendor), static_cast<std::uint8_t>(vendor >> 8),
@@ -27,7 +27,7 @@ std::vector<std::uint8_t> descriptors(std::uint16_t vendor, std::uint16_t produc
       0x00, 0x01, 0, 0, 0, 1,                                             // bcdDevice 1.00, no strings, 1 config
       9, 2, 25, 0, 1, 1, 0, 0x80, 50,                                     // configuration 1, 1 interface, 100 mA
       9, 4, 0, 0, 1, 0xff, 0, 0, 0,                                       // interface 0, 1 endpoint, vendor class
-      7, 5, 0x81, 0x02, 0x00, 0x02, 0};                                   // endpoint 0x81 bulk, 512 bytes
+      7, 5, static_cast<std::uint8_t>(bulk_in ? 0x81 : 0x02), 0x02, 0x00, 0x02, 0};  // bulk, 512 bytes
 }
 
 std::string hex4(std::uint16_t v) {
@@ -61,7 +61,7 @@ UsbDeviceModel::~UsbDeviceModel() {
 bool UsbDeviceModel::in_mock_environment() { return umockdev_in_mock_environment(); }
 
 std::string UsbDeviceModel::add_sysfs_device(std::uint16_t vendor, std::uint16_t product, int address,
-                                             const std::string& name) {
+                                             const std::string& name, bool bulk_in) {
   char node[64];
   std::snprintf(node, sizeof node, "/dev/bus/usb/001/%03d", address);
   const std::string devnum = std::to_string(address);
@@ -78,7 +78,7 @@ std::string UsbDeviceModel::add_sysfs_device(std::uint16_t vendor, std::uint16_t
   if (path == nullptr) throw std::runtime_error("umockdev could not add USB device " + name);
   const std::string sysfs = path;
   g_free(path);
-  std::vector<std::uint8_t> bytes = descriptors(vendor, product);
+  std::vector<std::uint8_t> bytes = descriptors(vendor, product, bulk_in);
   umockdev_testbed_set_attribute_binary(testbed_, sysfs.c_str(), "descriptors", bytes.data(),
                                         static_cast<int>(bytes.size()));
   // The node libusb opens; its ioctls go to the handler once attached.
@@ -94,8 +94,8 @@ void UsbDeviceModel::add_bystander(std::uint16_t vendor, std::uint16_t product, 
   add_sysfs_device(vendor, product, address, "1-2");
 }
 
-void UsbDeviceModel::plug(int address) {
-  const std::string both = add_sysfs_device(vendor_, product_, address, "1-1");
+void UsbDeviceModel::plug(int address, bool bulk_in) {
+  const std::string both = add_sysfs_device(vendor_, product_, address, "1-1", bulk_in);
   sysfs_path_ = both.substr(0, both.find('\n'));
   dev_node_ = both.substr(both.find('\n') + 1);
   GError* error = nullptr;

@@ -49,7 +49,8 @@ class UsbDeviceModel {
   static bool in_mock_environment();
 
   // Connects the device at bus 1, address `address` (a fresh address per plug).
-  void plug(int address);
+  // Without `bulk_in` its one endpoint is bulk-OUT 0x02: a device the driver must refuse.
+  void plug(int address, bool bulk_in = true);
   void unplug();
   // Another device on the bus that nobody should open (enumeration must filter it).
   void add_bystander(std::uint16_t vendor, std::uint16_t product, int address);
@@ -62,7 +63,8 @@ class UsbDeviceModel {
  private:
   static int on_ioctl(UMockdevIoctlBase* handler, UMockdevIoctlClient* client, void* self);
   bool handle(UMockdevIoctlClient* client);
-  std::string add_sysfs_device(std::uint16_t vendor, std::uint16_t product, int address, const std::string& name);
+  std::string add_sysfs_device(std::uint16_t vendor, std::uint16_t product, int address, const std::string& name,
+                               bool bulk_in = true);
 
   std::uint16_t vendor_;
   std::uint16_t product_;
