@@ -148,6 +148,12 @@ struct UsbTransport::State {
       if (why != nullptr) *why = reason;
       return false;
     };
+    if (in_flight > 0) {
+      // Transfers of the lost connection never came back: they still belong to
+      // libusb and cannot be filled again.
+      return fail("cannot reopen " + id + ": " + std::to_string(in_flight) +
+                  " transfers of the lost connection were never returned by libusb");
+    }
 
     libusb_device** list = nullptr;
     const ssize_t count = libusb_get_device_list(context, &list);
