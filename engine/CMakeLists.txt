@@ -28,6 +28,8 @@ add_library(kata_engine
   method/alignment.cpp
   runtime/reference_distances.cpp
   runtime/instant_matcher.cpp
+  runtime/one_pass_dp.cpp
+  runtime/smoothed_matcher.cpp
   runtime/recogniser.cpp
 )
 add_library(kata::engine ALIAS kata_engine)

@@ -1,6 +1,11 @@
 #include "engine/runtime/recogniser.hpp"
 
+#include <stdexcept>
+#include <string>
+
 #include "engine/runtime/instant_matcher.hpp"
+#include "engine/runtime/one_pass_dp.hpp"
+#include "engine/runtime/smoothed_matcher.hpp"
 
 namespace kata {
 
@@ -9,13 +14,12 @@ std::unique_ptr<Recogniser> make_recogniser(const Tables& tables, const Recognis
     case RecogniserKind::kInstant:
       return std::make_unique<InstantMatcher>(tables);
     case RecogniserKind::kOnePassDp:
+      return std::make_unique<OnePassDp>(tables, params.one_pass_dp_lag);
     case RecogniserKind::kSmoothed:
-      // TEMPORARY (first commit of the recognisers): One Pass DP and the smoothed
-      // recogniser are not written yet; until they are, every kind gets the instant
-      // matcher so that the frame step can be built against this function.
-      return std::make_unique<InstantMatcher>(tables);
+      return std::make_unique<SmoothedMatcher>(tables, params.smoothed_memory, params.smoothed_switch_margin_mm);
   }
-  return std::make_unique<InstantMatcher>(tables);
+  throw std::invalid_argument("make_recogniser: unknown recogniser kind " +
+                              std::to_string(static_cast<int>(params.kind)));
 }
 
 std::string_view to_string(RecogniserKind kind) {

@@ -46,10 +46,16 @@ enum class RecogniserKind {
 struct RecogniserParams {
   RecogniserKind kind = RecogniserKind::kSmoothed;
   int one_pass_dp_lag = 3;  // frames between the input and the trace-back decision
+  // kSmoothed (smoothed_matcher.hpp): the weight a in [0, 1) of the past in the
+  // per-primitive cost, and how many mm another motion's cost must undercut the
+  // current one's by before the recognised motion changes.
+  float smoothed_memory = 0.5f;
+  float smoothed_switch_margin_mm = 15.0f;
 };
 
 // Builds a recogniser over every primitive's reference pattern. tables must have passed
-// validate_tables and outlive the recogniser. Allocates (load time only).
+// validate_tables and outlive the recogniser. Allocates (load time only). Throws
+// std::invalid_argument, naming the parameter, for parameters out of range.
 std::unique_ptr<Recogniser> make_recogniser(const Tables& tables, const RecogniserParams& params);
 
 std::string_view to_string(RecogniserKind kind);

@@ -176,11 +176,38 @@ TEST_P(RecogniserContract, ReferencePatternsWithInvalidMarkersAreMatchedOnTheRes
   EXPECT_EQ(r.primitive.primitive, 1u);
 }
 
-// TEMPORARY: only the instant matcher exists yet (make_recogniser gives it for every
-// kind); the other kinds join this list as they are written.
 INSTANTIATE_TEST_SUITE_P(AllKinds, RecogniserContract,
-                         ::testing::Values(RecogniserKind::kInstant),
+                         ::testing::Values(RecogniserKind::kInstant, RecogniserKind::kOnePassDp,
+                                           RecogniserKind::kSmoothed),
                          [](const auto& info) { return std::string(to_string(info.param)); });
+
+}  // namespace
+}  // namespace kata
+
+namespace kata {
+namespace {
+
+TEST(RecogniserParams, OutOfRangeParametersAreRefusedAtConstruction) {
+  const Tables tables = test::recognition_tables(1, 1, 5, 3);
+  const auto refused = [&](RecogniserParams p, const char* words) {
+    try {
+      make_recogniser(tables, p);
+      ADD_FAILURE() << "accepted: " << words;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(words), std::string::npos) << e.what();
+    }
+  };
+  RecogniserParams p;
+  p.kind = RecogniserKind::kOnePassDp;
+  p.one_pass_dp_lag = -1;
+  refused(p, "lag -1");
+  p.kind = RecogniserKind::kSmoothed;
+  p.smoothed_memory = 1.0f;
+  refused(p, "memory");
+  p.smoothed_memory = 0.5f;
+  p.smoothed_switch_margin_mm = std::numeric_limits<float>::quiet_NaN();
+  refused(p, "switch margin");
+}
 
 }  // namespace
 }  // namespace kata

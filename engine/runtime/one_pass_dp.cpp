@@ -1,0 +1,109 @@
+#include "engine/runtime/one_pass_dp.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+namespace kata {
+
+OnePassDp::OnePassDp(const Tables& tables, int lag) : distances_(tables) {
+  if (lag < 0 || lag > kMaxLag) {
+    throw std::invalid_argument("One Pass DP: lag " + std::to_string(lag) + " frames is outside 0.." +
+                                std::to_string(kMaxLag));
+  }
+  lag_ = static_cast<std::size_t>(lag);
+  const std::size_t cells = distances_.total_frames();
+  candidate_of_.resize(cells);
+  for (std::size_t c = 0; c < distances_.candidates(); ++c) {
+    for (std::size_t j = 0; j < distances_.frames(c); ++j) {
+      candidate_of_[distances_.first_frame(c) + j] = static_cast<std::uint16_t>(c);
+    }
+  }
+  previous_.assign(cells, 0.0f);
+  current_.assign(cells, 0.0f);
+  back_pointer_.assign((lag_ + 1) * cells, 0);
+  distance_ring_.assign((lag_ + 1) * cells, 0.0f);
+}
+
+void OnePassDp::reset() noexcept {
+  frames_seen_ = 0;
+  last_ = Recognition{};
+}
+
+Recognition OnePassDp::step(std::span<const double> coordinates) noexcept {
+  if (!distances_.compute(coordinates)) return last_;
+  const std::span<const float> d_raw = distances_.distances();
+  const std::size_t cells = d_raw.size();
+  // A reference frame that shares no valid marker with the input gets the worst
+  // distance of this frame: no evidence for it, none against the others.
+  float worst = -1.0f;
+  for (float v : d_raw) {
+    if (v < std::numeric_limits<float>::infinity()) worst = std::max(worst, v);
+  }
+  if (worst < 0.0f) return last_;  // nothing comparable in this frame
+
+  const std::size_t row = frames_seen_ % (lag_ + 1);
+  float* d = &distance_ring_[row * cells];
+  std::uint32_t* from = &back_pointer_[row * cells];
+  for (std::size_t f = 0; f < cells; ++f) d[f] = d_raw[f] < std::numeric_limits<float>::infinity() ? d_raw[f] : worst;
+
+  if (frames_seen_ == 0) {
+    for (std::size_t f = 0; f < cells; ++f) {
+      current_[f] = d[f];
+      from[f] = static_cast<std::uint32_t>(f);
+    }
+  } else {
+    // The best pattern end of the previous frame: where every pattern start may come from.
+    std::size_t best_end = distances_.first_frame(0) + distances_.frames(0) - 1;
+    for (std::size_t c = 1; c < distances_.candidates(); ++c) {
+      const std::size_t end = distances_.first_frame(c) + distances_.frames(c) - 1;
+      if (previous_[end] < previous_[best_end]) best_end = end;
+    }
+    for (std::size_t c = 0; c < distances_.candidates(); ++c) {
+      const std::size_t first = distances_.first_frame(c);
+      const std::size_t frames = distances_.frames(c);
+      // Pattern start: stay on it, or enter from the best pattern end (ties: stay).
+      {
+        std::size_t pred = first;
+        if (previous_[best_end] < previous_[first]) pred = best_end;
+        current_[first] = d[first] + previous_[pred];
+        from[first] = static_cast<std::uint32_t>(pred);
+      }
+      for (std::size_t j = 1; j < frames; ++j) {
+        const std::size_t f = first + j;
+        // Ties prefer the diagonal (one reference frame per input frame), then staying.
+        std::size_t pred = f - 1;
+        if (previous_[f] < previous_[pred]) pred = f;
+        if (j >= 2 && previous_[f - 2] < previous_[pred]) pred = f - 2;
+        current_[f] = d[f] + previous_[pred];
+        from[f] = static_cast<std::uint32_t>(pred);
+      }
+    }
+  }
+  // Shift by the minimum (no decision changes; the costs stay bounded) and find the
+  // best cell of this frame.
+  std::size_t best = 0;
+  for (std::size_t f = 1; f < cells; ++f) {
+    if (current_[f] < current_[best]) best = f;
+  }
+  const float shift = current_[best];
+  for (std::size_t f = 0; f < cells; ++f) current_[f] -= shift;
+  previous_.swap(current_);
+  ++frames_seen_;
+
+  // Trace-back: as many frames as the lag, or as there is history.
+  const std::size_t steps = std::min(lag_, frames_seen_ - 1);
+  std::size_t cell = best;
+  std::size_t frame = frames_seen_ - 1;  // input frame index (since reset) of `cell`
+  for (std::size_t s = 0; s < steps; ++s, --frame) cell = back_pointer_[(frame % (lag_ + 1)) * cells + cell];
+  const std::size_t candidate = candidate_of_[cell];
+  last_.valid = true;
+  last_.primitive = distances_.candidate(candidate);
+  last_.reference_frame = static_cast<std::uint32_t>(cell - distances_.first_frame(candidate));
+  last_.distance = distance_ring_[(frame % (lag_ + 1)) * cells + cell];
+  return last_;
+}
+
+}  // namespace kata
