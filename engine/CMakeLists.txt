@@ -31,6 +31,7 @@ add_library(kata_engine
   runtime/one_pass_dp.cpp
   runtime/smoothed_matcher.cpp
   runtime/recogniser.cpp
+  runtime/recognition_metrics.cpp
 )
 add_library(kata::engine ALIAS kata_engine)
 target_include_directories(kata_engine PUBLIC $<BUILD_INTERFACE:${KATA_SOURCE_ROOT}>)
