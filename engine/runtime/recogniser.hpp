@@ -46,11 +46,13 @@ enum class RecogniserKind {
 struct RecogniserParams {
   RecogniserKind kind = RecogniserKind::kSmoothed;
   int one_pass_dp_lag = 3;  // frames between the input and the trace-back decision
-  // kSmoothed (smoothed_matcher.hpp): the weight a in [0, 1) of the past in the
-  // per-primitive cost, and how many mm another motion's cost must undercut the
-  // current one's by before the recognised motion changes.
-  float smoothed_memory = 0.5f;
-  float smoothed_switch_margin_mm = 15.0f;
+  // kSmoothed (smoothed_matcher.hpp): the weight a in [0, 1) of the past in each
+  // path's cost (an exponentially forgotten mean of d, memory about 1 / (1 - a)
+  // frames), and how many mm another motion's cost must undercut the current one's by
+  // before the recognised motion changes (0: none; docs/runtime.md shows what a margin
+  // costs in delay).
+  float smoothed_memory = 0.95f;
+  float smoothed_switch_margin_mm = 0.0f;
 };
 
 // Builds a recogniser over every primitive's reference pattern. tables must have passed

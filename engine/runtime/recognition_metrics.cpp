@@ -41,16 +41,18 @@ RecognitionTruth recognition_truth(std::span<const int> true_motion, const std::
     if (true_motion[f] == true_motion[f - 1]) continue;
     SwitchWindow w;
     w.frame = f;
-    // Back from the old recording's last frame while its pose holds.
+    // Back from the switch while the old motion's frames look like the new motion's
+    // first pose, and on from it while the new motion's frames look like the old one's
+    // last pose: there either motion explains the frame.
     w.ambiguous_from = f;
     while (w.ambiguous_from > segment_start + 1 &&
-           max_marker_distance(coordinates[w.ambiguous_from - 1], coordinates[f - 1]) <= rest_threshold_mm) {
+           max_marker_distance(coordinates[w.ambiguous_from - 1], coordinates[f]) <= rest_threshold_mm) {
       --w.ambiguous_from;
     }
     std::size_t next = f + 1;
     while (next < true_motion.size() && true_motion[next] == true_motion[f]) ++next;
     w.onset = f;
-    while (w.onset + 1 < next && max_marker_distance(coordinates[w.onset], coordinates[f]) <= rest_threshold_mm) {
+    while (w.onset + 1 < next && max_marker_distance(coordinates[w.onset], coordinates[f - 1]) <= rest_threshold_mm) {
       ++w.onset;
     }
     truth.switches.push_back(w);

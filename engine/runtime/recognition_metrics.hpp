@@ -4,14 +4,16 @@
 // frame path.
 //
 // The delay at a switch. A switch between two motions that both begin and end at rest
-// is ambiguous: the last frames of the old recording and the first ones of the new are
-// the same rest pose, which either motion explains. So every switch gets a window:
-//   ambiguous_from  the first frame of the old motion's final rest (its pose stays
-//                   within the rest threshold of the old recording's last frame)
+// is ambiguous: the last frames of the old recording and the first ones of the new may
+// be the same rest pose, which either motion explains. So every switch gets a window:
+//   ambiguous_from  the first frame of the old motion's trailing run of frames whose
+//                   pose is within the rest threshold of the new recording's first frame
 //   frame           the first frame of the new recording (where the truth changes)
-//   onset           the first frame of the new recording at which some marker has
-//                   left the new recording's first pose by more than the rest threshold:
-//                   the new motion's first primitive has started to move.
+//   onset           the first frame of the new recording whose pose has left the old
+//                   recording's last frame by more than the rest threshold (some marker
+//                   moved farther): from there only the new motion explains the frame.
+// Two recordings that meet in different poses (another stance) have no ambiguity:
+// ambiguous_from = onset = frame, and the delay counts from the switch itself.
 // Delay = (first frame >= onset at which the recognised motion is the new one) - onset;
 // 0 when the recogniser already shows the new motion at the onset. Frames inside
 // [ambiguous_from, onset) are left out of the accuracy, and changes of the recognised

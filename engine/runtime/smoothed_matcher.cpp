@@ -9,7 +9,7 @@
 namespace kata {
 
 SmoothedMatcher::SmoothedMatcher(const Tables& tables, float memory, float switch_margin_mm)
-    : distances_(tables), memory_(memory), switch_margin_mm_(switch_margin_mm), motions_(tables.motions.size()) {
+    : distances_(tables), memory_(memory), switch_margin_mm_(switch_margin_mm) {
   if (!(memory >= 0.0f && memory < 1.0f)) {
     throw std::invalid_argument("smoothed recogniser: memory " + std::to_string(memory) + " is outside [0, 1)");
   }
@@ -38,6 +38,13 @@ Recognition SmoothedMatcher::step(std::span<const double> coordinates) noexcept 
   if (worst < 0.0f) return last_;  // nothing comparable in this frame
   const float fresh = 1.0f - memory_;
 
+  // The best pattern end of the previous frame: as in One Pass DP, a pattern may be
+  // entered at its start from the end of any pattern, and only there.
+  std::size_t best_end = distances_.first_frame(0) + distances_.frames(0) - 1;
+  for (std::size_t c = 1; c < distances_.candidates(); ++c) {
+    const std::size_t end = distances_.first_frame(c) + distances_.frames(c) - 1;
+    if (previous_[end] < previous_[best_end]) best_end = end;
+  }
   for (std::size_t c = 0; c < distances_.candidates(); ++c) {
     const std::size_t first = distances_.first_frame(c);
     const std::size_t frames = distances_.frames(c);
@@ -50,6 +57,7 @@ Recognition SmoothedMatcher::step(std::span<const double> coordinates) noexcept 
       float e = d;
       if (started_) {
         float before = previous_[f];
+        if (j == 0) before = std::min(before, previous_[best_end]);
         if (j >= 1) before = std::min(before, previous_[f - 1]);
         if (j >= 2) before = std::min(before, previous_[f - 2]);
         e = fresh * d + memory_ * before;

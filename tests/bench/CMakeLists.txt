@@ -4,7 +4,7 @@
 # test asserts a time, since the machine it runs on is shared.
 find_package(benchmark REQUIRED)
 
-add_executable(kata_benchmarks training_bench.cpp)
+add_executable(kata_benchmarks training_bench.cpp recogniser_bench.cpp)
 target_link_libraries(kata_benchmarks PRIVATE kata::engine benchmark::benchmark benchmark::benchmark_main kata_warnings)
 
 add_test(NAME bench_smoke COMMAND kata_benchmarks --benchmark_min_time=0.01)
