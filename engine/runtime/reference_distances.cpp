@@ -1,6 +1,5 @@
 #include "engine/runtime/reference_distances.hpp"
 
-#include <array>
 #include <cmath>
 #include <limits>
 
@@ -13,6 +12,45 @@ namespace {
 constexpr double kMaxCoordinateMm = 1.0e6;
 
 bool plausible(double v) { return std::fabs(v) < kMaxCoordinateMm; }  // false for NaN
+
+// On x86-64 with GCC the kernel is also compiled for AVX2 and the loader picks the
+// variant the CPU runs (ifunc): twice the lanes of the SSE2 baseline, without raising
+// the whole build's instruction set. Elsewhere one portable version.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#define KATA_DISTANCE_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define KATA_DISTANCE_CLONES
+#endif
+
+// out[f] = RMS distance over the markers valid in both (see the header), from rows of
+// `padded` floats: reference frame f at reference + 4 padded f (x, y, z, weight), the
+// live frame at live (the same four rows).
+KATA_DISTANCE_CLONES void rms_distances(const float* reference, const float* live, std::size_t padded,
+                                            std::size_t frames, float* out) noexcept {
+  const float* lx = live;
+  const float* ly = live + padded;
+  const float* lz = live + 2 * padded;
+  const float* lw = live + 3 * padded;
+  for (std::size_t f = 0; f < frames; ++f) {
+    const float* rx = reference + f * 4 * padded;
+    const float* ry = rx + padded;
+    const float* rz = ry + padded;
+    const float* rw = rz + padded;
+    // An explicit SIMD reduction (built with -fopenmp-simd: vectorisation only, no
+    // threads): without it the compiler may not reorder the floating-point sums.
+    float total = 0.0f, n = 0.0f;
+#pragma omp simd reduction(+ : total, n)
+    for (std::size_t k = 0; k < padded; ++k) {
+      const float w = rw[k] * lw[k];
+      const float dx = rx[k] - lx[k];
+      const float dy = ry[k] - ly[k];
+      const float dz = rz[k] - lz[k];
+      total += w * (dx * dx + dy * dy + dz * dz);
+      n += w;
+    }
+    out[f] = n > 0.0f ? std::sqrt(total / n) : std::numeric_limits<float>::infinity();
+  }
+}
 
 }  // namespace
 
@@ -69,34 +107,7 @@ bool ReferenceDistances::compute(std::span<const double> coordinates) noexcept {
   }
   if (valid == 0) return false;
 
-  const std::size_t stride = 4 * padded_;
-  for (std::size_t f = 0; f < total_frames_; ++f) {
-    const float* rx = &reference_[f * stride];
-    const float* ry = rx + padded_;
-    const float* rz = ry + padded_;
-    const float* rw = rz + padded_;
-    // kLanes independent partial sums: the compiler vectorises them without having to
-    // reassociate a single floating-point sum (which it may not do without -ffast-math).
-    std::array<float, kLanes> sum{};
-    std::array<float, kLanes> count{};
-    for (std::size_t base = 0; base < padded_; base += kLanes) {
-      for (std::size_t lane = 0; lane < kLanes; ++lane) {
-        const std::size_t k = base + lane;
-        const float w = rw[k] * lw[k];
-        const float dx = rx[k] - lx[k];
-        const float dy = ry[k] - ly[k];
-        const float dz = rz[k] - lz[k];
-        sum[lane] += w * (dx * dx + dy * dy + dz * dz);
-        count[lane] += w;
-      }
-    }
-    float total = 0.0f, n = 0.0f;
-    for (std::size_t lane = 0; lane < kLanes; ++lane) {
-      total += sum[lane];
-      n += count[lane];
-    }
-    distances_[f] = n > 0.0f ? std::sqrt(total / n) : std::numeric_limits<float>::infinity();
-  }
+  rms_distances(reference_.data(), live_.data(), padded_, total_frames_, distances_.data());
   return true;
 }
 

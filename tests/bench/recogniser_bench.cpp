@@ -55,6 +55,7 @@ void sizes(benchmark::internal::Benchmark* b) {
     b->Args({kind, 5, 100, 30});   // half the motions
     b->Args({kind, 10, 50, 30});   // half the reference frames
     b->Args({kind, 10, 100, 15});  // half the markers
+    b->Args({kind, 1, 100, 30});   // one motion: the reference data fits in a core's L2 cache
   }
 }
 
