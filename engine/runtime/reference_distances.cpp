@@ -1,5 +1,6 @@
 #include "engine/runtime/reference_distances.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -22,31 +23,45 @@ bool plausible(double v) { return std::fabs(v) < kMaxCoordinateMm; }  // false f
 #define KATA_DISTANCE_CLONES
 #endif
 
-// out[f] = RMS distance over the markers valid in both (see the header), from rows of
-// `padded` floats: reference frame f at reference + 4 padded f (x, y, z, weight), the
-// live frame at live (the same four rows).
-KATA_DISTANCE_CLONES void rms_distances(const float* reference, const float* live, std::size_t padded,
-                                            std::size_t frames, float* out) noexcept {
+// out[f] = RMS distance over the markers valid in both (see the header). Reference frame
+// f is three rows of `padded` floats (x, y, z) at reference + 3 padded f; its validity
+// weights are at weights + padded weight_row[f], or, for kAllValid, all 1 (the common
+// case, which then reads a quarter less memory). The live frame is four rows at live
+// (x, y, z, weight), live_valid of its weights being 1.
+KATA_DISTANCE_CLONES void rms_distances(const float* reference, const float* weights, const std::uint32_t* weight_row,
+                                        const float* live, float live_valid, std::size_t padded, std::size_t frames,
+                                        float* out) noexcept {
   const float* lx = live;
   const float* ly = live + padded;
   const float* lz = live + 2 * padded;
   const float* lw = live + 3 * padded;
   for (std::size_t f = 0; f < frames; ++f) {
-    const float* rx = reference + f * 4 * padded;
+    const float* rx = reference + f * 3 * padded;
     const float* ry = rx + padded;
     const float* rz = ry + padded;
-    const float* rw = rz + padded;
     // An explicit SIMD reduction (built with -fopenmp-simd: vectorisation only, no
     // threads): without it the compiler may not reorder the floating-point sums.
-    float total = 0.0f, n = 0.0f;
+    float total = 0.0f, n = live_valid;
+    if (weight_row[f] == ReferenceDistances::kAllValid) {
+#pragma omp simd reduction(+ : total)
+      for (std::size_t k = 0; k < padded; ++k) {
+        const float dx = rx[k] - lx[k];
+        const float dy = ry[k] - ly[k];
+        const float dz = rz[k] - lz[k];
+        total += lw[k] * (dx * dx + dy * dy + dz * dz);
+      }
+    } else {
+      const float* rw = weights + std::size_t{weight_row[f]} * padded;
+      n = 0.0f;
 #pragma omp simd reduction(+ : total, n)
-    for (std::size_t k = 0; k < padded; ++k) {
-      const float w = rw[k] * lw[k];
-      const float dx = rx[k] - lx[k];
-      const float dy = ry[k] - ly[k];
-      const float dz = rz[k] - lz[k];
-      total += w * (dx * dx + dy * dy + dz * dz);
-      n += w;
+      for (std::size_t k = 0; k < padded; ++k) {
+        const float w = rw[k] * lw[k];
+        const float dx = rx[k] - lx[k];
+        const float dy = ry[k] - ly[k];
+        const float dz = rz[k] - lz[k];
+        total += w * (dx * dx + dy * dy + dz * dz);
+        n += w;
+      }
     }
     out[f] = n > 0.0f ? std::sqrt(total / n) : std::numeric_limits<float>::infinity();
   }
@@ -69,21 +84,32 @@ ReferenceDistances::ReferenceDistances(const Tables& tables)
       candidates_.push_back(c);
     }
   }
-  reference_.assign(total_frames_ * 4 * padded_, 0.0f);
+  reference_.assign(total_frames_ * 3 * padded_, 0.0f);
+  weight_row_.assign(total_frames_, kAllValid);
   live_.assign(4 * padded_, 0.0f);
   distances_.assign(total_frames_, std::numeric_limits<float>::infinity());
   std::size_t frame = 0;
+  std::vector<float> weight(padded_);
   for (const MotionTable& motion : tables.motions) {
     for (const PrimitiveTable& primitive : motion.primitives) {
       for (std::uint32_t j = 0; j < primitive.reference_frames; ++j, ++frame) {
-        float* rows = &reference_[frame * 4 * padded_];
+        float* rows = &reference_[frame * 3 * padded_];
+        std::fill(weight.begin(), weight.end(), 0.0f);
+        bool all_valid = true;
         for (std::size_t k = 0; k < markers_; ++k) {
           const float* xyz = &primitive.reference[(j * markers_ + k) * 3];
-          if (!std::isfinite(xyz[0]) || !std::isfinite(xyz[1]) || !std::isfinite(xyz[2])) continue;
+          if (!std::isfinite(xyz[0]) || !std::isfinite(xyz[1]) || !std::isfinite(xyz[2])) {
+            all_valid = false;
+            continue;
+          }
           rows[k] = xyz[0];
           rows[padded_ + k] = xyz[1];
           rows[2 * padded_ + k] = xyz[2];
-          rows[3 * padded_ + k] = 1.0f;
+          weight[k] = 1.0f;
+        }
+        if (!all_valid) {
+          weight_row_[frame] = static_cast<std::uint32_t>(weights_.size() / padded_);
+          weights_.insert(weights_.end(), weight.begin(), weight.end());
         }
       }
     }
@@ -106,8 +132,8 @@ bool ReferenceDistances::compute(std::span<const double> coordinates) noexcept {
     valid += present ? 1 : 0;
   }
   if (valid == 0) return false;
-
-  rms_distances(reference_.data(), live_.data(), padded_, total_frames_, distances_.data());
+  rms_distances(reference_.data(), weights_.data(), weight_row_.data(), live_.data(), static_cast<float>(valid),
+                padded_, total_frames_, distances_.data());
   return true;
 }
 

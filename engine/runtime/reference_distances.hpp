@@ -43,6 +43,9 @@ class ReferenceDistances {
   bool compute(std::span<const double> coordinates) noexcept;
   std::span<const float> distances() const { return distances_; }
 
+  // weight_row entry of a reference frame whose markers are all valid.
+  static constexpr std::uint32_t kAllValid = 0xFFFFFFFFu;
+
  private:
   struct Candidate {
     PrimitiveRef ref;
@@ -56,11 +59,14 @@ class ReferenceDistances {
   std::size_t padded_ = 0;
   std::size_t total_frames_ = 0;
   std::vector<Candidate> candidates_;
-  // Per reference frame, four rows of padded_ floats: x, y, z (0 where invalid) and the
-  // validity weight (1 or 0). Structure of arrays so that the loop over markers is a
-  // straight, vectorisable pass over contiguous memory.
+  // Per reference frame, three rows of padded_ floats: x, y, z (0 where invalid).
+  // Structure of arrays so that the loop over markers is a straight, vectorisable pass
+  // over contiguous memory. Frames with an invalid marker also get a row of validity
+  // weights (1 or 0) in weights_, at weight_row_[frame]; the others kAllValid.
   std::vector<float> reference_;
-  std::vector<float> live_;  // the same four rows for the live frame
+  std::vector<float> weights_;
+  std::vector<std::uint32_t> weight_row_;
+  std::vector<float> live_;  // x, y, z and weight rows of the live frame
   std::vector<float> distances_;
 };
 

@@ -1,0 +1,68 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <vector>
+
+#include "engine/runtime/reference_distances.hpp"
+#include "tests/engine/runtime/recognition_tables.hpp"
+
+namespace kata {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// d is the RMS, over the markers valid in both frames, of the 3-D marker distances.
+TEST(ReferenceDistances, RmsOverTheMarkersValidInBoth) {
+  Tables t = test::recognition_tables(2, 2, 4, 11);  // 11 markers: padding is exercised
+  // Reference frame 1 of motion 1, primitive 0 loses marker 3.
+  float* ref = &t.motions[1].primitives[0].reference[(1 * 11 + 3) * 3];
+  ref[1] = std::numeric_limits<float>::quiet_NaN();
+  ASSERT_EQ(validate_tables(t), "");
+  ReferenceDistances distances(t);
+  ASSERT_EQ(distances.candidates(), 4u);
+  ASSERT_EQ(distances.total_frames(), 16u);
+
+  std::vector<double> live = test::reference_frame(t, 0, 0, 0);
+  live[0] += 30.0;           // marker 0: 30 mm off in x
+  live[3 * 5 + 2] -= 40.0;   // marker 5: 40 mm off in z
+  live[3 * 7] = kNaN;        // marker 7 occluded
+  ASSERT_TRUE(distances.compute(live));
+  // 10 markers compared, squared distances 900 and 1600.
+  EXPECT_NEAR(distances.distances()[0], std::sqrt(2500.0 / 10.0), 1e-3);
+
+  for (std::size_t c = 0; c < distances.candidates(); ++c) {
+    const PrimitiveRef ref_c = distances.candidate(c);
+    for (std::size_t j = 0; j < distances.frames(c); ++j) {
+      const PrimitiveTable& p = t.motions[ref_c.motion].primitives[ref_c.primitive];
+      double sum = 0.0;
+      int n = 0;
+      for (std::size_t k = 0; k < 11; ++k) {
+        const float* r = &p.reference[(j * 11 + k) * 3];
+        if (std::isnan(live[3 * k]) || std::isnan(r[0]) || std::isnan(r[1]) || std::isnan(r[2])) continue;
+        for (int a = 0; a < 3; ++a) sum += (live[3 * k + a] - r[a]) * (live[3 * k + a] - r[a]);
+        ++n;
+      }
+      EXPECT_NEAR(distances.distances()[distances.first_frame(c) + j], std::sqrt(sum / n),
+                  1e-4 * std::sqrt(sum / n) + 1e-3)
+          << "candidate " << c << " frame " << j;
+    }
+  }
+}
+
+TEST(ReferenceDistances, NoSharedMarkerIsInfiniteAndNoValidMarkerIsRefused) {
+  Tables t = test::recognition_tables(1, 1, 2, 2);
+  for (int a = 0; a < 3; ++a) t.motions[0].primitives[0].reference[a] = std::numeric_limits<float>::quiet_NaN();
+  ReferenceDistances distances(t);
+  // Only marker 0 valid live; frame 0 of the reference lacks it.
+  std::vector<double> live = {1.0, 2.0, 3.0, kNaN, kNaN, kNaN};
+  ASSERT_TRUE(distances.compute(live));
+  EXPECT_TRUE(std::isinf(distances.distances()[0]));
+  EXPECT_TRUE(std::isfinite(distances.distances()[1]));
+  EXPECT_FALSE(distances.compute(std::vector<double>(6, kNaN)));
+  EXPECT_FALSE(distances.compute(std::vector<double>{}));
+  EXPECT_FALSE(distances.compute(std::vector<double>(6, 2.0e6)));  // beyond 1 km: invalid
+}
+
+}  // namespace
+}  // namespace kata
