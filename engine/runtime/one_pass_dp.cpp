@@ -47,12 +47,19 @@ Recognition OnePassDp::step(std::span<const double> coordinates) noexcept {
   const std::size_t row = frames_seen_ % (lag_ + 1);
   float* d = &distance_ring_[row * cells];
   std::uint32_t* from = &back_pointer_[row * cells];
-  for (std::size_t f = 0; f < cells; ++f) d[f] = d_raw[f] < std::numeric_limits<float>::infinity() ? d_raw[f] : worst;
-
+  const auto distance = [&](std::size_t f) {
+    return d_raw[f] < std::numeric_limits<float>::infinity() ? d_raw[f] : worst;
+  };
+  // One pass over the cells: the recurrence, the distance kept for the trace-back and
+  // the best cell. Costs are taken relative to the previous frame's minimum (which
+  // changes no decision), so they stay bounded however long the sequence runs.
+  std::size_t best = 0;
   if (frames_seen_ == 0) {
     for (std::size_t f = 0; f < cells; ++f) {
+      d[f] = distance(f);
       current_[f] = d[f];
       from[f] = static_cast<std::uint32_t>(f);
+      if (current_[f] < current_[best]) best = f;
     }
   } else {
     // The best pattern end of the previous frame: where every pattern start may come from.
@@ -61,35 +68,30 @@ Recognition OnePassDp::step(std::span<const double> coordinates) noexcept {
       const std::size_t end = distances_.first_frame(c) + distances_.frames(c) - 1;
       if (previous_[end] < previous_[best_end]) best_end = end;
     }
+    const float shift = previous_minimum_;
     for (std::size_t c = 0; c < distances_.candidates(); ++c) {
       const std::size_t first = distances_.first_frame(c);
       const std::size_t frames = distances_.frames(c);
-      // Pattern start: stay on it, or enter from the best pattern end (ties: stay).
-      {
-        std::size_t pred = first;
-        if (previous_[best_end] < previous_[first]) pred = best_end;
-        current_[first] = d[first] + previous_[pred];
-        from[first] = static_cast<std::uint32_t>(pred);
-      }
-      for (std::size_t j = 1; j < frames; ++j) {
+      for (std::size_t j = 0; j < frames; ++j) {
         const std::size_t f = first + j;
-        // Ties prefer the diagonal (one reference frame per input frame), then staying.
-        std::size_t pred = f - 1;
-        if (previous_[f] < previous_[pred]) pred = f;
-        if (j >= 2 && previous_[f - 2] < previous_[pred]) pred = f - 2;
-        current_[f] = d[f] + previous_[pred];
+        std::size_t pred = f;
+        if (j == 0) {
+          // Pattern start: stay on it, or enter from the best pattern end (ties: stay).
+          if (previous_[best_end] < previous_[f]) pred = best_end;
+        } else {
+          // Ties prefer the diagonal (one reference frame per input frame), then staying.
+          pred = f - 1;
+          if (previous_[f] < previous_[pred]) pred = f;
+          if (j >= 2 && previous_[f - 2] < previous_[pred]) pred = f - 2;
+        }
+        d[f] = distance(f);
+        current_[f] = d[f] + (previous_[pred] - shift);
         from[f] = static_cast<std::uint32_t>(pred);
+        if (current_[f] < current_[best]) best = f;
       }
     }
   }
-  // Shift by the minimum (no decision changes; the costs stay bounded) and find the
-  // best cell of this frame.
-  std::size_t best = 0;
-  for (std::size_t f = 1; f < cells; ++f) {
-    if (current_[f] < current_[best]) best = f;
-  }
-  const float shift = current_[best];
-  for (std::size_t f = 0; f < cells; ++f) current_[f] -= shift;
+  previous_minimum_ = current_[best];
   previous_.swap(current_);
   ++frames_seen_;
 

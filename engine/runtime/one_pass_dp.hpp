@@ -12,8 +12,8 @@
 //
 // Iterative over arrays sized at construction: two cost rows (previous, current) over
 // every reference frame, and a ring of lag + 1 rows of back-pointers and distances.
-// Costs are shifted by their minimum every frame (which changes no decision), so they
-// stay small however long the sequence runs.
+// Costs are taken relative to the previous frame's minimum (which changes no
+// decision), so they stay small however long the sequence runs.
 #include <cstdint>
 #include <vector>
 
@@ -41,6 +41,7 @@ class OnePassDp final : public Recogniser {
   // came from at the frame before, and the distance d of each cell at that frame.
   std::vector<std::uint32_t> back_pointer_;
   std::vector<float> distance_ring_;
+  float previous_minimum_ = 0.0f;  // the minimum of previous_
   std::size_t frames_seen_ = 0;  // valid input frames since reset
   Recognition last_;
 };
