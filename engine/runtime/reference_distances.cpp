@@ -98,7 +98,7 @@ ReferenceDistances::ReferenceDistances(const Tables& tables)
         bool all_valid = true;
         for (std::size_t k = 0; k < markers_; ++k) {
           const float* xyz = &primitive.reference[(j * markers_ + k) * 3];
-          if (!std::isfinite(xyz[0]) || !std::isfinite(xyz[1]) || !std::isfinite(xyz[2])) {
+          if (!plausible(xyz[0]) || !plausible(xyz[1]) || !plausible(xyz[2])) {
             all_valid = false;
             continue;
           }
