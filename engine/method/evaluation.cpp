@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "engine/method/training.hpp"
+#include "engine/method/user_coordinates.hpp"
 
 namespace kata {
 
@@ -35,6 +36,12 @@ RetrievalScore score_retrieval(const Tables& tables, std::size_t motion, const R
   }
   const MotionTable& m = tables.motions.at(motion);
   std::vector<std::size_t> root(tables.user_root_markers.begin(), tables.user_root_markers.end());
+  // Calibrated on the take's own first second, as the run time calibrates a visitor.
+  const double scale = coordinate_scale(tables, body_size_mm(take, tables));
+  if (!std::isfinite(scale)) {
+    throw std::invalid_argument("take " + take.source.path + " gives no body size (fewer than half of the size pairs are seen in half of the "
+                                "frames of its first second, the calibration)");
+  }
   RetrievalScore score;
   Eigen::VectorXd coordinates(static_cast<Eigen::Index>(3 * take.marker_count()));
   for (std::size_t u = 0; u < take.frame_count() && u < truth.size(); ++u) {
@@ -44,7 +51,7 @@ RetrievalScore score_retrieval(const Tables& tables, std::size_t motion, const R
       if (truth[u] >= p.actor_start && truth[u] < p.actor_end) primitive = &p;
     }
     if (primitive == nullptr) continue;
-    root_relative_coordinates(take, u, root, coordinates);
+    root_relative_coordinates(take, u, root, coordinates, scale);
     const double y = estimate_objective(*primitive, coordinates);
     if (!std::isfinite(y)) continue;
     score.errors.push_back(std::abs(static_cast<double>(nearest_index_frame(*primitive, y)) - truth[u]));

@@ -303,6 +303,52 @@ double partial_f(double sse_without, double sse_with, double dof, double sst) {
   return std::max(sse_without - sse_with, 0.0) / (sse_with / dof);
 }
 
+// The leave-one-take-out folds: the rows of each take. Empty when fewer than 2 takes.
+std::vector<std::vector<Index>> take_folds(const std::vector<int>* take_of_sample) {
+  if (take_of_sample == nullptr) return {};
+  std::map<int, std::vector<Index>> by_take;
+  for (std::size_t i = 0; i < take_of_sample->size(); ++i) by_take[(*take_of_sample)[i]].push_back(static_cast<Index>(i));
+  std::vector<std::vector<Index>> out;
+  for (auto& [take, rows] : by_take) out.push_back(std::move(rows));
+  if (out.size() < 2) out.clear();
+  return out;
+}
+
+// Leave-one-take-out PRESS of y on the design columns `positions` (mm^2): each take
+// predicted by an intercept + those columns fitted on the other takes. A fold whose
+// other takes have too few samples to fit counts its take's squared deviations from
+// their mean (the fit without variables).
+double cross_take_press(const UnitDesign& design, const std::vector<Index>& positions, const Eigen::VectorXd& y,
+                        const std::vector<std::vector<Index>>& folds) {
+  const Index n = design.samples();
+  const auto k = static_cast<Index>(positions.size());
+  std::vector<char> in_fold(static_cast<std::size_t>(n));
+  double press = 0;
+  for (const auto& test : folds) {
+    std::fill(in_fold.begin(), in_fold.end(), 0);
+    for (Index i : test) in_fold[static_cast<std::size_t>(i)] = 1;
+    std::vector<Index> train;
+    for (Index i = 0; i < n; ++i) {
+      if (!in_fold[static_cast<std::size_t>(i)]) train.push_back(i);
+    }
+    const auto m = static_cast<Index>(train.size());
+    if (m == 0) continue;
+    const bool fits = m >= k + 2;
+    Eigen::MatrixXd a(m, fits ? k + 1 : 1);
+    a.col(0).setOnes();
+    if (fits) {
+      for (Index j = 0; j < k; ++j) a.col(j + 1) = design.unit(train, positions[static_cast<std::size_t>(j)]);
+    }
+    const Eigen::VectorXd b = a.colPivHouseholderQr().solve(Eigen::VectorXd(y(train)));
+    for (Index i : test) {
+      double estimate = b(0);
+      for (Index j = 0; fits && j < k; ++j) estimate += b(j + 1) * design.unit(i, positions[static_cast<std::size_t>(j)]);
+      press += (y(i) - estimate) * (y(i) - estimate);
+    }
+  }
+  return press;
+}
+
 }  // namespace
 
 double RegressionFit::predict(const Eigen::Ref<const Eigen::VectorXd>& candidate_row) const {
@@ -410,6 +456,83 @@ StepwiseResult select_stepwise(const Eigen::MatrixXd& X, const Eigen::VectorXd& 
   std::vector<Index> selected;
   std::vector<bool> is_selected(kept.size(), false), block_logged(kept.size(), false);
   std::set<std::vector<Index>> seen;
+  const std::vector<std::vector<Index>> folds =
+      p.cross_take_selection ? take_folds(take_of_sample) : std::vector<std::vector<Index>>{};
+  if (!folds.empty()) {
+    const auto press = [&](const std::vector<Index>& positions) { return cross_take_press(design, positions, y, folds); };
+    result.steps.push_back("cross-take selection over " + std::to_string(folds.size()) + " takes");
+    for (int entries = 0;; ++entries) {
+      if (selected.size() >= p.max_variables) {
+        result.steps.push_back("stop: max_variables (" + std::to_string(p.max_variables) + ") selected");
+        break;
+      }
+      if (entries >= kMaxEntries) {
+        result.steps.push_back("stop: " + std::to_string(kMaxEntries) + " entries made");
+        break;
+      }
+      const EntryScores scores = entry_scores(design, selected, target);
+      if (scores.sse <= kExactFitFraction * target.sst) {
+        result.steps.push_back("stop: the selected variables explain y exactly");
+        break;
+      }
+      const double current = press(selected);
+      Index best = -1;
+      double best_press = std::numeric_limits<double>::infinity();
+      for (Index j = 0; j < k; ++j) {
+        if (is_selected[static_cast<std::size_t>(j)]) continue;
+        if (scores.dependent(j) || scores.collinear_r2(j) > p.max_collinearity_r2) continue;
+        std::vector<Index> with = selected;
+        with.push_back(j);
+        const double candidate = press(with);
+        if (candidate < best_press) {
+          best = j;
+          best_press = candidate;
+        }
+      }
+      if (best < 0) {
+        result.steps.push_back("stop: no admissible candidate left");
+        break;
+      }
+      const bool forced = !(best_press < current) && selected.size() < p.min_variables;
+      if (!(best_press < current) && !forced) {
+        result.steps.push_back("stop: best candidate " + name(best) + " gives PRESS=" + format_number(best_press, 1) +
+                               ", not below " + format_number(current, 1));
+        break;
+      }
+      if (forced) result.steps.push_back("min_variables: " + name(best) + " enters without lowering PRESS");
+      selected.push_back(best);
+      is_selected[static_cast<std::size_t>(best)] = true;
+      result.steps.push_back("enter " + name(best) + " PRESS=" + format_number(best_press, 1) + " (R^2 " +
+                             format_number(1.0 - residual_ss(design, selected, target) / target.sst, 4) + ")");
+      while (selected.size() > p.min_variables) {
+        const double with_all = press(selected);
+        std::size_t weakest = 0;
+        double lowest = std::numeric_limits<double>::infinity();
+        for (std::size_t i = 0; i < selected.size(); ++i) {
+          std::vector<Index> without = selected;
+          without.erase(without.begin() + static_cast<std::ptrdiff_t>(i));
+          const double v = press(without);
+          if (v < lowest) {
+            weakest = i;
+            lowest = v;
+          }
+        }
+        if (!(lowest < with_all)) break;
+        result.steps.push_back("remove " + name(selected[weakest]) + " PRESS=" + format_number(lowest, 1));
+        is_selected[static_cast<std::size_t>(selected[weakest])] = false;
+        selected.erase(selected.begin() + static_cast<std::ptrdiff_t>(weakest));
+      }
+      std::vector<Index> canonical = selected;
+      std::sort(canonical.begin(), canonical.end());
+      if (!seen.insert(canonical).second) {
+        result.steps.push_back("stop: this selection was reached before (the steps would cycle)");
+        break;
+      }
+    }
+    std::sort(selected.begin(), selected.end());
+    result.fit = design.fit(selected, target, "select_stepwise");
+    return result;
+  }
   for (int entries = 0;; ++entries) {
     if (selected.size() >= p.max_variables) {
       result.steps.push_back("stop: max_variables (" + std::to_string(p.max_variables) + ") selected");

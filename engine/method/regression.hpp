@@ -55,6 +55,9 @@ struct StepwiseParams {
   // selected, and never remove below it (0 or 1: plain stepwise).
   std::size_t min_variables = 0;
   double max_collinearity_r2 = 0.9;  // R^2 of a candidate on the selected ones above this: not entered
+  // With samples from 2 or more takes (take_of_sample), select by cross-take
+  // validation instead of the partial F: see select_stepwise.
+  bool cross_take_selection = false;
 };
 
 struct CandidateScreen {
@@ -90,6 +93,15 @@ struct StepwiseResult {
 //    whose R^2 on the selected variables exceeds max_collinearity_r2 is not admissible
 //    (logged once as "block"). Terminates: f_remove < f_enter is required, a selection
 //    seen before stops it, and at most 100 entries are made.
+//    Cross-take selection (cross_take_selection, and take_of_sample holds 2 or more
+//    takes): the criterion is the leave-one-take-out PRESS, the sum over takes of the
+//    squared errors of predicting that take's y from a fit (intercept + selection) on
+//    the other takes. The admissible candidate giving the lowest PRESS enters when it
+//    lowers the PRESS of the selection (or min_variables is not yet reached); then a
+//    selected variable leaves, one at a time, while removing it lowers the PRESS (never
+//    below min_variables). A variable thus enters only when it predicts a take it was
+//    not fitted on, which the in-sample F cannot tell with a few dozen samples and 90
+//    candidates. The steps log "PRESS=" instead of "F=".
 // The fit uses one intercept for all takes, as the run time does.
 // Throws std::invalid_argument for X and y of different lengths, fewer than
 // max_variables + 3 samples, a constant or non-finite y, a bad parameter, or a

@@ -32,12 +32,12 @@ std::vector<std::size_t> indices_of(const ResolvedGroups& groups, const char* na
   return groups.markers[static_cast<std::size_t>(g)];
 }
 
-// All user frames of one take as candidate rows.
-Eigen::MatrixXd candidate_rows(const Recording& user, const std::vector<std::size_t>& root) {
+// All user frames of one take as candidate rows, scaled by `scale`.
+Eigen::MatrixXd candidate_rows(const Recording& user, const std::vector<std::size_t>& root, double scale) {
   Eigen::MatrixXd rows(static_cast<Eigen::Index>(user.frame_count()), static_cast<Eigen::Index>(3 * user.marker_count()));
   for (std::size_t f = 0; f < user.frame_count(); ++f) {
     Eigen::VectorXd row(rows.cols());
-    root_relative_coordinates(user, f, root, row);
+    root_relative_coordinates(user, f, root, row, scale);
     rows.row(static_cast<Eigen::Index>(f)) = row.transpose();
   }
   return rows;
@@ -153,15 +153,16 @@ std::vector<float> positions_of(const Recording& r, std::size_t frame) {
 }  // namespace
 
 void root_relative_coordinates(const Recording& user, std::size_t frame, const std::vector<std::size_t>& root_markers,
-                               Eigen::Ref<Eigen::VectorXd> out) {
-  std::array<std::uint16_t, kMaxMarkers> root{};
-  std::size_t count = 0;
-  for (std::size_t m : root_markers) {
-    if (count < root.size()) root[count++] = static_cast<std::uint16_t>(m);
-  }
+                               Eigen::Ref<Eigen::VectorXd> out, double scale) {
+  const std::vector<std::uint16_t> root = as_marker_indices(root_markers);
   const Frame f = user.frame(frame);
-  root_relative_coordinates(f, std::span<const std::uint16_t>(root.data(), count), 1.0,
-                            std::span<double>(out.data(), static_cast<std::size_t>(out.size())));
+  root_relative_coordinates(f, root, scale, std::span<double>(out.data(), static_cast<std::size_t>(out.size())));
+}
+
+std::vector<std::uint16_t> as_marker_indices(const std::vector<std::size_t>& markers) {
+  std::vector<std::uint16_t> out;
+  for (std::size_t m : markers) out.push_back(static_cast<std::uint16_t>(m));
+  return out;
 }
 
 TrainingResult train(const std::vector<TrainingMotion>& motions, const TrainingParams& params) {
@@ -201,6 +202,30 @@ TrainingResult train(const std::vector<TrainingMotion>& motions, const TrainingP
   t.rate_hz = rate;
   t.user_markers = first_user.layout().labels;
   for (std::size_t m : root) t.user_root_markers.push_back(static_cast<std::uint16_t>(m));
+  // Body size: the size pairs of all user takes; every take is calibrated on its first
+  // second, as the run time calibrates a visitor, and its coordinates are scaled to the
+  // reference (docs/method.md section 6, "Body size").
+  std::vector<std::vector<double>> take_scale(motions.size());
+  {
+    std::vector<const Recording*> takes;
+    for (const TrainingMotion& m : motions) {
+      for (const Recording& u : m.users) takes.push_back(&u);
+    }
+    const BodySizeReference reference = choose_body_size_reference(takes);
+    t.user_size_pairs = reference.pairs;
+    t.user_reference_size_mm = static_cast<float>(reference.reference_size_mm);
+    for (std::size_t i = 0; i < motions.size(); ++i) {
+      for (const Recording& u : motions[i].users) {
+        const double scale = coordinate_scale(t, body_size_mm(u, t));
+        if (!std::isfinite(scale)) {
+          throw std::invalid_argument("motion '" + motions[i].name + "': the user take " + u.source.path +
+                                      " gives no body size (fewer than half of the size pairs are seen in half of "
+                                      "the frames of its first second, the calibration)");
+        }
+        take_scale[i].push_back(scale);
+      }
+    }
+  }
   t.actor_markers = first_actor.layout().labels;
   t.actor_groups = actor_groups.names;
   for (const auto& g : actor_groups.markers) {
@@ -209,7 +234,8 @@ TrainingResult train(const std::vector<TrainingMotion>& motions, const TrainingP
     t.actor_group_markers.push_back(std::move(idx));
   }
 
-  for (const TrainingMotion& motion : motions) {
+  for (std::size_t motion_index = 0; motion_index < motions.size(); ++motion_index) {
+    const TrainingMotion& motion = motions[motion_index];
     const std::string what = "motion '" + motion.name + "'";
     const Segmentation seg = segment(motion.actor, actor_groups, params.segmentation);
     if (seg.moving_count() == 0) {
@@ -237,7 +263,7 @@ TrainingResult train(const std::vector<TrainingMotion>& motions, const TrainingP
       }
       report.alignment_cost.push_back(pairs.back().mean_cost);
       report.lag_frames.push_back(pairs.back().lag_frames);
-      rows.push_back(candidate_rows(user, root));
+      rows.push_back(candidate_rows(user, root, take_scale[motion_index][k]));
     }
 
     MotionTable table;

@@ -28,6 +28,7 @@ enum class PairingProtocol {
 inline StepwiseParams training_stepwise_defaults() {
   StepwiseParams p;
   p.min_variables = 2;
+  p.cross_take_selection = true;
   return p;
 }
 
@@ -82,9 +83,13 @@ struct TrainingResult {
 TrainingResult train(const std::vector<TrainingMotion>& motions, const TrainingParams& params);
 
 // The candidates of one user frame: every user marker's coordinates relative to the
-// root (mean of the root markers), [marker * 3 + axis], mm; NaN where the marker or the
-// root is invalid. Shared by training and the run time's normalisation.
+// root (mean of the root markers) times `scale` (coordinate_scale of the take's body
+// size), [marker * 3 + axis], mm; NaN where the marker or the root is invalid. The
+// Recording form of engine/method/user_coordinates.hpp's, which the run time calls.
 void root_relative_coordinates(const Recording& user, std::size_t frame, const std::vector<std::size_t>& root_markers,
-                               Eigen::Ref<Eigen::VectorXd> out);
+                               Eigen::Ref<Eigen::VectorXd> out, double scale = 1.0);
+
+// root_markers as the u16 indices Tables and the calibration take.
+std::vector<std::uint16_t> as_marker_indices(const std::vector<std::size_t>& markers);
 
 }  // namespace kata

@@ -1,12 +1,22 @@
 #include "engine/method/user_coordinates.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <limits>
+#include <stdexcept>
+#include <string>
+
+#include "engine/tables/tables.hpp"
 
 namespace kata {
 
-void root_relative_coordinates(const Frame& frame, std::span<const std::uint16_t> root_markers, double scale,
-                               std::span<double> out) noexcept {
-  Eigen::Vector3d root = Eigen::Vector3d::Zero();
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// The mean of the valid root markers; false when none is valid.
+bool root_of(const Frame& frame, std::span<const std::uint16_t> root_markers, Eigen::Vector3d& root) noexcept {
+  root = Eigen::Vector3d::Zero();
   int count = 0;
   for (std::uint16_t m : root_markers) {
     if (m >= frame.marker_count || !frame.valid[m]) continue;
@@ -14,13 +24,193 @@ void root_relative_coordinates(const Frame& frame, std::span<const std::uint16_t
     ++count;
   }
   if (count > 0) root /= count;
-  constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+  return count > 0;
+}
+
+}  // namespace
+
+void root_relative_coordinates(const Frame& frame, std::span<const std::uint16_t> root_markers, double scale,
+                               std::span<double> out) noexcept {
+  Eigen::Vector3d root;
+  const bool rooted = root_of(frame, root_markers, root);
   for (std::size_t m = 0; m < frame.marker_count; ++m) {
-    const bool ok = count > 0 && frame.valid[m];
+    const bool ok = rooted && frame.valid[m];
     for (int a = 0; a < 3; ++a) {
       out[3 * m + static_cast<std::size_t>(a)] = ok ? (frame.position_mm[m][a] - root[a]) * scale : kNaN;
     }
   }
+}
+
+BodySizeCalibration::BodySizeCalibration(std::span<const SizePair> pairs, double reference_size_mm,
+                                         std::size_t marker_count, std::size_t capacity)
+    : pairs_(pairs.begin(), pairs.end()), reference_size_mm_(reference_size_mm), markers_(marker_count), capacity_(capacity) {
+  if (marker_count == 0 || marker_count > kMaxMarkers) {
+    throw std::invalid_argument("body-size calibration: " + std::to_string(marker_count) + " markers, need 1 to " +
+                                std::to_string(kMaxMarkers));
+  }
+  if (capacity == 0) throw std::invalid_argument("body-size calibration: needs room for at least 1 frame");
+  if (pairs_.empty()) throw std::invalid_argument("body-size calibration: no size pair");
+  if (!std::isfinite(reference_size_mm) || !(reference_size_mm > 0)) {
+    throw std::invalid_argument("body-size calibration: the reference size must be finite and > 0 mm");
+  }
+  for (std::size_t i = 0; i < pairs_.size(); ++i) {
+    const SizePair& p = pairs_[i];
+    if (p.a >= marker_count || p.b >= marker_count || p.a == p.b || !std::isfinite(p.reference_length_mm) ||
+        !(p.reference_length_mm > 0)) {
+      throw std::invalid_argument("body-size calibration: size pair " + std::to_string(i) +
+                                  " needs two distinct markers below " + std::to_string(marker_count) +
+                                  " and a reference length > 0");
+    }
+  }
+  length_.assign(capacity * pairs_.size(), kNaN);
+  scratch_.resize(capacity);
+  ratios_.resize(pairs_.size());
+}
+
+BodySizeCalibration::BodySizeCalibration(const Tables& tables, std::size_t capacity)
+    : BodySizeCalibration(tables.user_size_pairs, tables.user_reference_size_mm, tables.user_markers.size(), capacity) {}
+
+void BodySizeCalibration::reset() noexcept { frames_ = 0; }
+
+bool BodySizeCalibration::add(const Frame& frame) noexcept {
+  if (frames_ == capacity_ || frame.marker_count < markers_) return false;
+  double* row = length_.data() + frames_ * pairs_.size();
+  for (std::size_t i = 0; i < pairs_.size(); ++i) {
+    const SizePair& p = pairs_[i];
+    row[i] = frame.valid[p.a] && frame.valid[p.b]
+                 ? (frame.position_mm[p.a].cast<double>() - frame.position_mm[p.b].cast<double>()).norm()
+                 : kNaN;
+  }
+  ++frames_;
+  return true;
+}
+
+namespace {
+
+// The median of values[0, n) (reorders them); n >= 1.
+double median_of(std::vector<double>& values, std::size_t n) noexcept {
+  const auto begin = values.begin();
+  const auto mid = begin + static_cast<std::ptrdiff_t>(n / 2);
+  std::nth_element(begin, mid, begin + static_cast<std::ptrdiff_t>(n));
+  if (n % 2 == 1) return *mid;
+  const double upper = *mid;
+  const double lower = *std::max_element(begin, mid);
+  return 0.5 * (lower + upper);
+}
+
+}  // namespace
+
+double BodySizeCalibration::body_size_mm() noexcept {
+  if (frames_ == 0) return kNaN;
+  std::size_t measured = 0;
+  for (std::size_t i = 0; i < pairs_.size(); ++i) {
+    std::size_t seen = 0;
+    for (std::size_t f = 0; f < frames_; ++f) {
+      const double d = length_[f * pairs_.size() + i];
+      if (std::isfinite(d)) scratch_[seen++] = d;
+    }
+    if (seen == 0 || 2 * seen < frames_) continue;
+    ratios_[measured++] = median_of(scratch_, seen) / static_cast<double>(pairs_[i].reference_length_mm);
+  }
+  if (measured == 0 || 2 * measured < pairs_.size()) return kNaN;
+  return reference_size_mm_ * median_of(ratios_, measured);
+}
+
+namespace {
+
+std::size_t calibration_frames(const Recording& take) {
+  const auto window = static_cast<std::size_t>(std::lround(take.rate_hz() * kCalibrationSeconds));
+  return std::min(take.frame_count(), std::max<std::size_t>(window, 1));
+}
+
+}  // namespace
+
+double body_size_mm(const Recording& take, std::span<const SizePair> pairs, double reference_size_mm) {
+  const std::size_t frames = calibration_frames(take);
+  if (frames == 0) return kNaN;
+  BodySizeCalibration calibration(pairs, reference_size_mm, take.marker_count(), frames);
+  for (std::size_t f = 0; f < frames; ++f) calibration.add(take.frame(f));
+  return calibration.body_size_mm();
+}
+
+double body_size_mm(const Recording& take, const Tables& tables) {
+  return body_size_mm(take, tables.user_size_pairs, tables.user_reference_size_mm);
+}
+
+BodySizeReference choose_body_size_reference(const std::vector<const Recording*>& takes) {
+  if (takes.empty()) throw std::invalid_argument("body size: no take");
+  const std::size_t markers = takes.front()->marker_count();
+  for (const Recording* t : takes) {
+    if (t->layout().labels != takes.front()->layout().labels) {
+      throw std::invalid_argument("body size: take " + t->source.path + " has other markers than " +
+                                  takes.front()->source.path);
+    }
+  }
+  struct Candidate {
+    std::uint16_t a, b;
+    double variation;  // the largest over takes of sd / mean
+    double length;     // mean over takes of the median calibration length
+  };
+  std::vector<Candidate> candidates;
+  std::vector<double> lengths, window;
+  for (std::size_t a = 0; a < markers; ++a) {
+    for (std::size_t b = a + 1; b < markers; ++b) {
+      double variation = 0, length = 0;
+      bool ok = true;
+      for (const Recording* t : takes) {
+        lengths.clear();
+        window.clear();
+        const std::size_t calibration = calibration_frames(*t);
+        for (std::size_t f = 0; f < t->frame_count(); ++f) {
+          if (!t->valid(f, a) || !t->valid(f, b)) continue;
+          const double d = (t->position(f, a).cast<double>() - t->position(f, b).cast<double>()).norm();
+          lengths.push_back(d);
+          if (f < calibration) window.push_back(d);
+        }
+        if (lengths.empty() || 2 * lengths.size() < t->frame_count() || window.empty() ||
+            2 * window.size() < calibration) {
+          ok = false;
+          break;
+        }
+        double mean = 0;
+        for (double d : lengths) mean += d;
+        mean /= static_cast<double>(lengths.size());
+        double ss = 0;
+        for (double d : lengths) ss += (d - mean) * (d - mean);
+        const double sd = lengths.size() > 1 ? std::sqrt(ss / static_cast<double>(lengths.size() - 1)) : 0.0;
+        variation = std::max(variation, mean > 0 ? sd / mean : std::numeric_limits<double>::infinity());
+        length += median_of(window, window.size());
+      }
+      length /= static_cast<double>(takes.size());
+      if (ok && variation <= kMaxSizePairVariation && length >= kMinSizePairLengthMm) {
+        candidates.push_back({static_cast<std::uint16_t>(a), static_cast<std::uint16_t>(b), variation, length});
+      }
+    }
+  }
+  if (candidates.empty()) {
+    throw std::invalid_argument("body size: no two markers keep their distance (within " +
+                                std::to_string(static_cast<int>(kMaxSizePairVariation * 100)) + " %, at least " +
+                                std::to_string(static_cast<int>(kMinSizePairLengthMm)) +
+                                " mm apart, seen in half the frames) in every take: the takes give no body size");
+  }
+  std::stable_sort(candidates.begin(), candidates.end(),
+                   [](const Candidate& x, const Candidate& y) { return x.variation < y.variation; });
+  BodySizeReference out;
+  std::vector<int> uses(markers, 0);
+  for (const Candidate& c : candidates) {
+    if (out.pairs.size() == kMaxSizePairs) break;
+    if (uses[c.a] >= 2 || uses[c.b] >= 2) continue;
+    ++uses[c.a];
+    ++uses[c.b];
+    out.pairs.push_back({c.a, c.b, static_cast<float>(c.length)});
+    out.reference_size_mm += static_cast<double>(static_cast<float>(c.length));
+  }
+  return out;
+}
+
+double coordinate_scale(const Tables& tables, double live_body_size_mm) noexcept {
+  if (!std::isfinite(live_body_size_mm) || !(live_body_size_mm > 0)) return kNaN;
+  return static_cast<double>(tables.user_reference_size_mm) / live_body_size_mm;
 }
 
 }  // namespace kata

@@ -30,6 +30,7 @@ constexpr std::size_t kFloatBytes = 4;
 constexpr std::size_t kLeastNameBytes = 1 + 1;
 constexpr std::size_t kIndexBytes = 2;
 constexpr std::size_t kVariableBytes = 2 + 1;
+constexpr std::size_t kSizePairBytes = 2 + 2 + 4;
 constexpr std::size_t kSubsetBytes = 8 + 8 * kMaxVariables + 4 + 4;
 constexpr std::size_t kLeastGroupBytes = kLeastNameBytes + 2 + kIndexBytes;
 constexpr std::size_t kLeastPrimitiveBytes = kLeastNameBytes + 4 + 4 + 2 + 2 + kVariableBytes + kSubsetBytes +
@@ -44,8 +45,8 @@ constexpr std::size_t kMaxPrimitiveBytes = 64 + 4 + 4 + 2 + 2 + kMaxVariables * 
                                            4 * kFloatBytes;
 constexpr std::size_t kMaxMotionBytes =
     64 + 4 + kMaxActorFrames * kMaxMarkers * 3 * kFloatBytes + 2 + kMaxPrimitivesPerMotion * kMaxPrimitiveBytes;
-constexpr std::size_t kMaxContentBytes = 8 + 3 * (2 + kMaxMarkers * 64) + 2 + kMaxGroups * (64 + 2 + kMaxMarkers * 2) +
-                                         2 + kMaxMotions * kMaxMotionBytes;
+constexpr std::size_t kMaxContentBytes = 8 + 3 * (2 + kMaxMarkers * 64) + 4 + 2 + kMaxSizePairs * kSizePairBytes + 2 +
+                                         kMaxGroups * (64 + 2 + kMaxMarkers * 2) + 2 + kMaxMotions * kMaxMotionBytes;
 static_assert(kHeaderBytes + kMaxContentBytes <= kMaxInputFileBytes, "a full tables file must stay readable");
 
 std::uint32_t crc_of(std::string_view content) {
@@ -296,6 +297,9 @@ void walk_number(Io& io, Value& value, const std::string& what, bool (*ok)(doubl
   io.require(ok(value), [&] { return what + " is " + number(value) + ", not " + allowed; });
 }
 
+bool plausible_length(double v) { return std::isfinite(v) && v > 0.0 && v <= kMaxCoordinateMm; }
+constexpr const char* kPlausibleLength = "finite, > 0 and <= 100000 (mm)";
+
 template <class Io, class Subset>
 void walk_subset(Io& io, Subset& subset, std::size_t index, const std::string& where) {
   const std::size_t mask = index + 1;
@@ -428,6 +432,22 @@ void walk_tables(Io& io, T& t) {
   walk_number(io, t.rate_hz, "rate_hz", [](double v) { return std::isfinite(v) && v > 0.0; }, "finite and > 0");
   walk_labels(io, t.user_markers, "user marker");
   walk_indices(io, t.user_root_markers, t.user_markers.size(), "", "user root marker", "user markers");
+  walk_number(io, t.user_reference_size_mm, "user_reference_size_mm", plausible_length, kPlausibleLength);
+  const std::size_t pairs = io.count(t.user_size_pairs, 1, kMaxSizePairs, kSizePairBytes, "", "user size pairs");
+  for (std::size_t i = 0; i < pairs; ++i) {
+    auto& pair = t.user_size_pairs[i];
+    const std::string where = "user size pair " + str(i);
+    io.u16(pair.a);
+    io.require(pair.a < t.user_markers.size(), [&] {
+      return where + ": marker a " + str(pair.a) + " is not below the " + str(t.user_markers.size()) + " user markers";
+    });
+    io.u16(pair.b);
+    io.require(pair.b < t.user_markers.size(), [&] {
+      return where + ": marker b " + str(pair.b) + " is not below the " + str(t.user_markers.size()) + " user markers";
+    });
+    io.require(pair.a != pair.b, [&] { return where + ": joins marker " + str(pair.a) + " to itself"; });
+    walk_number(io, pair.reference_length_mm, where + ": reference_length_mm", plausible_length, kPlausibleLength);
+  }
   walk_labels(io, t.actor_markers, "actor marker");
 
   const std::size_t groups = io.count(t.actor_groups, 1, kMaxGroups, kLeastGroupBytes, "", "actor groups");

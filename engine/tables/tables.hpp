@@ -1,7 +1,8 @@
 #pragma once
 // The tables file: everything `kata train` learns offline and the real-time engine
 // loads once at start and never recomputes (actor poses indexed by the objective
-// variable, the regressions of every variable subset, the recognition patterns).
+// variable, the regressions of every variable subset, the recognition patterns, the
+// body-size reference).
 // Byte layout, checks and versioning: docs/tables-format.md.
 //
 // Units: positions and the objective variable in millimetres, root-relative where the
@@ -20,7 +21,7 @@ namespace kata {
 
 // The layout version this kata writes and the only one it reads. A file of a newer
 // version is refused, never guessed at.
-inline constexpr std::uint32_t kTablesVersion = 1;
+inline constexpr std::uint32_t kTablesVersion = 2;
 
 // Compile-time capacities: the loader refuses a file beyond any of them, so the engine
 // can size its buffers once at start. Marker counts are bounded by kMaxMarkers.
@@ -31,6 +32,7 @@ inline constexpr std::size_t kMaxActorFrames = 8192;     // per motion
 inline constexpr std::size_t kMaxReferenceFrames = 2048;  // per primitive
 inline constexpr std::size_t kMaxGroups = 32;
 inline constexpr std::size_t kMaxNameLength = 63;  // bytes, every name and label
+inline constexpr std::size_t kMaxSizePairs = 32;   // the body-size measure's marker pairs
 
 // A root-relative coordinate of the user: user marker `marker` (index into
 // Tables::user_markers), axis 0 = x, 1 = y, 2 = z.
@@ -50,6 +52,14 @@ struct SubsetRegression {
   float residual_sd = 0.0f;  // mm, >= 0
 };
 
+// Two user markers on one rigid body part (their distance held still over the training
+// takes): the body-size measure compares their live distance with reference_length_mm,
+// the distance at the tables' reference size (engine/method/user_coordinates.hpp).
+struct SizePair {
+  std::uint16_t a = 0, b = 0;       // indices into Tables::user_markers, a != b
+  float reference_length_mm = 0.0f;  // mm, finite, > 0, <= kMaxCoordinateMm
+};
+
 // One moving primitive (simple motion) of a motion.
 struct PrimitiveTable {
   std::string name;
@@ -66,7 +76,8 @@ struct PrimitiveTable {
   std::vector<std::uint32_t> by_objective;
   std::uint32_t reference_frames = 0;  // 1..kMaxReferenceFrames
   // The user's reference pattern for recognition: [frame][user marker][axis], that is
-  // reference_frames x user_markers x 3 values, root-relative mm, NaN = invalid.
+  // reference_frames x user_markers x 3 values, root-relative mm at the reference
+  // body size (Tables::user_reference_size_mm), NaN = invalid.
   std::vector<float> reference;
   // Training report of the full-subset regression: r2 and adjusted_r2 (unitless),
   // residual_sd (mm, >= 0), predictive_r2 (on held-out takes; NaN when not measured).
@@ -96,6 +107,14 @@ struct Tables {
   // 1..kMaxMarkers distinct indices into user_markers: the mean of these markers is the
   // root that every user coordinate is taken relative to.
   std::vector<std::uint16_t> user_root_markers;
+  // The reference body size every user coordinate of these tables is scaled to (the
+  // regressions' variables and the reference patterns): mm, finite, > 0, <= 
+  // kMaxCoordinateMm; kata train writes the sum of the size pairs' reference lengths.
+  // The run time measures a live user's body size on user_size_pairs
+  // (engine/method/user_coordinates.hpp) and scales the coordinates by
+  // user_reference_size_mm / that size.
+  float user_reference_size_mm = 0.0f;
+  std::vector<SizePair> user_size_pairs;  // 1..kMaxSizePairs
   std::vector<std::string> actor_markers;  // 1..kMaxMarkers distinct labels
   std::vector<std::string> actor_groups;   // 1..kMaxGroups distinct group names
   // One entry per actor group: 1..kMaxMarkers distinct indices into actor_markers.

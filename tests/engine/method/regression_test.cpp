@@ -434,6 +434,41 @@ TEST(RegressionStepwise, PerTakeR2KeepsACandidateThatPoolingHides) {
   EXPECT_EQ(per_take.screen[2].verdict, Verdict::kKept);
 }
 
+// Cross-take selection: a candidate that explains the residual of one take only (a
+// coincidence of that take) passes the in-sample F but does not predict the other
+// take, so the leave-one-take-out PRESS keeps it out; the one that holds in both enters.
+TEST(RegressionStepwise, CrossTakeSelectionKeepsOutWhatOnlyOneTakeShows) {
+  Gaussian normal(71);
+  const int per_take = 40, n = 2 * per_take;
+  Samples s(n, 3);
+  std::vector<int> take(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) {
+    const bool second = i >= per_take;
+    take[static_cast<std::size_t>(i)] = second ? 1 : 0;
+    const double base = 500.0 * (second ? i - per_take : i) / (per_take - 1);
+    const double residual = normal(30);
+    s.y(i) = base + residual;
+    s.X(i, 0) = -0.8 * base + 100 + normal(2);                  // holds in both takes
+    s.X(i, 1) = normal(60);                                     // noise
+    s.X(i, 2) = second ? normal(30) : residual + normal(3);     // the first take's coincidence
+  }
+  StepwiseParams p;
+  p.min_single_r2 = 0;  // let every candidate reach the selection
+  const StepwiseResult by_f = select_stepwise(s.X, s.y, p, &take);
+  p.cross_take_selection = true;
+  const StepwiseResult by_press = select_stepwise(s.X, s.y, p, &take);
+  EXPECT_EQ(by_f.fit.variables, (std::vector<int>{0, 2}));
+  EXPECT_EQ(by_press.fit.variables, (std::vector<int>{0}));
+  bool logged = false;
+  for (const std::string& step : by_press.steps) logged = logged || step.find("PRESS=") != std::string::npos;
+  EXPECT_TRUE(logged);
+  // One take only: cross-take selection has nothing to validate on and falls back to F.
+  const std::vector<int> one(static_cast<std::size_t>(n), 0);
+  StepwiseParams plain = p;
+  plain.cross_take_selection = false;
+  EXPECT_EQ(select_stepwise(s.X, s.y, p, &one).fit.variables, select_stepwise(s.X, s.y, plain, &one).fit.variables);
+}
+
 TEST(RegressionAllSubsets, IndexIsTheBitmaskMinusOne) {
   const Samples s = known_model(61, 80, 12);
   const std::vector<int> variables = {9, 2, 5};

@@ -13,6 +13,7 @@
 #include "engine/method/alignment.hpp"
 #include "engine/method/evaluation.hpp"
 #include "engine/method/training.hpp"
+#include "engine/method/user_coordinates.hpp"
 #include "engine/synth/synthetic_user.hpp"
 #include "tests/support/mocap_data.hpp"
 
@@ -148,10 +149,9 @@ TEST_F(TrainingRealData, TwoTakesOfAUserPredictTheirOtherTakes) {
     std::printf("); predictive R2 per primitive:");
     for (const PrimitiveReport& p : r.motions[0].primitives) std::printf(" %.3f", p.predictive_r2);
     std::printf("\n");
-    // Goal (issue 3): a median within 2 frames. dg meets it (1.0 frame); bk does not
-    // (4.0 frames; 3.0 with at most 2 variables): pinned as measured so that it cannot
-    // get worse unnoticed, and reported as a shortfall in docs/method.md.
-    EXPECT_LE(med, std::string(c.user) == "bk" ? 4.0 : 2.0) << c.user;
+    // Goal (issue 3): a median within 2 frames. Measured: bk 2.0 (was 4.0 before the
+    // body-size normalisation and the cross-take selection), dg 0.0.
+    EXPECT_LE(med, 2.0) << c.user;
   }
 }
 
@@ -169,14 +169,60 @@ TEST_F(TrainingRealData, SyntheticUserOfAnotherBodySizeRetrievesTheTrueFrame) {
   const SyntheticUser b = synthesize_user(actor, groups, tall);
   const TrainingResult r = train({TrainingMotion{"front_kick", actor, {a.user}}}, TrainingParams{});
   const RetrievalScore s = score_retrieval(r.tables, 0, b.user, b.actor_frame);
-  std::printf("  trained on a user of body scale 0.85, applied to one of 1.15: median error %.2f frames, p90 %.2f (%zu frames)\n",
-              s.median_error, s.p90_error, s.frames);
+  // The same tables on the user they were trained on: what the DTW pairing allows.
+  const RetrievalScore self = score_retrieval(r.tables, 0, a.user, a.actor_frame);
+  const double size_ratio = body_size_mm(b.user, r.tables) / body_size_mm(a.user, r.tables);
+  std::printf("  trained on a user of body scale 0.85, applied to one of 1.15: median error %.2f frames, p90 %.2f (%zu frames);"
+              " on the training user itself %.2f; measured size ratio %.3f (true %.3f)\n",
+              s.median_error, s.p90_error, s.frames, self.median_error, size_ratio, 1.15 / 0.85);
   EXPECT_GT(s.frames, 10u);
-  // Goal (issue 3): a median within 1 frame. Measured 5.2 frames: the candidates are
-  // root-relative millimetres, so a body 35 % larger moves every coordinate out of the
-  // range the regression was fitted on. Body-size normalisation of the candidates is
-  // the next step (docs/method.md); pinned as measured until then.
-  EXPECT_LE(s.median_error, 5.5);
+  EXPECT_NEAR(size_ratio, 1.15 / 0.85, 0.03);
+  // Goal (issue 3): a median within 1 frame. SHORTFALL, pinned as measured: 2.17
+  // frames (5.2 before the body-size normalisation). The rest is not body size: the
+  // tables retrieve on the very user they were trained on with a median of 1.44
+  // frames, because the DTW pairs that training learns from are off by about a frame
+  // against the truth (a user with 60 % of the range of motion matches the actor's
+  // direction changes earlier on the way out); docs/method.md section 6.
+  EXPECT_LE(s.median_error, 2.3);
+  EXPECT_LE(self.median_error, 1.5);
+}
+
+// The body-size measure does not depend on the pose: on a skeleton (bone lengths fixed)
+// every take of one person gives the same size whatever the first second shows, and a
+// person with longer bones a larger one.
+TEST_F(TrainingRealData, BodySizeIsTheSameForEveryTakeOfOnePerson) {
+  const Recording first = load({kKick, "bk", "kickLFront1Reps_007"});
+  const BodySizeReference reference = choose_body_size_reference({&first});
+  ASSERT_GE(reference.pairs.size(), 4u);
+  for (const char* clip : {"kickLFront1Reps_008", "kickLFront1Reps_010", "kickLFront1Reps_012"}) {
+    const double size = body_size_mm(load({kKick, "bk", clip}), reference.pairs, reference.reference_size_mm);
+    EXPECT_NEAR(size / reference.reference_size_mm, 1.0, 1e-3) << clip;
+  }
+  // Occlusion: a third of the pairs' markers hidden for the whole calibration still
+  // measures the same size (the median over the pairs left).
+  Recording hidden(first.layout(), first.rate_hz());
+  std::vector<char> hide(first.marker_count(), 0);
+  for (std::size_t i = 0; i < reference.pairs.size(); i += 3) hide[reference.pairs[i].a] = 1;
+  for (std::size_t f = 0; f < first.frame_count(); ++f) {
+    std::vector<Vec3f> p;
+    std::vector<bool> v;
+    for (std::size_t m = 0; m < first.marker_count(); ++m) {
+      p.push_back(first.position(f, m));
+      v.push_back(!hide[m] && first.valid(f, m));
+    }
+    hidden.append_frame(p, v);
+  }
+  EXPECT_NEAR(body_size_mm(hidden, reference.pairs, reference.reference_size_mm) / reference.reference_size_mm, 1.0, 1e-3);
+  // Everything hidden: the calibration fails (NaN), and coordinate_scale says so.
+  Recording dark(first.layout(), first.rate_hz());
+  for (std::size_t f = 0; f < first.frame_count(); ++f) {
+    dark.append_frame(std::vector<Vec3f>(first.marker_count(), Vec3f::Zero()), std::vector<bool>(first.marker_count(), false));
+  }
+  EXPECT_TRUE(std::isnan(body_size_mm(dark, reference.pairs, reference.reference_size_mm)));
+  Tables t;
+  t.user_reference_size_mm = static_cast<float>(reference.reference_size_mm);
+  EXPECT_TRUE(std::isnan(coordinate_scale(t, std::numeric_limits<double>::quiet_NaN())));
+  EXPECT_DOUBLE_EQ(coordinate_scale(t, 2.0 * t.user_reference_size_mm), 0.5);
 }
 
 // Pooling several takes works at least as well as one take (measured on the takes

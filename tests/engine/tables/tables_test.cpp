@@ -53,6 +53,8 @@ Tables generated_tables(const std::vector<std::vector<std::size_t>>& variables, 
   t.rate_hz = 30.0;
   t.user_markers = {"LFHD", "RFHD", "C7", "LWRA", "RWRA", "LASI", "RASI"};
   t.user_root_markers = {5, 6};
+  t.user_reference_size_mm = 612.5f;
+  t.user_size_pairs = {{0, 1, 150.0f}, {5, 6, 262.5f}, {2, 5, 200.0f}};
   t.actor_markers = {"head", "chest", "lhand", "rhand", "lfoot", "rfoot"};
   t.actor_groups = {"head", "hands", "feet"};
   t.actor_group_markers = {{0}, {2, 3}, {5, 4}};
@@ -135,6 +137,13 @@ void expect_same(const Tables& a, const Tables& b) {
   EXPECT_EQ(bits(a.rate_hz), bits(b.rate_hz));
   EXPECT_EQ(a.user_markers, b.user_markers);
   EXPECT_EQ(a.user_root_markers, b.user_root_markers);
+  EXPECT_EQ(bits(a.user_reference_size_mm), bits(b.user_reference_size_mm));
+  ASSERT_EQ(a.user_size_pairs.size(), b.user_size_pairs.size());
+  for (std::size_t i = 0; i < a.user_size_pairs.size(); ++i) {
+    EXPECT_EQ(a.user_size_pairs[i].a, b.user_size_pairs[i].a);
+    EXPECT_EQ(a.user_size_pairs[i].b, b.user_size_pairs[i].b);
+    EXPECT_EQ(bits(a.user_size_pairs[i].reference_length_mm), bits(b.user_size_pairs[i].reference_length_mm));
+  }
   EXPECT_EQ(a.actor_markers, b.actor_markers);
   EXPECT_EQ(a.actor_groups, b.actor_groups);
   EXPECT_EQ(a.actor_group_markers, b.actor_group_markers);
@@ -211,7 +220,8 @@ void reseal(std::string& bytes) {
 // in every other respect, so that only the capacity check can refuse it.
 struct Shape {
   std::size_t user_markers = 3, root_markers = 1, actor_markers = 2, groups = 1, group_markers = 1, motions = 1,
-              primitives = 1, variables = 1, actor_frames = 4, reference_frames = 2, motion_name_length = 2;
+              primitives = 1, variables = 1, actor_frames = 4, reference_frames = 2, motion_name_length = 2,
+              size_pairs = 1;
 };
 
 struct HandBuilt {
@@ -235,7 +245,7 @@ class HandBuilder {
   }
   void finish() {
     out_.bytes = std::string("kata-tables\0", 12) + std::string(12, '\0') + content_;
-    put_le(out_.bytes, 12, 1, 4);
+    put_le(out_.bytes, 12, 2, 4);  // the documented version
     reseal(out_.bytes);
   }
 
@@ -278,6 +288,23 @@ HandBuilt hand_build(const Shape& s) {
   };
   labels("user markers", s.user_markers, "u", t.user_markers);
   indices("user root marker", s.root_markers, s.user_markers, t.user_root_markers);
+  for (std::size_t i = 0; i < s.size_pairs; ++i) {
+    SizePair& pair = t.user_size_pairs.emplace_back();
+    pair.a = static_cast<std::uint16_t>(i % s.user_markers);
+    pair.b = static_cast<std::uint16_t>((i + 1) % s.user_markers);
+    pair.reference_length_mm = 100.0f + static_cast<float>(i);
+    t.user_reference_size_mm += pair.reference_length_mm;
+  }
+  w.mark("user_reference_size_mm");
+  w.f32(t.user_reference_size_mm);
+  w.mark("user size pairs");
+  w.u16(s.size_pairs);
+  for (const SizePair& pair : t.user_size_pairs) {
+    w.mark("user size pair");
+    w.u16(pair.a);
+    w.u16(pair.b);
+    w.f32(pair.reference_length_mm);
+  }
   labels("actor markers", s.actor_markers, "a", t.actor_markers);
   w.mark("actor groups");
   w.u16(s.groups);
@@ -440,7 +467,7 @@ TEST(Tables, FileStartsWithTheDocumentedHeader) {
   const std::string bytes = slurp(path);
   ASSERT_GE(bytes.size(), 24u);
   EXPECT_EQ(bytes.substr(0, 12), std::string("kata-tables\0", 12));
-  EXPECT_EQ(get_le(bytes, 12, 4), 1u);
+  EXPECT_EQ(get_le(bytes, 12, 4), 2u);
   EXPECT_EQ(get_le(bytes, 16, 4), bytes.size() - 24);
   EXPECT_EQ(get_le(bytes, 20, 4), zlib_crc(std::string_view(bytes).substr(24)));
   EXPECT_EQ(std::bit_cast<double>(get_le(bytes, 24, 8)), 30.0);  // the content starts with rate_hz
@@ -520,9 +547,9 @@ TEST(Tables, NewerVersionIsRefusedNeverGuessed) {
   std::string bytes = hand_build(Shape{}).bytes;
   put_le(bytes, 12, kTablesVersion + 1, 4);
   const InputError error = refusal(bytes);
-  EXPECT_STREQ(error.what(), "tables.bin: byte 12: version 2 is newer than this kata (reads version 1)");
-  put_le(bytes, 12, 0, 4);
-  expect_refused_at(bytes, 12, "version 0 is not a tables version (this kata reads version 1)");
+  EXPECT_STREQ(error.what(), "tables.bin: byte 12: version 3 is newer than this kata (reads version 2)");
+  put_le(bytes, 12, 1, 4);  // the layout before the body-size fields
+  expect_refused_at(bytes, 12, "version 1 is not a tables version (this kata reads version 2)");
 }
 
 TEST(Tables, WrongMagicAndExtraBytesAreRefused) {
@@ -698,6 +725,18 @@ TEST(Tables, WriterRefusesInconsistentTablesNamingTheRule) {
       {"0 user root markers: at least 1 needed", [](Tables& t) { t.user_root_markers.clear(); }},
       {"user root marker 1 is 7, not below the 7 user markers", [](Tables& t) { t.user_root_markers[1] = 7; }},
       {"user root marker 1 (5) repeats user root marker 0", [](Tables& t) { t.user_root_markers[1] = 5; }},
+      {"user_reference_size_mm is 0, not finite, > 0 and <= 100000 (mm)",
+       [](Tables& t) { t.user_reference_size_mm = 0.0f; }},
+      {"user_reference_size_mm is nan, not finite, > 0 and <= 100000 (mm)",
+       [](Tables& t) { t.user_reference_size_mm = kNaN; }},
+      {"0 user size pairs: at least 1 needed", [](Tables& t) { t.user_size_pairs.clear(); }},
+      {"33 user size pairs exceed the compiled capacity of 32",
+       [](Tables& t) { t.user_size_pairs.resize(kMaxSizePairs + 1, t.user_size_pairs[0]); }},
+      {"user size pair 1: marker a 7 is not below the 7 user markers", [](Tables& t) { t.user_size_pairs[1].a = 7; }},
+      {"user size pair 2: marker b 9 is not below the 7 user markers", [](Tables& t) { t.user_size_pairs[2].b = 9; }},
+      {"user size pair 0: joins marker 1 to itself", [](Tables& t) { t.user_size_pairs[0].a = 1; }},
+      {"user size pair 1: reference_length_mm is -5, not finite, > 0 and <= 100000 (mm)",
+       [](Tables& t) { t.user_size_pairs[1].reference_length_mm = -5.0f; }},
       {"0 actor markers: at least 1 needed", [](Tables& t) { t.actor_markers.clear(); }},
       {"actor marker 1 'head' repeats actor marker 0", [](Tables& t) { t.actor_markers[1] = "head"; }},
       {"0 actor groups: at least 1 needed",
