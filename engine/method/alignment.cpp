@@ -237,10 +237,36 @@ FramePairs align_sync(const GroupSeries& user, const GroupSeries& actor, int max
   return pairs;
 }
 
+namespace {
+
+// The weighted RMS of a recording's direction changes over its frames.
+double change_amplitude(const AlignmentFeatures& a, const std::vector<double>& weights) {
+  const std::size_t segments = a.segments.size(), frames = a.frames();
+  double sum = 0;
+  for (std::size_t f = 0; f < frames; ++f) {
+    for (std::size_t s = 0; s < segments; ++s) sum += weights[s] * a.change[f * segments + s].squaredNorm();
+  }
+  return frames > 0 ? std::sqrt(sum / static_cast<double>(frames)) : 0.0;
+}
+
+// The user's features scaled to the actor's amplitude (DtwParams::match_amplitude).
+AlignmentFeatures amplitude_matched(const FeaturePair& f) {
+  AlignmentFeatures out = f.user;
+  const double user = change_amplitude(f.user, f.weights), actor = change_amplitude(f.actor, f.weights);
+  if (!(user > 0) || !(actor > 0)) return out;
+  const double factor = std::clamp(actor / user, 1.0 / 3.0, 3.0);
+  for (Eigen::Vector3d& v : out.change) v *= factor;
+  for (Eigen::Vector3d& v : out.velocity) v *= factor;
+  return out;
+}
+
+}  // namespace
+
 FramePairs align_dtw(const GroupSeries& user, const GroupSeries& actor, const DtwParams& params) {
   if (!(params.band_fraction > 0)) throw std::invalid_argument("align_dtw: the band fraction must be > 0");
   const FeaturePair f = features_of(user, actor);
   const std::size_t n = user.frames(), m = actor.frames();
+  const AlignmentFeatures user_path = params.match_amplitude ? amplitude_matched(f) : f.user;
 
   // The band: row i (user frame) covers actor frames [lo[i], hi[i]] around the diagonal
   // from (0, 0) to (n-1, m-1). Stored row after row in flat arrays sized once.
@@ -262,7 +288,7 @@ FramePairs align_dtw(const GroupSeries& user, const GroupSeries& actor, const Dt
 
   for (std::size_t i = 0; i < n; ++i) {
     for (std::size_t j = lo[i]; j <= hi[i]; ++j) {
-      const double d = feature_distance(f.user, i, f.actor, j, f.weights, params.criteria.velocity_weight_s);
+      const double d = feature_distance(user_path, i, f.actor, j, f.weights, params.criteria.velocity_weight_s);
       if (i == 0 && j == 0) {
         total[at(i, j)] = d;
         continue;

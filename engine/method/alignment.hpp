@@ -66,6 +66,14 @@ struct DtwParams {
   // at least the diagonal's slope so that the band stays connected).
   double band_fraction = 0.25;
   AlignmentCriteria criteria;
+  // The path is found after scaling the user's changes and rates so that their
+  // weighted RMS over the recording equals the actor's (clamped to a factor 1/3 to 3):
+  // a user who imitates with a smaller range of motion (a kick that reaches 60 % of the
+  // actor's height) is then matched by the phase of the motion rather than by equal
+  // direction changes, which would pair the way out too early and the way back too
+  // late. The costs (and the refusal) are those of the unscaled features along that
+  // path, so kMaxMeanAlignmentCost keeps its calibration.
+  bool match_amplitude = false;
 };
 
 // Body-size-independent features of one recording. For every body segment between two

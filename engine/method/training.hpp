@@ -32,13 +32,21 @@ inline StepwiseParams training_stepwise_defaults() {
   return p;
 }
 
+inline DtwParams training_dtw_defaults() {
+  DtwParams p;
+  p.match_amplitude = true;
+  return p;
+}
+
 struct TrainingParams {
   SegmentationParams segmentation;
   ObjectiveParams objective;
   StepwiseParams stepwise = training_stepwise_defaults();
   PairingProtocol pairing = PairingProtocol::kDtw;
   double max_lag_s = 0.6;        // sync: the longest reaction lag considered
-  DtwParams dtw;
+  // Pairing by the phase of the motion, not by equal direction changes: users imitate
+  // with a smaller range of motion (DtwParams::match_amplitude).
+  DtwParams dtw = training_dtw_defaults();
   int alignment_window = 5;      // smoothing of the series the alignment compares (its calibration)
   // A coordinate missing in more than this fraction of a primitive's samples is not a
   // candidate; samples missing any remaining candidate are dropped.

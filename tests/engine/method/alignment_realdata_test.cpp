@@ -175,16 +175,28 @@ TEST_F(AlignRealData, ASyntheticUserOfARealKickIsPairedWithItsTrueFrames) {
     const SyntheticUser user = synthesize_user(actor, groups, p);
     const GroupSeries user_series = group_series(user.user, groups, 5);
     const FramePairs dtw = align_dtw(user_series, actor_series);
-    std::vector<double> err;
+    DtwParams matched_params;
+    matched_params.match_amplitude = true;
+    const FramePairs matched = align_dtw(user_series, actor_series, matched_params);
+    std::vector<double> err, matched_err;
     for (std::size_t k = 0; k < dtw.size(); ++k) {
-      if (user.actor_frame[k] >= 0) err.push_back(std::abs(static_cast<double>(dtw.actor_frame[k]) - user.actor_frame[k]));
+      if (user.actor_frame[k] < 0) continue;
+      err.push_back(std::abs(static_cast<double>(dtw.actor_frame[k]) - user.actor_frame[k]));
+      matched_err.push_back(std::abs(static_cast<double>(matched.actor_frame[k]) - user.actor_frame[k]));
     }
-    std::printf("seed %u: dtw error median %.2f p90 %.2f max %.2f frames (cost %.3f)\n", seed, quantile(err, 0.5),
-                quantile(err, 0.9), quantile(err, 1.0), dtw.mean_cost);
+    std::printf("seed %u: dtw error median %.2f p90 %.2f max %.2f frames (cost %.3f); amplitude matched: median %.2f "
+                "p90 %.2f max %.2f (cost %.3f)\n",
+                seed, quantile(err, 0.5), quantile(err, 0.9), quantile(err, 1.0), dtw.mean_cost,
+                quantile(matched_err, 0.5), quantile(matched_err, 0.9), quantile(matched_err, 1.0), matched.mean_cost);
     // Measured (seeds 1-3): median 1.0-1.3, 90th percentile 2.0-3.8, max 2.7-3.9 frames.
     EXPECT_LE(quantile(err, 0.5), 1.5);
     EXPECT_LE(quantile(err, 0.9), 4.0);
     EXPECT_LE(quantile(err, 1.0), 5.0);
+    // The user moves through 60 % of the actor's range: matched by amplitude, the pairs
+    // follow the phase of the motion (what training uses, TrainingParams::dtw). Measured
+    // (seeds 1-3): median 0.35-0.40, 90th percentile 0.79-0.81, max 0.94-1.19 frames.
+    EXPECT_LT(quantile(matched_err, 0.5), quantile(err, 0.5));
+    EXPECT_LE(quantile(matched_err, 0.9), quantile(err, 0.9));
     p.time_warp = 0;
     const SyntheticUser synced = synthesize_user(actor, groups, p);
     const FramePairs sync = align_sync(group_series(synced.user, groups, 5), actor_series, 15);

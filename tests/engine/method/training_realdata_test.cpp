@@ -156,35 +156,47 @@ TEST_F(TrainingRealData, TwoTakesOfAUserPredictTheirOtherTakes) {
 }
 
 // Synthetic users with known ground truth: a regression trained on one synthetic user
-// retrieves, on a second one of another body size, the true actor frame.
+// retrieves, on a second one of another body size, the true actor frame. Ten pairs of
+// users (seeds 1/2, 3/4, ... 19/20; body scale 0.85 trained, 1.15 applied; range of
+// motion 0.6, time warp, lag, 3 mm noise, segments jittered by 10 %): one pair is an
+// anecdote, the goal is about users in general.
 TEST_F(TrainingRealData, SyntheticUserOfAnotherBodySizeRetrievesTheTrueFrame) {
   const Recording actor = load({kKick, "bd", "kickLFront1Reps_001"});
   const ResolvedGroups groups = resolve_groups(*guess_group_set(actor.layout()), actor.layout());
-  SyntheticUserParams small, tall;
-  small.seed = 1;
-  small.body_scale = 0.85;
-  tall.seed = 2;
-  tall.body_scale = 1.15;
-  const SyntheticUser a = synthesize_user(actor, groups, small);
-  const SyntheticUser b = synthesize_user(actor, groups, tall);
-  const TrainingResult r = train({TrainingMotion{"front_kick", actor, {a.user}}}, TrainingParams{});
-  const RetrievalScore s = score_retrieval(r.tables, 0, b.user, b.actor_frame);
-  // The same tables on the user they were trained on: what the DTW pairing allows.
-  const RetrievalScore self = score_retrieval(r.tables, 0, a.user, a.actor_frame);
-  const double size_ratio = body_size_mm(b.user, r.tables) / body_size_mm(a.user, r.tables);
-  std::printf("  trained on a user of body scale 0.85, applied to one of 1.15: median error %.2f frames, p90 %.2f (%zu frames);"
-              " on the training user itself %.2f; measured size ratio %.3f (true %.3f)\n",
-              s.median_error, s.p90_error, s.frames, self.median_error, size_ratio, 1.15 / 0.85);
-  EXPECT_GT(s.frames, 10u);
-  EXPECT_NEAR(size_ratio, 1.15 / 0.85, 0.03);
-  // Goal (issue 3): a median within 1 frame. SHORTFALL, pinned as measured: 2.17
-  // frames (5.2 before the body-size normalisation). The rest is not body size: the
-  // tables retrieve on the very user they were trained on with a median of 1.44
-  // frames, because the DTW pairs that training learns from are off by about a frame
-  // against the truth (a user with 60 % of the range of motion matches the actor's
-  // direction changes earlier on the way out); docs/method.md section 6.
-  EXPECT_LE(s.median_error, 2.3);
-  EXPECT_LE(self.median_error, 1.5);
+  std::vector<double> errors, self_errors;
+  std::printf("  trained on a user of body scale 0.85, applied to one of 1.15, median error per pair:");
+  for (std::uint32_t pair = 0; pair < 10; ++pair) {
+    SyntheticUserParams small, tall;
+    small.seed = 1 + 2 * pair;
+    small.body_scale = 0.85;
+    tall.seed = 2 + 2 * pair;
+    tall.body_scale = 1.15;
+    const SyntheticUser a = synthesize_user(actor, groups, small);
+    const SyntheticUser b = synthesize_user(actor, groups, tall);
+    const TrainingResult r = train({TrainingMotion{"front_kick", actor, {a.user}}}, TrainingParams{});
+    const RetrievalScore s = score_retrieval(r.tables, 0, b.user, b.actor_frame);
+    // The same tables on the user they were trained on: what the DTW pairing allows.
+    const RetrievalScore self = score_retrieval(r.tables, 0, a.user, a.actor_frame);
+    EXPECT_GT(s.frames, 10u) << "pair " << pair;
+    // The measured sizes stand in the ratio of the body scales, up to the segments'
+    // jitter (each segment +/- 10 %, which the median over the size pairs narrows).
+    EXPECT_NEAR(body_size_mm(b.user, r.tables) / body_size_mm(a.user, r.tables) / (1.15 / 0.85), 1.0, 0.1)
+        << "pair " << pair;
+    errors.insert(errors.end(), s.errors.begin(), s.errors.end());
+    self_errors.insert(self_errors.end(), self.errors.begin(), self.errors.end());
+    std::printf(" %.2f", s.median_error);
+    if (pair == 0) {
+      // The pair this test used alone before: 5.2 frames without body-size
+      // normalisation, 2.2 with it but DTW pairs matched by equal direction changes.
+      EXPECT_LE(s.median_error, 1.1);
+    }
+  }
+  const double pooled = median(errors), self = median(self_errors);
+  std::printf("; pooled %.2f frames (%zu frames); on the training users themselves %.2f\n", pooled, errors.size(), self);
+  // Goal (issue 3): a median within 1 frame. Measured 0.68 pooled over the ten pairs
+  // (per pair 0.40 to 1.45: two of ten pairs are above 1 on their own).
+  EXPECT_LE(pooled, 1.0);
+  EXPECT_LE(self, 0.5);
 }
 
 // The body-size measure does not depend on the pose: on a skeleton (bone lengths fixed)
