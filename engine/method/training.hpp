@@ -28,6 +28,13 @@ enum class PairingProtocol {
 inline StepwiseParams training_stepwise_defaults() {
   StepwiseParams p;
   p.min_variables = 2;
+  p.cross_take_selection = true;
+  return p;
+}
+
+inline DtwParams training_dtw_defaults() {
+  DtwParams p;
+  p.match_amplitude = true;
   return p;
 }
 
@@ -37,7 +44,9 @@ struct TrainingParams {
   StepwiseParams stepwise = training_stepwise_defaults();
   PairingProtocol pairing = PairingProtocol::kDtw;
   double max_lag_s = 0.6;        // sync: the longest reaction lag considered
-  DtwParams dtw;
+  // Pairing by the phase of the motion, not by equal direction changes: users imitate
+  // with a smaller range of motion (DtwParams::match_amplitude).
+  DtwParams dtw = training_dtw_defaults();
   int alignment_window = 5;      // smoothing of the series the alignment compares (its calibration)
   // A coordinate missing in more than this fraction of a primitive's samples is not a
   // candidate; samples missing any remaining candidate are dropped.
@@ -82,9 +91,13 @@ struct TrainingResult {
 TrainingResult train(const std::vector<TrainingMotion>& motions, const TrainingParams& params);
 
 // The candidates of one user frame: every user marker's coordinates relative to the
-// root (mean of the root markers), [marker * 3 + axis], mm; NaN where the marker or the
-// root is invalid. Shared by training and the run time's normalisation.
+// root (mean of the root markers) times `scale` (coordinate_scale of the take's body
+// size), [marker * 3 + axis], mm; NaN where the marker or the root is invalid. The
+// Recording form of engine/method/user_coordinates.hpp's, which the run time calls.
 void root_relative_coordinates(const Recording& user, std::size_t frame, const std::vector<std::size_t>& root_markers,
-                               Eigen::Ref<Eigen::VectorXd> out);
+                               Eigen::Ref<Eigen::VectorXd> out, double scale = 1.0);
+
+// root_markers as the u16 indices Tables and the calibration take.
+std::vector<std::uint16_t> as_marker_indices(const std::vector<std::size_t>& markers);
 
 }  // namespace kata
