@@ -25,6 +25,9 @@ inline Tables recognition_tables(std::size_t motions, std::size_t primitives, st
   t.rate_hz = 30.0;
   for (std::size_t k = 0; k < markers; ++k) t.user_markers.push_back("M" + std::to_string(k));
   t.user_root_markers = {0};
+  // A body-size measure (tables v2): recognition does not use it, validation needs it.
+  t.user_reference_size_mm = 1000.0f;
+  t.user_size_pairs = {SizePair{0, 1, 500.0f}};
   t.actor_markers = {"hand", "foot"};
   t.actor_groups = {"limbs"};
   t.actor_group_markers = {{0, 1}};
