@@ -3,6 +3,7 @@
 # tests (labels soak + long: the default test presets leave them out).
 add_executable(loop_tests
   spsc_queue_test.cpp
+  deadline_schedule_test.cpp
 )
 target_link_libraries(loop_tests PRIVATE kata::engine GTest::gtest_main Threads::Threads kata_warnings)
 gtest_discover_tests(loop_tests TEST_FILTER "-SpscSoak.*"

@@ -1,0 +1,68 @@
+#include "engine/loop/latency_histogram.hpp"
+
+#include <stdexcept>
+
+namespace kata {
+
+LatencyHistogram::LatencyHistogram(std::size_t bins) : bins_(bins) {
+  if (bins == 0) throw std::invalid_argument("LatencyHistogram: at least one bin is needed");
+  counts_ = std::make_unique<std::atomic<std::uint64_t>[]>(bins);
+  // Writing every bin now faults its pages in before the loop starts (with mlockall
+  // they then stay resident), so the first late sample costs no page fault.
+  reset();
+}
+
+void LatencyHistogram::record(std::int64_t latency_ns) noexcept {
+  const std::uint64_t previous = count_.load(std::memory_order_relaxed);
+  if (previous == 0 || latency_ns > max_ns_.load(std::memory_order_relaxed)) {
+    max_ns_.store(latency_ns, std::memory_order_relaxed);
+  }
+  if (previous == 0 || latency_ns < min_ns_.load(std::memory_order_relaxed)) {
+    min_ns_.store(latency_ns, std::memory_order_relaxed);
+  }
+  if (latency_ns < 0) {
+    bump(early_);
+    bump(counts_[0]);
+  } else if (static_cast<std::uint64_t>(latency_ns / 1000) >= bins_) {
+    bump(overflow_);
+  } else {
+    bump(counts_[static_cast<std::size_t>(latency_ns / 1000)]);
+  }
+  count_.store(previous + 1, std::memory_order_relaxed);
+}
+
+std::uint64_t LatencyHistogram::bin(std::size_t index) const noexcept {
+  return index < bins_ ? counts_[index].load(std::memory_order_relaxed) : 0;
+}
+std::uint64_t LatencyHistogram::count() const noexcept { return count_.load(std::memory_order_relaxed); }
+std::uint64_t LatencyHistogram::overflow() const noexcept { return overflow_.load(std::memory_order_relaxed); }
+std::uint64_t LatencyHistogram::early() const noexcept { return early_.load(std::memory_order_relaxed); }
+std::int64_t LatencyHistogram::max_ns() const noexcept { return max_ns_.load(std::memory_order_relaxed); }
+std::int64_t LatencyHistogram::min_ns() const noexcept { return min_ns_.load(std::memory_order_relaxed); }
+
+std::int64_t LatencyHistogram::percentile_us(double p) const noexcept {
+  const std::uint64_t total = count();
+  if (total == 0) return 0;
+  if (p < 0.0) p = 0.0;
+  if (p > 1.0) p = 1.0;
+  // The rank of the sample that p names, 1-based, at least 1.
+  std::uint64_t rank = static_cast<std::uint64_t>(p * static_cast<double>(total) + 0.999999);
+  if (rank == 0) rank = 1;
+  std::uint64_t seen = 0;
+  for (std::size_t b = 0; b < bins_; ++b) {
+    seen += counts_[b].load(std::memory_order_relaxed);
+    if (seen >= rank) return static_cast<std::int64_t>(b);
+  }
+  return max_ns() / 1000;
+}
+
+void LatencyHistogram::reset() noexcept {
+  for (std::size_t b = 0; b < bins_; ++b) counts_[b].store(0, std::memory_order_relaxed);
+  count_.store(0, std::memory_order_relaxed);
+  overflow_.store(0, std::memory_order_relaxed);
+  early_.store(0, std::memory_order_relaxed);
+  max_ns_.store(0, std::memory_order_relaxed);
+  min_ns_.store(0, std::memory_order_relaxed);
+}
+
+}  // namespace kata

@@ -1,0 +1,55 @@
+#pragma once
+// Wake-up latency (wake time minus deadline) of a periodic loop, in 1-microsecond bins
+// (cyclictest's histogram). Allocated and touched once at construction; record() is
+// allocation-free and lock-free.
+//
+// Threads: one writer (the loop's thread) calls record(); any thread may read the
+// figures at the same time (each bin is a relaxed atomic, so a reader sees every
+// sample at most a moment late, never a torn value).
+#include <atomic>
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+
+namespace kata {
+
+class LatencyHistogram {
+ public:
+  // bins >= 1: bin b counts latencies in [b, b + 1) microseconds; anything at or beyond
+  // `bins` microseconds is counted as overflow. Throws std::invalid_argument for 0.
+  explicit LatencyHistogram(std::size_t bins);
+
+  // One sample, nanoseconds. A negative latency (woken before the deadline: a clock
+  // that does not keep its promise) is counted in early() and in bin 0.
+  void record(std::int64_t latency_ns) noexcept;
+
+  std::size_t bin_count() const noexcept { return bins_; }
+  std::uint64_t bin(std::size_t index) const noexcept;
+  std::uint64_t count() const noexcept;     // samples recorded
+  std::uint64_t overflow() const noexcept;  // samples >= bin_count() us
+  std::uint64_t early() const noexcept;     // samples < 0
+  std::int64_t max_ns() const noexcept;     // largest sample; 0 before any
+  std::int64_t min_ns() const noexcept;     // smallest sample; 0 before any
+
+  // The smallest whole microsecond value u such that at least fraction p (0..1) of the
+  // samples are below u + 1 us; max_ns() / 1000 when that falls in the overflow; 0 when
+  // empty. p50 and p99 of a stats line.
+  std::int64_t percentile_us(double p) const noexcept;
+
+  void reset() noexcept;  // writer thread only
+
+ private:
+  static void bump(std::atomic<std::uint64_t>& counter) noexcept {
+    counter.store(counter.load(std::memory_order_relaxed) + 1, std::memory_order_relaxed);
+  }
+
+  std::size_t bins_;
+  std::unique_ptr<std::atomic<std::uint64_t>[]> counts_;
+  std::atomic<std::uint64_t> count_{0};
+  std::atomic<std::uint64_t> overflow_{0};
+  std::atomic<std::uint64_t> early_{0};
+  std::atomic<std::int64_t> max_ns_{0};
+  std::atomic<std::int64_t> min_ns_{0};
+};
+
+}  // namespace kata

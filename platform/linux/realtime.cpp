@@ -1,0 +1,218 @@
+#include "platform/linux/realtime.hpp"
+
+#include <cerrno>
+#include <cstdlib>
+#include <cstring>
+#include <future>
+#include <memory>
+#include <system_error>
+#include <utility>
+
+#include <malloc.h>
+#include <sched.h>
+#include <sys/mman.h>
+#include <unistd.h>
+
+namespace kata {
+
+namespace {
+
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+constexpr bool kSanitizerBuild = true;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
+constexpr bool kSanitizerBuild = true;
+#else
+constexpr bool kSanitizerBuild = false;
+#endif
+#else
+constexpr bool kSanitizerBuild = false;
+#endif
+
+std::string errno_text(int error) { return std::strerror(error); }
+
+constexpr std::size_t kStackChunkBytes = 4096;
+// A launched thread's stack is at least this big (PTHREAD_STACK_MIN, 16 KiB, leaves no
+// room for prefaulting), and this much of it is left untouched by the prefault.
+constexpr std::size_t kMinimumStackBytes = 64 * 1024;
+constexpr std::size_t kStackReserveBytes = 32 * 1024;
+
+// Touches `bytes` of stack below the caller, one page-sized frame per call, so that the
+// pages are present (and, after mlockall, locked) before the loop needs them.
+[[gnu::noinline]] void prefault_stack(std::size_t bytes) {
+  volatile unsigned char chunk[kStackChunkBytes];
+  for (std::size_t i = 0; i < kStackChunkBytes; i += 64) chunk[i] = 0;
+  if (bytes >= 2 * kStackChunkBytes) prefault_stack(bytes - kStackChunkBytes);
+  chunk[0] = chunk[kStackChunkBytes - 1];  // keeps the frame alive across the call
+}
+
+void prefault_heap(std::size_t bytes, RealtimeReport& report) {
+  if (bytes == 0) return;
+  // Freed memory stays with the process instead of going back to the kernel, so the
+  // pages touched here serve later allocations without faulting.
+  if (mallopt(M_TRIM_THRESHOLD, -1) == 0 || mallopt(M_MMAP_MAX, 0) == 0) {
+    report.shortfalls.push_back("malloc tuning (mallopt) refused: the heap may be returned to the kernel");
+  }
+  auto* block = static_cast<volatile unsigned char*>(std::malloc(bytes));
+  if (block == nullptr) {
+    report.shortfalls.push_back("heap prefault: cannot allocate " + std::to_string(bytes) + " bytes");
+    return;
+  }
+  const long page = sysconf(_SC_PAGESIZE);
+  const std::size_t step = page > 0 ? static_cast<std::size_t>(page) : 4096;
+  for (std::size_t i = 0; i < bytes; i += step) block[i] = 0;
+  std::free(const_cast<unsigned char*>(block));
+}
+
+void apply_scheduling(const ThreadSpec& spec, RealtimeReport& report) {
+  const std::string who = std::string(spec.name != nullptr ? spec.name : "thread");
+  sched_param param{};
+  int policy = SCHED_OTHER;
+  if (spec.fifo_priority != 0) {
+    policy = SCHED_FIFO;
+    param.sched_priority = spec.fifo_priority;
+  }
+  const int rc = pthread_setschedparam(pthread_self(), policy, &param);
+  if (rc != 0) {
+    report.shortfalls.push_back(who + ": SCHED_FIFO priority " + std::to_string(spec.fifo_priority) + " (" +
+                                errno_text(rc) + ")");
+  }
+}
+
+void apply_affinity(const ThreadSpec& spec, RealtimeReport& report) {
+  if (spec.cpu < 0) return;
+  const std::string who = std::string(spec.name != nullptr ? spec.name : "thread");
+  if (spec.cpu >= CPU_SETSIZE) {
+    report.shortfalls.push_back(who + ": pinning to CPU " + std::to_string(spec.cpu) + " (beyond CPU_SETSIZE)");
+    return;
+  }
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  CPU_SET(static_cast<unsigned>(spec.cpu), &set);
+  const int rc = pthread_setaffinity_np(pthread_self(), sizeof(set), &set);
+  if (rc != 0) {
+    report.shortfalls.push_back(who + ": pinning to CPU " + std::to_string(spec.cpu) + " (" + errno_text(rc) + ")");
+  }
+}
+
+void apply_name(const ThreadSpec& spec, RealtimeReport& report) {
+  if (spec.name == nullptr) return;
+  const int rc = pthread_setname_np(pthread_self(), spec.name);
+  if (rc != 0) report.shortfalls.push_back(std::string(spec.name) + ": thread name (" + errno_text(rc) + ")");
+}
+
+// What the new thread receives: its settings, its body, and where to hand its report.
+struct ThreadStart {
+  ThreadSpec spec;
+  std::function<void()> body;
+  std::promise<RealtimeReport> applied;
+};
+
+extern "C" void* run_realtime_thread(void* argument) {
+  std::unique_ptr<ThreadStart> start(static_cast<ThreadStart*>(argument));
+  // glibc carves thread-local storage and its descriptor out of the same mapping, and
+  // this function's frames are on it too: that much is not ours to touch.
+  const std::size_t stack = start->spec.stack_bytes;
+  const std::size_t prefault = stack > kStackReserveBytes ? stack - kStackReserveBytes : 0;
+  start->applied.set_value(apply_thread_spec_to_current_thread(start->spec, prefault));
+  std::function<void()> body = std::move(start->body);
+  start.reset();
+  body();
+  return nullptr;
+}
+
+}  // namespace
+
+void RealtimeReport::merge(const RealtimeReport& other) {
+  shortfalls.insert(shortfalls.end(), other.shortfalls.begin(), other.shortfalls.end());
+}
+
+std::string RealtimeReport::summary() const {
+  if (shortfalls.empty()) return "real-time: all granted";
+  std::string line = "real-time: running without: ";
+  for (std::size_t i = 0; i < shortfalls.size(); ++i) {
+    if (i != 0) line += "; ";
+    line += shortfalls[i];
+  }
+  return line;
+}
+
+RealtimeReport lock_and_prefault_memory(std::size_t stack_prefault_bytes, std::size_t heap_prefault_bytes) {
+  RealtimeReport report;
+  if (kSanitizerBuild) {
+    report.shortfalls.push_back("memory locking: skipped in a sanitizer build (its shadow memory cannot be locked)");
+  } else if (mlockall(MCL_CURRENT | MCL_FUTURE) != 0) {
+    const int error = errno;
+    report.shortfalls.push_back("memory locking (mlockall): " + errno_text(error) +
+                                (error == ENOMEM || error == EPERM ? " (needs CAP_IPC_LOCK or a larger RLIMIT_MEMLOCK)" : ""));
+  }
+  prefault_heap(heap_prefault_bytes, report);
+  prefault_stack(stack_prefault_bytes);
+  return report;
+}
+
+RealtimeReport apply_thread_spec_to_current_thread(const ThreadSpec& spec, std::size_t stack_prefault_bytes) {
+  RealtimeReport report;
+  apply_name(spec, report);
+  apply_scheduling(spec, report);
+  apply_affinity(spec, report);
+  prefault_stack(stack_prefault_bytes);
+  return report;
+}
+
+RealtimeThread::~RealtimeThread() {
+  if (started_) join();
+}
+
+RealtimeThread::RealtimeThread(RealtimeThread&& other) noexcept
+    : handle_(other.handle_), started_(std::exchange(other.started_, false)), report_(std::move(other.report_)) {}
+
+RealtimeThread& RealtimeThread::operator=(RealtimeThread&& other) noexcept {
+  if (this != &other) {
+    if (started_) join();
+    handle_ = other.handle_;
+    started_ = std::exchange(other.started_, false);
+    report_ = std::move(other.report_);
+  }
+  return *this;
+}
+
+RealtimeThread RealtimeThread::start(const ThreadSpec& spec, std::function<void()> body) {
+  auto start = std::make_unique<ThreadStart>(ThreadStart{spec, std::move(body), {}});
+  std::future<RealtimeReport> applied = start->applied.get_future();
+
+  RealtimeThread thread;
+  pthread_attr_t attributes;
+  pthread_attr_init(&attributes);
+  std::size_t stack_bytes = spec.stack_bytes;
+  const long system_minimum = sysconf(_SC_THREAD_STACK_MIN);
+  const std::size_t minimum = system_minimum > 0 && static_cast<std::size_t>(system_minimum) > kMinimumStackBytes
+                                  ? static_cast<std::size_t>(system_minimum)
+                                  : kMinimumStackBytes;
+  if (stack_bytes < minimum) {
+    thread.report_.shortfalls.push_back(std::string(spec.name) + ": stack of " + std::to_string(spec.stack_bytes) +
+                                        " bytes raised to the minimum " + std::to_string(minimum));
+    stack_bytes = minimum;
+    start->spec.stack_bytes = stack_bytes;
+  }
+  int rc = pthread_attr_setstacksize(&attributes, stack_bytes);
+  if (rc != 0) {
+    thread.report_.shortfalls.push_back(std::string(spec.name) + ": stack of " + std::to_string(stack_bytes) +
+                                        " bytes (" + errno_text(rc) + "), default stack used");
+  }
+  rc = pthread_create(&thread.handle_, &attributes, run_realtime_thread, start.get());
+  pthread_attr_destroy(&attributes);
+  if (rc != 0) throw std::system_error(rc, std::generic_category(), std::string("pthread_create ") + spec.name);
+  start.release();  // the thread owns it now
+  thread.started_ = true;
+  thread.report_.merge(applied.get());
+  return thread;
+}
+
+void RealtimeThread::join() {
+  if (!started_) return;
+  pthread_join(handle_, nullptr);
+  started_ = false;
+}
+
+}  // namespace kata

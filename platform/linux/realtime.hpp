@@ -1,0 +1,91 @@
+#pragma once
+// Real-time setup in one place: memory locking and prefaulting, and the table of the
+// engine's threads (scheduling priority, stack, CPU) that the thread launcher applies.
+// Nothing here is fatal: what the system refuses (no root or CAP_SYS_NICE/CAP_IPC_LOCK,
+// no such CPU, a sanitizer build) is collected in a RealtimeReport, which the caller
+// logs once (summary()) before running anyway with whatever was granted.
+// All of it is start-up code: it may allocate; nothing here runs per frame.
+#include <array>
+#include <cstddef>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <pthread.h>
+
+namespace kata {
+
+// What was not granted, one entry per refusal, each saying what and why.
+struct RealtimeReport {
+  std::vector<std::string> shortfalls;
+
+  bool fully_granted() const noexcept { return shortfalls.empty(); }
+  void merge(const RealtimeReport& other);
+  // One log line: "real-time: all granted" or "real-time: running without: a; b; ...".
+  std::string summary() const;
+};
+
+// The engine's threads, in the order of kThreadTable.
+enum class ThreadRole : std::size_t { kAcquisition = 0, kControl, kOutput, kHousekeeping };
+
+struct ThreadSpec {
+  const char* name;         // thread name as ps/top show it (at most 15 characters)
+  int fifo_priority;        // 1..99: SCHED_FIFO at that priority; 0: the normal scheduler
+  std::size_t stack_bytes;  // the thread's stack, reserved and prefaulted at start
+  int cpu;                  // the CPU to pin the thread to; -1: any CPU
+};
+
+// THE table. Acquisition is highest: it timestamps frames on arrival and must drain the
+// device before its buffers overflow; control runs the 30 Hz deadline loop; output
+// writes the packet control produced; housekeeping (stats, logs) never competes with
+// them. Priorities stay below 99 so kernel threads that run at 99 (watchdogs,
+// migration) keep precedence. No pinning by default: a kiosk with cores to spare pins
+// the three real-time threads off CPU 0, where interrupts tend to land.
+inline constexpr std::array<ThreadSpec, 4> kThreadTable{{
+    {"kata-acquire", 80, 256 * 1024, -1},
+    {"kata-control", 70, 512 * 1024, -1},
+    {"kata-output", 60, 256 * 1024, -1},
+    {"kata-housekeep", 0, 256 * 1024, -1},
+}};
+
+inline const ThreadSpec& thread_spec(ThreadRole role) { return kThreadTable[static_cast<std::size_t>(role)]; }
+
+// mlockall(MCL_CURRENT | MCL_FUTURE), heap kept by malloc after free (no trimming, no
+// per-allocation mmap) and prefaulted by heap_prefault_bytes, and the calling thread's
+// stack prefaulted by stack_prefault_bytes. Call once at start-up, after the big
+// buffers are allocated and before the threads start. In a sanitizer build it does not
+// lock (the sanitizer's shadow memory is terabytes of reserved address space) and says so.
+RealtimeReport lock_and_prefault_memory(std::size_t stack_prefault_bytes, std::size_t heap_prefault_bytes);
+
+// Applies spec's scheduling (SCHED_FIFO priority or the normal scheduler), CPU affinity
+// and name to the calling thread, and prefaults stack_prefault_bytes of its stack.
+RealtimeReport apply_thread_spec_to_current_thread(const ThreadSpec& spec, std::size_t stack_prefault_bytes);
+
+// A thread started from a table row: a stack of spec.stack_bytes (at least 64 KiB),
+// then spec applied inside the new thread, all but 32 KiB of the stack prefaulted (the
+// rest is left to glibc's thread-local storage), then body runs. start() returns once the settings are
+// applied, so report() is complete by then. Joins on destruction if still joinable.
+class RealtimeThread {
+ public:
+  RealtimeThread() = default;
+  ~RealtimeThread();
+  RealtimeThread(RealtimeThread&& other) noexcept;
+  RealtimeThread& operator=(RealtimeThread&& other) noexcept;
+  RealtimeThread(const RealtimeThread&) = delete;
+  RealtimeThread& operator=(const RealtimeThread&) = delete;
+
+  // Throws std::system_error when no thread can be created at all (not for refused
+  // real-time settings: those go into report()).
+  static RealtimeThread start(const ThreadSpec& spec, std::function<void()> body);
+
+  const RealtimeReport& report() const noexcept { return report_; }
+  bool joinable() const noexcept { return started_; }
+  void join();
+
+ private:
+  pthread_t handle_{};
+  bool started_ = false;
+  RealtimeReport report_;
+};
+
+}  // namespace kata

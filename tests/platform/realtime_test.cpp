@@ -1,0 +1,151 @@
+#include "platform/linux/realtime.hpp"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <set>
+#include <string>
+
+#include <pthread.h>
+#include <sched.h>
+#include <sys/resource.h>
+#include <unistd.h>
+
+namespace kata {
+namespace {
+
+bool contains(const RealtimeReport& report, const std::string& text) {
+  for (const std::string& line : report.shortfalls) {
+    if (line.find(text) != std::string::npos) return true;
+  }
+  return false;
+}
+
+TEST(RealtimeTable, HasOneRowPerRoleWithSaneValues) {
+  std::set<std::string> names;
+  for (const ThreadSpec& spec : kThreadTable) {
+    names.insert(spec.name);
+    EXPECT_LE(std::string(spec.name).size(), 15u) << spec.name;
+    EXPECT_GE(spec.fifo_priority, 0);
+    EXPECT_LT(spec.fifo_priority, 99);
+    EXPECT_GE(spec.stack_bytes, 64u * 1024u);
+  }
+  EXPECT_EQ(names.size(), kThreadTable.size());
+  EXPECT_GT(thread_spec(ThreadRole::kAcquisition).fifo_priority, thread_spec(ThreadRole::kControl).fifo_priority);
+  EXPECT_GT(thread_spec(ThreadRole::kControl).fifo_priority, thread_spec(ThreadRole::kOutput).fifo_priority);
+  EXPECT_EQ(thread_spec(ThreadRole::kHousekeeping).fifo_priority, 0);
+}
+
+TEST(RealtimeReport, SummarisesInOneLine) {
+  RealtimeReport report;
+  EXPECT_EQ(report.summary(), "real-time: all granted");
+  report.shortfalls = {"a", "b"};
+  RealtimeReport more;
+  more.shortfalls = {"c"};
+  report.merge(more);
+  EXPECT_EQ(report.summary(), "real-time: running without: a; b; c");
+  EXPECT_EQ(report.summary().find('\n'), std::string::npos);
+}
+
+TEST(RealtimeSetup, LocksAndPrefaultsMemoryAsRoot) {
+  const RealtimeReport report = lock_and_prefault_memory(256 * 1024, 4 * 1024 * 1024);
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+  EXPECT_TRUE(contains(report, "sanitizer")) << report.summary();
+#else
+  if (geteuid() == 0) {
+    EXPECT_TRUE(report.fully_granted()) << report.summary();
+  } else {
+    EXPECT_TRUE(contains(report, "mlockall")) << report.summary();
+  }
+#endif
+}
+
+TEST(RealtimeThread, AppliesATableRowToTheNewThread) {
+  // As the table's control row, pinned to CPU 0 (always present).
+  ThreadSpec spec = thread_spec(ThreadRole::kControl);
+  spec.cpu = 0;
+  std::atomic<int> policy{-1};
+  std::atomic<int> priority{-1};
+  std::atomic<int> cpu{-1};
+  char name[16] = {};
+  RealtimeThread thread = RealtimeThread::start(spec, [&] {
+    sched_param param{};
+    int p = 0;
+    pthread_getschedparam(pthread_self(), &p, &param);
+    policy = p;
+    priority = param.sched_priority;
+    cpu = sched_getcpu();
+    pthread_getname_np(pthread_self(), name, sizeof(name));
+  });
+  const RealtimeReport report = thread.report();
+  thread.join();
+  EXPECT_FALSE(thread.joinable());
+  if (geteuid() != 0) GTEST_SKIP() << "not root: " << report.summary();
+  EXPECT_TRUE(report.fully_granted()) << report.summary();
+  EXPECT_EQ(policy.load(), SCHED_FIFO);
+  EXPECT_EQ(priority.load(), spec.fifo_priority);
+  EXPECT_EQ(cpu.load(), 0);
+  EXPECT_STREQ(name, spec.name);
+}
+
+TEST(RealtimeThread, HousekeepingRowStaysOnTheNormalScheduler) {
+  std::atomic<int> policy{-1};
+  RealtimeThread thread = RealtimeThread::start(thread_spec(ThreadRole::kHousekeeping), [&] {
+    sched_param param{};
+    int p = 0;
+    pthread_getschedparam(pthread_self(), &p, &param);
+    policy = p;
+  });
+  thread.join();
+  EXPECT_TRUE(thread.report().fully_granted()) << thread.report().summary();
+  EXPECT_EQ(policy.load(), SCHED_OTHER);
+}
+
+TEST(RealtimeThread, RefusedSettingsAreReportedAndTheThreadStillRuns) {
+  // A priority beyond SCHED_FIFO's range and a CPU that does not exist: refused even for
+  // root, so this is the path an unprivileged kiosk takes.
+  const ThreadSpec spec{"kata-test-bad", 150, 128 * 1024, 4000};
+  std::atomic<bool> ran{false};
+  RealtimeThread thread = RealtimeThread::start(spec, [&] { ran = true; });
+  thread.join();
+  EXPECT_TRUE(ran.load());
+  EXPECT_TRUE(contains(thread.report(), "kata-test-bad: SCHED_FIFO priority 150")) << thread.report().summary();
+  EXPECT_TRUE(contains(thread.report(), "pinning to CPU 4000")) << thread.report().summary();
+  EXPECT_EQ(thread.report().shortfalls.size(), 2u) << thread.report().summary();
+}
+
+TEST(RealtimeThread, TooSmallAStackIsRaisedAndSaid) {
+  const ThreadSpec spec{"kata-test-tiny", 0, 1024, -1};
+  std::atomic<bool> ran{false};
+  RealtimeThread thread = RealtimeThread::start(spec, [&] { ran = true; });
+  thread.join();
+  EXPECT_TRUE(ran.load());
+  EXPECT_TRUE(contains(thread.report(), "raised to the minimum")) << thread.report().summary();
+}
+
+// The unprivileged path for real: a child process that gives up root (and with it
+// CAP_SYS_NICE and CAP_IPC_LOCK) and has no real-time or locking allowance.
+void run_unprivileged_setup_and_exit() {
+  rlimit none{0, 0};
+  setrlimit(RLIMIT_MEMLOCK, &none);
+  setrlimit(RLIMIT_RTPRIO, &none);
+  if (geteuid() == 0 && setuid(65534) != 0) std::_Exit(10);
+  const RealtimeReport memory = lock_and_prefault_memory(64 * 1024, 1024 * 1024);
+  std::atomic<bool> ran{false};
+  RealtimeThread thread = RealtimeThread::start(thread_spec(ThreadRole::kControl), [&] { ran = true; });
+  thread.join();
+  RealtimeReport all = memory;
+  all.merge(thread.report());
+  const bool memory_said = contains(all, "mlockall") || contains(all, "sanitizer");
+  const bool fifo_said = contains(all, "kata-control: SCHED_FIFO priority 70");
+  std::_Exit(ran && memory_said && fifo_said && all.shortfalls.size() == 2 ? 0 : 1);
+}
+
+TEST(RealtimeSetupDeathTest, WithoutPrivilegesSaysSoAndCarriesOn) {
+  GTEST_FLAG_SET(death_test_style, "threadsafe");
+  EXPECT_EXIT(run_unprivileged_setup_and_exit(), ::testing::ExitedWithCode(0), "");
+}
+
+}  // namespace
+}  // namespace kata
