@@ -1,0 +1,32 @@
+# hal/gpio. hal_gpio_tests: the debouncer on simulated time and the --gpio spec (pure).
+# hal_gpio_umockdev_tests: the real libgpiod v1 against a GPIO character device that
+# umockdev emulates in the test process (emulated_gpio_chip.cpp), run under
+# umockdev-wrapper (its preload library); not on cross builds, where the host's
+# preload cannot enter an emulated binary.
+if(NOT TARGET kata_hal_gpio)
+  message(STATUS "tests/hal/gpio: kata_hal_gpio is not built (no libgpiod): its tests are not built either")
+  return()
+endif()
+
+add_executable(hal_gpio_tests
+  button_debouncer_test.cpp
+)
+target_link_libraries(hal_gpio_tests PRIVATE kata::hal_gpio kata::hal_sim GTest::gtest_main kata_warnings)
+gtest_discover_tests(hal_gpio_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+
+pkg_check_modules(UMOCKDEV IMPORTED_TARGET umockdev-1.0>=0.17)
+find_program(UMOCKDEV_WRAPPER umockdev-wrapper)
+if(CMAKE_CROSSCOMPILING OR NOT UMOCKDEV_FOUND OR NOT UMOCKDEV_WRAPPER)
+  message(STATUS "tests/hal/gpio: no umockdev (or a cross build): hal_gpio_umockdev_tests is not built")
+  return()
+endif()
+add_executable(hal_gpio_umockdev_tests
+  emulated_gpio_chip.cpp
+  libgpiod_gpio_test.cpp
+)
+target_link_libraries(hal_gpio_umockdev_tests PRIVATE kata::hal_gpio kata::hal_sim PkgConfig::UMOCKDEV
+                      GTest::gtest_main kata_warnings)
+# gtest_discover_tests starts the binary (to list and to run each test) through the
+# target's emulator: here the preload wrapper.
+set_target_properties(hal_gpio_umockdev_tests PROPERTIES CROSSCOMPILING_EMULATOR "${UMOCKDEV_WRAPPER}")
+gtest_discover_tests(hal_gpio_umockdev_tests PROPERTIES LABELS "unit;umockdev" DISCOVERY_TIMEOUT 60)

@@ -1,0 +1,52 @@
+#pragma once
+// A GPIO chip for tests, served to the real libgpiod (v1) through umockdev: the
+// character device /dev/<name> with its sysfs entries, and an ioctl handler that
+// answers the v1 uAPI as the kernel would (chip info, line info, line-handle requests,
+// get/set values, active-low). A line request returns a second file descriptor; those
+// are pre-opened emulated nodes (/dev/kata-gpio-handleN) whose ioctls the same handler
+// serves; closing one releases its lines. The process must run under umockdev-wrapper
+// (the preload library).
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <string>
+
+namespace kata::test {
+
+class EmulatedGpioChip {
+ public:
+  static constexpr unsigned kLines = 8;
+
+  // Creates the testbed and the device. Fails the current test (and leaves
+  // available() false) when not running under umockdev-wrapper.
+  explicit EmulatedGpioChip(std::string name = "gpiochip0", std::string label = "kata-emulated");
+  ~EmulatedGpioChip();
+  EmulatedGpioChip(const EmulatedGpioChip&) = delete;
+  EmulatedGpioChip& operator=(const EmulatedGpioChip&) = delete;
+
+  bool available() const;
+  std::string device_path() const;  // "/dev/<name>"
+
+  // The outside world: drives an input line to a physical level (true = high).
+  void drive_input(unsigned line, bool physical_high);
+  // What the program drives on an output line (physical level).
+  bool output_level(unsigned line) const;
+  // Value writes the program made to a line, and reads of it.
+  std::uint64_t writes(unsigned line) const;
+  std::uint64_t reads(unsigned line) const;
+  bool requested(unsigned line) const;
+  bool requested_as_output(unsigned line) const;
+  bool active_low(unsigned line) const;
+  std::string consumer(unsigned line) const;
+  // Makes every later value read or write fail with EIO (a device gone bad).
+  void fail_values(bool fail);
+  // Ioctls the handler did not know (each one answered with ENOTTY).
+  std::uint64_t unknown_requests() const;
+
+  struct State;
+
+ private:
+  std::unique_ptr<State> state_;
+};
+
+}  // namespace kata::test
