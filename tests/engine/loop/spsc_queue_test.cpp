@@ -173,24 +173,43 @@ struct Stamped {
   }
 };
 
+// Waiting for the other side: spin briefly (cheap when both threads are on a core),
+// then yield (when they share one core, the other side needs it to make progress).
+class Backoff {
+ public:
+  void wait() {
+    if (++spins_ < 128) return;
+    spins_ = 0;
+    std::this_thread::yield();
+  }
+  void reset() { spins_ = 0; }
+
+ private:
+  int spins_ = 0;
+};
+
 // Producer pushes 0..items-1 (retrying when full), consumer pops: every item must arrive
 // exactly once, in order, intact.
 void stress_in_order(std::uint64_t items, std::size_t capacity) {
   SpscQueue<Stamped> queue(capacity);
   std::thread producer([&] {
+    Backoff backoff;
     for (std::uint64_t i = 0; i < items; ++i) {
-      while (!queue.try_push(Stamped(i))) std::this_thread::yield();
+      while (!queue.try_push(Stamped(i))) backoff.wait();
+      backoff.reset();
     }
   });
   std::uint64_t expected = 0;
   std::uint64_t out_of_order = 0;
   std::uint64_t torn = 0;
   Stamped out;
+  Backoff backoff;
   while (expected < items) {
     if (!queue.try_pop(out)) {
-      std::this_thread::yield();
+      backoff.wait();
       continue;
     }
+    backoff.reset();
     if (!out.intact()) ++torn;
     if (out.words[0] != expected) ++out_of_order;
     expected = out.words[0] + 1;
@@ -234,11 +253,13 @@ void stress_latest_value(std::uint64_t items, std::size_t capacity) {
   EXPECT_GT(counters.popped, 0u);
 }
 
-// Part of the normal suite: a couple of million items in well under 5 s, including
-// under ThreadSanitizer (the tsan preset runs it as ctest -R Spsc).
-TEST(SpscStress, TwoThreadsMillionsOfItemsArriveOnceInOrder) { stress_in_order(2'000'000, 1000); }
-TEST(SpscStress, TwoThreadsTinyQueueMostlyFull) { stress_in_order(20'000, 1); }
-TEST(SpscStress, TwoThreadsLatestValueAccountsForEveryPush) { stress_latest_value(2'000'000, 16); }
+// Part of the normal suite, each well under 5 s in the dev build (about 1 s) and under
+// ThreadSanitizer (the tsan preset runs them as ctest -R Spsc). The one-slot queue
+// hands over one item per round trip between the threads, hence fewer items.
+constexpr std::uint64_t kStressItems = 2'000'000;
+TEST(SpscStress, TwoThreadsMillionsOfItemsArriveOnceInOrder) { stress_in_order(kStressItems, 1000); }
+TEST(SpscStress, TwoThreadsTinyQueueMostlyFull) { stress_in_order(5'000, 1); }
+TEST(SpscStress, TwoThreadsLatestValueAccountsForEveryPush) { stress_latest_value(kStressItems, 16); }
 
 // Label soak (excluded from the default test presets): the same checks, much longer.
 TEST(SpscSoak, TwoThreadsHundredsOfMillionsInOrder) { stress_in_order(200'000'000, 1000); }
