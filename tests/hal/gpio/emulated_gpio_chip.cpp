@@ -5,6 +5,7 @@
 #include <atomic>
 #include <cstdio>
 #include <cerrno>
+#include <charconv>
 #include <cstring>
 #include <filesystem>
 #include <mutex>
@@ -104,7 +105,11 @@ struct EmulatedGpioChip::State {
     const std::string_view node = umockdev_ioctl_client_get_devnode(client);
     const gulong request = umockdev_ioctl_client_get_request(client);
     if (node.rfind(kHandlePrefix, 0) == 0) {
-      const unsigned slot = static_cast<unsigned>(std::stoul(std::string(node.substr(std::strlen(kHandlePrefix)))));
+      // No exception may cross the C frames of the GLib callback: from_chars, and an
+      // unknown slot number is answered EBADF below.
+      const std::string_view digits = node.substr(std::strlen(kHandlePrefix));
+      unsigned slot = kHandleSlots;
+      std::from_chars(digits.data(), digits.data() + digits.size(), slot);
       return handle_line_values(client, slot, request);
     }
     UMockdevIoctlData* data = nullptr;
