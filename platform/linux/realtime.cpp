@@ -2,6 +2,7 @@
 
 #include <cerrno>
 #include <cstdlib>
+#include <cstdint>
 #include <cstring>
 #include <future>
 #include <memory>
@@ -33,7 +34,7 @@ std::string errno_text(int error) { return std::strerror(error); }
 
 constexpr std::size_t kStackChunkBytes = 4096;
 // A launched thread's stack is at least this big (PTHREAD_STACK_MIN, 16 KiB, leaves no
-// room for prefaulting), and this much of it is left untouched by the prefault.
+// room for prefaulting), and this much above the end of a stack is never prefaulted.
 constexpr std::size_t kMinimumStackBytes = 64 * 1024;
 constexpr std::size_t kStackReserveBytes = 32 * 1024;
 
@@ -44,6 +45,31 @@ constexpr std::size_t kStackReserveBytes = 32 * 1024;
   for (std::size_t i = 0; i < kStackChunkBytes; i += 64) chunk[i] = 0;
   if (bytes >= 2 * kStackChunkBytes) prefault_stack(bytes - kStackChunkBytes);
   chunk[0] = chunk[kStackChunkBytes - 1];  // keeps the frame alive across the call
+}
+
+// How much stack lies below the caller, down to the end of the thread's stack mapping.
+// The prefault stays within it: glibc puts thread-local storage (large in a sanitizer
+// build) inside the requested size, so the whole size is never ours to touch.
+std::size_t stack_headroom() {
+  pthread_attr_t attributes;
+  if (pthread_getattr_np(pthread_self(), &attributes) != 0) return 0;
+  void* lowest = nullptr;
+  std::size_t size = 0;
+  const int rc = pthread_attr_getstack(&attributes, &lowest, &size);
+  pthread_attr_destroy(&attributes);
+  if (rc != 0) return 0;
+  volatile char here = 0;
+  const auto current = reinterpret_cast<std::uintptr_t>(&here);
+  const auto bottom = reinterpret_cast<std::uintptr_t>(lowest);
+  return current > bottom ? current - bottom : 0;
+}
+
+// Prefaults up to `wanted` bytes of the caller's stack, leaving kStackReserveBytes
+// untouched above the end of the mapping.
+void prefault_own_stack(std::size_t wanted) {
+  const std::size_t headroom = stack_headroom();
+  const std::size_t usable = headroom > kStackReserveBytes ? headroom - kStackReserveBytes : 0;
+  prefault_stack(wanted < usable ? wanted : usable);
 }
 
 void prefault_heap(std::size_t bytes, RealtimeReport& report) {
@@ -110,11 +136,8 @@ struct ThreadStart {
 
 extern "C" void* run_realtime_thread(void* argument) {
   std::unique_ptr<ThreadStart> start(static_cast<ThreadStart*>(argument));
-  // glibc carves thread-local storage and its descriptor out of the same mapping, and
-  // this function's frames are on it too: that much is not ours to touch.
-  const std::size_t stack = start->spec.stack_bytes;
-  const std::size_t prefault = stack > kStackReserveBytes ? stack - kStackReserveBytes : 0;
-  start->applied.set_value(apply_thread_spec_to_current_thread(start->spec, prefault));
+  // As much of the stack as there is (prefault_own_stack keeps clear of its end).
+  start->applied.set_value(apply_thread_spec_to_current_thread(start->spec, start->spec.stack_bytes));
   std::function<void()> body = std::move(start->body);
   start.reset();
   body();
@@ -147,7 +170,7 @@ RealtimeReport lock_and_prefault_memory(std::size_t stack_prefault_bytes, std::s
                                 (error == ENOMEM || error == EPERM ? " (needs CAP_IPC_LOCK or a larger RLIMIT_MEMLOCK)" : ""));
   }
   prefault_heap(heap_prefault_bytes, report);
-  prefault_stack(stack_prefault_bytes);
+  prefault_own_stack(stack_prefault_bytes);
   return report;
 }
 
@@ -156,7 +179,7 @@ RealtimeReport apply_thread_spec_to_current_thread(const ThreadSpec& spec, std::
   apply_name(spec, report);
   apply_scheduling(spec, report);
   apply_affinity(spec, report);
-  prefault_stack(stack_prefault_bytes);
+  prefault_own_stack(stack_prefault_bytes);
   return report;
 }
 

@@ -58,12 +58,14 @@ inline const ThreadSpec& thread_spec(ThreadRole role) { return kThreadTable[stat
 RealtimeReport lock_and_prefault_memory(std::size_t stack_prefault_bytes, std::size_t heap_prefault_bytes);
 
 // Applies spec's scheduling (SCHED_FIFO priority or the normal scheduler), CPU affinity
-// and name to the calling thread, and prefaults stack_prefault_bytes of its stack.
+// and name to the calling thread, and prefaults stack_prefault_bytes of its stack (at
+// most what the thread's stack has left, less 32 KiB).
 RealtimeReport apply_thread_spec_to_current_thread(const ThreadSpec& spec, std::size_t stack_prefault_bytes);
 
 // A thread started from a table row: a stack of spec.stack_bytes (at least 64 KiB),
-// then spec applied inside the new thread, all but 32 KiB of the stack prefaulted (the
-// rest is left to glibc's thread-local storage), then body runs. start() returns once the settings are
+// then spec applied inside the new thread, its stack prefaulted down to 32 KiB above
+// the end of the mapping (glibc's thread-local storage lives in the same mapping),
+// then body runs. start() returns once the settings are
 // applied, so report() is complete by then. Joins on destruction if still joinable.
 class RealtimeThread {
  public:
