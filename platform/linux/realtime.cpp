@@ -174,6 +174,16 @@ RealtimeReport lock_and_prefault_memory(std::size_t stack_prefault_bytes, std::s
   return report;
 }
 
+void prefault_buffer(void* data, std::size_t bytes) noexcept {
+  if (data == nullptr || bytes == 0) return;
+  const long page = sysconf(_SC_PAGESIZE);
+  const std::size_t step = page > 0 ? static_cast<std::size_t>(page) : 4096;
+  auto* bytes_of = static_cast<volatile unsigned char*>(data);
+  // One byte per page, plus the last byte (the buffer need not start on a page).
+  for (std::size_t i = 0; i < bytes; i += step) bytes_of[i] = bytes_of[i];
+  bytes_of[bytes - 1] = bytes_of[bytes - 1];
+}
+
 RealtimeReport apply_thread_spec_to_current_thread(const ThreadSpec& spec, std::size_t stack_prefault_bytes) {
   RealtimeReport report;
   apply_name(spec, report);

@@ -57,6 +57,12 @@ inline const ThreadSpec& thread_spec(ThreadRole role) { return kThreadTable[stat
 // lock (the sanitizer's shadow memory is terabytes of reserved address space) and says so.
 RealtimeReport lock_and_prefault_memory(std::size_t stack_prefault_bytes, std::size_t heap_prefault_bytes);
 
+// Touches every page of a buffer the caller allocated at load time (frame rings,
+// tables), reading and writing back each page's first byte, so its contents stay as
+// they are while the pages become resident (and locked, after mlockall MCL_FUTURE or
+// MCL_CURRENT). Call after lock_and_prefault_memory; not from the frame path.
+void prefault_buffer(void* data, std::size_t bytes) noexcept;
+
 // Applies spec's scheduling (SCHED_FIFO priority or the normal scheduler), CPU affinity
 // and name to the calling thread, and prefaults stack_prefault_bytes of its stack (at
 // most what the thread's stack has left, less 32 KiB).

@@ -6,9 +6,11 @@
 #include <cstdlib>
 #include <set>
 #include <string>
+#include <vector>
 
 #include <pthread.h>
 #include <sched.h>
+#include <sys/mman.h>
 #include <sys/resource.h>
 #include <unistd.h>
 
@@ -59,6 +61,30 @@ TEST(RealtimeSetup, LocksAndPrefaultsMemoryAsRoot) {
     EXPECT_TRUE(contains(report, "mlockall")) << report.summary();
   }
 #endif
+}
+
+TEST(RealtimeSetup, PrefaultingABufferMakesItResidentAndKeepsItsContents) {
+  const long page = sysconf(_SC_PAGESIZE);
+  const std::size_t bytes = 64 * static_cast<std::size_t>(page);
+  // Fresh anonymous pages are not resident until touched, unless an earlier test in this
+  // process locked future mappings.
+  munlockall();
+  void* mapping = mmap(nullptr, bytes, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+  ASSERT_NE(mapping, MAP_FAILED);
+  std::vector<unsigned char> resident(64);
+  ASSERT_EQ(mincore(mapping, bytes, resident.data()), 0);
+  std::size_t before = 0;
+  for (unsigned char r : resident) before += r & 1u;
+  static_cast<unsigned char*>(mapping)[5] = 42;
+  prefault_buffer(mapping, bytes);
+  ASSERT_EQ(mincore(mapping, bytes, resident.data()), 0);
+  std::size_t after = 0;
+  for (unsigned char r : resident) after += r & 1u;
+  EXPECT_LE(before, 1u);
+  EXPECT_EQ(after, 64u);
+  EXPECT_EQ(static_cast<unsigned char*>(mapping)[5], 42);
+  munmap(mapping, bytes);
+  prefault_buffer(nullptr, 10);  // harmless
 }
 
 TEST(RealtimeThread, AppliesATableRowToTheNewThread) {
