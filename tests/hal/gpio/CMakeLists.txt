@@ -29,4 +29,4 @@ target_link_libraries(hal_gpio_umockdev_tests PRIVATE kata::hal_gpio kata::hal_s
 # gtest_discover_tests starts the binary (to list and to run each test) through the
 # target's emulator: here the preload wrapper.
 set_target_properties(hal_gpio_umockdev_tests PROPERTIES CROSSCOMPILING_EMULATOR "${UMOCKDEV_WRAPPER}")
-gtest_discover_tests(hal_gpio_umockdev_tests PROPERTIES LABELS "unit;umockdev" DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(hal_gpio_umockdev_tests PROPERTIES LABELS "unit;umockdev" TIMEOUT 60 DISCOVERY_TIMEOUT 60)

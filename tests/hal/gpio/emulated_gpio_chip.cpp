@@ -331,9 +331,21 @@ EmulatedGpioChip::~EmulatedGpioChip() {
       if (!handle.given_out && handle.fd >= 0) ::close(handle.fd);
     }
   }
-  if (s.loop != nullptr) {
-    g_main_loop_quit(s.loop);
-    if (s.worker.joinable()) s.worker.join();
+  if (s.worker.joinable()) {
+    // Quit from inside the loop: an idle source runs only once g_main_loop_run does,
+    // whereas a g_main_loop_quit that comes before the worker has started the loop
+    // (a short test on a loaded machine) is lost and the join would wait forever.
+    GSource* quit = g_idle_source_new();
+    g_source_set_callback(
+        quit,
+        [](gpointer loop) -> gboolean {
+          g_main_loop_quit(static_cast<GMainLoop*>(loop));
+          return G_SOURCE_REMOVE;
+        },
+        s.loop, nullptr);
+    g_source_attach(quit, s.context);
+    g_source_unref(quit);
+    s.worker.join();
   }
   if (s.testbed != nullptr) g_object_unref(s.testbed);
   if (s.handler != nullptr) g_object_unref(s.handler);
