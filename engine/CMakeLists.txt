@@ -32,6 +32,8 @@ add_library(kata_engine
   runtime/smoothed_matcher.cpp
   runtime/recogniser.cpp
   runtime/recognition_metrics.cpp
+  loop/latency_histogram.cpp
+  loop/periodic_timer.cpp
 )
 add_library(kata::engine ALIAS kata_engine)
 target_include_directories(kata_engine PUBLIC $<BUILD_INTERFACE:${KATA_SOURCE_ROOT}>)
