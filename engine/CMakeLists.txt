@@ -26,6 +26,12 @@ add_library(kata_engine
   method/training.cpp
   method/evaluation.cpp
   method/alignment.cpp
+  protocol/crc32.cpp
+  protocol/pose_packet.cpp
+  protocol/marker_datagram.cpp
+  protocol/cobs.cpp
+  protocol/pose_stream.cpp
+  protocol/link_log.cpp
 )
 add_library(kata::engine ALIAS kata_engine)
 target_include_directories(kata_engine PUBLIC $<BUILD_INTERFACE:${KATA_SOURCE_ROOT}>)

@@ -1,0 +1,9 @@
+# Wire formats of the pose link and the marker datagram, COBS framing, the stream decoder.
+add_executable(protocol_tests
+  pose_packet_test.cpp
+  marker_datagram_test.cpp
+  cobs_test.cpp
+  pose_stream_test.cpp
+)
+target_link_libraries(protocol_tests PRIVATE kata::engine GTest::gtest_main kata_warnings)
+gtest_discover_tests(protocol_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
