@@ -5,6 +5,8 @@
 #  - With -DKATA_FUZZ=ON and clang (preset `fuzz`): fuzz_<parser>, a libFuzzer binary
 #    for long runs (tools/fuzz.sh; see docs/fuzzing.md). Not part of the test command.
 set(KATA_FUZZ_TARGETS c3d asf amc bvh trc tables)
+# The wire formats of the pose link and the marker datagram, and the serial framing.
+list(APPEND KATA_FUZZ_TARGETS pose_packet marker_datagram cobs_stream)
 # Libraries a target needs beyond the engine: fuzz_tables reseals its inputs' CRC.
 set(KATA_FUZZ_LIBRARIES_tables ZLIB::ZLIB)
 
