@@ -1,0 +1,38 @@
+#pragma once
+// Network endpoints of the command line's specs ("HOST:PORT", "[ADDR:]PORT"), parsed
+// and resolved before the loop starts. Errors are std::invalid_argument (a malformed
+// spec) or std::runtime_error (a name that does not resolve), each naming the spec.
+#include <cstdint>
+#include <string>
+#include <string_view>
+
+#include <sys/socket.h>
+
+namespace kata::net {
+
+struct HostPort {
+  std::string host;   // name, IPv4 dotted quad or IPv6 literal (without brackets); "" = any
+  std::uint16_t port = 0;
+};
+
+// "HOST:PORT", "[IPV6]:PORT". A port is 1..65535 (the sink needs a real one).
+HostPort parse_host_port(std::string_view spec);
+// "PORT" or "ADDR:PORT" / "[IPV6]:PORT"; port 0 asks the system for a free one (tests).
+HostPort parse_bind_spec(std::string_view spec);
+
+struct ResolvedAddress {
+  sockaddr_storage address{};
+  socklen_t length = 0;
+  int family = 0;        // AF_INET or AF_INET6
+};
+
+// Resolves for UDP; an empty host with `passive` is IPv4 any (0.0.0.0).
+ResolvedAddress resolve_udp(const HostPort& endpoint, bool passive);
+
+// "1.2.3.4:5" / "[::1]:5" for logs, into a caller buffer (always terminated).
+void format_address(const sockaddr_storage& address, char* out, std::size_t size) noexcept;
+
+// The description of an errno value ("Connection refused"); never null, thread-safe.
+const char* error_text(int error) noexcept;
+
+}  // namespace kata::net

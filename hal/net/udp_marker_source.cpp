@@ -1,0 +1,191 @@
+#include "hal/net/udp_marker_source.hpp"
+
+#include <netinet/in.h>
+#include <poll.h>
+#include <sys/socket.h>
+#include <time.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <stdexcept>
+
+namespace kata::net {
+namespace {
+
+std::int64_t monotonic_ns() noexcept {
+  timespec now{};
+  clock_gettime(CLOCK_MONOTONIC, &now);
+  return static_cast<std::int64_t>(now.tv_sec) * 1'000'000'000 + now.tv_nsec;
+}
+
+MarkerInputFault fault_of(MarkerDecodeError error) noexcept {
+  switch (error) {
+    case MarkerDecodeError::kShort: return MarkerInputFault::kShort;
+    case MarkerDecodeError::kBadMagic: return MarkerInputFault::kBadMagic;
+    case MarkerDecodeError::kBadVersion: return MarkerInputFault::kBadVersion;
+    case MarkerDecodeError::kBadCrc: return MarkerInputFault::kBadCrc;
+    case MarkerDecodeError::kBadCount:
+    case MarkerDecodeError::kNone: break;
+  }
+  return MarkerInputFault::kBadCount;
+}
+
+void bump(std::atomic<std::uint64_t>& counter, std::uint64_t by) noexcept {
+  counter.store(counter.load(std::memory_order_relaxed) + by, std::memory_order_relaxed);
+}
+
+}  // namespace
+
+const char* describe(MarkerInputFault fault) noexcept {
+  switch (fault) {
+    case MarkerInputFault::kShort: return describe(MarkerDecodeError::kShort);
+    case MarkerInputFault::kBadMagic: return describe(MarkerDecodeError::kBadMagic);
+    case MarkerInputFault::kBadVersion: return describe(MarkerDecodeError::kBadVersion);
+    case MarkerInputFault::kBadCount: return describe(MarkerDecodeError::kBadCount);
+    case MarkerInputFault::kBadCrc: return describe(MarkerDecodeError::kBadCrc);
+    case MarkerInputFault::kLayoutMismatch: return "marker count differs from the layout's";
+    case MarkerInputFault::kImplausibleMarker: return "infinite or out-of-range coordinate (marker made invalid)";
+    case MarkerInputFault::kReceiveError: return "receive error";
+  }
+  return "unknown fault";
+}
+
+UdpMarkerSource::UdpMarkerSource(const HostPort& bind_to, MarkerLayout layout, Clock& clock, LinkLogFn log)
+    : layout_(std::move(layout)), clock_(clock), log_(log) {
+  if (layout_.count() > kMaxMarkers) {
+    throw std::invalid_argument("udp marker source: the layout has " + std::to_string(layout_.count()) +
+                                " markers, more than the " + std::to_string(kMaxMarkers) + " a frame holds");
+  }
+  const ResolvedAddress address = resolve_udp(bind_to, true);
+  fd_ = ::socket(address.family, SOCK_DGRAM | SOCK_CLOEXEC | SOCK_NONBLOCK, 0);
+  if (fd_ < 0) throw std::runtime_error(std::string("udp marker source: socket: ") + std::strerror(errno));
+  if (::bind(fd_, reinterpret_cast<const sockaddr*>(&address.address), address.length) != 0) {
+    const int error = errno;
+    ::close(fd_);
+    char text[64];
+    format_address(address.address, text, sizeof text);
+    throw std::runtime_error(std::string("udp marker source: cannot bind ") + text + ": " + std::strerror(error));
+  }
+  sockaddr_storage bound{};
+  socklen_t length = sizeof bound;
+  ::getsockname(fd_, reinterpret_cast<sockaddr*>(&bound), &length);
+  format_address(bound, bound_text_, sizeof bound_text_);
+  bound_port_ = ntohs(bound.ss_family == AF_INET6 ? reinterpret_cast<const sockaddr_in6*>(&bound)->sin6_port
+                                                   : reinterpret_cast<const sockaddr_in*>(&bound)->sin_port);
+}
+
+UdpMarkerSource::~UdpMarkerSource() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
+SourceStatus UdpMarkerSource::next_frame(Frame& out, std::int64_t timeout_ns) noexcept {
+  const std::int64_t deadline = monotonic_ns() + (timeout_ns > 0 ? timeout_ns : 0);
+  for (;;) {
+    sockaddr_storage sender{};
+    socklen_t sender_length = sizeof sender;
+    // MSG_TRUNC: the return value is the datagram's real length, even when it is longer
+    // than the buffer, so an oversized datagram is recognised rather than cut.
+    const ssize_t received = ::recvfrom(fd_, buffer_.data(), buffer_.size(), MSG_DONTWAIT | MSG_TRUNC,
+                                        reinterpret_cast<sockaddr*>(&sender), &sender_length);
+    if (received >= 0) {
+      if (accept_datagram(static_cast<std::size_t>(received), sender, out)) return SourceStatus::kFrame;
+      continue;  // a bad datagram: try the next one within the same timeout
+    }
+    if (errno == EINTR) continue;
+    if (errno != EAGAIN && errno != EWOULDBLOCK) {
+      count_fault(MarkerInputFault::kReceiveError, 1, std::strerror(errno));
+      // Errors such as ECONNREFUSED are reported once and cleared; wait out the timeout
+      // rather than spin on a persistent one.
+    }
+    const std::int64_t remaining = deadline - monotonic_ns();
+    if (remaining <= 0) return SourceStatus::kTimeout;
+    pollfd wait{fd_, POLLIN, 0};
+    const timespec limit{static_cast<time_t>(remaining / 1'000'000'000), static_cast<long>(remaining % 1'000'000'000)};
+    const int ready = ::ppoll(&wait, 1, &limit, nullptr);
+    if (ready < 0 && errno != EINTR) {
+      count_fault(MarkerInputFault::kReceiveError, 1, std::strerror(errno));
+      return SourceStatus::kTimeout;
+    }
+  }
+}
+
+bool UdpMarkerSource::accept_datagram(std::size_t size, const sockaddr_storage& sender, Frame& out) noexcept {
+  const std::int64_t arrival_ns = clock_.now_ns();
+  char where[160] = "";
+  char from[64] = "";
+  const auto detail = [&](std::size_t bytes) {
+    format_address(sender, from, sizeof from);
+    std::snprintf(where, sizeof where, "%zu-byte datagram from %s", bytes, from);
+    return where;
+  };
+  if (size > kMarkerDatagramMaxBytes) {
+    if (!logged_[static_cast<std::size_t>(MarkerInputFault::kBadCount)]) detail(size);
+    count_fault(MarkerInputFault::kBadCount, 1, where);
+    return false;
+  }
+  MarkerDatagramInfo info;
+  const MarkerDecodeError error = decode_marker_datagram({buffer_.data(), size}, scratch_, info);
+  if (error != MarkerDecodeError::kNone) {
+    const MarkerInputFault fault = fault_of(error);
+    if (!logged_[static_cast<std::size_t>(fault)]) detail(size);
+    count_fault(fault, 1, where);
+    return false;
+  }
+  if (scratch_.marker_count != layout_.count()) {
+    if (!logged_[static_cast<std::size_t>(MarkerInputFault::kLayoutMismatch)]) {
+      format_address(sender, from, sizeof from);
+      std::snprintf(where, sizeof where, "%u markers from %s, layout has %zu", scratch_.marker_count, from,
+                    layout_.count());
+    }
+    count_fault(MarkerInputFault::kLayoutMismatch, 1, where);
+    return false;
+  }
+  if (info.implausible > 0) {
+    if (!logged_[static_cast<std::size_t>(MarkerInputFault::kImplausibleMarker)]) detail(size);
+    count_fault(MarkerInputFault::kImplausibleMarker, info.implausible, where);
+  }
+  if (info.occluded > 0) bump(occluded_, info.occluded);
+
+  // Widen the 32-bit sequence: the signed step from the last one, so a wrap (or a late
+  // datagram) moves the 64-bit sequence by the right amount.
+  const std::uint32_t step = info.sequence - static_cast<std::uint32_t>(last_sequence_);
+  last_sequence_ = seen_any_ ? last_sequence_ + static_cast<std::uint64_t>(static_cast<std::int64_t>(static_cast<std::int32_t>(step)))
+                             : info.sequence;
+  seen_any_ = true;
+  scratch_.sequence = last_sequence_;
+  scratch_.capture_time_ns = arrival_ns;
+  out = scratch_;
+  bump(frames_, 1);
+  return true;
+}
+
+void UdpMarkerSource::count_fault(MarkerInputFault fault, std::uint64_t occurrences, const char* detail) noexcept {
+  const auto kind = static_cast<std::size_t>(fault);
+  bump(faults_[kind], occurrences);
+  if (log_ == nullptr || logged_[kind]) return;
+  logged_[kind] = true;
+  char line[384];
+  std::snprintf(line, sizeof line, "udp marker source on %s: %s (%s); further ones counted, not logged", bound_text_,
+                describe(fault), detail);
+  log_(line);
+}
+
+SourceCounters UdpMarkerSource::counters() const noexcept {
+  SourceCounters c;
+  c.frames = frames_.load(std::memory_order_relaxed);
+  for (std::size_t kind = 0; kind < kMarkerInputFaultKinds; ++kind) {
+    const auto fault = static_cast<MarkerInputFault>(kind);
+    if (fault == MarkerInputFault::kImplausibleMarker || fault == MarkerInputFault::kReceiveError) continue;
+    c.bad_input += faults_[kind].load(std::memory_order_relaxed);
+  }
+  c.disconnects = 0;  // a bound socket has no link to lose
+  return c;
+}
+
+std::uint64_t UdpMarkerSource::fault_count(MarkerInputFault fault) const noexcept {
+  return faults_[static_cast<std::size_t>(fault)].load(std::memory_order_relaxed);
+}
+
+}  // namespace kata::net
