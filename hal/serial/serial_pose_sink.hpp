@@ -1,0 +1,100 @@
+#pragma once
+// PoseSink over a serial device (docs/protocol.md): termios raw mode (cfmakeraw, no flow
+// control, modem lines ignored), a configurable baud rate, each packet COBS-encoded and
+// ended by 0x00, written non-blocking from the output thread.
+// Faults are counted and logged once per kind:
+//  - the output buffer is full (EAGAIN): the packet is dropped;
+//  - a write went out partly: the packet is lost and the next frame starts with an
+//    extra 0x00, so the receiver discards the torn frame and stays in sync;
+//  - the device vanished (EIO, ENXIO, ENODEV, EBADF, EPIPE: unplugged, hung up): the
+//    sink closes it and tries to reopen it at most every reopen_interval_ns (of the
+//    injected clock), from send(), with a non-blocking open: the caller never waits.
+// counters() and faults() may be read from any thread.
+#include <array>
+#include <atomic>
+#include <bitset>
+#include <cstdint>
+#include <span>
+#include <string>
+#include <string_view>
+
+#include "engine/ports/clock.hpp"
+#include "engine/ports/pose_sink.hpp"
+#include "engine/protocol/cobs.hpp"
+#include "engine/protocol/link_log.hpp"
+
+namespace kata::serial {
+
+struct SerialSpec {
+  std::string device;
+  int baud = 115200;
+};
+
+// "DEVICE" or "DEVICE@BAUD" (the command line's serial:DEVICE[@BAUD]); the baud rate
+// must be supported (below). Throws std::invalid_argument naming the spec.
+SerialSpec parse_serial_spec(std::string_view spec);
+
+// The rates the sink accepts: 9600 19200 38400 57600 115200 230400 460800 500000 576000
+// 921600 1000000 1500000 2000000 3000000 4000000. False for any other.
+bool is_supported_baud(int baud) noexcept;
+// "9600, 19200, ..." for error messages.
+std::string supported_bauds_text();
+
+struct SerialSinkOptions {
+  std::string device;                          // e.g. /dev/ttyUSB0, /dev/serial/by-id/...
+  int baud = 115200;
+  std::int64_t reopen_interval_ns = 500'000'000;
+};
+
+// Faults by kind, beyond SinkCounters; monotonically increasing.
+struct SerialSinkFaults {
+  std::uint64_t busy = 0;             // output buffer full: packet dropped
+  std::uint64_t torn = 0;             // partial writes
+  std::uint64_t vanished = 0;         // the device went away (each time)
+  std::uint64_t reopen_failures = 0;  // reopen attempts that failed
+  std::uint64_t other = 0;            // any other write error, or a packet too large to frame
+};
+
+class SerialPoseSink final : public PoseSink {
+ public:
+  // Largest packet send() frames (a pose packet is 48 bytes).
+  static constexpr std::size_t kMaxPacketBytes = 254;
+
+  // Opens and configures the device; throws std::invalid_argument (unsupported baud) or
+  // std::runtime_error (cannot open, not a terminal, termios refused), naming the device.
+  SerialPoseSink(SerialSinkOptions options, Clock& clock, LinkLogFn log = log_link_to_stderr);
+  ~SerialPoseSink() override;
+  SerialPoseSink(const SerialPoseSink&) = delete;
+  SerialPoseSink& operator=(const SerialPoseSink&) = delete;
+
+  bool send(std::span<const std::uint8_t> packet) noexcept override;
+  SinkCounters counters() const noexcept override;
+  SerialSinkFaults faults() const noexcept;
+  // True while the device is open (false between a vanish and a successful reopen).
+  bool connected() const noexcept { return connected_.load(std::memory_order_relaxed); }
+
+ private:
+  enum class Fault : std::uint8_t { kBusy, kTorn, kVanished, kReopenFailed, kReopened, kOther, kTooLarge };
+  // Opens and configures; returns -1 (and sets error_) on failure. No exceptions.
+  int open_device() noexcept;
+  void lose_device(int error) noexcept;
+  void note(Fault fault, int error) noexcept;
+
+  SerialSinkOptions options_;
+  Clock& clock_;
+  LinkLogFn log_;
+  unsigned speed_ = 0;                 // termios speed_t
+  int fd_ = -1;
+  int error_ = 0;                      // errno of the last failed open_device step
+  const char* failed_step_ = "";
+  std::int64_t next_reopen_ns_ = 0;
+  bool resync_needed_ = false;
+  // A leading resync delimiter + the encoding + the trailing delimiter.
+  std::array<std::uint8_t, 1 + cobs_max_encoded_size(kMaxPacketBytes) + 1> frame_{};
+  std::bitset<8> logged_;              // output thread only
+  std::atomic<bool> connected_{false};
+  std::atomic<std::uint64_t> packets_{0}, failures_{0}, reopens_{0};
+  std::atomic<std::uint64_t> busy_{0}, torn_{0}, vanished_{0}, reopen_failures_{0}, other_{0};
+};
+
+}  // namespace kata::serial
