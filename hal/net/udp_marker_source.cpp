@@ -91,7 +91,10 @@ SourceStatus UdpMarkerSource::next_frame(Frame& out, std::int64_t timeout_ns) no
                                         reinterpret_cast<sockaddr*>(&sender), &sender_length);
     if (received >= 0) {
       if (accept_datagram(static_cast<std::size_t>(received), sender, out)) return SourceStatus::kFrame;
-      continue;  // a bad datagram: try the next one within the same timeout
+      // A bad datagram: try the next one, but a flood of them must not hold the caller
+      // past its timeout.
+      if (monotonic_ns() >= deadline) return SourceStatus::kTimeout;
+      continue;
     }
     if (errno == EINTR) continue;
     if (errno != EAGAIN && errno != EWOULDBLOCK) {

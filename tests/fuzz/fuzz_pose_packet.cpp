@@ -34,10 +34,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     decode_and_check(bytes);
     kata::PoseStreamDecoder decoder;
     kata::PosePacket packet;
-    decoder.decode_datagram(bytes, packet);
+    const bool datagram_ok = decoder.decode_datagram(bytes, packet) == kata::PoseDecodeError::kNone;
     std::uint64_t yielded = 0;
     decoder.feed_stream(bytes, [&](const kata::PosePacket&) { ++yielded; });
-    if (yielded + 1 < decoder.counters().packets) std::abort();
+    if (decoder.counters().packets != yielded + (datagram_ok ? 1 : 0)) std::abort();
     if (bytes.size() == kata::kPosePacketBytes) {
       std::array<std::uint8_t, kata::kPosePacketBytes> sealed{};
       std::copy(bytes.begin(), bytes.end(), sealed.begin());

@@ -4,6 +4,7 @@ add_executable(protocol_tests
   marker_datagram_test.cpp
   cobs_test.cpp
   pose_stream_test.cpp
+  no_allocation_test.cpp
 )
 target_link_libraries(protocol_tests PRIVATE kata::engine GTest::gtest_main kata_warnings)
 gtest_discover_tests(protocol_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)

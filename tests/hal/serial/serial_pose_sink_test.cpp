@@ -28,6 +28,7 @@
 #include "engine/protocol/cobs.hpp"
 #include "engine/protocol/pose_packet.hpp"
 #include "engine/protocol/pose_stream.hpp"
+#include "tests/engine/protocol/counting_new.hpp"
 #include "tests/hal/net/manual_clock.hpp"
 
 namespace kata::serial {
@@ -285,6 +286,38 @@ TEST(SerialPoseSink, AHangupIsAVanishAndTheSameDeviceReopens) {
   EXPECT_EQ(sink.counters().reopens, 1u);
   read_packets(pty, decoder, 1, collect);
   EXPECT_EQ(seen, (std::vector<std::uint32_t>{0, 3}));
+}
+
+std::uint64_t g_counted_lines = 0;
+void count_line(const char*) noexcept { ++g_counted_lines; }
+
+TEST(SerialPoseSink, SendingNeverAllocatesNotEvenWhileTheDeviceIsGone) {
+  auto pty = std::make_unique<Pty>();
+  test::ManualClock clock(0);
+  SerialPoseSink sink({pty->path(), 115200, 50'000'000}, clock, count_line);
+  std::vector<std::array<std::uint8_t, kPosePacketBytes>> packets;
+  for (std::uint32_t s = 0; s < 1000; ++s) packets.push_back(bytes_of(awkward_packet(s)));
+  PoseStreamDecoder decoder;
+  std::uint64_t allocations = 0;
+  for (std::uint32_t s = 0; s < 500; ++s) {
+    const std::uint64_t before = test::heap_allocations();
+    const bool sent = sink.send(packets[s]);
+    allocations += test::heap_allocations() - before;
+    ASSERT_TRUE(sent);
+    read_packets(*pty, decoder, 1, [](const PosePacket&) {});
+  }
+  pty->close();  // vanish, failed reopens, logging: all inside send()
+  for (std::uint32_t s = 500; s < 1000; ++s) {
+    clock.advance(10'000'000);
+    const std::uint64_t before = test::heap_allocations();
+    sink.send(packets[s]);
+    allocations += test::heap_allocations() - before;
+  }
+  EXPECT_EQ(allocations, 0u);
+  EXPECT_EQ(sink.counters().packets, 500u);
+  EXPECT_EQ(sink.counters().failures, 500u);
+  EXPECT_GE(sink.faults().reopen_failures, 90u);
+  EXPECT_EQ(g_counted_lines, 2u) << "vanished, reopen failed: once each";
 }
 
 TEST(SerialPoseSink, RefusesUnsupportedBaudsAndMissingDevicesClearly) {

@@ -1,0 +1,54 @@
+// The codecs run on the frame path: encoding, decoding and stream reading must not
+// touch the heap.
+#include <array>
+#include <cstdint>
+
+#include <memory>
+
+#include <gtest/gtest.h>
+
+#include "engine/protocol/cobs.hpp"
+#include "engine/protocol/marker_datagram.hpp"
+#include "engine/protocol/pose_packet.hpp"
+#include "engine/protocol/pose_stream.hpp"
+#include "tests/engine/protocol/counting_new.hpp"
+
+namespace kata {
+namespace {
+
+TEST(ProtocolNoAllocation, EncodeDecodeAndStreamReadingNeverAllocate) {
+  // Everything the calls below use is made before counting starts.
+  PosePacket packet;
+  std::array<std::uint8_t, kPosePacketBytes> bytes{};
+  std::array<std::uint8_t, 64> framed{};
+  Frame frame;
+  frame.marker_count = 30;
+  for (std::size_t i = 0; i < 30; ++i) frame.set_marker(i, Vec3f(1.0f * i, 2.0f, 3.0f));
+  std::array<std::uint8_t, kMarkerDatagramMaxBytes> datagram{};
+  MarkerDatagramInfo info;
+  Frame decoded;
+  auto decoder = std::make_unique<PoseStreamDecoder>();
+  std::uint64_t yielded = 0;
+
+  const std::uint64_t before = test::heap_allocations();
+  for (std::uint32_t s = 0; s < 1000; ++s) {
+    packet.sequence = s;
+    encode_pose_packet(packet, bytes);
+    PosePacket out;
+    if (decode_pose_packet(bytes, out) != PoseDecodeError::kNone) ADD_FAILURE();
+    const std::size_t n = cobs_encode(bytes, framed);
+    framed[n] = kCobsDelimiter;
+    decoder->feed_stream(std::span(framed).first(n + 1), [&](const PosePacket&) { ++yielded; });
+    const std::size_t size = encode_marker_datagram(frame, 0, s, s, datagram);
+    if (decode_marker_datagram(std::span(datagram).first(size), decoded, info) != MarkerDecodeError::kNone) {
+      ADD_FAILURE();
+    }
+  }
+  const std::uint64_t allocations = test::heap_allocations() - before;
+  EXPECT_EQ(allocations, 0u);
+  EXPECT_EQ(yielded, 1000u);
+  EXPECT_EQ(decoder->counters().missing, 0u);
+}
+
+}  // namespace
+}  // namespace kata
