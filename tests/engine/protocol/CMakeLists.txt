@@ -5,6 +5,7 @@ add_executable(protocol_tests
   cobs_test.cpp
   pose_stream_test.cpp
   no_allocation_test.cpp
+  counting_new.cpp
 )
 target_link_libraries(protocol_tests PRIVATE kata::engine GTest::gtest_main kata_warnings)
 gtest_discover_tests(protocol_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)

@@ -4,6 +4,7 @@ add_executable(hal_net_tests
   udp_marker_source_test.cpp
   endpoint_test.cpp
   no_allocation_test.cpp
+  ${KATA_SOURCE_ROOT}/tests/engine/protocol/counting_new.cpp
 )
 target_link_libraries(hal_net_tests PRIVATE kata::hal_net GTest::gtest_main kata_warnings)
 gtest_discover_tests(hal_net_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
