@@ -34,6 +34,12 @@ add_library(kata_engine
   runtime/recognition_metrics.cpp
   loop/latency_histogram.cpp
   loop/periodic_timer.cpp
+  protocol/crc32.cpp
+  protocol/pose_packet.cpp
+  protocol/marker_datagram.cpp
+  protocol/cobs.cpp
+  protocol/pose_stream.cpp
+  protocol/link_log.cpp
 )
 add_library(kata::engine ALIAS kata_engine)
 target_include_directories(kata_engine PUBLIC $<BUILD_INTERFACE:${KATA_SOURCE_ROOT}>)

@@ -9,6 +9,8 @@ set(KATA_FUZZ_TARGETS c3d asf amc bvh trc tables)
 if(TARGET kata_hal_reactor_codec)
   list(APPEND KATA_FUZZ_TARGETS reactor)
 endif()
+# The wire formats of the pose link and the marker datagram, and the serial framing.
+list(APPEND KATA_FUZZ_TARGETS pose_packet marker_datagram cobs_stream)
 # Libraries a target needs beyond the engine: fuzz_tables reseals its inputs' CRC.
 set(KATA_FUZZ_LIBRARIES_tables ZLIB::ZLIB)
 set(KATA_FUZZ_LIBRARIES_reactor kata_hal_reactor_codec)
