@@ -26,6 +26,8 @@ add_library(kata_engine
   method/training.cpp
   method/evaluation.cpp
   method/alignment.cpp
+  runtime/retriever.cpp
+  runtime/frame_step.cpp
 )
 add_library(kata::engine ALIAS kata_engine)
 target_include_directories(kata_engine PUBLIC $<BUILD_INTERFACE:${KATA_SOURCE_ROOT}>)

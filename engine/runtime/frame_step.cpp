@@ -1,0 +1,133 @@
+#include "engine/runtime/frame_step.hpp"
+
+#include <array>
+#include <cmath>
+#include <span>
+#include <stdexcept>
+#include <string>
+
+#include "engine/method/user_coordinates.hpp"
+
+namespace kata {
+
+struct FrameStep::State {
+  const Tables& tables;
+  std::unique_ptr<Recogniser> recogniser;
+  std::unique_ptr<Retriever> retriever;
+  double scale = 1.0;
+  std::array<double, 3 * kMaxMarkers> coordinates{};
+  // What was shown last: a frame without usable input or without a usable estimate
+  // holds it (without kPoseValid), so the display has something to keep showing.
+  PoseOutput last;
+  // The motion recognised at the last frame that had input (kNoMotion before any):
+  // kPoseSwitched marks a change of it.
+  std::uint16_t recognised_motion = kNoMotion;
+
+  State(const Tables& t, const FrameStepParams& params)
+      : tables(t), recogniser(make_recogniser(t, params.recogniser)), retriever(make_retriever(t, params.retriever)) {}
+};
+
+FrameStep::FrameStep(const Tables& tables, const FrameStepParams& params) {
+  if (tables.user_markers.empty() || tables.user_markers.size() > kMaxMarkers) {
+    throw std::invalid_argument("frame step: the tables have " + std::to_string(tables.user_markers.size()) +
+                                " user markers; 1.." + std::to_string(kMaxMarkers) + " are supported");
+  }
+  state_ = std::make_unique<State>(tables, params);
+}
+
+FrameStep::~FrameStep() = default;
+
+void FrameStep::set_coordinate_scale(double scale) noexcept {
+  // A scale that is not a positive finite number would turn every coordinate into
+  // garbage: keep the previous one (calibration reports its own errors).
+  if (std::isfinite(scale) && scale > 0.0) state_->scale = scale;
+}
+
+void FrameStep::reset() noexcept {
+  state_->recogniser->reset();
+  state_->retriever->reset();
+  state_->last = PoseOutput{};
+  state_->recognised_motion = kNoMotion;
+}
+
+PoseOutput FrameStep::step(const Frame& frame) noexcept {
+  State& s = *state_;
+  const Tables& tables = s.tables;
+  // Until proven otherwise this period holds the last output, flagged as having no input.
+  PoseOutput out = s.last;
+  out.flags = kPoseNoInput;
+  out.capture_time_ns = frame.capture_time_ns;
+  out.input_sequence = frame.sequence;
+
+  const std::size_t markers = tables.user_markers.size();
+  if (frame.marker_count != markers) return out;
+
+  const std::span<double> coordinates(s.coordinates.data(), 3 * markers);
+  root_relative_coordinates(frame, tables.user_root_markers, s.scale, coordinates);
+  bool any_valid = false;
+  for (std::size_t m = 0; m < markers && !any_valid; ++m) any_valid = std::isfinite(coordinates[3 * m]);
+  // Every marker invalid, or no root marker to measure from: nothing to recognise or
+  // estimate, and the recognisers' contract keeps their decision unchanged.
+  if (!any_valid) return out;
+
+  const Recognition recognition = s.recogniser->step(coordinates);
+  if (!recognition.valid) {
+    // The recogniser has not decided yet (e.g. One Pass DP within its lag): input, no answer.
+    out.flags = 0;
+    return out;
+  }
+  const std::uint16_t motion = recognition.primitive.motion;
+  const std::uint16_t primitive_index = recognition.primitive.primitive;
+  const PrimitiveTable& primitive = tables.motions[motion].primitives[primitive_index];
+  std::uint8_t flags = 0;
+  if (s.recognised_motion != kNoMotion && s.recognised_motion != motion) flags |= kPoseSwitched;
+  s.recognised_motion = motion;
+
+  // The regression of exactly the selected variables that are visible.
+  const std::size_t variables = primitive.variables.size();
+  unsigned mask = 0;
+  for (std::size_t i = 0; i < variables; ++i) {
+    const VariableRef v = primitive.variables[i];
+    if (std::isfinite(coordinates[3 * v.marker + v.axis])) mask |= 1u << i;
+  }
+  const unsigned all = (1u << variables) - 1u;
+  if (mask != all) flags |= kPoseDegraded;
+
+  out.motion = motion;
+  out.primitive = primitive_index;
+  if (mask == 0) {
+    // No selected variable visible: no estimate. Hold the frame shown before when it
+    // belongs to this primitive, else show the primitive's first frame; not valid.
+    if (s.last.motion != motion || s.last.primitive != primitive_index) {
+      out.actor_frame = primitive.actor_start;
+      out.estimate = primitive.objective.front();
+      out.score = 0.0f;
+    }
+    out.flags = flags;
+    s.last = out;
+    return out;
+  }
+  const SubsetRegression& regression = primitive.subsets[mask - 1];
+  double y = regression.intercept;
+  for (std::size_t i = 0; i < variables; ++i) {
+    if ((mask & (1u << i)) == 0) continue;
+    const VariableRef v = primitive.variables[i];
+    y += regression.coefficient[i] * coordinates[3 * v.marker + v.axis];
+  }
+  if (!std::isfinite(y)) {
+    // Only a coordinate of absurd magnitude can get here (the frame caps them at
+    // kMaxCoordinateMm); treat it as no estimate rather than retrieve with it.
+    out.flags = static_cast<std::uint8_t>(flags | kPoseDegraded);
+    s.last = out;
+    return out;
+  }
+  const Retrieval retrieval = s.retriever->retrieve(motion, primitive_index, y);
+  out.actor_frame = retrieval.actor_frame;
+  out.estimate = static_cast<float>(y);
+  out.score = retrieval.score;
+  out.flags = static_cast<std::uint8_t>(flags | kPoseValid);
+  s.last = out;
+  return out;
+}
+
+}  // namespace kata

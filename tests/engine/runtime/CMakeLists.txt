@@ -1,0 +1,7 @@
+# Run-time suite (issue 4). One line per test file in each list, so that parallel work
+# on the recognisers and the frame step merges without conflicts.
+add_executable(runtime_tests
+  retriever_test.cpp
+)
+target_link_libraries(runtime_tests PRIVATE kata_test_support GTest::gtest_main kata_warnings)
+gtest_discover_tests(runtime_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
