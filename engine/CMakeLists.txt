@@ -28,6 +28,9 @@ add_library(kata_engine
   method/alignment.cpp
   runtime/retriever.cpp
   runtime/frame_step.cpp
+  runtime/reference_distances.cpp
+  runtime/instant_matcher.cpp
+  runtime/recogniser.cpp
 )
 add_library(kata::engine ALIAS kata_engine)
 target_include_directories(kata_engine PUBLIC $<BUILD_INTERFACE:${KATA_SOURCE_ROOT}>)
