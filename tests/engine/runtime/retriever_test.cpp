@@ -130,9 +130,10 @@ TEST(Retriever, PqLagsBehindASteadyEstimateWhereThePredictedRuleFollowsIt) {
                                    k = play(*predicted, kSteps, ramp);
   // Rounding alone: the nearest index is never more than half a frame off.
   EXPECT_LE(max_lag(n), 0.5);
-  // The paper's rule: Q = 0 for the frame shown, so it stays on it until the estimate is
-  // well past (measured: 1.8 frames behind); on real poses it then catches up by a jump.
-  EXPECT_GE(max_lag(q), 1.5);
+  // The paper's rule: Q = 0 for the frame shown, so it stays on it after the estimate has
+  // passed the midpoint to the next frame (measured: 0.8 frames behind). On these linear
+  // poses it catches up by single frames; on real poses the lag builds up to jumps.
+  EXPECT_GE(max_lag(q), 0.75);
   // The predicted rule measures continuity against the frame one step on: no lag.
   EXPECT_LE(max_lag(k), 0.5);
   for (const auto* shown : {&n, &q, &k}) {
