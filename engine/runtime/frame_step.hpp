@@ -34,6 +34,19 @@ class FrameStep {
 
   // frame.marker_count must equal tables.user_markers.size(), markers in that order
   // (the source maps labels at open); a frame of any other count yields kPoseNoInput.
+  // The flags of the output:
+  //  - kPoseValid alone: every selected variable visible, the full regression used;
+  //  - kPoseValid | kPoseDegraded: some hidden, the regression of the visible subset used;
+  //  - kPoseDegraded alone: the primitive is recognised but none of its variables is
+  //    visible: no estimate; the frame shown before is held (the primitive's first frame
+  //    when that was another primitive);
+  //  - kPoseNoInput alone: wrong marker count, every marker invalid, or no root marker:
+  //    nothing recognised or estimated, the output shown before is held;
+  //  - 0: input, but the recogniser has not decided yet (One Pass DP within its lag);
+  //  - kPoseSwitched, with a recognised primitive (the first three): the recognised motion
+  //    differs from the one last recognised (never on the first decision after reset).
+  // Held outputs repeat motion, primitive, actor_frame, estimate and score; capture time
+  // and sequence are always the input frame's.
   PoseOutput step(const Frame& frame) noexcept;
 
  private:

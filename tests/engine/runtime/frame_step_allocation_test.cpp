@@ -220,8 +220,8 @@ TEST(FrameStepAllocations, ExactlyZeroOverOneHundredThousandStepsOfEveryRecognis
   // long a step takes, not whether it allocates (every buffer is sized at load).
   shape.motions = 2;
   shape.primitives = 2;
-  shape.frames = 16;
-  shape.markers = 8;
+  shape.frames = 10;
+  shape.markers = 6;
   shape.variables = 3;
   const Tables t = test::step_tables(shape);
   ASSERT_EQ(validate_tables(t), "");
