@@ -139,12 +139,14 @@ class ContinuityRetriever final : public Retriever {
     }
 
     // The pose continuity is measured against: the frame shown one step earlier
-    // (kPq), or where that frame's motion would be one step on (kPredicted).
+    // (kPq), or where that frame's motion would be one step on (kPredicted). The
+    // prediction never goes back: a user imitating a primitive moves forward through it,
+    // and a velocity made negative by estimate noise would invite backward jumps.
     const float* reference_pose = nullptr;
     if (continuing) {
       if (kind_ == RetrieverKind::kPredicted) {
         const double last = static_cast<double>(p.actor_end - 1);
-        const double target = std::clamp(static_cast<double>(previous_frame_) + velocity_,
+        const double target = std::clamp(static_cast<double>(previous_frame_) + std::max(velocity_, 0.0),
                                           static_cast<double>(p.actor_start), last);
         const auto lower = static_cast<std::uint32_t>(std::floor(target));
         const std::uint32_t upper = std::min(lower + 1, p.actor_end - 1);

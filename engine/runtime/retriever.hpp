@@ -30,7 +30,7 @@ enum class RetrieverKind {
   kPq,         // the paper's equation 1: P (estimate) + Q (continuity), standardised over n candidates
   kPredicted,  // kata's: P/Q with continuity measured against where the motion would be one step on
                // (the previous frame advanced by the estimate's smoothed speed, actor frames per
-               // step, clamped to the primitive; docs/runtime.md "Retrieval")
+               // step, never backwards, clamped to the primitive; docs/runtime.md "Retrieval")
 };
 
 struct RetrieverParams {

@@ -4,6 +4,7 @@ add_executable(runtime_tests
   retriever_test.cpp
   frame_step_test.cpp
   frame_step_occlusion_test.cpp
+  frame_step_continuity_test.cpp
   recogniser_contract_test.cpp
   recognition_metrics_test.cpp
 )

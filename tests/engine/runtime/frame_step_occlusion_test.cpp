@@ -1,10 +1,10 @@
 // Occlusion acceptance (issue 4) on synthetic truth: tables trained by kata::train on
-// two synthetic users of the embedded punch actor; a third user, whose true actor frame
-// is known for every frame, is stepped through the frame step once as captured and once
-// with one selected marker occluded in 20 % of the frames. One punch (repeated punches
-// look alike, so recognition could not tell which repetition a frame belongs to); eight
-// users that training did not see, pooled, give enough frames for a median. The subset regressions must
-// keep the median frame error within 2 frames of the unoccluded run.
+// two synthetic users of the embedded punch actor; eight other users (training did not
+// see them, their true actor frame is known for every frame, pooled for enough frames)
+// are stepped through the frame step once as captured and once with one selected marker
+// occluded in 20 % of the frames. One punch: repeated punches look alike, so recognition
+// could not tell which repetition a frame belongs to. The subset regressions must keep
+// the median frame error within 2 frames of the unoccluded run.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -13,37 +13,12 @@
 #include <random>
 #include <vector>
 
-#include "engine/core/resample.hpp"
-#include "engine/method/marker_groups.hpp"
-#include "engine/method/training.hpp"
 #include "engine/runtime/frame_step.hpp"
-#include "engine/synth/minimum_jerk_actor.hpp"
 #include "engine/synth/synthetic_user.hpp"
+#include "tests/engine/runtime/punch_tables.hpp"
 
 namespace kata {
 namespace {
-
-struct Trained {
-  Tables tables;
-  Recording actor;
-};
-
-const Trained& punch_tables() {
-  static const Trained trained = [] {
-    Trained t;
-    t.actor = resample(synthesize_punch_actor({}), 30.0);
-    const ResolvedGroups groups = resolve_groups(*builtin_group_set("cmu41"), t.actor.layout());
-    TrainingMotion motion{"punch", t.actor, {}};
-    for (std::uint32_t seed : {1u, 2u}) {
-      SyntheticUserParams user;
-      user.seed = seed;
-      motion.users.push_back(synthesize_user(t.actor, groups, user).user);
-    }
-    t.tables = train({motion}, TrainingParams{}).tables;
-    return t;
-  }();
-  return trained;
-}
 
 struct RunScore {
   std::size_t scored = 0;    // frames whose truth lies in a primitive and whose output is valid
@@ -95,7 +70,7 @@ RunScore run(const Tables& t, const std::vector<SyntheticUser>& users, Retriever
 }
 
 TEST(FrameStepOcclusion, OneSelectedMarkerOccludedInTwentyPercentOfFramesKeepsTheMedianErrorWithinTwoFrames) {
-  const Trained& trained = punch_tables();
+  const test::PunchTables& trained = test::punch_tables();
   const Tables& t = trained.tables;
   // The occluded marker must not be a root marker (that would remove the frame, not a variable).
   for (const PrimitiveTable& p : t.motions[0].primitives) {
@@ -123,7 +98,7 @@ TEST(FrameStepOcclusion, OneSelectedMarkerOccludedInTwentyPercentOfFramesKeepsTh
     EXPECT_GT(occluded.degraded, occluded.scored / 10) << to_string(retriever);
     EXPECT_GE(occluded.scored, clean.scored * 95 / 100) << to_string(retriever);
     EXPECT_GT(clean.scored, 100u);
-    // Measured: medians 1.2-1.4 frames clean, 1.4-1.5 occluded (35 of 150 frames degraded).
+    // Measured: medians 1.3-1.4 frames clean, 1.4-1.5 occluded (35 of 150 frames degraded).
     EXPECT_LE(occluded.median_error, clean.median_error + 2.0) << to_string(retriever);
   }
 }
