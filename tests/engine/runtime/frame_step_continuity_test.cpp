@@ -90,9 +90,9 @@ TEST(FrameStepContinuity, OnNoisySyntheticUsersPqIsSmootherThanNearestAndPredict
                   "backward %d\n",
                   noise_mm, name, c.steps, c.mean_jump_mm, c.max_jump_mm, c.max_jump_in_primitive_mm, c.backward_jumps);
     }
-    // Measured (8 users, 576 steps): mean jump nearest 3.7 / pq 2.9 / predicted 3.2 mm at
-    // 3 mm noise, 11.6 / 8.5 / 9.2 mm at 15 mm; backward jumps 36 / 6 / 9 and 101 / 35 / 41;
-    // the largest jump (56 / 70 mm, between primitives) is the same for all three.
+    // Measured (8 users, 576 steps, smoothed recogniser): mean jump nearest 3.1 / pq 2.1 /
+    // predicted 2.4 mm at 3 mm noise, 8.8 / 5.3 / 6.2 mm at 15 mm; max jump 36.9 / 32.3 /
+    // 32.3 and 67.6 / 64.9 / 64.9 mm; backward jumps 40 / 3 / 9 and 115 / 38 / 48.
     EXPECT_LT(pq.mean_jump_mm, nearest.mean_jump_mm) << "noise " << noise_mm;
     EXPECT_LE(pq.backward_jumps, nearest.backward_jumps) << "noise " << noise_mm;
     EXPECT_LT(predicted.mean_jump_mm, nearest.mean_jump_mm) << "noise " << noise_mm;

@@ -98,7 +98,7 @@ TEST(FrameStepOcclusion, OneSelectedMarkerOccludedInTwentyPercentOfFramesKeepsTh
     EXPECT_GT(occluded.degraded, occluded.scored / 10) << to_string(retriever);
     EXPECT_GE(occluded.scored, clean.scored * 95 / 100) << to_string(retriever);
     EXPECT_GT(clean.scored, 100u);
-    // Measured: medians 1.3-1.4 frames clean, 1.4-1.5 occluded (35 of 150 frames degraded).
+    // Measured: medians 1.3-1.4 frames clean, 1.4-1.5 occluded (33 of 150 frames degraded).
     EXPECT_LE(occluded.median_error, clean.median_error + 2.0) << to_string(retriever);
   }
 }
