@@ -26,6 +26,8 @@ add_library(kata_engine
   method/training.cpp
   method/evaluation.cpp
   method/alignment.cpp
+  runtime/retriever.cpp
+  runtime/frame_step.cpp
   runtime/reference_distances.cpp
   runtime/instant_matcher.cpp
   runtime/one_pass_dp.cpp
