@@ -1,3 +1,13 @@
+# The evaluation `kata eval` runs, a library so that tests measure through the same
+# code; it carries the allocation counter (tools/kata/allocation_counter.hpp), which
+# interposes malloc in every binary that links it.
+add_library(kata_eval STATIC
+  kata/eval_run.cpp
+  kata/allocation_counter.cpp
+)
+target_include_directories(kata_eval PUBLIC $<BUILD_INTERFACE:${KATA_SOURCE_ROOT}>)
+target_link_libraries(kata_eval PUBLIC kata::engine PRIVATE kata_warnings)
+
 # The `kata` command line: the composition root wiring engine (+ later hal, platform).
 add_executable(kata
   kata/main.cpp
@@ -11,5 +21,7 @@ add_executable(kata
   kata/svg.cpp
   kata/plan.cpp
   kata/cmd_train.cpp
+  kata/eval_sequence.cpp
+  kata/cmd_eval.cpp
 )
-target_link_libraries(kata PRIVATE kata::engine CLI11::CLI11 nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus kata_warnings)
+target_link_libraries(kata PRIVATE kata_eval kata::engine CLI11::CLI11 nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus kata_warnings)

@@ -8,3 +8,9 @@ target_compile_definitions(kata_cli_tests PRIVATE KATA_EXECUTABLE="$<TARGET_FILE
                                                   KATA_EMULATOR="${_kata_emulator}")
 add_dependencies(kata_cli_tests kata)
 gtest_discover_tests(kata_cli_tests PROPERTIES LABELS "cli;realdata" DISCOVERY_TIMEOUT 60)
+
+# The frame step measured through `kata eval`'s own evaluation (tools/kata/eval_run) on
+# real recordings; a binary of its own because kata_eval interposes malloc.
+add_executable(kata_eval_realdata_tests eval_realdata_test.cpp)
+target_link_libraries(kata_eval_realdata_tests PRIVATE kata_eval kata_test_support GTest::gtest_main kata_warnings)
+gtest_discover_tests(kata_eval_realdata_tests PROPERTIES LABELS realdata DISCOVERY_TIMEOUT 60)

@@ -336,8 +336,186 @@ TEST(CliHelp, SynthHelpDescribesBothModes) {
   }
 }
 
+// A synthetic actor (the embedded punch at 30 Hz), tables trained on two synthetic
+// users of it, and a third user with sensor noise and its ground truth: what `kata eval`
+// runs on in the tests below. Made once per process.
+struct EvalFixture {
+  std::string dir, tables, user, truth;
+  std::size_t user_frames = 0;
+};
+
+const EvalFixture& eval_fixture() {
+  static const EvalFixture f = [] {
+    EvalFixture e;
+    e.dir = temp_dir() + "/eval";
+    std::filesystem::create_directories(e.dir);
+    const auto run = [](const std::string& arguments) {
+      const CommandResult r = kata(arguments);
+      EXPECT_EQ(r.exit_code, 0) << arguments << "\n" << r.out;
+    };
+    run("synth --rate 30 -o " + e.dir + "/punch.trc");
+    run("synth --from " + e.dir + "/punch.trc --seed 1 -o " + e.dir + "/u1.trc");
+    run("synth --from " + e.dir + "/punch.trc --seed 2 -o " + e.dir + "/u2.trc");
+    run("synth --from " + e.dir + "/punch.trc --seed 3 --noise 10 -o " + e.dir + "/u3.trc --truth " + e.dir + "/u3_truth.csv");
+    {
+      std::ofstream plan(e.dir + "/punch.toml");
+      plan << "rate_hz = 30\nalign = \"dtw\"\n[[motion]]\nname = \"punch\"\nactor = { file = \"punch.trc\" }\n"
+           << "users = [ { file = \"u1.trc\" }, { file = \"u2.trc\" } ]\n";
+    }
+    run("train " + e.dir + "/punch.toml -o " + e.dir + "/punch.tables");
+    e.tables = e.dir + "/punch.tables";
+    e.user = e.dir + "/u3.trc";
+    e.truth = e.dir + "/u3_truth.csv";
+    e.user_frames = inspect_json(e.user)["frames"].get<std::size_t>();
+    return e;
+  }();
+  return f;
+}
+
+TEST(CliEval, HelpSaysWhatIsMeasuredAndTheOptions) {
+  const CommandResult run = kata("eval --help");
+  ASSERT_EQ(run.exit_code, 0) << run.out;
+  for (const char* text : {"--tables", "--input", "--sequence", "--truth", "--json", "--out", "--noise-mm", "--seed",
+                           "--recogniser", "--retriever", "--motion", "--skeleton", "one_pass_dp", "smoothed", "nearest",
+                           "predicted", "user_frame,actor_frame", "frame,motion (name),primitive", "backward jumps",
+                           "p50, p99, max"}) {
+    EXPECT_NE(run.out.find(text), std::string::npos) << text << "\n" << run.out;
+  }
+}
+
+TEST(CliEval, BadArgumentsAreRefusedWithOneLine) {
+  const EvalFixture& f = eval_fixture();
+  const auto refused = [](const std::string& arguments, const std::string& message) {
+    const CommandResult run = kata(arguments);
+    EXPECT_NE(run.exit_code, 0) << arguments;
+    EXPECT_NE(run.out.find(message), std::string::npos) << arguments << "\n" << run.out;
+  };
+  refused("eval --input " + f.user, "--tables is required");
+  refused("eval --tables " + f.tables, "--input or --sequence");
+  refused("eval --tables " + f.tables + " --input " + f.user + " --sequence " + f.truth, "excludes");
+  refused("eval --tables " + f.tables + " --sequence " + f.truth + " --truth " + f.truth, "requires --input");
+  refused("eval --tables " + f.tables + " --input " + f.user + " --recogniser fastest", "--recogniser");
+  refused("eval --tables " + f.tables + " --input " + f.user + " --retriever best", "--retriever");
+  refused("eval --tables " + f.tables + " --input " + f.user + " --out " + f.dir + "/x.txt", "--out must end in .csv");
+  refused("eval --tables " + f.tables + " --input " + f.user + " --motion kick", "no motion 'kick' in the tables (motions: punch)");
+  // Data errors: exit 1 and one line naming the file.
+  const CommandResult not_tables = kata("eval --tables " + f.user + " --input " + f.user);
+  EXPECT_EQ(not_tables.exit_code, 1) << not_tables.out;
+  EXPECT_EQ(not_tables.out.rfind("kata: error: " + f.user, 0), 0u) << not_tables.out;
+  EXPECT_EQ(std::count(not_tables.out.begin(), not_tables.out.end(), '\n'), 1) << not_tables.out;
+  {
+    std::ofstream(f.dir + "/short_truth.csv") << "user_frame,actor_frame\n0,-1\n1,0.5\n";
+    std::ofstream(f.dir + "/bad_truth.csv") << "user_frame,actor_frame\n0,-1\n2,0.5\n";
+  }
+  const CommandResult short_truth = kata("eval --tables " + f.tables + " --input " + f.user + " --truth " + f.dir + "/short_truth.csv");
+  EXPECT_EQ(short_truth.exit_code, 1);
+  EXPECT_NE(short_truth.out.find("2 rows, but " + f.user + " has " + std::to_string(f.user_frames) + " frames"), std::string::npos)
+      << short_truth.out;
+  const CommandResult bad_truth = kata("eval --tables " + f.tables + " --input " + f.user + " --truth " + f.dir + "/bad_truth.csv");
+  EXPECT_EQ(bad_truth.exit_code, 1);
+  EXPECT_NE(bad_truth.out.find("bad_truth.csv"), std::string::npos) << bad_truth.out;
+  EXPECT_NE(bad_truth.out.find("user_frame 2 where 1 comes next"), std::string::npos) << bad_truth.out;
+  {
+    std::ofstream(f.dir + "/typo.toml") << "[[play]]\nmotion = \"punch\"\nfiel = \"u3.trc\"\n";
+    std::ofstream(f.dir + "/unknown_motion.toml") << "[[play]]\nmotion = \"kick\"\nfile = \"u3.trc\"\n";
+    std::ofstream(f.dir + "/skeleton_trc.toml") << "[[play]]\nmotion = \"punch\"\nfile = \"u3.trc\"\nskeleton = \"a.asf\"\n";
+  }
+  refused("eval --tables " + f.tables + " --sequence " + f.dir + "/typo.toml", "typo.toml: play[0]: unknown key 'fiel'");
+  refused("eval --tables " + f.tables + " --sequence " + f.dir + "/unknown_motion.toml",
+          "unknown_motion.toml: play[0].motion: no motion 'kick' in the tables");
+  refused("eval --tables " + f.tables + " --sequence " + f.dir + "/skeleton_trc.toml", "belongs to an .amc file only");
+}
+
+TEST(CliEval, AnInputWithoutALabelTheTablesNeedIsRefusedNamingIt) {
+  const EvalFixture& f = eval_fixture();
+  const std::vector<std::string> labels = inspect_json(f.user)["labels"].get<std::vector<std::string>>();
+  ASSERT_GT(labels.size(), 3u);
+  // Every marker but the first.
+  std::string keep;
+  for (std::size_t i = 1; i < labels.size(); ++i) keep += (keep.empty() ? "" : ",") + labels[i];
+  const std::string cut = f.dir + "/cut.trc";
+  ASSERT_EQ(kata("convert " + f.user + " --markers " + keep + " -o " + cut).exit_code, 0);
+  const CommandResult run = kata("eval --tables " + f.tables + " --input " + cut);
+  EXPECT_EQ(run.exit_code, 1) << run.out;
+  EXPECT_NE(run.out.find(cut + ": no marker '" + labels[0] + "', which the tables' user markers need"), std::string::npos)
+      << run.out;
+  EXPECT_EQ(std::count(run.out.begin(), run.out.end(), '\n'), 1) << run.out;
+}
+
+TEST(CliEval, ReportsEveryFigureAsJsonAndWritesTheCsv) {
+  const EvalFixture& f = eval_fixture();
+  const std::string csv = f.dir + "/outputs.csv";
+  const CommandResult run = kata("eval --tables " + f.tables + " --input " + f.user + " --truth " + f.truth +
+                                 " --json --out " + csv);
+  ASSERT_EQ(run.exit_code, 0) << run.out;
+  const auto j = nlohmann::json::parse(run.out);
+  EXPECT_EQ(j["frames"].get<std::size_t>(), f.user_frames);
+  const auto& t = j["compute_us"];
+  EXPECT_GT(t["p50"].get<double>(), 0.0);
+  EXPECT_LE(t["p50"].get<double>(), t["p99"].get<double>());
+  EXPECT_LE(t["p99"].get<double>(), t["max"].get<double>());
+  EXPECT_EQ(j["allocations"], 0) << "the frame step allocated";
+  for (const char* rule : {"pq", "nearest", "predicted"}) {
+    const auto& c = j["continuity"][rule];
+    ASSERT_TRUE(c.is_object()) << rule;
+    EXPECT_GT(c["mean_jump_mm"].get<double>(), 0.0) << rule;
+    EXPECT_GE(c["max_jump_mm"].get<double>(), c["mean_jump_mm"].get<double>()) << rule;
+    EXPECT_GE(c["backward_jumps"].get<int>(), 0) << rule;
+    EXPECT_GT(c["pairs"].get<std::size_t>(), f.user_frames / 2) << rule;
+  }
+  // One motion in the tables: its frames' true motion is known, so recognition is scored.
+  for (const char* recogniser : {"instant", "one_pass_dp", "smoothed"}) {
+    const auto& r = j["recognition"][recogniser];
+    ASSERT_TRUE(r.is_object()) << recogniser;
+    EXPECT_GE(r["accuracy"].get<double>(), 0.0);
+    EXPECT_LE(r["accuracy"].get<double>(), 1.0);
+    for (const char* key : {"median_delay_frames", "max_delay_frames", "spurious_switches"}) {
+      EXPECT_TRUE(r.contains(key)) << recogniser << " " << key;
+    }
+  }
+  const auto& e = j["frame_error"];
+  ASSERT_TRUE(e.is_object());
+  EXPECT_GE(e["frames"].get<std::size_t>(), 15u);  // frames whose truth lies in a moving primitive
+  EXPECT_GE(e["median"].get<double>(), 0.0);
+  EXPECT_LE(e["median"].get<double>(), e["p90"].get<double>());
+  EXPECT_LT(e["median"].get<double>(), 5.0);  // a sanity bound: the truth is a frame count of ~40-frame primitives
+  EXPECT_EQ(j["runs"].size(), 9u);
+
+  const std::vector<std::string> rows = read_lines(csv);
+  ASSERT_FALSE(rows.empty());
+  EXPECT_EQ(rows.front(), "frame,motion,primitive,actor_frame,estimate,score,flags,true_motion,true_actor_frame");
+  EXPECT_EQ(rows.size() - 1, f.user_frames);
+  EXPECT_EQ(rows[1].rfind("0,", 0), 0u) << rows[1];
+  EXPECT_EQ(rows.back().rfind(std::to_string(f.user_frames - 1) + ",punch,", 0), 0u) << rows.back();
+}
+
+TEST(CliEval, WithoutTruthSaysSoAndPlaysASequence) {
+  const EvalFixture& f = eval_fixture();
+  const CommandResult text = kata("eval --tables " + f.tables + " --input " + f.user);
+  ASSERT_EQ(text.exit_code, 0) << text.out;
+  EXPECT_NE(text.out.find("frame error: no ground truth given (--truth FILE)"), std::string::npos) << text.out;
+  for (const char* row : {"continuity", "nearest", "pq", "predicted", "recognition", "instant", "one_pass_dp", "smoothed"}) {
+    EXPECT_NE(text.out.find(row), std::string::npos) << row << "\n" << text.out;
+  }
+  {
+    std::ofstream(f.dir + "/sequence.toml") << "[[play]]\nmotion = \"punch\"\nfile = \"u3.trc\"\n"
+                                            << "[[play]]\nmotion = \"punch\"\nfile = \"u2.trc\"\nframes = [0, 40]\n";
+  }
+  const CommandResult seq = kata("eval --tables " + f.tables + " --sequence " + f.dir + "/sequence.toml --json --noise-mm 5 --seed 9");
+  ASSERT_EQ(seq.exit_code, 0) << seq.out;
+  const auto j = nlohmann::json::parse(seq.out);
+  EXPECT_EQ(j["frames"].get<std::size_t>(), f.user_frames + 40);
+  EXPECT_TRUE(j["frame_error"].is_null());
+  EXPECT_TRUE(j["frame_error_note"].is_string());
+  ASSERT_EQ(j["plays"].size(), 2u);
+  EXPECT_EQ(j["plays"][1]["first_frame"].get<std::size_t>(), f.user_frames);
+  EXPECT_EQ(j["plays"][1]["motion"], "punch");
+  EXPECT_EQ(j["noise_mm"], 5.0);
+  EXPECT_TRUE(j["recognition"]["smoothed"].is_object());
+}
+
 TEST(CliHelp, EveryCommandHasHelp) {
-  for (const char* command : {"", "demo", "inspect", "convert", "synth", "segment"}) {
+  for (const char* command : {"", "demo", "inspect", "convert", "synth", "segment", "train", "eval"}) {
     const CommandResult run = kata(std::string(command) + " --help");
     EXPECT_EQ(run.exit_code, 0) << command;
     EXPECT_NE(run.out.find("Usage"), std::string::npos) << command << run.out;

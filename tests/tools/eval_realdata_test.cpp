@@ -1,0 +1,206 @@
+// The run-time frame step measured as `kata eval` measures it (tools/kata/eval_run):
+// continuity of the three retrieval rules on a synthetic user with noise and on real
+// HDM05 users' held-out takes, and the held-out accuracy of issue 4 through the step.
+// The figures are printed for docs/runtime.md ("Continuity").
+#include <algorithm>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "engine/core/resample.hpp"
+#include "engine/io/asf_amc.hpp"
+#include "engine/method/alignment.hpp"
+#include "engine/method/training.hpp"
+#include "engine/synth/synthetic_user.hpp"
+#include "tests/support/mocap_data.hpp"
+#include "tools/kata/eval_run.hpp"
+
+namespace kata {
+namespace {
+
+using cli::ContinuityScore;
+using cli::EvalParams;
+using cli::EvalPlay;
+using cli::EvalReport;
+
+constexpr double kRateHz = 30.0;
+const char* kKick = "hdm05_kickLFront";
+const char* kThrow = "hdm05_throwBasketball";
+
+// Continuity pooled over several evaluations: the mean over every pair, the largest
+// jump, the backward jumps summed.
+struct Pooled {
+  std::size_t pairs = 0;
+  double sum = 0.0, max = 0.0;
+  std::size_t backward = 0;
+  void add(const ContinuityScore& c) {
+    pairs += c.pairs;
+    sum += c.mean_jump_mm * static_cast<double>(c.pairs);
+    max = std::max(max, c.max_jump_mm);
+    backward += c.backward_jumps;
+  }
+  double mean() const { return pairs ? sum / static_cast<double>(pairs) : 0.0; }
+};
+
+struct RuleTable {
+  Pooled nearest, pq, predicted;
+  void add(const EvalReport& r, const EvalParams& p) {
+    const RecogniserKind rec = p.selected.recogniser.kind;
+    nearest.add(r.run(rec, RetrieverKind::kNearest).continuity);
+    pq.add(r.run(rec, RetrieverKind::kPq).continuity);
+    predicted.add(r.run(rec, RetrieverKind::kPredicted).continuity);
+  }
+  void print(const char* what) const {
+    std::printf("  %-34s nearest %6.1f / %6.1f mm, %3zu back | pq %6.1f / %6.1f mm, %3zu back | predicted %6.1f / %6.1f mm, "
+                "%3zu back (%zu pairs)\n",
+                what, nearest.mean(), nearest.max, nearest.backward, pq.mean(), pq.max, pq.backward, predicted.mean(),
+                predicted.max, predicted.backward, nearest.pairs);
+  }
+  // The Continuity acceptance of issue 4.
+  void expect_acceptance(const std::string& what) const {
+    EXPECT_GT(nearest.pairs, 20u) << what;
+    EXPECT_LT(pq.mean(), nearest.mean()) << what << ": P/Q's mean jump is not below nearest-index's";
+    EXPECT_LE(pq.backward, nearest.backward) << what << ": P/Q jumps back more often than nearest-index";
+    EXPECT_LT(predicted.mean(), nearest.mean()) << what << ": the predicted rule's mean jump is not below nearest-index's";
+    EXPECT_LE(predicted.backward, nearest.backward) << what;
+    EXPECT_LE(predicted.max, nearest.max) << what << ": the predicted rule's max jump exceeds nearest-index's";
+  }
+};
+
+double median(std::vector<double> v) {
+  if (v.empty()) return std::numeric_limits<double>::infinity();
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+class EvalRealData : public test::RealData {
+ protected:
+  Recording load(const char* folder, const char* actor, const std::string& clip) {
+    const std::string dir = std::string("asfamc/") + folder + "/";
+    const AsfSkeleton skeleton = read_asf(path(dir + "HDM_" + actor + ".asf"));
+    return resample(read_amc(path(dir + "HDM_" + actor + "_" + clip + "_120.amc"), skeleton, kDefaultAmcRateHz), kRateHz);
+  }
+  // The actor frame each user frame corresponds to, by the DTW training pairs with
+  // (as tests/engine/method/training_realdata_test.cpp makes its truth).
+  static std::vector<double> aligned_truth(const Recording& take, const Recording& actor) {
+    const TrainingParams params;
+    const ResolvedGroups ga = resolve_groups(*guess_group_set(actor.layout()), actor.layout());
+    const ResolvedGroups gu = resolve_groups(*guess_group_set(take.layout()), take.layout());
+    const FramePairs pairs = align_dtw(group_series(take, gu, params.alignment_window),
+                                       group_series(actor, ga, params.alignment_window), params.dtw);
+    std::vector<double> truth(take.frame_count(), -1.0);
+    for (std::size_t i = 0; i < pairs.size(); ++i) truth[pairs.user_frame[i]] = static_cast<double>(pairs.actor_frame[i]);
+    return truth;
+  }
+  // Evaluates one take on its own (the step starts fresh, as for a new user).
+  static EvalReport evaluate_take(const Tables& tables, const Recording& take, const std::string& name,
+                                  std::vector<double> truth, const EvalParams& params) {
+    EvalPlay play;
+    play.name = name;
+    play.recording = cli::prepare_play(tables, take, name);
+    play.motion = 0;
+    play.truth = std::move(truth);
+    return cli::evaluate(tables, {play}, params);
+  }
+};
+
+// A synthetic user with known truth and sensor noise, imitating a real actor's kick.
+TEST_F(EvalRealData, ContinuityOnASyntheticUserWithNoise) {
+  const Recording actor = load(kKick, "bd", "kickLFront1Reps_001");
+  const ResolvedGroups groups = resolve_groups(*guess_group_set(actor.layout()), actor.layout());
+  TrainingMotion motion{"front_kick", actor, {}};
+  for (std::uint32_t seed : {1u, 2u}) {
+    SyntheticUserParams u;
+    u.seed = seed;
+    motion.users.push_back(synthesize_user(actor, groups, u).user);
+  }
+  const TrainingResult trained = train({motion}, TrainingParams{});
+  RuleTable table;
+  const EvalParams params;
+  for (std::uint32_t seed : {3u, 4u, 5u}) {
+    SyntheticUserParams u;
+    u.seed = seed;
+    u.noise_mm = 15.0;
+    const SyntheticUser user = synthesize_user(actor, groups, u);
+    const EvalReport r = evaluate_take(trained.tables, user.user, "synthetic user " + std::to_string(seed), user.actor_frame, params);
+    table.add(r, params);
+    const cli::FrameErrorScore& e = *r.selected(params).frame_error;
+    std::printf("  synthetic user seed %u (15 mm noise): frame error median %.2f, p90 %.2f (%zu frames); step p99 %.1f us\n",
+                seed, e.median, e.p90, e.frames, r.selected(params).compute.p99_us);
+  }
+  table.print("synthetic kick users, 15 mm noise");
+  table.expect_acceptance("synthetic users");
+}
+
+struct HeldOutCase {
+  const char* folder;
+  const char* motion;
+  const char* user;
+  std::vector<std::string> train, test;
+};
+
+const std::vector<HeldOutCase>& held_out_cases() {
+  static const std::vector<HeldOutCase> cases = {
+      {kKick, "front_kick", "bk", {"kickLFront1Reps_007", "kickLFront1Reps_008"},
+       {"kickLFront1Reps_009", "kickLFront1Reps_010", "kickLFront1Reps_011", "kickLFront1Reps_012"}},
+      {kKick, "front_kick", "dg", {"kickLFront1Reps_013", "kickLFront1Reps_014"},
+       {"kickLFront1Reps_015", "kickLFront1Reps_016", "kickLFront1Reps_017", "kickLFront1Reps_018"}},
+      {kThrow, "throw", "bk", {"throwBasketball_004", "throwBasketball_005"}, {"throwBasketball_006"}},
+      {kThrow, "throw", "dg", {"throwBasketball_007", "throwBasketball_008"}, {"throwBasketball_009"}},
+  };
+  return cases;
+}
+
+// Tables trained on two takes of a real user, the step run on the user's other takes.
+TEST_F(EvalRealData, ContinuityOnRealUsersHeldOutTakes) {
+  const EvalParams params;
+  for (const HeldOutCase& c : held_out_cases()) {
+    const Recording actor = load(c.folder, "bd", std::string(c.folder) == kKick ? "kickLFront1Reps_001" : "throwBasketball_001");
+    TrainingMotion m{c.motion, actor, {}};
+    for (const std::string& clip : c.train) m.users.push_back(load(c.folder, c.user, clip));
+    const TrainingResult trained = train({m}, TrainingParams{});
+    RuleTable table;
+    for (const std::string& clip : c.test) {
+      const Recording take = load(c.folder, c.user, clip);
+      table.add(evaluate_take(trained.tables, take, clip, {}, params), params);
+    }
+    const std::string what = std::string(c.motion) + ", user " + c.user + ", " + std::to_string(c.test.size()) + " held-out";
+    table.print(what.c_str());
+    table.expect_acceptance(what);
+  }
+}
+
+// Issue 4's held-out accuracy through the frame step: the actor frame it shows on the
+// user's other takes lies within a median of 2 frames of the aligned actor frame
+// (pooled over the held-out takes' frames, as TrainingRealData pools them).
+TEST_F(EvalRealData, HeldOutTakesRetrieveTheAlignedActorFrameThroughTheStep) {
+  const EvalParams params;  // the engine's defaults: smoothed recogniser, predicted rule
+  for (const HeldOutCase& c : held_out_cases()) {
+    if (std::string(c.folder) != kKick) continue;  // the acceptance's case: kicks, four held-out takes
+    const Recording actor = load(c.folder, "bd", "kickLFront1Reps_001");
+    TrainingMotion m{c.motion, actor, {}};
+    for (const std::string& clip : c.train) m.users.push_back(load(c.folder, c.user, clip));
+    const TrainingResult trained = train({m}, TrainingParams{});
+    std::vector<double> pooled, pooled_nearest;
+    std::printf("  user %s, per held-out take (median / p90 frames, predicted rule):", c.user);
+    for (const std::string& clip : c.test) {
+      const Recording take = load(c.folder, c.user, clip);
+      const EvalReport r = evaluate_take(trained.tables, take, clip, aligned_truth(take, actor), params);
+      const cli::FrameErrorScore& e = *r.selected(params).frame_error;
+      const cli::FrameErrorScore& nearest = *r.run(params.selected.recogniser.kind, RetrieverKind::kNearest).frame_error;
+      std::printf(" %.1f/%.1f (nearest %.1f)", e.median, e.p90, nearest.median);
+      pooled.insert(pooled.end(), e.errors.begin(), e.errors.end());
+      pooled_nearest.insert(pooled_nearest.end(), nearest.errors.begin(), nearest.errors.end());
+      EXPECT_GT(e.frames, 10u) << clip;
+      EXPECT_EQ(e.no_output_frames, 0u) << clip;
+    }
+    const double med = median(pooled), med_nearest = median(pooled_nearest);
+    std::printf("; pooled median %.1f (nearest %.1f) over %zu frames\n", med, med_nearest, pooled.size());
+    EXPECT_LE(med, 2.0) << c.user;
+  }
+}
+
+}  // namespace
+}  // namespace kata

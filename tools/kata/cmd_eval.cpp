@@ -1,0 +1,362 @@
+// kata eval: the run-time frame step over a recording, or over recordings played one
+// after another, as the engine would run it; scored for every recogniser and retrieval
+// rule (tools/kata/eval_run.hpp does the work, so that tests measure the same).
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "engine/core/resample.hpp"
+#include "engine/io/atomic_file.hpp"
+#include "engine/io/read_recording.hpp"
+#include "engine/io/text_cursor.hpp"
+#include "tools/kata/commands.hpp"
+#include "tools/kata/eval_run.hpp"
+#include "tools/kata/eval_sequence.hpp"
+#include "tools/kata/recording_options.hpp"
+
+namespace kata::cli {
+
+namespace {
+
+struct EvalCommandOptions {
+  std::string tables;
+  RecordingInput input;
+  std::string sequence;
+  std::string truth;
+  std::string motion;
+  bool json = false;
+  std::string out;
+  std::string recogniser = "smoothed";
+  std::string retriever = "predicted";
+  EvalParams params;
+};
+
+int motion_index(const Tables& tables, const std::string& name, const std::string& where) {
+  std::string names;
+  for (std::size_t m = 0; m < tables.motions.size(); ++m) {
+    if (tables.motions[m].name == name) return static_cast<int>(m);
+    names += (m ? ", " : "") + tables.motions[m].name;
+  }
+  throw std::invalid_argument(where + ": no motion '" + name + "' in the tables (motions: " + names + ")");
+}
+
+std::vector<EvalPlay> load_plays(const EvalCommandOptions& o, const Tables& tables) {
+  std::vector<EvalPlay> plays;
+  if (!o.sequence.empty()) {
+    const std::vector<SequencePlay> sequence = read_sequence(o.sequence);
+    for (std::size_t i = 0; i < sequence.size(); ++i) {
+      const SequencePlay& s = sequence[i];
+      EvalPlay play;
+      play.name = s.recording.file;
+      play.motion = motion_index(tables, s.motion, o.sequence + ": play[" + std::to_string(i) + "].motion");
+      ReadOptions read;
+      if (!s.recording.skeleton.empty()) read.skeleton = s.recording.skeleton;
+      Recording recording = read_recording(s.recording.file, read);
+      if (s.recording.frames) recording = slice_frames(recording, s.recording.frames->first, s.recording.frames->second);
+      play.recording = prepare_play(tables, recording, play.name);
+      plays.push_back(std::move(play));
+    }
+    return plays;
+  }
+  EvalPlay play;
+  play.name = o.input.path;
+  const Recording recording = o.input.read();
+  play.recording = prepare_play(tables, recording, play.name);
+  if (!o.motion.empty()) {
+    play.motion = motion_index(tables, o.motion, "--motion");
+  } else if (tables.motions.size() == 1) {
+    play.motion = 0;
+  }
+  if (!o.truth.empty()) {
+    const std::vector<double> truth = read_truth(o.truth);
+    if (truth.size() != recording.frame_count()) {
+      throw std::invalid_argument(o.truth + ": " + std::to_string(truth.size()) + " rows, but " + o.input.path + " has " +
+                                  std::to_string(recording.frame_count()) + " frames");
+    }
+    if (play.motion < 0) {
+      throw std::invalid_argument("--truth: the tables have " + std::to_string(tables.motions.size()) +
+                                  " motions; say which one the input shows with --motion NAME");
+    }
+    play.truth = resample_truth(truth, recording.rate_hz(), tables.rate_hz, play.recording.frame_count());
+  }
+  plays.push_back(std::move(play));
+  return plays;
+}
+
+nlohmann::json continuity_json(const ContinuityScore& c) {
+  return {{"mean_jump_mm", c.mean_jump_mm}, {"max_jump_mm", c.max_jump_mm}, {"backward_jumps", c.backward_jumps},
+          {"pairs", c.pairs}};
+}
+
+nlohmann::json frame_error_json(const FrameErrorScore& e) {
+  return {{"median", e.median}, {"p90", e.p90}, {"max", e.max}, {"frames", e.frames},
+          {"wrong_motion_frames", e.wrong_motion_frames}, {"no_output_frames", e.no_output_frames}};
+}
+
+nlohmann::json compute_json(const ComputeTime& t) { return {{"p50", t.p50_us}, {"p99", t.p99_us}, {"max", t.max_us}}; }
+
+nlohmann::json report_json(const EvalCommandOptions& o, const Tables& tables, const std::vector<EvalPlay>& plays,
+                           const EvalReport& r) {
+  const EvalParams& p = o.params;
+  const EvalRun& selected = r.selected(p);
+  nlohmann::json j;
+  j["tables"] = o.tables;
+  j["rate_hz"] = tables.rate_hz;
+  j["frames"] = r.frames;
+  j["plays"] = nlohmann::json::array();
+  for (std::size_t i = 0; i < plays.size(); ++i) {
+    j["plays"].push_back({{"file", plays[i].name},
+                          {"motion", plays[i].motion >= 0 ? nlohmann::json(tables.motions[plays[i].motion].name) : nullptr},
+                          {"first_frame", r.play_first_frame[i]},
+                          {"frames", plays[i].recording.frame_count()}});
+  }
+  j["noise_mm"] = p.noise_mm;
+  j["seed"] = p.seed;
+  j["selected"] = {{"recogniser", to_string(p.selected.recogniser.kind)}, {"retriever", to_string(p.selected.retriever.kind)}};
+  j["compute_us"] = compute_json(selected.compute);
+  std::uint64_t allocations = 0;
+  for (const auto& row : r.runs) {
+    for (const EvalRun& run : row) allocations += run.allocations;
+  }
+  j["allocations"] = r.allocations_counted ? nlohmann::json(allocations) : nlohmann::json(nullptr);
+  j["continuity"] = nlohmann::json::object();
+  for (RetrieverKind kind : kEvalRetrievers) {
+    j["continuity"][std::string(to_string(kind))] = continuity_json(r.run(p.selected.recogniser.kind, kind).continuity);
+  }
+  if (r.recognition) {
+    j["recognition"] = nlohmann::json::object();
+    for (std::size_t i = 0; i < kEvalRecognisers.size(); ++i) {
+      const RecognitionScore& s = (*r.recognition)[i];
+      j["recognition"][std::string(to_string(kEvalRecognisers[i]))] = {
+          {"accuracy", s.accuracy},
+          {"median_delay_frames", s.median_delay_frames},
+          {"max_delay_frames", s.max_delay_frames},
+          {"spurious_switches", s.spurious_switches},
+          {"switches", s.switches},
+          {"missed_switches", s.missed_switches},
+          {"delays", s.delays},
+          {"scored_frames", s.scored_frames}};
+    }
+  } else {
+    j["recognition"] = nullptr;
+    j["recognition_note"] = "the true motion of some frames is unknown (--motion NAME, or --sequence)";
+  }
+  if (selected.frame_error) {
+    j["frame_error"] = frame_error_json(*selected.frame_error);
+  } else {
+    j["frame_error"] = nullptr;
+    j["frame_error_note"] = "no ground truth given (--truth FILE)";
+  }
+  j["runs"] = nlohmann::json::array();
+  for (const auto& row : r.runs) {
+    for (const EvalRun& run : row) {
+      nlohmann::json e{{"recogniser", to_string(run.recogniser)},
+                       {"retriever", to_string(run.retriever)},
+                       {"continuity", continuity_json(run.continuity)},
+                       {"compute_us", compute_json(run.compute)},
+                       {"allocations", r.allocations_counted ? nlohmann::json(run.allocations) : nlohmann::json(nullptr)}};
+      e["frame_error"] = run.frame_error ? frame_error_json(*run.frame_error) : nlohmann::json(nullptr);
+      j["runs"].push_back(std::move(e));
+    }
+  }
+  return j;
+}
+
+void print_report(const EvalCommandOptions& o, const Tables& tables, const EvalReport& r) {
+  const EvalParams& p = o.params;
+  const EvalRun& selected = r.selected(p);
+  std::printf("%zu frames at %g Hz (%zu recording%s), noise added %g mm\n", r.frames, tables.rate_hz, r.play_first_frame.size(),
+              r.play_first_frame.size() == 1 ? "" : "s", p.noise_mm);
+  std::printf("step (%s + %s): %.1f us p50, %.1f us p99, %.1f us max; ", std::string(to_string(p.selected.recogniser.kind)).c_str(),
+              std::string(to_string(p.selected.retriever.kind)).c_str(), selected.compute.p50_us, selected.compute.p99_us,
+              selected.compute.max_us);
+  if (r.allocations_counted) {
+    std::uint64_t allocations = 0;
+    for (const auto& row : r.runs) {
+      for (const EvalRun& run : row) allocations += run.allocations;
+    }
+    std::printf("%llu allocations in %zu steps\n", static_cast<unsigned long long>(allocations), 9 * r.frames);
+  } else {
+    std::printf("allocations not counted (this build cannot: sanitizer or not glibc)\n");
+  }
+  std::printf("\ncontinuity (recogniser %s)   mean jump mm   max jump mm   backward jumps\n",
+              std::string(to_string(p.selected.recogniser.kind)).c_str());
+  for (RetrieverKind kind : kEvalRetrievers) {
+    const ContinuityScore& c = r.run(p.selected.recogniser.kind, kind).continuity;
+    std::printf("  %-28s %12.2f %13.2f %16zu\n", std::string(to_string(kind)).c_str(), c.mean_jump_mm, c.max_jump_mm,
+                c.backward_jumps);
+  }
+  std::printf("\n");
+  if (r.recognition) {
+    std::printf("recognition (retriever %s)   accuracy   median delay   max delay   spurious switches\n",
+                std::string(to_string(p.selected.retriever.kind)).c_str());
+    for (std::size_t i = 0; i < kEvalRecognisers.size(); ++i) {
+      const RecognitionScore& s = (*r.recognition)[i];
+      std::printf("  %-27s %8.3f %14.1f %11.1f %19zu\n", std::string(to_string(kEvalRecognisers[i])).c_str(), s.accuracy,
+                  s.median_delay_frames, s.max_delay_frames, s.spurious_switches);
+    }
+  } else {
+    std::printf("recognition: not scored, the true motion is unknown (--motion NAME, or --sequence)\n");
+  }
+  std::printf("\n");
+  if (selected.frame_error) {
+    std::printf("frame error (actor frames)   median   p90    max   scored   wrong motion   no output\n");
+    for (RetrieverKind kind : kEvalRetrievers) {
+      const FrameErrorScore& e = *r.run(p.selected.recogniser.kind, kind).frame_error;
+      std::printf("  %-26s %6.2f %6.2f %6.1f %8zu %14zu %11zu\n", std::string(to_string(kind)).c_str(), e.median, e.p90, e.max,
+                  e.frames, e.wrong_motion_frames, e.no_output_frames);
+    }
+  } else {
+    std::printf("frame error: no ground truth given (--truth FILE)\n");
+  }
+}
+
+// One row per input frame of the selected pair.
+void write_outputs_csv(const Tables& tables, const EvalReport& r, const std::string& path) {
+  const bool with_truth = !r.truth.empty();
+  std::string text = "frame,motion,primitive,actor_frame,estimate,score,flags,true_motion";
+  text += with_truth ? ",true_actor_frame\n" : "\n";
+  text.reserve(text.size() + 80 * r.outputs.size());
+  char row[256];
+  for (std::size_t k = 0; k < r.outputs.size(); ++k) {
+    const PoseOutput& o = r.outputs[k];
+    const bool has_motion = o.motion < tables.motions.size();
+    const bool valid = (o.flags & kPoseValid) != 0;
+    text += std::to_string(k) + ",";
+    text += has_motion ? tables.motions[o.motion].name : "";
+    if (valid && has_motion) {
+      std::snprintf(row, sizeof row, ",%u,%u,%.3f,%.4f,", static_cast<unsigned>(o.primitive), static_cast<unsigned>(o.actor_frame),
+                    static_cast<double>(o.estimate), static_cast<double>(o.score));
+    } else {
+      std::snprintf(row, sizeof row, ",,,,,");
+    }
+    text += row;
+    text += std::to_string(static_cast<unsigned>(o.flags)) + ",";
+    text += r.true_motion[k] >= 0 ? tables.motions[static_cast<std::size_t>(r.true_motion[k])].name : "";
+    if (with_truth) {
+      if (r.truth[k] >= 0) {
+        std::snprintf(row, sizeof row, ",%.3f", r.truth[k]);
+        text += row;
+      } else {
+        text += ",";
+      }
+    }
+    text += "\n";
+  }
+  write_file_atomically(path, text);
+}
+
+void run_eval(const EvalCommandOptions& o) {
+  if (!o.out.empty() && to_lower(std::filesystem::path(o.out).extension().string()) != ".csv") {
+    throw std::invalid_argument(o.out + ": --out must end in .csv");
+  }
+  const Tables tables = read_tables(o.tables);
+  const std::vector<EvalPlay> plays = load_plays(o, tables);
+  const EvalReport report = evaluate(tables, plays, o.params);
+  if (!o.out.empty()) write_outputs_csv(tables, report, o.out);
+  if (o.json) {
+    std::printf("%s\n", report_json(o, tables, plays, report).dump(2).c_str());
+  } else {
+    print_report(o, tables, report);
+    if (!o.out.empty()) std::printf("\nwrote %s\n", o.out.c_str());
+  }
+}
+
+}  // namespace
+
+void add_eval_command(CLI::App& app) {
+  auto* command = app.add_subcommand(
+      "eval",
+      "Run the run-time frame step over a recording (--input) or over recordings of known motions played one after "
+      "another (--sequence), as the engine would: one step per frame at the tables' rate. Every recogniser (instant, "
+      "one_pass_dp, smoothed) and retrieval rule (nearest, pq, predicted) is run. Reports the step's compute time per "
+      "frame (steady clock around step(); p50, p99, max in us) and its heap allocations; continuity per retrieval rule "
+      "(mean and max marker jump in mm between consecutive output actor frames: per pair, the mean over actor markers "
+      "of the distance each moved; backward jumps: the actor frame goes back inside a primitive); recognition per "
+      "recogniser when the true motion is known (engine/runtime/recognition_metrics.hpp: accuracy outside the "
+      "ambiguous rest windows, delay in frames from the new motion's onset at each true switch, spurious switches); and with "
+      "--truth the actor-frame error (median, p90) over frames whose true actor frame lies in a moving primitive");
+  auto o = std::make_shared<EvalCommandOptions>();
+  command->add_option("--tables", o->tables, "tables file written by kata train")->required()->check(CLI::ExistingFile);
+  CLI::Option* input = o->input.add_as_option(
+      *command, "--input", "the user's recording: .c3d, .amc (with --skeleton), .bvh or .trc; resampled to the tables' "
+                           "rate, markers matched to the tables' user markers by label");
+  CLI::Option* sequence =
+      command
+          ->add_option("--sequence", o->sequence,
+                       "TOML of recordings to play one after another: [[play]] motion = NAME (the true motion, by its "
+                       "name in the tables), file = PATH, skeleton = ASF (AMC only), frames = [first, last] (optional, "
+                       "at the file's rate); paths relative to the file's folder")
+          ->check(CLI::ExistingFile)
+          ->excludes(input);
+  input->excludes(sequence);
+  command->add_option("--truth", o->truth,
+                      "ground truth of --input: the CSV `user_frame,actor_frame` kata synth --truth writes (frames of "
+                      "the input at its own rate, actor frames at the same rate, -1 for none)")
+      ->check(CLI::ExistingFile)
+      ->needs(input);
+  command->add_option("--motion", o->motion,
+                      "the true motion of --input, by its name in the tables (default: the only one, when the tables "
+                      "have one); enables recognition scores on a single recording")
+      ->needs(input);
+  command->add_flag("--json", o->json,
+                    "print the report as JSON: frames, compute_us{p50,p99,max}, allocations, continuity{nearest,pq,"
+                    "predicted}, recognition{instant,one_pass_dp,smoothed} (null when the true motion is unknown), "
+                    "frame_error{median,p90} (null without --truth), runs[] (all nine pairs)");
+  command->add_option("--out", o->out,
+                      "write the selected pair's outputs as CSV, one row per input frame (0-based, at the tables' "
+                      "rate): frame,motion (name),primitive (index in the motion),actor_frame (at the tables' rate),"
+                      "estimate (mm),score,flags (1 valid, 2 switched, 4 degraded, 8 no input),true_motion"
+                      "[,true_actor_frame]; fields empty where the output is not valid");
+  const std::map<std::string, RecogniserKind> recognisers{
+      {"instant", RecogniserKind::kInstant}, {"one_pass_dp", RecogniserKind::kOnePassDp}, {"smoothed", RecogniserKind::kSmoothed}};
+  const std::map<std::string, RetrieverKind> retrievers{
+      {"nearest", RetrieverKind::kNearest}, {"pq", RetrieverKind::kPq}, {"predicted", RetrieverKind::kPredicted}};
+  command->add_option("--recogniser", o->recogniser,
+                      "recogniser of the --out rows, the timing and the continuity table: instant, one_pass_dp or smoothed")
+      ->check(CLI::IsMember(recognisers))
+      ->capture_default_str();
+  command->add_option("--retriever", o->retriever,
+                      "retrieval rule of the --out rows, the timing and the recognition table: nearest, pq or predicted")
+      ->check(CLI::IsMember(retrievers))
+      ->capture_default_str();
+  command->add_option("--candidates", o->params.selected.retriever.candidates,
+                      "n, the nearest frames by index the pq and predicted rules weigh")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 64));
+  command->add_option("--dp-lag", o->params.selected.recogniser.one_pass_dp_lag,
+                      "frames between the input and One Pass DP's trace-back decision")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 60));
+  command->add_option("--smoothed-memory", o->params.selected.recogniser.smoothed_memory,
+                      "smoothed recogniser: the weight in [0, 1) of the past in each primitive's cost")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 0.999));
+  command->add_option("--smoothed-margin", o->params.selected.recogniser.smoothed_switch_margin_mm,
+                      "smoothed recogniser: how far (mm) another motion's cost must undercut the current one's "
+                      "before the recognised motion changes")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1000.0));
+  command->add_option("--noise-mm", o->params.noise_mm,
+                      "Gaussian noise added to every valid input coordinate before the step (sd, mm); the same noise "
+                      "for every run")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1000.0));
+  command->add_option("--seed", o->params.seed, "seed of the --noise-mm noise")->capture_default_str();
+  command->add_option("--scale", o->params.coordinate_scale,
+                      "body-size factor applied to the root-relative coordinates (the tables' body size / the user's)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.1, 10.0));
+  command->callback([o, input, sequence, recognisers, retrievers]() {
+    if (input->count() == 0 && sequence->count() == 0) throw CLI::RequiredError("--input or --sequence");
+    o->params.selected.recogniser.kind = recognisers.at(o->recogniser);
+    o->params.selected.retriever.kind = retrievers.at(o->retriever);
+    run_eval(*o);
+  });
+}
+
+}  // namespace kata::cli
