@@ -88,8 +88,12 @@ std::vector<EvalPlay> load_plays(const EvalCommandOptions& o, const Tables& tabl
 }
 
 nlohmann::json continuity_json(const ContinuityScore& c) {
-  return {{"mean_jump_mm", c.mean_jump_mm}, {"max_jump_mm", c.max_jump_mm}, {"backward_jumps", c.backward_jumps},
-          {"pairs", c.pairs}};
+  return {{"mean_jump_mm", c.mean_jump_mm},
+          {"max_jump_mm", c.max_jump_mm},
+          {"backward_jumps", c.backward_jumps},
+          {"pairs", c.pairs},
+          {"max_jump_within_primitive_mm", c.max_jump_within_primitive_mm},
+          {"primitive_changes", c.primitive_changes}};
 }
 
 nlohmann::json frame_error_json(const FrameErrorScore& e) {
@@ -183,12 +187,12 @@ void print_report(const EvalCommandOptions& o, const Tables& tables, const EvalR
   } else {
     std::printf("allocations not counted (this build cannot: sanitizer or not glibc)\n");
   }
-  std::printf("\ncontinuity (recogniser %s)   mean jump mm   max jump mm   backward jumps\n",
+  std::printf("\ncontinuity (recogniser %s)   mean jump mm   max jump mm   backward jumps   max inside a primitive mm\n",
               std::string(to_string(p.selected.recogniser.kind)).c_str());
   for (RetrieverKind kind : kEvalRetrievers) {
     const ContinuityScore& c = r.run(p.selected.recogniser.kind, kind).continuity;
-    std::printf("  %-28s %12.2f %13.2f %16zu\n", std::string(to_string(kind)).c_str(), c.mean_jump_mm, c.max_jump_mm,
-                c.backward_jumps);
+    std::printf("  %-28s %12.2f %13.2f %16zu %27.2f\n", std::string(to_string(kind)).c_str(), c.mean_jump_mm, c.max_jump_mm,
+                c.backward_jumps, c.max_jump_within_primitive_mm);
   }
   std::printf("\n");
   if (r.recognition) {

@@ -78,7 +78,12 @@ ContinuityScore score_continuity(const Tables& tables, const std::vector<PoseOut
     ++s.pairs;
     sum += jump;
     s.max_jump_mm = std::max(s.max_jump_mm, jump);
-    if (a.primitive == b.primitive && b.actor_frame < a.actor_frame) ++s.backward_jumps;
+    if (a.primitive != b.primitive) {
+      ++s.primitive_changes;
+      continue;
+    }
+    s.max_jump_within_primitive_mm = std::max(s.max_jump_within_primitive_mm, jump);
+    if (b.actor_frame < a.actor_frame) ++s.backward_jumps;
   }
   s.mean_jump_mm = s.pairs > 0 ? sum / static_cast<double>(s.pairs) : 0.0;
   return s;

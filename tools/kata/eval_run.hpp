@@ -64,12 +64,16 @@ struct EvalParams {
 // Marker jump between consecutive output frames: for two consecutive input frames whose
 // outputs are both valid and of the same motion, the mean over the actor markers valid
 // in both actor frames of the distance each moved (mm). A backward jump: the same motion
-// and primitive, and an actor frame below the previous one.
+// and primitive, and an actor frame below the previous one. The jumps where the
+// recognised primitive changes (the recogniser's doing, not the retrieval rule's) are
+// included in mean and max, and are also left out of the *_within_primitive maximum.
 struct ContinuityScore {
   std::size_t pairs = 0;
   double mean_jump_mm = 0.0;
   double max_jump_mm = 0.0;
   std::size_t backward_jumps = 0;
+  double max_jump_within_primitive_mm = 0.0;
+  std::size_t primitive_changes = 0;  // pairs whose primitive differs
 };
 
 // |output actor frame - true actor frame| over the frames whose true actor frame lies in
