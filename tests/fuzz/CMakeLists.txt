@@ -4,9 +4,11 @@
 #    compiler. Label: fuzz-smoke (part of the README's test command).
 #  - With -DKATA_FUZZ=ON and clang (preset `fuzz`): fuzz_<parser>, a libFuzzer binary
 #    for long runs (tools/fuzz.sh; see docs/fuzzing.md). Not part of the test command.
-set(KATA_FUZZ_TARGETS c3d asf amc bvh trc tables)
+set(KATA_FUZZ_TARGETS c3d asf amc bvh trc tables truth)
 # Libraries a target needs beyond the engine: fuzz_tables reseals its inputs' CRC.
 set(KATA_FUZZ_LIBRARIES_tables ZLIB::ZLIB)
+# fuzz_truth: the parser of `kata eval --truth` lives in the tool's library.
+set(KATA_FUZZ_LIBRARIES_truth kata_eval)
 
 foreach(target IN LISTS KATA_FUZZ_TARGETS)
   add_executable(fuzz_${target}_replay fuzz_${target}.cpp replay_main.cpp)
