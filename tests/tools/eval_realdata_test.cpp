@@ -11,6 +11,7 @@
 
 #include "engine/core/resample.hpp"
 #include "engine/io/asf_amc.hpp"
+#include "engine/io/input_error.hpp"
 #include "engine/method/alignment.hpp"
 #include "engine/method/training.hpp"
 #include "engine/synth/synthetic_user.hpp"
@@ -211,6 +212,38 @@ TEST_F(EvalRealData, HeldOutTakesRetrieveTheAlignedActorFrameThroughTheStep) {
     // regression alone 4.0 in TrainingRealData, so the shortfall is training's and the
     // primitive recognised): pinned as measured, a shortfall reported in docs/runtime.md.
     EXPECT_LE(med, std::string(c.user) == "bk" ? 6.0 : 2.0) << c.user;
+  }
+}
+
+// kata synth's truth at 120 Hz (user and actor frames at 120 Hz) brought to 30 Hz tables:
+// every 4th user frame, actor frame numbers divided by 4; a frame next to an unknown one
+// stays unknown.
+TEST(EvalTruth, ResamplingTakesTheTablesRateForFramesAndActorFrames) {
+  const std::vector<double> truth = {-1, -1, -1, -1, 0, 1, 2, 3, 4, 5, 6, 7, 8};
+  const std::vector<double> out = cli::resample_truth(truth, 120.0, 30.0, 4);
+  ASSERT_EQ(out.size(), 4u);
+  EXPECT_EQ(out[0], -1.0);
+  EXPECT_DOUBLE_EQ(out[1], 0.0);
+  EXPECT_DOUBLE_EQ(out[2], 1.0);
+  EXPECT_DOUBLE_EQ(out[3], 2.0);
+  // 30 Hz truth to 45 Hz tables: half frames interpolated, unknown next to -1.
+  const std::vector<double> up = cli::resample_truth({-1, 0, 2}, 30.0, 45.0, 4);
+  EXPECT_EQ(up[0], -1.0);
+  EXPECT_EQ(up[1], -1.0);  // between -1 and 0
+  EXPECT_DOUBLE_EQ(up[3], 1.5 * 2.0);  // 30 Hz frame 2
+  EXPECT_DOUBLE_EQ(up[2], 1.5 * (2.0 / 3.0 * 0.0 + 1.0 / 3.0 * 2.0));  // 30 Hz frame 1.33
+}
+
+TEST(EvalTruth, TheParserNamesTheLineOfABadRow) {
+  EXPECT_EQ(cli::parse_truth("user_frame,actor_frame\n0,-1\n1,2.5\n", "t.csv"), (std::vector<double>{-1, 2.5}));
+  for (const char* bad : {"frame,actor\n0,1\n", "user_frame,actor_frame\n", "user_frame,actor_frame\n1,0\n",
+                          "user_frame,actor_frame\n0,x\n", "user_frame,actor_frame\n0,1,2\n", "user_frame,actor_frame\n0,-5\n"}) {
+    try {
+      cli::parse_truth(bad, "t.csv");
+      ADD_FAILURE() << "accepted: " << bad;
+    } catch (const InputError& e) {
+      EXPECT_EQ(std::string(e.what()).rfind("t.csv", 0), 0u) << e.what();
+    }
   }
 }
 

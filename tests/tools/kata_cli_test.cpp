@@ -9,6 +9,7 @@
 #include <fstream>
 #include <iterator>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -512,6 +513,78 @@ TEST(CliEval, WithoutTruthSaysSoAndPlaysASequence) {
   EXPECT_EQ(j["plays"][1]["motion"], "punch");
   EXPECT_EQ(j["noise_mm"], 5.0);
   EXPECT_TRUE(j["recognition"]["smoothed"].is_object());
+}
+
+// A sequence of real recordings of two motions (HDM05 user dg: kick, throw, kick), the
+// tables trained on two other takes of each: the true switches are known, so every
+// recogniser is scored.
+TEST_F(Cli, EvalPlaysARealSequenceOfTwoMotionsAndScoresTheSwitches) {
+  const std::string dir = temp_dir() + "/eval-real";
+  std::filesystem::create_directories(dir);
+  const std::string kick = path("asfamc/hdm05_kickLFront"), thr = path("asfamc/hdm05_throwBasketball");
+  const auto take = [](const std::string& folder, const std::string& clip, const char* actor) {
+    return "{ file = \"" + folder + "/HDM_" + actor + "_" + clip + "_120.amc\", skeleton = \"" + folder + "/HDM_" + actor +
+           ".asf\" }";
+  };
+  {
+    std::ofstream plan(dir + "/two.toml");
+    plan << "rate_hz = 30\n[[motion]]\nname = \"front_kick\"\nactor = " << take(kick, "kickLFront1Reps_001", "bd")
+         << "\nusers = [ " << take(kick, "kickLFront1Reps_013", "dg") << ", " << take(kick, "kickLFront1Reps_014", "dg")
+         << " ]\n[[motion]]\nname = \"throw\"\nactor = " << take(thr, "throwBasketball_001", "bd") << "\nusers = [ "
+         << take(thr, "throwBasketball_007", "dg") << ", " << take(thr, "throwBasketball_008", "dg") << " ]\n";
+    // Paths relative to the sequence file's folder: the data folder, from dir.
+    const std::string rel_kick = std::filesystem::relative(kick, dir).string();
+    const std::string rel_thr = std::filesystem::relative(thr, dir).string();
+    std::ofstream seq(dir + "/seq.toml");
+    for (const auto& [motion, folder, clip] :
+         {std::tuple{"front_kick", rel_kick, "kickLFront1Reps_015"}, std::tuple{"throw", rel_thr, "throwBasketball_009"},
+          std::tuple{"front_kick", rel_kick, "kickLFront1Reps_016"}}) {
+      seq << "[[play]]\nmotion = \"" << motion << "\"\nfile = \"" << folder << "/HDM_dg_" << clip
+          << "_120.amc\"\nskeleton = \"" << folder << "/HDM_dg.asf\"\n";
+    }
+  }
+  const CommandResult train = kata("train " + dir + "/two.toml -o " + dir + "/two.tables");
+  ASSERT_EQ(train.exit_code, 0) << train.out;
+  const CommandResult run = kata("eval --tables " + dir + "/two.tables --sequence " + dir + "/seq.toml --json --out " + dir +
+                                 "/seq.csv");
+  ASSERT_EQ(run.exit_code, 0) << run.out;
+  const auto j = nlohmann::json::parse(run.out);
+  ASSERT_EQ(j["plays"].size(), 3u);
+  std::size_t frames = 0;
+  for (const auto& play : j["plays"]) {
+    EXPECT_EQ(play["first_frame"].get<std::size_t>(), frames);
+    frames += play["frames"].get<std::size_t>();
+  }
+  EXPECT_EQ(j["frames"].get<std::size_t>(), frames);
+  EXPECT_EQ(j["plays"][1]["motion"], "throw");
+  EXPECT_EQ(j["allocations"], 0);
+  for (const char* recogniser : {"instant", "one_pass_dp", "smoothed"}) {
+    const auto& r = j["recognition"][recogniser];
+    EXPECT_EQ(r["switches"], 2) << recogniser;
+    EXPECT_GT(r["accuracy"].get<double>(), 0.5) << recogniser;
+    EXPECT_LE(r["median_delay_frames"].get<double>(), r["max_delay_frames"].get<double>()) << recogniser;
+  }
+  const std::vector<std::string> rows = read_lines(dir + "/seq.csv");
+  ASSERT_EQ(rows.size() - 1, frames);
+  EXPECT_EQ(rows.front(), "frame,motion,primitive,actor_frame,estimate,score,flags,true_motion");
+  const std::size_t first_throw = j["plays"][1]["first_frame"].get<std::size_t>();
+  EXPECT_NE(rows[1 + first_throw].find(",throw"), std::string::npos) << rows[1 + first_throw];  // true_motion column
+
+  // With two motions a truth needs to know which one the input shows.
+  const std::string user = dir + "/u.trc";
+  ASSERT_EQ(kata("convert " + kick + "/HDM_dg_kickLFront1Reps_015_120.amc --skeleton " + kick + "/HDM_dg.asf -o " + user).exit_code, 0);
+  {
+    std::ofstream truth(dir + "/t.csv");
+    truth << "user_frame,actor_frame\n";
+    for (std::size_t k = 0; k < inspect_json(user)["frames"].get<std::size_t>(); ++k) truth << k << ",-1\n";
+  }
+  const CommandResult no_motion = kata("eval --tables " + dir + "/two.tables --input " + user + " --truth " + dir + "/t.csv");
+  EXPECT_EQ(no_motion.exit_code, 1);
+  EXPECT_NE(no_motion.out.find("say which one the input shows with --motion NAME"), std::string::npos) << no_motion.out;
+  const CommandResult with_motion =
+      kata("eval --tables " + dir + "/two.tables --input " + user + " --truth " + dir + "/t.csv --motion front_kick --json");
+  ASSERT_EQ(with_motion.exit_code, 0) << with_motion.out;
+  EXPECT_EQ(nlohmann::json::parse(with_motion.out)["frame_error"]["frames"], 0);  // every truth row is -1
 }
 
 TEST(CliHelp, EveryCommandHasHelp) {
