@@ -308,7 +308,8 @@ void add_eval_command(CLI::App& app) {
                       "have one); enables recognition scores on a single recording")
       ->needs(input);
   command->add_flag("--json", o->json,
-                    "print the report as JSON: frames, compute_us{p50,p99,max}, allocations, continuity{nearest,pq,"
+                    "print the report as JSON: frames, compute_us{p50,p99,max} (the selected pair), allocations (inside "
+                    "step(), all nine runs; null when this build cannot count), continuity{nearest,pq,"
                     "predicted}, recognition{instant,one_pass_dp,smoothed} (null when the true motion is unknown), "
                     "frame_error{median,p90} (null without --truth), runs[] (all nine pairs)");
   command->add_option("--out", o->out,
@@ -331,7 +332,7 @@ void add_eval_command(CLI::App& app) {
   command->add_option("--candidates", o->params.selected.retriever.candidates,
                       "n, the nearest frames by index the pq and predicted rules weigh")
       ->capture_default_str()
-      ->check(CLI::Range(1, 64));
+      ->check(CLI::Range(1, 32));  // the retrievers' kMaxCandidates
   command->add_option("--dp-lag", o->params.selected.recogniser.one_pass_dp_lag,
                       "frames between the input and One Pass DP's trace-back decision")
       ->capture_default_str()
