@@ -193,11 +193,22 @@ TEST_F(EvalRealData, HeldOutTakesRetrieveTheAlignedActorFrameThroughTheStep) {
     for (const std::string& clip : c.train) m.users.push_back(load(c.folder, c.user, clip));
     const TrainingResult trained = train({m}, TrainingParams{});
     std::vector<double> pooled, pooled_nearest;
+    std::size_t in_primitive = 0, other_primitive = 0;
     std::printf("  user %s, per held-out take (median / p90 frames, predicted rule):", c.user);
     for (const std::string& clip : c.test) {
       const Recording take = load(c.folder, c.user, clip);
       const EvalReport r = evaluate_take(trained.tables, take, clip, aligned_truth(take, actor), params);
       const cli::FrameErrorScore& e = *r.selected(params).frame_error;
+      // How many scored frames show another primitive than the aligned frame's.
+      const MotionTable& motion = trained.tables.motions[0];
+      for (std::size_t k = 0; k < r.outputs.size(); ++k) {
+        for (std::size_t p = 0; p < motion.primitives.size(); ++p) {
+          if (r.truth[k] >= motion.primitives[p].actor_start && r.truth[k] < motion.primitives[p].actor_end) {
+            ++in_primitive;
+            if ((r.outputs[k].flags & kPoseValid) != 0 && r.outputs[k].primitive != p) ++other_primitive;
+          }
+        }
+      }
       const cli::FrameErrorScore& nearest = *r.run(params.selected.recogniser.kind, RetrieverKind::kNearest).frame_error;
       std::printf(" %.1f/%.1f (nearest %.1f)", e.median, e.p90, nearest.median);
       pooled.insert(pooled.end(), e.errors.begin(), e.errors.end());
@@ -206,7 +217,8 @@ TEST_F(EvalRealData, HeldOutTakesRetrieveTheAlignedActorFrameThroughTheStep) {
       EXPECT_EQ(e.no_output_frames, 0u) << clip;
     }
     const double med = median(pooled), med_nearest = median(pooled_nearest);
-    std::printf("; pooled median %.1f (nearest %.1f) over %zu frames\n", med, med_nearest, pooled.size());
+    std::printf("; pooled median %.1f (nearest %.1f) over %zu frames; %zu of %zu show another primitive than the aligned one\n",
+                med, med_nearest, pooled.size(), other_primitive, in_primitive);
     // Goal (issue 4): a median within 2 frames. dg meets it (1.0 frame); bk does not
     // (6.0 frames through the step; nearest-index alone gives the same 6.0, and the
     // regression alone 4.0 in TrainingRealData, so the shortfall is training's and the
