@@ -61,6 +61,10 @@ ContinuityScore score_continuity(const Tables& tables, const std::vector<PoseOut
     const PoseOutput& a = outputs[k - 1];
     const PoseOutput& b = outputs[k];
     if ((a.flags & kPoseValid) == 0 || (b.flags & kPoseValid) == 0 || a.motion != b.motion) continue;
+    if (a.motion >= tables.motions.size() || a.actor_frame >= tables.motions[a.motion].actor_frames ||
+        b.actor_frame >= tables.motions[a.motion].actor_frames) {
+      throw std::logic_error("the frame step output an actor frame outside its motion (frame " + std::to_string(k) + ")");
+    }
     const MotionTable& motion = tables.motions[a.motion];
     const float* pa = &motion.actor_positions[static_cast<std::size_t>(a.actor_frame) * markers * 3];
     const float* pb = &motion.actor_positions[static_cast<std::size_t>(b.actor_frame) * markers * 3];
