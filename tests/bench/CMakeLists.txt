@@ -1,4 +1,4 @@
-# Benchmarks of the offline training and of the frame step (Google Benchmark). Run the
+# Benchmarks of the offline training and of the run time (Google Benchmark). Run the
 # binary for figures, in a Release build (build/release): times from a Debug or
 # sanitizer build mean nothing.
 # The ctest entry (label bench-smoke) only checks that every benchmark still runs; no
@@ -8,6 +8,7 @@ find_package(benchmark REQUIRED)
 add_executable(kata_benchmarks
   training_bench.cpp
   frame_step_bench.cpp
+  recogniser_bench.cpp
 )
 target_link_libraries(kata_benchmarks PRIVATE kata::engine benchmark::benchmark benchmark::benchmark_main kata_warnings)
 
