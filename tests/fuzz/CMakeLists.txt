@@ -4,7 +4,7 @@
 #    compiler. Label: fuzz-smoke (part of the README's test command).
 #  - With -DKATA_FUZZ=ON and clang (preset `fuzz`): fuzz_<parser>, a libFuzzer binary
 #    for long runs (tools/fuzz.sh; see docs/fuzzing.md). Not part of the test command.
-set(KATA_FUZZ_TARGETS c3d asf amc bvh trc tables)
+set(KATA_FUZZ_TARGETS c3d asf amc bvh trc tables truth)
 # The ReActor packet decoder (hal/reactor), built only when its folder is.
 if(TARGET kata_hal_reactor_codec)
   list(APPEND KATA_FUZZ_TARGETS reactor)
@@ -14,6 +14,8 @@ list(APPEND KATA_FUZZ_TARGETS pose_packet marker_datagram cobs_stream)
 # Libraries a target needs beyond the engine: fuzz_tables reseals its inputs' CRC.
 set(KATA_FUZZ_LIBRARIES_tables ZLIB::ZLIB)
 set(KATA_FUZZ_LIBRARIES_reactor kata_hal_reactor_codec)
+# fuzz_truth: the parser of `kata eval --truth` lives in the tool's library.
+set(KATA_FUZZ_LIBRARIES_truth kata_eval)
 
 foreach(target IN LISTS KATA_FUZZ_TARGETS)
   add_executable(fuzz_${target}_replay fuzz_${target}.cpp replay_main.cpp)
