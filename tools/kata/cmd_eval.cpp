@@ -118,6 +118,9 @@ nlohmann::json report_json(const EvalCommandOptions& o, const Tables& tables, co
                           {"first_frame", r.play_first_frame[i]},
                           {"frames", plays[i].recording.frame_count()}});
   }
+  j["calibration"] = {{"body_size_mm", std::isfinite(r.body_size_mm) ? nlohmann::json(r.body_size_mm) : nullptr},
+                       {"coordinate_scale", r.coordinate_scale},
+                       {"from", p.coordinate_scale > 0.0 ? "--scale" : "first second of the input"}};
   j["noise_mm"] = p.noise_mm;
   j["seed"] = p.seed;
   j["selected"] = {{"recogniser", to_string(p.selected.recogniser.kind)}, {"retriever", to_string(p.selected.retriever.kind)}};
@@ -175,6 +178,12 @@ void print_report(const EvalCommandOptions& o, const Tables& tables, const EvalR
   const EvalRun& selected = r.selected(p);
   std::printf("%zu frames at %g Hz (%zu recording%s), noise added %g mm\n", r.frames, tables.rate_hz, r.play_first_frame.size(),
               r.play_first_frame.size() == 1 ? "" : "s", p.noise_mm);
+  if (std::isfinite(r.body_size_mm)) {
+    std::printf("body size %.1f mm (calibrated on the first second; tables %.1f mm): coordinates x %.4f\n", r.body_size_mm,
+                static_cast<double>(tables.user_reference_size_mm), r.coordinate_scale);
+  } else {
+    std::printf("coordinates x %.4f (--scale)\n", r.coordinate_scale);
+  }
   std::printf("step (%s + %s): %.1f us p50, %.1f us p99, %.1f us max; ", std::string(to_string(p.selected.recogniser.kind)).c_str(),
               std::string(to_string(p.selected.retriever.kind)).c_str(), selected.compute.p50_us, selected.compute.p99_us,
               selected.compute.max_us);
@@ -353,8 +362,8 @@ void add_eval_command(CLI::App& app) {
       ->check(CLI::Range(0.0, 1000.0));
   command->add_option("--seed", o->params.seed, "seed of the --noise-mm noise")->capture_default_str();
   command->add_option("--scale", o->params.coordinate_scale,
-                      "body-size factor applied to the root-relative coordinates (the tables' body size / the user's)")
-      ->capture_default_str()
+                      "body-size factor applied to the root-relative coordinates (the tables' body size / the user's); "
+                      "by default the engine's calibration measures it on the first second of the input")
       ->check(CLI::Range(0.1, 10.0));
   command->callback([o, input, sequence, recognisers, retrievers]() {
     if (input->count() == 0 && sequence->count() == 0) throw CLI::RequiredError("--input or --sequence");

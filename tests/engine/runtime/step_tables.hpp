@@ -53,6 +53,9 @@ inline Tables step_tables(const StepTablesShape& shape) {
   t.rate_hz = 30.0;
   for (std::size_t u = 0; u < shape.markers; ++u) t.user_markers.push_back("U" + std::to_string(u));
   t.user_root_markers = {0};
+  // A body-size measure (tables v2): the frame step's scale is set directly in tests.
+  t.user_reference_size_mm = 1000.0f;
+  t.user_size_pairs = {SizePair{0, 1, 500.0f}};
   for (std::size_t a = 0; a < shape.markers; ++a) t.actor_markers.push_back("A" + std::to_string(a));
   t.actor_groups = {"body"};
   t.actor_group_markers.emplace_back();
