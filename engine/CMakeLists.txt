@@ -28,6 +28,7 @@ add_library(kata_engine
   method/alignment.cpp
   loop/latency_histogram.cpp
   loop/periodic_timer.cpp
+  loop/control_loop.cpp
   protocol/crc32.cpp
   protocol/pose_packet.cpp
   protocol/marker_datagram.cpp

@@ -1,0 +1,241 @@
+#include "engine/loop/control_loop.hpp"
+
+#include <cinttypes>
+#include <cmath>
+#include <cstdio>
+#include <stdexcept>
+#include <string>
+
+namespace kata {
+namespace {
+
+std::int64_t period_ns_for(double rate_hz) {
+  if (!(rate_hz > 0.0) || !(rate_hz <= 10000.0)) {
+    throw std::invalid_argument("loop rate must be in (0, 10000] Hz, not " + std::to_string(rate_hz));
+  }
+  return static_cast<std::int64_t>(std::llround(1e9 / rate_hz));
+}
+
+const ControlLoopOptions& checked(const ControlLoopOptions& options) {
+  period_ns_for(options.rate_hz);
+  if (options.frame_queue_capacity == 0) throw std::invalid_argument("frame queue capacity must be at least 1");
+  if (options.packet_queue_capacity == 0) throw std::invalid_argument("packet queue capacity must be at least 1");
+  if (options.source_timeout_ns <= 0) throw std::invalid_argument("source timeout must be positive");
+  if (options.output_poll_ns <= 0) throw std::invalid_argument("output poll interval must be positive");
+  if (options.latency_bins_us == 0) throw std::invalid_argument("latency histogram needs at least one bin");
+  return options;
+}
+
+}  // namespace
+
+ControlLoop::ControlLoop(MocapSource& source, FrameStep& step, PoseSink& sink, Clock& clock, Gpio* gpio,
+                         const ControlLoopOptions& options)
+    : source_(source),
+      step_(step),
+      sink_(sink),
+      clock_(clock),
+      gpio_(gpio),
+      options_(checked(options)),
+      frames_(options.frame_queue_capacity),
+      packets_(options.packet_queue_capacity),
+      wake_latency_(options.latency_bins_us),
+      send_latency_(options.latency_bins_us),
+      timer_(clock, period_ns_for(options.rate_hz), wake_latency_) {}
+
+void ControlLoop::restart_schedule() noexcept {
+  timer_.restart(clock_.now_ns() + timer_.schedule().period_ns());
+}
+
+SourceStatus ControlLoop::acquire_once(std::int64_t timeout_ns) noexcept {
+  Frame& frame = current_scratch_;
+  const SourceStatus status = source_.next_frame(frame, timeout_ns);
+  if (status == SourceStatus::kFrame) {
+    bump(frames_in_);
+    frames_.push_or_drop_newest(frame);
+  } else if (status == SourceStatus::kEnd) {
+    source_ended_.store(true, std::memory_order_release);
+  }
+  return status;
+}
+
+void ControlLoop::run_acquisition() noexcept {
+  while (!stop_.load(std::memory_order_relaxed) && !control_done()) {
+    if (acquire_once(options_.source_timeout_ns) == SourceStatus::kEnd) return;
+  }
+}
+
+PeriodWake ControlLoop::wait_period() noexcept {
+  const PeriodWake wake = timer_.wait_next();
+  if (wake.skipped != 0) bump(missed_periods_, wake.skipped);
+  return wake;
+}
+
+void ControlLoop::finish_control() noexcept {
+  if (gpio_ != nullptr) gpio_->set_status_led(false);
+  control_done_.store(true, std::memory_order_release);
+}
+
+bool ControlLoop::serve_period() noexcept {
+  if (control_done()) return false;
+  if (stop_.load(std::memory_order_relaxed) ||
+      (options_.max_frames != 0 && frames_stepped_.load(std::memory_order_relaxed) >= options_.max_frames)) {
+    finish_control();
+    return false;
+  }
+  if (gpio_ != nullptr) {
+    // A press of the start/mode button means a new user: forget the last one's history.
+    const bool pressed = gpio_->button_pressed();
+    if (pressed && !button_was_pressed_) step_.reset();
+    button_was_pressed_ = pressed;
+  }
+
+  bool fresh = false;
+  if (options_.source_paced_by_loop) {
+    const SourceStatus status = source_.next_frame(current_, 0);
+    if (status == SourceStatus::kFrame) {
+      bump(frames_in_);
+      fresh = true;
+    } else if (status == SourceStatus::kEnd) {
+      source_ended_.store(true, std::memory_order_release);
+    }
+  } else {
+    fresh = frames_.pop_latest(current_);
+  }
+
+  if (!fresh && source_ended_.load(std::memory_order_acquire) && frames_.empty_approx()) {
+    // Everything the source had was stepped: the run is over (no trailing no-input packet).
+    finish_control();
+    return false;
+  }
+
+  PoseOutput pose;
+  if (fresh) {
+    pose = step_.step(current_);
+    bump(frames_stepped_);
+    last_pose_ = pose;
+  } else {
+    // The display holds the last pose; bit 3 says it is not new.
+    pose = last_pose_;
+    pose.flags = static_cast<std::uint8_t>((pose.flags & ~kPoseSwitched) | kPoseNoInput);
+    bump(no_input_periods_);
+  }
+  Outgoing item;
+  item.packet = make_pose_packet(pose, next_sequence_++, 0);
+  item.fresh = fresh;
+  packets_.push_or_drop_newest(item);
+  bump(periods_);
+  if (gpio_ != nullptr) gpio_->set_status_led(true);
+  return true;
+}
+
+void ControlLoop::run_control() noexcept {
+  for (;;) {
+    if (stop_.load(std::memory_order_relaxed)) {
+      finish_control();
+      return;
+    }
+    wait_period();
+    if (!serve_period()) return;
+  }
+}
+
+bool ControlLoop::send_one(Outgoing& item) noexcept {
+  const std::int64_t now = clock_.now_ns();
+  item.packet.send_time_ns = now > 0 ? static_cast<std::uint64_t>(now) : 0;
+  encode_pose_packet(item.packet, std::span<std::uint8_t, kPosePacketBytes>(wire_));
+  const bool sent = sink_.send(wire_);
+  if (sent) {
+    if (gpio_ != nullptr) gpio_->toggle_latency_pin();
+    if (item.fresh) send_latency_.record(now - static_cast<std::int64_t>(item.packet.capture_time_ns));
+  }
+  return sent;
+}
+
+std::size_t ControlLoop::drain_output() noexcept {
+  std::size_t taken = 0;
+  while (packets_.try_pop(outgoing_)) {
+    send_one(outgoing_);
+    ++taken;
+  }
+  return taken;
+}
+
+void ControlLoop::run_output() noexcept {
+  for (;;) {
+    // Read the flag before draining: whatever control queued before it finished is
+    // then certainly drained by this pass.
+    const bool control_finished = control_done();
+    if (drain_output() == 0) {
+      if (control_finished) break;
+      clock_.sleep_until(clock_.now_ns() + options_.output_poll_ns);
+    }
+  }
+  output_done_.store(true, std::memory_order_release);
+}
+
+void ControlLoop::run_housekeeping(double period_s, StatsLineFn emit) noexcept {
+  // Sleeps in short slices so the end of a run is noticed promptly.
+  constexpr std::int64_t kSliceNs = 50'000'000;
+  const std::int64_t period_ns =
+      period_s > 0.0 && emit != nullptr ? static_cast<std::int64_t>(std::llround(period_s * 1e9)) : 0;
+  std::int64_t next_ns = clock_.now_ns() + period_ns;
+  char line[512];
+  while (!finished()) {
+    const std::int64_t now = clock_.now_ns();
+    if (period_ns > 0 && now >= next_ns) {
+      format_stats_line(stats(), line, sizeof line);
+      emit(line);
+      next_ns += period_ns;
+      if (next_ns <= now) next_ns = now + period_ns;
+    }
+    std::int64_t wake = now + kSliceNs;
+    if (period_ns > 0 && next_ns < wake) wake = next_ns;
+    clock_.sleep_until(wake);
+  }
+}
+
+LoopStats ControlLoop::stats() const noexcept {
+  LoopStats s;
+  s.frames_in = frames_in_.load(std::memory_order_relaxed);
+  s.frames_stepped = frames_stepped_.load(std::memory_order_relaxed);
+  const SpscCounters fq = frames_.counters();
+  s.frame_queue_drops = fq.dropped_newest;
+  s.frames_superseded = fq.superseded;
+  s.periods = periods_.load(std::memory_order_relaxed);
+  s.no_input_periods = no_input_periods_.load(std::memory_order_relaxed);
+  s.missed_periods = missed_periods_.load(std::memory_order_relaxed);
+  s.packet_queue_drops = packets_.counters().dropped_newest;
+  const SinkCounters sc = sink_.counters();
+  s.packets_out = sc.packets;
+  s.sink_failures = sc.failures;
+  const SourceCounters src = source_.counters();
+  s.bad_input = src.bad_input;
+  s.source_disconnects = src.disconnects;
+  s.latency_p50_us = send_latency_.percentile_us(0.50);
+  s.latency_p99_us = send_latency_.percentile_us(0.99);
+  s.latency_max_us = send_latency_.max_ns() / 1000;
+  s.wake_p99_us = wake_latency_.percentile_us(0.99);
+  s.wake_max_us = wake_latency_.max_ns() / 1000;
+  return s;
+}
+
+std::size_t format_stats_line(const LoopStats& s, char* out, std::size_t size) noexcept {
+  if (size == 0) return 0;
+  const int n = std::snprintf(
+      out, size,
+      "stats: frames in %" PRIu64 " stepped %" PRIu64 " | packets out %" PRIu64 " of %" PRIu64
+      " periods (no input %" PRIu64 ") | drops: frame queue %" PRIu64 " superseded %" PRIu64
+      " packet queue %" PRIu64 " link %" PRIu64 " | overruns %" PRIu64 " | bad input %" PRIu64
+      " disconnects %" PRIu64 " | latency us p50 %" PRId64 " p99 %" PRId64 " max %" PRId64
+      " | wake-up us p99 %" PRId64 " max %" PRId64,
+      s.frames_in, s.frames_stepped, s.packets_out, s.periods, s.no_input_periods, s.frame_queue_drops,
+      s.frames_superseded, s.packet_queue_drops, s.sink_failures, s.missed_periods, s.bad_input,
+      s.source_disconnects, s.latency_p50_us, s.latency_p99_us, s.latency_max_us, s.wake_p99_us, s.wake_max_us);
+  if (n < 0) {
+    out[0] = '\0';
+    return 0;
+  }
+  return static_cast<std::size_t>(n) < size ? static_cast<std::size_t>(n) : size - 1;
+}
+
+}  // namespace kata

@@ -1,0 +1,173 @@
+#pragma once
+// The run-time loop (issue 5): pure logic over the engine's ports, driven by the
+// injected Clock. Four activities, each a method a thread runs (thread creation and
+// real-time settings are platform/'s, wired by tools/kata):
+//   acquisition   source.next_frame -> frame queue (drop-newest when full, counted)
+//   control       every period (absolute deadlines, missed ones skipped and counted):
+//                 the newest queued frame (older ones superseded, counted) ->
+//                 FrameStep::step -> pose packet -> packet queue. A packet goes out
+//                 every period; with no new frame it repeats the last pose flagged
+//                 kPoseNoInput (bit 3) and without kPoseSwitched.
+//   output        packet queue -> send time stamped -> encode -> sink.send; the GPIO
+//                 latency pin toggles after every packet the sink took whole.
+//   housekeeping  a stats line every N seconds.
+// With `source_paced_by_loop` there is no acquisition activity: the control period
+// itself pulls one frame from the source (a replay played at the loop's rate), so
+// every frame of the file is stepped exactly once, in order.
+//
+// What a caller may rely on: everything is allocated in the constructor; after it no
+// method allocates, throws or locks (acquisition, control and output use only
+// lock-free SPSC queues and relaxed atomic counters; housekeeping formats into a fixed
+// buffer). Each activity must be run by one thread at a time; stats() and
+// request_stop() from any thread. The single-step methods (acquire_once,
+// wait_period/serve_period, drain_output) let a test run the loop on one thread with
+// a SimulatedClock, deterministically.
+#include <array>
+#include <atomic>
+#include <cstddef>
+#include <cstdint>
+
+#include "engine/core/frame.hpp"
+#include "engine/loop/latency_histogram.hpp"
+#include "engine/loop/periodic_timer.hpp"
+#include "engine/loop/spsc_queue.hpp"
+#include "engine/ports/clock.hpp"
+#include "engine/ports/gpio.hpp"
+#include "engine/ports/mocap_source.hpp"
+#include "engine/ports/pose_sink.hpp"
+#include "engine/protocol/pose_packet.hpp"
+#include "engine/runtime/frame_step.hpp"
+
+namespace kata {
+
+struct ControlLoopOptions {
+  double rate_hz = 30.0;                 // control periods per second (> 0, <= 10 kHz)
+  std::size_t frame_queue_capacity = 8;  // acquisition -> control
+  std::size_t packet_queue_capacity = 8; // control -> output
+  bool source_paced_by_loop = false;     // control pulls one frame per period (see above)
+  std::uint64_t max_frames = 0;          // stop after stepping this many frames; 0: no limit
+  std::int64_t source_timeout_ns = 50'000'000;  // acquisition's wait per next_frame call
+  std::int64_t output_poll_ns = 100'000;        // output's sleep when its queue is empty
+  std::size_t latency_bins_us = 100'000;        // histograms cover 0..100 ms in 1 us bins
+};
+
+// A snapshot of the counters; every figure is monotonically increasing over a run.
+struct LoopStats {
+  std::uint64_t frames_in = 0;           // frames the source delivered
+  std::uint64_t frames_stepped = 0;      // frames the frame step processed
+  std::uint64_t frame_queue_drops = 0;   // frames lost to a full acquisition queue
+  std::uint64_t frames_superseded = 0;   // frames replaced by a newer one before their period
+  std::uint64_t periods = 0;             // control periods served (= packets produced)
+  std::uint64_t no_input_periods = 0;    // periods without a new frame (packets flagged bit 3)
+  std::uint64_t missed_periods = 0;      // deadlines skipped after a late wake-up (overruns)
+  std::uint64_t packet_queue_drops = 0;  // packets lost to a full output queue
+  std::uint64_t packets_out = 0;         // packets the sink took whole
+  std::uint64_t sink_failures = 0;       // packets lost to the link
+  std::uint64_t bad_input = 0;           // the source's rejected packets/bytes
+  std::uint64_t source_disconnects = 0;
+  // Capture (frame arrival) to send, over packets carrying a new frame, microseconds.
+  std::int64_t latency_p50_us = 0;
+  std::int64_t latency_p99_us = 0;
+  std::int64_t latency_max_us = 0;
+  // Control wake-up lateness after its deadline, microseconds.
+  std::int64_t wake_p99_us = 0;
+  std::int64_t wake_max_us = 0;
+};
+
+// One line (no newline) into out; returns its length. Never allocates.
+std::size_t format_stats_line(const LoopStats& stats, char* out, std::size_t size) noexcept;
+
+// Called by housekeeping with each stats line; must not throw.
+using StatsLineFn = void (*)(const char* line) noexcept;
+
+class ControlLoop {
+ public:
+  // All references must outlive the loop; gpio may be null. The step's tables define
+  // the frame layout the source must deliver (checked by the caller at open).
+  // Throws std::invalid_argument for options out of range (naming the option).
+  ControlLoop(MocapSource& source, FrameStep& step, PoseSink& sink, Clock& clock, Gpio* gpio,
+              const ControlLoopOptions& options);
+  ControlLoop(const ControlLoop&) = delete;
+  ControlLoop& operator=(const ControlLoop&) = delete;
+
+  // Thread bodies; each returns when the run is over (see finished()).
+  void run_acquisition() noexcept;
+  void run_control() noexcept;
+  void run_output() noexcept;
+  // Emits a stats line every period_s seconds (<= 0: none) until the run is over.
+  void run_housekeeping(double period_s, StatsLineFn emit) noexcept;
+
+  // Asks every activity to wind down: control stops at its next period, output sends
+  // what is queued, acquisition returns after its current wait. Any thread.
+  void request_stop() noexcept { stop_.store(true, std::memory_order_relaxed); }
+  // True once control has stopped (stop requested, max_frames stepped, or the source
+  // ended and its queue drained) and output has sent everything queued.
+  bool finished() const noexcept { return control_done_.load(std::memory_order_acquire) && output_done_.load(std::memory_order_acquire); }
+  bool control_done() const noexcept { return control_done_.load(std::memory_order_acquire); }
+
+  LoopStats stats() const noexcept;
+
+  // ---- single steps (one thread per activity, or one thread for all in a test)
+  // Acquisition: one next_frame call with the given timeout; a frame goes to the queue.
+  SourceStatus acquire_once(std::int64_t timeout_ns) noexcept;
+  // Control: sleeps to the next deadline, counting skipped ones.
+  PeriodWake wait_period() noexcept;
+  // Control: serves the period just woken for (one packet queued). False once the run
+  // should end (then control_done() is true and nothing was produced).
+  bool serve_period() noexcept;
+  // Output: sends every queued packet; returns how many were taken from the queue.
+  std::size_t drain_output() noexcept;
+
+  // Restarts the deadline schedule one period from now (call just before the control
+  // thread starts, so setup time does not count as missed periods).
+  void restart_schedule() noexcept;
+
+ private:
+  struct Outgoing {
+    PosePacket packet;
+    bool fresh = false;  // carries a new frame (its latency is measured)
+  };
+  bool send_one(Outgoing& item) noexcept;
+  void finish_control() noexcept;
+  static void bump(std::atomic<std::uint64_t>& counter, std::uint64_t by = 1) noexcept {
+    counter.store(counter.load(std::memory_order_relaxed) + by, std::memory_order_relaxed);
+  }
+
+  MocapSource& source_;
+  FrameStep& step_;
+  PoseSink& sink_;
+  Clock& clock_;
+  Gpio* gpio_;
+  ControlLoopOptions options_;
+
+  SpscQueue<Frame> frames_;
+  SpscQueue<Outgoing> packets_;
+  LatencyHistogram wake_latency_;
+  LatencyHistogram send_latency_;
+  PeriodicTimer timer_;
+
+  // Acquisition thread's own state.
+  Frame current_scratch_{};
+
+  // Control thread's own state.
+  Frame current_{};
+  PoseOutput last_pose_{};
+  std::uint32_t next_sequence_ = 0;
+  bool button_was_pressed_ = false;
+
+  // Output thread's own state.
+  Outgoing outgoing_{};
+  std::array<std::uint8_t, kPosePacketBytes> wire_{};
+
+  std::atomic<bool> stop_{false};
+  std::atomic<bool> source_ended_{false};
+  std::atomic<bool> control_done_{false};
+  std::atomic<bool> output_done_{false};
+  std::atomic<std::uint64_t> frames_in_{0};         // acquisition (or control when pulled)
+  std::atomic<std::uint64_t> frames_stepped_{0};    // control
+  std::atomic<std::uint64_t> no_input_periods_{0};  // control
+  std::atomic<std::uint64_t> periods_{0};           // control
+  std::atomic<std::uint64_t> missed_periods_{0};    // control
+};
+
+}  // namespace kata
