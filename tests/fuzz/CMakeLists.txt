@@ -7,10 +7,15 @@
 set(KATA_FUZZ_TARGETS c3d asf amc bvh trc tables truth)
 # The wire formats of the pose link and the marker datagram, and the serial framing.
 list(APPEND KATA_FUZZ_TARGETS pose_packet marker_datagram cobs_stream)
+# The ReActor packet decoder (hal/reactor), built only when its folder is.
+if(TARGET kata_hal_reactor_codec)
+  list(APPEND KATA_FUZZ_TARGETS reactor)
+endif()
 # Libraries a target needs beyond the engine: fuzz_tables reseals its inputs' CRC.
 set(KATA_FUZZ_LIBRARIES_tables ZLIB::ZLIB)
 # fuzz_truth: the parser of `kata eval --truth` lives in the tool's library.
 set(KATA_FUZZ_LIBRARIES_truth kata_eval)
+set(KATA_FUZZ_LIBRARIES_reactor kata_hal_reactor_codec)
 
 foreach(target IN LISTS KATA_FUZZ_TARGETS)
   add_executable(fuzz_${target}_replay fuzz_${target}.cpp replay_main.cpp)
