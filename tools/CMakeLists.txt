@@ -23,5 +23,17 @@ add_executable(kata
   kata/cmd_train.cpp
   kata/eval_sequence.cpp
   kata/cmd_eval.cpp
+  kata/cmd_run.cpp
 )
 target_link_libraries(kata PRIVATE kata_eval kata::engine CLI11::CLI11 nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus kata_warnings)
+# kata run wires the adapters; the optional ones (USB, GPIO) only when their library
+# was found, and the command says so when asked for one that is missing.
+target_link_libraries(kata PRIVATE kata::platform kata::hal_net kata::hal_serial kata::hal_replay)
+if(TARGET kata_hal_reactor)
+  target_link_libraries(kata PRIVATE kata_hal_reactor)
+  target_compile_definitions(kata PRIVATE KATA_WITH_REACTOR=1)
+endif()
+if(TARGET kata_hal_gpio)
+  target_link_libraries(kata PRIVATE kata_hal_gpio)
+  target_compile_definitions(kata PRIVATE KATA_WITH_GPIO=1)
+endif()

@@ -14,3 +14,11 @@ gtest_discover_tests(kata_cli_tests PROPERTIES LABELS "cli;realdata" DISCOVERY_T
 add_executable(kata_eval_realdata_tests eval_realdata_test.cpp)
 target_link_libraries(kata_eval_realdata_tests PRIVATE kata_eval kata_test_support GTest::gtest_main kata_warnings)
 gtest_discover_tests(kata_eval_realdata_tests PROPERTIES LABELS realdata DISCOVERY_TIMEOUT 60)
+
+# `kata run` end to end on loopback UDP and a pty pair, with real recordings.
+add_executable(kata_run_tests kata_run_test.cpp)
+target_link_libraries(kata_run_tests PRIVATE kata_test_support Threads::Threads GTest::gtest_main kata_warnings)
+target_compile_definitions(kata_run_tests PRIVATE KATA_EXECUTABLE="$<TARGET_FILE:kata>"
+                                                  KATA_EMULATOR="${_kata_emulator}")
+add_dependencies(kata_run_tests kata)
+gtest_discover_tests(kata_run_tests PROPERTIES LABELS "cli;realdata" DISCOVERY_TIMEOUT 60)

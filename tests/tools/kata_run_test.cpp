@@ -1,0 +1,490 @@
+// `kata run` end to end, as a user runs it (a child process) on real data and real
+// links: a replayed real recording -> kata run -> UDP on loopback, and -> a pty pair
+// (raw at both ends); a receiver here decodes every packet (CRC checked by the
+// decoder), checks the sequence numbers and compares the actor frames with what
+// `kata eval --out` computes offline from the same file, and with the same frame step
+// run here over the looped frames. And: malformed KMRK datagrams on a UDP source are
+// counted while the loop keeps its rate; bad specs give one-line errors.
+#include <fcntl.h>
+#include <netinet/in.h>
+#include <poll.h>
+#include <signal.h>
+#include <sys/socket.h>
+#include <sys/wait.h>
+#include <termios.h>
+#include <unistd.h>
+
+#include <array>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <mutex>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "engine/core/resample.hpp"
+#include "engine/io/read_recording.hpp"
+#include "engine/protocol/marker_datagram.hpp"
+#include "engine/protocol/pose_packet.hpp"
+#include "engine/protocol/pose_stream.hpp"
+#include "engine/runtime/frame_step.hpp"
+#include "engine/tables/tables.hpp"
+#include "tests/support/mocap_data.hpp"
+
+namespace kata {
+namespace {
+
+constexpr std::size_t kPackets = 3000;
+
+struct CommandResult {
+  int exit_code = -1;
+  std::string out;  // stdout and stderr together
+};
+
+CommandResult kata(const std::string& arguments) {
+  const std::string emulator = KATA_EMULATOR;
+  const std::string command =
+      (emulator.empty() ? "" : emulator + " ") + std::string(KATA_EXECUTABLE) + " " + arguments + " 2>&1";
+  CommandResult run;
+  FILE* pipe = ::popen(command.c_str(), "r");
+  if (pipe == nullptr) return run;
+  std::array<char, 4096> buffer{};
+  std::size_t n = 0;
+  while ((n = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0) run.out.append(buffer.data(), n);
+  const int status = ::pclose(pipe);
+  run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return run;
+}
+
+std::string temp_dir() {
+  const auto dir = std::filesystem::temp_directory_path() / ("kata-run-" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  return dir.string();
+}
+
+// A figure of the final stats line ("final stats: ... <name> <value> ...").
+long long final_figure(const std::string& out, const std::string& name) {
+  const auto line = out.find("final stats:");
+  if (line == std::string::npos) return -1;
+  const auto at = out.find(name + " ", line);
+  if (at == std::string::npos) return -1;
+  return std::atoll(out.c_str() + at + name.size() + 1);
+}
+
+// The kick tables (HDM05: actor bd, user bk), trained once per test binary.
+class KataRun : public test::RealData {
+ protected:
+  static std::string tables_path_;
+
+  void SetUp() override {
+    test::RealData::SetUp();
+    if (!tables_path_.empty()) return;
+    const std::string dir = temp_dir();
+    const std::string kick = path("asfamc/hdm05_kickLFront");
+    {
+      std::ofstream plan(dir + "/kick.toml");
+      plan << "rate_hz = 30\nalign = \"dtw\"\n[[motion]]\nname = \"front_kick\"\n"
+           << "actor = { file = \"" << kick << "/HDM_bd_kickLFront1Reps_001_120.amc\", skeleton = \"" << kick
+           << "/HDM_bd.asf\" }\n"
+           << "users = [ { file = \"" << kick << "/HDM_bk_kickLFront1Reps_007_120.amc\", skeleton = \"" << kick
+           << "/HDM_bk.asf\" } ]\n";
+    }
+    const CommandResult run = kata("train " + dir + "/kick.toml -o " + dir + "/kick.tables");
+    ASSERT_EQ(run.exit_code, 0) << run.out;
+    tables_path_ = dir + "/kick.tables";
+  }
+
+  // The replayed input: CMU 135_04 (front kicks by another subject, 11 s), a real AMC.
+  std::string input() const { return path("asfamc/cmu135/135_04.amc"); }
+  std::string skeleton() const { return path("asfamc/cmu135/135.asf"); }
+
+  // What the frame step makes of the file played `count` frames long, looping, the
+  // frames prepared as kata eval prepares them (user markers by label, tables' rate).
+  std::vector<PoseOutput> offline(std::size_t count) const {
+    const Tables tables = read_tables(tables_path_);
+    ReadOptions read;
+    read.skeleton = skeleton();
+    Recording rec = select_markers(read_recording(input(), read), tables.user_markers);
+    if (rec.rate_hz() != tables.rate_hz) rec = resample(rec, tables.rate_hz);
+    FrameStep step(tables, FrameStepParams{});
+    std::vector<PoseOutput> out;
+    for (std::size_t i = 0; i < count; ++i) out.push_back(step.step(rec.frame(i % rec.frame_count())));
+    return out;
+  }
+
+  // `kata eval --out` over the same file: (flags, actor frame or -1) per row.
+  std::vector<std::pair<int, long>> eval_rows() const {
+    const std::string csv = temp_dir() + "/eval.csv";
+    const CommandResult run =
+        kata("eval --tables " + tables_path_ + " --input " + input() + " --skeleton " + skeleton() + " --out " + csv);
+    EXPECT_EQ(run.exit_code, 0) << run.out;
+    std::ifstream in(csv);
+    std::string line;
+    std::getline(in, line);
+    EXPECT_EQ(line.rfind("frame,motion,primitive,actor_frame,estimate,score,flags", 0), 0u) << line;
+    std::vector<std::pair<int, long>> rows;
+    while (std::getline(in, line)) {
+      std::vector<std::string> fields;
+      std::stringstream ss(line);
+      std::string field;
+      while (std::getline(ss, field, ',')) fields.push_back(field);
+      if (fields.size() < 7) {
+        ADD_FAILURE() << "short eval row: " << line;
+        break;
+      }
+      rows.emplace_back(std::stoi(fields[6]), fields[3].empty() ? -1L : std::stol(fields[3]));
+    }
+    return rows;
+  }
+
+  // Checks a run's packets: 3000, no gap, and the decisions of eval and of the offline step.
+  void check_packets(const std::vector<PosePacket>& packets) const {
+    ASSERT_EQ(packets.size(), kPackets);
+    for (std::size_t i = 0; i < packets.size(); ++i) {
+      ASSERT_EQ(packets[i].sequence, i) << "sequence gap or reordering at packet " << i;
+      EXPECT_EQ(packets[i].flags & kPoseNoInput, 0) << "packet " << i;
+      EXPECT_GE(packets[i].send_time_ns, packets[i].capture_time_ns) << "packet " << i;
+      if (i > 0) {
+        EXPECT_GT(packets[i].capture_time_ns, packets[i - 1].capture_time_ns) << "packet " << i;
+      }
+    }
+    const std::vector<std::pair<int, long>> eval = eval_rows();
+    ASSERT_GT(eval.size(), 300u);
+    ASSERT_LT(eval.size(), kPackets);  // the file loops within the run
+    std::size_t valid = 0;
+    for (std::size_t i = 0; i < eval.size(); ++i) {
+      EXPECT_EQ(packets[i].flags, eval[i].first) << "frame " << i;
+      if ((packets[i].flags & kPoseValid) != 0) {
+        ++valid;
+        EXPECT_EQ(static_cast<long>(packets[i].actor_frame), eval[i].second) << "frame " << i;
+      }
+    }
+    EXPECT_GT(valid, eval.size() / 2);  // the comparison is about real decisions
+    // Past the first pass the frame step carries its history across the loop; the
+    // same step here, over the same looped frames, decides the same.
+    const std::vector<PoseOutput> expected = offline(kPackets);
+    for (std::size_t i = 0; i < kPackets; ++i) {
+      EXPECT_EQ(packets[i].flags, expected[i].flags) << "frame " << i;
+      EXPECT_EQ(packets[i].motion, expected[i].motion) << "frame " << i;
+      EXPECT_EQ(packets[i].primitive, expected[i].primitive) << "frame " << i;
+      EXPECT_EQ(packets[i].actor_frame, expected[i].actor_frame) << "frame " << i;
+      EXPECT_EQ(packets[i].estimate, expected[i].estimate) << "frame " << i;
+    }
+  }
+
+  std::string replay_arguments() const {
+    // At 300 Hz with the loop pulling one frame per period: 3000 packets in 10 s.
+    return "run --tables " + tables_path_ + " --source replay:" + input() + " --skeleton " + skeleton() +
+           " --replay-pace loop --replay-loop --rate 300 --frames " + std::to_string(kPackets) + " --stats 2";
+  }
+};
+std::string KataRun::tables_path_;
+
+// A UDP receiver on 127.0.0.1, on a port of the system's choosing, with a receive
+// buffer large enough for a whole run (so a busy test machine loses nothing here).
+class UdpReceiver {
+ public:
+  UdpReceiver() {
+    fd_ = ::socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
+    const int bytes = 8 << 20;
+    ::setsockopt(fd_, SOL_SOCKET, SO_RCVBUF, &bytes, sizeof bytes);
+    sockaddr_in addr{};
+    addr.sin_family = AF_INET;
+    addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    ::bind(fd_, reinterpret_cast<sockaddr*>(&addr), sizeof addr);
+    socklen_t len = sizeof addr;
+    ::getsockname(fd_, reinterpret_cast<sockaddr*>(&addr), &len);
+    port_ = ntohs(addr.sin_port);
+    thread_ = std::thread([this] { receive(); });
+  }
+  ~UdpReceiver() {
+    stop();
+    ::close(fd_);
+  }
+  std::uint16_t port() const { return port_; }
+  // Waits until nothing arrived for a while, then returns everything decoded.
+  std::vector<PosePacket> finish() {
+    stop();
+    return packets_;
+  }
+  const PoseStreamCounters& counters() const { return decoder_.counters(); }
+
+ private:
+  void stop() {
+    if (!thread_.joinable()) return;
+    done_.store(true);
+    thread_.join();
+  }
+  void receive() {
+    std::array<std::uint8_t, 2048> buffer{};
+    int idle_ms = 0;
+    while (!done_.load() || idle_ms < 500) {
+      pollfd p{fd_, POLLIN, 0};
+      if (::poll(&p, 1, 50) <= 0) {
+        idle_ms += 50;
+        continue;
+      }
+      idle_ms = 0;
+      const ssize_t n = ::recv(fd_, buffer.data(), buffer.size(), 0);
+      if (n < 0) continue;
+      PosePacket packet;
+      if (decoder_.decode_datagram(std::span<const std::uint8_t>(buffer.data(), static_cast<std::size_t>(n)), packet) ==
+          PoseDecodeError::kNone) {
+        packets_.push_back(packet);
+      }
+    }
+  }
+
+  int fd_ = -1;
+  std::uint16_t port_ = 0;
+  std::atomic<bool> done_{false};
+  PoseStreamDecoder decoder_;
+  std::vector<PosePacket> packets_;
+  std::thread thread_;
+};
+
+TEST_F(KataRun, ReplayOfARealRecordingToUdpGives3000PacketsWithoutGapsAndEvalsActorFrames) {
+  UdpReceiver receiver;
+  const CommandResult run = kata(replay_arguments() + " --sink udp:127.0.0.1:" + std::to_string(receiver.port()));
+  ASSERT_EQ(run.exit_code, 0) << run.out;
+  const std::vector<PosePacket> packets = receiver.finish();
+  EXPECT_EQ(receiver.counters().rejected_total(), 0u);  // every datagram decoded, CRC right
+  EXPECT_EQ(receiver.counters().missing, 0u);
+  EXPECT_EQ(final_figure(run.out, "packets out"), static_cast<long long>(kPackets)) << run.out;
+  EXPECT_EQ(final_figure(run.out, "packet queue"), 0) << run.out;
+  EXPECT_NE(run.out.find("real-time:"), std::string::npos) << run.out;  // what RT was granted, said once
+  check_packets(packets);
+  std::printf("%s", run.out.c_str());  // the stats lines and latencies, for the log
+}
+
+// A pty pair: kata writes to the slave (raw termios); the test reads the master (raw).
+class PtyReceiver {
+ public:
+  PtyReceiver() {
+    master_ = ::posix_openpt(O_RDWR | O_NOCTTY | O_CLOEXEC);
+    ::grantpt(master_);
+    ::unlockpt(master_);
+    slave_path_ = ::ptsname(master_);
+    termios t{};
+    ::tcgetattr(master_, &t);
+    ::cfmakeraw(&t);
+    ::tcsetattr(master_, TCSANOW, &t);
+    // Holding the slave open keeps the master from reading EIO (hang-up) before kata
+    // opens it and after it closes it; raw here too.
+    slave_ = ::open(slave_path_.c_str(), O_RDWR | O_NOCTTY | O_CLOEXEC);
+    ::tcgetattr(slave_, &t);
+    ::cfmakeraw(&t);
+    ::tcsetattr(slave_, TCSANOW, &t);
+    thread_ = std::thread([this] { receive(); });
+  }
+  ~PtyReceiver() {
+    stop();
+    ::close(slave_);
+    ::close(master_);
+  }
+  const std::string& slave_path() const { return slave_path_; }
+  std::vector<PosePacket> finish() {
+    stop();
+    return packets_;
+  }
+  const PoseStreamCounters& counters() const { return decoder_.counters(); }
+
+ private:
+  void stop() {
+    if (!thread_.joinable()) return;
+    done_.store(true);
+    thread_.join();
+  }
+  void receive() {
+    std::array<std::uint8_t, 4096> buffer{};
+    int idle_ms = 0;
+    while (!done_.load() || idle_ms < 500) {
+      pollfd p{master_, POLLIN, 0};
+      if (::poll(&p, 1, 50) <= 0 || (p.revents & POLLIN) == 0) {
+        idle_ms += 50;
+        continue;
+      }
+      idle_ms = 0;
+      const ssize_t n = ::read(master_, buffer.data(), buffer.size());
+      if (n <= 0) continue;
+      decoder_.feed_stream(std::span<const std::uint8_t>(buffer.data(), static_cast<std::size_t>(n)),
+                           [this](const PosePacket& packet) { packets_.push_back(packet); });
+    }
+  }
+
+  int master_ = -1;
+  int slave_ = -1;
+  std::string slave_path_;
+  std::atomic<bool> done_{false};
+  PoseStreamDecoder decoder_;
+  std::vector<PosePacket> packets_;
+  std::thread thread_;
+};
+
+TEST_F(KataRun, TheSameOverSerialThroughAPtyPair) {
+  PtyReceiver receiver;
+  const CommandResult run = kata(replay_arguments() + " --sink serial:" + receiver.slave_path() + "@921600");
+  ASSERT_EQ(run.exit_code, 0) << run.out;
+  const std::vector<PosePacket> packets = receiver.finish();
+  EXPECT_EQ(receiver.counters().framing_errors, 0u);
+  EXPECT_EQ(receiver.counters().rejected_total(), 0u);
+  EXPECT_EQ(receiver.counters().missing, 0u);
+  EXPECT_EQ(final_figure(run.out, "packets out"), static_cast<long long>(kPackets)) << run.out;
+  check_packets(packets);
+}
+
+TEST_F(KataRun, MalformedDatagramsOnAUdpSourceAreCountedWhileTheLoopKeepsItsRate) {
+  const Tables tables = read_tables(tables_path_);
+  ReadOptions read;
+  read.skeleton = skeleton();
+  Recording rec = select_markers(read_recording(input(), read), tables.user_markers);
+  rec = resample(rec, tables.rate_hz);
+
+  // The source's port: one the system has free now (kata binds it a moment later).
+  int probe = ::socket(AF_INET, SOCK_DGRAM, 0);
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  ::bind(probe, reinterpret_cast<sockaddr*>(&addr), sizeof addr);
+  socklen_t len = sizeof addr;
+  ::getsockname(probe, reinterpret_cast<sockaddr*>(&addr), &len);
+  ::close(probe);
+  const int source_port = ntohs(addr.sin_port);
+
+  UdpReceiver receiver;
+  // 100 good frames are stepped, then the run ends (--frames); at 30 Hz with good
+  // frames sent at 30 Hz and garbage in between.
+  CommandResult run;
+  std::atomic<bool> exited{false};
+  std::thread child([&] {
+    run = kata("run --tables " + tables_path_ + " --source udp:127.0.0.1:" + std::to_string(source_port) +
+               " --sink udp:127.0.0.1:" + std::to_string(receiver.port()) + " --rate 30 --frames 100 --stats 1");
+    exited.store(true);
+  });
+  int sender = ::socket(AF_INET, SOCK_DGRAM, 0);
+  std::array<std::uint8_t, kMarkerDatagramMaxBytes> good{};
+  std::size_t bad_sent = 0;
+  const auto start = std::chrono::steady_clock::now();
+  for (std::uint32_t i = 0; i < 400 && std::chrono::steady_clock::now() - start < std::chrono::seconds(20); ++i) {
+    const Frame frame = rec.frame(i % rec.frame_count());
+    const std::size_t size = encode_marker_datagram(frame, 0, i, 0, good);
+    if (size == 0) {
+      ADD_FAILURE() << "frame " << i << " does not encode";
+      break;
+    }
+    ::sendto(sender, good.data(), size, 0, reinterpret_cast<sockaddr*>(&addr), sizeof addr);
+    if (i >= 30) {  // kata is certainly listening by now: everything sent counts
+      std::vector<std::uint8_t> bad(good.begin(), good.begin() + static_cast<long>(size));
+      switch (i % 4) {
+        case 0: bad.resize(10); break;                           // short
+        case 1: bad[0] = 'X'; break;                             // wrong magic
+        case 2: bad[size - 1] ^= 0xFF; break;                    // wrong CRC
+        case 3: bad[6] = 0xFF; bad[7] = 0x7F; break;             // absurd marker count
+      }
+      ::sendto(sender, bad.data(), bad.size(), 0, reinterpret_cast<sockaddr*>(&addr), sizeof addr);
+      ++bad_sent;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(33));
+    if (exited.load()) break;
+  }
+  child.join();
+  ::close(sender);
+  ASSERT_EQ(run.exit_code, 0) << run.out;
+  const std::vector<PosePacket> packets = receiver.finish();
+  const long long bad_counted = final_figure(run.out, "bad input");
+  // Everything after the first 30 good frames was garbage-interleaved; the run ended
+  // after 100 stepped frames, so the bad datagrams it saw are those up to then.
+  EXPECT_GE(bad_counted, 60) << run.out;
+  EXPECT_LE(bad_counted, static_cast<long long>(bad_sent)) << run.out;
+  // The loop kept its rate: one packet per period, sequences without a gap, and the
+  // periods spanned by the packets' send times match 30 Hz.
+  ASSERT_GT(packets.size(), 100u);
+  for (std::size_t i = 0; i < packets.size(); ++i) ASSERT_EQ(packets[i].sequence, i);
+  const double span_s = static_cast<double>(packets.back().send_time_ns - packets.front().send_time_ns) * 1e-9;
+  const double rate = static_cast<double>(packets.size() - 1) / span_s;
+  EXPECT_NEAR(rate, 30.0, 1.5) << run.out;
+  EXPECT_NE(run.out.find("bad"), std::string::npos);  // logged (once per kind) by the source
+  std::printf("%s", run.out.c_str());
+}
+
+TEST_F(KataRun, BadSpecsAndInputsGiveOneLineErrors) {
+  struct Case {
+    std::string arguments;
+    std::string says;
+  };
+  const std::string t = "run --tables " + tables_path_;
+  const std::vector<Case> cases{
+      {t + " --source nope:1 --sink udp:127.0.0.1:9", "--source 'nope:1': expected replay:FILE"},
+      {t + " --source replay:" + input() + " --skeleton " + skeleton() + " --sink tcp:1", "--sink 'tcp:1': expected udp:HOST:PORT"},
+      {t + " --source udp:notaport --sink udp:127.0.0.1:9", "notaport"},
+      {t + " --source replay:/nonexistent.c3d --sink udp:127.0.0.1:9", "/nonexistent.c3d"},
+      {t + " --source replay:" + path("c3d/cmu_135_02.c3d") + " --sink udp:127.0.0.1:9", "is not in the recording"},
+      {t + " --source replay:" + input() + " --skeleton " + skeleton() + " --sink serial:/dev/nonexistent-tty",
+       "/dev/nonexistent-tty"},
+      {t + " --source replay:" + input() + " --skeleton " + skeleton() + " --sink serial:/dev/null@1234", "1234"},
+      {t + " --source udp:0 --replay-loop --sink udp:127.0.0.1:9", "replay"},
+  };
+  for (const Case& c : cases) {
+    const CommandResult run = kata(c.arguments);
+    EXPECT_NE(run.exit_code, 0) << c.arguments;
+    EXPECT_NE(run.out.find(c.says), std::string::npos) << c.arguments << "\n" << run.out;
+    EXPECT_EQ(run.out.find("internal error"), std::string::npos) << run.out;
+  }
+}
+
+TEST(KataRunHelp, DescribesEverySourceAndSink) {
+  const CommandResult run = kata("run --help");
+  EXPECT_EQ(run.exit_code, 0);
+  for (const char* part : {"replay:FILE", "udp:[ADDR:]PORT", "reactor[:VID:PID]", "udp:HOST:PORT", "serial:DEVICE[@BAUD]",
+                           "--skeleton", "--rate", "--gpio", "--stats", "--frames", "SIGINT"}) {
+    EXPECT_NE(run.out.find(part), std::string::npos) << part;
+  }
+}
+
+TEST_F(KataRun, SigintStopsCleanlyAndPrintsTheFinalStats) {
+  UdpReceiver receiver;
+  const std::string command = std::string(KATA_EXECUTABLE) + " run --tables " + tables_path_ + " --source replay:" +
+                              input() + " --skeleton " + skeleton() + " --replay-loop --sink udp:127.0.0.1:" +
+                              std::to_string(receiver.port()) + " --stats 0";
+  const std::string out_path = temp_dir() + "/sigint.out";
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    const int fd = ::open(out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    ::dup2(fd, 1);
+    ::dup2(fd, 2);
+    ::execl("/bin/sh", "sh", "-c", ("exec " + command).c_str(), static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  // Signal once the loop runs (loading the tables and the file comes first), then let
+  // it run a second.
+  const auto read_all = [&out_path] {
+    std::ifstream in(out_path);
+    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  };
+  for (int i = 0; i < 600 && read_all().find("running at") == std::string::npos; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  std::this_thread::sleep_for(std::chrono::seconds(1));
+  ::kill(pid, SIGINT);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status)) << "kata did not exit by itself after SIGINT";
+  EXPECT_EQ(WEXITSTATUS(status), 0);
+  const std::string out = read_all();
+  EXPECT_NE(out.find("final stats:"), std::string::npos) << out;
+  EXPECT_NE(out.find("stopped by signal 2"), std::string::npos) << out;
+  EXPECT_GT(final_figure(out, "packets out"), 20) << out;  // ~1 s at 30 Hz
+  EXPECT_GT(receiver.finish().size(), 20u);
+}
+
+}  // namespace
+}  // namespace kata
