@@ -129,6 +129,8 @@ bool ControlLoop::serve_period() noexcept {
 }
 
 void ControlLoop::run_control() noexcept {
+  // The grid starts when the thread does: its creation and setup are not overruns.
+  restart_schedule();
   for (;;) {
     if (stop_.load(std::memory_order_relaxed)) {
       finish_control();

@@ -118,8 +118,8 @@ class ControlLoop {
   // Output: sends every queued packet; returns how many were taken from the queue.
   std::size_t drain_output() noexcept;
 
-  // Restarts the deadline schedule one period from now (call just before the control
-  // thread starts, so setup time does not count as missed periods).
+  // Restarts the deadline schedule one period from now (run_control does, so thread
+  // start-up does not count as missed periods; a test driving wait_period need not).
   void restart_schedule() noexcept;
 
  private:

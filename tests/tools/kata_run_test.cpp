@@ -440,6 +440,32 @@ TEST_F(KataRun, BadSpecsAndInputsGiveOneLineErrors) {
   }
 }
 
+TEST_F(KataRun, WithoutRealTimePermissionItSaysSoOnceAndRuns) {
+  // As the unprivileged user nobody (no CAP_SYS_NICE, no CAP_IPC_LOCK, RLIMIT_RTPRIO 0).
+  if (std::system("command -v setpriv >/dev/null 2>&1") != 0) GTEST_SKIP() << "setpriv (util-linux) is not installed";
+  if (::geteuid() != 0) GTEST_SKIP() << "needs root to switch to the user nobody";
+  UdpReceiver receiver;
+  const std::string command = "setpriv --reuid=65534 --regid=65534 --clear-groups --inh-caps=-all " +
+                              std::string(KATA_EXECUTABLE) + " run --tables " + tables_path_ + " --source replay:" +
+                              input() + " --skeleton " + skeleton() + " --replay-pace loop --rate 300 --frames 150" +
+                              " --stats 0 --sink udp:127.0.0.1:" + std::to_string(receiver.port()) + " 2>&1";
+  CommandResult run;
+  FILE* pipe = ::popen(command.c_str(), "r");
+  ASSERT_NE(pipe, nullptr);
+  std::array<char, 4096> buffer{};
+  std::size_t n = 0;
+  while ((n = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0) run.out.append(buffer.data(), n);
+  const int status = ::pclose(pipe);
+  ASSERT_TRUE(WIFEXITED(status));
+  ASSERT_EQ(WEXITSTATUS(status), 0) << run.out;
+  const auto first = run.out.find("real-time: running without:");
+  ASSERT_NE(first, std::string::npos) << run.out;
+  EXPECT_EQ(run.out.find("real-time:", first + 1), std::string::npos) << "said more than once:\n" << run.out;
+  EXPECT_NE(run.out.find("SCHED_FIFO"), std::string::npos) << run.out;
+  EXPECT_EQ(final_figure(run.out, "packets out"), 150) << run.out;
+  EXPECT_EQ(receiver.finish().size(), 150u);
+}
+
 TEST(KataRunHelp, DescribesEverySourceAndSink) {
   const CommandResult run = kata("run --help");
   EXPECT_EQ(run.exit_code, 0);

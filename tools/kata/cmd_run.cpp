@@ -172,7 +172,6 @@ void run(const RunOptions& o) {
   threads.push_back(RealtimeThread::start(thread_spec(ThreadRole::kHousekeeping),
                                           [&loop, stats_s] { loop.run_housekeeping(stats_s, print_stats_line); }));
   threads.push_back(RealtimeThread::start(thread_spec(ThreadRole::kOutput), [&loop] { loop.run_output(); }));
-  loop.restart_schedule();
   threads.push_back(RealtimeThread::start(thread_spec(ThreadRole::kControl), [&loop] { loop.run_control(); }));
   if (!pulled) {
     threads.push_back(RealtimeThread::start(thread_spec(ThreadRole::kAcquisition), [&loop] { loop.run_acquisition(); }));

@@ -124,7 +124,6 @@ TEST_F(LoopAllocations, NoneOnRealThreadsWithTheMonotonicClock) {
   threads.push_back(RealtimeThread::start(thread_spec(ThreadRole::kHousekeeping),
                                           [&loop] { loop.run_housekeeping(0.5, ignore_line); }));
   threads.push_back(RealtimeThread::start(thread_spec(ThreadRole::kOutput), [&loop] { loop.run_output(); }));
-  loop.restart_schedule();
   threads.push_back(RealtimeThread::start(thread_spec(ThreadRole::kControl), [&loop] { loop.run_control(); }));
   threads.push_back(RealtimeThread::start(thread_spec(ThreadRole::kAcquisition), [&loop] { loop.run_acquisition(); }));
   // Counting starts once every thread runs its body: from here on is "after start".
