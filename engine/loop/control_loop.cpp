@@ -49,6 +49,7 @@ void ControlLoop::restart_schedule() noexcept {
 SourceStatus ControlLoop::acquire_once(std::int64_t timeout_ns) noexcept {
   Frame& frame = current_scratch_;
   const SourceStatus status = source_.next_frame(frame, timeout_ns);
+  note_source_counters();
   if (status == SourceStatus::kFrame) {
     bump(frames_in_);
     frames_.push_or_drop_newest(frame);
@@ -56,6 +57,14 @@ SourceStatus ControlLoop::acquire_once(std::int64_t timeout_ns) noexcept {
     source_ended_.store(true, std::memory_order_release);
   }
   return status;
+}
+
+void ControlLoop::note_source_counters() noexcept {
+  // Copied on the thread that reads the source, so stats() never calls into the source
+  // from another thread (a port's counters() need not be thread-safe).
+  const SourceCounters c = source_.counters();
+  source_bad_input_.store(c.bad_input, std::memory_order_relaxed);
+  source_disconnects_.store(c.disconnects, std::memory_order_relaxed);
 }
 
 void ControlLoop::run_acquisition() noexcept {
@@ -92,6 +101,7 @@ bool ControlLoop::serve_period() noexcept {
   bool fresh = false;
   if (options_.source_paced_by_loop) {
     const SourceStatus status = source_.next_frame(current_, 0);
+    note_source_counters();
     if (status == SourceStatus::kFrame) {
       bump(frames_in_);
       fresh = true;
@@ -210,9 +220,8 @@ LoopStats ControlLoop::stats() const noexcept {
   const SinkCounters sc = sink_.counters();
   s.packets_out = sc.packets;
   s.sink_failures = sc.failures;
-  const SourceCounters src = source_.counters();
-  s.bad_input = src.bad_input;
-  s.source_disconnects = src.disconnects;
+  s.bad_input = source_bad_input_.load(std::memory_order_relaxed);
+  s.source_disconnects = source_disconnects_.load(std::memory_order_relaxed);
   s.latency_p50_us = send_latency_.percentile_us(0.50);
   s.latency_p99_us = send_latency_.percentile_us(0.99);
   s.latency_max_us = send_latency_.max_ns() / 1000;

@@ -18,7 +18,8 @@
 // What a caller may rely on: everything is allocated in the constructor; after it no
 // method allocates, throws or locks (acquisition, control and output use only
 // lock-free SPSC queues and relaxed atomic counters; housekeeping formats into a fixed
-// buffer). Each activity must be run by one thread at a time; stats() and
+// buffer). The source's counters() are read only on the thread reading the source; the
+// sink's counters() from any thread (the port's adapters keep them atomic). Each activity must be run by one thread at a time; stats() and
 // request_stop() from any thread. The single-step methods (acquire_once,
 // wait_period/serve_period, drain_output) let a test run the loop on one thread with
 // a SimulatedClock, deterministically.
@@ -128,6 +129,7 @@ class ControlLoop {
     bool fresh = false;  // carries a new frame (its latency is measured)
   };
   bool send_one(Outgoing& item) noexcept;
+  void note_source_counters() noexcept;
   void finish_control() noexcept;
   static void bump(std::atomic<std::uint64_t>& counter, std::uint64_t by = 1) noexcept {
     counter.store(counter.load(std::memory_order_relaxed) + by, std::memory_order_relaxed);
@@ -168,6 +170,8 @@ class ControlLoop {
   std::atomic<std::uint64_t> no_input_periods_{0};  // control
   std::atomic<std::uint64_t> periods_{0};           // control
   std::atomic<std::uint64_t> missed_periods_{0};    // control
+  std::atomic<std::uint64_t> source_bad_input_{0};  // the source's thread, copied after each read
+  std::atomic<std::uint64_t> source_disconnects_{0};
 };
 
 }  // namespace kata

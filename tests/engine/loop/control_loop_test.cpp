@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <cstring>
+#include <thread>
 #include <string>
 #include <vector>
 
@@ -17,6 +18,8 @@
 #include "hal/sim/simulated_clock.hpp"
 #include "hal/sim/simulated_gpio.hpp"
 #include "hal/sim/simulated_source.hpp"
+#include "platform/linux/monotonic_clock.hpp"
+#include "platform/linux/realtime.hpp"
 #include "tests/engine/runtime/step_tables.hpp"
 
 namespace kata {
@@ -224,6 +227,55 @@ TEST(ControlLoop, MaxFramesAndStopEndTheRun) {
   EXPECT_FALSE(stopped.serve_period());
   EXPECT_TRUE(stopped.control_done());
   EXPECT_EQ(sink2.size(), 0u);
+}
+
+// The four activities on their own threads (the thread table's, the real clock), the
+// source a generator at 1 kHz against a 500 Hz loop: the counters add up and the
+// packets come out in order. Run under the tsan preset, it is the loop's race check.
+TEST(ControlLoop, OnRealThreadsTheCountersAddUpAndPacketsStayInOrder) {
+  test::StepTablesShape shape;
+  const Tables tables = test::step_tables(shape);
+  FrameStep step(tables, FrameStepParams{});
+  MonotonicClock clock;
+  RecordingSink sink(20000, 64, &clock);
+  SimulatedGpio gpio;
+  MarkerLayout layout;
+  for (const auto& label : tables.user_markers) layout.labels.push_back(label);
+  SimulatedSource source(
+      layout, 1000.0,
+      [&shape](std::uint64_t index, Frame& out) {
+        out = test::step_user_frame(shape, 0, index % 2, static_cast<double>(index % 50) / 49.0);
+        return index < 1500;
+      },
+      clock);
+  ControlLoopOptions options;
+  options.rate_hz = 500.0;
+  options.frame_queue_capacity = 64;
+  options.packet_queue_capacity = 64;
+  ControlLoop loop(source, step, sink, clock, &gpio, options);
+  std::vector<RealtimeThread> threads;
+  threads.push_back(RealtimeThread::start(thread_spec(ThreadRole::kOutput), [&loop] { loop.run_output(); }));
+  threads.push_back(RealtimeThread::start(thread_spec(ThreadRole::kControl), [&loop] { loop.run_control(); }));
+  threads.push_back(RealtimeThread::start(thread_spec(ThreadRole::kAcquisition), [&loop] { loop.run_acquisition(); }));
+  // Housekeeping's reads race with nothing: every counter is atomic.
+  for (int i = 0; i < 200 && !loop.finished(); ++i) {
+    char line[512];
+    format_stats_line(loop.stats(), line, sizeof line);
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  loop.request_stop();
+  for (RealtimeThread& t : threads) t.join();
+  ASSERT_TRUE(loop.finished());
+  const LoopStats s = loop.stats();
+  EXPECT_EQ(s.frames_in, 1500u);
+  EXPECT_EQ(s.frames_in, s.frames_stepped + s.frames_superseded + s.frame_queue_drops);
+  EXPECT_EQ(s.periods, s.frames_stepped + s.no_input_periods);
+  EXPECT_EQ(s.periods, s.packets_out + s.packet_queue_drops + s.sink_failures);
+  EXPECT_GT(s.frames_superseded, 0u);  // two frames per period: one of them superseded
+  EXPECT_EQ(gpio.latency_toggles(), s.packets_out);
+  const std::vector<PosePacket> packets = decoded(sink);
+  ASSERT_EQ(packets.size(), s.packets_out);
+  for (std::size_t i = 1; i < packets.size(); ++i) ASSERT_GT(packets[i].sequence, packets[i - 1].sequence);
 }
 
 TEST(ControlLoop, TheStatsLineNamesEveryFigure) {
