@@ -29,6 +29,7 @@ add_library(kata_engine
   loop/latency_histogram.cpp
   loop/periodic_timer.cpp
   loop/control_loop.cpp
+  loop/label_mapped_source.cpp
   protocol/crc32.cpp
   protocol/pose_packet.cpp
   protocol/marker_datagram.cpp

@@ -431,6 +431,12 @@ TEST_F(KataRun, BadSpecsAndInputsGiveOneLineErrors) {
        "/dev/nonexistent-tty"},
       {t + " --source replay:" + input() + " --skeleton " + skeleton() + " --sink serial:/dev/null@1234", "1234"},
       {t + " --source udp:0 --replay-loop --sink udp:127.0.0.1:9", "replay"},
+      {t + " --source reactor:zz --sink udp:127.0.0.1:9", "USB id 'zz'"},
+      {t + " --source replay:" + input() + " --skeleton " + skeleton() + " --sink udp:127.0.0.1:9 --gpio nonsense",
+       "gpio spec 'nonsense'"},
+      {t + " --source replay:" + input() + " --skeleton " + skeleton() + " --sink udp:127.0.0.1:9 --gpio gpiochip99:1,2,3",
+       "gpiochip99"},
+      {t + " --source replay:" + input() + " --skeleton " + skeleton() + " --sink udp:127.0.0.1:9 --rate 0", "--rate"},
   };
   for (const Case& c : cases) {
     const CommandResult run = kata(c.arguments);

@@ -10,9 +10,11 @@
 #include <stdexcept>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "engine/loop/control_loop.hpp"
+#include "engine/loop/label_mapped_source.hpp"
 #include "engine/runtime/frame_step.hpp"
 #include "engine/tables/tables.hpp"
 #include "hal/net/endpoint.hpp"
@@ -61,19 +63,23 @@ std::pair<std::string, std::string> split_kind(const std::string& spec) {
   return {spec.substr(0, colon), spec.substr(colon + 1)};
 }
 
-std::string joined(const std::vector<std::string>& labels) {
-  std::string out;
-  for (const auto& l : labels) out += (out.empty() ? "" : ", ") + l;
-  return out;
-}
+// A device source and the label mapping in front of it, owned together.
+template <class Device>
+class MappedSource final : public MocapSource {
+ public:
+  template <class... Args>
+  MappedSource(const std::vector<std::string>& labels, const std::string& name, Args&&... args)
+      : device_(std::forward<Args>(args)...), mapped_(device_, labels, name) {}
+  const MarkerLayout& layout() const noexcept override { return mapped_.layout(); }
+  SourceStatus next_frame(Frame& out, std::int64_t timeout_ns) noexcept override {
+    return mapped_.next_frame(out, timeout_ns);
+  }
+  SourceCounters counters() const noexcept override { return mapped_.counters(); }
 
-// The frame layout a live source delivers must be the tables' user markers in order:
-// the frame step reads markers by position.
-[[maybe_unused]] void check_layout(const MarkerLayout& layout, const Tables& tables, const std::string& spec) {
-  if (layout.labels == tables.user_markers) return;
-  throw std::invalid_argument("--source " + spec + ": its markers (" + joined(layout.labels) +
-                              ") are not the tables' user markers in order (" + joined(tables.user_markers) + ")");
-}
+ private:
+  Device device_;
+  LabelMappedSource mapped_;
+};
 
 std::unique_ptr<MocapSource> open_source(const RunOptions& o, const Tables& tables, Clock& clock, bool& pulled) {
   const auto [kind, rest] = split_kind(o.source);
@@ -101,9 +107,9 @@ std::unique_ptr<MocapSource> open_source(const RunOptions& o, const Tables& tabl
 #if KATA_WITH_REACTOR
     reactor::ReactorSourceConfig config;
     if (!rest.empty()) config.usb.id = reactor::parse_usb_device_id(rest);
-    auto source = std::make_unique<reactor::ReactorSource>(config, clock);
-    check_layout(source->layout(), tables, o.source);
-    return source;
+    // The device's markers, presented by label in the tables' order.
+    return std::make_unique<MappedSource<reactor::ReactorSource>>(
+        tables.user_markers, "--source " + o.source, config, clock);
 #else
     throw std::invalid_argument("--source reactor: this kata was built without the ReActor driver (libusb-1.0 missing)");
 #endif
@@ -211,7 +217,8 @@ void add_run_command(CLI::App& app) {
   command->add_option("--source", o->source,
                       "where frames come from: replay:FILE (any recording kata reads, resampled to the tables' rate, "
                       "markers matched to the tables' user markers by label), udp:[ADDR:]PORT (KMRK datagrams carrying "
-                      "the tables' user markers in order) or reactor[:VID:PID] (the ReActor over USB, ids in hex)")
+                      "the tables' user markers in order) or reactor[:VID:PID] (the ReActor over USB, ids in hex; its "
+                      "markers matched to the tables' user markers by label)")
       ->required();
   command->add_option("--sink", o->sink,
                       "where pose packets go: udp:HOST:PORT (one packet per datagram) or serial:DEVICE[@BAUD] (raw "
