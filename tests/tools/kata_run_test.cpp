@@ -406,7 +406,7 @@ TEST_F(KataRun, MalformedDatagramsOnAUdpSourceAreCountedWhileTheLoopKeepsItsRate
   EXPECT_LE(bad_counted, static_cast<long long>(bad_sent)) << run.out;
   // The loop kept its rate: one packet per period, sequences without a gap, and the
   // periods spanned by the packets' send times match 30 Hz.
-  ASSERT_GT(packets.size(), 100u);
+  ASSERT_GE(packets.size(), 100u);  // 100 stepped frames, plus any period a frame missed
   for (std::size_t i = 0; i < packets.size(); ++i) ASSERT_EQ(packets[i].sequence, i);
   const double span_s = static_cast<double>(packets.back().send_time_ns - packets.front().send_time_ns) * 1e-9;
   const double rate = static_cast<double>(packets.size() - 1) / span_s;
