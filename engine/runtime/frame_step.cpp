@@ -1,7 +1,9 @@
 #include "engine/runtime/frame_step.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <span>
 #include <stdexcept>
 #include <string>
@@ -15,6 +17,10 @@ struct FrameStep::State {
   std::unique_ptr<Recogniser> recogniser;
   std::unique_ptr<Retriever> retriever;
   double scale = 1.0;
+  bool scale_fixed = false;  // set_coordinate_scale was called: no calibration
+  bool calibrated = false;
+  double body_size_mm = std::numeric_limits<double>::quiet_NaN();
+  BodySizeCalibration calibration;
   std::array<double, 3 * kMaxMarkers> coordinates{};
   // What was shown last: a frame without usable input or without a usable estimate
   // holds it (without kPoseValid), so the display has something to keep showing.
@@ -24,7 +30,24 @@ struct FrameStep::State {
   std::uint16_t recognised_motion = kNoMotion;
 
   State(const Tables& t, const FrameStepParams& params)
-      : tables(t), recogniser(make_recogniser(t, params.recogniser)), retriever(make_retriever(t, params.retriever)) {}
+      : tables(t),
+        recogniser(make_recogniser(t, params.recogniser)),
+        retriever(make_retriever(t, params.retriever)),
+        calibration(t, static_cast<std::size_t>(std::max(1.0, std::round(t.rate_hz * kCalibrationSeconds)))) {}
+
+  // Feeds the calibration until it succeeds; a failed one starts over.
+  void calibrate(const Frame& frame) noexcept {
+    if (scale_fixed || calibrated || !calibration.add(frame) || !calibration.full()) return;
+    const double size = calibration.body_size_mm();
+    const double factor = kata::coordinate_scale(tables, size);
+    if (std::isfinite(factor) && factor > 0.0) {
+      scale = factor;
+      body_size_mm = size;
+      calibrated = true;
+    } else {
+      calibration.reset();
+    }
+  }
 };
 
 FrameStep::FrameStep(const Tables& tables, const FrameStepParams& params) {
@@ -40,14 +63,29 @@ FrameStep::~FrameStep() = default;
 void FrameStep::set_coordinate_scale(double scale) noexcept {
   // A scale that is not a positive finite number would turn every coordinate into
   // garbage: keep the previous one (calibration reports its own errors).
-  if (std::isfinite(scale) && scale > 0.0) state_->scale = scale;
+  if (std::isfinite(scale) && scale > 0.0) {
+    state_->scale = scale;
+    state_->scale_fixed = true;
+    state_->calibrated = false;
+    state_->body_size_mm = std::numeric_limits<double>::quiet_NaN();
+  }
 }
+
+double FrameStep::coordinate_scale() const noexcept { return state_->scale; }
+double FrameStep::body_size_mm() const noexcept { return state_->body_size_mm; }
+bool FrameStep::calibrated() const noexcept { return state_->calibrated; }
 
 void FrameStep::reset() noexcept {
   state_->recogniser->reset();
   state_->retriever->reset();
   state_->last = PoseOutput{};
   state_->recognised_motion = kNoMotion;
+  if (!state_->scale_fixed) {
+    state_->scale = 1.0;
+    state_->calibrated = false;
+    state_->body_size_mm = std::numeric_limits<double>::quiet_NaN();
+    state_->calibration.reset();
+  }
 }
 
 PoseOutput FrameStep::step(const Frame& frame) noexcept {
@@ -61,6 +99,7 @@ PoseOutput FrameStep::step(const Frame& frame) noexcept {
 
   const std::size_t markers = tables.user_markers.size();
   if (frame.marker_count != markers) return out;
+  s.calibrate(frame);
 
   const std::span<double> coordinates(s.coordinates.data(), 3 * markers);
   root_relative_coordinates(frame, tables.user_root_markers, s.scale, coordinates);

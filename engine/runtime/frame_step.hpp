@@ -26,10 +26,22 @@ class FrameStep {
   FrameStep(const FrameStep&) = delete;
   FrameStep& operator=(const FrameStep&) = delete;
 
-  // The factor applied to root-relative coordinates (tables' body size / the live
-  // user's, from calibration); 1 until set.
+  // Body-size calibration (docs/method.md section 6, "Body size"): the step measures
+  // the user's body size over the first kCalibrationSeconds of frames it is given (the
+  // visitor stands in front of the system), then applies coordinate_scale(tables, size)
+  // to every root-relative coordinate; until then, and while a calibration fails (too
+  // few size pairs seen: it starts again with the next frames), the scale is 1. The
+  // buffers are sized here; calibrating allocates nothing.
+  //
+  // set_coordinate_scale fixes the factor instead (tables' body size / the user's) and
+  // turns the calibration off; a scale that is not finite and > 0 is ignored.
   void set_coordinate_scale(double scale) noexcept;
-  // A new user or sequence: forgets recognition and continuity history.
+  double coordinate_scale() const noexcept;
+  // The calibrated body size, mm; NaN until a calibration succeeded (or when fixed).
+  double body_size_mm() const noexcept;
+  bool calibrated() const noexcept;
+  // A new user or sequence: forgets recognition and continuity history and, unless the
+  // scale was fixed, calibrates again.
   void reset() noexcept;
 
   // frame.marker_count must equal tables.user_markers.size(), markers in that order

@@ -120,7 +120,7 @@ nlohmann::json report_json(const EvalCommandOptions& o, const Tables& tables, co
   }
   j["calibration"] = {{"body_size_mm", std::isfinite(r.body_size_mm) ? nlohmann::json(r.body_size_mm) : nullptr},
                        {"coordinate_scale", r.coordinate_scale},
-                       {"from", p.coordinate_scale > 0.0 ? "--scale" : "first second of the input"}};
+                       {"from", p.coordinate_scale > 0.0 ? "--scale" : "the frame step's calibration on the first second"}};
   j["noise_mm"] = p.noise_mm;
   j["seed"] = p.seed;
   j["selected"] = {{"recogniser", to_string(p.selected.recogniser.kind)}, {"retriever", to_string(p.selected.retriever.kind)}};
@@ -181,8 +181,10 @@ void print_report(const EvalCommandOptions& o, const Tables& tables, const EvalR
   if (std::isfinite(r.body_size_mm)) {
     std::printf("body size %.1f mm (calibrated on the first second; tables %.1f mm): coordinates x %.4f\n", r.body_size_mm,
                 static_cast<double>(tables.user_reference_size_mm), r.coordinate_scale);
-  } else {
+  } else if (p.coordinate_scale > 0.0) {
     std::printf("coordinates x %.4f (--scale)\n", r.coordinate_scale);
+  } else {
+    std::printf("body-size calibration failed (fewer than half of the size pairs seen in any second): coordinates x 1\n");
   }
   std::printf("step (%s + %s): %.1f us p50, %.1f us p99, %.1f us max; ", std::string(to_string(p.selected.recogniser.kind)).c_str(),
               std::string(to_string(p.selected.retriever.kind)).c_str(), selected.compute.p50_us, selected.compute.p99_us,

@@ -262,19 +262,7 @@ EvalReport evaluate(const Tables& tables, const std::vector<EvalPlay>& plays, co
   }
   report.allocations_counted = allocation_counting_available();
   report.body_size_mm = std::numeric_limits<double>::quiet_NaN();
-  report.coordinate_scale = params.coordinate_scale;
-  if (params.coordinate_scale <= 0.0) {
-    // As a visitor is calibrated: the first second of what the engine sees.
-    BodySizeCalibration calibration(tables, static_cast<std::size_t>(std::lround(tables.rate_hz * kCalibrationSeconds)));
-    for (std::size_t k = 0; k < frames.size() && !calibration.full(); ++k) calibration.add(frames[k]);
-    report.body_size_mm = calibration.body_size_mm();
-    report.coordinate_scale = coordinate_scale(tables, report.body_size_mm);
-    if (!std::isfinite(report.coordinate_scale)) {
-      throw std::runtime_error("body-size calibration failed: fewer than half of the tables' " +
-                               std::to_string(tables.user_size_pairs.size()) +
-                               " size pairs were seen in the first second of the input (give --scale to skip it)");
-    }
-  }
+  report.coordinate_scale = 1.0;
 
   std::vector<PoseOutput> outputs(frames.size());
   std::vector<double> step_us(frames.size());
@@ -285,7 +273,9 @@ EvalReport evaluate(const Tables& tables, const std::vector<EvalPlay>& plays, co
       step_params.recogniser.kind = kEvalRecognisers[ri];
       step_params.retriever.kind = kEvalRetrievers[ti];
       FrameStep step(tables, step_params);
-      step.set_coordinate_scale(report.coordinate_scale);
+      // As the engine: the step calibrates the body size on its first second of input,
+      // unless a scale is given.
+      if (params.coordinate_scale > 0.0) step.set_coordinate_scale(params.coordinate_scale);
       reset_allocation_count();
       for (std::size_t k = 0; k < frames.size(); ++k) {
         set_allocation_counting(true);
@@ -295,6 +285,8 @@ EvalReport evaluate(const Tables& tables, const std::vector<EvalPlay>& plays, co
         set_allocation_counting(false);
         step_us[k] = std::chrono::duration<double, std::micro>(stop - start).count();
       }
+      report.body_size_mm = step.body_size_mm();
+      report.coordinate_scale = step.coordinate_scale();
       EvalRun& run = report.runs[ri][ti];
       run.recogniser = kEvalRecognisers[ri];
       run.retriever = kEvalRetrievers[ti];

@@ -58,8 +58,8 @@ struct EvalParams {
   FrameStepParams selected;       // the pair whose outputs are kept (the CSV) and timed
   double noise_mm = 0.0;          // Gaussian noise added to every valid coordinate (sd, mm)
   std::uint32_t seed = 1;         // of the noise; the same noise for every run
-  // FrameStep::set_coordinate_scale; 0 = calibrate as the engine does: the body size
-  // measured over the first kCalibrationSeconds of the input (engine/method/user_coordinates.hpp).
+  // FrameStep::set_coordinate_scale; 0 = calibrate as the engine does: the frame step
+  // measures the body size over its first kCalibrationSeconds of input.
   double coordinate_scale = 0.0;
 };
 
@@ -118,18 +118,18 @@ struct EvalReport {
   std::optional<std::array<RecognitionScore, 3>> recognition;
   std::vector<PoseOutput> outputs;  // per frame, of the selected pair
   bool allocations_counted = false;  // false: this build cannot count (allocations 0)
-  double body_size_mm = 0.0;         // calibrated on the input (NaN: given by --scale)
-  double coordinate_scale = 1.0;     // the factor every step applied
+  double body_size_mm = 0.0;         // the steps' calibration (NaN: failed, or --scale given)
+  double coordinate_scale = 1.0;     // the factor the steps applied after calibration
 
   const EvalRun& run(RecogniserKind recogniser, RetrieverKind retriever) const;
   const EvalRun& selected(const EvalParams& params) const;
 };
 
-// Runs the nine recogniser x retriever pairs over the plays in order, after calibrating
-// the body size on the first second of the input (unless params.coordinate_scale is
-// given). Throws std::invalid_argument for plays that do not fit the tables (prepare_play
-// not applied, a truth of the wrong length, a motion out of range) and std::runtime_error
-// when the calibration fails (too few size pairs seen).
+// Runs the nine recogniser x retriever pairs over the plays in order; each frame step
+// calibrates the body size on its first second of input as the engine does (unless
+// params.coordinate_scale is given). Throws std::invalid_argument for plays that do not
+// fit the tables (prepare_play not applied, a truth of the wrong length, a motion out of
+// range).
 EvalReport evaluate(const Tables& tables, const std::vector<EvalPlay>& plays, const EvalParams& params);
 
 std::size_t recogniser_index(RecogniserKind kind);

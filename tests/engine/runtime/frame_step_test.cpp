@@ -160,6 +160,48 @@ TEST(FrameStep, TheCoordinateScaleMapsALargerUserOntoTheTables) {
   EXPECT_NEAR(out.estimate, 310.0, 1e-2);
 }
 
+// The tables' size pair is markers 0-1 at 500 mm, reference size 1000 mm (step_tables).
+TEST(FrameStep, CalibratesTheBodySizeOnItsFirstSecondAndAgainAfterReset) {
+  const StepTablesShape shape;
+  const Tables t = test::step_tables(shape);
+  const auto frame_with_pair = [&](float length_mm) {
+    Frame f = test::step_user_frame(shape, 0, 0, 0.5);
+    f.set_marker(1, f.position_mm[0] + Vec3f(length_mm, 0.0f, 0.0f));
+    return f;
+  };
+  FrameStep step(t, params());
+  const std::size_t second = static_cast<std::size_t>(t.rate_hz);
+  for (std::size_t k = 0; k + 1 < second; ++k) step.step(frame_with_pair(600.0f));
+  EXPECT_FALSE(step.calibrated());
+  EXPECT_EQ(step.coordinate_scale(), 1.0);  // until the second is complete
+  step.step(frame_with_pair(600.0f));
+  ASSERT_TRUE(step.calibrated());
+  EXPECT_NEAR(step.body_size_mm(), 1200.0, 1e-3);  // 1000 mm x 600 / 500
+  EXPECT_NEAR(step.coordinate_scale(), 1000.0 / 1200.0, 1e-9);
+  for (std::size_t k = 0; k < second; ++k) step.step(frame_with_pair(900.0f));
+  EXPECT_NEAR(step.coordinate_scale(), 1000.0 / 1200.0, 1e-9);  // calibrated once per user
+
+  // A new user: calibrate again. A second in which the pair is never seen fails and
+  // starts over with the next frames.
+  step.reset();
+  EXPECT_FALSE(step.calibrated());
+  EXPECT_EQ(step.coordinate_scale(), 1.0);
+  Frame hidden = frame_with_pair(400.0f);
+  hidden.valid[1] = false;
+  for (std::size_t k = 0; k < second; ++k) step.step(hidden);
+  EXPECT_FALSE(step.calibrated());
+  for (std::size_t k = 0; k < second; ++k) step.step(frame_with_pair(400.0f));
+  ASSERT_TRUE(step.calibrated());
+  EXPECT_NEAR(step.coordinate_scale(), 1000.0 / 800.0, 1e-9);
+
+  // A fixed scale turns the calibration off, also across reset.
+  step.set_coordinate_scale(0.5);
+  step.reset();
+  for (std::size_t k = 0; k < 2 * second; ++k) step.step(frame_with_pair(600.0f));
+  EXPECT_FALSE(step.calibrated());
+  EXPECT_EQ(step.coordinate_scale(), 0.5);
+}
+
 TEST(FrameStep, TablesWithMoreUserMarkersThanAFrameHoldsAreRefused) {
   StepTablesShape shape;
   Tables t = test::step_tables(shape);
