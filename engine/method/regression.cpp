@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <limits>
 #include <map>
+#include <optional>
 #include <set>
 #include <stdexcept>
 
@@ -458,23 +459,31 @@ StepwiseResult select_stepwise(const Eigen::MatrixXd& X, const Eigen::VectorXd& 
   std::set<std::vector<Index>> seen;
   const std::vector<std::vector<Index>> folds =
       p.cross_take_selection ? take_folds(take_of_sample) : std::vector<std::vector<Index>>{};
+  // The stops both selection rules share (enough variables, enough entries, an exact
+  // fit); otherwise the entry scores of the current selection.
+  const auto scores_unless_stopped = [&](int entries) -> std::optional<EntryScores> {
+    if (selected.size() >= p.max_variables) {
+      result.steps.push_back("stop: max_variables (" + std::to_string(p.max_variables) + ") selected");
+      return std::nullopt;
+    }
+    if (entries >= kMaxEntries) {
+      result.steps.push_back("stop: " + std::to_string(kMaxEntries) + " entries made");
+      return std::nullopt;
+    }
+    EntryScores scores = entry_scores(design, selected, target);
+    if (scores.sse <= kExactFitFraction * target.sst) {
+      result.steps.push_back("stop: the selected variables explain y exactly");
+      return std::nullopt;
+    }
+    return scores;
+  };
   if (!folds.empty()) {
     const auto press = [&](const std::vector<Index>& positions) { return cross_take_press(design, positions, y, folds); };
     result.steps.push_back("cross-take selection over " + std::to_string(folds.size()) + " takes");
     for (int entries = 0;; ++entries) {
-      if (selected.size() >= p.max_variables) {
-        result.steps.push_back("stop: max_variables (" + std::to_string(p.max_variables) + ") selected");
-        break;
-      }
-      if (entries >= kMaxEntries) {
-        result.steps.push_back("stop: " + std::to_string(kMaxEntries) + " entries made");
-        break;
-      }
-      const EntryScores scores = entry_scores(design, selected, target);
-      if (scores.sse <= kExactFitFraction * target.sst) {
-        result.steps.push_back("stop: the selected variables explain y exactly");
-        break;
-      }
+      const std::optional<EntryScores> entry = scores_unless_stopped(entries);
+      if (!entry) break;
+      const EntryScores& scores = *entry;
       const double current = press(selected);
       Index best = -1;
       double best_press = std::numeric_limits<double>::infinity();
@@ -534,19 +543,9 @@ StepwiseResult select_stepwise(const Eigen::MatrixXd& X, const Eigen::VectorXd& 
     return result;
   }
   for (int entries = 0;; ++entries) {
-    if (selected.size() >= p.max_variables) {
-      result.steps.push_back("stop: max_variables (" + std::to_string(p.max_variables) + ") selected");
-      break;
-    }
-    if (entries >= kMaxEntries) {
-      result.steps.push_back("stop: " + std::to_string(kMaxEntries) + " entries made");
-      break;
-    }
-    const EntryScores scores = entry_scores(design, selected, target);
-    if (scores.sse <= kExactFitFraction * target.sst) {
-      result.steps.push_back("stop: the selected variables explain y exactly");
-      break;
-    }
+    const std::optional<EntryScores> entry = scores_unless_stopped(entries);
+    if (!entry) break;
+    const EntryScores& scores = *entry;
     // The model after entry has selected + 1 variables and an intercept.
     const double entry_dof = static_cast<double>(n - static_cast<Index>(selected.size()) - 2);
     Index best = -1;
