@@ -5,7 +5,8 @@
 #    (usb_device_model, umockdev's C API), run under umockdev-wrapper, which preloads
 #    umockdev's library so that /sys, /dev and the usbfs ioctls reach the testbed.
 #    A few seconds; label unit (tools/setup-debian.sh installs umockdev).
-add_executable(reactor_codec_tests reactor_codec_test.cpp)
+# Counts allocations with the shared counter (tests/engine/protocol/counting_new.cpp).
+add_executable(reactor_codec_tests reactor_codec_test.cpp ${KATA_SOURCE_ROOT}/tests/engine/protocol/counting_new.cpp)
 target_link_libraries(reactor_codec_tests PRIVATE kata::hal_reactor GTest::gtest_main kata_warnings)
 gtest_discover_tests(reactor_codec_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 

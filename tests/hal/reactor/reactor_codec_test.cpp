@@ -4,27 +4,14 @@
 
 #include <gtest/gtest.h>
 
-#include <atomic>
 #include <bit>
 #include <cmath>
 #include <cstdlib>
 #include <limits>
-#include <new>
 #include <random>
 
 #include "hal/reactor/usb_transport.hpp"
-
-// Counts every allocation of this test binary, to check that decoding does none.
-namespace {
-std::atomic<std::size_t> g_allocations{0};
-}
-void* operator new(std::size_t size) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+#include "tests/engine/protocol/counting_new.hpp"
 
 namespace kata::reactor {
 namespace {
@@ -283,12 +270,12 @@ TEST(ReactorCodec, DecodingAllocatesNothingAfterConstruction) {
   ReactorDecoder decoder;
   DecodedPacket out;
   std::size_t decoded = 0;
-  const std::size_t before = g_allocations.load();
+  const std::uint64_t before = test::heap_allocations();
   for (std::size_t at = 0; at < stream.size(); at += 512) {
     decoder.push(stream.data() + at, std::min<std::size_t>(512, stream.size() - at));
     while (decoder.next(out)) ++decoded;
   }
-  EXPECT_EQ(g_allocations.load(), before);
+  EXPECT_EQ(test::heap_allocations(), before);
   EXPECT_GE(decoded, 298u);
 }
 
