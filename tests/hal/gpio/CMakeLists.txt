@@ -26,7 +26,16 @@ add_executable(hal_gpio_umockdev_tests
 )
 target_link_libraries(hal_gpio_umockdev_tests PRIVATE kata::hal_gpio kata::hal_sim PkgConfig::UMOCKDEV
                       GTest::gtest_main kata_warnings)
-# gtest_discover_tests starts the binary (to list and to run each test) through the
-# target's emulator: here the preload wrapper.
-set_target_properties(hal_gpio_umockdev_tests PROPERTIES CROSSCOMPILING_EMULATOR "${UMOCKDEV_WRAPPER}")
-gtest_discover_tests(hal_gpio_umockdev_tests PROPERTIES LABELS "unit;umockdev" TIMEOUT 60 DISCOVERY_TIMEOUT 60)
+if(KATA_SANITIZE MATCHES "address")
+  # The wrapper's LD_PRELOAD puts umockdev's library before the ASan runtime, which ASan
+  # refuses unless told (as for the ReActor test): one test for the whole binary, with
+  # that check off, since test discovery cannot pass the environment.
+  add_test(NAME hal_gpio_umockdev_tests COMMAND ${UMOCKDEV_WRAPPER} $<TARGET_FILE:hal_gpio_umockdev_tests>)
+  set_tests_properties(hal_gpio_umockdev_tests PROPERTIES LABELS "unit;umockdev" TIMEOUT 300
+                       ENVIRONMENT "ASAN_OPTIONS=verify_asan_link_order=0")
+else()
+  # gtest_discover_tests starts the binary (to list and to run each test) through the
+  # target's emulator: here the preload wrapper.
+  set_target_properties(hal_gpio_umockdev_tests PROPERTIES CROSSCOMPILING_EMULATOR "${UMOCKDEV_WRAPPER}")
+  gtest_discover_tests(hal_gpio_umockdev_tests PROPERTIES LABELS "unit;umockdev" TIMEOUT 60 DISCOVERY_TIMEOUT 60)
+endif()
