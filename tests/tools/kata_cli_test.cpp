@@ -20,6 +20,16 @@
 namespace kata {
 namespace {
 
+// kata eval counts the frame step's allocations with a malloc replacement that a
+// sanitizer build cannot use (the sanitizer owns malloc): there it reports null.
+void expect_no_allocations(const nlohmann::json& allocations) {
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+  EXPECT_TRUE(allocations.is_null()) << allocations;
+#else
+  EXPECT_EQ(allocations, 0) << "the frame step allocated";
+#endif
+}
+
 struct CommandResult {
   int exit_code = -1;
   std::string out;  // stdout and stderr together
@@ -455,7 +465,7 @@ TEST(CliEval, ReportsEveryFigureAsJsonAndWritesTheCsv) {
   EXPECT_GT(t["p50"].get<double>(), 0.0);
   EXPECT_LE(t["p50"].get<double>(), t["p99"].get<double>());
   EXPECT_LE(t["p99"].get<double>(), t["max"].get<double>());
-  EXPECT_EQ(j["allocations"], 0) << "the frame step allocated";
+  expect_no_allocations(j["allocations"]);
   for (const char* rule : {"pq", "nearest", "predicted"}) {
     const auto& c = j["continuity"][rule];
     ASSERT_TRUE(c.is_object()) << rule;
@@ -557,7 +567,7 @@ TEST_F(Cli, EvalPlaysARealSequenceOfTwoMotionsAndScoresTheSwitches) {
   }
   EXPECT_EQ(j["frames"].get<std::size_t>(), frames);
   EXPECT_EQ(j["plays"][1]["motion"], "throw");
-  EXPECT_EQ(j["allocations"], 0);
+  expect_no_allocations(j["allocations"]);
   for (const char* recogniser : {"instant", "one_pass_dp", "smoothed"}) {
     const auto& r = j["recognition"][recogniser];
     EXPECT_EQ(r["switches"], 2) << recogniser;
