@@ -38,31 +38,15 @@
 #include "engine/runtime/frame_step.hpp"
 #include "engine/tables/tables.hpp"
 #include "tests/support/mocap_data.hpp"
+#include "tests/tools/kata_command.hpp"
 
 namespace kata {
 namespace {
 
 constexpr std::size_t kPackets = 3000;
 
-struct CommandResult {
-  int exit_code = -1;
-  std::string out;  // stdout and stderr together
-};
-
-CommandResult kata(const std::string& arguments) {
-  const std::string emulator = KATA_EMULATOR;
-  const std::string command =
-      (emulator.empty() ? "" : emulator + " ") + std::string(KATA_EXECUTABLE) + " " + arguments + " 2>&1";
-  CommandResult run;
-  FILE* pipe = ::popen(command.c_str(), "r");
-  if (pipe == nullptr) return run;
-  std::array<char, 4096> buffer{};
-  std::size_t n = 0;
-  while ((n = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0) run.out.append(buffer.data(), n);
-  const int status = ::pclose(pipe);
-  run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return run;
-}
+using test::CommandResult;
+using test::kata;
 
 std::string temp_dir() {
   const auto dir = std::filesystem::temp_directory_path() / ("kata-run-" + std::to_string(::getpid()));
