@@ -459,6 +459,14 @@ StepwiseResult select_stepwise(const Eigen::MatrixXd& X, const Eigen::VectorXd& 
   std::set<std::vector<Index>> seen;
   const std::vector<std::vector<Index>> folds =
       p.cross_take_selection ? take_folds(take_of_sample) : std::vector<std::vector<Index>>{};
+  // True (and said) when the current selection was reached before: the steps would cycle.
+  const auto reached_before = [&]() {
+    std::vector<Index> canonical = selected;
+    std::sort(canonical.begin(), canonical.end());
+    if (seen.insert(canonical).second) return false;
+    result.steps.push_back("stop: this selection was reached before (the steps would cycle)");
+    return true;
+  };
   // The stops both selection rules share (enough variables, enough entries, an exact
   // fit); otherwise the entry scores of the current selection.
   const auto scores_unless_stopped = [&](int entries) -> std::optional<EntryScores> {
@@ -531,12 +539,7 @@ StepwiseResult select_stepwise(const Eigen::MatrixXd& X, const Eigen::VectorXd& 
         is_selected[static_cast<std::size_t>(selected[weakest])] = false;
         selected.erase(selected.begin() + static_cast<std::ptrdiff_t>(weakest));
       }
-      std::vector<Index> canonical = selected;
-      std::sort(canonical.begin(), canonical.end());
-      if (!seen.insert(canonical).second) {
-        result.steps.push_back("stop: this selection was reached before (the steps would cycle)");
-        break;
-      }
+      if (reached_before()) break;
     }
     std::sort(selected.begin(), selected.end());
     result.fit = design.fit(selected, target, "select_stepwise");
@@ -609,12 +612,7 @@ StepwiseResult select_stepwise(const Eigen::MatrixXd& X, const Eigen::VectorXd& 
       is_selected[static_cast<std::size_t>(selected[weakest])] = false;
       selected.erase(selected.begin() + static_cast<std::ptrdiff_t>(weakest));
     }
-    std::vector<Index> canonical = selected;
-    std::sort(canonical.begin(), canonical.end());
-    if (!seen.insert(canonical).second) {
-      result.steps.push_back("stop: this selection was reached before (the steps would cycle)");
-      break;
-    }
+    if (reached_before()) break;
   }
   std::sort(selected.begin(), selected.end());  // kept is ascending, so the fit's variables are too
   result.fit = design.fit(selected, target, "select_stepwise");
