@@ -1,5 +1,7 @@
 #include "platform/linux/realtime.hpp"
 
+#include "engine/core/build_info.hpp"
+
 #include <cerrno>
 #include <cstdlib>
 #include <cstdint>
@@ -17,18 +19,6 @@
 namespace kata {
 
 namespace {
-
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
-constexpr bool kSanitizerBuild = true;
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
-constexpr bool kSanitizerBuild = true;
-#else
-constexpr bool kSanitizerBuild = false;
-#endif
-#else
-constexpr bool kSanitizerBuild = false;
-#endif
 
 std::string errno_text(int error) { return std::strerror(error); }
 
@@ -162,7 +152,7 @@ std::string RealtimeReport::summary() const {
 
 RealtimeReport lock_and_prefault_memory(std::size_t stack_prefault_bytes, std::size_t heap_prefault_bytes) {
   RealtimeReport report;
-  if (kSanitizerBuild) {
+  if (kSanitizedBuild) {
     report.shortfalls.push_back("memory locking: skipped in a sanitizer build (its shadow memory cannot be locked)");
   } else if (mlockall(MCL_CURRENT | MCL_FUTURE) != 0) {
     const int error = errno;

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <cstdio>
 #include <cstdlib>
 #include <set>
 #include <string>
@@ -13,6 +14,8 @@
 #include <sys/mman.h>
 #include <sys/resource.h>
 #include <unistd.h>
+
+#include "engine/core/build_info.hpp"
 
 namespace kata {
 namespace {
@@ -52,7 +55,7 @@ TEST(RealtimeReport, SummarisesInOneLine) {
 
 TEST(RealtimeSetup, LocksAndPrefaultsMemoryAsRoot) {
   const RealtimeReport report = lock_and_prefault_memory(256 * 1024, 4 * 1024 * 1024);
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#if KATA_SANITIZED_BUILD
   EXPECT_TRUE(contains(report, "sanitizer")) << report.summary();
 #else
   if (geteuid() == 0) {
@@ -165,7 +168,11 @@ void run_unprivileged_setup_and_exit() {
   all.merge(thread.report());
   const bool memory_said = contains(all, "mlockall") || contains(all, "sanitizer");
   const bool fifo_said = contains(all, "kata-control: SCHED_FIFO priority 70");
-  std::_Exit(ran && memory_said && fifo_said && all.shortfalls.size() == 2 ? 0 : 1);
+  // A sanitizer's malloc ignores mallopt, so there the heap tuning is a third shortfall.
+  const bool malloc_said = !kSanitizedBuild || contains(all, "mallopt");
+  const std::size_t expected = kSanitizedBuild ? 3 : 2;
+  std::fprintf(stderr, "%s\n", all.summary().c_str());  // shown when the test fails
+  std::_Exit(ran && memory_said && fifo_said && malloc_said && all.shortfalls.size() == expected ? 0 : 1);
 }
 
 TEST(RealtimeSetupDeathTest, WithoutPrivilegesSaysSoAndCarriesOn) {

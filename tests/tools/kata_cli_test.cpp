@@ -15,6 +15,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "engine/core/build_info.hpp"
 #include "tests/support/mocap_data.hpp"
 #include "tests/tools/kata_command.hpp"
 
@@ -24,7 +25,7 @@ namespace {
 // kata eval counts the frame step's allocations with a malloc replacement that a
 // sanitizer build cannot use (the sanitizer owns malloc): there it reports null.
 void expect_no_allocations(const nlohmann::json& allocations) {
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#if KATA_SANITIZED_BUILD
   EXPECT_TRUE(allocations.is_null()) << allocations;
 #else
   EXPECT_EQ(allocations, 0) << "the frame step allocated";

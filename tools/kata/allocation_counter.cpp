@@ -1,5 +1,7 @@
 #include "tools/kata/allocation_counter.hpp"
 
+#include "engine/core/build_info.hpp"
+
 #include <atomic>
 #include <cstddef>
 #include <cstdlib>  // also defines __GLIBC__ on glibc
@@ -13,16 +15,7 @@ inline void note_allocation() noexcept {
 }
 }  // namespace
 
-#if defined(__has_feature)
-#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer) || __has_feature(memory_sanitizer)
-#define KATA_SANITIZED_BUILD 1
-#endif
-#endif
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
-#define KATA_SANITIZED_BUILD 1
-#endif
-
-#if defined(__GLIBC__) && !defined(KATA_SANITIZED_BUILD)
+#if defined(__GLIBC__) && !KATA_SANITIZED_BUILD
 #define KATA_COUNTS_ALLOCATIONS 1
 // glibc's own entry points: the interposed functions below forward to them, so the
 // allocator stays glibc's (free, malloc_usable_size and the rest need no replacing).

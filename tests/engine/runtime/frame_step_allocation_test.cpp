@@ -13,6 +13,7 @@
 #include <random>
 #include <vector>
 
+#include "engine/core/build_info.hpp"
 #include "engine/runtime/frame_step.hpp"
 #include "tests/engine/runtime/step_tables.hpp"
 
@@ -30,7 +31,7 @@ void note_allocation() {
 
 // ---- C allocator (glibc exports its implementation under __libc_*). Sanitizers bring
 // their own malloc; there only operator new is counted.
-#if defined(__GLIBC__) && !defined(__SANITIZE_ADDRESS__) && !defined(__SANITIZE_THREAD__)
+#if defined(__GLIBC__) && !KATA_SANITIZED_BUILD
 #define KATA_COUNT_MALLOC 1
 extern "C" {
 void* __libc_malloc(std::size_t);

@@ -255,7 +255,10 @@ EmulatedGpioChip::EmulatedGpioChip(std::string name, std::string label) : state_
     ADD_FAILURE() << "the GPIO emulation needs the umockdev preload: run this binary under umockdev-wrapper";
     return;
   }
-  const std::string root = umockdev_testbed_get_root_dir(s.testbed);
+  // get_root_dir hands over a copy the caller frees (transfer full).
+  gchar* root_dir = umockdev_testbed_get_root_dir(s.testbed);
+  const std::string root = root_dir;
+  g_free(root_dir);
 
   // The chip: a device of subsystem gpio whose `dev` attribute ends in a newline, as the
   // kernel's does (libgpiod compares it with the node's major:minor after dropping the

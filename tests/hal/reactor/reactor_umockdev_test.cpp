@@ -14,6 +14,7 @@
 #include <random>
 #include <thread>
 
+#include "engine/core/build_info.hpp"
 #include "hal/reactor/reactor_source.hpp"
 #include "tests/hal/reactor/usb_device_model.hpp"
 
@@ -21,16 +22,7 @@
 // interposing glibc's malloc family (the process's calls, libusb's included, resolve
 // to these), C allocations, only while the calling thread has switched counting on.
 // Sanitizer runtimes own malloc themselves, so there the probe is left out.
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
-#define KATA_ALLOCATION_PROBE 0
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
-#define KATA_ALLOCATION_PROBE 0
-#endif
-#endif
-#ifndef KATA_ALLOCATION_PROBE
-#define KATA_ALLOCATION_PROBE 1
-#endif
+#define KATA_ALLOCATION_PROBE (!KATA_SANITIZED_BUILD)
 namespace {
 thread_local bool t_counting = false;
 std::atomic<std::size_t> g_c_allocations{0};
