@@ -10,7 +10,7 @@ packages=(
   libeigen3-dev libusb-1.0-0-dev libgpiod-dev zlib1g-dev
   libcli11-dev nlohmann-json3-dev libtomlplusplus-dev
   # tests, benchmarks, fuzzing
-  googletest libgtest-dev libgmock-dev libbenchmark-dev umockdev libumockdev-dev
+  googletest libgtest-dev libgmock-dev libbenchmark-dev libnanoflann-dev umockdev libumockdev-dev
   clang libclang-rt-14-dev
 )
 

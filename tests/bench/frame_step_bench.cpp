@@ -107,6 +107,13 @@ void frame_step_arguments(benchmark::internal::Benchmark* b) {
   for (int motions : {1, 3, 5, 16}) b->Args({motions, 100, 30, 2});
   for (int frames : {25, 50, 200, 400}) b->Args({10, frames, 30, 2});
   for (int markers : {10, 20, 41, 64}) b->Args({10, 100, markers, 2});
+  // The paper's instant matcher against the One Pass DP baseline over the same ranges
+  // (issue 6, "Peers, side by side"; docs/benchmarks.md fits how each grows).
+  for (int recogniser : {0, 1}) {
+    for (int motions : {1, 3, 5, 16}) b->Args({motions, 100, 30, recogniser});
+    for (int frames : {25, 50, 200, 400}) b->Args({10, frames, 30, recogniser});
+    for (int markers : {10, 20, 41, 64}) b->Args({10, 100, markers, recogniser});
+  }
 }
 
 // The retrieval rules alone, for the default tables (10 motions x 3 primitives x 100

@@ -1,0 +1,93 @@
+// The training time of a kiosk calibration (issue 6): one user imitates each of the
+// motions once, and kata::train (the whole offline pipeline `kata train` runs:
+// segmentation, objective choice, DTW pairing, stepwise selection, every subset fit)
+// turns them into tables while the user waits. Compared with the frame period at 30 Hz
+// (33.3 ms) as counters: frame_periods = wall time / frame period, frame_periods_cpu the
+// same in the thread's CPU time (preemption by other processes excluded).
+//
+// Each motion: the embedded minimum-jerk actor punching `repetitions` times at 30 Hz
+// (1.6 s per punch + 0.6 s of rest: 2 repetitions = 3.8 s, 115 frames), and a synthetic
+// user (engine/synth) imitating it. One user: the same body for every motion (no
+// per-segment jitter), each take with its own tempo change, noise and lag draw (seed).
+// Markers: the first `markers` in tests/bench/peer_tables.hpp's group round-robin order,
+// for actor and user alike.
+// Arguments: motions, repetitions per motion, markers.
+#include <benchmark/benchmark.h>
+
+#include <chrono>
+#include <ctime>
+#include <string>
+#include <vector>
+
+#include "engine/core/resample.hpp"
+#include "engine/method/marker_groups.hpp"
+#include "engine/method/training.hpp"
+#include "engine/synth/minimum_jerk_actor.hpp"
+#include "engine/synth/synthetic_user.hpp"
+#include "tests/bench/peer_tables.hpp"
+
+namespace kata::bench {
+namespace {
+
+constexpr double kRateHz = 30.0;
+
+double thread_cpu_s() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + static_cast<double>(t.tv_nsec) * 1e-9;
+}
+
+std::vector<TrainingMotion> kiosk_session(int motions, int repetitions, std::size_t markers) {
+  SynthActorOptions options;
+  options.rate_hz = kRateHz;
+  options.repetitions = repetitions;
+  const Recording actor = synthesize_punch_actor(options);
+  const ResolvedGroups groups = resolve_groups(*builtin_group_set("cmu41"), actor.layout());
+  std::vector<std::string> labels = marker_preference_order(actor.layout());
+  labels.resize(markers);
+  std::vector<TrainingMotion> session;
+  for (int m = 0; m < motions; ++m) {
+    SyntheticUserParams user;
+    user.seed = static_cast<std::uint32_t>(m + 1);
+    user.segment_scale_jitter = 0.0;  // one body for every motion
+    session.push_back({"motion" + std::to_string(m), select_markers(actor, labels),
+                       {select_markers(synthesize_user(actor, groups, user).user, labels)}});
+  }
+  return session;
+}
+
+void BM_KioskCalibration(benchmark::State& state) {
+  const int motions = static_cast<int>(state.range(0)), repetitions = static_cast<int>(state.range(1));
+  const std::vector<TrainingMotion> session =
+      kiosk_session(motions, repetitions, static_cast<std::size_t>(state.range(2)));
+  const TrainingParams params;
+  double wall_s = 0, cpu_s = 0;
+  std::size_t primitives = 0;
+  for (auto _ : state) {
+    const double cpu_start = thread_cpu_s();
+    const auto start = std::chrono::steady_clock::now();
+    const TrainingResult result = train(session, params);
+    wall_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    cpu_s += thread_cpu_s() - cpu_start;
+    primitives = 0;
+    for (const MotionTable& m : result.tables.motions) primitives += m.primitives.size();
+    benchmark::DoNotOptimize(result.tables.motions.data());
+  }
+  const auto iterations = static_cast<double>(state.iterations());
+  state.counters["frame_periods"] = wall_s / iterations * kRateHz;
+  state.counters["frame_periods_cpu"] = cpu_s / iterations * kRateHz;
+  state.counters["primitives"] = static_cast<double>(primitives);
+  state.counters["frames_per_motion"] = static_cast<double>(session.front().actor.frame_count());
+}
+
+void kiosk_arguments(benchmark::internal::Benchmark* b) {
+  b->ArgNames({"motions", "repetitions", "markers"});
+  for (int motions : {1, 2, 5, 10}) b->Args({motions, 2, 30});  // 10: the kiosk calibration
+  for (int repetitions : {1, 4, 8}) b->Args({2, repetitions, 30});
+  for (int markers : {15, 20, 41}) b->Args({2, 2, markers});
+}
+
+BENCHMARK(BM_KioskCalibration)->Apply(kiosk_arguments)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+}  // namespace kata::bench
