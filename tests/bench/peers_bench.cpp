@@ -9,7 +9,7 @@
 //    reduced key-marker set (tests/bench/motion_matching.hpp says what each is).
 //    features: 0 whole pose (3 x markers dimensions), 1 wrists and heels, positions and
 //    velocities (24), 2 wrists alone (12). kd_tree: 0 exhaustive, 1 k-d tree.
-// Counter truth_within_2 (pose search): the fraction of queries answered with the true
+// Counter truth_within_2 (pose search): the fraction of the first 256 queries answered with the true
 // motion and an actor frame at most 2 frames from the truth, to show the peer does its
 // job (held poses between punches are ambiguous to any pose search). The regression
 // index of these tables is constructed (step_tables), so its accuracy is not compared.
@@ -32,6 +32,7 @@ namespace kata::bench {
 namespace {
 
 constexpr std::size_t kQueries = 2048;
+constexpr std::size_t kTruthQueries = 256;  // the first of them, for truth_within_2 (cheap in a Debug smoke run)
 
 struct PeerInput {
   Tables tables;
@@ -93,7 +94,7 @@ void BM_PoseSearch(benchmark::State& state) {
     return kd_tree ? tree->nearest(query) : nearest_by_brute_force(database, query);
   };
   double near = 0;
-  for (std::size_t q = 0; q < input.queries.size(); ++q) {
+  for (std::size_t q = 0; q < kTruthQueries; ++q) {
     const PoseMatch match = search(q);
     near += near_truth(input.queries[q], database.motion(match.entry), database.actor_frame(match.entry));
   }
@@ -102,7 +103,7 @@ void BM_PoseSearch(benchmark::State& state) {
     benchmark::DoNotOptimize(search(i));
     i = (i + 1) % input.queries.size();
   }
-  state.counters["truth_within_2"] = near / static_cast<double>(input.queries.size());
+  state.counters["truth_within_2"] = near / static_cast<double>(kTruthQueries);
   state.counters["database_frames"] = static_cast<double>(database.size());
   state.counters["dimensions"] = static_cast<double>(database.dimensions());
   const char* feature_name = features == 0 ? "whole pose" : features == 1 ? "wrists+heels" : "wrists";
