@@ -79,6 +79,10 @@ def fmt(us):
     return f"{us * 1000:.0f} ns"
 
 
+def spread(r):
+    return f"{fmt(min(r['cpu_us']))} - {fmt(max(r['cpu_us']))}"
+
+
 def find(runs, name, **args):
     for r in runs:
         if r["name"] == name and all(r["args"].get(k) == v for k, v in args.items()):
@@ -92,13 +96,13 @@ def side_by_side(runs):
     step = {k: find(runs, "BM_FrameStep", recogniser=k, **at) for k in (0, 1, 2)}
     if step[0] and step[1]:
         out.append("### Frame step: instant matcher vs One Pass DP (10 motions x 3 primitives x 100 reference frames x 30 markers)\n")
-        out.append("| recogniser | CPU per step (median) | per-step p50 / p99 (CPU) | ratio to instant |")
-        out.append("|---|---|---|---|")
+        out.append("| recogniser | CPU per step (median) | min - max of the repetitions | per-step p50 / p99 (CPU) | ratio to instant |")
+        out.append("|---|---|---|---|---|")
         for k in (0, 1, 2):
             r = step[k]
             if r:
                 c = r["counters"]
-                out.append(f"| {r['label']} | {fmt(r['cpu'])} | {c.get('p50_us', float('nan')):.1f} / "
+                out.append(f"| {r['label']} | {fmt(r['cpu'])} | {spread(r)} | {c.get('p50_us', float('nan')):.1f} / "
                            f"{c.get('p99_us', float('nan')):.1f} us | {r['cpu'] / step[0]['cpu']:.2f} |")
         out.append("")
     index = {k: find(runs, "BM_IndexRetrieval", retriever=k, **at) for k in (0, 1, 2)}
@@ -106,26 +110,26 @@ def side_by_side(runs):
     base = index[2]
     if base:
         out.append("### Retrieval: regression index vs pose search (same 3000 actor frames, same queries)\n")
-        out.append("| method | dimensions | CPU per query (median) | truth within 2 frames | cost / kata's predicted rule |")
-        out.append("|---|---|---|---|---|")
+        out.append("| method | dimensions | CPU per query (median) | min - max of the repetitions | truth within 2 frames | cost / kata's predicted rule |")
+        out.append("|---|---|---|---|---|---|")
         for k in (0, 1, 2):
             r = index[k]
             if r:
-                out.append(f"| regression index, rule {r['label']} | 1 (y) | {fmt(r['cpu'])} | - | {r['cpu'] / base['cpu']:.2f} |")
+                out.append(f"| regression index, rule {r['label']} | 1 (y) | {fmt(r['cpu'])} | {spread(r)} | - | {r['cpu'] / base['cpu']:.2f} |")
         for (f, kd), r in sorted(pose.items()):
             if r:
                 c = r["counters"]
-                out.append(f"| pose search, {r['label']} | {int(c.get('dimensions', 0))} | {fmt(r['cpu'])} | "
+                out.append(f"| pose search, {r['label']} | {int(c.get('dimensions', 0))} | {fmt(r['cpu'])} | {spread(r)} | "
                            f"{c.get('truth_within_2', float('nan')):.2f} | {r['cpu'] / base['cpu']:.0f} |")
         out.append("")
     kiosk = find(runs, "BM_KioskCalibration", motions=10)
     if kiosk:
         c = kiosk["counters"]
         out.append("### Kiosk calibration: training time against the 30 Hz frame period (33.3 ms)\n")
-        out.append("| session | CPU (median) | wall (median) | CPU / frame period | wall / frame period |")
-        out.append("|---|---|---|---|---|")
+        out.append("| session | CPU (median) | min - max of the repetitions | wall (median) | CPU / frame period | wall / frame period |")
+        out.append("|---|---|---|---|---|---|")
         out.append(f"| 10 motions x {int(c.get('frames_per_motion', 0))} frames (3.8 s), 1 take each, "
-                   f"{kiosk['args'].get('markers')} markers | {fmt(kiosk['cpu'])} | {fmt(kiosk['wall'])} | "
+                   f"{kiosk['args'].get('markers')} markers | {fmt(kiosk['cpu'])} | {spread(kiosk)} | {fmt(kiosk['wall'])} | "
                    f"{kiosk['cpu'] / 33333.3:.1f} | {kiosk['wall'] / 33333.3:.1f} |")
         out.append("")
     return out
