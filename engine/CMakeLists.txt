@@ -46,8 +46,60 @@ add_library(kata_engine
   protocol/link_log.cpp
 )
 add_library(kata::engine ALIAS kata_engine)
-target_include_directories(kata_engine PUBLIC $<BUILD_INTERFACE:${KATA_SOURCE_ROOT}>)
-target_link_libraries(kata_engine PUBLIC Eigen3::Eigen PRIVATE ZLIB::ZLIB kata_warnings)
+# Installed as kata::engine too (find_package(kata)): headers rooted at <prefix>/include.
+include(GNUInstallDirs)
+target_include_directories(kata_engine PUBLIC $<BUILD_INTERFACE:${KATA_SOURCE_ROOT}>
+                                              $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+# kata_warnings is ours alone: BUILD_INTERFACE keeps it out of the installed package
+# (a static library's private links are exported as $<LINK_ONLY:...>).
+target_link_libraries(kata_engine PUBLIC Eigen3::Eigen PRIVATE ZLIB::ZLIB $<BUILD_INTERFACE:kata_warnings>)
 # The distance kernel's loop over markers is a floating-point reduction: -fopenmp-simd
 # lets its `omp simd` pragma vectorise it (no OpenMP runtime, no threads).
 set_source_files_properties(runtime/reference_distances.cpp PROPERTIES COMPILE_OPTIONS -fopenmp-simd)
+
+# ---- The installed package: kata as a library (docs/architecture.md, "Embedding kata").
+# The public header set is engine/kata.hpp and exactly the headers it includes,
+# transitively; tests/package checks that the installed tree holds that closure and
+# nothing else, and builds a consumer against it.
+set(KATA_PUBLIC_HEADERS
+  kata.hpp
+  core/frame.hpp
+  io/input_error.hpp
+  loop/control_loop.hpp
+  loop/latency_histogram.hpp
+  loop/periodic_timer.hpp
+  loop/spsc_queue.hpp
+  ports/clock.hpp
+  ports/gpio.hpp
+  ports/mocap_source.hpp
+  ports/pose_sink.hpp
+  protocol/cobs.hpp
+  protocol/marker_datagram.hpp
+  protocol/pose_packet.hpp
+  protocol/pose_stream.hpp
+  runtime/frame_step.hpp
+  runtime/pose_output.hpp
+  runtime/recogniser.hpp
+  runtime/retriever.hpp
+  tables/tables.hpp
+)
+foreach(_header IN LISTS KATA_PUBLIC_HEADERS)
+  cmake_path(GET _header PARENT_PATH _folder)
+  install(FILES ${_header} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/engine/${_folder} COMPONENT development)
+endforeach()
+
+set_target_properties(kata_engine PROPERTIES EXPORT_NAME engine)
+install(TARGETS kata_engine EXPORT kataTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT development
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT development)
+set(KATA_CMAKE_INSTALL_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/kata)
+install(EXPORT kataTargets NAMESPACE kata:: DESTINATION ${KATA_CMAKE_INSTALL_DIR} COMPONENT development)
+include(CMakePackageConfigHelpers)
+configure_package_config_file(${KATA_SOURCE_ROOT}/cmake/kataConfig.cmake.in
+                              ${CMAKE_CURRENT_BINARY_DIR}/kataConfig.cmake
+                              INSTALL_DESTINATION ${KATA_CMAKE_INSTALL_DIR})
+# 0.x: a minor version may change the interface, so only the same minor is compatible.
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/kataConfigVersion.cmake
+                                 COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/kataConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/kataConfigVersion.cmake
+        DESTINATION ${KATA_CMAKE_INSTALL_DIR} COMPONENT development)

@@ -37,3 +37,6 @@ if(TARGET kata_hal_gpio)
   target_link_libraries(kata PRIVATE kata_hal_gpio)
   target_compile_definitions(kata PRIVATE KATA_WITH_GPIO=1)
 endif()
+
+include(GNUInstallDirs)
+install(TARGETS kata RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT runtime)

@@ -1,0 +1,103 @@
+# cmake -P script behind the test package_install_and_consume (see CMakeLists.txt):
+#  1. cmake --install BUILD_DIR into a fresh prefix;
+#  2. the installed headers are exactly engine/kata.hpp and what it includes,
+#     transitively (none missing, none extra), and the kata binary is installed;
+#  3. configure the consumer in a fresh build directory with CMAKE_PREFIX_PATH = the
+#     prefix (same generator, compiler, build type), build it;
+#  4. run it: `write` then `run` on a tables file, asserting its output; then `run` on
+#     a file that is not a tables file, which must fail with the loader's error naming the file.
+# Any failure ends the script with FATAL_ERROR (the test fails) saying which step.
+cmake_minimum_required(VERSION 3.25)
+
+foreach(_var BUILD_DIR WORK_DIR CONSUMER_SOURCE GENERATOR CXX_COMPILER)
+  if(NOT DEFINED ${_var} OR "${${_var}}" STREQUAL "")
+    message(FATAL_ERROR "install_and_consume.cmake: -D${_var}= is required")
+  endif()
+endforeach()
+
+set(_prefix "${WORK_DIR}/prefix")
+set(_consumer_build "${WORK_DIR}/consumer-build")
+file(REMOVE_RECURSE "${WORK_DIR}")
+file(MAKE_DIRECTORY "${WORK_DIR}")
+
+function(run_step what)
+  execute_process(COMMAND ${ARGN} RESULT_VARIABLE _rc OUTPUT_VARIABLE _out ERROR_VARIABLE _out)
+  if(NOT _rc EQUAL 0)
+    message(FATAL_ERROR "package test: ${what} failed (${_rc}):\n${_out}")
+  endif()
+  set(step_output "${_out}" PARENT_SCOPE)
+endfunction()
+
+# 1. install
+run_step("cmake --install" ${CMAKE_COMMAND} --install "${BUILD_DIR}" --prefix "${_prefix}")
+
+# 2. the installed tree
+if(NOT EXISTS "${_prefix}/bin/kata")
+  message(FATAL_ERROR "package test: the kata binary is not installed at ${_prefix}/bin/kata")
+endif()
+file(GLOB_RECURSE _installed RELATIVE "${_prefix}/include" "${_prefix}/include/*")
+set(_closure "")
+set(_pending "engine/kata.hpp")
+while(_pending)
+  list(POP_FRONT _pending _header)
+  if(_header IN_LIST _closure)
+    continue()
+  endif()
+  if(NOT EXISTS "${_prefix}/include/${_header}")
+    message(FATAL_ERROR "package test: ${_header} is included by the public headers but not installed")
+  endif()
+  list(APPEND _closure "${_header}")
+  file(STRINGS "${_prefix}/include/${_header}" _includes REGEX "^#include \"")
+  foreach(_line IN LISTS _includes)
+    string(REGEX REPLACE "^#include \"([^\"]+)\".*" "\\1" _included "${_line}")
+    list(APPEND _pending "${_included}")
+  endforeach()
+endwhile()
+set(_extra ${_installed})
+list(REMOVE_ITEM _extra ${_closure})
+if(_extra)
+  message(FATAL_ERROR "package test: installed headers no public header includes: ${_extra}")
+endif()
+list(LENGTH _closure _public_count)
+message(STATUS "package test: ${_public_count} public headers installed, the closure of engine/kata.hpp")
+
+# 3. the consumer, against the prefix only
+set(_configure ${CMAKE_COMMAND} -S "${CONSUMER_SOURCE}" -B "${_consumer_build}" -G "${GENERATOR}"
+               "-DCMAKE_CXX_COMPILER=${CXX_COMPILER}" "-DCMAKE_PREFIX_PATH=${_prefix}")
+if(BUILD_TYPE)
+  list(APPEND _configure "-DCMAKE_BUILD_TYPE=${BUILD_TYPE}")
+endif()
+if(TOOLCHAIN_FILE)
+  list(APPEND _configure "-DCMAKE_TOOLCHAIN_FILE=${TOOLCHAIN_FILE}")
+endif()
+if(CONSUMER_FLAGS)
+  list(APPEND _configure "-DCMAKE_CXX_FLAGS=${CONSUMER_FLAGS}" "-DCMAKE_EXE_LINKER_FLAGS=${CONSUMER_FLAGS}")
+endif()
+run_step("configuring the consumer" ${_configure})
+run_step("building the consumer" ${CMAKE_COMMAND} --build "${_consumer_build}")
+
+# 4. run it
+separate_arguments(_emulator UNIX_COMMAND "${EMULATOR}")
+set(_consumer ${_emulator} "${_consumer_build}/kata_consumer")
+set(_tables "${WORK_DIR}/reach.tables")
+run_step("kata_consumer write" ${_consumer} write "${_tables}")
+run_step("kata_consumer run" ${_consumer} run "${_tables}")
+message(STATUS "kata_consumer run:\n${step_output}")
+foreach(_expected "tables: 1 motion(s), 3 user markers, 30 Hz"
+                  "step: 21 of 21 frames on their actor frame"
+                  "loop: 21 frames stepped, 21 packets out, 21 on their actor frame")
+  string(FIND "${step_output}" "${_expected}" _at)
+  if(_at EQUAL -1)
+    message(FATAL_ERROR "package test: kata_consumer's output lacks \"${_expected}\"")
+  endif()
+endforeach()
+
+# A file that is not a tables file: the loader's InputError reaches the consumer
+# (exit 2, the file named).
+set(_bad "${WORK_DIR}/not-tables.tables")
+file(WRITE "${_bad}" "this is not a kata tables file\n")
+execute_process(COMMAND ${_consumer} run "${_bad}" RESULT_VARIABLE _rc OUTPUT_VARIABLE _out ERROR_VARIABLE _out)
+if(NOT _rc EQUAL 2 OR NOT _out MATCHES "not-tables.tables")
+  message(FATAL_ERROR "package test: a bad tables file should fail with exit 2 naming it; got ${_rc}:\n${_out}")
+endif()
+message(STATUS "package test: bad file refused: ${_out}")
