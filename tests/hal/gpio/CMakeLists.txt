@@ -20,11 +20,14 @@ if(CMAKE_CROSSCOMPILING OR NOT UMOCKDEV_FOUND OR NOT UMOCKDEV_WRAPPER)
   message(STATUS "tests/hal/gpio: no umockdev (or a cross build): hal_gpio_umockdev_tests is not built")
   return()
 endif()
+# The emulated chip, for this suite and for `kata run --gpio` (tests/tools).
+add_library(kata_test_gpio_emulation STATIC emulated_gpio_chip.cpp)
+target_include_directories(kata_test_gpio_emulation PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(kata_test_gpio_emulation PUBLIC PkgConfig::UMOCKDEV GTest::gtest PRIVATE kata_warnings)
 add_executable(hal_gpio_umockdev_tests
-  emulated_gpio_chip.cpp
   libgpiod_gpio_test.cpp
 )
-target_link_libraries(hal_gpio_umockdev_tests PRIVATE kata::hal_gpio kata::hal_sim PkgConfig::UMOCKDEV
+target_link_libraries(hal_gpio_umockdev_tests PRIVATE kata::hal_gpio kata::hal_sim kata_test_gpio_emulation
                       GTest::gtest_main kata_warnings)
 if(KATA_SANITIZE MATCHES "address")
   # The wrapper's LD_PRELOAD puts umockdev's library before the ASan runtime, which ASan
@@ -38,4 +41,14 @@ else()
   # target's emulator: here the preload wrapper.
   set_target_properties(hal_gpio_umockdev_tests PROPERTIES CROSSCOMPILING_EMULATOR "${UMOCKDEV_WRAPPER}")
   gtest_discover_tests(hal_gpio_umockdev_tests PROPERTIES LABELS "unit;umockdev" TIMEOUT 60 DISCOVERY_TIMEOUT 60)
+endif()
+
+# The preload that lets a child process (the kata binary, tests/tools) use the chip
+# emulated in its parent (emulated_gpio_handles.hpp). Built without sanitizers: it is
+# preloaded into every process the test starts, the shell included.
+add_library(kata_test_gpio_child_handles MODULE child_line_handles.cpp)
+target_link_libraries(kata_test_gpio_child_handles PRIVATE kata_warnings)
+if(KATA_SANITIZE)
+  target_compile_options(kata_test_gpio_child_handles PRIVATE -fno-sanitize=all)
+  target_link_options(kata_test_gpio_child_handles PRIVATE -fno-sanitize=all)
 endif()

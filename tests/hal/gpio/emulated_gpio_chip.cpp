@@ -20,11 +20,13 @@
 
 #include <umockdev.h>
 
+#include "emulated_gpio_handles.hpp"
+
 namespace kata::test {
 
 namespace {
-constexpr unsigned kHandleSlots = 24;
-constexpr const char* kHandlePrefix = "/dev/kata-gpio-handle";
+constexpr unsigned kHandleSlots = kGpioHandleSlots;
+constexpr const char* kHandlePrefix = kGpioHandleNodePrefix;
 }  // namespace
 
 struct EmulatedGpioChip::State {
@@ -40,6 +42,8 @@ struct EmulatedGpioChip::State {
   struct Handle {
     bool given_out = false;
     int fd = -1;                 // the program-side descriptor handed back by the request
+    int own_fd = -1;             // this process's descriptor of the node (closed at the end)
+    bool in_child = false;       // fd is a child process's (announced by child_line_handles)
     std::vector<unsigned> lines;  // offsets, in request order
     ino_t inode = 0;              // what fd refers to while the program holds it
     dev_t device = 0;
@@ -90,7 +94,8 @@ struct EmulatedGpioChip::State {
   // (closed, or its number reused for another file) has been closed. Caller holds mutex.
   void reap_closed_handles() {
     for (Handle& handle : handles) {
-      if (!handle.given_out || handle.lines.empty()) continue;
+      // A child's descriptor cannot be looked at from here: its lines stay requested.
+      if (!handle.given_out || handle.lines.empty() || handle.in_child) continue;
       struct stat now {};
       if (::fstat(handle.fd, &now) == 0 && now.st_ino == handle.inode && now.st_dev == handle.device) continue;
       for (unsigned offset : handle.lines) {
@@ -205,6 +210,20 @@ struct EmulatedGpioChip::State {
 
   bool handle_line_values(UMockdevIoctlClient* client, unsigned slot, gulong request) {
     UMockdevIoctlData* data = nullptr;
+    if (request == kGpioAnnounceHandleFd) {
+      int child_fd = -1;
+      if (!read_arg(client, data, child_fd)) return true;
+      g_object_unref(data);
+      std::lock_guard lock(mutex);
+      if (slot >= kHandleSlots || handles[slot].given_out || child_fd < 0) {
+        umockdev_ioctl_client_complete(client, -1, EINVAL);
+        return true;
+      }
+      handles[slot].fd = child_fd;
+      handles[slot].in_child = true;
+      umockdev_ioctl_client_complete(client, 0, 0);
+      return true;
+    }
     if (request != GPIOHANDLE_GET_LINE_VALUES_IOCTL && request != GPIOHANDLE_SET_LINE_VALUES_IOCTL) {
       unknown.fetch_add(1);
       umockdev_ioctl_client_complete(client, -1, ENOTTY);
@@ -316,6 +335,7 @@ EmulatedGpioChip::EmulatedGpioChip(std::string name, std::string label) : state_
       return;
     }
     s.handles[slot].fd = fd;
+    s.handles[slot].own_fd = fd;
     s.handles[slot].inode = identity.st_ino;
     s.handles[slot].device = identity.st_dev;
   }
@@ -327,8 +347,8 @@ EmulatedGpioChip::~EmulatedGpioChip() {
   {
     std::lock_guard lock(s.mutex);
     for (State::Handle& handle : s.handles) {
-      // Descriptors never given out are ours to close; the program closed the others.
-      if (!handle.given_out && handle.fd >= 0) ::close(handle.fd);
+      // Ours to close unless given out to this process's program, which closed it.
+      if ((!handle.given_out || handle.in_child) && handle.own_fd >= 0) ::close(handle.own_fd);
     }
   }
   if (s.worker.joinable()) {

@@ -6,6 +6,13 @@
 // are pre-opened emulated nodes (/dev/kata-gpio-handleN) whose ioctls the same handler
 // serves; closing one releases its lines. The process must run under umockdev-wrapper
 // (the preload library).
+//
+// A child process may use the chip instead (the kata binary under test): started with
+// LD_PRELOAD extended by child_line_handles (kata_test_gpio_child_handles) and
+// KATA_TEST_GPIO_CHILD=<its program name>, it opens the handle nodes itself and its
+// line requests get its own descriptors (emulated_gpio_handles.hpp). One such child per
+// chip; the lines it requested stay requested after it exits (its descriptors cannot
+// be watched from here).
 #include <array>
 #include <cstdint>
 #include <memory>
