@@ -23,24 +23,29 @@ target_compile_definitions(kata_run_tests PRIVATE KATA_EXECUTABLE="$<TARGET_FILE
 add_dependencies(kata_run_tests kata)
 gtest_discover_tests(kata_run_tests PROPERTIES LABELS "cli;realdata" DISCOVERY_TIMEOUT 60)
 
-# `kata run --gpio` end to end: the kata binary, a child process, drives the real
-# libgpiod against the chip umockdev emulates in this test (tests/hal/gpio), so this
-# binary runs under umockdev-wrapper and its child gets the preload too.
-if(TARGET kata_test_gpio_emulation AND TARGET kata_test_gpio_child_handles)
-  add_executable(kata_run_gpio_tests kata_run_gpio_test.cpp)
-  target_link_libraries(kata_run_gpio_tests PRIVATE kata_test_gpio_emulation kata_test_support Threads::Threads
-                        GTest::gtest_main kata_warnings)
-  target_compile_definitions(kata_run_gpio_tests PRIVATE KATA_EXECUTABLE="$<TARGET_FILE:kata>"
+# `kata run` against emulated devices, end to end: the kata binary, a child process,
+# drives the real libgpiod against the GPIO chip (tests/hal/gpio) and the real libusb
+# against the ReActor device model (tests/hal/reactor) that umockdev emulates in this
+# test, so this binary runs under umockdev-wrapper and its child inherits the preload.
+if(TARGET kata_test_gpio_emulation AND TARGET kata_test_gpio_child_handles AND TARGET kata_test_usb_device_model
+   AND TARGET kata_hal_reactor)
+  add_executable(kata_run_umockdev_tests kata_run_umockdev_test.cpp)
+  target_link_libraries(kata_run_umockdev_tests PRIVATE kata_test_gpio_emulation kata_test_usb_device_model
+                        kata::hal_reactor_codec kata_test_support Threads::Threads GTest::gtest_main kata_warnings)
+  target_compile_definitions(kata_run_umockdev_tests PRIVATE KATA_EXECUTABLE="$<TARGET_FILE:kata>"
                              KATA_EMULATOR="${_kata_emulator}"
                              KATA_GPIO_CHILD_PRELOAD="$<TARGET_FILE:kata_test_gpio_child_handles>")
-  add_dependencies(kata_run_gpio_tests kata kata_test_gpio_child_handles)
+  add_dependencies(kata_run_umockdev_tests kata kata_test_gpio_child_handles)
   if(KATA_SANITIZE MATCHES "address")
     # As hal_gpio_umockdev_tests: umockdev's preload comes before the ASan runtime.
-    add_test(NAME kata_run_gpio_tests COMMAND ${UMOCKDEV_WRAPPER} $<TARGET_FILE:kata_run_gpio_tests>)
-    set_tests_properties(kata_run_gpio_tests PROPERTIES LABELS "cli;umockdev" TIMEOUT 300
+    add_test(NAME kata_run_umockdev_tests COMMAND ${UMOCKDEV_WRAPPER} $<TARGET_FILE:kata_run_umockdev_tests>)
+    set_tests_properties(kata_run_umockdev_tests PROPERTIES LABELS "cli;umockdev" TIMEOUT 300
                          ENVIRONMENT "ASAN_OPTIONS=verify_asan_link_order=0")
   else()
-    set_target_properties(kata_run_gpio_tests PROPERTIES CROSSCOMPILING_EMULATOR "${UMOCKDEV_WRAPPER}")
-    gtest_discover_tests(kata_run_gpio_tests PROPERTIES LABELS "cli;umockdev" TIMEOUT 120 DISCOVERY_TIMEOUT 60)
+    set_target_properties(kata_run_umockdev_tests PROPERTIES CROSSCOMPILING_EMULATOR "${UMOCKDEV_WRAPPER}")
+    gtest_discover_tests(kata_run_umockdev_tests PROPERTIES LABELS "cli;umockdev" TIMEOUT 120 DISCOVERY_TIMEOUT 60)
   endif()
+else()
+  message(STATUS "tests/tools: no GPIO or USB emulation (libgpiod, libusb or umockdev missing, or a cross build): "
+                 "kata_run_umockdev_tests is not built")
 endif()
