@@ -63,7 +63,9 @@ message(STATUS "package test: ${_public_count} public headers installed, the clo
 
 # 3. the consumer, against the prefix only
 set(_configure ${CMAKE_COMMAND} -S "${CONSUMER_SOURCE}" -B "${_consumer_build}" -G "${GENERATOR}"
-               "-DCMAKE_CXX_COMPILER=${CXX_COMPILER}" "-DCMAKE_PREFIX_PATH=${_prefix}")
+               "-DCMAKE_CXX_COMPILER=${CXX_COMPILER}" "-DCMAKE_PREFIX_PATH=${_prefix}"
+               # Only the prefix: no package registry entry may stand in for it.
+               -DCMAKE_FIND_USE_PACKAGE_REGISTRY=OFF -DCMAKE_FIND_USE_SYSTEM_PACKAGE_REGISTRY=OFF)
 if(BUILD_TYPE)
   list(APPEND _configure "-DCMAKE_BUILD_TYPE=${BUILD_TYPE}")
 endif()
@@ -74,6 +76,10 @@ if(CONSUMER_FLAGS)
   list(APPEND _configure "-DCMAKE_CXX_FLAGS=${CONSUMER_FLAGS}" "-DCMAKE_EXE_LINKER_FLAGS=${CONSUMER_FLAGS}")
 endif()
 run_step("configuring the consumer" ${_configure})
+string(FIND "${step_output}" "kata package: ${_prefix}/" _at)
+if(_at EQUAL -1)
+  message(FATAL_ERROR "package test: the consumer did not find kata in ${_prefix}:\n${step_output}")
+endif()
 run_step("building the consumer" ${CMAKE_COMMAND} --build "${_consumer_build}")
 
 # 4. run it

@@ -9,6 +9,7 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 
 find_package(kata 0.1 REQUIRED)
+message(STATUS "kata package: ${kata_DIR}")
 
 add_executable(kata_consumer main.cpp)
 # The installed headers must compile cleanly under a consumer's strict warnings too.
