@@ -96,8 +96,15 @@ class KataRunGpio : public ::testing::Test {
     // The child (and only the program named kata) opens the emulated line handles.
     const char* preload = std::getenv("LD_PRELOAD");
     ASSERT_NE(preload, nullptr) << "run under umockdev-wrapper";
-    ::setenv("LD_PRELOAD", (std::string(preload) + ":" + KATA_GPIO_CHILD_PRELOAD).c_str(), 1);
+    wrapper_preload_ = preload;
+    ::setenv("LD_PRELOAD", (wrapper_preload_ + ":" + KATA_GPIO_CHILD_PRELOAD).c_str(), 1);
     ::setenv(test::kGpioChildProgramVariable, std::filesystem::path(KATA_EXECUTABLE).filename().c_str(), 1);
+  }
+  // The next test in this process (one process runs them all under ASan) starts its
+  // children with the wrapper's preload alone.
+  void TearDown() override {
+    if (!wrapper_preload_.empty()) ::setenv("LD_PRELOAD", wrapper_preload_.c_str(), 1);
+    ::unsetenv(test::kGpioChildProgramVariable);
   }
 
   std::string tables_path() const { return dir_.file("step.tables"); }
@@ -105,6 +112,7 @@ class KataRunGpio : public ::testing::Test {
 
   test::EmulatedGpioChip chip;
   TempDir dir_{"kata-run-gpio"};
+  std::string wrapper_preload_;
 };
 
 TEST_F(KataRunGpio, TogglesTheLatencyPinOncePerPacketSentAndLightsTheLedWhileRunning) {
@@ -204,10 +212,10 @@ TEST_F(KataRunReactor, EveryFrameTheDeviceStreamsIsSteppedOnceAndSentAsTheOfflin
                      std::to_string(receiver.port()));
     finished.store(true);
   });
-  // The device streams once kata has transfers in flight, one packet per 150 ms: far
-  // slower than the loop's 30 Hz, so each frame is the newest for exactly one period
-  // (a frame superseded by the next would make the comparison below meaningless; the
-  // stats line's "superseded" says if that happened).
+  // The device streams once kata has transfers in flight, in lock step with the link:
+  // the next packet only after the pose packet for the previous frame has arrived here,
+  // so no frame can be superseded by the next before its period, however late a busy
+  // machine wakes the loop, and the packets can be compared frame by frame below.
   const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(60);
   while (!finished.load() && model_->counters().urbs_submitted == 0 && std::chrono::steady_clock::now() < give_up) {
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
@@ -215,9 +223,11 @@ TEST_F(KataRunReactor, EveryFrameTheDeviceStreamsIsSteppedOnceAndSentAsTheOfflin
   std::size_t sent = 0;
   while (!finished.load() && std::chrono::steady_clock::now() < give_up) {
     model_->send(reactor::encode_packet(device_frame(sent), static_cast<std::uint32_t>(sent),
-                                        static_cast<std::uint32_t>(sent * 150'000)));
+                                        static_cast<std::uint32_t>(sent * 33'333)));
     ++sent;
-    std::this_thread::sleep_for(std::chrono::milliseconds(150));
+    while (!finished.load() && receiver.new_frame_packets() < sent && std::chrono::steady_clock::now() < give_up) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
   }
   runner.join();
   ASSERT_EQ(run.exit_code, 0) << run.out;

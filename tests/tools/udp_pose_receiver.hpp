@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <array>
+#include <cstddef>
 #include <atomic>
 #include <cstdint>
 #include <span>
@@ -46,6 +47,8 @@ class UdpPoseReceiver {
     return packets_;
   }
   const PoseStreamCounters& counters() const { return decoder_.counters(); }
+  // Packets decoded so far that carry a new frame (flag bit 3 clear). Any thread.
+  std::size_t new_frame_packets() const { return new_frame_packets_.load(); }
 
  private:
   void stop() {
@@ -69,6 +72,7 @@ class UdpPoseReceiver {
       if (decoder_.decode_datagram(std::span<const std::uint8_t>(buffer.data(), static_cast<std::size_t>(n)), packet) ==
           PoseDecodeError::kNone) {
         packets_.push_back(packet);
+        if ((packet.flags & kPoseNoInput) == 0) new_frame_packets_.fetch_add(1);
       }
     }
   }
@@ -76,6 +80,7 @@ class UdpPoseReceiver {
   int fd_ = -1;
   std::uint16_t port_ = 0;
   std::atomic<bool> done_{false};
+  std::atomic<std::size_t> new_frame_packets_{0};
   PoseStreamDecoder decoder_;
   std::vector<PosePacket> packets_;
   std::thread thread_;
