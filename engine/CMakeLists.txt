@@ -48,6 +48,7 @@ add_library(kata_engine
 add_library(kata::engine ALIAS kata_engine)
 target_include_directories(kata_engine PUBLIC $<BUILD_INTERFACE:${KATA_SOURCE_ROOT}>)
 target_link_libraries(kata_engine PUBLIC Eigen3::Eigen PRIVATE ZLIB::ZLIB kata_warnings)
-# The distance kernel's loop over markers is a floating-point reduction: -fopenmp-simd
-# lets its `omp simd` pragma vectorise it (no OpenMP runtime, no threads).
-set_source_files_properties(runtime/reference_distances.cpp PROPERTIES COMPILE_OPTIONS -fopenmp-simd)
+# The distance kernel ends each block of reference frames with a loop of square roots:
+# -fopenmp-simd lets its `omp simd` pragma vectorise it (no OpenMP runtime, no threads),
+# and -fno-math-errno lets sqrt be the vector instruction (nothing there reads errno).
+set_source_files_properties(runtime/reference_distances.cpp PROPERTIES COMPILE_OPTIONS "-fopenmp-simd;-fno-math-errno")

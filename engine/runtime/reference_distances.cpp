@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 
 namespace kata {
@@ -14,56 +15,74 @@ constexpr double kMaxCoordinateMm = 1.0e6;
 
 bool plausible(double v) { return std::fabs(v) < kMaxCoordinateMm; }  // false for NaN
 
-// On x86-64 with GCC the kernel is also compiled for AVX2 and the loader picks the
-// variant the CPU runs (ifunc): twice the lanes of the SSE2 baseline, without raising
-// the whole build's instruction set. Elsewhere one portable version.
+constexpr std::size_t kBlock = ReferenceDistances::kBlockFrames;
+
+// One value per reference frame of a block: GCC/Clang vector extensions, which every
+// target lowers to what it has (one AVX-512 register, two AVX2 or four SSE2/NEON ones)
+// without intrinsics, so there is one kernel for every architecture.
+using Lanes = float __attribute__((vector_size(kBlock * sizeof(float))));
+
+// On x86-64 with GCC the kernel is also compiled for AVX-512 and for AVX2 + FMA, and the
+// loader picks the variant the CPU runs (ifunc), without raising the whole build's
+// instruction set. Elsewhere one portable version.
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
-#define KATA_DISTANCE_CLONES __attribute__((target_clones("avx2", "default")))
+#define KATA_DISTANCE_CLONES __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
 #else
 #define KATA_DISTANCE_CLONES
 #endif
 
-// out[f] = RMS distance over the markers valid in both (see the header). Reference frame
-// f is three rows of `padded` floats (x, y, z) at reference + 3 padded f; its validity
-// weights are at weights + padded weight_row[f], or, for kAllValid, all 1 (the common
-// case, which then reads a quarter less memory). The live frame is four rows at live
-// (x, y, z, weight), live_valid of its weights being 1.
-KATA_DISTANCE_CLONES void rms_distances(const float* reference, const float* weights, const std::uint32_t* weight_row,
-                                        const float* live, float live_valid, std::size_t padded, std::size_t frames,
+// out[f] = RMS distance over the markers valid in both (see the header), for the `blocks`
+// blocks of reference frames laid out as the header describes. The live frame is its
+// `count` valid markers: indices live_markers, coordinates live (x, y, z each).
+KATA_DISTANCE_CLONES void rms_distances(const float* reference, const float* weights,
+                                        const std::uint32_t* block_weight_row, const std::uint16_t* live_markers,
+                                        const float* live, std::size_t count, std::size_t markers, std::size_t blocks,
                                         float* out) noexcept {
-  const float* lx = live;
-  const float* ly = live + padded;
-  const float* lz = live + 2 * padded;
-  const float* lw = live + 3 * padded;
-  for (std::size_t f = 0; f < frames; ++f) {
-    const float* rx = reference + f * 3 * padded;
-    const float* ry = rx + padded;
-    const float* rz = ry + padded;
-    // An explicit SIMD reduction (built with -fopenmp-simd: vectorisation only, no
-    // threads): without it the compiler may not reorder the floating-point sums.
-    float total = 0.0f, n = live_valid;
-    if (weight_row[f] == ReferenceDistances::kAllValid) {
-#pragma omp simd reduction(+ : total)
-      for (std::size_t k = 0; k < padded; ++k) {
-        const float dx = rx[k] - lx[k];
-        const float dy = ry[k] - ly[k];
-        const float dz = rz[k] - lz[k];
-        total += lw[k] * (dx * dx + dy * dy + dz * dz);
+  const std::size_t block_values = markers * 3 * kBlock;
+  for (std::size_t b = 0; b < blocks; ++b) {
+    const float* block = reference + b * block_values;
+    // One sum per axis: three independent chains of additions, not one.
+    Lanes sx{}, sy{}, sz{}, n{};
+    Lanes rx, ry, rz;
+    if (block_weight_row[b] == ReferenceDistances::kAllValid) {
+      for (std::size_t i = 0; i < count; ++i) {
+        const float* r = block + std::size_t{live_markers[i]} * 3 * kBlock;
+        std::memcpy(&rx, r, sizeof rx);
+        std::memcpy(&ry, r + kBlock, sizeof ry);
+        std::memcpy(&rz, r + 2 * kBlock, sizeof rz);
+        const Lanes dx = rx - live[3 * i], dy = ry - live[3 * i + 1], dz = rz - live[3 * i + 2];
+        sx += dx * dx;
+        sy += dy * dy;
+        sz += dz * dz;
       }
+      n += static_cast<float>(count);
     } else {
-      const float* rw = weights + std::size_t{weight_row[f]} * padded;
-      n = 0.0f;
-#pragma omp simd reduction(+ : total, n)
-      for (std::size_t k = 0; k < padded; ++k) {
-        const float w = rw[k] * lw[k];
-        const float dx = rx[k] - lx[k];
-        const float dy = ry[k] - ly[k];
-        const float dz = rz[k] - lz[k];
-        total += w * (dx * dx + dy * dy + dz * dz);
-        n += w;
+      const float* w = weights + std::size_t{block_weight_row[b]} * markers * kBlock;
+      Lanes wk;
+      for (std::size_t i = 0; i < count; ++i) {
+        const std::size_t k = live_markers[i];
+        const float* r = block + k * 3 * kBlock;
+        std::memcpy(&rx, r, sizeof rx);
+        std::memcpy(&ry, r + kBlock, sizeof ry);
+        std::memcpy(&rz, r + 2 * kBlock, sizeof rz);
+        std::memcpy(&wk, w + k * kBlock, sizeof wk);
+        const Lanes dx = rx - live[3 * i], dy = ry - live[3 * i + 1], dz = rz - live[3 * i + 2];
+        sx += wk * (dx * dx);
+        sy += wk * (dy * dy);
+        sz += wk * (dz * dz);
+        n += wk;
       }
     }
-    out[f] = n > 0.0f ? std::sqrt(total / n) : std::numeric_limits<float>::infinity();
+    // n = 0 (no shared marker) makes 0/0: replaced by infinity.
+    float mean[kBlock], shared[kBlock];
+    const Lanes quotient = (sx + sy + sz) / n;
+    std::memcpy(mean, &quotient, sizeof mean);
+    std::memcpy(shared, &n, sizeof shared);
+    float* o = out + b * kBlock;
+#pragma omp simd
+    for (std::size_t l = 0; l < kBlock; ++l) {
+      o[l] = shared[l] > 0.0f ? std::sqrt(mean[l]) : std::numeric_limits<float>::infinity();
+    }
   }
 }
 
@@ -71,7 +90,6 @@ KATA_DISTANCE_CLONES void rms_distances(const float* reference, const float* wei
 
 ReferenceDistances::ReferenceDistances(const Tables& tables)
     : markers_(tables.user_markers.size()) {
-  padded_ = (markers_ + kLanes - 1) / kLanes * kLanes;
   for (std::size_t m = 0; m < tables.motions.size(); ++m) {
     const MotionTable& motion = tables.motions[m];
     for (std::size_t p = 0; p < motion.primitives.size(); ++p) {
@@ -84,56 +102,55 @@ ReferenceDistances::ReferenceDistances(const Tables& tables)
       candidates_.push_back(c);
     }
   }
-  reference_.assign(total_frames_ * 3 * padded_, 0.0f);
-  weight_row_.assign(total_frames_, kAllValid);
-  live_.assign(4 * padded_, 0.0f);
-  distances_.assign(total_frames_, std::numeric_limits<float>::infinity());
+  blocks_ = (total_frames_ + kBlock - 1) / kBlock;
+  reference_.assign(blocks_ * markers_ * 3 * kBlock, 0.0f);
+  // Validity per block, [marker][lane]; padding frames past the end are invalid.
+  std::vector<float> valid(blocks_ * markers_ * kBlock, 0.0f);
   std::size_t frame = 0;
-  std::vector<float> weight(padded_);
   for (const MotionTable& motion : tables.motions) {
     for (const PrimitiveTable& primitive : motion.primitives) {
       for (std::uint32_t j = 0; j < primitive.reference_frames; ++j, ++frame) {
-        float* rows = &reference_[frame * 3 * padded_];
-        std::fill(weight.begin(), weight.end(), 0.0f);
-        bool all_valid = true;
+        const std::size_t b = frame / kBlock, lane = frame % kBlock;
         for (std::size_t k = 0; k < markers_; ++k) {
           const float* xyz = &primitive.reference[(j * markers_ + k) * 3];
-          if (!plausible(xyz[0]) || !plausible(xyz[1]) || !plausible(xyz[2])) {
-            all_valid = false;
-            continue;
-          }
-          rows[k] = xyz[0];
-          rows[padded_ + k] = xyz[1];
-          rows[2 * padded_ + k] = xyz[2];
-          weight[k] = 1.0f;
-        }
-        if (!all_valid) {
-          weight_row_[frame] = static_cast<std::uint32_t>(weights_.size() / padded_);
-          weights_.insert(weights_.end(), weight.begin(), weight.end());
+          if (!plausible(xyz[0]) || !plausible(xyz[1]) || !plausible(xyz[2])) continue;
+          float* rows = &reference_[(b * markers_ + k) * 3 * kBlock + lane];
+          rows[0] = xyz[0];
+          rows[kBlock] = xyz[1];
+          rows[2 * kBlock] = xyz[2];
+          valid[(b * markers_ + k) * kBlock + lane] = 1.0f;
         }
       }
     }
   }
+  block_weight_row_.assign(blocks_, kAllValid);
+  const std::size_t block_weights = markers_ * kBlock;
+  for (std::size_t b = 0; b < blocks_; ++b) {
+    const auto first = valid.begin() + static_cast<std::ptrdiff_t>(b * block_weights);
+    const auto last = first + static_cast<std::ptrdiff_t>(block_weights);
+    if (std::all_of(first, last, [](float w) { return w == 1.0f; })) continue;
+    block_weight_row_[b] = static_cast<std::uint32_t>(weights_.size() / block_weights);
+    weights_.insert(weights_.end(), first, last);
+  }
+  live_markers_.assign(markers_, 0);
+  live_.assign(3 * markers_, 0.0f);
+  distances_.assign(blocks_ * kBlock, std::numeric_limits<float>::infinity());
 }
 
 bool ReferenceDistances::compute(std::span<const double> coordinates) noexcept {
-  float* lx = &live_[0];
-  float* ly = &live_[padded_];
-  float* lz = &live_[2 * padded_];
-  float* lw = &live_[3 * padded_];
-  std::size_t valid = 0;
+  std::size_t count = 0;
   for (std::size_t k = 0; k < markers_; ++k) {
-    const bool present = 3 * k + 2 < coordinates.size() && plausible(coordinates[3 * k]) &&
-                         plausible(coordinates[3 * k + 1]) && plausible(coordinates[3 * k + 2]);
-    lx[k] = present ? static_cast<float>(coordinates[3 * k]) : 0.0f;
-    ly[k] = present ? static_cast<float>(coordinates[3 * k + 1]) : 0.0f;
-    lz[k] = present ? static_cast<float>(coordinates[3 * k + 2]) : 0.0f;
-    lw[k] = present ? 1.0f : 0.0f;
-    valid += present ? 1 : 0;
+    if (3 * k + 2 >= coordinates.size() || !plausible(coordinates[3 * k]) || !plausible(coordinates[3 * k + 1]) ||
+        !plausible(coordinates[3 * k + 2])) {
+      continue;
+    }
+    live_markers_[count] = static_cast<std::uint16_t>(k);
+    for (std::size_t a = 0; a < 3; ++a) live_[3 * count + a] = static_cast<float>(coordinates[3 * k + a]);
+    ++count;
   }
-  if (valid == 0) return false;
-  rms_distances(reference_.data(), weights_.data(), weight_row_.data(), live_.data(), static_cast<float>(valid),
-                padded_, total_frames_, distances_.data());
+  if (count == 0) return false;
+  rms_distances(reference_.data(), weights_.data(), block_weight_row_.data(), live_markers_.data(), live_.data(), count,
+                markers_, blocks_, distances_.data());
   return true;
 }
 

@@ -41,10 +41,12 @@ class ReferenceDistances {
   // valid marker with the live frame. Returns false, leaving distances() unspecified,
   // when no marker of the live frame is valid. noexcept, no allocation.
   bool compute(std::span<const double> coordinates) noexcept;
-  std::span<const float> distances() const { return distances_; }
+  std::span<const float> distances() const { return {distances_.data(), total_frames_}; }
 
-  // weight_row entry of a reference frame whose markers are all valid.
+  // block_weight_row entry of a block of reference frames whose markers are all valid.
   static constexpr std::uint32_t kAllValid = 0xFFFFFFFFu;
+  // Reference frames are stored in blocks of this many, one lane per frame (see below).
+  static constexpr std::size_t kBlockFrames = 16;
 
  private:
   struct Candidate {
@@ -52,22 +54,26 @@ class ReferenceDistances {
     std::size_t first_frame = 0;
     std::size_t frames = 0;
   };
-  // Markers are padded to a multiple of kLanes; padding is invalid (weight 0).
-  static constexpr std::size_t kLanes = 8;
 
   std::size_t markers_ = 0;
-  std::size_t padded_ = 0;
   std::size_t total_frames_ = 0;
+  std::size_t blocks_ = 0;  // total_frames_ rounded up to whole blocks
   std::vector<Candidate> candidates_;
-  // Per reference frame, three rows of padded_ floats: x, y, z (0 where invalid).
-  // Structure of arrays so that the loop over markers is a straight, vectorisable pass
-  // over contiguous memory. Frames with an invalid marker also get a row of validity
-  // weights (1 or 0) in weights_, at weight_row_[frame]; the others kAllValid.
+  // Frames in the vector lanes: block b holds reference frames [16 b, 16 b + 16) as
+  // markers x 3 rows of 16 floats, reference_[((b markers + k) 3 + axis) 16 + lane]
+  // (0 where invalid). The kernel then broadcasts one live coordinate against 16
+  // reference frames at a time: no horizontal sum, no per-frame sqrt/divide in scalar
+  // code, no padding of the markers, and a live marker that is occluded is skipped
+  // instead of multiplied by 0. A block with an invalid marker in any of its frames
+  // (or padding frames past the end) also gets markers rows of 16 validity weights
+  // (1 or 0) in weights_, at block_weight_row_[b]; the others kAllValid.
   std::vector<float> reference_;
   std::vector<float> weights_;
-  std::vector<std::uint32_t> weight_row_;
-  std::vector<float> live_;  // x, y, z and weight rows of the live frame
-  std::vector<float> distances_;
+  std::vector<std::uint32_t> block_weight_row_;
+  // The live frame's valid markers: their indices and their x, y, z (3 per marker).
+  std::vector<std::uint16_t> live_markers_;
+  std::vector<float> live_;
+  std::vector<float> distances_;  // blocks_ x 16; the first total_frames_ are distances()
 };
 
 }  // namespace kata

@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 #include <limits>
 #include <vector>
 
@@ -62,6 +63,65 @@ TEST(ReferenceDistances, NoSharedMarkerIsInfiniteAndNoValidMarkerIsRefused) {
   EXPECT_FALSE(distances.compute(std::vector<double>(6, kNaN)));
   EXPECT_FALSE(distances.compute(std::vector<double>{}));
   EXPECT_FALSE(distances.compute(std::vector<double>(6, 2.0e6)));  // beyond 1 km: invalid
+}
+
+// The exact definition in double precision, for comparing against the kernel.
+double exact_rms(const Tables& t, const ReferenceDistances& distances, std::size_t c, std::size_t j,
+                 const std::vector<double>& live) {
+  const std::size_t markers = t.user_markers.size();
+  const PrimitiveRef ref = distances.candidate(c);
+  const PrimitiveTable& p = t.motions[ref.motion].primitives[ref.primitive];
+  double sum = 0.0;
+  int n = 0;
+  for (std::size_t k = 0; k < markers; ++k) {
+    const float* r = &p.reference[(j * markers + k) * 3];
+    bool valid = true;
+    for (int a = 0; a < 3; ++a) valid = valid && !std::isnan(live[3 * k + a]) && !std::isnan(r[a]);
+    if (!valid) continue;
+    for (int a = 0; a < 3; ++a) sum += (live[3 * k + a] - r[a]) * (live[3 * k + a] - r[a]);
+    ++n;
+  }
+  return n == 0 ? std::numeric_limits<double>::infinity() : std::sqrt(sum / n);
+}
+
+// The kernel works on blocks of ReferenceDistances::kBlockFrames reference frames: a
+// frame count that is not a multiple of it (a partial last block), blocks with and
+// without an invalid reference marker, and live frames with occluded markers all give
+// the definition's value for every reference frame.
+TEST(ReferenceDistances, BlocksPartialAndMaskedMatchTheDefinition) {
+  Tables t = test::recognition_tables(3, 2, 7, 13);  // 42 frames: 2 full blocks and a partial one
+  static_assert(ReferenceDistances::kBlockFrames == 16);
+  // An invalid marker in frame 5 of motion 2, primitive 1 (flat frame 40, last block)
+  // and in frame 0 of motion 0, primitive 0 (flat frame 0, first block); the middle
+  // block stays all valid.
+  t.motions[2].primitives[1].reference[(5 * 13 + 12) * 3 + 2] = std::numeric_limits<float>::quiet_NaN();
+  t.motions[0].primitives[0].reference[(0 * 13 + 4) * 3] = std::numeric_limits<float>::quiet_NaN();
+  ASSERT_EQ(validate_tables(t), "");
+  ReferenceDistances distances(t);
+  ASSERT_EQ(distances.total_frames(), 42u);
+  ASSERT_EQ(distances.distances().size(), 42u);
+
+  std::mt19937 rng(3);
+  std::normal_distribution<double> noise(0.0, 40.0);
+  for (int trial = 0; trial < 20; ++trial) {
+    std::vector<double> live = test::reference_frame(t, trial % 3, trial % 2, static_cast<std::uint32_t>(trial % 7));
+    for (double& v : live) v += noise(rng);
+    for (int occluded = 0; occluded < trial % 4; ++occluded) live[3 * (rng() % 13)] = kNaN;
+    if (trial == 7) live.resize(3 * 10);  // a short span: markers 10..12 invalid
+    ASSERT_TRUE(distances.compute(live));
+    live.resize(3 * 13, kNaN);
+    for (std::size_t c = 0; c < distances.candidates(); ++c) {
+      for (std::size_t j = 0; j < distances.frames(c); ++j) {
+        const double expected = exact_rms(t, distances, c, j, live);
+        const float got = distances.distances()[distances.first_frame(c) + j];
+        if (std::isinf(expected)) {
+          EXPECT_TRUE(std::isinf(got)) << "trial " << trial << " candidate " << c << " frame " << j;
+        } else {
+          EXPECT_NEAR(got, expected, 1e-4 * expected + 1e-3) << "trial " << trial << " candidate " << c << " frame " << j;
+        }
+      }
+    }
+  }
 }
 
 }  // namespace
