@@ -21,6 +21,10 @@ constexpr std::size_t kBlock = ReferenceDistances::kBlockFrames;
 // target lowers to what it has (one AVX-512 register, two AVX2 or four SSE2/NEON ones)
 // without intrinsics, so there is one kernel for every architecture.
 using Lanes = float __attribute__((vector_size(kBlock * sizeof(float))));
+using QuantisedLanes = std::int16_t __attribute__((vector_size(kBlock * sizeof(std::int16_t))));
+
+// Largest quantised magnitude: the reference coordinates use the whole int16 range.
+constexpr double kQuantisedMax = 32767.0;
 
 // On x86-64 with GCC the kernel is also compiled for AVX-512 and for AVX2 + FMA, and the
 // loader picks the variant the CPU runs (ifunc), without raising the whole build's
@@ -33,23 +37,28 @@ using Lanes = float __attribute__((vector_size(kBlock * sizeof(float))));
 
 // out[f] = RMS distance over the markers valid in both (see the header), for the `blocks`
 // blocks of reference frames laid out as the header describes. The live frame is its
-// `count` valid markers: indices live_markers, coordinates live (x, y, z each).
-KATA_DISTANCE_CLONES void rms_distances(const float* reference, const float* weights,
+// `count` valid markers: indices live_markers, coordinates live (x, y, z each), all in
+// quantisation steps; `step` is the step in mm.
+KATA_DISTANCE_CLONES void rms_distances(const std::int16_t* reference, const float* weights,
                                         const std::uint32_t* block_weight_row, const std::uint16_t* live_markers,
                                         const float* live, std::size_t count, std::size_t markers, std::size_t blocks,
-                                        float* out) noexcept {
+                                        float step, float* out) noexcept {
   const std::size_t block_values = markers * 3 * kBlock;
   for (std::size_t b = 0; b < blocks; ++b) {
-    const float* block = reference + b * block_values;
+    const std::int16_t* block = reference + b * block_values;
     // One sum per axis: three independent chains of additions, not one.
     Lanes sx{}, sy{}, sz{}, n{};
     Lanes rx, ry, rz;
+    QuantisedLanes qx, qy, qz;
     if (block_weight_row[b] == ReferenceDistances::kAllValid) {
       for (std::size_t i = 0; i < count; ++i) {
-        const float* r = block + std::size_t{live_markers[i]} * 3 * kBlock;
-        std::memcpy(&rx, r, sizeof rx);
-        std::memcpy(&ry, r + kBlock, sizeof ry);
-        std::memcpy(&rz, r + 2 * kBlock, sizeof rz);
+        const std::int16_t* r = block + std::size_t{live_markers[i]} * 3 * kBlock;
+        std::memcpy(&qx, r, sizeof qx);
+        std::memcpy(&qy, r + kBlock, sizeof qy);
+        std::memcpy(&qz, r + 2 * kBlock, sizeof qz);
+        rx = __builtin_convertvector(qx, Lanes);
+        ry = __builtin_convertvector(qy, Lanes);
+        rz = __builtin_convertvector(qz, Lanes);
         const Lanes dx = rx - live[3 * i], dy = ry - live[3 * i + 1], dz = rz - live[3 * i + 2];
         sx += dx * dx;
         sy += dy * dy;
@@ -61,10 +70,13 @@ KATA_DISTANCE_CLONES void rms_distances(const float* reference, const float* wei
       Lanes wk;
       for (std::size_t i = 0; i < count; ++i) {
         const std::size_t k = live_markers[i];
-        const float* r = block + k * 3 * kBlock;
-        std::memcpy(&rx, r, sizeof rx);
-        std::memcpy(&ry, r + kBlock, sizeof ry);
-        std::memcpy(&rz, r + 2 * kBlock, sizeof rz);
+        const std::int16_t* r = block + k * 3 * kBlock;
+        std::memcpy(&qx, r, sizeof qx);
+        std::memcpy(&qy, r + kBlock, sizeof qy);
+        std::memcpy(&qz, r + 2 * kBlock, sizeof qz);
+        rx = __builtin_convertvector(qx, Lanes);
+        ry = __builtin_convertvector(qy, Lanes);
+        rz = __builtin_convertvector(qz, Lanes);
         std::memcpy(&wk, w + k * kBlock, sizeof wk);
         const Lanes dx = rx - live[3 * i], dy = ry - live[3 * i + 1], dz = rz - live[3 * i + 2];
         sx += wk * (dx * dx);
@@ -81,7 +93,7 @@ KATA_DISTANCE_CLONES void rms_distances(const float* reference, const float* wei
     float* o = out + b * kBlock;
 #pragma omp simd
     for (std::size_t l = 0; l < kBlock; ++l) {
-      o[l] = shared[l] > 0.0f ? std::sqrt(mean[l]) : std::numeric_limits<float>::infinity();
+      o[l] = shared[l] > 0.0f ? step * std::sqrt(mean[l]) : std::numeric_limits<float>::infinity();
     }
   }
 }
@@ -103,7 +115,23 @@ ReferenceDistances::ReferenceDistances(const Tables& tables)
     }
   }
   blocks_ = (total_frames_ + kBlock - 1) / kBlock;
-  reference_.assign(blocks_ * markers_ * 3 * kBlock, 0.0f);
+  // The step: the largest valid magnitude maps to the largest int16.
+  double largest = 0.0;
+  for (const MotionTable& motion : tables.motions) {
+    for (const PrimitiveTable& primitive : motion.primitives) {
+      for (std::size_t v = 0; v + 2 < primitive.reference.size(); v += 3) {
+        const float* xyz = &primitive.reference[v];
+        if (!plausible(xyz[0]) || !plausible(xyz[1]) || !plausible(xyz[2])) continue;
+        for (int a = 0; a < 3; ++a) largest = std::max(largest, std::fabs(double{xyz[a]}));
+      }
+    }
+  }
+  step_mm_ = largest > 0.0 ? largest / kQuantisedMax : 1.0;
+  const double per_mm = 1.0 / step_mm_;
+  const auto quantise = [per_mm](float v) {
+    return static_cast<std::int16_t>(std::clamp(std::lround(v * per_mm), -32767L, 32767L));
+  };
+  reference_.assign(blocks_ * markers_ * 3 * kBlock, 0);
   // Validity per block, [marker][lane]; padding frames past the end are invalid.
   std::vector<float> valid(blocks_ * markers_ * kBlock, 0.0f);
   std::size_t frame = 0;
@@ -114,10 +142,10 @@ ReferenceDistances::ReferenceDistances(const Tables& tables)
         for (std::size_t k = 0; k < markers_; ++k) {
           const float* xyz = &primitive.reference[(j * markers_ + k) * 3];
           if (!plausible(xyz[0]) || !plausible(xyz[1]) || !plausible(xyz[2])) continue;
-          float* rows = &reference_[(b * markers_ + k) * 3 * kBlock + lane];
-          rows[0] = xyz[0];
-          rows[kBlock] = xyz[1];
-          rows[2 * kBlock] = xyz[2];
+          std::int16_t* rows = &reference_[(b * markers_ + k) * 3 * kBlock + lane];
+          rows[0] = quantise(xyz[0]);
+          rows[kBlock] = quantise(xyz[1]);
+          rows[2 * kBlock] = quantise(xyz[2]);
           valid[(b * markers_ + k) * kBlock + lane] = 1.0f;
         }
       }
@@ -132,6 +160,7 @@ ReferenceDistances::ReferenceDistances(const Tables& tables)
     block_weight_row_[b] = static_cast<std::uint32_t>(weights_.size() / block_weights);
     weights_.insert(weights_.end(), first, last);
   }
+  per_step_ = per_mm;
   live_markers_.assign(markers_, 0);
   live_.assign(3 * markers_, 0.0f);
   distances_.assign(blocks_ * kBlock, std::numeric_limits<float>::infinity());
@@ -145,12 +174,12 @@ bool ReferenceDistances::compute(std::span<const double> coordinates) noexcept {
       continue;
     }
     live_markers_[count] = static_cast<std::uint16_t>(k);
-    for (std::size_t a = 0; a < 3; ++a) live_[3 * count + a] = static_cast<float>(coordinates[3 * k + a]);
+    for (std::size_t a = 0; a < 3; ++a) live_[3 * count + a] = static_cast<float>(coordinates[3 * k + a] * per_step_);
     ++count;
   }
   if (count == 0) return false;
   rms_distances(reference_.data(), weights_.data(), block_weight_row_.data(), live_markers_.data(), live_.data(), count,
-                markers_, blocks_, distances_.data());
+                markers_, blocks_, static_cast<float>(step_mm_), distances_.data());
   return true;
 }
 

@@ -10,6 +10,15 @@
 // sqrt per reference frame, not per marker), which keeps the 10 x 3 x 100 x 30 case
 // well inside the step's budget. RMS orders matches like the Euclidean distance of the
 // stacked pose vectors, normalised by the number of markers compared.
+//
+// Precision: the reference coordinates are stored as int16 multiples of
+// quantisation_step_mm() = (largest |valid reference coordinate|) / 32767, which halves
+// the memory the step streams through per frame (3000 reference frames x 30 markers:
+// 540 kB, inside a core's L2 cache, instead of 1.08 MB). Each stored coordinate is
+// within step / 2 of the table's, so by the triangle inequality of the RMS,
+// |d - d_exact| <= (sqrt 3 / 2) step (0.05 mm for a body within 2 m of its root; the
+// RMS error of one coordinate is step / sqrt 12); add float rounding, about 1e-6 d.
+// The live frame is not quantised.
 #include <cstddef>
 #include <cstdint>
 #include <span>
@@ -34,6 +43,8 @@ class ReferenceDistances {
   std::size_t first_frame(std::size_t c) const { return candidates_[c].first_frame; }
   std::size_t frames(std::size_t c) const { return candidates_[c].frames; }
   std::size_t total_frames() const { return total_frames_; }
+  // mm; the stored reference coordinates are whole multiples of it (see above).
+  double quantisation_step_mm() const { return step_mm_; }
 
   // Loads the live frame (coordinates[3 m + axis], NaN, non-finite or beyond 1 km = invalid; a
   // span shorter than 3 x markers leaves the rest invalid) and fills distances() for
@@ -60,14 +71,17 @@ class ReferenceDistances {
   std::size_t blocks_ = 0;  // total_frames_ rounded up to whole blocks
   std::vector<Candidate> candidates_;
   // Frames in the vector lanes: block b holds reference frames [16 b, 16 b + 16) as
-  // markers x 3 rows of 16 floats, reference_[((b markers + k) 3 + axis) 16 + lane]
-  // (0 where invalid). The kernel then broadcasts one live coordinate against 16
+  // markers x 3 rows of 16 int16, reference_[((b markers + k) 3 + axis) 16 + lane], in
+  // steps of step_mm_ (0 where invalid); per_step_ = 1 / step_mm_ quantises nothing but
+  // scales the live frame into the same units. The kernel then broadcasts one live coordinate against 16
   // reference frames at a time: no horizontal sum, no per-frame sqrt/divide in scalar
   // code, no padding of the markers, and a live marker that is occluded is skipped
   // instead of multiplied by 0. A block with an invalid marker in any of its frames
   // (or padding frames past the end) also gets markers rows of 16 validity weights
   // (1 or 0) in weights_, at block_weight_row_[b]; the others kAllValid.
-  std::vector<float> reference_;
+  std::vector<std::int16_t> reference_;
+  double step_mm_ = 1.0;
+  double per_step_ = 1.0;  // 1 / step_mm_
   std::vector<float> weights_;
   std::vector<std::uint32_t> block_weight_row_;
   // The live frame's valid markers: their indices and their x, y, z (3 per marker).

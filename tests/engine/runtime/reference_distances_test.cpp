@@ -1,6 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <random>
 #include <limits>
 #include <vector>
@@ -30,7 +32,11 @@ TEST(ReferenceDistances, RmsOverTheMarkersValidInBoth) {
   live[3 * 7] = kNaN;        // marker 7 occluded
   ASSERT_TRUE(distances.compute(live));
   // 10 markers compared, squared distances 900 and 1600.
-  EXPECT_NEAR(distances.distances()[0], std::sqrt(2500.0 / 10.0), 1e-3);
+  // Within the documented bound of the int16 reference (the header): (sqrt 3 / 2) step.
+  const double bound = std::sqrt(3.0) / 2.0 * distances.quantisation_step_mm();
+  EXPECT_GT(distances.quantisation_step_mm(), 0.0);
+  EXPECT_LT(distances.quantisation_step_mm(), 0.1);  // the tables' coordinates are within 3.2 m
+  EXPECT_NEAR(distances.distances()[0], std::sqrt(2500.0 / 10.0), bound + 1e-3);
 
   for (std::size_t c = 0; c < distances.candidates(); ++c) {
     const PrimitiveRef ref_c = distances.candidate(c);
@@ -45,7 +51,7 @@ TEST(ReferenceDistances, RmsOverTheMarkersValidInBoth) {
         ++n;
       }
       EXPECT_NEAR(distances.distances()[distances.first_frame(c) + j], std::sqrt(sum / n),
-                  1e-4 * std::sqrt(sum / n) + 1e-3)
+                  1e-5 * std::sqrt(sum / n) + bound + 1e-4)
           << "candidate " << c << " frame " << j;
     }
   }
@@ -101,6 +107,8 @@ TEST(ReferenceDistances, BlocksPartialAndMaskedMatchTheDefinition) {
   ASSERT_EQ(distances.total_frames(), 42u);
   ASSERT_EQ(distances.distances().size(), 42u);
 
+  const double bound = std::sqrt(3.0) / 2.0 * distances.quantisation_step_mm();
+  double worst_error = 0.0;
   std::mt19937 rng(3);
   std::normal_distribution<double> noise(0.0, 40.0);
   for (int trial = 0; trial < 20; ++trial) {
@@ -117,11 +125,32 @@ TEST(ReferenceDistances, BlocksPartialAndMaskedMatchTheDefinition) {
         if (std::isinf(expected)) {
           EXPECT_TRUE(std::isinf(got)) << "trial " << trial << " candidate " << c << " frame " << j;
         } else {
-          EXPECT_NEAR(got, expected, 1e-4 * expected + 1e-3) << "trial " << trial << " candidate " << c << " frame " << j;
+          EXPECT_NEAR(got, expected, 1e-5 * expected + bound + 1e-4)
+              << "trial " << trial << " candidate " << c << " frame " << j;
+          worst_error = std::max(worst_error, std::fabs(got - expected));
         }
       }
     }
   }
+  // Not only within the bound: it is a bound, and the errors of the markers partly cancel.
+  EXPECT_GT(worst_error, 0.0);
+  std::printf("worst |d - exact| %.4f mm, bound %.4f mm (step %.4f mm)\n", worst_error, bound,
+              distances.quantisation_step_mm());
+}
+
+// A reference coordinate that is exactly a multiple of the step is stored exactly, and
+// the largest one is (it defines the step): a live frame equal to that reference frame
+// has d = 0 to float rounding, whatever the magnitude.
+TEST(ReferenceDistances, TheLargestCoordinateIsExactAndAnEqualFrameIsAtZero) {
+  Tables t = test::recognition_tables(1, 1, 3, 4);
+  for (float& v : t.motions[0].primitives[0].reference) v = std::round(v);
+  t.motions[0].primitives[0].reference[0] = 32767.0f;  // step exactly 1 mm
+  ReferenceDistances distances(t);
+  EXPECT_DOUBLE_EQ(distances.quantisation_step_mm(), 1.0);
+  const std::vector<double> live = test::reference_frame(t, 0, 0, 0);
+  ASSERT_TRUE(distances.compute(live));
+  EXPECT_NEAR(distances.distances()[0], 0.0, 1e-3);
+  EXPECT_GT(distances.distances()[1], 1.0);
 }
 
 }  // namespace
