@@ -38,12 +38,15 @@ constexpr double kQuantisedMax = 32767.0;
 // out[f] = RMS distance over the markers valid in both (see the header), for the `blocks`
 // blocks of reference frames laid out as the header describes. The live frame is its
 // `count` valid markers: indices live_markers, coordinates live (x, y, z each), all in
-// quantisation steps; `step` is the step in mm.
+// quantisation steps; `step` is the step in mm. *largest_finite: the largest finite
+// distance written, or -1.
 KATA_DISTANCE_CLONES void rms_distances(const std::int16_t* reference, const float* weights,
                                         const std::uint32_t* block_weight_row, const std::uint16_t* live_markers,
                                         const float* live, std::size_t count, std::size_t markers, std::size_t blocks,
-                                        float step, float* out) noexcept {
+                                        float step, float* out, float* largest_finite) noexcept {
   const std::size_t block_values = markers * 3 * kBlock;
+  float largest[kBlock];
+  std::fill(largest, largest + kBlock, -1.0f);
   for (std::size_t b = 0; b < blocks; ++b) {
     const std::int16_t* block = reference + b * block_values;
     // One sum per axis: three independent chains of additions, not one.
@@ -94,8 +97,10 @@ KATA_DISTANCE_CLONES void rms_distances(const std::int16_t* reference, const flo
 #pragma omp simd
     for (std::size_t l = 0; l < kBlock; ++l) {
       o[l] = shared[l] > 0.0f ? step * std::sqrt(mean[l]) : std::numeric_limits<float>::infinity();
+      largest[l] = shared[l] > 0.0f && o[l] > largest[l] ? o[l] : largest[l];
     }
   }
+  *largest_finite = *std::max_element(largest, largest + kBlock);
 }
 
 }  // namespace
@@ -179,7 +184,7 @@ bool ReferenceDistances::compute(std::span<const double> coordinates) noexcept {
   }
   if (count == 0) return false;
   rms_distances(reference_.data(), weights_.data(), block_weight_row_.data(), live_markers_.data(), live_.data(), count,
-                markers_, blocks_, static_cast<float>(step_mm_), distances_.data());
+                markers_, blocks_, static_cast<float>(step_mm_), distances_.data(), &largest_finite_);
   return true;
 }
 

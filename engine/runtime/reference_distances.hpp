@@ -53,6 +53,10 @@ class ReferenceDistances {
   // when no marker of the live frame is valid. noexcept, no allocation.
   bool compute(std::span<const double> coordinates) noexcept;
   std::span<const float> distances() const { return {distances_.data(), total_frames_}; }
+  // The largest finite value of distances() (the recognisers' "worst distance of the
+  // frame"), or -1 when every reference frame is infinite; after a compute() that
+  // returned true.
+  float largest_finite_distance() const { return largest_finite_; }
 
   // block_weight_row entry of a block of reference frames whose markers are all valid.
   static constexpr std::uint32_t kAllValid = 0xFFFFFFFFu;
@@ -87,6 +91,7 @@ class ReferenceDistances {
   // The live frame's valid markers: their indices and their x, y, z (3 per marker).
   std::vector<std::uint16_t> live_markers_;
   std::vector<float> live_;
+  float largest_finite_ = -1.0f;
   std::vector<float> distances_;  // blocks_ x 16; the first total_frames_ are distances()
 };
 

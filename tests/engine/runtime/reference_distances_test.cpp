@@ -66,6 +66,14 @@ TEST(ReferenceDistances, NoSharedMarkerIsInfiniteAndNoValidMarkerIsRefused) {
   ASSERT_TRUE(distances.compute(live));
   EXPECT_TRUE(std::isinf(distances.distances()[0]));
   EXPECT_TRUE(std::isfinite(distances.distances()[1]));
+  EXPECT_EQ(distances.largest_finite_distance(), distances.distances()[1]);
+  // Frame 1 losing marker 0 too: every distance infinite, and no largest finite one.
+  for (int a = 0; a < 3; ++a) t.motions[0].primitives[0].reference[2 * 3 + a] = std::numeric_limits<float>::quiet_NaN();
+  ReferenceDistances none_shared(t);
+  ASSERT_TRUE(none_shared.compute(live));
+  EXPECT_TRUE(std::isinf(none_shared.distances()[0]));
+  EXPECT_TRUE(std::isinf(none_shared.distances()[1]));
+  EXPECT_EQ(none_shared.largest_finite_distance(), -1.0f);
   EXPECT_FALSE(distances.compute(std::vector<double>(6, kNaN)));
   EXPECT_FALSE(distances.compute(std::vector<double>{}));
   EXPECT_FALSE(distances.compute(std::vector<double>(6, 2.0e6)));  // beyond 1 km: invalid
@@ -118,6 +126,9 @@ TEST(ReferenceDistances, BlocksPartialAndMaskedMatchTheDefinition) {
     if (trial == 7) live.resize(3 * 10);  // a short span: markers 10..12 invalid
     ASSERT_TRUE(distances.compute(live));
     live.resize(3 * 13, kNaN);
+    float largest = -1.0f;
+    for (float v : distances.distances()) largest = std::isfinite(v) ? std::max(largest, v) : largest;
+    EXPECT_EQ(distances.largest_finite_distance(), largest) << "trial " << trial;
     for (std::size_t c = 0; c < distances.candidates(); ++c) {
       for (std::size_t j = 0; j < distances.frames(c); ++j) {
         const double expected = exact_rms(t, distances, c, j, live);
