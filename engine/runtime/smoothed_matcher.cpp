@@ -31,10 +31,7 @@ void SmoothedMatcher::reset() noexcept {
 Recognition SmoothedMatcher::step(std::span<const double> coordinates) noexcept {
   if (!distances_.compute(coordinates)) return last_;
   const std::span<const float> d_raw = distances_.distances();
-  float worst = -1.0f;
-  for (float v : d_raw) {
-    if (v < std::numeric_limits<float>::infinity()) worst = std::max(worst, v);
-  }
+  const float worst = distances_.largest_finite_distance();
   if (worst < 0.0f) return last_;  // nothing comparable in this frame
   const float fresh = 1.0f - memory_;
 
@@ -45,29 +42,34 @@ Recognition SmoothedMatcher::step(std::span<const double> coordinates) noexcept 
     const std::size_t end = distances_.first_frame(c) + distances_.frames(c) - 1;
     if (previous_[end] < previous_[best_end]) best_end = end;
   }
+  const float entry = previous_[best_end];
+  const float memory = memory_;  // a local: the stores below cannot alias it
+  constexpr float kInfinity = std::numeric_limits<float>::infinity();
   for (std::size_t c = 0; c < distances_.candidates(); ++c) {
-    const std::size_t first = distances_.first_frame(c);
     const std::size_t frames = distances_.frames(c);
-    float best = std::numeric_limits<float>::infinity();
-    std::uint32_t best_frame = 0;
-    for (std::size_t j = 0; j < frames; ++j) {
-      const std::size_t f = first + j;
-      // No shared marker: the worst distance of the frame, as in One Pass DP.
-      const float d = d_raw[f] < std::numeric_limits<float>::infinity() ? d_raw[f] : worst;
-      float e = d;
-      if (started_) {
-        float before = previous_[f];
-        if (j == 0) before = std::min(before, previous_[best_end]);
-        if (j >= 1) before = std::min(before, previous_[f - 1]);
-        if (j >= 2) before = std::min(before, previous_[f - 2]);
-        e = fresh * d + memory_ * before;
-      }
-      current_[f] = e;
-      if (e < best) {
-        best = e;
-        best_frame = static_cast<std::uint32_t>(j);
+    const float* d = &d_raw[distances_.first_frame(c)];
+    const float* before = &previous_[distances_.first_frame(c)];
+    float* e = &current_[distances_.first_frame(c)];
+    // No shared marker: the worst distance of the frame, as in One Pass DP.
+    const auto distance = [&](std::size_t j) { return d[j] < kInfinity ? d[j] : worst; };
+    if (!started_) {
+      for (std::size_t j = 0; j < frames; ++j) e[j] = distance(j);
+    } else {
+      // Frames 0 and 1 have fewer predecessors; the loop from 2 on has no branch and
+      // reads only the previous frame's costs, so the compiler vectorises it.
+      e[0] = fresh * distance(0) + memory * std::min(before[0], entry);
+      if (frames > 1) e[1] = fresh * distance(1) + memory * std::min(before[1], before[0]);
+      for (std::size_t j = 2; j < frames; ++j) {
+        e[j] = fresh * distance(j) + memory * std::min(std::min(before[j], before[j - 1]), before[j - 2]);
       }
     }
+    // The candidate's best frame: the first of its smallest cost. The minimum as a
+    // vectorised reduction, then its first position (no chain of compare-and-select).
+    float best = kInfinity;
+#pragma omp simd reduction(min : best)
+    for (std::size_t j = 0; j < frames; ++j) best = std::min(best, e[j]);
+    std::uint32_t best_frame = 0;
+    while (best_frame + 1 < frames && !(e[best_frame] == best)) ++best_frame;
     candidate_cost_[c] = best;
     candidate_best_frame_[c] = best_frame;
   }
