@@ -53,4 +53,4 @@ target_link_libraries(kata_engine PUBLIC Eigen3::Eigen PRIVATE ZLIB::ZLIB kata_w
 # and -fno-math-errno lets sqrt be the vector instruction (nothing there reads errno).
 set_source_files_properties(runtime/reference_distances.cpp PROPERTIES COMPILE_OPTIONS "-fopenmp-simd;-fno-math-errno")
 # The recognisers' minimum searches over all reference frames are `omp simd` reductions.
-set_source_files_properties(runtime/smoothed_matcher.cpp PROPERTIES COMPILE_OPTIONS -fopenmp-simd)
+set_source_files_properties(runtime/smoothed_matcher.cpp runtime/one_pass_dp.cpp PROPERTIES COMPILE_OPTIONS -fopenmp-simd)

@@ -38,10 +38,7 @@ Recognition OnePassDp::step(std::span<const double> coordinates) noexcept {
   const std::size_t cells = d_raw.size();
   // A reference frame that shares no valid marker with the input gets the worst
   // distance of this frame: no evidence for it, none against the others.
-  float worst = -1.0f;
-  for (float v : d_raw) {
-    if (v < std::numeric_limits<float>::infinity()) worst = std::max(worst, v);
-  }
+  const float worst = distances_.largest_finite_distance();
   if (worst < 0.0f) return last_;  // nothing comparable in this frame
 
   const std::size_t row = frames_seen_ % (lag_ + 1);
@@ -50,16 +47,14 @@ Recognition OnePassDp::step(std::span<const double> coordinates) noexcept {
   const auto distance = [&](std::size_t f) {
     return d_raw[f] < std::numeric_limits<float>::infinity() ? d_raw[f] : worst;
   };
-  // One pass over the cells: the recurrence, the distance kept for the trace-back and
-  // the best cell. Costs are taken relative to the previous frame's minimum (which
-  // changes no decision), so they stay bounded however long the sequence runs.
-  std::size_t best = 0;
+  // The recurrence, and the distance kept for the trace-back. Costs are taken relative
+  // to the previous frame's minimum (which changes no decision), so they stay bounded
+  // however long the sequence runs.
   if (frames_seen_ == 0) {
     for (std::size_t f = 0; f < cells; ++f) {
       d[f] = distance(f);
       current_[f] = d[f];
       from[f] = static_cast<std::uint32_t>(f);
-      if (current_[f] < current_[best]) best = f;
     }
   } else {
     // The best pattern end of the previous frame: where every pattern start may come from.
@@ -69,28 +64,51 @@ Recognition OnePassDp::step(std::span<const double> coordinates) noexcept {
       if (previous_[end] < previous_[best_end]) best_end = end;
     }
     const float shift = previous_minimum_;
+    const float entry = previous_[best_end];
     for (std::size_t c = 0; c < distances_.candidates(); ++c) {
       const std::size_t first = distances_.first_frame(c);
       const std::size_t frames = distances_.frames(c);
-      for (std::size_t j = 0; j < frames; ++j) {
-        const std::size_t f = first + j;
-        std::size_t pred = f;
-        if (j == 0) {
-          // Pattern start: stay on it, or enter from the best pattern end (ties: stay).
-          if (previous_[best_end] < previous_[f]) pred = best_end;
-        } else {
-          // Ties prefer the diagonal (one reference frame per input frame), then staying.
-          pred = f - 1;
-          if (previous_[f] < previous_[pred]) pred = f;
-          if (j >= 2 && previous_[f - 2] < previous_[pred]) pred = f - 2;
-        }
-        d[f] = distance(f);
-        current_[f] = d[f] + (previous_[pred] - shift);
-        from[f] = static_cast<std::uint32_t>(pred);
-        if (current_[f] < current_[best]) best = f;
+      const std::uint32_t base = static_cast<std::uint32_t>(first);
+      const float* before = &previous_[first];
+      float* cost = &current_[first];
+      float* dist = &d[first];
+      std::uint32_t* pred = &from[first];
+      // Pattern start: stay on it, or enter from the best pattern end (ties: stay).
+      const bool enter = entry < before[0];
+      dist[0] = distance(first);
+      cost[0] = dist[0] + ((enter ? entry : before[0]) - shift);
+      pred[0] = enter ? static_cast<std::uint32_t>(best_end) : base;
+      // Inside: ties prefer the diagonal (one reference frame per input frame), then
+      // staying. From frame 2 on without a branch, so the compiler vectorises it.
+      if (frames > 1) {
+        const bool stay = before[1] < before[0];
+        dist[1] = distance(first + 1);
+        cost[1] = dist[1] + ((stay ? before[1] : before[0]) - shift);
+        pred[1] = stay ? base + 1 : base;
+      }
+      for (std::size_t j = 2; j < frames; ++j) {
+        const std::uint32_t at = base + static_cast<std::uint32_t>(j);
+        float p = before[j - 1];
+        std::uint32_t q = at - 1;
+        const bool stay = before[j] < p;
+        p = stay ? before[j] : p;
+        q = stay ? at : q;
+        const bool skip = before[j - 2] < p;
+        p = skip ? before[j - 2] : p;
+        q = skip ? at - 2 : q;
+        dist[j] = distance(first + j);
+        cost[j] = dist[j] + (p - shift);
+        pred[j] = q;
       }
     }
   }
+  // The best cell: the first of the smallest cost, as a vectorised minimum and then its
+  // position.
+  float minimum = std::numeric_limits<float>::infinity();
+#pragma omp simd reduction(min : minimum)
+  for (std::size_t f = 0; f < cells; ++f) minimum = std::min(minimum, current_[f]);
+  std::size_t best = 0;
+  while (best + 1 < cells && !(current_[best] == minimum)) ++best;
   previous_minimum_ = current_[best];
   previous_.swap(current_);
   ++frames_seen_;
