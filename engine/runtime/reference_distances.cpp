@@ -5,6 +5,10 @@
 #include <cstring>
 #include <limits>
 
+#if defined(__x86_64__) && defined(__GNUC__)
+#include <immintrin.h>
+#endif
+
 namespace kata {
 
 namespace {
@@ -22,46 +26,50 @@ constexpr std::size_t kBlock = ReferenceDistances::kBlockFrames;
 // without intrinsics, so there is one kernel for every architecture.
 using Lanes = float __attribute__((vector_size(kBlock * sizeof(float))));
 using QuantisedLanes = std::int16_t __attribute__((vector_size(kBlock * sizeof(std::int16_t))));
+// Converting through int32 lets GCC use one widening move and one conversion per
+// vector where it can (int16 -> float directly is split into halves and reassembled).
+using WideLanes = std::int32_t __attribute__((vector_size(kBlock * sizeof(std::int32_t))));
 
 // Largest quantised magnitude: the reference coordinates use the whole int16 range.
 constexpr double kQuantisedMax = 32767.0;
 
-// On x86-64 with GCC the kernel is also compiled for AVX-512 and for AVX2 + FMA, and the
-// loader picks the variant the CPU runs (ifunc), without raising the whole build's
-// instruction set. Elsewhere one portable version.
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
-#define KATA_DISTANCE_CLONES __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
-#else
-#define KATA_DISTANCE_CLONES
-#endif
+// kBlock quantised coordinates at q as floats, the portable way. (Out-parameters, not
+// return values: a vector returned by value would depend on the instruction set's ABI.)
+struct PortableWiden {
+  void operator()(const std::int16_t* q, Lanes& out) const noexcept {
+    QuantisedLanes v;
+    std::memcpy(&v, q, sizeof v);
+    out = __builtin_convertvector(__builtin_convertvector(v, WideLanes), Lanes);
+  }
+};
 
 // out[f] = RMS distance over the markers valid in both (see the header), for the `blocks`
 // blocks of reference frames laid out as the header describes. The live frame is its
 // `count` valid markers: indices live_markers, coordinates live (x, y, z each), all in
 // quantisation steps; `step` is the step in mm. *largest_finite: the largest finite
-// distance written, or -1.
-KATA_DISTANCE_CLONES void rms_distances(const std::int16_t* reference, const float* weights,
-                                        const std::uint32_t* block_weight_row, const std::uint16_t* live_markers,
-                                        const float* live, std::size_t count, std::size_t markers, std::size_t blocks,
-                                        float step, float* out, float* largest_finite) noexcept {
+// distance written, or -1. Widen turns 16 stored int16 into Lanes; the variants below
+// inline everything (flatten), so that the body is compiled for each one's instruction set.
+template <typename Widen>
+inline void rms_distances(const std::int16_t* reference, const float* weights,
+                                                 const std::uint32_t* block_weight_row,
+                                                 const std::uint16_t* live_markers, const float* live,
+                                                 std::size_t count, std::size_t markers, std::size_t blocks,
+                                                 float step, float* out, float* largest_finite) noexcept {
+  const Widen widen;
   const std::size_t block_values = markers * 3 * kBlock;
   float largest[kBlock];
   std::fill(largest, largest + kBlock, -1.0f);
+  Lanes rx, ry, rz;
   for (std::size_t b = 0; b < blocks; ++b) {
     const std::int16_t* block = reference + b * block_values;
     // One sum per axis: three independent chains of additions, not one.
     Lanes sx{}, sy{}, sz{}, n{};
-    Lanes rx, ry, rz;
-    QuantisedLanes qx, qy, qz;
     if (block_weight_row[b] == ReferenceDistances::kAllValid) {
       for (std::size_t i = 0; i < count; ++i) {
         const std::int16_t* r = block + std::size_t{live_markers[i]} * 3 * kBlock;
-        std::memcpy(&qx, r, sizeof qx);
-        std::memcpy(&qy, r + kBlock, sizeof qy);
-        std::memcpy(&qz, r + 2 * kBlock, sizeof qz);
-        rx = __builtin_convertvector(qx, Lanes);
-        ry = __builtin_convertvector(qy, Lanes);
-        rz = __builtin_convertvector(qz, Lanes);
+        widen(r, rx);
+        widen(r + kBlock, ry);
+        widen(r + 2 * kBlock, rz);
         const Lanes dx = rx - live[3 * i], dy = ry - live[3 * i + 1], dz = rz - live[3 * i + 2];
         sx += dx * dx;
         sy += dy * dy;
@@ -74,13 +82,10 @@ KATA_DISTANCE_CLONES void rms_distances(const std::int16_t* reference, const flo
       for (std::size_t i = 0; i < count; ++i) {
         const std::size_t k = live_markers[i];
         const std::int16_t* r = block + k * 3 * kBlock;
-        std::memcpy(&qx, r, sizeof qx);
-        std::memcpy(&qy, r + kBlock, sizeof qy);
-        std::memcpy(&qz, r + 2 * kBlock, sizeof qz);
-        rx = __builtin_convertvector(qx, Lanes);
-        ry = __builtin_convertvector(qy, Lanes);
-        rz = __builtin_convertvector(qz, Lanes);
         std::memcpy(&wk, w + k * kBlock, sizeof wk);
+        widen(r, rx);
+        widen(r + kBlock, ry);
+        widen(r + 2 * kBlock, rz);
         const Lanes dx = rx - live[3 * i], dy = ry - live[3 * i + 1], dz = rz - live[3 * i + 2];
         sx += wk * (dx * dx);
         sy += wk * (dy * dy);
@@ -103,10 +108,58 @@ KATA_DISTANCE_CLONES void rms_distances(const std::int16_t* reference, const flo
   *largest_finite = *std::max_element(largest, largest + kBlock);
 }
 
+// The portable variant. On x86-64 with GCC it is also compiled for AVX2 + FMA, and the
+// loader picks the variant the CPU runs (ifunc), without raising the whole build's
+// instruction set. Elsewhere (aarch64: NEON) one version.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#define KATA_DISTANCE_CLONES __attribute__((target_clones("arch=x86-64-v3", "default")))
+#else
+#define KATA_DISTANCE_CLONES
+#endif
+
+KATA_DISTANCE_CLONES [[gnu::flatten]] void rms_distances_portable(const std::int16_t* reference, const float* weights,
+                                                 const std::uint32_t* block_weight_row,
+                                                 const std::uint16_t* live_markers, const float* live,
+                                                 std::size_t count, std::size_t markers, std::size_t blocks,
+                                                 float step, float* out, float* largest_finite) noexcept {
+  rms_distances<PortableWiden>(reference, weights, block_weight_row, live_markers, live, count, markers, blocks, step,
+                               out, largest_finite);
+}
+
+#if defined(__x86_64__) && defined(__GNUC__)
+#define KATA_HAVE_AVX512_KERNEL 1
+// The AVX-512 variant (chosen at construction when the CPU has AVX-512F): the same body,
+// with the widening as one vpmovsxwd and one vcvtdq2ps per 16 coordinates, which GCC's
+// generic lowering of the portable widening does not find (it splits it into halves).
+struct Avx512Widen {
+  [[gnu::target("avx512f")]] void operator()(const std::int16_t* q, Lanes& out) const noexcept {
+    const __m256i v = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(q));
+    // The zero-masking forms with every lane on: the plain ones start from an undefined
+    // register, which GCC 12's -Wmaybe-uninitialized reports inside its own header.
+    constexpr __mmask16 kEveryLane = 0xFFFF;
+    out = _mm512_maskz_cvtepi32_ps(kEveryLane, _mm512_maskz_cvtepi16_epi32(kEveryLane, v));
+  }
+};
+
+[[gnu::target("avx512f"), gnu::flatten]] void rms_distances_avx512(const std::int16_t* reference, const float* weights,
+                                                    const std::uint32_t* block_weight_row,
+                                                    const std::uint16_t* live_markers, const float* live,
+                                                    std::size_t count, std::size_t markers, std::size_t blocks,
+                                                    float step, float* out, float* largest_finite) noexcept {
+  rms_distances<Avx512Widen>(reference, weights, block_weight_row, live_markers, live, count, markers, blocks, step,
+                             out, largest_finite);
+}
+
+bool cpu_has_avx512() { return __builtin_cpu_supports("avx512f"); }
+#else
+#define KATA_HAVE_AVX512_KERNEL 0
+bool cpu_has_avx512() { return false; }
+#endif
+
 }  // namespace
 
-ReferenceDistances::ReferenceDistances(const Tables& tables)
-    : markers_(tables.user_markers.size()) {
+ReferenceDistances::ReferenceDistances(const Tables& tables, Kernel kernel)
+    : markers_(tables.user_markers.size()), avx512_(kernel == Kernel::kFastest && cpu_has_avx512()) {
   for (std::size_t m = 0; m < tables.motions.size(); ++m) {
     const MotionTable& motion = tables.motions[m];
     for (std::size_t p = 0; p < motion.primitives.size(); ++p) {
@@ -183,8 +236,17 @@ bool ReferenceDistances::compute(std::span<const double> coordinates) noexcept {
     ++count;
   }
   if (count == 0) return false;
-  rms_distances(reference_.data(), weights_.data(), block_weight_row_.data(), live_markers_.data(), live_.data(), count,
-                markers_, blocks_, static_cast<float>(step_mm_), distances_.data(), &largest_finite_);
+#if KATA_HAVE_AVX512_KERNEL
+  if (avx512_) {
+    rms_distances_avx512(reference_.data(), weights_.data(), block_weight_row_.data(), live_markers_.data(),
+                         live_.data(), count, markers_, blocks_, static_cast<float>(step_mm_), distances_.data(),
+                         &largest_finite_);
+    return true;
+  }
+#endif
+  rms_distances_portable(reference_.data(), weights_.data(), block_weight_row_.data(), live_markers_.data(),
+                         live_.data(), count, markers_, blocks_, static_cast<float>(step_mm_), distances_.data(),
+                         &largest_finite_);
   return true;
 }
 

@@ -31,8 +31,14 @@ namespace kata {
 
 class ReferenceDistances {
  public:
+  // Which kernel compute() runs: the fastest this CPU has (on x86-64 with AVX-512F an
+  // AVX-512 one, else the portable one, itself built for AVX2 + FMA where the CPU has
+  // it), or the portable one (for tests that compare the two). Both compute the same
+  // definition; they may differ by float rounding only (about 1e-6 d).
+  enum class Kernel { kFastest, kPortable };
   // tables must have passed validate_tables. Allocates.
-  explicit ReferenceDistances(const Tables& tables);
+  explicit ReferenceDistances(const Tables& tables, Kernel kernel = Kernel::kFastest);
+  bool uses_avx512() const { return avx512_; }
 
   std::size_t markers() const { return markers_; }
   // Candidates are the primitives flattened over motions, motion-major.
@@ -71,6 +77,7 @@ class ReferenceDistances {
   };
 
   std::size_t markers_ = 0;
+  bool avx512_ = false;
   std::size_t total_frames_ = 0;
   std::size_t blocks_ = 0;  // total_frames_ rounded up to whole blocks
   std::vector<Candidate> candidates_;

@@ -164,5 +164,43 @@ TEST(ReferenceDistances, TheLargestCoordinateIsExactAndAnEqualFrameIsAtZero) {
   EXPECT_GT(distances.distances()[1], 1.0);
 }
 
+// The kernels (AVX-512 where the CPU has it, the portable one built for AVX2 + FMA or
+// the baseline) agree to float rounding on every reference frame, occluded and masked
+// cases included. On a CPU without AVX-512 both are the portable kernel and this checks
+// only that kFastest chose it.
+TEST(ReferenceDistances, FastestAndPortableKernelsAgree) {
+  Tables t = test::recognition_tables(4, 3, 23, 30);  // 276 frames: 17 full blocks and a partial one
+  t.motions[1].primitives[2].reference[(7 * 30 + 29) * 3 + 1] = std::numeric_limits<float>::quiet_NaN();
+  ASSERT_EQ(validate_tables(t), "");
+  ReferenceDistances fastest(t);
+  ReferenceDistances portable(t, ReferenceDistances::Kernel::kPortable);
+  EXPECT_FALSE(portable.uses_avx512());
+#if defined(__x86_64__) && defined(__GNUC__)
+  EXPECT_EQ(fastest.uses_avx512(), __builtin_cpu_supports("avx512f") != 0);
+#else
+  EXPECT_FALSE(fastest.uses_avx512());
+#endif
+  std::printf("fastest kernel: %s\n", fastest.uses_avx512() ? "AVX-512" : "portable");
+  std::mt19937 rng(11);
+  std::normal_distribution<double> noise(0.0, 30.0);
+  for (int trial = 0; trial < 30; ++trial) {
+    std::vector<double> live = test::reference_frame(t, trial % 4, trial % 3, static_cast<std::uint32_t>(trial % 23));
+    for (double& v : live) v += noise(rng);
+    for (int occluded = 0; occluded < trial % 5; ++occluded) live[3 * (rng() % 30) + rng() % 3] = kNaN;
+    ASSERT_TRUE(fastest.compute(live));
+    ASSERT_TRUE(portable.compute(live));
+    for (std::size_t f = 0; f < fastest.total_frames(); ++f) {
+      const float a = fastest.distances()[f], b = portable.distances()[f];
+      if (std::isinf(b)) {
+        EXPECT_TRUE(std::isinf(a)) << "trial " << trial << " frame " << f;
+      } else {
+        EXPECT_NEAR(a, b, 1e-5f * b + 1e-5f) << "trial " << trial << " frame " << f;
+      }
+    }
+    EXPECT_NEAR(fastest.largest_finite_distance(), portable.largest_finite_distance(),
+                1e-5f * portable.largest_finite_distance());
+  }
+}
+
 }  // namespace
 }  // namespace kata
