@@ -3,7 +3,9 @@
 // sized before the loop, so the p50/p99/max counters are per-step figures, not a mean:
 // p50_us/p99_us/max_us in the thread's CPU time (what the step costs; preemption by
 // other processes excluded), p99_wall_us on the steady clock (what a loop on this
-// machine, as loaded as it is, would see).
+// machine, as loaded as it is, would see). On a virtual machine where the thread CPU
+// clock is a system call (1.4-3.6 us per read on the development machine) about one
+// read's worth of it falls inside each timed step: see docs/runtime.md.
 // Arguments: motions, reference frames per primitive, markers, recogniser kind
 // (0 instant, 1 One Pass DP, 2 smoothed); 3 primitives per motion, kata's retriever.
 #include <benchmark/benchmark.h>
