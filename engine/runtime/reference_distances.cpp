@@ -22,8 +22,9 @@ bool plausible(double v) { return std::fabs(v) < kMaxCoordinateMm; }  // false f
 constexpr std::size_t kBlock = ReferenceDistances::kBlockFrames;
 
 // One value per reference frame of a block: GCC/Clang vector extensions, which every
-// target lowers to what it has (one AVX-512 register, two AVX2 or four SSE2/NEON ones)
-// without intrinsics, so there is one kernel for every architecture.
+// target lowers to what it has (one AVX-512 register, two AVX2 or four SSE2/NEON ones),
+// so there is one kernel body for every architecture (only the AVX-512 variant's
+// widening below is an intrinsic).
 using Lanes = float __attribute__((vector_size(kBlock * sizeof(float))));
 using QuantisedLanes = std::int16_t __attribute__((vector_size(kBlock * sizeof(std::int16_t))));
 // Converting through int32 lets GCC use one widening move and one conversion per

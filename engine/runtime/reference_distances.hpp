@@ -18,7 +18,9 @@
 // within step / 2 of the table's, so by the triangle inequality of the RMS,
 // |d - d_exact| <= (sqrt 3 / 2) step (0.05 mm for a body within 2 m of its root; the
 // RMS error of one coordinate is step / sqrt 12); add float rounding, about 1e-6 d.
-// The live frame is not quantised.
+// The live frame is not quantised. The step follows the table's largest coordinate: a
+// table with a stray point metres away (still plausible, under 1 km) gets a coarser
+// step for every frame, which the bound above still describes.
 #include <cstddef>
 #include <cstdint>
 #include <span>
