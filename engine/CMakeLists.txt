@@ -53,9 +53,12 @@ target_include_directories(kata_engine PUBLIC $<BUILD_INTERFACE:${KATA_SOURCE_RO
 # kata_warnings is ours alone: BUILD_INTERFACE keeps it out of the installed package
 # (a static library's private links are exported as $<LINK_ONLY:...>).
 target_link_libraries(kata_engine PUBLIC Eigen3::Eigen PRIVATE ZLIB::ZLIB $<BUILD_INTERFACE:kata_warnings>)
-# The distance kernel's loop over markers is a floating-point reduction: -fopenmp-simd
-# lets its `omp simd` pragma vectorise it (no OpenMP runtime, no threads).
-set_source_files_properties(runtime/reference_distances.cpp PROPERTIES COMPILE_OPTIONS -fopenmp-simd)
+# The distance kernel ends each block of reference frames with a loop of square roots:
+# -fopenmp-simd lets its `omp simd` pragma vectorise it (no OpenMP runtime, no threads),
+# and -fno-math-errno lets sqrt be the vector instruction (nothing there reads errno).
+set_source_files_properties(runtime/reference_distances.cpp PROPERTIES COMPILE_OPTIONS "-fopenmp-simd;-fno-math-errno")
+# The recognisers' minimum searches over all reference frames are `omp simd` reductions.
+set_source_files_properties(runtime/smoothed_matcher.cpp runtime/one_pass_dp.cpp PROPERTIES COMPILE_OPTIONS -fopenmp-simd)
 
 # ---- The installed package: kata as a library (docs/architecture.md, "Embedding kata").
 # The public header set is engine/kata.hpp and exactly the headers it includes,
