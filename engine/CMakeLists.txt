@@ -36,6 +36,7 @@ add_library(kata_engine
   runtime/recognition_metrics.cpp
   loop/latency_histogram.cpp
   loop/periodic_timer.cpp
+  loop/bare_periodic_loop.cpp
   loop/control_loop.cpp
   loop/label_mapped_source.cpp
   protocol/crc32.cpp

@@ -9,15 +9,8 @@
 namespace kata {
 namespace {
 
-std::int64_t period_ns_for(double rate_hz) {
-  if (!(rate_hz > 0.0) || !(rate_hz <= 10000.0)) {
-    throw std::invalid_argument("loop rate must be in (0, 10000] Hz, not " + std::to_string(rate_hz));
-  }
-  return static_cast<std::int64_t>(std::llround(1e9 / rate_hz));
-}
-
 const ControlLoopOptions& checked(const ControlLoopOptions& options) {
-  period_ns_for(options.rate_hz);
+  period_ns_for_rate(options.rate_hz);
   if (options.frame_queue_capacity == 0) throw std::invalid_argument("frame queue capacity must be at least 1");
   if (options.packet_queue_capacity == 0) throw std::invalid_argument("packet queue capacity must be at least 1");
   if (options.source_timeout_ns <= 0) throw std::invalid_argument("source timeout must be positive");
@@ -27,6 +20,11 @@ const ControlLoopOptions& checked(const ControlLoopOptions& options) {
 }
 
 }  // namespace
+
+std::array<LatencyHistogram, kLoopLatencyCount> ControlLoop::make_histograms(std::size_t bins) {
+  return {LatencyHistogram(bins), LatencyHistogram(bins), LatencyHistogram(bins), LatencyHistogram(bins),
+          LatencyHistogram(bins)};
+}
 
 ControlLoop::ControlLoop(MocapSource& source, FrameStep& step, PoseSink& sink, Clock& clock, Gpio* gpio,
                          const ControlLoopOptions& options)
@@ -38,9 +36,8 @@ ControlLoop::ControlLoop(MocapSource& source, FrameStep& step, PoseSink& sink, C
       options_(checked(options)),
       frames_(options.frame_queue_capacity),
       packets_(options.packet_queue_capacity),
-      wake_latency_(options.latency_bins_us),
-      send_latency_(options.latency_bins_us),
-      timer_(clock, period_ns_for(options.rate_hz), wake_latency_) {}
+      latencies_(make_histograms(options_.latency_bins_us)),
+      timer_(clock, period_ns_for_rate(options.rate_hz), latency_mut(LoopLatency::kWakeLateness)) {}
 
 void ControlLoop::restart_schedule() noexcept {
   timer_.restart(clock_.now_ns() + timer_.schedule().period_ns());
@@ -118,9 +115,13 @@ bool ControlLoop::serve_period() noexcept {
     return false;
   }
 
+  Outgoing item;
   PoseOutput pose;
   if (fresh) {
+    item.arrival_ns = current_.capture_time_ns;
+    item.dequeue_ns = clock_.now_ns();
     pose = step_.step(current_);
+    item.step_end_ns = clock_.now_ns();
     bump(frames_stepped_);
     last_pose_ = pose;
   } else {
@@ -129,7 +130,6 @@ bool ControlLoop::serve_period() noexcept {
     pose.flags = static_cast<std::uint8_t>((pose.flags & ~kPoseSwitched) | kPoseNoInput);
     bump(no_input_periods_);
   }
-  Outgoing item;
   item.packet = make_pose_packet(pose, next_sequence_++, 0);
   item.fresh = fresh;
   packets_.push_or_drop_newest(item);
@@ -140,14 +140,23 @@ bool ControlLoop::serve_period() noexcept {
 
 void ControlLoop::run_control() noexcept {
   // The grid starts when the thread does: its creation and setup are not overruns.
+  run_control_until(INT64_MAX);
+}
+
+bool ControlLoop::run_control_until(std::int64_t end_ns) noexcept {
   restart_schedule();
   for (;;) {
     if (stop_.load(std::memory_order_relaxed)) {
       finish_control();
-      return;
+      return false;
     }
-    wait_period();
-    if (!serve_period()) return;
+    if (options_.unpaced) {
+      if (clock_.now_ns() >= end_ns) return true;
+    } else {
+      if (timer_.schedule().deadline_ns() >= end_ns) return true;
+      wait_period();
+    }
+    if (!serve_period()) return false;
   }
 }
 
@@ -158,7 +167,13 @@ bool ControlLoop::send_one(Outgoing& item) noexcept {
   const bool sent = sink_.send(wire_);
   if (sent) {
     if (gpio_ != nullptr) gpio_->toggle_latency_pin();
-    if (item.fresh) send_latency_.record(now - static_cast<std::int64_t>(item.packet.capture_time_ns));
+    if (item.fresh) {
+      const std::int64_t written_ns = clock_.now_ns();
+      latency_mut(LoopLatency::kArrivalToDequeue).record(item.dequeue_ns - item.arrival_ns);
+      latency_mut(LoopLatency::kDequeueToStepEnd).record(item.step_end_ns - item.dequeue_ns);
+      latency_mut(LoopLatency::kStepEndToWritten).record(written_ns - item.step_end_ns);
+      latency_mut(LoopLatency::kArrivalToWritten).record(written_ns - item.arrival_ns);
+    }
   }
   return sent;
 }
@@ -222,11 +237,13 @@ LoopStats ControlLoop::stats() const noexcept {
   s.sink_failures = sc.failures;
   s.bad_input = source_bad_input_.load(std::memory_order_relaxed);
   s.source_disconnects = source_disconnects_.load(std::memory_order_relaxed);
-  s.latency_p50_us = send_latency_.percentile_us(0.50);
-  s.latency_p99_us = send_latency_.percentile_us(0.99);
-  s.latency_max_us = send_latency_.max_ns() / 1000;
-  s.wake_p99_us = wake_latency_.percentile_us(0.99);
-  s.wake_max_us = wake_latency_.max_ns() / 1000;
+  const LatencyHistogram& end_to_end = latency(LoopLatency::kArrivalToWritten);
+  const LatencyHistogram& wake = latency(LoopLatency::kWakeLateness);
+  s.latency_p50_us = end_to_end.percentile_us(0.50);
+  s.latency_p99_us = end_to_end.percentile_us(0.99);
+  s.latency_max_us = end_to_end.max_ns() / 1000;
+  s.wake_p99_us = wake.percentile_us(0.99);
+  s.wake_max_us = wake.max_ns() / 1000;
   return s;
 }
 

@@ -11,6 +11,11 @@
 //   output        packet queue -> send time stamped -> encode -> sink.send; the GPIO
 //                 latency pin toggles after every packet the sink took whole.
 //   housekeeping  a stats line every N seconds.
+// Instrumentation, always on, in preallocated 1-us histograms (LatencyHistogram): each
+// fresh frame is timed at arrival (the source's capture time), at dequeue by control,
+// at the end of its frame step and when the sink has written its packet; the stages
+// between them, the whole way (arrival -> written) and control's wake-up lateness each
+// have a histogram (latency()). The time stamps travel with the packet queue's items.
 // With `source_paced_by_loop` there is no acquisition activity: the control period
 // itself pulls one frame from the source (a replay played at the loop's rate), so
 // every frame of the file is stepped exactly once, in order.
@@ -50,7 +55,21 @@ struct ControlLoopOptions {
   std::int64_t source_timeout_ns = 50'000'000;  // acquisition's wait per next_frame call
   std::int64_t output_poll_ns = 100'000;        // output's sleep when its queue is empty
   std::size_t latency_bins_us = 100'000;        // histograms cover 0..100 ms in 1 us bins
+  // Serve periods back to back without sleeping (kata bench --rate max: the sustained
+  // frame rate). No deadlines then: no wake-up lateness and no missed periods; rate_hz
+  // is still checked but unused.
+  bool unpaced = false;
 };
+
+// The loop's latency histograms (latency()), microsecond bins.
+enum class LoopLatency : std::size_t {
+  kWakeLateness = 0,   // control's wake-up minus its deadline, every period
+  kArrivalToDequeue,   // frame captured by the source -> taken by control (queue wait)
+  kDequeueToStepEnd,   // taken by control -> frame step done (the step itself)
+  kStepEndToWritten,   // frame step done -> its packet written by the sink (queue + encode + send)
+  kArrivalToWritten,   // end to end: frame captured -> its packet written
+};
+inline constexpr std::size_t kLoopLatencyCount = 5;
 
 // A snapshot of the counters; every figure is monotonically increasing over a run.
 struct LoopStats {
@@ -66,7 +85,8 @@ struct LoopStats {
   std::uint64_t sink_failures = 0;       // packets lost to the link
   std::uint64_t bad_input = 0;           // the source's rejected packets/bytes
   std::uint64_t source_disconnects = 0;
-  // Capture (frame arrival) to send, over packets carrying a new frame, microseconds.
+  // End to end (frame arrival to its packet written by the sink), over packets
+  // carrying a new frame, microseconds.
   std::int64_t latency_p50_us = 0;
   std::int64_t latency_p99_us = 0;
   std::int64_t latency_max_us = 0;
@@ -94,6 +114,11 @@ class ControlLoop {
   // Thread bodies; each returns when the run is over (see finished()).
   void run_acquisition() noexcept;
   void run_control() noexcept;
+  // Control for a window of the run: restarts the deadline grid one period from now and
+  // serves periods until the next deadline (or, unpaced, the clock) reaches end_ns.
+  // Returns true when the window ended with the run still going; false once control is
+  // done (as run_control ends). kata bench alternates such windows with a bare loop's.
+  bool run_control_until(std::int64_t end_ns) noexcept;
   void run_output() noexcept;
   // Emits a stats line every period_s seconds (<= 0: none) until the run is over.
   void run_housekeeping(double period_s, StatsLineFn emit) noexcept;
@@ -107,6 +132,10 @@ class ControlLoop {
   bool control_done() const noexcept { return control_done_.load(std::memory_order_acquire); }
 
   LoopStats stats() const noexcept;
+  // One of the histograms above; readable from any thread while the loop runs.
+  const LatencyHistogram& latency(LoopLatency which) const noexcept {
+    return latencies_[static_cast<std::size_t>(which)];
+  }
 
   // ---- single steps (one thread per activity, or one thread for all in a test)
   // Acquisition: one next_frame call with the given timeout; a frame goes to the queue.
@@ -127,7 +156,13 @@ class ControlLoop {
   struct Outgoing {
     PosePacket packet;
     bool fresh = false;  // carries a new frame (its latency is measured)
+    // The frame's time stamps so far (clock ns), for the stage histograms.
+    std::int64_t arrival_ns = 0;
+    std::int64_t dequeue_ns = 0;
+    std::int64_t step_end_ns = 0;
   };
+  LatencyHistogram& latency_mut(LoopLatency which) noexcept { return latencies_[static_cast<std::size_t>(which)]; }
+  static std::array<LatencyHistogram, kLoopLatencyCount> make_histograms(std::size_t bins);
   bool send_one(Outgoing& item) noexcept;
   void note_source_counters() noexcept;
   void finish_control() noexcept;
@@ -144,8 +179,7 @@ class ControlLoop {
 
   SpscQueue<Frame> frames_;
   SpscQueue<Outgoing> packets_;
-  LatencyHistogram wake_latency_;
-  LatencyHistogram send_latency_;
+  std::array<LatencyHistogram, kLoopLatencyCount> latencies_;
   PeriodicTimer timer_;
 
   // Acquisition thread's own state.

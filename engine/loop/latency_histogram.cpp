@@ -28,6 +28,7 @@ void LatencyHistogram::record(std::int64_t latency_ns) noexcept {
   } else {
     bump(counts_[static_cast<std::size_t>(latency_ns / 1000)]);
   }
+  sum_ns_.store(sum_ns_.load(std::memory_order_relaxed) + latency_ns, std::memory_order_relaxed);
   count_.store(previous + 1, std::memory_order_relaxed);
 }
 
@@ -39,6 +40,24 @@ std::uint64_t LatencyHistogram::overflow() const noexcept { return overflow_.loa
 std::uint64_t LatencyHistogram::early() const noexcept { return early_.load(std::memory_order_relaxed); }
 std::int64_t LatencyHistogram::max_ns() const noexcept { return max_ns_.load(std::memory_order_relaxed); }
 std::int64_t LatencyHistogram::min_ns() const noexcept { return min_ns_.load(std::memory_order_relaxed); }
+
+double LatencyHistogram::mean_ns() const noexcept {
+  const std::uint64_t total = count();
+  return total == 0 ? 0.0 : static_cast<double>(sum_ns_.load(std::memory_order_relaxed)) / static_cast<double>(total);
+}
+
+LatencyHistogram::Summary LatencyHistogram::summary() const noexcept {
+  Summary s;
+  s.count = count();
+  s.overflow = overflow();
+  s.min_ns = min_ns();
+  s.max_ns = max_ns();
+  s.mean_ns = mean_ns();
+  s.p50_us = percentile_us(0.50);
+  s.p99_us = percentile_us(0.99);
+  s.p999_us = percentile_us(0.999);
+  return s;
+}
 
 std::int64_t LatencyHistogram::percentile_us(double p) const noexcept {
   const std::uint64_t total = count();
@@ -63,6 +82,7 @@ void LatencyHistogram::reset() noexcept {
   early_.store(0, std::memory_order_relaxed);
   max_ns_.store(0, std::memory_order_relaxed);
   min_ns_.store(0, std::memory_order_relaxed);
+  sum_ns_.store(0, std::memory_order_relaxed);
 }
 
 }  // namespace kata

@@ -1,7 +1,7 @@
 #pragma once
-// Wake-up latency (wake time minus deadline) of a periodic loop, in 1-microsecond bins
-// (cyclictest's histogram). Allocated and touched once at construction; record() is
-// allocation-free and lock-free.
+// A latency distribution in 1-microsecond bins (cyclictest's histogram): the wake-up
+// lateness of a periodic loop, and each stage of a frame's way through the engine.
+// Allocated and touched once at construction; record() is allocation-free and lock-free.
 //
 // Threads: one writer (the loop's thread) calls record(); any thread may read the
 // figures at the same time (each bin is a relaxed atomic, so a reader sees every
@@ -30,11 +30,22 @@ class LatencyHistogram {
   std::uint64_t early() const noexcept;     // samples < 0
   std::int64_t max_ns() const noexcept;     // largest sample; 0 before any
   std::int64_t min_ns() const noexcept;     // smallest sample; 0 before any
+  double mean_ns() const noexcept;          // exact mean of the samples (not binned); 0 before any
 
   // The smallest whole microsecond value u such that at least fraction p (0..1) of the
   // samples are below u + 1 us; max_ns() / 1000 when that falls in the overflow; 0 when
-  // empty. p50 and p99 of a stats line.
+  // empty. p50 and p99 of a stats line, p99.9 of kata bench.
   std::int64_t percentile_us(double p) const noexcept;
+
+  // Every figure a report quotes, read in one go.
+  struct Summary {
+    std::uint64_t count = 0;
+    std::uint64_t overflow = 0;
+    std::int64_t min_ns = 0, max_ns = 0;
+    double mean_ns = 0.0;
+    std::int64_t p50_us = 0, p99_us = 0, p999_us = 0;
+  };
+  Summary summary() const noexcept;
 
   void reset() noexcept;  // writer thread only
 
@@ -50,6 +61,7 @@ class LatencyHistogram {
   std::atomic<std::uint64_t> early_{0};
   std::atomic<std::int64_t> max_ns_{0};
   std::atomic<std::int64_t> min_ns_{0};
+  std::atomic<std::int64_t> sum_ns_{0};  // 2^63 ns is 292 years of latency: no overflow
 };
 
 }  // namespace kata

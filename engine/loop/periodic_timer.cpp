@@ -1,8 +1,17 @@
 #include "engine/loop/periodic_timer.hpp"
 
+#include <cmath>
 #include <stdexcept>
+#include <string>
 
 namespace kata {
+
+std::int64_t period_ns_for_rate(double rate_hz) {
+  if (!(rate_hz > 0.0) || !(rate_hz <= 10000.0)) {
+    throw std::invalid_argument("loop rate must be in (0, 10000] Hz, not " + std::to_string(rate_hz));
+  }
+  return static_cast<std::int64_t>(std::llround(1e9 / rate_hz));
+}
 
 DeadlineSchedule::DeadlineSchedule(std::int64_t first_deadline_ns, std::int64_t period_ns)
     : deadline_ns_(first_deadline_ns), period_ns_(period_ns) {

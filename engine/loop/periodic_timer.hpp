@@ -16,6 +16,10 @@
 
 namespace kata {
 
+// The period of a loop running rate_hz times a second, rounded to the nanosecond.
+// Throws std::invalid_argument unless rate_hz is in (0, 10000] (kata's loops' range).
+std::int64_t period_ns_for_rate(double rate_hz);
+
 // What one wake-up of the loop served.
 struct PeriodWake {
   std::int64_t deadline_ns = 0;  // the deadline this period belongs to

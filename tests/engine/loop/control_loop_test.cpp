@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "engine/core/recording.hpp"
+#include "engine/loop/bare_periodic_loop.hpp"
 #include "engine/loop/control_loop.hpp"
 #include "engine/protocol/pose_packet.hpp"
 #include "engine/runtime/frame_step.hpp"
@@ -173,6 +174,96 @@ TEST(ControlLoop, ALateWakeUpSkipsAndCountsTheMissedPeriodsInsteadOfBursting) {
   const std::vector<PosePacket> packets = decoded(rig.sink);
   ASSERT_EQ(packets.size(), 58u);
   for (std::size_t i = 0; i < packets.size(); ++i) EXPECT_EQ(packets[i].sequence, i);
+}
+
+TEST(ControlLoop, EachStageOfAFreshFrameIsTimedInItsHistogram) {
+  Rig rig;
+  const Recording rec = sweep_recording(rig.shape, 30);
+  SimulatedSource source(rec, rig.clock, starting_at_first_deadline(rig.clock, {{10, 2, false}}));
+  ControlLoop loop(source, rig.step, rig.sink, rig.clock, &rig.gpio, ControlLoopOptions{});
+  for (;;) {
+    rig.clock.oversleep_next(3'000);  // every wake-up 3 us late
+    loop.wait_period();
+    while (loop.acquire_once(0) == SourceStatus::kFrame) {
+    }
+    rig.clock.advance(5'000);  // 5 us between arrival and control taking the frame
+    const bool served = loop.serve_period();
+    rig.clock.advance(7'000);  // 7 us before output writes the packet
+    loop.drain_output();
+    if (!served) break;
+  }
+  // 28 fresh frames (two never arrive): each stage saw each of them once; the two
+  // no-input packets carry no frame and are timed by nothing.
+  const LatencyHistogram::Summary queue = loop.latency(LoopLatency::kArrivalToDequeue).summary();
+  const LatencyHistogram::Summary step = loop.latency(LoopLatency::kDequeueToStepEnd).summary();
+  const LatencyHistogram::Summary output = loop.latency(LoopLatency::kStepEndToWritten).summary();
+  const LatencyHistogram::Summary whole = loop.latency(LoopLatency::kArrivalToWritten).summary();
+  const LatencyHistogram::Summary wake = loop.latency(LoopLatency::kWakeLateness).summary();
+  for (const auto* s : {&queue, &step, &output, &whole}) EXPECT_EQ(s->count, 28u);
+  EXPECT_EQ(queue.min_ns, 5'000);
+  EXPECT_EQ(queue.max_ns, 5'000);
+  EXPECT_EQ(step.max_ns, 0);  // the simulated clock stands still during the step
+  EXPECT_EQ(output.p50_us, 7);
+  EXPECT_EQ(whole.p999_us, 12);
+  EXPECT_DOUBLE_EQ(whole.mean_ns, 12'000.0);
+  EXPECT_EQ(wake.count, 31u);  // every period, the last (which ends the run) included
+  EXPECT_EQ(wake.p99_us, 3);
+  EXPECT_EQ(loop.stats().latency_p99_us, 12);  // the stats line's latency is end to end
+}
+
+TEST(ControlLoop, ControlRunsInWindowsAndUnpacedWithoutSleeping) {
+  Rig rig;
+  const Recording rec = sweep_recording(rig.shape, 1000);
+  SimulatedSourceOptions looped;
+  looped.loop = true;
+  SimulatedSource source(rec, rig.clock, looped);
+  ControlLoopOptions options;
+  options.source_paced_by_loop = true;
+  options.packet_queue_capacity = 64;
+  ControlLoop loop(source, rig.step, rig.sink, rig.clock, &rig.gpio, options);
+  // A window of ten periods: deadlines 1..10 periods from now are before its end.
+  const std::int64_t start = rig.clock.now_ns();
+  EXPECT_TRUE(loop.run_control_until(start + 10 * kPeriodNs + 1));
+  EXPECT_EQ(loop.stats().periods, 10u);
+  EXPECT_EQ(loop.drain_output(), 10u);
+  // Time passes outside the loop (a bare loop's window): the next window starts afresh,
+  // so none of it counts as missed periods.
+  rig.clock.advance(50 * kPeriodNs);
+  EXPECT_TRUE(loop.run_control_until(rig.clock.now_ns() + 5 * kPeriodNs + 1));
+  EXPECT_EQ(loop.stats().periods, 15u);
+  EXPECT_EQ(loop.stats().missed_periods, 0u);
+  loop.request_stop();
+  EXPECT_FALSE(loop.run_control_until(INT64_MAX));
+  EXPECT_TRUE(loop.control_done());
+
+  // Unpaced: no sleep at all; a window ends when the clock reaches its end.
+  ControlLoopOptions unpaced = options;
+  unpaced.unpaced = true;
+  ControlLoop fast(source, rig.step, rig.sink, rig.clock, &rig.gpio, unpaced);
+  const std::uint64_t sleeps = rig.clock.sleeps();
+  EXPECT_TRUE(fast.run_control_until(rig.clock.now_ns()));  // already at its end: nothing served
+  EXPECT_EQ(fast.stats().periods, 0u);
+  EXPECT_EQ(rig.clock.sleeps(), sleeps);
+  fast.request_stop();
+  EXPECT_FALSE(fast.run_control_until(INT64_MAX));
+  EXPECT_EQ(fast.latency(LoopLatency::kWakeLateness).count(), 0u);
+}
+
+TEST(BarePeriodicLoop, SleepsToEachDeadlineOfTheWindowAndRecordsItsLateness) {
+  SimulatedClock clock(1'000'000'000);
+  BarePeriodicLoop bare(clock, 30.0, 1000);
+  EXPECT_THROW(BarePeriodicLoop(clock, 0.0, 1000), std::invalid_argument);
+  const std::int64_t start = clock.now_ns();
+  EXPECT_EQ(bare.run_until(start + 10 * kPeriodNs + 1), 10u);
+  EXPECT_EQ(clock.now_ns(), start + 10 * kPeriodNs);  // woke exactly at the last deadline
+  EXPECT_EQ(bare.lateness().count(), 10u);
+  EXPECT_EQ(bare.lateness().max_ns(), 0);
+  // One wake-up 1.5 periods late: its lateness is recorded and the passed deadline skipped.
+  clock.oversleep_next(kPeriodNs * 3 / 2);
+  EXPECT_EQ(bare.run_until(clock.now_ns() + 10 * kPeriodNs + 1), 9u);
+  EXPECT_EQ(bare.missed_periods(), 1u);
+  EXPECT_EQ(bare.periods(), 19u);
+  EXPECT_EQ(bare.lateness().max_ns(), kPeriodNs * 3 / 2);
 }
 
 TEST(ControlLoop, LinkFailuresAndAFullPacketQueueAreCounted) {

@@ -104,6 +104,24 @@ TEST(LatencyHistogram, PercentilesComeFromTheBins) {
   histogram.reset();
   EXPECT_EQ(histogram.count(), 0u);
   EXPECT_EQ(histogram.bin(20), 0u);
+  EXPECT_EQ(histogram.mean_ns(), 0.0);
+}
+
+TEST(LatencyHistogram, MeanIsExactAndP999SeesTheRareTail) {
+  LatencyHistogram histogram(1000);
+  for (int i = 0; i < 998; ++i) histogram.record(10'000);  // 10 us
+  histogram.record(700'000);                                 // 700 us: the 999th sample
+  histogram.record(900'000);                                 // 900 us: the 1000th
+  const LatencyHistogram::Summary s = histogram.summary();
+  EXPECT_EQ(s.count, 1000u);
+  EXPECT_EQ(s.overflow, 0u);
+  EXPECT_EQ(s.min_ns, 10'000);
+  EXPECT_EQ(s.max_ns, 900'000);
+  EXPECT_DOUBLE_EQ(s.mean_ns, (998.0 * 10'000 + 700'000 + 900'000) / 1000.0);
+  EXPECT_EQ(s.p50_us, 10);
+  EXPECT_EQ(s.p99_us, 10);
+  EXPECT_EQ(s.p999_us, 700);  // rank 999 of 1000
+  EXPECT_EQ(histogram.percentile_us(1.0), 900);
 }
 
 }  // namespace
