@@ -23,7 +23,10 @@ add_executable(kata
   kata/cmd_train.cpp
   kata/eval_sequence.cpp
   kata/cmd_eval.cpp
+  kata/engine_runtime.cpp
   kata/cmd_run.cpp
+  kata/loopback_receiver.cpp
+  kata/cmd_bench.cpp
 )
 target_link_libraries(kata PRIVATE kata_eval kata::engine CLI11::CLI11 nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus kata_warnings)
 # kata run wires the adapters; the optional ones (USB, GPIO) only when their library

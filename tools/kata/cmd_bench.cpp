@@ -1,0 +1,339 @@
+// kata bench: the engine measuring itself the way cyclictest measures a kernel. The
+// real loop (tools/kata/engine_runtime: the threads and real-time settings of kata run)
+// plays a recording, looped, through the real UDP sink to a receiver on loopback that
+// this command starts; on the control thread, windows of the engine alternate with
+// windows of a bare periodic loop (engine/loop/bare_periodic_loop: the same timer,
+// clock, rate and priority, doing nothing but sleep), A B A B, so the machine's drift
+// hits both alike. Reports the loop's stage histograms, both wake-up lateness
+// distributions and their ratio, misses, drops, throughput and allocations after start.
+#include <algorithm>
+#include <atomic>
+#include <cerrno>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "engine/loop/bare_periodic_loop.hpp"
+#include "platform/linux/stop_signals.hpp"
+#include "tools/kata/allocation_counter.hpp"
+#include "tools/kata/commands.hpp"
+#include "tools/kata/engine_runtime.hpp"
+#include "tools/kata/loopback_receiver.hpp"
+#include "tools/kata/svg.hpp"
+
+namespace kata::cli {
+namespace {
+
+struct BenchOptions {
+  EngineSpec engine;
+  std::string rate = "30";
+  double duration_s = 20.0;
+  double window_s = 2.0;
+  bool json = false;
+  std::string plot;
+};
+
+// "max" -> unpaced; otherwise a rate in Hz in the loop's range.
+void apply_rate(const std::string& text, EngineSpec& engine) {
+  if (text == "max") {
+    engine.unpaced = true;
+    engine.rate_hz = 30.0;  // checked by the loop, unused when unpaced
+    return;
+  }
+  char* end = nullptr;
+  errno = 0;
+  const double hz = std::strtod(text.c_str(), &end);
+  if (text.empty() || end != text.c_str() + text.size() || errno != 0 || !(hz > 0.0) || !(hz <= 10000.0)) {
+    throw std::invalid_argument("--rate '" + text + "': expected a rate in Hz in (0, 10000] or 'max'");
+  }
+  engine.rate_hz = hz;
+}
+
+struct WindowTimes {
+  std::int64_t engine_ns = 0;
+  std::int64_t bare_ns = 0;
+  std::uint64_t engine_windows = 0;
+  std::uint64_t bare_windows = 0;
+};
+
+nlohmann::ordered_json summary_json(const LatencyHistogram& h) {
+  const LatencyHistogram::Summary s = h.summary();
+  return {{"count", s.count},
+          {"min", static_cast<double>(s.min_ns) / 1000.0},
+          {"mean", std::round(s.mean_ns / 100.0) / 10.0},
+          {"p50", s.p50_us},
+          {"p99", s.p99_us},
+          {"p999", s.p999_us},
+          {"max", static_cast<double>(s.max_ns) / 1000.0},
+          {"overflow", s.overflow}};
+}
+
+// Percentiles are whole-microsecond bins [u, u + 1): the ratio of their midpoints, so
+// that a platform waking within a microsecond (bin 0) still gives a finite ratio.
+double jitter_ratio(std::int64_t engine_us, std::int64_t bare_us) {
+  return std::round((static_cast<double>(engine_us) + 0.5) / (static_cast<double>(bare_us) + 0.5) * 1000.0) / 1000.0;
+}
+
+void write_lateness_plot(const LatencyHistogram& engine, const LatencyHistogram& bare, const std::string& title,
+                         const std::string& path) {
+  std::size_t last = 1;
+  double top = 1.0;
+  for (const LatencyHistogram* h : {&engine, &bare}) {
+    for (std::size_t b = 0; b < h->bin_count(); ++b) {
+      if (h->bin(b) == 0) continue;
+      last = std::max(last, b + 1);
+      top = std::max(top, static_cast<double>(h->bin(b)));
+    }
+  }
+  const double x_max = static_cast<double>(last) * 1.05 + 1.0;
+  SvgFigure fig(1000, 520, title);
+  fig.panel(50, 400, {0, x_max}, {0.5, top * 2.0}, "wake-up lateness (us, 1-us bins)", "periods (log scale)", true);
+  std::vector<std::pair<std::string, std::string>> legend;
+  std::size_t colour = 0;
+  for (const auto& [name, h] : {std::pair<std::string, const LatencyHistogram*>{"engine", &engine},
+                                std::pair<std::string, const LatencyHistogram*>{"bare loop", &bare}}) {
+    // A step outline of the bins, as cyclictest histograms are drawn.
+    std::vector<double> x, y;
+    for (std::size_t b = 0; b < last; ++b) {
+      const double c = static_cast<double>(h->bin(b));
+      x.push_back(static_cast<double>(b));
+      y.push_back(c);
+      x.push_back(static_cast<double>(b + 1));
+      y.push_back(c);
+    }
+    fig.line(x, y, SvgFigure::colour(colour), 1.2, 0.85);
+    char label[160];
+    std::snprintf(label, sizeof label, "%s: %llu periods, p99 %lld us, max %.1f us%s", name.c_str(),
+                  static_cast<unsigned long long>(h->count()), static_cast<long long>(h->percentile_us(0.99)),
+                  static_cast<double>(h->max_ns()) / 1000.0, h->overflow() != 0 ? " (some beyond the bins)" : "");
+    legend.emplace_back(label, SvgFigure::colour(colour));
+    ++colour;
+  }
+  fig.legend(legend);
+  fig.write(path);
+}
+
+void print_summary_row(const char* name, const LatencyHistogram& h) {
+  const LatencyHistogram::Summary s = h.summary();
+  std::printf("  %-22s %9llu %8.1f %8.1f %6lld %6lld %6lld %9.1f\n", name, static_cast<unsigned long long>(s.count),
+              static_cast<double>(s.min_ns) / 1000.0, s.mean_ns / 1000.0, static_cast<long long>(s.p50_us),
+              static_cast<long long>(s.p99_us), static_cast<long long>(s.p999_us), static_cast<double>(s.max_ns) / 1000.0);
+}
+
+void bench(BenchOptions o) {
+  apply_rate(o.rate, o.engine);
+  if (o.engine.source.rfind("replay:", 0) != 0) {
+    throw std::invalid_argument("--source '" + o.engine.source +
+                                "': kata bench plays a recording, --source replay:FILE");
+  }
+  if (o.window_s > o.duration_s) {
+    throw std::invalid_argument("--window " + std::to_string(o.window_s) + " s is longer than --duration " +
+                                std::to_string(o.duration_s) + " s");
+  }
+  if (!o.plot.empty()) {
+    const std::filesystem::path dir = std::filesystem::path(o.plot).parent_path();
+    if (!dir.empty() && !std::filesystem::is_directory(dir)) {
+      throw std::invalid_argument("--plot " + o.plot + ": no directory " + dir.string());
+    }
+  }
+  const bool unpaced = o.engine.unpaced;
+
+  LoopbackReceiver receiver;
+  o.engine.sink = "udp:127.0.0.1:" + std::to_string(receiver.port());
+  // Every frame of the file stepped once, in order, one per period; looped so that any
+  // duration is covered.
+  o.engine.replay_pace = "loop";
+  o.engine.replay_loop = true;
+  // Unpaced, output may fall behind control for a while: room for that, counted beyond.
+  if (unpaced) o.engine.queue_capacity = 4096;
+  EngineRuntime engine(o.engine);
+  ControlLoop& loop = engine.loop();
+  MonotonicClock& clock = engine.clock();
+  BarePeriodicLoop bare(clock, o.engine.rate_hz, 100'000);
+
+  const auto duration_ns = static_cast<std::int64_t>(std::llround(o.duration_s * 1e9));
+  const auto window_ns = static_cast<std::int64_t>(std::llround(o.window_s * 1e9));
+  std::atomic<bool> go{false};
+  WindowTimes times;  // the control thread's; read after join
+  auto control_body = [&] {
+    // Waits until allocation counting is on, so that the windows count from the start.
+    while (!go.load(std::memory_order_acquire)) clock.sleep_until(clock.now_ns() + 1'000'000);
+    const std::int64_t t0 = clock.now_ns();
+    const std::int64_t end = t0 + duration_ns;
+    for (std::int64_t k = 0;; ++k) {
+      // Unpaced there is no sleeping loop to compare with: the engine runs throughout.
+      const std::int64_t window_end = unpaced ? end : std::min(t0 + (k + 1) * window_ns, end);
+      const std::int64_t w0 = clock.now_ns();
+      if (unpaced || k % 2 == 0) {
+        const bool going = loop.run_control_until(window_end);
+        times.engine_ns += clock.now_ns() - w0;
+        ++times.engine_windows;
+        if (!going) return;  // stopped (a signal)
+      } else {
+        bare.run_until(window_end);
+        times.bare_ns += clock.now_ns() - w0;
+        ++times.bare_windows;
+      }
+      if (window_end >= end) break;
+    }
+    loop.request_stop();
+    loop.serve_period();  // control ends (stop requested): output drains, the run is over
+  };
+
+  install_stop_signal_handlers();
+  receiver.start();
+  const RealtimeReport report = engine.start(0.0, nullptr, control_body);
+  std::fprintf(stderr, "kata bench: %s\n", report.summary().c_str());
+  if (unpaced) {
+    std::fprintf(stderr, "kata bench: %.6g s back to back (--rate max: no sleeping, no bare loop)\n", o.duration_s);
+  } else {
+    std::fprintf(stderr, "kata bench: %.6g s at %.6g Hz, engine and bare loop alternating in %.6g s windows\n",
+                 o.duration_s, o.engine.rate_hz, o.window_s);
+  }
+  // From here on the process allocates nothing (engine, receiver and this thread).
+  reset_allocation_count();
+  set_allocation_counting(true);
+  go.store(true, std::memory_order_release);
+  while (!loop.finished()) {
+    if (stop_requested()) loop.request_stop();
+    clock.sleep_until(clock.now_ns() + 20'000'000);
+  }
+  set_allocation_counting(false);
+  const std::uint64_t allocations = allocation_count();
+  engine.join();
+  receiver.stop();
+
+  const LoopStats stats = loop.stats();
+  const ReceiverCounts received = receiver.counts();
+  const LatencyHistogram& wake = loop.latency(LoopLatency::kWakeLateness);
+  const LatencyHistogram& bare_wake = bare.lateness();
+  const double engine_s = static_cast<double>(times.engine_ns) / 1e9;
+  const double frames_per_s = engine_s > 0 ? static_cast<double>(stats.frames_stepped) / engine_s : 0.0;
+  const std::uint64_t drops = stats.frame_queue_drops + stats.packet_queue_drops + stats.sink_failures;
+  const bool counted = allocation_counting_available();
+
+  nlohmann::ordered_json j;
+  j["rate_hz"] = unpaced ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(o.engine.rate_hz);
+  j["rate"] = unpaced ? "max" : "periodic";
+  j["duration_s"] = o.duration_s;
+  j["window_s"] = unpaced ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(o.window_s);
+  j["engine_s"] = engine_s;
+  j["bare_s"] = static_cast<double>(times.bare_ns) / 1e9;
+  j["frames"] = stats.frames_stepped;
+  j["periods"] = stats.periods;
+  j["frames_per_s"] = std::round(frames_per_s * 10.0) / 10.0;
+  j["stages_us"] = {{"arrival_to_dequeue", summary_json(loop.latency(LoopLatency::kArrivalToDequeue))},
+                    {"dequeue_to_step_end", summary_json(loop.latency(LoopLatency::kDequeueToStepEnd))},
+                    {"step_end_to_written", summary_json(loop.latency(LoopLatency::kStepEndToWritten))}};
+  j["end_to_end_us"] = summary_json(loop.latency(LoopLatency::kArrivalToWritten));
+  if (unpaced) {
+    j["wake_late_us"] = {{"engine", nullptr}, {"bare", nullptr}};
+    j["jitter_ratio_p50"] = nullptr;
+    j["jitter_ratio_p99"] = nullptr;
+  } else {
+    j["wake_late_us"] = {{"engine", summary_json(wake)}, {"bare", summary_json(bare_wake)}};
+    j["jitter_ratio_p50"] = jitter_ratio(wake.percentile_us(0.50), bare_wake.percentile_us(0.50));
+    j["jitter_ratio_p99"] = jitter_ratio(wake.percentile_us(0.99), bare_wake.percentile_us(0.99));
+  }
+  j["deadline_misses"] = stats.missed_periods;
+  j["deadline_misses_bare"] = bare.missed_periods();
+  j["drops"] = {{"total", drops},
+                {"frame_queue", stats.frame_queue_drops},
+                {"packet_queue", stats.packet_queue_drops},
+                {"link", stats.sink_failures}};
+  j["packets"] = {{"sent", stats.packets_out},
+                  {"received", received.packets},
+                  {"bad", received.bad},
+                  {"gaps", received.gaps},
+                  {"out_of_order", received.out_of_order}};
+  j["allocations_after_start"] = counted ? nlohmann::ordered_json(allocations) : nlohmann::ordered_json(nullptr);
+  j["realtime"] = report.summary();
+
+  if (!o.plot.empty()) {
+    char title[160];
+    std::snprintf(title, sizeof title, "kata bench: wake-up lateness at %.6g Hz, engine vs bare loop (%.6g s)",
+                  o.engine.rate_hz, o.duration_s);
+    write_lateness_plot(wake, bare_wake, title, o.plot);
+  }
+
+  if (o.json) {
+    std::printf("%s\n", j.dump(2).c_str());
+    return;
+  }
+  if (unpaced) {
+    std::printf("kata bench: --rate max, %.3g s back to back: %llu frames, %.1f frames/s sustained\n", engine_s,
+                static_cast<unsigned long long>(stats.frames_stepped), frames_per_s);
+  } else {
+    std::printf("kata bench: %.6g Hz, %llu engine windows (%.3g s) and %llu bare windows (%.3g s): %llu frames\n",
+                o.engine.rate_hz, static_cast<unsigned long long>(times.engine_windows), engine_s,
+                static_cast<unsigned long long>(times.bare_windows), static_cast<double>(times.bare_ns) / 1e9,
+                static_cast<unsigned long long>(stats.frames_stepped));
+  }
+  std::printf("  %-22s %9s %8s %8s %6s %6s %6s %9s   (us)\n", "", "count", "min", "mean", "p50", "p99", "p99.9", "max");
+  print_summary_row("arrival -> dequeue", loop.latency(LoopLatency::kArrivalToDequeue));
+  print_summary_row("dequeue -> step end", loop.latency(LoopLatency::kDequeueToStepEnd));
+  print_summary_row("step end -> written", loop.latency(LoopLatency::kStepEndToWritten));
+  print_summary_row("end to end", loop.latency(LoopLatency::kArrivalToWritten));
+  if (!unpaced) {
+    print_summary_row("wake-up late: engine", wake);
+    print_summary_row("wake-up late: bare", bare_wake);
+    std::printf("  jitter ratio engine/bare: p50 %.3f, p99 %.3f\n", j["jitter_ratio_p50"].get<double>(),
+                j["jitter_ratio_p99"].get<double>());
+  }
+  std::printf("  deadline misses %llu (bare loop %llu) | drops %llu | packets sent %llu, received %llu (bad %llu, "
+              "gaps %llu) | %.1f frames/s\n",
+              static_cast<unsigned long long>(stats.missed_periods),
+              static_cast<unsigned long long>(bare.missed_periods()), static_cast<unsigned long long>(drops),
+              static_cast<unsigned long long>(stats.packets_out), static_cast<unsigned long long>(received.packets),
+              static_cast<unsigned long long>(received.bad), static_cast<unsigned long long>(received.gaps),
+              frames_per_s);
+  if (counted) {
+    std::printf("  allocations after start: %llu\n", static_cast<unsigned long long>(allocations));
+  } else {
+    std::printf("  allocations after start: not counted (this build cannot: sanitizer or not glibc)\n");
+  }
+}
+
+}  // namespace
+
+void add_bench_command(CLI::App& app) {
+  auto* command = app.add_subcommand(
+      "bench",
+      "Measure the engine's latency as cyclictest measures a kernel: the real loop and threads (kata run's, with its "
+      "real-time settings) play a recording, looped, one frame per control period, through the real UDP sink to a "
+      "receiver on loopback that checks every packet; windows of the engine alternate with windows of a bare loop "
+      "that only sleeps to the same deadlines at the same priority. Reports per stage and end to end latency "
+      "(p50/p99/p99.9/max), both loops' wake-up lateness and their ratio, deadline misses, drops, frames/s and heap "
+      "allocations after start");
+  auto o = std::make_shared<BenchOptions>();
+  add_engine_options(*command, o->engine,
+                     "the recording to play: replay:FILE (any recording kata reads, resampled to the tables' rate, "
+                     "markers matched to the tables' user markers by label)");
+  command->add_option("--rate", o->rate,
+                      "control periods per second, or 'max': periods back to back without sleeping (the sustained "
+                      "frame rate; no bare loop then)")
+      ->capture_default_str();
+  command->add_option("--duration", o->duration_s, "seconds of measurement (engine and bare windows together)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.1, 86400.0));
+  command->add_option("--window", o->window_s, "seconds per window of the engine or the bare loop (A B A B ...)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.05, 3600.0));
+  command->add_flag("--json", o->json,
+                    "print the report as JSON: rate_hz, frames, frames_per_s, stages_us{arrival_to_dequeue, "
+                    "dequeue_to_step_end, step_end_to_written}, end_to_end_us and wake_late_us{engine,bare} (each "
+                    "{count,min,mean,p50,p99,p999,max,overflow}, us), jitter_ratio_p50/p99, deadline_misses, drops, "
+                    "packets, allocations_after_start (null when this build cannot count)");
+  command->add_option("--plot", o->plot, "write both loops' wake-up lateness histograms (log counts) as SVG");
+  command->callback([o]() { bench(*o); });
+}
+
+}  // namespace kata::cli

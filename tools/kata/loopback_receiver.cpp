@@ -1,0 +1,108 @@
+#include "tools/kata/loopback_receiver.hpp"
+
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <poll.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <array>
+#include <cerrno>
+#include <cstring>
+#include <span>
+#include <stdexcept>
+#include <string>
+
+#include "engine/protocol/pose_packet.hpp"
+
+namespace kata::cli {
+namespace {
+
+void bump(std::atomic<std::uint64_t>& counter, std::uint64_t by = 1) noexcept {
+  counter.store(counter.load(std::memory_order_relaxed) + by, std::memory_order_relaxed);
+}
+
+}  // namespace
+
+LoopbackReceiver::LoopbackReceiver() {
+  fd_ = ::socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
+  if (fd_ < 0) throw std::runtime_error(std::string("bench receiver: socket: ") + std::strerror(errno));
+  // Room for seconds of packets at any rate, so a receiver held off by the scheduler
+  // does not lose what the engine sent (the sink is what is measured, not this end).
+  const int buffer = 8 * 1024 * 1024;
+  ::setsockopt(fd_, SOL_SOCKET, SO_RCVBUF, &buffer, sizeof buffer);
+  sockaddr_in address{};
+  address.sin_family = AF_INET;
+  address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  address.sin_port = 0;
+  socklen_t length = sizeof address;
+  if (::bind(fd_, reinterpret_cast<const sockaddr*>(&address), sizeof address) != 0 ||
+      ::getsockname(fd_, reinterpret_cast<sockaddr*>(&address), &length) != 0) {
+    const int error = errno;
+    ::close(fd_);
+    throw std::runtime_error(std::string("bench receiver: bind 127.0.0.1: ") + std::strerror(error));
+  }
+  port_ = ntohs(address.sin_port);
+}
+
+LoopbackReceiver::~LoopbackReceiver() {
+  stop();
+  ::close(fd_);
+}
+
+void LoopbackReceiver::start() { thread_ = std::thread([this] { run(); }); }
+
+void LoopbackReceiver::stop() {
+  stop_.store(true, std::memory_order_relaxed);
+  if (thread_.joinable()) thread_.join();
+}
+
+void LoopbackReceiver::take(const std::uint8_t* data, std::size_t size) noexcept {
+  PosePacket packet;
+  if (decode_pose_packet(std::span<const std::uint8_t>(data, size), packet) != PoseDecodeError::kNone) {
+    bump(bad_);
+    return;
+  }
+  bump(packets_);
+  if (seen_any_ && packet.sequence < expected_sequence_) {
+    bump(out_of_order_);
+    return;
+  }
+  // The first packet counts from 0: the engine numbers its packets from 0.
+  if (packet.sequence > expected_sequence_) bump(gaps_, packet.sequence - expected_sequence_);
+  expected_sequence_ = packet.sequence + 1;
+  seen_any_ = true;
+}
+
+void LoopbackReceiver::run() noexcept {
+  std::array<std::uint8_t, 512> buffer{};
+  for (;;) {
+    const bool stopping = stop_.load(std::memory_order_relaxed);
+    pollfd p{fd_, POLLIN, 0};
+    // After stop, only what is already queued is read (timeout 0).
+    const int ready = ::poll(&p, 1, stopping ? 0 : 20);
+    if (ready <= 0) {
+      if (stopping) return;
+      continue;
+    }
+    for (;;) {
+      const ssize_t n = ::recv(fd_, buffer.data(), buffer.size(), MSG_DONTWAIT | MSG_TRUNC);
+      if (n < 0) break;
+      // MSG_TRUNC returns the datagram's real size; one longer than the buffer is
+      // longer than a packet too, and decodes as kLong from the buffer's length.
+      const auto size = static_cast<std::size_t>(n);
+      take(buffer.data(), size < buffer.size() ? size : buffer.size());
+    }
+  }
+}
+
+ReceiverCounts LoopbackReceiver::counts() const noexcept {
+  ReceiverCounts c;
+  c.packets = packets_.load(std::memory_order_relaxed);
+  c.bad = bad_.load(std::memory_order_relaxed);
+  c.gaps = gaps_.load(std::memory_order_relaxed);
+  c.out_of_order = out_of_order_.load(std::memory_order_relaxed);
+  return c;
+}
+
+}  // namespace kata::cli
