@@ -22,3 +22,12 @@ target_compile_definitions(kata_run_tests PRIVATE KATA_EXECUTABLE="$<TARGET_FILE
                                                   KATA_EMULATOR="${_kata_emulator}")
 add_dependencies(kata_run_tests kata)
 gtest_discover_tests(kata_run_tests PROPERTIES LABELS "cli;realdata" DISCOVERY_TIMEOUT 60)
+
+# `kata bench` on a real recording through the real loop and loopback UDP: the JSON
+# report's fields and their consistency, never wall-clock figures.
+add_executable(kata_bench_tests kata_bench_test.cpp)
+target_link_libraries(kata_bench_tests PRIVATE kata_test_support nlohmann_json::nlohmann_json GTest::gtest_main kata_warnings)
+target_compile_definitions(kata_bench_tests PRIVATE KATA_EXECUTABLE="$<TARGET_FILE:kata>"
+                                                    KATA_EMULATOR="${_kata_emulator}")
+add_dependencies(kata_bench_tests kata)
+gtest_discover_tests(kata_bench_tests PROPERTIES LABELS "cli;realdata" DISCOVERY_TIMEOUT 60)

@@ -37,6 +37,7 @@ struct BenchOptions {
   std::string rate = "30";
   double duration_s = 20.0;
   double window_s = 2.0;
+  bool window_given = false;  // --window on the command line (else clipped to --duration)
   bool json = false;
   std::string plot;
 };
@@ -135,8 +136,13 @@ void bench(BenchOptions o) {
                                 "': kata bench plays a recording, --source replay:FILE");
   }
   if (o.window_s > o.duration_s) {
-    throw std::invalid_argument("--window " + std::to_string(o.window_s) + " s is longer than --duration " +
-                                std::to_string(o.duration_s) + " s");
+    if (o.window_given && !o.engine.unpaced) {
+      char message[160];
+      std::snprintf(message, sizeof message, "--window %g s is longer than --duration %g s: no room for a bare window",
+                    o.window_s, o.duration_s);
+      throw std::invalid_argument(message);
+    }
+    o.window_s = o.duration_s / 2.0;  // the default window in a short run: one of each
   }
   if (!o.plot.empty()) {
     const std::filesystem::path dir = std::filesystem::path(o.plot).parent_path();
@@ -324,7 +330,7 @@ void add_bench_command(CLI::App& app) {
   command->add_option("--duration", o->duration_s, "seconds of measurement (engine and bare windows together)")
       ->capture_default_str()
       ->check(CLI::Range(0.1, 86400.0));
-  command->add_option("--window", o->window_s, "seconds per window of the engine or the bare loop (A B A B ...)")
+  auto* window = command->add_option("--window", o->window_s, "seconds per window of the engine or the bare loop (A B A B ...)")
       ->capture_default_str()
       ->check(CLI::Range(0.05, 3600.0));
   command->add_flag("--json", o->json,
@@ -333,7 +339,10 @@ void add_bench_command(CLI::App& app) {
                     "{count,min,mean,p50,p99,p999,max,overflow}, us), jitter_ratio_p50/p99, deadline_misses, drops, "
                     "packets, allocations_after_start (null when this build cannot count)");
   command->add_option("--plot", o->plot, "write both loops' wake-up lateness histograms (log counts) as SVG");
-  command->callback([o]() { bench(*o); });
+  command->callback([o, window]() {
+    o->window_given = window->count() > 0;
+    bench(*o);
+  });
 }
 
 }  // namespace kata::cli

@@ -1,0 +1,210 @@
+// `kata bench` as a user runs it (a child process) on a real recording and the real
+// loop, threads and loopback UDP: the JSON report has every field and the figures
+// are consistent with each other (frames stepped = packets sent = packets received,
+// no drops, no allocation after start, percentiles ordered). No test here asserts a
+// wall-clock latency: the machine's timing is what kata bench measures, not a given.
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "tests/support/mocap_data.hpp"
+#include "tests/tools/kata_command.hpp"
+
+namespace kata {
+namespace {
+
+using test::CommandResult;
+using test::kata;
+
+std::string temp_dir() {
+  const auto dir = std::filesystem::temp_directory_path() / ("kata-bench-" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  return dir.string();
+}
+
+// The report: kata bench prints its JSON last on stdout; its stderr lines (the
+// real-time report, what it runs) carry no brace.
+nlohmann::json report(const CommandResult& run) {
+  const auto brace = run.out.find('{');
+  if (brace == std::string::npos) {
+    ADD_FAILURE() << "no JSON in: " << run.out;
+    return {};
+  }
+  return nlohmann::json::parse(run.out.substr(brace));
+}
+
+// A latency object: every figure present, and ordered as percentiles must be.
+void expect_distribution(const nlohmann::json& d, const std::string& what) {
+  SCOPED_TRACE(what);
+  for (const char* key : {"count", "min", "mean", "p50", "p99", "p999", "max", "overflow"}) {
+    ASSERT_TRUE(d.contains(key)) << key << " missing in " << d;
+    ASSERT_TRUE(d[key].is_number()) << key << " in " << d;
+  }
+  EXPECT_GT(d["count"].get<long long>(), 0);
+  EXPECT_GE(d["min"].get<double>(), 0.0);
+  EXPECT_LE(d["min"].get<double>(), d["mean"].get<double>() + 1e-9);
+  EXPECT_LE(d["mean"].get<double>(), d["max"].get<double>() + 1e-9);
+  EXPECT_LE(d["p50"].get<long long>(), d["p99"].get<long long>());
+  EXPECT_LE(d["p99"].get<long long>(), d["p999"].get<long long>());
+  // A percentile is the bin [u, u + 1) us it falls in: never above the maximum.
+  EXPECT_LE(d["p999"].get<double>(), d["max"].get<double>());
+  EXPECT_EQ(d["overflow"], 0) << "a sample beyond 100 ms";
+}
+
+// The engine's rule: nothing allocated once the loop runs; a sanitizer build cannot
+// count (the sanitizer owns malloc) and says null, as kata eval does.
+void expect_no_allocations(const nlohmann::json& allocations) {
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+  EXPECT_TRUE(allocations.is_null()) << allocations;
+#else
+  EXPECT_EQ(allocations, 0) << "the loop allocated after start";
+#endif
+}
+
+// The kick tables (HDM05: actor bd, user bk), trained once per test binary, as
+// kata_run_tests trains them; the replayed input is CMU 135_04 (another subject's front
+// kicks, 11 s of real AMC).
+class KataBench : public test::RealData {
+ protected:
+  static std::string tables_path_;
+
+  void SetUp() override {
+    test::RealData::SetUp();
+    if (!tables_path_.empty()) return;
+    const std::string dir = temp_dir();
+    const std::string kick = path("asfamc/hdm05_kickLFront");
+    {
+      std::ofstream plan(dir + "/kick.toml");
+      plan << "rate_hz = 30\nalign = \"dtw\"\n[[motion]]\nname = \"front_kick\"\n"
+           << "actor = { file = \"" << kick << "/HDM_bd_kickLFront1Reps_001_120.amc\", skeleton = \"" << kick
+           << "/HDM_bd.asf\" }\n"
+           << "users = [ { file = \"" << kick << "/HDM_bk_kickLFront1Reps_007_120.amc\", skeleton = \"" << kick
+           << "/HDM_bk.asf\" } ]\n";
+    }
+    const CommandResult run = kata("train " + dir + "/kick.toml -o " + dir + "/kick.tables");
+    ASSERT_EQ(run.exit_code, 0) << run.out;
+    tables_path_ = dir + "/kick.tables";
+  }
+
+  std::string bench(const std::string& extra) const {
+    return "bench --tables " + tables_path_ + " --source replay:" + path("asfamc/cmu135/135_04.amc") +
+           " --skeleton " + path("asfamc/cmu135/135.asf") + " " + extra;
+  }
+};
+std::string KataBench::tables_path_;
+
+TEST_F(KataBench, ThreeSecondsAt30HzReportEveryFieldConsistently) {
+  const std::string plot = temp_dir() + "/lateness.svg";
+  const CommandResult run = kata(bench("--rate 30 --duration 3 --window 0.5 --json --plot " + plot));
+  ASSERT_EQ(run.exit_code, 0) << run.out;
+  EXPECT_NE(run.out.find("real-time:"), std::string::npos) << "the real-time settings are reported once";
+  const nlohmann::json j = report(run);
+  ASSERT_TRUE(j.is_object());
+
+  EXPECT_EQ(j["rate_hz"], 30.0);
+  const long long frames = j["frames"].get<long long>();
+  EXPECT_GT(frames, 0);
+  // Engine windows are every other one of six: about half of 3 s at 30 Hz, never more
+  // periods than deadlines in the engine's time.
+  const double engine_s = j["engine_s"].get<double>();
+  EXPECT_GT(engine_s, 0.0);
+  EXPECT_GT(j["bare_s"].get<double>(), 0.0);
+  EXPECT_LE(frames, static_cast<long long>(30.0 * engine_s) + 3);
+  EXPECT_EQ(j["periods"], frames) << "a replay looping for the whole run gives a fresh frame every period";
+  EXPECT_GT(j["frames_per_s"].get<double>(), 0.0);
+
+  expect_distribution(j["end_to_end_us"], "end_to_end_us");
+  EXPECT_EQ(j["end_to_end_us"]["count"], frames);
+  for (const char* stage : {"arrival_to_dequeue", "dequeue_to_step_end", "step_end_to_written"}) {
+    expect_distribution(j["stages_us"][stage], stage);
+    EXPECT_EQ(j["stages_us"][stage]["count"], frames) << stage;
+  }
+  expect_distribution(j["wake_late_us"]["engine"], "wake_late_us.engine");
+  expect_distribution(j["wake_late_us"]["bare"], "wake_late_us.bare");
+  EXPECT_GT(j["jitter_ratio_p50"].get<double>(), 0.0);
+  EXPECT_GT(j["jitter_ratio_p99"].get<double>(), 0.0);
+  EXPECT_TRUE(j["deadline_misses"].is_number_unsigned());
+  EXPECT_TRUE(j["deadline_misses_bare"].is_number_unsigned());
+
+  EXPECT_EQ(j["drops"]["total"], 0) << j["drops"];
+  EXPECT_EQ(j["packets"]["sent"], frames);
+  EXPECT_EQ(j["packets"]["received"], frames) << "the loopback receiver got every packet";
+  EXPECT_EQ(j["packets"]["bad"], 0) << "every packet decoded, CRC included";
+  EXPECT_EQ(j["packets"]["gaps"], 0);
+  EXPECT_EQ(j["packets"]["out_of_order"], 0);
+  expect_no_allocations(j["allocations_after_start"]);
+
+  std::ifstream in(plot);
+  ASSERT_TRUE(in.good()) << "no plot at " << plot;
+  std::stringstream svg;
+  svg << in.rdbuf();
+  EXPECT_NE(svg.str().find("<svg"), std::string::npos);
+  EXPECT_NE(svg.str().find("bare loop"), std::string::npos);
+  EXPECT_NE(svg.str().find("engine"), std::string::npos);
+  EXPECT_NE(svg.str().find("log scale"), std::string::npos);
+}
+
+TEST_F(KataBench, RateMaxRunsBackToBackAndStatesTheSustainedFrameRate) {
+  const CommandResult run = kata(bench("--rate max --duration 1 --json"));
+  ASSERT_EQ(run.exit_code, 0) << run.out;
+  const nlohmann::json j = report(run);
+  ASSERT_TRUE(j.is_object());
+  EXPECT_TRUE(j["rate_hz"].is_null());
+  EXPECT_EQ(j["rate"], "max");
+  const long long frames = j["frames"].get<long long>();
+  EXPECT_GT(frames, 0);
+  EXPECT_GT(j["frames_per_s"].get<double>(), 0.0);
+  // No sleeping loop to compare with: no lateness and no ratio, said as nulls.
+  EXPECT_TRUE(j["wake_late_us"]["engine"].is_null());
+  EXPECT_TRUE(j["wake_late_us"]["bare"].is_null());
+  EXPECT_TRUE(j["jitter_ratio_p50"].is_null());
+  EXPECT_TRUE(j["jitter_ratio_p99"].is_null());
+  EXPECT_EQ(j["deadline_misses"], 0);
+  expect_distribution(j["end_to_end_us"], "end_to_end_us");
+  EXPECT_EQ(j["packets"]["bad"], 0);
+  EXPECT_EQ(j["packets"]["sent"].get<long long>() + j["drops"]["total"].get<long long>(), frames);
+  EXPECT_LE(j["packets"]["received"].get<long long>(), j["packets"]["sent"].get<long long>());
+  expect_no_allocations(j["allocations_after_start"]);
+
+  const CommandResult text = kata(bench("--rate max --duration 0.5"));
+  ASSERT_EQ(text.exit_code, 0) << text.out;
+  EXPECT_NE(text.out.find("frames/s sustained"), std::string::npos) << text.out;
+  EXPECT_NE(text.out.find("no bare loop"), std::string::npos) << text.out;
+}
+
+TEST_F(KataBench, BadCommandLinesGiveOneClearError) {
+  struct Case {
+    std::string arguments;
+    std::string says;
+  };
+  const std::string input = path("asfamc/cmu135/135_04.amc");
+  const Case cases[] = {
+      {bench("--rate fast"), "--rate 'fast': expected a rate in Hz in (0, 10000] or 'max'"},
+      {bench("--rate 0"), "--rate '0'"},
+      {bench("--rate 20000"), "--rate '20000'"},
+      {bench("--rate 30x"), "--rate '30x'"},
+      {bench("--duration 1 --window 2"), "--window 2 s is longer than --duration 1 s"},
+      {bench("--duration 0"), "--duration"},
+      {bench("--plot /no/such/dir/p.svg --duration 1 --window 0.5"), "--plot /no/such/dir/p.svg: no directory /no/such/dir"},
+      {"bench --source replay:" + input, "--tables is required"},
+      {"bench --tables /no/such.tables --source replay:" + input, "/no/such.tables"},
+      {"bench --tables " + tables_path_ + " --source udp:5000", "kata bench plays a recording, --source replay:FILE"},
+      {"bench --tables " + tables_path_ + " --source carrier-pigeon", "--source 'carrier-pigeon'"},
+      {"bench --tables " + tables_path_ + " --source replay:/no/such.c3d", "/no/such.c3d"},
+  };
+  for (const Case& c : cases) {
+    const CommandResult run = kata(c.arguments);
+    EXPECT_NE(run.exit_code, 0) << c.arguments << "\n" << run.out;
+    EXPECT_NE(run.out.find(c.says), std::string::npos) << c.arguments << "\n" << run.out;
+    EXPECT_EQ(run.out.find("internal error"), std::string::npos) << run.out;
+  }
+}
+
+}  // namespace
+}  // namespace kata
