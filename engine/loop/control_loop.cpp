@@ -9,6 +9,9 @@
 namespace kata {
 namespace {
 
+// Unpaced control's wait for room in the packet queue.
+constexpr std::int64_t kUnpacedBackoffNs = 20'000;
+
 const ControlLoopOptions& checked(const ControlLoopOptions& options) {
   period_ns_for_rate(options.rate_hz);
   if (options.frame_queue_capacity == 0) throw std::invalid_argument("frame queue capacity must be at least 1");
@@ -151,6 +154,13 @@ bool ControlLoop::run_control_until(std::int64_t end_ns) noexcept {
       return false;
     }
     if (options_.unpaced) {
+      // Back to back, but never faster than output sends: with the packet queue full,
+      // control waits for room, so the sustained rate is the whole pipeline's and
+      // nothing is dropped for speed alone.
+      while (packets_.size_approx() >= packets_.capacity() && !stop_.load(std::memory_order_relaxed) &&
+             clock_.now_ns() < end_ns) {
+        clock_.sleep_until(clock_.now_ns() + kUnpacedBackoffNs);
+      }
       if (clock_.now_ns() >= end_ns) return true;
     } else {
       if (timer_.schedule().deadline_ns() >= end_ns) return true;

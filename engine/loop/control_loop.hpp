@@ -57,7 +57,8 @@ struct ControlLoopOptions {
   std::size_t latency_bins_us = 100'000;        // histograms cover 0..100 ms in 1 us bins
   // Serve periods back to back without sleeping (kata bench --rate max: the sustained
   // frame rate). No deadlines then: no wake-up lateness and no missed periods; rate_hz
-  // is still checked but unused.
+  // is still checked but unused. Control waits (20 us sleeps) while the packet queue is
+  // full, so the rate sustained is the whole pipeline's, output and sink included.
   bool unpaced = false;
 };
 

@@ -158,8 +158,8 @@ void bench(BenchOptions o) {
   // duration is covered.
   o.engine.replay_pace = "loop";
   o.engine.replay_loop = true;
-  // Unpaced, output may fall behind control for a while: room for that, counted beyond.
-  if (unpaced) o.engine.queue_capacity = 4096;
+  // Unpaced, control waits for room in the packet queue (ControlLoopOptions::unpaced):
+  // the queue's default size then bounds how far output lags, not what is dropped.
   EngineRuntime engine(o.engine);
   ControlLoop& loop = engine.loop();
   MonotonicClock& clock = engine.clock();

@@ -30,7 +30,11 @@ LoopbackReceiver::LoopbackReceiver() {
   // Room for seconds of packets at any rate, so a receiver held off by the scheduler
   // does not lose what the engine sent (the sink is what is measured, not this end).
   const int buffer = 8 * 1024 * 1024;
-  ::setsockopt(fd_, SOL_SOCKET, SO_RCVBUF, &buffer, sizeof buffer);
+  // SO_RCVBUFFORCE passes the system's cap (rmem_max) when permitted (root or
+  // CAP_NET_ADMIN); otherwise the capped SO_RCVBUF is what there is.
+  if (::setsockopt(fd_, SOL_SOCKET, SO_RCVBUFFORCE, &buffer, sizeof buffer) != 0) {
+    ::setsockopt(fd_, SOL_SOCKET, SO_RCVBUF, &buffer, sizeof buffer);
+  }
   sockaddr_in address{};
   address.sin_family = AF_INET;
   address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
