@@ -85,14 +85,21 @@ double jitter_ratio(std::int64_t engine_us, std::int64_t bare_us) {
 
 void write_lateness_plot(const LatencyHistogram& engine, const LatencyHistogram& bare, const std::string& title,
                          const std::string& path) {
+  // The x axis covers the bulk of both distributions (twice the larger p99.9, at least
+  // 50 us) so a single stall of tens of milliseconds does not squash it; what lies
+  // beyond is counted in the legend.
   std::size_t last = 1;
-  double top = 1.0;
   for (const LatencyHistogram* h : {&engine, &bare}) {
     for (std::size_t b = 0; b < h->bin_count(); ++b) {
-      if (h->bin(b) == 0) continue;
-      last = std::max(last, b + 1);
-      top = std::max(top, static_cast<double>(h->bin(b)));
+      if (h->bin(b) != 0) last = std::max(last, b + 1);
     }
+  }
+  const auto bulk = static_cast<std::size_t>(
+      std::max<std::int64_t>(50, 2 * std::max(engine.percentile_us(0.999), bare.percentile_us(0.999)) + 2));
+  last = std::min(last, bulk);
+  double top = 1.0;
+  for (const LatencyHistogram* h : {&engine, &bare}) {
+    for (std::size_t b = 0; b < last; ++b) top = std::max(top, static_cast<double>(h->bin(b)));
   }
   const double x_max = static_cast<double>(last) * 1.05 + 1.0;
   SvgFigure fig(1000, 520, title);
@@ -101,20 +108,31 @@ void write_lateness_plot(const LatencyHistogram& engine, const LatencyHistogram&
   std::size_t colour = 0;
   for (const auto& [name, h] : {std::pair<std::string, const LatencyHistogram*>{"engine", &engine},
                                 std::pair<std::string, const LatencyHistogram*>{"bare loop", &bare}}) {
-    // A step outline of the bins, as cyclictest histograms are drawn.
+    // A step outline of the bins, as cyclictest histograms are drawn; a point only
+    // where the count changes.
     std::vector<double> x, y;
+    double previous = -1.0;
     for (std::size_t b = 0; b < last; ++b) {
       const double c = static_cast<double>(h->bin(b));
+      if (c == previous) continue;
+      if (previous >= 0.0) {
+        x.push_back(static_cast<double>(b));
+        y.push_back(previous);
+      }
       x.push_back(static_cast<double>(b));
       y.push_back(c);
-      x.push_back(static_cast<double>(b + 1));
-      y.push_back(c);
+      previous = c;
     }
+    x.push_back(static_cast<double>(last));
+    y.push_back(previous);
     fig.line(x, y, SvgFigure::colour(colour), 1.2, 0.85);
-    char label[160];
-    std::snprintf(label, sizeof label, "%s: %llu periods, p99 %lld us, max %.1f us%s", name.c_str(),
-                  static_cast<unsigned long long>(h->count()), static_cast<long long>(h->percentile_us(0.99)),
-                  static_cast<double>(h->max_ns()) / 1000.0, h->overflow() != 0 ? " (some beyond the bins)" : "");
+    std::uint64_t beyond = h->overflow();
+    for (std::size_t b = last; b < h->bin_count(); ++b) beyond += h->bin(b);
+    char label[200];
+    std::snprintf(label, sizeof label, "%s: %llu periods, p50 %lld, p99 %lld, max %.0f us; %llu beyond",
+                  name.c_str(), static_cast<unsigned long long>(h->count()),
+                  static_cast<long long>(h->percentile_us(0.50)), static_cast<long long>(h->percentile_us(0.99)),
+                  static_cast<double>(h->max_ns()) / 1000.0, static_cast<unsigned long long>(beyond));
     legend.emplace_back(label, SvgFigure::colour(colour));
     ++colour;
   }
