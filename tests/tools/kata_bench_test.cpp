@@ -3,7 +3,11 @@
 // are consistent with each other (frames stepped = packets sent = packets received,
 // no drops, no allocation after start, percentiles ordered). No test here asserts a
 // wall-clock latency: the machine's timing is what kata bench measures, not a given.
+#include <sys/wait.h>
 #include <unistd.h>
+
+#include <cstdio>
+#include <cstdlib>
 
 #include <filesystem>
 #include <fstream>
@@ -177,6 +181,30 @@ TEST_F(KataBench, RateMaxRunsBackToBackAndStatesTheSustainedFrameRate) {
   ASSERT_EQ(text.exit_code, 0) << text.out;
   EXPECT_NE(text.out.find("frames/s sustained"), std::string::npos) << text.out;
   EXPECT_NE(text.out.find("no bare loop"), std::string::npos) << text.out;
+}
+
+TEST_F(KataBench, WithoutRealTimePermissionItSaysSoOnceAndRuns) {
+  // As the user nobody (no CAP_SYS_NICE, no CAP_IPC_LOCK, RLIMIT_RTPRIO 0), as kata run.
+  if (std::system("command -v setpriv >/dev/null 2>&1") != 0) GTEST_SKIP() << "setpriv (util-linux) is not installed";
+  if (::geteuid() != 0) GTEST_SKIP() << "needs root to switch to the user nobody";
+  const std::string command = "setpriv --reuid=65534 --regid=65534 --clear-groups --inh-caps=-all " +
+                              std::string(KATA_EXECUTABLE) + " " + bench("--rate 50 --duration 1 --window 0.25") +
+                              " 2>&1";
+  std::string out;
+  FILE* pipe = ::popen(command.c_str(), "r");
+  ASSERT_NE(pipe, nullptr);
+  char buffer[4096];
+  std::size_t n = 0;
+  while ((n = std::fread(buffer, 1, sizeof buffer, pipe)) > 0) out.append(buffer, n);
+  const int status = ::pclose(pipe);
+  ASSERT_TRUE(WIFEXITED(status));
+  ASSERT_EQ(WEXITSTATUS(status), 0) << out;
+  const auto first = out.find("real-time: running without:");
+  ASSERT_NE(first, std::string::npos) << out;
+  EXPECT_EQ(out.find("real-time:", first + 1), std::string::npos) << "said more than once:\n" << out;
+  EXPECT_NE(out.find("SCHED_FIFO"), std::string::npos) << out;
+  EXPECT_NE(out.find("drops 0"), std::string::npos) << out;
+  EXPECT_NE(out.find("gaps 0"), std::string::npos) << out;
 }
 
 TEST_F(KataBench, BadCommandLinesGiveOneClearError) {

@@ -170,6 +170,11 @@ void bench(BenchOptions o) {
   }
   const bool unpaced = o.engine.unpaced;
 
+  // What the control thread uses is declared before the engine, whose destructor
+  // joins the threads (should anything below throw), so it outlives them.
+  std::unique_ptr<BarePeriodicLoop> bare_loop;
+  std::atomic<bool> go{false};
+  WindowTimes times;  // the control thread's; read after join
   LoopbackReceiver receiver;
   o.engine.sink = "udp:127.0.0.1:" + std::to_string(receiver.port());
   // Every frame of the file stepped once, in order, one per period; looped so that any
@@ -181,12 +186,11 @@ void bench(BenchOptions o) {
   EngineRuntime engine(o.engine);
   ControlLoop& loop = engine.loop();
   MonotonicClock& clock = engine.clock();
-  BarePeriodicLoop bare(clock, o.engine.rate_hz, 100'000);
+  bare_loop = std::make_unique<BarePeriodicLoop>(clock, o.engine.rate_hz, 100'000);
+  BarePeriodicLoop& bare = *bare_loop;
 
   const auto duration_ns = static_cast<std::int64_t>(std::llround(o.duration_s * 1e9));
   const auto window_ns = static_cast<std::int64_t>(std::llround(o.window_s * 1e9));
-  std::atomic<bool> go{false};
-  WindowTimes times;  // the control thread's; read after join
   auto control_body = [&] {
     // Waits until allocation counting is on, so that the windows count from the start.
     while (!go.load(std::memory_order_acquire)) clock.sleep_until(clock.now_ns() + 1'000'000);
