@@ -54,7 +54,9 @@ struct ControlLoopOptions {
   std::uint64_t max_frames = 0;          // stop after stepping this many frames; 0: no limit
   std::int64_t source_timeout_ns = 50'000'000;  // acquisition's wait per next_frame call
   std::int64_t output_poll_ns = 100'000;        // output's sleep when its queue is empty
-  std::size_t latency_bins_us = 100'000;        // histograms cover 0..100 ms in 1 us bins
+  // Every histogram (kLoopLatencyCount of them) covers 0..100 ms in 1 us bins: 8 bytes
+  // a bin, 4 MB in all at the default, allocated and touched at construction.
+  std::size_t latency_bins_us = 100'000;
   // Serve periods back to back without sleeping (kata bench --rate max: the sustained
   // frame rate). No deadlines then: no wake-up lateness and no missed periods; rate_hz
   // is still checked but unused. Control waits (20 us sleeps) while the packet queue is
