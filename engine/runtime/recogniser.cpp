@@ -16,7 +16,8 @@ std::unique_ptr<Recogniser> make_recogniser(const Tables& tables, const Recognis
     case RecogniserKind::kOnePassDp:
       return std::make_unique<OnePassDp>(tables, params.one_pass_dp_lag);
     case RecogniserKind::kSmoothed:
-      return std::make_unique<SmoothedMatcher>(tables, params.smoothed_memory, params.smoothed_switch_margin_mm);
+      return std::make_unique<SmoothedMatcher>(tables, params.smoothed_memory, params.smoothed_switch_margin_mm,
+                                               params.smoothed_velocity_horizon_s);
   }
   throw std::invalid_argument("make_recogniser: unknown recogniser kind " +
                               std::to_string(static_cast<int>(params.kind)));

@@ -53,6 +53,11 @@ struct RecogniserParams {
   // costs in delay).
   float smoothed_memory = 0.95f;
   float smoothed_switch_margin_mm = 0.0f;
+  // kSmoothed: the primitive within the recognised motion is chosen on pose and
+  // velocity (smoothed_matcher.hpp); the velocity difference counts as the pose
+  // difference it would make over this horizon, s. 0 = pose only (as the motion).
+  // docs/runtime.md ("Recognition") has what 0.25 s and 0.5 s measured.
+  float smoothed_velocity_horizon_s = 0.25f;
 };
 
 // Builds a recogniser over every primitive's reference pattern. tables must have passed

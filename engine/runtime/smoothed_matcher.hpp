@@ -17,8 +17,22 @@
 //    moves the distances by hundreds of millimetres and wins within a frame.
 //  - Optional hysteresis: the recognised motion changes only when another motion's
 //    best cost undercuts the current one's by switch_margin_mm (default 0).
-// Within the recognised motion the primitive of its best path is reported.
+//  - The primitive within the recognised motion: by pose *and velocity*. The primitives
+//    of one motion can pass through the same poses in opposite order (a front kick's
+//    leg out and leg back), and a user's poses differ from take to take by more than
+//    the two directions do (HDM05 bk: 250-600 mm RMS from every reference frame during
+//    the kick), so by pose alone the leg coming back is shown as the leg going out. A
+//    second set of paths (the same grammar and memory) runs on
+//      d_pv(i, j) = sqrt(d(i, j)^2 + d_v(i, j)^2),
+//    d_v the RMS distance between the live velocity and the reference pattern's, each
+//    a backward difference over kVelocityBaselineS and multiplied by the horizon h (the
+//    pose difference the velocity difference would make in h seconds). The motion stays
+//    decided on pose alone: velocity differences between motions are large and noisy
+//    (with it in the motion decision the CMU 135 sequence's spurious switches went
+//    from 1 to 18 without noise), whereas between the primitives of one motion they are
+//    what tells the primitives apart. Horizon 0: the primitive of the best pose path.
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "engine/runtime/recogniser.hpp"
@@ -28,20 +42,43 @@ namespace kata {
 
 class SmoothedMatcher final : public Recogniser {
  public:
-  // memory: a in [0, 1); switch_margin_mm finite, >= 0. Throws std::invalid_argument
-  // otherwise.
-  SmoothedMatcher(const Tables& tables, float memory, float switch_margin_mm);
+  // The live velocity is the change over this many seconds (at least one frame), per
+  // second of baseline, in the pattern as live: over 0.1 s a velocity's sensor noise
+  // is a third of a one-frame difference's, and it lags by 1.5 frames at 30 Hz.
+  static constexpr double kVelocityBaselineS = 0.1;
+
+  // memory: a in [0, 1); switch_margin_mm finite, >= 0; velocity_horizon_s finite, >= 0
+  // (0: no velocity). Throws std::invalid_argument otherwise.
+  SmoothedMatcher(const Tables& tables, float memory, float switch_margin_mm, float velocity_horizon_s = 0.0f);
   std::string_view name() const override { return "smoothed"; }
   void reset() noexcept override;
   Recognition step(std::span<const double> coordinates) noexcept override;
 
  private:
+  // One recurrence step of the path costs over d (E(i-1) in previous, E(i) to
+  // current), keeping per candidate the best cost and its reference frame.
+  void update_paths(std::span<const float> d, const std::vector<float>& previous, std::vector<float>& current,
+                    std::vector<float>& cost, std::vector<std::uint32_t>* best_frame) const noexcept;
+  // The live velocity into velocity_ (NaN where unknown); false before a baseline of
+  // frames with input has been seen since the reset or the last frame without input.
+  bool live_velocity(std::span<const double> coordinates) noexcept;
+
   ReferenceDistances distances_;
   float memory_;
   float switch_margin_mm_;
   std::vector<float> previous_, current_;  // E(i-1, ., .) and E(i, ., .), flat reference frames
   std::vector<float> candidate_cost_;      // min over j of E(i, j, n), per candidate
   std::vector<std::uint32_t> candidate_best_frame_;
+  // The pose + velocity paths (empty without velocity).
+  std::optional<ReferenceDistances> velocity_distances_;  // of the patterns' velocities x horizon
+  std::size_t baseline_frames_ = 1;
+  double velocity_scale_ = 0.0;                  // horizon / baseline duration
+  std::vector<double> history_;                  // the last baseline_frames_ + 1 live frames, a ring
+  std::size_t history_frames_ = 0;               // consecutive frames with input in the ring
+  std::vector<double> velocity_;                 // live velocity x horizon, mm
+  std::vector<float> combined_;                  // d_pv per reference frame
+  std::vector<float> pv_previous_, pv_current_;  // the pose + velocity path costs
+  std::vector<float> pv_cost_;                   // per candidate
   bool started_ = false;
   Recognition last_;
 };

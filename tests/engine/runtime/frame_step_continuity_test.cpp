@@ -90,9 +90,10 @@ TEST(FrameStepContinuity, OnNoisySyntheticUsersPqIsSmootherThanNearestAndPredict
                   "backward %d\n",
                   noise_mm, name, c.steps, c.mean_jump_mm, c.max_jump_mm, c.max_jump_in_primitive_mm, c.backward_jumps);
     }
-    // Measured (8 users, 576 steps, smoothed recogniser): mean jump nearest 3.1 / pq 2.1 /
-    // predicted 2.4 mm at 3 mm noise, 8.8 / 5.3 / 6.2 mm at 15 mm; max jump 36.9 / 32.3 /
-    // 32.3 and 67.6 / 64.9 / 64.9 mm; backward jumps 40 / 3 / 9 and 115 / 38 / 48.
+    // Measured (8 users, 576 steps, smoothed recogniser, primitive by pose and velocity
+    // over 0.25 s): mean jump nearest 3.75 / pq 2.07 / predicted 2.90 mm at 3 mm noise,
+    // 9.46 / 5.98 / 6.83 mm at 15 mm; max jump 33.3 / 42.9 / 31.3 and 67.6 / 51.2 / 42.8
+    // mm; backward jumps 79 / 5 / 35 and 128 / 48 / 56 (docs/runtime.md, "Retrieval").
     EXPECT_LT(pq.mean_jump_mm, nearest.mean_jump_mm) << "noise " << noise_mm;
     EXPECT_LE(pq.backward_jumps, nearest.backward_jumps) << "noise " << noise_mm;
     EXPECT_LT(predicted.mean_jump_mm, nearest.mean_jump_mm) << "noise " << noise_mm;

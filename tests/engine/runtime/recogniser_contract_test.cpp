@@ -207,6 +207,46 @@ TEST(RecogniserParams, OutOfRangeParametersAreRefusedAtConstruction) {
   p.smoothed_memory = 0.5f;
   p.smoothed_switch_margin_mm = std::numeric_limits<float>::quiet_NaN();
   refused(p, "switch margin");
+  p.smoothed_switch_margin_mm = 0.0f;
+  p.smoothed_velocity_horizon_s = -0.1f;
+  refused(p, "velocity horizon");
+}
+
+// A motion whose second primitive passes through the first one's poses in opposite
+// order, 300 mm further from the user (as bk's leg back is from its reference pattern):
+// by pose alone the user coming back is closer to the way out; by pose and velocity the
+// smoothed recogniser shows the primitive whose poses run the way the user moves.
+TEST(SmoothedMatcher, TellsPrimitivesThroughTheSamePosesInOppositeOrderByTheirVelocity) {
+  Tables tables = test::recognition_tables(1, 2, 20, 4);
+  PrimitiveTable& out = tables.motions[0].primitives[0];
+  PrimitiveTable& back = tables.motions[0].primitives[1];
+  const std::size_t values = 4 * 3;
+  for (std::size_t j = 0; j < 20; ++j) {
+    for (std::size_t k = 0; k < values; ++k) {
+      back.reference[j * values + k] = out.reference[(19 - j) * values + k] + 300.0f;
+    }
+  }
+  ASSERT_EQ(validate_tables(tables), "");
+  for (float horizon : {0.0f, RecogniserParams{}.smoothed_velocity_horizon_s}) {
+    RecogniserParams p;
+    p.kind = RecogniserKind::kSmoothed;
+    p.smoothed_velocity_horizon_s = horizon;
+    auto recogniser = make_recogniser(tables, p);
+    std::size_t shown_back = 0;
+    // The way out, then back through the same poses (the way out's, not the 300 mm
+    // further ones of the pattern).
+    for (std::size_t j = 0; j < 20; ++j) recogniser->step(test::reference_frame(tables, 0, 0, j));
+    for (std::size_t j = 0; j < 20; ++j) {
+      const Recognition r = recogniser->step(test::reference_frame(tables, 0, 0, 19 - j));
+      ASSERT_TRUE(r.valid);
+      shown_back += r.primitive.primitive == 1 ? 1 : 0;
+    }
+    if (horizon == 0.0f) {
+      EXPECT_LT(shown_back, 5u) << "pose alone";
+    } else {
+      EXPECT_GE(shown_back, 15u) << "pose and velocity";
+    }
+  }
 }
 
 }  // namespace
