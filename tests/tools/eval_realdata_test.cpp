@@ -223,12 +223,16 @@ TEST_F(EvalRealData, HeldOutTakesRetrieveTheAlignedActorFrameThroughTheStep) {
     const double med = median(pooled), med_nearest = median(pooled_nearest);
     std::printf("; pooled median %.1f (nearest %.1f) over %zu frames; %zu of %zu show another primitive than the aligned one\n",
                 med, med_nearest, pooled.size(), other_primitive, in_primitive);
-    // Goal (issue 4): a median within 2 frames. dg meets it (1.0 frame); bk does not
-    // (5.0 frames through the step, nearest-index the same; the regression alone on the
-    // true primitive gives 2.0 in TrainingRealData, but 49 of bk's 110 frames show
-    // another primitive than the aligned one): pinned as measured, a shortfall reported
+    // Goal (issue 4): a median within 2 frames. dg meets it (0.0 frames). bk does not:
+    // 3.0 frames through the step (5.0 before the smoothed recogniser chose the primitive
+    // within the motion by pose and velocity; 19 of bk's 110 frames, 49 before, now show
+    // another primitive than the aligned one); the regression alone on the true
+    // primitive gives 2.0 in TrainingRealData. Pinned as measured, a shortfall reported
     // in docs/runtime.md.
-    EXPECT_LE(med, std::string(c.user) == "bk" ? 5.0 : 2.0) << c.user;
+    EXPECT_LE(med, std::string(c.user) == "bk" ? 3.0 : 2.0) << c.user;
+    if (std::string(c.user) == "bk") {
+      EXPECT_LE(other_primitive, 19u) << "frames showing another primitive";
+    }
   }
 }
 

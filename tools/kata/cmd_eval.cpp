@@ -357,6 +357,12 @@ void add_eval_command(CLI::App& app) {
                       "before the recognised motion changes")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 1000.0));
+  command->add_option("--smoothed-velocity-horizon", o->params.selected.recogniser.smoothed_velocity_horizon_s,
+                      "smoothed recogniser: the primitive within the recognised motion is chosen on pose and "
+                      "velocity, the velocity difference counted as the pose difference it makes over this many "
+                      "seconds (0: pose only)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 10.0));
   command->add_option("--noise-mm", o->params.noise_mm,
                       "Gaussian noise added to every valid input coordinate before the step (sd, mm); the same noise "
                       "for every run")
