@@ -249,5 +249,42 @@ TEST(SmoothedMatcher, TellsPrimitivesThroughTheSamePosesInOppositeOrderByTheirVe
   }
 }
 
+// The pose + velocity paths run over the recognised motion only: when the motion
+// changes they start from its pose paths, and still tell its primitives apart.
+TEST(SmoothedMatcher, TellsPrimitivesByVelocityInAMotionRecognisedAfterAnother) {
+  Tables tables = test::recognition_tables(2, 2, 20, 4);
+  PrimitiveTable& out = tables.motions[1].primitives[0];
+  PrimitiveTable& back = tables.motions[1].primitives[1];
+  const std::size_t values = 4 * 3;
+  for (std::size_t j = 0; j < 20; ++j) {
+    for (std::size_t k = 0; k < values; ++k) back.reference[j * values + k] = out.reference[(19 - j) * values + k] + 300.0f;
+  }
+  // Motion 0 well away from motion 1's poses, so that the motion (decided on pose) is
+  // never in doubt and the test is about the primitive.
+  for (PrimitiveTable& other : tables.motions[0].primitives) {
+    for (float& v : other.reference) v += 2000.0f;
+  }
+  ASSERT_EQ(validate_tables(tables), "");
+  RecogniserParams p;
+  p.kind = RecogniserKind::kSmoothed;
+  auto recogniser = make_recogniser(tables, p);
+  for (std::size_t primitive = 0; primitive < 2; ++primitive) {
+    for (std::size_t j = 0; j < 20; ++j) {
+      const Recognition r = recogniser->step(test::reference_frame(tables, 0, primitive, j));
+      ASSERT_TRUE(r.valid);
+      EXPECT_EQ(r.primitive.motion, 0u) << "motion 0, primitive " << primitive << ", frame " << j;
+    }
+  }
+  for (std::size_t j = 0; j < 20; ++j) recogniser->step(test::reference_frame(tables, 1, 0, j));
+  std::size_t shown_back = 0;
+  for (std::size_t j = 0; j < 20; ++j) {
+    const Recognition r = recogniser->step(test::reference_frame(tables, 1, 0, 19 - j));
+    ASSERT_TRUE(r.valid);
+    EXPECT_EQ(r.primitive.motion, 1u) << "frame " << j << " of the way back";
+    shown_back += r.primitive.primitive == 1 ? 1 : 0;
+  }
+  EXPECT_GE(shown_back, 15u);
+}
+
 }  // namespace
 }  // namespace kata
