@@ -1,5 +1,7 @@
 #include "engine/runtime/reference_distances.hpp"
 
+#include "engine/core/build_info.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -111,8 +113,10 @@ inline void rms_distances(const std::int16_t* reference, const float* weights,
 
 // The portable variant. On x86-64 with GCC it is also compiled for AVX2 + FMA, and the
 // loader picks the variant the CPU runs (ifunc), without raising the whole build's
-// instruction set. Elsewhere (aarch64: NEON) one version.
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+// instruction set. Elsewhere (aarch64: NEON) one version, and in a sanitizer build:
+// there the loader would run the ifunc resolver, instrumented, before the sanitizer's
+// runtime is set up (ThreadSanitizer crashes at start-up).
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !KATA_SANITIZED_BUILD
 #define KATA_DISTANCE_CLONES __attribute__((target_clones("arch=x86-64-v3", "default")))
 #else
 #define KATA_DISTANCE_CLONES
