@@ -168,11 +168,14 @@ void run_unprivileged_setup_and_exit() {
   all.merge(thread.report());
   const bool memory_said = contains(all, "mlockall") || contains(all, "sanitizer");
   const bool fifo_said = contains(all, "kata-control: SCHED_FIFO priority 70");
-  // A sanitizer's malloc ignores mallopt, so there the heap tuning is a third shortfall.
-  const bool malloc_said = !kSanitizedBuild || contains(all, "mallopt");
-  const std::size_t expected = kSanitizedBuild ? 3 : 2;
+  // AddressSanitizer's malloc refuses mallopt (ThreadSanitizer's takes it), so in a
+  // sanitizer build the heap tuning may be a third shortfall; in a normal build never.
+  const bool malloc_refused = contains(all, "mallopt");
+  const std::size_t expected = 2 + (malloc_refused ? 1 : 0);
   std::fprintf(stderr, "%s\n", all.summary().c_str());  // shown when the test fails
-  std::_Exit(ran && memory_said && fifo_said && malloc_said && all.shortfalls.size() == expected ? 0 : 1);
+  std::_Exit(ran && memory_said && fifo_said && (kSanitizedBuild || !malloc_refused) && all.shortfalls.size() == expected
+                 ? 0
+                 : 1);
 }
 
 TEST(RealtimeSetupDeathTest, WithoutPrivilegesSaysSoAndCarriesOn) {
