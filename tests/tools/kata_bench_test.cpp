@@ -18,6 +18,7 @@
 #include <nlohmann/json.hpp>
 
 #include "tests/support/mocap_data.hpp"
+#include "tests/tools/allocation_report.hpp"
 #include "tests/tools/kata_command.hpp"
 
 namespace kata {
@@ -62,16 +63,6 @@ void expect_distribution(const nlohmann::json& d, const std::string& what) {
   EXPECT_LE(d["overflow"].get<long long>(), d["count"].get<long long>());
 }
 
-// The engine's rule: nothing allocated once the loop runs; a sanitizer build cannot
-// count (the sanitizer owns malloc) and says null, as kata eval does.
-void expect_no_allocations(const nlohmann::json& allocations) {
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
-  EXPECT_TRUE(allocations.is_null()) << allocations;
-#else
-  EXPECT_EQ(allocations, 0) << "the loop allocated after start";
-#endif
-}
-
 // The kick tables (HDM05: actor bd, user bk), trained once per test binary, as
 // kata_run_tests trains them; the replayed input is CMU 135_04 (another subject's front
 // kicks, 11 s of real AMC).
@@ -84,14 +75,7 @@ class KataBench : public test::RealData {
     if (!tables_path_.empty()) return;
     const std::string dir = temp_dir();
     const std::string kick = path("asfamc/hdm05_kickLFront");
-    {
-      std::ofstream plan(dir + "/kick.toml");
-      plan << "rate_hz = 30\nalign = \"dtw\"\n[[motion]]\nname = \"front_kick\"\n"
-           << "actor = { file = \"" << kick << "/HDM_bd_kickLFront1Reps_001_120.amc\", skeleton = \"" << kick
-           << "/HDM_bd.asf\" }\n"
-           << "users = [ { file = \"" << kick << "/HDM_bk_kickLFront1Reps_007_120.amc\", skeleton = \"" << kick
-           << "/HDM_bk.asf\" } ]\n";
-    }
+    test::write_kick_plan(dir, kick);
     const CommandResult run = kata("train " + dir + "/kick.toml -o " + dir + "/kick.tables");
     ASSERT_EQ(run.exit_code, 0) << run.out;
     tables_path_ = dir + "/kick.tables";
@@ -143,7 +127,7 @@ TEST_F(KataBench, ThreeSecondsAt30HzReportEveryFieldConsistently) {
   EXPECT_EQ(j["packets"]["bad"], 0) << "every packet decoded, CRC included";
   EXPECT_EQ(j["packets"]["gaps"], 0);
   EXPECT_EQ(j["packets"]["out_of_order"], 0);
-  expect_no_allocations(j["allocations_after_start"]);
+  test::expect_no_allocations(j["allocations_after_start"]);
 
   std::ifstream in(plot);
   ASSERT_TRUE(in.good()) << "no plot at " << plot;
@@ -175,7 +159,7 @@ TEST_F(KataBench, RateMaxRunsBackToBackAndStatesTheSustainedFrameRate) {
   EXPECT_EQ(j["packets"]["bad"], 0);
   EXPECT_EQ(j["packets"]["sent"].get<long long>() + j["drops"]["total"].get<long long>(), frames);
   EXPECT_LE(j["packets"]["received"].get<long long>(), j["packets"]["sent"].get<long long>());
-  expect_no_allocations(j["allocations_after_start"]);
+  test::expect_no_allocations(j["allocations_after_start"]);
 
   const CommandResult text = kata(bench("--rate max --duration 0.5"));
   ASSERT_EQ(text.exit_code, 0) << text.out;

@@ -15,22 +15,12 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "engine/core/build_info.hpp"
 #include "tests/support/mocap_data.hpp"
+#include "tests/tools/allocation_report.hpp"
 #include "tests/tools/kata_command.hpp"
 
 namespace kata {
 namespace {
-
-// kata eval counts the frame step's allocations with a malloc replacement that a
-// sanitizer build cannot use (the sanitizer owns malloc): there it reports null.
-void expect_no_allocations(const nlohmann::json& allocations) {
-#if KATA_SANITIZED_BUILD
-  EXPECT_TRUE(allocations.is_null()) << allocations;
-#else
-  EXPECT_EQ(allocations, 0) << "the frame step allocated";
-#endif
-}
 
 using test::CommandResult;
 using test::kata;
@@ -169,14 +159,7 @@ TEST_F(Cli, SegmentReportsSplitPointsAndPrimitivesAndDrawsThePlot) {
 TEST_F(Cli, TrainWritesTablesAndTheTableOneReport) {
   const std::string dir = temp_dir();
   const std::string kick = path("asfamc/hdm05_kickLFront");
-  {
-    std::ofstream plan(dir + "/kick.toml");
-    plan << "rate_hz = 30\nalign = \"dtw\"\n[[motion]]\nname = \"front_kick\"\n"
-         << "actor = { file = \"" << kick << "/HDM_bd_kickLFront1Reps_001_120.amc\", skeleton = \"" << kick
-         << "/HDM_bd.asf\" }\n"
-         << "users = [ { file = \"" << kick << "/HDM_bk_kickLFront1Reps_007_120.amc\", skeleton = \"" << kick
-         << "/HDM_bk.asf\" } ]\n";
-  }
+  test::write_kick_plan(dir, kick);
   const CommandResult run = kata("train " + dir + "/kick.toml -o " + dir + "/kick.tables --report " + dir + "/kick.json");
   ASSERT_EQ(run.exit_code, 0) << run.out;
   EXPECT_TRUE(std::filesystem::exists(dir + "/kick.tables"));
@@ -451,7 +434,7 @@ TEST(CliEval, ReportsEveryFigureAsJsonAndWritesTheCsv) {
   EXPECT_GT(t["p50"].get<double>(), 0.0);
   EXPECT_LE(t["p50"].get<double>(), t["p99"].get<double>());
   EXPECT_LE(t["p99"].get<double>(), t["max"].get<double>());
-  expect_no_allocations(j["allocations"]);
+  test::expect_no_allocations(j["allocations"]);
   for (const char* rule : {"pq", "nearest", "predicted"}) {
     const auto& c = j["continuity"][rule];
     ASSERT_TRUE(c.is_object()) << rule;
@@ -553,7 +536,7 @@ TEST_F(Cli, EvalPlaysARealSequenceOfTwoMotionsAndScoresTheSwitches) {
   }
   EXPECT_EQ(j["frames"].get<std::size_t>(), frames);
   EXPECT_EQ(j["plays"][1]["motion"], "throw");
-  expect_no_allocations(j["allocations"]);
+  test::expect_no_allocations(j["allocations"]);
   for (const char* recogniser : {"instant", "one_pass_dp", "smoothed"}) {
     const auto& r = j["recognition"][recogniser];
     EXPECT_EQ(r["switches"], 2) << recogniser;

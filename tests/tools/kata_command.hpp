@@ -5,6 +5,8 @@
 
 #include <array>
 #include <cstdio>
+#include <cstdlib>
+#include <fstream>
 #include <string>
 
 namespace kata::test {
@@ -27,6 +29,30 @@ inline CommandResult kata(const std::string& arguments) {
   const int status = ::pclose(pipe);
   run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   return run;
+}
+
+// Writes dir/kick.toml, the training plan the CLI tests share: HDM05 front kick, actor
+// bd's take 001, user bk's take 007, from the folder `kick` (the real data's
+// asfamc/hdm05_kickLFront). Returns the plan's path.
+inline std::string write_kick_plan(const std::string& dir, const std::string& kick) {
+  const std::string plan_path = dir + "/kick.toml";
+  std::ofstream plan(plan_path);
+  plan << "rate_hz = 30\nalign = \"dtw\"\n[[motion]]\nname = \"front_kick\"\n"
+       << "actor = { file = \"" << kick << "/HDM_bd_kickLFront1Reps_001_120.amc\", skeleton = \"" << kick
+       << "/HDM_bd.asf\" }\n"
+       << "users = [ { file = \"" << kick << "/HDM_bk_kickLFront1Reps_007_120.amc\", skeleton = \"" << kick
+       << "/HDM_bk.asf\" } ]\n";
+  return plan_path;
+}
+
+// A figure of kata run's final stats line ("final stats: ... <name> <value> ..."), or
+// -1 when the line or the name is missing.
+inline long long final_stats_figure(const std::string& out, const std::string& name) {
+  const auto line = out.find("final stats:");
+  if (line == std::string::npos) return -1;
+  const auto at = out.find(name + " ", line);
+  if (at == std::string::npos) return -1;
+  return std::atoll(out.c_str() + at + name.size() + 1);
 }
 
 }  // namespace kata::test

@@ -55,15 +55,6 @@ std::string temp_dir() {
   return dir.string();
 }
 
-// A figure of the final stats line ("final stats: ... <name> <value> ...").
-long long final_figure(const std::string& out, const std::string& name) {
-  const auto line = out.find("final stats:");
-  if (line == std::string::npos) return -1;
-  const auto at = out.find(name + " ", line);
-  if (at == std::string::npos) return -1;
-  return std::atoll(out.c_str() + at + name.size() + 1);
-}
-
 // The kick tables (HDM05: actor bd, user bk), trained once per test binary.
 class KataRun : public test::RealData {
  protected:
@@ -74,14 +65,7 @@ class KataRun : public test::RealData {
     if (!tables_path_.empty()) return;
     const std::string dir = temp_dir();
     const std::string kick = path("asfamc/hdm05_kickLFront");
-    {
-      std::ofstream plan(dir + "/kick.toml");
-      plan << "rate_hz = 30\nalign = \"dtw\"\n[[motion]]\nname = \"front_kick\"\n"
-           << "actor = { file = \"" << kick << "/HDM_bd_kickLFront1Reps_001_120.amc\", skeleton = \"" << kick
-           << "/HDM_bd.asf\" }\n"
-           << "users = [ { file = \"" << kick << "/HDM_bk_kickLFront1Reps_007_120.amc\", skeleton = \"" << kick
-           << "/HDM_bk.asf\" } ]\n";
-    }
+    test::write_kick_plan(dir, kick);
     const CommandResult run = kata("train " + dir + "/kick.toml -o " + dir + "/kick.tables");
     ASSERT_EQ(run.exit_code, 0) << run.out;
     tables_path_ = dir + "/kick.tables";
@@ -182,8 +166,8 @@ TEST_F(KataRun, ReplayOfARealRecordingToUdpGives3000PacketsWithoutGapsAndEvalsAc
   const std::vector<PosePacket> packets = receiver.finish();
   EXPECT_EQ(receiver.counters().rejected_total(), 0u);  // every datagram decoded, CRC right
   EXPECT_EQ(receiver.counters().missing, 0u);
-  EXPECT_EQ(final_figure(run.out, "packets out"), static_cast<long long>(kPackets)) << run.out;
-  EXPECT_EQ(final_figure(run.out, "packet queue"), 0) << run.out;
+  EXPECT_EQ(test::final_stats_figure(run.out, "packets out"), static_cast<long long>(kPackets)) << run.out;
+  EXPECT_EQ(test::final_stats_figure(run.out, "packet queue"), 0) << run.out;
   EXPECT_NE(run.out.find("real-time:"), std::string::npos) << run.out;  // what RT was granted, said once
   check_packets(packets);
   std::printf("%s", run.out.c_str());  // the stats lines and latencies, for the log
@@ -261,7 +245,7 @@ TEST_F(KataRun, TheSameOverSerialThroughAPtyPair) {
   EXPECT_EQ(receiver.counters().framing_errors, 0u);
   EXPECT_EQ(receiver.counters().rejected_total(), 0u);
   EXPECT_EQ(receiver.counters().missing, 0u);
-  EXPECT_EQ(final_figure(run.out, "packets out"), static_cast<long long>(kPackets)) << run.out;
+  EXPECT_EQ(test::final_stats_figure(run.out, "packets out"), static_cast<long long>(kPackets)) << run.out;
   check_packets(packets);
 }
 
@@ -323,7 +307,7 @@ TEST_F(KataRun, MalformedDatagramsOnAUdpSourceAreCountedWhileTheLoopKeepsItsRate
   ::close(sender);
   ASSERT_EQ(run.exit_code, 0) << run.out;
   const std::vector<PosePacket> packets = receiver.finish();
-  const long long bad_counted = final_figure(run.out, "bad input");
+  const long long bad_counted = test::final_stats_figure(run.out, "bad input");
   // Everything after the first 30 good frames was garbage-interleaved; the run ended
   // after 100 stepped frames, so the bad datagrams it saw are those up to then.
   EXPECT_GE(bad_counted, 60) << run.out;
@@ -337,7 +321,7 @@ TEST_F(KataRun, MalformedDatagramsOnAUdpSourceAreCountedWhileTheLoopKeepsItsRate
   for (std::size_t i = 0; i < packets.size(); ++i) ASSERT_EQ(packets[i].sequence, i);
   const double span_s = static_cast<double>(packets.back().send_time_ns - packets.front().send_time_ns) * 1e-9;
   const double periods = span_s * 30.0;
-  const long long overruns = final_figure(run.out, "overruns");
+  const long long overruns = test::final_stats_figure(run.out, "overruns");
   EXPECT_NEAR(periods, static_cast<double>(packets.size() - 1 + static_cast<std::size_t>(overruns)), 2.0 + 0.02 * periods)
       << run.out;
   std::printf("%zu packets over %.2f periods of 30 Hz, %lld counted overruns\n", packets.size(), periods, overruns);
@@ -398,7 +382,7 @@ TEST_F(KataRun, WithoutRealTimePermissionItSaysSoOnceAndRuns) {
   ASSERT_NE(first, std::string::npos) << run.out;
   EXPECT_EQ(run.out.find("real-time:", first + 1), std::string::npos) << "said more than once:\n" << run.out;
   EXPECT_NE(run.out.find("SCHED_FIFO"), std::string::npos) << run.out;
-  EXPECT_EQ(final_figure(run.out, "packets out"), 150) << run.out;
+  EXPECT_EQ(test::final_stats_figure(run.out, "packets out"), 150) << run.out;
   EXPECT_EQ(receiver.finish().size(), 150u);
 }
 
@@ -444,7 +428,7 @@ TEST_F(KataRun, SigintStopsCleanlyAndPrintsTheFinalStats) {
   const std::string out = read_all();
   EXPECT_NE(out.find("final stats:"), std::string::npos) << out;
   EXPECT_NE(out.find("stopped by signal 2"), std::string::npos) << out;
-  EXPECT_GT(final_figure(out, "packets out"), 20) << out;  // ~1 s at 30 Hz
+  EXPECT_GT(test::final_stats_figure(out, "packets out"), 20) << out;  // ~1 s at 30 Hz
   EXPECT_GT(receiver.finish().size(), 20u);
 }
 

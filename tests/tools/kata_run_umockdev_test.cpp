@@ -42,15 +42,6 @@ constexpr unsigned kLedLine = 4;
 constexpr unsigned kLatencyLine = 5;
 constexpr std::size_t kFrames = 300;  // 3 s at 100 Hz
 
-// A figure of the final stats line ("final stats: ... <name> <value> ...").
-long long final_figure(const std::string& out, const std::string& name) {
-  const auto line = out.find("final stats:");
-  if (line == std::string::npos) return -1;
-  const auto at = out.find(name + " ", line);
-  if (at == std::string::npos) return -1;
-  return std::atoll(out.c_str() + at + name.size() + 1);
-}
-
 // A temporary directory of the test's own, removed at the end.
 class TempDir {
  public:
@@ -156,7 +147,7 @@ TEST_F(KataRunGpio, TogglesTheLatencyPinOncePerPacketSentAndLightsTheLedWhileRun
   EXPECT_EQ(chip.unknown_requests(), 0u);
 
   // One toggle per packet the sink took whole: kFrames packets, all received here.
-  EXPECT_EQ(final_figure(run.out, "packets out"), static_cast<long long>(kFrames)) << run.out;
+  EXPECT_EQ(test::final_stats_figure(run.out, "packets out"), static_cast<long long>(kFrames)) << run.out;
   EXPECT_EQ(packets.size(), kFrames);
   EXPECT_EQ(receiver.counters().rejected_total(), 0u);
   EXPECT_EQ(chip.writes(kLatencyLine), kFrames);
@@ -235,12 +226,12 @@ TEST_F(KataRunReactor, EveryFrameTheDeviceStreamsIsSteppedOnceAndSentAsTheOfflin
   std::printf("%s", run.out.c_str());
   std::printf("device packets sent %zu, pose packets received %zu\n", sent, packets.size());
 
-  EXPECT_EQ(final_figure(run.out, "stepped"), static_cast<long long>(kSteps)) << run.out;
-  EXPECT_EQ(final_figure(run.out, "superseded"), 0) << run.out;
-  EXPECT_EQ(final_figure(run.out, "bad input"), 0) << run.out;
-  EXPECT_EQ(final_figure(run.out, "disconnects"), 0) << run.out;
+  EXPECT_EQ(test::final_stats_figure(run.out, "stepped"), static_cast<long long>(kSteps)) << run.out;
+  EXPECT_EQ(test::final_stats_figure(run.out, "superseded"), 0) << run.out;
+  EXPECT_EQ(test::final_stats_figure(run.out, "bad input"), 0) << run.out;
+  EXPECT_EQ(test::final_stats_figure(run.out, "disconnects"), 0) << run.out;
   EXPECT_EQ(receiver.counters().rejected_total(), 0u);
-  EXPECT_EQ(static_cast<long long>(packets.size()), final_figure(run.out, "packets out")) << run.out;
+  EXPECT_EQ(static_cast<long long>(packets.size()), test::final_stats_figure(run.out, "packets out")) << run.out;
   ASSERT_GE(sent, kSteps);
 
   // The packets carrying a new frame, in order, against the same frame step here over
