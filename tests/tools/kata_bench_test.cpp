@@ -27,11 +27,7 @@ namespace {
 using test::CommandResult;
 using test::kata;
 
-std::string temp_dir() {
-  const auto dir = std::filesystem::temp_directory_path() / ("kata-bench-" + std::to_string(::getpid()));
-  std::filesystem::create_directories(dir);
-  return dir.string();
-}
+std::string temp_dir() { return test::process_temp_dir("kata-bench"); }
 
 // The report: kata bench prints its JSON last on stdout; its stderr lines (the
 // real-time report, what it runs) carry no brace.
@@ -75,8 +71,7 @@ class KataBench : public test::RealData {
     if (!tables_path_.empty()) return;
     const std::string dir = temp_dir();
     const std::string kick = path("asfamc/hdm05_kickLFront");
-    test::write_kick_plan(dir, kick);
-    const CommandResult run = kata("train " + dir + "/kick.toml -o " + dir + "/kick.tables");
+    const CommandResult run = test::train_kick_tables(dir, kick);
     ASSERT_EQ(run.exit_code, 0) << run.out;
     tables_path_ = dir + "/kick.tables";
   }

@@ -25,11 +25,7 @@ namespace {
 using test::CommandResult;
 using test::kata;
 
-std::string temp_dir() {
-  const auto dir = std::filesystem::temp_directory_path() / ("kata-cli-" + std::to_string(::getpid()));
-  std::filesystem::create_directories(dir);
-  return dir.string();
-}
+std::string temp_dir() { return test::process_temp_dir("kata-cli"); }
 
 class Cli : public test::RealData {
  protected:

@@ -2,10 +2,12 @@
 // Runs the kata binary under test (through the cross build's emulator when there is
 // one), for the CLI test binaries, which define KATA_EXECUTABLE and KATA_EMULATOR.
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <array>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <string>
 
@@ -43,6 +45,19 @@ inline std::string write_kick_plan(const std::string& dir, const std::string& ki
        << "users = [ { file = \"" << kick << "/HDM_bk_kickLFront1Reps_007_120.amc\", skeleton = \"" << kick
        << "/HDM_bk.asf\" } ]\n";
   return plan_path;
+}
+
+// A scratch folder of this test process: <tmp>/<prefix>-<pid>, created if missing.
+inline std::string process_temp_dir(const std::string& prefix) {
+  const auto dir = std::filesystem::temp_directory_path() / (prefix + "-" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  return dir.string();
+}
+
+// Runs `kata train` on write_kick_plan's plan into dir/kick.tables (the tables the
+// run and bench tests replay against); the caller checks the result.
+inline CommandResult train_kick_tables(const std::string& dir, const std::string& kick) {
+  return kata("train " + write_kick_plan(dir, kick) + " -o " + dir + "/kick.tables");
 }
 
 // A figure of kata run's final stats line ("final stats: ... <name> <value> ..."), or

@@ -39,7 +39,7 @@
 #include "engine/tables/tables.hpp"
 #include "tests/support/mocap_data.hpp"
 #include "tests/tools/kata_command.hpp"
-#include "tests/tools/udp_pose_receiver.hpp"
+#include "tests/tools/pose_receivers.hpp"
 
 namespace kata {
 namespace {
@@ -49,11 +49,7 @@ constexpr std::size_t kPackets = 3000;
 using test::CommandResult;
 using test::kata;
 
-std::string temp_dir() {
-  const auto dir = std::filesystem::temp_directory_path() / ("kata-run-" + std::to_string(::getpid()));
-  std::filesystem::create_directories(dir);
-  return dir.string();
-}
+std::string temp_dir() { return test::process_temp_dir("kata-run"); }
 
 // The kick tables (HDM05: actor bd, user bk), trained once per test binary.
 class KataRun : public test::RealData {
@@ -65,8 +61,7 @@ class KataRun : public test::RealData {
     if (!tables_path_.empty()) return;
     const std::string dir = temp_dir();
     const std::string kick = path("asfamc/hdm05_kickLFront");
-    test::write_kick_plan(dir, kick);
-    const CommandResult run = kata("train " + dir + "/kick.toml -o " + dir + "/kick.tables");
+    const CommandResult run = test::train_kick_tables(dir, kick);
     ASSERT_EQ(run.exit_code, 0) << run.out;
     tables_path_ = dir + "/kick.tables";
   }
@@ -173,69 +168,7 @@ TEST_F(KataRun, ReplayOfARealRecordingToUdpGives3000PacketsWithoutGapsAndEvalsAc
   std::printf("%s", run.out.c_str());  // the stats lines and latencies, for the log
 }
 
-// A pty pair: kata writes to the slave (raw termios); the test reads the master (raw).
-class PtyReceiver {
- public:
-  PtyReceiver() {
-    master_ = ::posix_openpt(O_RDWR | O_NOCTTY | O_CLOEXEC);
-    ::grantpt(master_);
-    ::unlockpt(master_);
-    slave_path_ = ::ptsname(master_);
-    termios t{};
-    ::tcgetattr(master_, &t);
-    ::cfmakeraw(&t);
-    ::tcsetattr(master_, TCSANOW, &t);
-    // Holding the slave open keeps the master from reading EIO (hang-up) before kata
-    // opens it and after it closes it; raw here too.
-    slave_ = ::open(slave_path_.c_str(), O_RDWR | O_NOCTTY | O_CLOEXEC);
-    ::tcgetattr(slave_, &t);
-    ::cfmakeraw(&t);
-    ::tcsetattr(slave_, TCSANOW, &t);
-    thread_ = std::thread([this] { receive(); });
-  }
-  ~PtyReceiver() {
-    stop();
-    ::close(slave_);
-    ::close(master_);
-  }
-  const std::string& slave_path() const { return slave_path_; }
-  std::vector<PosePacket> finish() {
-    stop();
-    return packets_;
-  }
-  const PoseStreamCounters& counters() const { return decoder_.counters(); }
-
- private:
-  void stop() {
-    if (!thread_.joinable()) return;
-    done_.store(true);
-    thread_.join();
-  }
-  void receive() {
-    std::array<std::uint8_t, 4096> buffer{};
-    int idle_ms = 0;
-    while (!done_.load() || idle_ms < 500) {
-      pollfd p{master_, POLLIN, 0};
-      if (::poll(&p, 1, 50) <= 0 || (p.revents & POLLIN) == 0) {
-        idle_ms += 50;
-        continue;
-      }
-      idle_ms = 0;
-      const ssize_t n = ::read(master_, buffer.data(), buffer.size());
-      if (n <= 0) continue;
-      decoder_.feed_stream(std::span<const std::uint8_t>(buffer.data(), static_cast<std::size_t>(n)),
-                           [this](const PosePacket& packet) { packets_.push_back(packet); });
-    }
-  }
-
-  int master_ = -1;
-  int slave_ = -1;
-  std::string slave_path_;
-  std::atomic<bool> done_{false};
-  PoseStreamDecoder decoder_;
-  std::vector<PosePacket> packets_;
-  std::thread thread_;
-};
+using PtyReceiver = test::PtyPoseReceiver;
 
 TEST_F(KataRun, TheSameOverSerialThroughAPtyPair) {
   PtyReceiver receiver;

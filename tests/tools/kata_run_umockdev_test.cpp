@@ -32,7 +32,7 @@
 #include "tests/hal/reactor/usb_device_model.hpp"
 #include "tests/engine/runtime/step_tables.hpp"
 #include "tests/tools/kata_command.hpp"
-#include "tests/tools/udp_pose_receiver.hpp"
+#include "tests/tools/pose_receivers.hpp"
 
 namespace kata {
 namespace {
