@@ -16,13 +16,6 @@
 #include "engine/protocol/pose_packet.hpp"
 
 namespace kata::cli {
-namespace {
-
-void bump(std::atomic<std::uint64_t>& counter, std::uint64_t by = 1) noexcept {
-  counter.store(counter.load(std::memory_order_relaxed) + by, std::memory_order_relaxed);
-}
-
-}  // namespace
 
 LoopbackReceiver::LoopbackReceiver() {
   fd_ = ::socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
@@ -63,18 +56,8 @@ void LoopbackReceiver::stop() {
 
 void LoopbackReceiver::take(const std::uint8_t* data, std::size_t size) noexcept {
   PosePacket packet;
-  if (decode_pose_packet(std::span<const std::uint8_t>(data, size), packet) != PoseDecodeError::kNone) {
-    bump(bad_);
-    return;
-  }
-  bump(packets_);
-  if (seen_any_ && packet.sequence < expected_sequence_) {
-    bump(out_of_order_);
-    return;
-  }
-  // The first packet counts from 0: the engine numbers its packets from 0.
-  if (packet.sequence > expected_sequence_) bump(gaps_, packet.sequence - expected_sequence_);
-  expected_sequence_ = packet.sequence + 1;
+  if (decoder_.decode_datagram(std::span<const std::uint8_t>(data, size), packet) != PoseDecodeError::kNone) return;
+  if (!seen_any_) first_sequence_ = packet.sequence;
   seen_any_ = true;
 }
 
@@ -101,11 +84,12 @@ void LoopbackReceiver::run() noexcept {
 }
 
 ReceiverCounts LoopbackReceiver::counts() const noexcept {
+  const PoseStreamCounters& decoded = decoder_.counters();
   ReceiverCounts c;
-  c.packets = packets_.load(std::memory_order_relaxed);
-  c.bad = bad_.load(std::memory_order_relaxed);
-  c.gaps = gaps_.load(std::memory_order_relaxed);
-  c.out_of_order = out_of_order_.load(std::memory_order_relaxed);
+  c.packets = decoded.packets;
+  c.bad = decoded.rejected_total();
+  c.gaps = decoded.missing + first_sequence_;
+  c.out_of_order = decoded.out_of_order;
   return c;
 }
 

@@ -1,20 +1,23 @@
 #pragma once
 // The far end of `kata bench`'s UDP sink: a socket on 127.0.0.1 (a port the system
-// picks) and a thread that decodes every datagram as a pose packet (CRC checked by the
-// decoder) and counts packets, bad datagrams and gaps in the sequence numbers.
+// picks) and a thread that decodes every datagram with the project's pose-stream
+// decoder (CRC checked, sequence gaps and reordering counted, as a display counts them).
 //
 // Its thread runs on the normal scheduler and never allocates once started (a fixed
-// receive buffer, relaxed atomic counters), so the bench's allocation count covers it.
+// receive buffer, the decoder's fixed counters), so the bench's allocation count covers it.
 #include <atomic>
 #include <cstdint>
 #include <thread>
+
+#include "engine/protocol/pose_stream.hpp"
 
 namespace kata::cli {
 
 struct ReceiverCounts {
   std::uint64_t packets = 0;       // datagrams that decoded as pose packets
   std::uint64_t bad = 0;           // datagrams that did not (size, magic, CRC, ...)
-  std::uint64_t gaps = 0;          // sequence numbers skipped (packets lost on the way)
+  std::uint64_t gaps = 0;          // sequence numbers skipped (packets lost on the way),
+                                   // counted from 0 (the engine numbers its packets from 0)
   std::uint64_t out_of_order = 0;  // packets whose sequence was below the one expected
 };
 
@@ -30,6 +33,7 @@ class LoopbackReceiver {
   void start();  // the receiving thread
   // Reads what is still queued on the socket, then ends the thread.
   void stop();
+  // After stop() (the decoder's counters belong to the receiving thread until then).
   ReceiverCounts counts() const noexcept;
 
  private:
@@ -40,9 +44,10 @@ class LoopbackReceiver {
   std::uint16_t port_ = 0;
   std::thread thread_;
   std::atomic<bool> stop_{false};
-  std::uint32_t expected_sequence_ = 0;  // receiving thread only
+  // Receiving thread only until stop().
+  PoseStreamDecoder decoder_;
   bool seen_any_ = false;
-  std::atomic<std::uint64_t> packets_{0}, bad_{0}, gaps_{0}, out_of_order_{0};
+  std::uint32_t first_sequence_ = 0;  // packets before it were lost too
 };
 
 }  // namespace kata::cli
