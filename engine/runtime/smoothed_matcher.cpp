@@ -68,8 +68,11 @@ SmoothedMatcher::SmoothedMatcher(const Tables& tables, float memory, float switc
     velocity_scale_ = static_cast<double>(velocity_horizon_s) * tables.rate_hz / static_cast<double>(baseline_frames_);
     const Tables velocities = velocity_patterns(tables, baseline_frames_, velocity_scale_);
     std::size_t largest_motion_frames = 0, largest_motion_primitives = 0;
+    // One motion's tables each: everything but the motions copied once, not per motion.
+    Tables shell = velocities;
+    shell.motions.clear();
     for (std::size_t m = 0; m < velocities.motions.size(); ++m) {
-      Tables one = velocities;
+      Tables one = shell;
       one.motions = {velocities.motions[m]};
       velocity_distances_.emplace_back(one);
       largest_motion_frames = std::max(largest_motion_frames, velocity_distances_.back().total_frames());
