@@ -38,6 +38,7 @@ add_library(kata_engine
   loop/periodic_timer.cpp
   loop/bare_periodic_loop.cpp
   loop/control_loop.cpp
+  loop/period_processor.cpp
   loop/label_mapped_source.cpp
   protocol/crc32.cpp
   protocol/pose_packet.cpp
@@ -70,6 +71,7 @@ set(KATA_PUBLIC_HEADERS
   core/frame.hpp
   io/input_error.hpp
   loop/control_loop.hpp
+  loop/period_processor.hpp
   loop/latency_histogram.hpp
   loop/periodic_timer.hpp
   loop/spsc_queue.hpp
@@ -82,6 +84,7 @@ set(KATA_PUBLIC_HEADERS
   protocol/pose_packet.hpp
   protocol/pose_stream.hpp
   runtime/frame_step.hpp
+  runtime/move_event.hpp
   runtime/pose_output.hpp
   runtime/recogniser.hpp
   runtime/retriever.hpp

@@ -29,10 +29,10 @@ std::array<LatencyHistogram, kLoopLatencyCount> ControlLoop::make_histograms(std
           LatencyHistogram(bins)};
 }
 
-ControlLoop::ControlLoop(MocapSource& source, FrameStep& step, PoseSink& sink, Clock& clock, Gpio* gpio,
+ControlLoop::ControlLoop(MocapSource& source, PeriodProcessor& processor, PoseSink& sink, Clock& clock, Gpio* gpio,
                          const ControlLoopOptions& options)
     : source_(source),
-      step_(step),
+      processor_(processor),
       sink_(sink),
       clock_(clock),
       gpio_(gpio),
@@ -91,10 +91,10 @@ bool ControlLoop::serve_period() noexcept {
     finish_control();
     return false;
   }
+  PeriodInput input;
   if (gpio_ != nullptr) {
-    // A press of the start/mode button means a new user: forget the last one's history.
     const bool pressed = gpio_->button_pressed();
-    if (pressed && !button_was_pressed_) step_.reset();
+    input.button_pressed = pressed && !button_was_pressed_;
     button_was_pressed_ = pressed;
   }
 
@@ -119,22 +119,24 @@ bool ControlLoop::serve_period() noexcept {
   }
 
   Outgoing item;
-  PoseOutput pose;
+  PeriodResult result;
+  input.frame = fresh ? &current_ : nullptr;
+  input.now_ns = clock_.now_ns();
   if (fresh) {
     item.arrival_ns = current_.capture_time_ns;
-    item.dequeue_ns = clock_.now_ns();
-    pose = step_.step(current_);
+    item.dequeue_ns = input.now_ns;
+  }
+  processor_.process(input, result);
+  if (fresh) {
     item.step_end_ns = clock_.now_ns();
     bump(frames_stepped_);
-    last_pose_ = pose;
   } else {
-    // The display holds the last pose; bit 3 says it is not new.
-    pose = last_pose_;
-    pose.flags = static_cast<std::uint8_t>((pose.flags & ~kPoseSwitched) | kPoseNoInput);
     bump(no_input_periods_);
   }
-  item.packet = make_pose_packet(pose, next_sequence_++, 0);
+  item.packet = make_pose_packet(result.pose, next_sequence_++, 0);
   item.fresh = fresh;
+  item.has_event = result.has_event;
+  item.event = result.event;
   packets_.push_or_drop_newest(item);
   bump(periods_);
   if (gpio_ != nullptr) gpio_->set_status_led(true);

@@ -4,10 +4,11 @@
 // real-time settings are platform/'s, wired by tools/kata):
 //   acquisition   source.next_frame -> frame queue (drop-newest when full, counted)
 //   control       every period (absolute deadlines, missed ones skipped and counted):
-//                 the newest queued frame (older ones superseded, counted) ->
-//                 FrameStep::step -> pose packet -> packet queue. A packet goes out
-//                 every period; with no new frame it repeats the last pose flagged
-//                 kPoseNoInput (bit 3) and without kPoseSwitched.
+//                 the newest queued frame (older ones superseded, counted), or none ->
+//                 the period processor (engine/loop/period_processor.hpp; for one
+//                 user, StepProcessor: the frame step, holding the last pose flagged
+//                 kPoseNoInput when no frame came) -> pose packet, and a move event
+//                 when one completed -> packet queue. A pose goes out every period.
 //   output        packet queue -> send time stamped -> encode -> sink.send; the GPIO
 //                 latency pin toggles after every packet the sink took whole.
 //   housekeeping  a stats line every N seconds.
@@ -35,6 +36,7 @@
 
 #include "engine/core/frame.hpp"
 #include "engine/loop/latency_histogram.hpp"
+#include "engine/loop/period_processor.hpp"
 #include "engine/loop/periodic_timer.hpp"
 #include "engine/loop/spsc_queue.hpp"
 #include "engine/ports/clock.hpp"
@@ -42,7 +44,6 @@
 #include "engine/ports/mocap_source.hpp"
 #include "engine/ports/pose_sink.hpp"
 #include "engine/protocol/pose_packet.hpp"
-#include "engine/runtime/frame_step.hpp"
 
 namespace kata {
 
@@ -109,7 +110,7 @@ class ControlLoop {
   // All references must outlive the loop; gpio may be null. The step's tables define
   // the frame layout the source must deliver (checked by the caller at open).
   // Throws std::invalid_argument for options out of range (naming the option).
-  ControlLoop(MocapSource& source, FrameStep& step, PoseSink& sink, Clock& clock, Gpio* gpio,
+  ControlLoop(MocapSource& source, PeriodProcessor& processor, PoseSink& sink, Clock& clock, Gpio* gpio,
               const ControlLoopOptions& options);
   ControlLoop(const ControlLoop&) = delete;
   ControlLoop& operator=(const ControlLoop&) = delete;
@@ -163,6 +164,8 @@ class ControlLoop {
     std::int64_t arrival_ns = 0;
     std::int64_t dequeue_ns = 0;
     std::int64_t step_end_ns = 0;
+    bool has_event = false;  // a move event follows the pose packet
+    MoveEvent event;
   };
   LatencyHistogram& latency_mut(LoopLatency which) noexcept { return latencies_[static_cast<std::size_t>(which)]; }
   static std::array<LatencyHistogram, kLoopLatencyCount> make_histograms(std::size_t bins);
@@ -174,7 +177,7 @@ class ControlLoop {
   }
 
   MocapSource& source_;
-  FrameStep& step_;
+  PeriodProcessor& processor_;
   PoseSink& sink_;
   Clock& clock_;
   Gpio* gpio_;
@@ -190,7 +193,6 @@ class ControlLoop {
 
   // Control thread's own state.
   Frame current_{};
-  PoseOutput last_pose_{};
   std::uint32_t next_sequence_ = 0;
   bool button_was_pressed_ = false;
 

@@ -148,7 +148,8 @@ EngineRuntime::EngineRuntime(const EngineSpec& spec) : tables_(read_tables(spec.
   options.frame_queue_capacity =
       spec.queue_capacity != 0 ? spec.queue_capacity : (half_second > 8 ? half_second : 8);
   options.packet_queue_capacity = options.frame_queue_capacity;
-  loop_ = std::make_unique<ControlLoop>(*source_, *step_, *sink_, clock_, gpio_.get(), options);
+  processor_ = std::make_unique<StepProcessor>(*step_);
+  loop_ = std::make_unique<ControlLoop>(*source_, *processor_, *sink_, clock_, gpio_.get(), options);
 }
 
 EngineRuntime::~EngineRuntime() {

@@ -76,6 +76,7 @@ class EngineRuntime {
   std::unique_ptr<PoseSink> sink_;
   std::unique_ptr<Gpio> gpio_;
   std::unique_ptr<FrameStep> step_;
+  std::unique_ptr<StepProcessor> processor_;
   std::unique_ptr<ControlLoop> loop_;
   std::vector<RealtimeThread> threads_;
 };

@@ -76,7 +76,8 @@ TEST_F(LoopAllocations, NoneOverTenMinutesOfSimulatedFramesInEitherSourceMode) {
     SimulatedGpio gpio;
     ControlLoopOptions options;
     options.source_paced_by_loop = pulled;
-    ControlLoop loop(source, step, sink, clock, &gpio, options);
+    StepProcessor processor(step);
+    ControlLoop loop(source, processor, sink, clock, &gpio, options);
     char line[512];
     constexpr std::size_t kPeriods = 30 * 600;  // ten minutes at 30 Hz
 
@@ -118,7 +119,8 @@ TEST_F(LoopAllocations, NoneOnRealThreadsWithTheMonotonicClock) {
   options.rate_hz = 300.0;
   options.frame_queue_capacity = 150;
   options.packet_queue_capacity = 150;
-  ControlLoop loop(source, step, sink, clock, &gpio, options);
+  StepProcessor processor(step);
+  ControlLoop loop(source, processor, sink, clock, &gpio, options);
 
   std::vector<RealtimeThread> threads;
   threads.push_back(RealtimeThread::start(thread_spec(ThreadRole::kHousekeeping),

@@ -53,6 +53,7 @@ struct Rig {
   test::StepTablesShape shape;
   Tables tables = test::step_tables(shape);
   FrameStep step{tables, FrameStepParams{}};
+  StepProcessor processor{step};
   SimulatedClock clock{1'000'000'000};
   RecordingSink sink{4096, 64, &clock};
   SimulatedGpio gpio;
@@ -96,7 +97,7 @@ TEST(ControlLoop, NFramesInGiveNPacketsOutWithoutASequenceGapAndNoInputPeriodsFl
   const Recording rec = sweep_recording(rig.shape, 120);
   // Frames 30..34 never arrive: those five periods go out flagged "no new input".
   SimulatedSource source(rec, rig.clock, starting_at_first_deadline(rig.clock, {{30, 5, false}}));
-  ControlLoop loop(source, rig.step, rig.sink, rig.clock, &rig.gpio, ControlLoopOptions{});
+  ControlLoop loop(source, rig.processor, rig.sink, rig.clock, &rig.gpio, ControlLoopOptions{});
   run_to_end(loop);
 
   const LoopStats s = loop.stats();
@@ -150,7 +151,7 @@ TEST(ControlLoop, ALateWakeUpSkipsAndCountsTheMissedPeriodsInsteadOfBursting) {
   Rig rig;
   const Recording rec = sweep_recording(rig.shape, 60);
   SimulatedSource source(rec, rig.clock, starting_at_first_deadline(rig.clock));
-  ControlLoop loop(source, rig.step, rig.sink, rig.clock, &rig.gpio, ControlLoopOptions{});
+  ControlLoop loop(source, rig.processor, rig.sink, rig.clock, &rig.gpio, ControlLoopOptions{});
   for (int i = 0; i < 10; ++i) {
     loop.wait_period();
     while (loop.acquire_once(0) == SourceStatus::kFrame) {
@@ -180,7 +181,7 @@ TEST(ControlLoop, EachStageOfAFreshFrameIsTimedInItsHistogram) {
   Rig rig;
   const Recording rec = sweep_recording(rig.shape, 30);
   SimulatedSource source(rec, rig.clock, starting_at_first_deadline(rig.clock, {{10, 2, false}}));
-  ControlLoop loop(source, rig.step, rig.sink, rig.clock, &rig.gpio, ControlLoopOptions{});
+  ControlLoop loop(source, rig.processor, rig.sink, rig.clock, &rig.gpio, ControlLoopOptions{});
   for (;;) {
     rig.clock.oversleep_next(3'000);  // every wake-up 3 us late
     loop.wait_period();
@@ -220,7 +221,7 @@ TEST(ControlLoop, ControlRunsInWindowsAndUnpacedWithoutSleeping) {
   ControlLoopOptions options;
   options.source_paced_by_loop = true;
   options.packet_queue_capacity = 64;
-  ControlLoop loop(source, rig.step, rig.sink, rig.clock, &rig.gpio, options);
+  ControlLoop loop(source, rig.processor, rig.sink, rig.clock, &rig.gpio, options);
   // A window of ten periods: deadlines 1..10 periods from now are before its end.
   const std::int64_t start = rig.clock.now_ns();
   EXPECT_TRUE(loop.run_control_until(start + 10 * kPeriodNs + 1));
@@ -239,7 +240,7 @@ TEST(ControlLoop, ControlRunsInWindowsAndUnpacedWithoutSleeping) {
   // Unpaced: no sleep at all; a window ends when the clock reaches its end.
   ControlLoopOptions unpaced = options;
   unpaced.unpaced = true;
-  ControlLoop fast(source, rig.step, rig.sink, rig.clock, &rig.gpio, unpaced);
+  ControlLoop fast(source, rig.processor, rig.sink, rig.clock, &rig.gpio, unpaced);
   const std::uint64_t sleeps = rig.clock.sleeps();
   EXPECT_TRUE(fast.run_control_until(rig.clock.now_ns()));  // already at its end: nothing served
   EXPECT_EQ(fast.stats().periods, 0u);
@@ -272,7 +273,7 @@ TEST(ControlLoop, LinkFailuresAndAFullPacketQueueAreCounted) {
   SimulatedSource source(rec, rig.clock, starting_at_first_deadline(rig.clock));
   ControlLoopOptions options;
   options.packet_queue_capacity = 2;
-  ControlLoop loop(source, rig.step, rig.sink, rig.clock, &rig.gpio, options);
+  ControlLoop loop(source, rig.processor, rig.sink, rig.clock, &rig.gpio, options);
   rig.sink.fail_next(3);
   // Four periods with output stalled, then a fifth that queues before output resumes:
   // two packets queue, three are dropped.
@@ -305,14 +306,14 @@ TEST(ControlLoop, MaxFramesAndStopEndTheRun) {
   SimulatedSource source(rec, rig.clock, looping);
   ControlLoopOptions options;
   options.max_frames = 250;
-  ControlLoop loop(source, rig.step, rig.sink, rig.clock, nullptr, options);
+  ControlLoop loop(source, rig.processor, rig.sink, rig.clock, nullptr, options);
   run_to_end(loop);
   EXPECT_EQ(loop.stats().frames_stepped, 250u);
   EXPECT_EQ(rig.sink.size(), 250u);
 
   RecordingSink sink2(64, 64, &rig.clock);
   SimulatedSource source2(rec, rig.clock, starting_at_first_deadline(rig.clock));
-  ControlLoop stopped(source2, rig.step, sink2, rig.clock, nullptr, ControlLoopOptions{});
+  ControlLoop stopped(source2, rig.processor, sink2, rig.clock, nullptr, ControlLoopOptions{});
   stopped.request_stop();
   stopped.wait_period();
   EXPECT_FALSE(stopped.serve_period());
@@ -343,7 +344,8 @@ TEST(ControlLoop, OnRealThreadsTheCountersAddUpAndPacketsStayInOrder) {
   options.rate_hz = 500.0;
   options.frame_queue_capacity = 64;
   options.packet_queue_capacity = 64;
-  ControlLoop loop(source, step, sink, clock, &gpio, options);
+  StepProcessor processor(step);
+  ControlLoop loop(source, processor, sink, clock, &gpio, options);
   std::vector<RealtimeThread> threads;
   threads.push_back(RealtimeThread::start(thread_spec(ThreadRole::kOutput), [&loop] { loop.run_output(); }));
   threads.push_back(RealtimeThread::start(thread_spec(ThreadRole::kControl), [&loop] { loop.run_control(); }));
@@ -395,10 +397,10 @@ TEST(ControlLoop, RefusesOptionsOutOfRange) {
   SimulatedSource source(rec, rig.clock);
   ControlLoopOptions bad;
   bad.rate_hz = 0.0;
-  EXPECT_THROW(ControlLoop(source, rig.step, rig.sink, rig.clock, nullptr, bad), std::invalid_argument);
+  EXPECT_THROW(ControlLoop(source, rig.processor, rig.sink, rig.clock, nullptr, bad), std::invalid_argument);
   bad = ControlLoopOptions{};
   bad.frame_queue_capacity = 0;
-  EXPECT_THROW(ControlLoop(source, rig.step, rig.sink, rig.clock, nullptr, bad), std::invalid_argument);
+  EXPECT_THROW(ControlLoop(source, rig.processor, rig.sink, rig.clock, nullptr, bad), std::invalid_argument);
 }
 
 }  // namespace

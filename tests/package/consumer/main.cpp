@@ -187,7 +187,8 @@ int run(const std::string& path) {
   kata::ControlLoopOptions options;
   options.source_paced_by_loop = true;
   options.max_frames = frames.size();
-  kata::ControlLoop loop(source, loop_step, sink, clock, nullptr, options);
+  kata::StepProcessor processor(loop_step);
+  kata::ControlLoop loop(source, processor, sink, clock, nullptr, options);
   for (std::size_t period = 0; period < frames.size() + 4; ++period) {
     loop.wait_period();
     if (!loop.serve_period()) break;

@@ -1,0 +1,50 @@
+#pragma once
+// What the control loop does with each period: given the newest frame (or none) it
+// decides the pose to send and, sometimes, a move event. The control loop owns timing,
+// queues and the link; a processor owns the method's state. The engine's default is
+// StepProcessor (one frame step for one user); the kiosk (engine/kiosk) is another.
+//
+// What an implementation must keep: process() runs on the control thread once per
+// period and never allocates, throws, locks or blocks. One pose is sent every period.
+#include <cstdint>
+
+#include "engine/core/frame.hpp"
+#include "engine/runtime/frame_step.hpp"
+#include "engine/runtime/move_event.hpp"
+#include "engine/runtime/pose_output.hpp"
+
+namespace kata {
+
+struct PeriodInput {
+  const Frame* frame = nullptr;  // the newest frame since the last period; nullptr: none arrived
+  std::int64_t now_ns = 0;       // the loop clock when the period was served
+  bool button_pressed = false;   // the start/mode button went down since the last period
+};
+
+struct PeriodResult {
+  PoseOutput pose;         // sent this period
+  bool has_event = false;  // a move completed: `event` is sent after the pose packet
+  MoveEvent event;
+};
+
+class PeriodProcessor {
+ public:
+  virtual ~PeriodProcessor() = default;
+  // `out` arrives default-constructed. Control thread only; see above.
+  virtual void process(const PeriodInput& in, PeriodResult& out) noexcept = 0;
+};
+
+// One user in front of the system: each frame goes through the frame step; a period
+// without a frame repeats the last pose flagged kPoseNoInput (without kPoseSwitched),
+// so the display holds it; a button press means a new user (FrameStep::reset).
+class StepProcessor final : public PeriodProcessor {
+ public:
+  explicit StepProcessor(FrameStep& step) noexcept : step_(step) {}
+  void process(const PeriodInput& in, PeriodResult& out) noexcept override;
+
+ private:
+  FrameStep& step_;
+  PoseOutput last_pose_{};
+};
+
+}  // namespace kata
