@@ -43,3 +43,16 @@ endif()
 
 include(GNUInstallDirs)
 install(TARGETS kata RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT runtime)
+
+# The pictures of `kata display` and `kata render`: a canvas with antialiased strokes,
+# text through FreeType, PNG through libpng, stick figures of the marker groups.
+find_package(Freetype REQUIRED)
+find_package(PNG REQUIRED)
+add_library(kata_picture STATIC
+  picture/canvas.cpp
+  picture/text.cpp
+  picture/png.cpp
+  picture/stick_figure.cpp
+)
+target_include_directories(kata_picture PUBLIC $<BUILD_INTERFACE:${KATA_SOURCE_ROOT}>)
+target_link_libraries(kata_picture PUBLIC kata::engine PRIVATE Freetype::Freetype PNG::PNG kata_warnings)

@@ -58,3 +58,8 @@ target_compile_definitions(kata_bench_tests PRIVATE KATA_EXECUTABLE="$<TARGET_FI
                                                     KATA_EMULATOR="${_kata_emulator}")
 add_dependencies(kata_bench_tests kata)
 gtest_discover_tests(kata_bench_tests PROPERTIES LABELS "cli;realdata" DISCOVERY_TIMEOUT 60)
+
+# The picture module (tools/picture): canvas, text, PNG, stick figures.
+add_executable(kata_picture_tests picture/picture_test.cpp)
+target_link_libraries(kata_picture_tests PRIVATE kata_picture kata_test_support GTest::gtest_main kata_warnings)
+gtest_discover_tests(kata_picture_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)

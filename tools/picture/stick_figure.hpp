@@ -1,0 +1,80 @@
+#pragma once
+// Bodies as kata draws them: the centre of every marker group (the mean of its valid
+// markers, engine/method/marker_groups.hpp) joined by the segment tree of the standard
+// groups, the markers as small dots, the head as a disc. The actor's from the tables
+// (what `kata display` shows for a received motion and frame), a user's from a
+// recording (`kata render`'s top row). Drawn in an orthographic side view.
+#include <array>
+#include <cstddef>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "engine/core/recording.hpp"
+#include "engine/tables/tables.hpp"
+#include "tools/picture/canvas.hpp"
+
+namespace kata::picture {
+
+// One pose. Positions in mm, kata's axes (Z up); a NaN point is invalid (not drawn).
+struct StickBody {
+  std::vector<std::array<double, 3>> joints;                  // group centres
+  std::vector<std::pair<std::size_t, std::size_t>> bones;     // indices into joints
+  std::vector<std::array<double, 3>> markers;
+  std::ptrdiff_t head = -1;                                   // joint index of "head", or -1
+};
+
+// Which markers make which group, and the bones between groups.
+class StickModel {
+ public:
+  StickModel(std::vector<std::string> group_names, std::vector<std::vector<std::size_t>> group_markers,
+             std::size_t marker_count);
+  // The actor's groups as the tables name them.
+  static StickModel for_actor(const Tables& tables);
+  // A recording's groups, from the built-in grouping that fits its labels best
+  // (guess_group_set). Throws std::invalid_argument naming the layout when none fits.
+  static StickModel for_layout(const MarkerLayout& layout);
+
+  // xyz: marker_count x 3 floats (mm, NaN = invalid), as Tables' actor positions.
+  StickBody pose(const float* xyz) const;
+  StickBody pose(const Recording& recording, std::size_t frame) const;
+  std::size_t marker_count() const { return marker_count_; }
+
+ private:
+  std::vector<std::string> names_;
+  std::vector<std::vector<std::size_t>> members_;
+  std::vector<std::pair<std::size_t, std::size_t>> bones_;
+  std::ptrdiff_t head_ = -1;
+  std::size_t marker_count_;
+  StickBody from_points(const std::vector<std::array<double, 3>>& markers) const;
+};
+
+// The actor's pose at `frame` of motion `motion`. Throws std::out_of_range when either
+// index is beyond the tables (a display must reject such a packet, not draw it).
+StickBody actor_pose(const Tables& tables, const StickModel& model, std::size_t motion, std::size_t frame);
+
+// The side view: the camera looks horizontally; the picture's horizontal axis is the
+// ground direction at azimuth_deg from +X (towards +Y), its vertical axis is Z.
+// [h_min, h_max] x [v_min, v_max] (mm) is the part of that plane a panel shows.
+struct View {
+  double azimuth_deg = 0.0;
+  double h_min = -1000, h_max = 1000, v_min = 0, v_max = 2000;
+};
+
+// The azimuth whose horizontal axis has the largest spread of the bodies' joints (a
+// kick or a punch is seen from the side), and a view that holds every valid point of
+// every body with a 5 % margin. Bodies with no valid point are ignored; with none at
+// all the default View.
+double widest_azimuth_deg(const std::vector<StickBody>& bodies);
+View fit_view(const std::vector<StickBody>& bodies, double azimuth_deg);
+
+struct Panel {
+  int x = 0, y = 0, width = 0, height = 0;  // pixels
+};
+
+// Draws `body` into the panel: the view scaled uniformly to fit it, centred, with the
+// floor (Z = 0) as a grey line when it is in view, nothing outside the panel. Bone
+// width scales with the panel.
+void draw_body(Canvas& canvas, const StickBody& body, const View& view, const Panel& panel, Rgb colour);
+
+}  // namespace kata::picture
