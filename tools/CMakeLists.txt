@@ -27,8 +27,10 @@ add_executable(kata
   kata/cmd_run.cpp
   kata/loopback_receiver.cpp
   kata/cmd_bench.cpp
+  kata/step_options.cpp
+  kata/cmd_render.cpp
 )
-target_link_libraries(kata PRIVATE kata_eval kata::engine CLI11::CLI11 nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus kata_warnings)
+target_link_libraries(kata PRIVATE kata_eval kata_render kata_picture kata::engine CLI11::CLI11 nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus kata_warnings)
 # kata run wires the adapters; the optional ones (USB, GPIO) only when their library
 # was found, and the command says so when asked for one that is missing.
 target_link_libraries(kata PRIVATE kata::platform kata::hal_net kata::hal_serial kata::hal_replay)
@@ -56,3 +58,9 @@ add_library(kata_picture STATIC
 )
 target_include_directories(kata_picture PUBLIC $<BUILD_INTERFACE:${KATA_SOURCE_ROOT}>)
 target_link_libraries(kata_picture PUBLIC kata::engine PRIVATE Freetype::Freetype PNG::PNG kata_warnings)
+
+# The strip of `kata render` (the paper's Figures 6-8), a library so that tests check
+# the picture the command writes.
+add_library(kata_render STATIC kata/render_strip.cpp)
+target_include_directories(kata_render PUBLIC $<BUILD_INTERFACE:${KATA_SOURCE_ROOT}>)
+target_link_libraries(kata_render PUBLIC kata_eval kata_picture kata::engine PRIVATE kata_warnings)

@@ -63,3 +63,20 @@ gtest_discover_tests(kata_bench_tests PROPERTIES LABELS "cli;realdata" DISCOVERY
 add_executable(kata_picture_tests picture/picture_test.cpp)
 target_link_libraries(kata_picture_tests PRIVATE kata_picture kata_test_support GTest::gtest_main kata_warnings)
 gtest_discover_tests(kata_picture_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+
+# The strip of `kata render` (tools/kata/render_strip) on generated data, and on a
+# held-back HDM05 user's real kick (issue 7's second acceptance).
+add_executable(kata_render_strip_tests render_strip_test.cpp)
+target_link_libraries(kata_render_strip_tests PRIVATE kata_render GTest::gtest_main kata_warnings)
+gtest_discover_tests(kata_render_strip_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+add_executable(kata_render_realdata_tests render_realdata_test.cpp)
+target_link_libraries(kata_render_realdata_tests PRIVATE kata_render kata_test_support GTest::gtest_main kata_warnings)
+gtest_discover_tests(kata_render_realdata_tests PROPERTIES LABELS realdata DISCOVERY_TIMEOUT 60)
+
+# `kata render` as a user runs it: the PNG, the printed table, bad input by name.
+add_executable(kata_render_tests kata_render_test.cpp)
+target_link_libraries(kata_render_tests PRIVATE kata_picture kata_test_support GTest::gtest_main kata_warnings)
+target_compile_definitions(kata_render_tests PRIVATE KATA_EXECUTABLE="$<TARGET_FILE:kata>"
+                                                     KATA_EMULATOR="${_kata_emulator}")
+add_dependencies(kata_render_tests kata)
+gtest_discover_tests(kata_render_tests PROPERTIES LABELS "cli;realdata" DISCOVERY_TIMEOUT 60)

@@ -17,6 +17,7 @@
 #include "tools/kata/eval_run.hpp"
 #include "tools/kata/eval_sequence.hpp"
 #include "tools/kata/recording_options.hpp"
+#include "tools/kata/step_options.hpp"
 
 namespace kata::cli {
 
@@ -30,8 +31,7 @@ struct EvalCommandOptions {
   std::string motion;
   bool json = false;
   std::string out;
-  std::string recogniser = "smoothed";
-  std::string retriever = "predicted";
+  StepChoice step;
   EvalParams params;
 };
 
@@ -328,55 +328,18 @@ void add_eval_command(CLI::App& app) {
                       "rate): frame,motion (name),primitive (index in the motion),actor_frame (at the tables' rate),"
                       "estimate (mm),score,flags (1 valid, 2 switched, 4 degraded, 8 no input),true_motion"
                       "[,true_actor_frame]; fields empty where the output is not valid");
-  const std::map<std::string, RecogniserKind> recognisers{
-      {"instant", RecogniserKind::kInstant}, {"one_pass_dp", RecogniserKind::kOnePassDp}, {"smoothed", RecogniserKind::kSmoothed}};
-  const std::map<std::string, RetrieverKind> retrievers{
-      {"nearest", RetrieverKind::kNearest}, {"pq", RetrieverKind::kPq}, {"predicted", RetrieverKind::kPredicted}};
-  command->add_option("--recogniser", o->recogniser,
-                      "recogniser of the --out rows, the timing and the continuity table: instant, one_pass_dp or smoothed")
-      ->check(CLI::IsMember(recognisers))
-      ->capture_default_str();
-  command->add_option("--retriever", o->retriever,
-                      "retrieval rule of the --out rows, the timing and the recognition table: nearest, pq or predicted")
-      ->check(CLI::IsMember(retrievers))
-      ->capture_default_str();
-  command->add_option("--candidates", o->params.selected.retriever.candidates,
-                      "n, the nearest frames by index the pq and predicted rules weigh")
-      ->capture_default_str()
-      ->check(CLI::Range(1, 32));  // the retrievers' kMaxCandidates
-  command->add_option("--dp-lag", o->params.selected.recogniser.one_pass_dp_lag,
-                      "frames between the input and One Pass DP's trace-back decision")
-      ->capture_default_str()
-      ->check(CLI::Range(0, 60));
-  command->add_option("--smoothed-memory", o->params.selected.recogniser.smoothed_memory,
-                      "smoothed recogniser: the weight in [0, 1) of the past in each primitive's cost")
-      ->capture_default_str()
-      ->check(CLI::Range(0.0, 0.999));
-  command->add_option("--smoothed-margin", o->params.selected.recogniser.smoothed_switch_margin_mm,
-                      "smoothed recogniser: how far (mm) another motion's cost must undercut the current one's "
-                      "before the recognised motion changes")
-      ->capture_default_str()
-      ->check(CLI::Range(0.0, 1000.0));
-  command->add_option("--smoothed-velocity-horizon", o->params.selected.recogniser.smoothed_velocity_horizon_s,
-                      "smoothed recogniser: the primitive within the recognised motion is chosen on pose and "
-                      "velocity, the velocity difference counted as the pose difference it makes over this many "
-                      "seconds (0: pose only)")
-      ->capture_default_str()
-      ->check(CLI::Range(0.0, 10.0));
+  add_step_options(*command, o->step, o->params,
+                   "of the --out rows, the timing and the continuity table",
+                   "of the --out rows, the timing and the recognition table");
   command->add_option("--noise-mm", o->params.noise_mm,
                       "Gaussian noise added to every valid input coordinate before the step (sd, mm); the same noise "
                       "for every run")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 1000.0));
   command->add_option("--seed", o->params.seed, "seed of the --noise-mm noise")->capture_default_str();
-  command->add_option("--scale", o->params.coordinate_scale,
-                      "body-size factor applied to the root-relative coordinates (the tables' body size / the user's); "
-                      "by default the engine's calibration measures it on the first second of the input")
-      ->check(CLI::Range(0.1, 10.0));
-  command->callback([o, input, sequence, recognisers, retrievers]() {
+  command->callback([o, input, sequence]() {
     if (input->count() == 0 && sequence->count() == 0) throw CLI::RequiredError("--input or --sequence");
-    o->params.selected.recogniser.kind = recognisers.at(o->recogniser);
-    o->params.selected.retriever.kind = retrievers.at(o->retriever);
+    o->step.apply(o->params);
     run_eval(*o);
   });
 }

@@ -17,6 +17,44 @@ namespace kata::cli {
 
 namespace {
 
+// The plays as evaluate() and run_selected_step() need them (prepare_play applied).
+void check_plays(const Tables& tables, const std::vector<EvalPlay>& plays) {
+  if (plays.empty()) throw std::invalid_argument("nothing to evaluate: no recording");
+  for (const EvalPlay& p : plays) {
+    if (p.recording.layout().labels != tables.user_markers) {
+      throw std::invalid_argument(p.name + ": markers are not the tables' user markers in order (prepare_play)");
+    }
+    if (p.recording.rate_hz() != tables.rate_hz) throw std::invalid_argument(p.name + ": not at the tables' rate");
+    if (p.motion >= static_cast<int>(tables.motions.size())) throw std::invalid_argument(p.name + ": motion out of range");
+    if (!p.truth.empty() && p.truth.size() != p.recording.frame_count()) {
+      throw std::invalid_argument(p.name + ": the truth has " + std::to_string(p.truth.size()) + " frames, the recording " +
+                                  std::to_string(p.recording.frame_count()));
+    }
+  }
+}
+
+// One recogniser x retrieval pair over the frames, as the engine runs it: a fresh step
+// that calibrates the body size on its first second of input (unless a scale is given).
+// step_us, when given, receives each step's compute time.
+StepOutputs run_pair(const Tables& tables, const std::vector<Frame>& frames, const FrameStepParams& step_params,
+                     double coordinate_scale, std::vector<double>* step_us) {
+  StepOutputs run;
+  run.outputs.resize(frames.size());
+  FrameStep step(tables, step_params);
+  if (coordinate_scale > 0.0) step.set_coordinate_scale(coordinate_scale);
+  for (std::size_t k = 0; k < frames.size(); ++k) {
+    set_allocation_counting(true);
+    const auto start = std::chrono::steady_clock::now();
+    run.outputs[k] = step.step(frames[k]);
+    const auto stop = std::chrono::steady_clock::now();
+    set_allocation_counting(false);
+    if (step_us != nullptr) (*step_us)[k] = std::chrono::duration<double, std::micro>(stop - start).count();
+  }
+  run.body_size_mm = step.body_size_mm();
+  run.coordinate_scale = step.coordinate_scale();
+  return run;
+}
+
 // Nearest-rank percentile of an unsorted copy; 0 for none.
 double percentile(std::vector<double> values, double fraction) {
   if (values.empty()) return 0.0;
@@ -231,19 +269,10 @@ std::vector<double> parse_truth(std::string_view text, const std::string& file) 
 std::vector<double> read_truth(const std::string& path) { return parse_truth(read_file_bytes(path, kMaxInputFileBytes), path); }
 
 EvalReport evaluate(const Tables& tables, const std::vector<EvalPlay>& plays, const EvalParams& params) {
-  if (plays.empty()) throw std::invalid_argument("nothing to evaluate: no recording");
   EvalReport report;
   bool have_truth = false, know_motion = true;
+  check_plays(tables, plays);
   for (const EvalPlay& p : plays) {
-    if (p.recording.layout().labels != tables.user_markers) {
-      throw std::invalid_argument(p.name + ": markers are not the tables' user markers in order (prepare_play)");
-    }
-    if (p.recording.rate_hz() != tables.rate_hz) throw std::invalid_argument(p.name + ": not at the tables' rate");
-    if (p.motion >= static_cast<int>(tables.motions.size())) throw std::invalid_argument(p.name + ": motion out of range");
-    if (!p.truth.empty() && p.truth.size() != p.recording.frame_count()) {
-      throw std::invalid_argument(p.name + ": the truth has " + std::to_string(p.truth.size()) + " frames, the recording " +
-                                  std::to_string(p.recording.frame_count()));
-    }
     have_truth = have_truth || !p.truth.empty();
     know_motion = know_motion && p.motion >= 0;
   }
@@ -272,21 +301,11 @@ EvalReport evaluate(const Tables& tables, const std::vector<EvalPlay>& plays, co
       FrameStepParams step_params = params.selected;
       step_params.recogniser.kind = kEvalRecognisers[ri];
       step_params.retriever.kind = kEvalRetrievers[ti];
-      FrameStep step(tables, step_params);
-      // As the engine: the step calibrates the body size on its first second of input,
-      // unless a scale is given.
-      if (params.coordinate_scale > 0.0) step.set_coordinate_scale(params.coordinate_scale);
       reset_allocation_count();
-      for (std::size_t k = 0; k < frames.size(); ++k) {
-        set_allocation_counting(true);
-        const auto start = std::chrono::steady_clock::now();
-        outputs[k] = step.step(frames[k]);
-        const auto stop = std::chrono::steady_clock::now();
-        set_allocation_counting(false);
-        step_us[k] = std::chrono::duration<double, std::micro>(stop - start).count();
-      }
-      report.body_size_mm = step.body_size_mm();
-      report.coordinate_scale = step.coordinate_scale();
+      StepOutputs pair = run_pair(tables, frames, step_params, params.coordinate_scale, &step_us);
+      outputs = std::move(pair.outputs);
+      report.body_size_mm = pair.body_size_mm;
+      report.coordinate_scale = pair.coordinate_scale;
       EvalRun& run = report.runs[ri][ti];
       run.recogniser = kEvalRecognisers[ri];
       run.retriever = kEvalRetrievers[ti];
@@ -310,6 +329,11 @@ EvalReport evaluate(const Tables& tables, const std::vector<EvalPlay>& plays, co
     report.recognition = scores;
   }
   return report;
+}
+
+StepOutputs run_selected_step(const Tables& tables, const std::vector<EvalPlay>& plays, const EvalParams& params) {
+  check_plays(tables, plays);
+  return run_pair(tables, input_frames(plays, params), params.selected, params.coordinate_scale, nullptr);
 }
 
 }  // namespace kata::cli

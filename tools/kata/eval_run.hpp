@@ -132,6 +132,16 @@ struct EvalReport {
 // range).
 EvalReport evaluate(const Tables& tables, const std::vector<EvalPlay>& plays, const EvalParams& params);
 
+// The selected pair alone over the plays, each frame given to a fresh step exactly as
+// evaluate() gives it (the same input, noise and calibration), for what needs the
+// outputs but no scores (`kata render`). Throws as evaluate() for plays that do not fit.
+struct StepOutputs {
+  std::vector<PoseOutput> outputs;  // per frame of the plays, in order
+  double body_size_mm = 0.0;        // NaN: calibration failed, or the scale was given
+  double coordinate_scale = 1.0;
+};
+StepOutputs run_selected_step(const Tables& tables, const std::vector<EvalPlay>& plays, const EvalParams& params);
+
 std::size_t recogniser_index(RecogniserKind kind);
 std::size_t retriever_index(RetrieverKind kind);
 

@@ -98,7 +98,7 @@ void SvgFigure::panel(double top, double height, PlotRange x, PlotRange y, const
     char label[32];
     std::snprintf(label, sizeof label, "%g", t);
     body_ += "<line x1=\"" + num(x0 - 4) + "\" y1=\"" + num(py(t)) + "\" x2=\"" + num(x1) + "\" y2=\"" + num(py(t)) +
-             "\" stroke=\"#ddd\"/><text x=\"" + num(x0 - 6) + "\" y=\"" + num(py(t) + 3) +
+             "\" stroke=\"#d2d2d2\"/><text x=\"" + num(x0 - 6) + "\" y=\"" + num(py(t) + 3) +
              "\" text-anchor=\"end\" font-size=\"10\">" + label + "</text>\n";
   }
   body_ += "<text x=\"" + num((x0 + x1) / 2) + "\" y=\"" + num(y0 + 30) + "\" text-anchor=\"middle\" font-size=\"11\">" +
@@ -147,7 +147,7 @@ void SvgFigure::text(double x_px, double y_px, const std::string& s, int size) {
 
 void SvgFigure::write(const std::string& path) const {
   const std::string doc = "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" + num(width_) + "\" height=\"" +
-                          num(height_) + "\" font-family=\"sans-serif\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n" +
+                          num(height_) + "\" font-family=\"DejaVu Sans, sans-serif\" fill=\"#282828\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n" +
                           body_ + "</svg>\n";
   write_file_atomically(path, doc);
 }

@@ -1,6 +1,8 @@
 #pragma once
 // A small SVG plot writer for kata's figures (segmentation, latency histograms): panels
 // with axes, lines, spans and markers, in one visual style. Text out, no dependencies.
+// The style is the PNG pictures' (tools/picture): DejaVu Sans, ink #282828, grid
+// #d2d2d2, the same palette (colour(0) is the actor's blue, colour(1) the user's orange).
 #include <string>
 #include <vector>
 

@@ -22,10 +22,7 @@ struct Projected {
   double h, v;
 };
 
-Projected project(const std::array<double, 3>& p, double azimuth_deg) {
-  const double a = azimuth_deg * std::numbers::pi / 180.0;
-  return {p[0] * std::cos(a) + p[1] * std::sin(a), p[2]};
-}
+Projected project(const std::array<double, 3>& p, double azimuth_deg) { return {view_h(p, azimuth_deg), p[2]}; }
 
 }  // namespace
 
@@ -40,15 +37,41 @@ StickModel::StickModel(std::vector<std::string> group_names, std::vector<std::ve
                                     std::to_string(marker_count_));
     }
   }
-  const auto index = [this](const char* name) -> std::ptrdiff_t {
-    const auto it = std::find(names_.begin(), names_.end(), name);
-    return it == names_.end() ? -1 : it - names_.begin();
-  };
+  const auto index = [this](const char* name) { return group_index(name); };
   for (const GroupSegment& s : group_segment_tree()) {
     const std::ptrdiff_t a = index(s.parent), b = index(s.child);
     if (a >= 0 && b >= 0) bones_.emplace_back(static_cast<std::size_t>(a), static_cast<std::size_t>(b));
   }
   head_ = index("head");
+}
+
+std::ptrdiff_t StickModel::group_index(const std::string& name) const {
+  const auto it = std::find(names_.begin(), names_.end(), name);
+  return it == names_.end() ? -1 : it - names_.begin();
+}
+
+std::optional<double> StickModel::facing_azimuth_deg(const std::vector<StickBody>& bodies) const {
+  const std::pair<const char*, const char*> pairs[] = {{"left_upper_arm", "right_upper_arm"}, {"left_thigh", "right_thigh"}};
+  double sx = 0, sy = 0;
+  bool any = false;
+  for (const StickBody& body : bodies) {
+    for (const auto& [left_name, right_name] : pairs) {
+      const std::ptrdiff_t l = group_index(left_name), r = group_index(right_name);
+      if (l < 0 || r < 0 || static_cast<std::size_t>(std::max(l, r)) >= body.joints.size()) continue;
+      const auto& left = body.joints[static_cast<std::size_t>(l)];
+      const auto& right = body.joints[static_cast<std::size_t>(r)];
+      if (!valid_point(left) || !valid_point(right)) continue;
+      // forward = (left - right) x (0, 0, 1) = (dy, -dx, 0), as a unit vector
+      const double fx = left[1] - right[1], fy = -(left[0] - right[0]);
+      const double n = std::hypot(fx, fy);
+      if (!(n > 1e-9)) continue;
+      sx += fx / n;
+      sy += fy / n;
+      any = true;
+    }
+  }
+  if (!any || !(std::hypot(sx, sy) > 1e-9)) return std::nullopt;
+  return std::atan2(sy, sx) * 180.0 / std::numbers::pi;
 }
 
 StickModel StickModel::for_actor(const Tables& tables) {
@@ -117,30 +140,63 @@ StickBody actor_pose(const Tables& tables, const StickModel& model, std::size_t 
   return model.pose(m.actor_positions.data() + frame * tables.actor_markers.size() * 3);
 }
 
-double widest_azimuth_deg(const std::vector<StickBody>& bodies) {
-  // The principal axis of the joints' ground positions (2x2 covariance).
-  double n = 0, mx = 0, my = 0;
-  for (const StickBody& b : bodies) {
-    for (const auto& p : b.joints) {
-      if (!valid_point(p)) continue;
-      n += 1;
-      mx += p[0];
-      my += p[1];
-    }
+namespace {
+// The principal axis of 2-D points (their 2x2 covariance), degrees from +X; 0 for
+// fewer than two points. The axis's sign is arbitrary.
+double principal_axis_deg(const std::vector<std::array<double, 2>>& points) {
+  if (points.size() < 2) return 0.0;
+  double mx = 0, my = 0;
+  for (const auto& p : points) {
+    mx += p[0];
+    my += p[1];
   }
-  if (n < 2) return 0.0;
-  mx /= n;
-  my /= n;
+  mx /= static_cast<double>(points.size());
+  my /= static_cast<double>(points.size());
   double sxx = 0, syy = 0, sxy = 0;
-  for (const StickBody& b : bodies) {
-    for (const auto& p : b.joints) {
-      if (!valid_point(p)) continue;
-      sxx += (p[0] - mx) * (p[0] - mx);
-      syy += (p[1] - my) * (p[1] - my);
-      sxy += (p[0] - mx) * (p[1] - my);
-    }
+  for (const auto& p : points) {
+    sxx += (p[0] - mx) * (p[0] - mx);
+    syy += (p[1] - my) * (p[1] - my);
+    sxy += (p[0] - mx) * (p[1] - my);
   }
   return 0.5 * std::atan2(2 * sxy, sxx - syy) * 180.0 / std::numbers::pi;
+}
+}  // namespace
+
+double widest_azimuth_deg(const std::vector<StickBody>& bodies) {
+  std::vector<std::array<double, 2>> ground;
+  for (const StickBody& b : bodies) {
+    for (const auto& p : b.joints) {
+      if (valid_point(p)) ground.push_back({p[0], p[1]});
+    }
+  }
+  return principal_axis_deg(ground);
+}
+
+std::optional<double> motion_azimuth_deg(const std::vector<StickBody>& bodies) {
+  std::size_t joints = 0;
+  for (const StickBody& b : bodies) joints = std::max(joints, b.joints.size());
+  std::vector<std::array<double, 2>> moves;
+  double spread = 0.0;
+  for (std::size_t j = 0; j < joints; ++j) {
+    double mx = 0, my = 0;
+    std::size_t n = 0;
+    for (const StickBody& b : bodies) {
+      if (j >= b.joints.size() || !valid_point(b.joints[j])) continue;
+      mx += b.joints[j][0];
+      my += b.joints[j][1];
+      ++n;
+    }
+    if (n < 2) continue;
+    mx /= static_cast<double>(n);
+    my /= static_cast<double>(n);
+    for (const StickBody& b : bodies) {
+      if (j >= b.joints.size() || !valid_point(b.joints[j])) continue;
+      moves.push_back({b.joints[j][0] - mx, b.joints[j][1] - my});
+      spread = std::max(spread, std::hypot(moves.back()[0], moves.back()[1]));
+    }
+  }
+  if (!(spread > 1.0)) return std::nullopt;  // nothing moves by as much as a millimetre
+  return principal_axis_deg(moves);
 }
 
 View fit_view(const std::vector<StickBody>& bodies, double azimuth_deg) {
@@ -168,21 +224,39 @@ View fit_view(const std::vector<StickBody>& bodies, double azimuth_deg) {
   return view;
 }
 
-void draw_body(Canvas& canvas, const StickBody& body, const View& view, const Panel& panel, Rgb colour) {
+double view_h(const std::array<double, 3>& p, double azimuth_deg) {
+  const double a = azimuth_deg * std::numbers::pi / 180.0;
+  return p[0] * std::cos(a) + p[1] * std::sin(a);
+}
+
+double ViewTransform::x(const std::array<double, 3>& p) const { return x0 + (view_h(p, azimuth_deg) - h_min) * pixels_per_mm; }
+
+double ViewTransform::y_of_height(double z_mm) const { return y0 + (v_max - z_mm) * pixels_per_mm; }
+
+ViewTransform view_transform(const View& view, const Panel& panel) {
+  ViewTransform t;
+  t.azimuth_deg = view.azimuth_deg;
+  t.h_min = view.h_min;
+  t.v_max = view.v_max;
   const double hw = view.h_max - view.h_min, vh = view.v_max - view.v_min;
-  if (!(hw > 0) || !(vh > 0) || panel.width <= 0 || panel.height <= 0) return;
-  const double scale = std::min(panel.width / hw, panel.height / vh);  // pixels per mm
-  const double ox = panel.x + (panel.width - hw * scale) / 2.0;
-  const double oy = panel.y + (panel.height - vh * scale) / 2.0;
-  const auto to_px = [&](const std::array<double, 3>& p) {
-    const Projected q = project(p, view.azimuth_deg);
-    return std::pair<double, double>{ox + (q.h - view.h_min) * scale, oy + (view.v_max - q.v) * scale};
-  };
+  if (!(hw > 0) || !(vh > 0) || panel.width <= 0 || panel.height <= 0) return t;
+  t.pixels_per_mm = std::min(panel.width / hw, panel.height / vh);
+  t.x0 = panel.x + (panel.width - hw * t.pixels_per_mm) / 2.0;
+  t.y0 = panel.y + (panel.height - vh * t.pixels_per_mm) / 2.0;
+  return t;
+}
+
+void draw_body(Canvas& canvas, const StickBody& body, const View& view, const Panel& panel, Rgb colour) {
+  const ViewTransform t = view_transform(view, panel);
+  if (!(t.pixels_per_mm > 0)) return;
+  const double scale = t.pixels_per_mm;
+  const double hw = view.h_max - view.h_min;
+  const auto to_px = [&](const std::array<double, 3>& p) { return std::pair<double, double>{t.x(p), t.y_of_height(p[2])}; };
   canvas.clip(panel.x, panel.y, panel.width, panel.height);
   const double bone_width = std::max(2.0, 35.0 * scale);  // about a limb's thickness, 35 mm
   if (view.v_min <= 0.0 && view.v_max >= 0.0) {
-    const double floor_y = oy + view.v_max * scale;
-    canvas.line(ox, floor_y, ox + hw * scale, floor_y, 1.0, colour::kGrid);
+    const double floor_y = t.y_of_height(0.0);
+    canvas.line(t.x0, floor_y, t.x0 + hw * scale, floor_y, 1.0, colour::kGrid);
   }
   for (const auto& [a, b] : body.bones) {
     if (!valid_point(body.joints[a]) || !valid_point(body.joints[b])) continue;

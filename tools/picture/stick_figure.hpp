@@ -6,6 +6,7 @@
 // recording (`kata render`'s top row). Drawn in an orthographic side view.
 #include <array>
 #include <cstddef>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -39,6 +40,15 @@ class StickModel {
   StickBody pose(const float* xyz) const;
   StickBody pose(const Recording& recording, std::size_t frame) const;
   std::size_t marker_count() const { return marker_count_; }
+  const std::vector<std::string>& group_names() const { return names_; }
+  // The joint index of the group called `name`, or -1.
+  std::ptrdiff_t group_index(const std::string& name) const;
+
+  // The ground direction the bodies face (degrees from +X towards +Y): perpendicular to
+  // the left-to-right line of the shoulders and of the thighs (the groups named
+  // left_/right_upper_arm and left_/right_thigh), forward = (left - right) x up, the
+  // circular mean over the bodies. nullopt when no body has such a pair valid.
+  std::optional<double> facing_azimuth_deg(const std::vector<StickBody>& bodies) const;
 
  private:
   std::vector<std::string> names_;
@@ -66,11 +76,31 @@ struct View {
 // every body with a 5 % margin. Bodies with no valid point are ignored; with none at
 // all the default View.
 double widest_azimuth_deg(const std::vector<StickBody>& bodies);
+// The azimuth along which the joints move most: the principal axis of every joint's
+// ground displacement from its own mean over the bodies (the frames of a motion), so
+// that a punch or a front kick is seen from the side whatever the body's width.
+// nullopt when no joint moves (fewer than two frames, or a still pose).
+std::optional<double> motion_azimuth_deg(const std::vector<StickBody>& bodies);
 View fit_view(const std::vector<StickBody>& bodies, double azimuth_deg);
 
 struct Panel {
   int x = 0, y = 0, width = 0, height = 0;  // pixels
 };
+
+// Where draw_body puts a point of `view` in `panel`: the view scaled uniformly to fit
+// (pixels_per_mm the same along both axes), centred. Panels of the same size showing
+// views of the same extent share the scale, so heights compare across them.
+struct ViewTransform {
+  double azimuth_deg = 0.0;
+  double pixels_per_mm = 0.0;  // 0: nothing fits (an empty view or panel)
+  double x0 = 0.0, y0 = 0.0;   // the pixel of (h_min, v_max)
+  double h_min = 0.0, v_max = 0.0;
+  double x(const std::array<double, 3>& p) const;  // pixel column of a point (mm)
+  double y_of_height(double z_mm) const;           // pixel row of a height (mm)
+};
+ViewTransform view_transform(const View& view, const Panel& panel);
+// The point's horizontal coordinate (mm) in the view of azimuth_deg.
+double view_h(const std::array<double, 3>& p, double azimuth_deg);
 
 // Draws `body` into the panel: the view scaled uniformly to fit it, centred, with the
 // floor (Z = 0) as a grey line when it is in view, nothing outside the panel. Bone

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <numbers>
 #include <string>
 
 #include "engine/io/input_error.hpp"
@@ -117,6 +118,66 @@ TEST(StickFigure, TheActorsPoseIsDrawnInsideItsPanelAndAFrameBeyondTheTablesIsRe
   EXPECT_EQ(outside, 0u);
   EXPECT_THROW(actor_pose(tables, model, 0, tables.motions[0].actor_frames), std::out_of_range);
   EXPECT_THROW(actor_pose(tables, model, tables.motions.size(), 0), std::out_of_range);
+}
+
+TEST(StickFigure, TheFacingOfABodyTurnsWithIt) {
+  // Shoulders and thighs across +Y (left at +Y): the body faces +X; turned by 90 deg
+  // about the vertical axis it faces +Y. No left/right pair: no facing.
+  const StickModel model({"left_upper_arm", "right_upper_arm", "left_thigh", "right_thigh", "head"},
+                         {{0}, {1}, {2}, {3}, {4}}, 5);
+  const auto body = [&](double degrees) {
+    const double a = degrees * std::numbers::pi / 180.0;
+    const float points[5][3] = {{0, 200, 1400}, {0, -200, 1400}, {0, 100, 800}, {0, -100, 800}, {0, 0, 1700}};
+    std::vector<float> xyz;
+    for (const auto& p : points) {
+      xyz.push_back(static_cast<float>(std::cos(a) * p[0] - std::sin(a) * p[1] + 300));
+      xyz.push_back(static_cast<float>(std::sin(a) * p[0] + std::cos(a) * p[1] - 50));
+      xyz.push_back(p[2]);
+    }
+    return model.pose(xyz.data());
+  };
+  EXPECT_NEAR(*model.facing_azimuth_deg({body(0)}), 0.0, 1e-6);
+  EXPECT_NEAR(*model.facing_azimuth_deg({body(90)}), 90.0, 1e-6);
+  EXPECT_NEAR(*model.facing_azimuth_deg({body(-135)}), -135.0, 1e-4);  // float coordinates
+  const StickModel headless({"head"}, {{0}}, 1);
+  const float head[3] = {0, 0, 1700};
+  EXPECT_FALSE(headless.facing_azimuth_deg({headless.pose(head)}).has_value());
+  EXPECT_EQ(model.group_index("left_thigh"), 2);
+  EXPECT_EQ(model.group_index("tail"), -1);
+}
+
+TEST(StickFigure, AMotionIsSeenAcrossTheWayItMovesNotTheWayTheBodyIsWide) {
+  // Two joints 1 m apart along X (a wide body) that move 300 mm along Y together.
+  const StickModel model({"a", "b"}, {{0}, {1}}, 2);
+  std::vector<StickBody> frames;
+  for (int k = 0; k < 10; ++k) {
+    const float y = 30.0f * static_cast<float>(k);
+    const float xyz[6] = {-500, y, 1000, 500, y, 1000};
+    frames.push_back(model.pose(xyz));
+  }
+  EXPECT_NEAR(std::fabs(widest_azimuth_deg(frames)), 0.0, 1e-6);       // the body's width
+  EXPECT_NEAR(std::fabs(*motion_azimuth_deg(frames)), 90.0, 1e-6);     // the motion
+  EXPECT_FALSE(motion_azimuth_deg({frames[0]}).has_value());           // one frame: no motion
+  EXPECT_FALSE(motion_azimuth_deg({frames[3], frames[3]}).has_value());  // still
+}
+
+TEST(StickFigure, TheViewTransformIsWhereDrawBodyPutsAPoint) {
+  const StickModel model({"head"}, {{0}}, 1);
+  const float head[3] = {400, 300, 1200};
+  const StickBody body = model.pose(head);
+  const View view{30.0, -500, 1500, 0, 2000};
+  const Panel panel{20, 10, 200, 300};
+  const ViewTransform t = view_transform(view, panel);
+  EXPECT_DOUBLE_EQ(t.pixels_per_mm, std::min(200.0 / 2000.0, 300.0 / 2000.0));
+  EXPECT_NEAR(t.x(body.joints[0]), 20 + (400 * std::cos(std::numbers::pi / 6) + 300 * 0.5 + 500) * 0.1, 1e-9);
+  EXPECT_NEAR(t.y_of_height(2000.0), 10 + (300 - 200) / 2.0, 1e-9);  // centred vertically
+  EXPECT_NEAR(t.y_of_height(0.0) - t.y_of_height(1000.0), 100.0, 1e-9);
+  Canvas c(260, 330);
+  draw_body(c, body, view, panel, colour::kActor);
+  // The head's disc (110 mm, 11 px) around the point; the marker's ink dot at its centre.
+  EXPECT_EQ(c.at(static_cast<int>(t.x(body.joints[0])) + 6, static_cast<int>(t.y_of_height(1200.0))), colour::kActor);
+  EXPECT_LT(c.at(static_cast<int>(t.x(body.joints[0])), static_cast<int>(t.y_of_height(1200.0))).r, 100);
+  EXPECT_EQ(view_transform(View{0, 0, 0, 0, 0}, panel).pixels_per_mm, 0.0);
 }
 
 }  // namespace
