@@ -5,8 +5,10 @@
 #                          the actor frames kata shows for it (the paper's Figures 6-8)
 #   kick-strip-bk.png      kata render: a held-out take of the training user bk, who
 #                          kicks lower than the actor
-#   segmentation-135_02.svg kata segment --plot: CMU 135_02 (Empi karate kata) cut into
-#                          simple motions (the paper's Figure 5)
+#   segmentation-135_04.svg kata segment --plot: CMU 135_04 (karate front kicks, mae-geri,
+#                          right, left, right) cut into simple motions (the paper's
+#                          Figure 5; the 43 s Empi kata 135_02 makes an unreadable plot
+#                          of 360 KB)
 #   latency.svg            kata bench --plot: wake-up lateness of the real loop and of a
 #                          bare loop (the latency histograms)
 #
@@ -32,7 +34,7 @@ if [[ -z $kata || ! -x $kata ]]; then
   exit 1
 fi
 kick=$mocap/asfamc/hdm05_kickLFront
-for needed in "$kick/HDM_bd.asf" "$mocap/asfamc/cmu135/135_02.amc" "$mocap/asfamc/cmu135/135.asf"; do
+for needed in "$kick/HDM_bd.asf" "$mocap/asfamc/cmu135/135_04.amc" "$mocap/asfamc/cmu135/135.asf"; do
   if [[ ! -f $needed ]]; then
     echo "make-figures: $needed not found: set KATA_MOCAP_DIR to the folder of ../shared/data/mocap" >&2
     exit 1
@@ -77,8 +79,8 @@ run "$kata" render --tables "$work/kick.tables" --input "$kick/HDM_bd_kickLFront
 run "$kata" render --tables "$work/kick.tables" --input "$kick/HDM_bk_kickLFront1Reps_009_120.amc" \
   --skeleton "$kick/HDM_bk.asf" --strip "$out/kick-strip-bk.png" --frames 8
 
-run "$kata" segment "$mocap/asfamc/cmu135/135_02.amc" --skeleton "$mocap/asfamc/cmu135/135.asf" \
-  --plot "$out/segmentation-135_02.svg"
+run "$kata" segment "$mocap/asfamc/cmu135/135_04.amc" --skeleton "$mocap/asfamc/cmu135/135.asf" \
+  --plot "$out/segmentation-135_04.svg"
 
 run "$kata" bench --tables "$work/kick.tables" --source "replay:$kick/HDM_bd_kickLFront1Reps_003_120.amc" \
   --skeleton "$kick/HDM_bd.asf" --rate 30 --duration "$bench_seconds" --window 0.5 --plot "$out/latency.svg"
