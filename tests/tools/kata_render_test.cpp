@@ -70,6 +70,7 @@ TEST_F(KataRender, RefusesBadInputByName) {
       {render("--strip " + dir_ + "/taken.png"), dir_ + "/taken.png"},
       {"render --tables /no/such.tables --input " + bad + " --strip " + dir_ + "/x.png", "/no/such.tables"},
       {"render --tables " + dir_ + "/kick.tables --strip " + dir_ + "/x.png", "--input is required"},
+      {render("--strip " + dir_ + "/x.png --recogniser fastest"), "--recogniser: fastest not in"},
   };
   for (const auto& c : cases) {
     const CommandResult run = kata(c.arguments);

@@ -86,7 +86,8 @@ TEST_F(RenderRealData, TheHeldBackUsersFrontKickShowsTheActorsKickAboutAsHigh) {
   const Tables tables = kick_tables();
   const Strip strip = render(tables, "bd", "003");
   // The actor's kick is shown: its foot rises from the floor to kick height and comes
-  // back (measured: 49 mm at rest, 1321 mm at the kick, column 4 of 8).
+  // back (measured: 45 mm at rest, 1321 mm at the kick in column 4 of 8, 1347 mm at the
+  // highest frame shown).
   double lowest = INFINITY;
   for (const StripColumn& c : strip.columns) lowest = std::min(lowest, c.actor_group_z_mm);
   EXPECT_LT(lowest, 100.0);
