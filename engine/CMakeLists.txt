@@ -40,6 +40,10 @@ add_library(kata_engine
   loop/control_loop.cpp
   loop/period_processor.cpp
   loop/label_mapped_source.cpp
+  kiosk/kiosk_options.cpp
+  kiosk/kiosk_machine.cpp
+  kiosk/calibration_trainer.cpp
+  kiosk/kiosk_processor.cpp
   protocol/crc32.cpp
   protocol/pose_packet.cpp
   protocol/marker_datagram.cpp

@@ -47,7 +47,7 @@ gtest_discover_tests(engine_realdata_tests PROPERTIES LABELS realdata DISCOVERY_
 
 # Suites that keep their own CMakeLists.txt (binaries of their own: an allocation
 # counter that replaces operator new, a device emulator that wraps the process).
-foreach(_suite engine/runtime engine/protocol engine/loop hal/sim hal/net hal/serial hal/reactor hal/gpio
+foreach(_suite engine/runtime engine/protocol engine/loop engine/kiosk hal/sim hal/net hal/serial hal/reactor hal/gpio
                hal/replay platform)
   if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${_suite}/CMakeLists.txt")
     add_subdirectory(${_suite})

@@ -9,9 +9,12 @@
 namespace {
 std::atomic<bool> g_counting{false};
 std::atomic<std::uint64_t> g_count{0};
+// initial-exec: the executable's static TLS block, read without __tls_get_addr (which
+// may itself allocate) from inside malloc.
+[[gnu::tls_model("initial-exec")]] thread_local bool t_counting = false;
 
 inline void note_allocation() noexcept {
-  if (g_counting.load(std::memory_order_relaxed)) g_count.fetch_add(1, std::memory_order_relaxed);
+  if (g_counting.load(std::memory_order_relaxed) || t_counting) g_count.fetch_add(1, std::memory_order_relaxed);
 }
 }  // namespace
 
@@ -67,6 +70,7 @@ bool allocation_counting_available() noexcept {
 #endif
 }
 void set_allocation_counting(bool on) noexcept { g_counting.store(on, std::memory_order_relaxed); }
+void set_thread_allocation_counting(bool on) noexcept { t_counting = on; }
 std::uint64_t allocation_count() noexcept { return g_count.load(std::memory_order_relaxed); }
 void reset_allocation_count() noexcept { g_count.store(0, std::memory_order_relaxed); }
 

@@ -14,6 +14,10 @@ namespace kata::cli {
 bool allocation_counting_available() noexcept;
 // Counting on/off for every thread; the count accumulates until reset.
 void set_allocation_counting(bool on) noexcept;
+// Counting on/off for the calling thread alone (whatever the switch above says): a test
+// proves that one thread (the control thread) allocates nothing while others (a trainer)
+// may. Same count as above.
+void set_thread_allocation_counting(bool on) noexcept;
 std::uint64_t allocation_count() noexcept;
 void reset_allocation_count() noexcept;
 
