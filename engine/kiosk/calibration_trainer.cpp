@@ -116,10 +116,15 @@ void CalibrationTrainer::record(std::size_t index, std::size_t at, const Frame& 
 }
 
 bool CalibrationTrainer::request_training(std::uint32_t generation) noexcept {
+  // Only this thread leaves kIdle/kTraining (the trainer moves between those two), and
+  // the trainer reads the generation only after winning kRequested -> kCopying: storing
+  // it first is safe.
+  std::uint8_t expected = job_.load(std::memory_order_acquire);
+  if (expected != kIdle && expected != kTraining) return false;
   job_generation_.store(generation, std::memory_order_relaxed);
-  std::uint8_t expected = kIdle;
   if (job_.compare_exchange_strong(expected, kRequested, std::memory_order_acq_rel)) return true;
-  expected = kTraining;  // the trainer is busy with an older job but holds no buffer
+  // The trainer finished its older job meanwhile (kTraining -> kIdle).
+  expected = kIdle;
   return job_.compare_exchange_strong(expected, kRequested, std::memory_order_acq_rel);
 }
 

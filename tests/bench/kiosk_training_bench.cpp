@@ -12,19 +12,32 @@
 // Markers: the first `markers` in tests/bench/peer_tables.hpp's group round-robin order,
 // for actor and user alike.
 // Arguments: motions, repetitions per motion, markers.
+//
+// BM_KioskCalibrationTrainer (issue 8): what a kiosk visitor waits for, the way the
+// kiosk does it: engine/kiosk's CalibrationTrainer on two motions (right punch and its
+// mirror, `repetitions` punches each: 2 = 3.8 s, 115 frames per motion, plus the
+// 0.6 s lag recorded after) whose recordings the control side filled with a synthetic
+// visitor (body 0.8 of the actor's, tests/engine/kiosk/kiosk_installation.hpp). Each
+// iteration is one whole hand-over: request, copy out, kata::train with the sync
+// protocol, the FrameStep built in a slot, the result polled and the slot taken and
+// released. Repeated 20 times: the mean, median, min, max and standard deviation are
+// the distribution over repetitions. Counter ms = wall milliseconds per calibration.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <chrono>
 #include <ctime>
 #include <string>
 #include <vector>
 
 #include "engine/core/resample.hpp"
+#include "engine/kiosk/calibration_trainer.hpp"
 #include "engine/method/marker_groups.hpp"
 #include "engine/method/training.hpp"
 #include "engine/synth/minimum_jerk_actor.hpp"
 #include "engine/synth/synthetic_user.hpp"
 #include "tests/bench/peer_tables.hpp"
+#include "tests/engine/kiosk/kiosk_installation.hpp"
 
 namespace kata::bench {
 namespace {
@@ -88,6 +101,54 @@ void kiosk_arguments(benchmark::internal::Benchmark* b) {
 }
 
 BENCHMARK(BM_KioskCalibration)->Apply(kiosk_arguments)->Unit(benchmark::kMillisecond);
+
+void BM_KioskCalibrationTrainer(benchmark::State& state) {
+  const test::KioskInstallation installation = test::build_kiosk_installation(static_cast<int>(state.range(0)));
+  const KioskOptions options;
+  CalibrationTrainer trainer(installation.tables, options, FrameStepParams{});
+  // The control side's part, once: the visitor's frames recorded as the kiosk records them.
+  for (std::size_t i = 0; i < trainer.session_motions(); ++i) {
+    const SyntheticUser visitor = test::kiosk_visitor(installation, trainer.session_motion(i), 101 + static_cast<std::uint32_t>(i));
+    trainer.begin_recording(i);
+    for (std::size_t f = 0; f < trainer.recording_capacity(i); ++f) {
+      trainer.record(i, f, visitor.user.frame(std::min(f, visitor.user.frame_count() - 1)));
+    }
+  }
+  std::uint32_t generation = 0;
+  double wall_s = 0, cpu_s = 0;
+  for (auto _ : state) {
+    const double cpu_start = thread_cpu_s();
+    const auto start = std::chrono::steady_clock::now();
+    ++generation;
+    if (!trainer.request_training(generation) || !trainer.train_pending()) {
+      state.SkipWithError("the trainer took no job");
+      break;
+    }
+    const CalibrationResult r = trainer.poll(generation);
+    if (!r.ready || r.outcome != CalibrationOutcome::kVisitorTables || trainer.take(r.slot, generation) == nullptr) {
+      state.SkipWithError((std::string("calibration: ") + describe(r.outcome) + ": " + trainer.last_problem()).c_str());
+      break;
+    }
+    trainer.release(r.slot);
+    wall_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    cpu_s += thread_cpu_s() - cpu_start;
+  }
+  const auto iterations = static_cast<double>(state.iterations());
+  state.counters["ms"] = wall_s / iterations * 1e3;
+  state.counters["frame_periods"] = wall_s / iterations * kRateHz;
+  state.counters["frame_periods_cpu"] = cpu_s / iterations * kRateHz;
+  state.counters["min_r2"] = static_cast<double>(trainer.last_min_r2());
+  state.counters["frames_per_motion"] = static_cast<double>(trainer.recording_capacity(0));
+}
+
+BENCHMARK(BM_KioskCalibrationTrainer)
+    ->ArgName("repetitions")
+    ->Arg(1)
+    ->Arg(2)
+    ->Repetitions(20)
+    ->ComputeStatistics("min", [](const std::vector<double>& v) { return *std::min_element(v.begin(), v.end()); })
+    ->ComputeStatistics("max", [](const std::vector<double>& v) { return *std::max_element(v.begin(), v.end()); })
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace kata::bench

@@ -52,32 +52,39 @@ struct KioskInstallation {
   Tables tables;
 };
 
-inline const KioskInstallation& kiosk_installation() {
-  static const KioskInstallation built = [] {
-    KioskInstallation k;
-    const Recording right = resample(synthesize_punch_actor({}), 30.0);
-    k.actors = {right, mirrored(right)};
-    k.groups = resolve_groups(*builtin_group_set("cmu41"), right.layout());
-    std::vector<TrainingMotion> motions;
-    const char* names[] = {"right-punch", "left-punch"};
-    for (std::size_t m = 0; m < k.actors.size(); ++m) {
-      TrainingMotion motion{names[m], k.actors[m], {}};
-      for (std::uint32_t seed : {1u, 2u}) {
-        SyntheticUserParams user;
-        user.seed = seed + 10 * static_cast<std::uint32_t>(m);
-        motion.users.push_back(synthesize_user(k.actors[m], k.groups, user).user);
-      }
-      motions.push_back(std::move(motion));
+// The installation with each punch performed `repetitions` times (1 punch: 2.2 s, 66
+// frames at 30 Hz; 2: 3.8 s, 115 frames).
+inline KioskInstallation build_kiosk_installation(int repetitions) {
+  KioskInstallation k;
+  SynthActorOptions actor;
+  actor.repetitions = repetitions;
+  const Recording right = resample(synthesize_punch_actor(actor), 30.0);
+  k.actors = {right, mirrored(right)};
+  k.groups = resolve_groups(*builtin_group_set("cmu41"), right.layout());
+  std::vector<TrainingMotion> motions;
+  const char* names[] = {"right-punch", "left-punch"};
+  for (std::size_t m = 0; m < k.actors.size(); ++m) {
+    TrainingMotion motion{names[m], k.actors[m], {}};
+    for (std::uint32_t seed : {1u, 2u}) {
+      SyntheticUserParams user;
+      user.seed = seed + 10 * static_cast<std::uint32_t>(m);
+      motion.users.push_back(synthesize_user(k.actors[m], k.groups, user).user);
     }
-    k.tables = train(motions, TrainingParams{}).tables;
-    return k;
-  }();
+    motions.push_back(std::move(motion));
+  }
+  k.tables = train(motions, TrainingParams{}).tables;
+  return k;
+}
+
+// One punch per motion; built once.
+inline const KioskInstallation& kiosk_installation() {
+  static const KioskInstallation built = build_kiosk_installation(1);
   return built;
 }
 
-// The visitor imitating motion `motion` once (seeded take; the same body for every seed).
-inline SyntheticUser kiosk_visitor(std::size_t motion, std::uint32_t seed) {
-  const KioskInstallation& k = kiosk_installation();
+// The visitor imitating motion `motion` of `k` once (seeded take; the same body, 0.8 of
+// the actor's, for every seed).
+inline SyntheticUser kiosk_visitor(const KioskInstallation& k, std::size_t motion, std::uint32_t seed) {
   SyntheticUserParams p;
   p.seed = seed;
   p.body_scale = 0.8;
@@ -85,6 +92,10 @@ inline SyntheticUser kiosk_visitor(std::size_t motion, std::uint32_t seed) {
   p.reaction_lag_s = 0.25;
   p.time_warp = 0.05;
   return synthesize_user(k.actors[motion], k.groups, p);
+}
+
+inline SyntheticUser kiosk_visitor(std::size_t motion, std::uint32_t seed) {
+  return kiosk_visitor(kiosk_installation(), motion, seed);
 }
 
 }  // namespace kata::test
