@@ -156,7 +156,9 @@ struct KioskRig {
     }
     if (!loop.serve_period()) return false;
     loop.drain_output();
-    if (modes.size() < modes.capacity()) modes.push_back(kiosk.status().mode);
+    const KioskStatus s = kiosk.status();
+    if (modes.size() < modes.capacity()) modes.push_back(s.mode);
+    training_periods += s.phase == CalibrationPhase::kTraining;
     return true;
   }
   // Periods until pred() holds (true) or max_periods pass (false). While the trainer
@@ -195,6 +197,7 @@ struct KioskRig {
   ControlLoop loop;
   std::thread trainer_thread;
   std::vector<KioskMode> modes;  // per packet sent
+  std::size_t training_periods = 0;  // periods served while the trainer worked
 };
 
 KioskOptions session_options() {
@@ -205,8 +208,10 @@ KioskOptions session_options() {
 
 class KioskSession : public ::testing::Test {
  protected:
+  // A sanitizer build cannot interpose malloc: the sessions still run (ThreadSanitizer
+  // checks the hand-over), and the allocation check alone is reported as skipped.
   void SetUp() override {
-    if (!cli::allocation_counting_available()) GTEST_SKIP() << "malloc cannot be interposed in this build (sanitizer)";
+    if (!cli::allocation_counting_available()) return;
     // The per-thread switch sees this thread's allocations ...
     cli::reset_allocation_count();
     cli::set_thread_allocation_counting(true);
@@ -281,10 +286,15 @@ TEST_F(KioskSession, AttractButtonCalibrateTwoMotionsPlayThenAttractWithoutAlloc
     EXPECT_LE(back_s - away_s, rig.options.play_absence_s + 0.05);
     EXPECT_NEAR(back_s - static_cast<double>(last_moved_ns) * 1e-9, rig.options.play_absence_s, 0.05);
     EXPECT_GT(play_start_s, 0.0);
-    std::printf("kiosk session: min R^2 %.3f, PLAY at %.1f s, ATTRACT again %.1f s after the visitor left\n",
-                static_cast<double>(playing.last_min_r2), play_start_s - 1.0, back_s - away_s);
+    EXPECT_GE(rig.training_periods, 1u);
+    std::printf("kiosk session: min R^2 %.3f, %zu periods served while the trainer worked, PLAY at %.1f s, "
+                "ATTRACT again %.1f s after the visitor left\n",
+                static_cast<double>(playing.last_min_r2), rig.training_periods, play_start_s - 1.0, back_s - away_s);
   }
-  EXPECT_EQ(allocations, 0u) << "the control thread allocated";
+  const bool counted = cli::allocation_counting_available();
+  if (counted) {
+    EXPECT_EQ(allocations, 0u) << "the control thread allocated";
+  }
 
   const LoopStats stats = rig.loop.stats();
   EXPECT_EQ(stats.missed_periods, 0u);
@@ -325,6 +335,7 @@ TEST_F(KioskSession, AttractButtonCalibrateTwoMotionsPlayThenAttractWithoutAlloc
   std::printf("recognised in PLAY: right punch %zu/%zu, left punch %zu/%zu frames\n", right_ok, right, left_ok, left);
   EXPECT_GE(static_cast<double>(right_ok) / static_cast<double>(right), 0.9);
   EXPECT_GE(static_cast<double>(left_ok) / static_cast<double>(left), 0.9);
+  if (!counted) GTEST_SKIP() << "allocations not counted: malloc cannot be interposed in this build (sanitizer)";
 }
 
 TEST_F(KioskSession, AVisitorWhoLeavesDuringCalibrationTimesOutToAttract) {
