@@ -1,8 +1,9 @@
-# The kiosk modes (issue 8): the state machine, presence and options (kiosk_tests), and
+# The kiosk modes (issue 8): the state machine, presence, options and the trainer's
+# hand-over (kiosk_tests), and
 # whole sessions over the simulated HAL with the control thread's allocation count
 # (kiosk_session_tests: the malloc family is interposed, so it is a binary of its own).
-add_executable(kiosk_tests kiosk_machine_test.cpp)
-target_link_libraries(kiosk_tests PRIVATE kata::engine GTest::gtest_main kata_warnings)
+add_executable(kiosk_tests kiosk_machine_test.cpp calibration_trainer_test.cpp)
+target_link_libraries(kiosk_tests PRIVATE kata::engine GTest::gtest_main Threads::Threads kata_warnings)
 gtest_discover_tests(kiosk_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 120)
 
 add_executable(kiosk_session_tests kiosk_session_test.cpp)
