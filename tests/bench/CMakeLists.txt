@@ -28,7 +28,7 @@ set_tests_properties(bench_smoke PROPERTIES LABELS bench-smoke TIMEOUT 300)
 # The peers at one size each (every feature set, search and rule): their full sweeps
 # take minutes in a Debug build, where the figures mean nothing anyway.
 add_test(NAME bench_smoke_peers COMMAND kata_benchmarks --benchmark_min_time=0.01
-         "--benchmark_filter=^(BM_PoseSearch|BM_IndexRetrieval)/motions:10/ref_frames:100/markers:30/|^BM_KioskCalibration/motions:1/|^BM_KioskCalibrationTrainer/repetitions:1/")
+         "--benchmark_filter=^(BM_PoseSearch|BM_IndexRetrieval)/motions:10/ref_frames:100/markers:30/|^BM_KioskCalibration/motions:1/|^BM_KioskCalibrationTrainer/repetitions:1$")
 set_tests_properties(bench_smoke_peers PROPERTIES LABELS bench-smoke TIMEOUT 300)
 
 # The peers answer what the benchmarks claim (k-d tree = exhaustive search, ...).

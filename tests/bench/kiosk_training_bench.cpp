@@ -20,8 +20,9 @@
 // visitor (body 0.8 of the actor's, tests/engine/kiosk/kiosk_installation.hpp). Each
 // iteration is one whole hand-over: request, copy out, kata::train with the sync
 // protocol, the FrameStep built in a slot, the result polled and the slot taken and
-// released. Repeated 20 times: the mean, median, min, max and standard deviation are
-// the distribution over repetitions. Counter ms = wall milliseconds per calibration.
+// released. Run with --benchmark_repetitions=20 (docs/kiosk.md): the mean, median,
+// min, max and standard deviation are the distribution over repetitions (one run when
+// the smoke test calls it). Counter ms = wall milliseconds per calibration.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -145,7 +146,6 @@ BENCHMARK(BM_KioskCalibrationTrainer)
     ->ArgName("repetitions")
     ->Arg(1)
     ->Arg(2)
-    ->Repetitions(20)
     ->ComputeStatistics("min", [](const std::vector<double>& v) { return *std::min_element(v.begin(), v.end()); })
     ->ComputeStatistics("max", [](const std::vector<double>& v) { return *std::max_element(v.begin(), v.end()); })
     ->Unit(benchmark::kMillisecond);
