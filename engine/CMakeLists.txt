@@ -46,6 +46,7 @@ add_library(kata_engine
   protocol/cobs.cpp
   protocol/pose_stream.cpp
   protocol/link_log.cpp
+  protocol/control_datagram.cpp
 )
 add_library(kata::engine ALIAS kata_engine)
 # Installed as kata::engine too (find_package(kata)): headers rooted at <prefix>/include.

@@ -10,3 +10,15 @@ add_library(kata_platform
 add_library(kata::platform ALIAS kata_platform)
 target_include_directories(kata_platform PUBLIC $<BUILD_INTERFACE:${KATA_SOURCE_ROOT}>)
 target_link_libraries(kata_platform PUBLIC kata::engine Threads::Threads PRIVATE kata_warnings)
+
+# The control datagram's crypto: HMAC-SHA256 by OpenSSL's libcrypto and the key file
+# (docs/control.md). A library of its own, so only what signs or checks commands links
+# libcrypto.
+find_package(OpenSSL 3 REQUIRED COMPONENTS Crypto)
+add_library(kata_platform_crypto
+  hmac_sha256.cpp
+  control_key.cpp
+)
+add_library(kata::platform_crypto ALIAS kata_platform_crypto)
+target_include_directories(kata_platform_crypto PUBLIC $<BUILD_INTERFACE:${KATA_SOURCE_ROOT}>)
+target_link_libraries(kata_platform_crypto PUBLIC kata::engine OpenSSL::Crypto PRIVATE kata_warnings)
