@@ -27,11 +27,14 @@ add_executable(kata
   kata/cmd_run.cpp
   kata/loopback_receiver.cpp
   kata/cmd_bench.cpp
+  kata/cmd_control.cpp
 )
 target_link_libraries(kata PRIVATE kata_eval kata::engine CLI11::CLI11 nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus kata_warnings)
 # kata run wires the adapters; the optional ones (USB, GPIO) only when their library
 # was found, and the command says so when asked for one that is missing.
 target_link_libraries(kata PRIVATE kata::platform kata::hal_net kata::hal_serial kata::hal_replay)
+# kata control signs with libcrypto's HMAC-SHA256; the control port's receiver checks with it.
+target_link_libraries(kata PRIVATE kata::platform_crypto)
 if(TARGET kata_hal_reactor)
   target_link_libraries(kata PRIVATE kata_hal_reactor)
   target_compile_definitions(kata PRIVATE KATA_WITH_REACTOR=1)
