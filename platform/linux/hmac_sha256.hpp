@@ -6,7 +6,9 @@
 // - The constructor takes the key (any length >= 1; kata's keys are 32..64 bytes,
 //   platform/linux/control_key) and prepares OpenSSL's context once: it may allocate
 //   and throws std::runtime_error when OpenSSL refuses. compute() and verify() then
-//   reuse that context without allocating, throwing or locking.
+//   reuse that context; they never throw or lock, but OpenSSL 3.0 allocates 2 small
+//   blocks per message (HMAC_Init_ex/HMAC_Final copy their digest contexts; measured
+//   by tests/platform/hmac_sha256_test): keep them off the frame path.
 // - verify() compares with CRYPTO_memcmp: the time taken does not depend on where a
 //   forged tag first differs.
 // - One thread at a time per instance (the context is mutable state); instances are
