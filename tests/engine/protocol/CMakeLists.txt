@@ -1,11 +1,14 @@
-# Wire formats of the pose link and the marker datagram, COBS framing, the stream decoder.
+# Wire formats of the pose link, the marker datagram and the control datagram, COBS
+# framing, the stream decoder.
 add_executable(protocol_tests
   pose_packet_test.cpp
   marker_datagram_test.cpp
   cobs_test.cpp
   pose_stream_test.cpp
+  control_datagram_test.cpp
   no_allocation_test.cpp
   counting_new.cpp
 )
-target_link_libraries(protocol_tests PRIVATE kata::engine GTest::gtest_main kata_warnings)
+# The control datagram's tests check tags with the real HMAC-SHA256 (platform/linux).
+target_link_libraries(protocol_tests PRIVATE kata::engine kata::platform_crypto GTest::gtest_main kata_warnings)
 gtest_discover_tests(protocol_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
