@@ -8,3 +8,11 @@ add_executable(hal_net_tests
 )
 target_link_libraries(hal_net_tests PRIVATE kata::hal_net GTest::gtest_main kata_warnings)
 gtest_discover_tests(hal_net_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+
+# The control port over real UDP on loopback with the real HMAC-SHA256 (a binary of its
+# own: kata_eval's allocation counter interposes malloc for the allocation test).
+add_executable(hal_net_control_tests
+  udp_control_receiver_test.cpp
+)
+target_link_libraries(hal_net_control_tests PRIVATE kata::hal_net kata::platform_crypto GTest::gtest_main kata_warnings)
+gtest_discover_tests(hal_net_control_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
