@@ -13,6 +13,8 @@ gtest_discover_tests(hal_net_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 # own: kata_eval's allocation counter interposes malloc for the allocation test).
 add_executable(hal_net_control_tests
   udp_control_receiver_test.cpp
+  udp_control_receiver_allocation_test.cpp
 )
-target_link_libraries(hal_net_control_tests PRIVATE kata::hal_net kata::platform_crypto GTest::gtest_main kata_warnings)
+target_link_libraries(hal_net_control_tests PRIVATE kata::hal_net kata::platform_crypto kata_eval GTest::gtest_main
+                      kata_warnings)
 gtest_discover_tests(hal_net_control_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
