@@ -11,11 +11,14 @@ if(TARGET kata_hal_reactor_codec)
 endif()
 # The wire formats of the pose link and the marker datagram, and the serial framing.
 list(APPEND KATA_FUZZ_TARGETS pose_packet marker_datagram cobs_stream)
+# The control datagram, checked with the real HMAC-SHA256 (platform/linux, libcrypto).
+list(APPEND KATA_FUZZ_TARGETS control_datagram)
 # Libraries a target needs beyond the engine: fuzz_tables reseals its inputs' CRC.
 set(KATA_FUZZ_LIBRARIES_tables ZLIB::ZLIB)
 set(KATA_FUZZ_LIBRARIES_reactor kata_hal_reactor_codec)
 # fuzz_truth: the parser of `kata eval --truth` lives in the tool's library.
 set(KATA_FUZZ_LIBRARIES_truth kata_eval)
+set(KATA_FUZZ_LIBRARIES_control_datagram kata::platform_crypto)
 
 foreach(target IN LISTS KATA_FUZZ_TARGETS)
   add_executable(fuzz_${target}_replay fuzz_${target}.cpp replay_main.cpp)
