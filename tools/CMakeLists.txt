@@ -28,6 +28,7 @@ add_executable(kata
   kata/loopback_receiver.cpp
   kata/cmd_bench.cpp
   kata/cmd_control.cpp
+  kata/control_port.cpp
 )
 target_link_libraries(kata PRIVATE kata_eval kata::engine CLI11::CLI11 nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus kata_warnings)
 # kata run wires the adapters; the optional ones (USB, GPIO) only when their library

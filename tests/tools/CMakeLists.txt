@@ -59,8 +59,9 @@ target_compile_definitions(kata_bench_tests PRIVATE KATA_EXECUTABLE="$<TARGET_FI
 add_dependencies(kata_bench_tests kata)
 gtest_discover_tests(kata_bench_tests PROPERTIES LABELS "cli;realdata" DISCOVERY_TIMEOUT 60)
 
-# `kata control` end to end: the binary signs and sends, a receiver in the test checks.
-add_executable(kata_control_tests kata_control_test.cpp)
+# `kata control` end to end: the binary signs and sends, the control port kata run wires
+# (tools/kata/control_port) receives in the test.
+add_executable(kata_control_tests kata_control_test.cpp ${KATA_SOURCE_ROOT}/tools/kata/control_port.cpp)
 target_link_libraries(kata_control_tests PRIVATE kata::hal_net kata::platform_crypto GTest::gtest_main kata_warnings)
 target_compile_definitions(kata_control_tests PRIVATE KATA_EXECUTABLE="$<TARGET_FILE:kata>"
                                                       KATA_EMULATOR="${_kata_emulator}")

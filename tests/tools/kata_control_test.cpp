@@ -1,6 +1,6 @@
 // `kata control` end to end: the kata binary, a child process, signs and sends commands
-// over loopback UDP to a UdpControlReceiver in this process (real clocks, real
-// HMAC-SHA256, the key loaded from a real file by both sides).
+// over loopback UDP to the control port kata run wires (tools/kata/control_port) in this
+// process: real clocks, real HMAC-SHA256, the key loaded from a real file by both sides.
 #include <sys/stat.h>
 
 #include <filesystem>
@@ -13,10 +13,9 @@
 
 #include "engine/loop/spsc_queue.hpp"
 #include "hal/net/udp_control_receiver.hpp"
-#include "platform/linux/control_key.hpp"
-#include "platform/linux/hmac_sha256.hpp"
 #include "tests/hal/net/control_test_support.hpp"
 #include "tests/tools/kata_command.hpp"
+#include "tools/kata/control_port.hpp"
 
 namespace kata {
 namespace {
@@ -30,13 +29,13 @@ class KataControl : public ::testing::Test {
     g_log.clear();
     dir_ = test::process_temp_dir("kata-control");
     key_path_ = write_key("control.key", "00112233445566778899aabbccddeeff00112233445566778899aabbccddeeff\n", 0600);
-    key_ = std::make_unique<ControlKey>(load_control_key(key_path_));
-    mac_ = std::make_unique<HmacSha256>(key_->bytes());
-    net::ControlReceiverOptions options;
-    options.bind = {"127.0.0.1", 0};
-    options.peers = {{"127.0.0.1", 0}};
-    options.log = record_log;
-    receiver_ = std::make_unique<net::UdpControlReceiver>(options, *mac_, net::deliver_to_queue(queue_));
+    cli::ControlPortOptions options;
+    options.receiver.bind = {"127.0.0.1", 0};
+    options.receiver.peers = {net::parse_control_peer("127.0.0.1")};
+    options.receiver.log = record_log;
+    options.key_path = key_path_;
+    port_ = std::make_unique<cli::ControlPort>(options, net::deliver_to_queue(queue_));
+    receiver_ = &port_->receiver();
     to_ = " --to udp:127.0.0.1:" + std::to_string(receiver_->bound_port()) + " ";
   }
 
@@ -58,10 +57,9 @@ class KataControl : public ::testing::Test {
   std::string dir_;
   std::string key_path_;
   std::string to_;
-  std::unique_ptr<ControlKey> key_;
-  std::unique_ptr<HmacSha256> mac_;
   SpscQueue<KioskCommand> queue_{8};
-  std::unique_ptr<net::UdpControlReceiver> receiver_;
+  std::unique_ptr<cli::ControlPort> port_;
+  net::UdpControlReceiver* receiver_ = nullptr;
 };
 
 TEST_F(KataControl, SignedCommandsAreAcceptedAndDelivered) {
@@ -104,6 +102,20 @@ TEST_F(KataControl, RefusesAKeyFileOthersCanReadNamingIt) {
   EXPECT_NE(missing.out.find(dir_ + "/absent.key: cannot open"), std::string::npos) << missing.out;
   test::pump_until(*receiver_, 0);
   EXPECT_EQ(test::events_of(receiver_->counters()), 0u) << "nothing was sent";
+}
+
+TEST_F(KataControl, ThePortRefusesToOpenWithABadKeyFile) {
+  cli::ControlPortOptions options;
+  options.receiver.bind = {"127.0.0.1", 0};
+  options.key_path = write_key("group.key", std::string(64, 'b'), 0640);
+  try {
+    cli::ControlPort port(options, net::deliver_to_queue(queue_));
+    ADD_FAILURE() << "opened with a group-readable key";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find(options.key_path + ": mode 0640"), std::string::npos) << e.what();
+  }
+  options.key_path.clear();
+  EXPECT_THROW(cli::ControlPort(options, net::deliver_to_queue(queue_)), std::invalid_argument);
 }
 
 TEST_F(KataControl, RefusesBadArgumentsAndExplainsItself) {
