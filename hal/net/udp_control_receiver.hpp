@@ -26,10 +26,11 @@
 // line says how many of that kind came since the previous one), accepted commands
 // likewise, so a flood cannot fill the journal; the counters carry every event.
 //
-// Wiring (the integrator's): load the key (platform/linux/control_key), build an
-// HmacSha256 on it (platform/linux/hmac_sha256), construct the receiver with the
-// options of the configuration and a delivery into the kiosk's command queue
-// (deliver_to_queue), then call wait_and_poll() on the housekeeping thread.
+// Wiring: hal/ may not include platform/, so the key and its HMAC come in as a
+// ControlMac. tools/kata/control_port.hpp does the whole composition (key file ->
+// HmacSha256 -> this receiver) from one options struct; kata run should use that, with
+// a delivery into the kiosk's command queue (deliver_to_queue), and call
+// wait_and_poll() on its housekeeping thread.
 #include <array>
 #include <atomic>
 #include <cstddef>

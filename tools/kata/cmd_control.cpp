@@ -9,7 +9,6 @@
 #include <cerrno>
 #include <cinttypes>
 #include <cstdio>
-#include <map>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -30,10 +29,10 @@ struct ControlOptions {
   std::string command;
 };
 
-const std::map<std::string, KioskCommand> kCommands = {
-    {"start", KioskCommand::kStartSession},
-    {"attract", KioskCommand::kAttract},
-};
+// The command line's words for the codes (CLI11 has admitted only these two).
+KioskCommand command_of(const std::string& word) {
+  return word == "attract" ? KioskCommand::kAttract : KioskCommand::kStartSession;
+}
 
 // Closes the socket on every way out.
 struct Socket {
@@ -71,7 +70,7 @@ void send_command(const ControlOptions& o) {
   timespec now{};
   ::clock_gettime(CLOCK_REALTIME, &now);
   ControlDatagram datagram;
-  datagram.command = kCommands.at(o.command);
+  datagram.command = command_of(o.command);
   datagram.counter = static_cast<std::uint64_t>(now.tv_sec) * 1'000'000'000u + static_cast<std::uint64_t>(now.tv_nsec);
   std::array<std::uint8_t, kControlDatagramBytes> bytes{};
   if (!encode_control_datagram(datagram, mac, bytes)) throw std::runtime_error("HMAC-SHA256 of the datagram failed");
