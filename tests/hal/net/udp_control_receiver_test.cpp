@@ -2,6 +2,11 @@
 // accepted and delivered, and every kind of refusal counted and ignored.
 #include "hal/net/udp_control_receiver.hpp"
 
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
 #include <array>
 #include <cstdint>
 #include <string>
@@ -303,6 +308,47 @@ TEST_F(ControlReceiverTest, ReadsAtMostItsBatchPerPoll) {
   EXPECT_LE(test::events_of(receiver.counters()), 4u);
   pump_until(receiver, 10);
   EXPECT_EQ(receiver.rejected(ControlRejection::kMalformed), 10u);
+}
+
+// Sends from an IPv6 socket bound to ::1.
+void send_from_ipv6_loopback(const test::ControlBytes& bytes, std::uint16_t to_port) {
+  const int fd = ::socket(AF_INET6, SOCK_DGRAM | SOCK_CLOEXEC, 0);
+  ASSERT_GE(fd, 0);
+  sockaddr_in6 to{};
+  to.sin6_family = AF_INET6;
+  to.sin6_port = htons(to_port);
+  to.sin6_addr = in6addr_loopback;
+  EXPECT_EQ(::sendto(fd, bytes.data(), bytes.size(), 0, reinterpret_cast<const sockaddr*>(&to), sizeof to),
+            static_cast<ssize_t>(bytes.size()));
+  ::close(fd);
+}
+
+TEST_F(ControlReceiverTest, MatchesIpv6PeersAndIpv4PeersOnADualStackSocket) {
+  const int probe = ::socket(AF_INET6, SOCK_DGRAM, 0);
+  if (probe < 0) GTEST_SKIP() << "no IPv6 on this host";
+  ::close(probe);
+  ControlReceiverOptions o = options({{"127.0.0.1", 0}, parse_control_peer("[::1]")});
+  o.bind = {"::", 0};  // dual-stack: IPv4 senders arrive as ::ffff:a.b.c.d
+  UdpControlReceiver receiver(o, mac, deliver_to_queue(queue));
+  LoopbackSender v4_peer("127.0.0.1");
+  v4_peer.send(signed_datagram(sender_mac, kStart, at(1)), receiver.bound_port());
+  pump_until(receiver, 1);
+  send_from_ipv6_loopback(signed_datagram(sender_mac, kAttract, at(2)), receiver.bound_port());
+  pump_until(receiver, 2);
+  LoopbackSender v4_stranger("127.0.0.2");
+  v4_stranger.send(signed_datagram(sender_mac, kStart, at(3)), receiver.bound_port());
+  pump_until(receiver, 3);
+  EXPECT_EQ(delivered(), (std::vector<KioskCommand>{KioskCommand::kStartSession, KioskCommand::kAttract}));
+  EXPECT_EQ(receiver.rejected(ControlRejection::kUnknownPeer), 1u);
+  // Only the IPv4 peer: ::1 is then a stranger.
+  UdpControlReceiver v4_only([&] {
+    ControlReceiverOptions v4 = options({{"127.0.0.1", 0}});
+    v4.bind = {"::", 0};
+    return v4;
+  }(), mac, deliver_to_queue(queue));
+  send_from_ipv6_loopback(signed_datagram(sender_mac, kStart, at(4)), v4_only.bound_port());
+  pump_until(v4_only, 1);
+  EXPECT_EQ(v4_only.rejected(ControlRejection::kUnknownPeer), 1u);
 }
 
 TEST_F(ControlReceiverTest, RefusesBadOptionsSayingWhat) {
