@@ -62,7 +62,7 @@ const char* describe(ControlRejection rejection) noexcept {
     case ControlRejection::kMalformed: return "malformed";
     case ControlRejection::kBadMac: return "bad HMAC (unsigned or forged)";
     case ControlRejection::kUnknownCommand: return "unknown command";
-    case ControlRejection::kReplayed: return "replayed (counter not above the last accepted one)";
+    case ControlRejection::kReplayed: return "replayed (counter not above the last accepted one, or from before the start)";
     case ControlRejection::kStale: return "stale (counter outside the freshness window)";
     case ControlRejection::kDeliveryDropped: return "dropped (command queue full)";
     case ControlRejection::kReceiveError: return "receive error";

@@ -2,7 +2,7 @@
 // The kiosk's control port as `kata run` wires it: the key file, HMAC-SHA256 on it and
 // the UDP receiver, built from one options struct (docs/control.md).
 //
-// For the integrator:
+// For the integrator (the configuration key names are suggestions; the service owns them):
 //   ControlPortOptions o;
 //   o.receiver.bind = net::parse_bind_spec("127.0.0.1:7010");        // config: control.bind
 //   o.receiver.peers = {net::parse_control_peer("127.0.0.1")};        // config: control.peers
