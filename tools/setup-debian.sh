@@ -11,6 +11,8 @@ packages=(
   libcli11-dev nlohmann-json3-dev libtomlplusplus-dev
   # pictures and the reference display
   libpng-dev libfreetype-dev fonts-dejavu-core libsdl2-dev
+  # the control datagram's HMAC-SHA256 (libcrypto)
+  libssl-dev
   # tests, benchmarks, fuzzing
   googletest libgtest-dev libgmock-dev libbenchmark-dev libnanoflann-dev umockdev libumockdev-dev
   clang libclang-rt-14-dev

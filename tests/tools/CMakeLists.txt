@@ -80,3 +80,11 @@ target_compile_definitions(kata_render_tests PRIVATE KATA_EXECUTABLE="$<TARGET_F
                                                      KATA_EMULATOR="${_kata_emulator}")
 add_dependencies(kata_render_tests kata)
 gtest_discover_tests(kata_render_tests PROPERTIES LABELS "cli;realdata" DISCOVERY_TIMEOUT 60)
+# `kata control` end to end: the binary signs and sends, the control port kata run wires
+# (tools/kata/control_port) receives in the test.
+add_executable(kata_control_tests kata_control_test.cpp ${KATA_SOURCE_ROOT}/tools/kata/control_port.cpp)
+target_link_libraries(kata_control_tests PRIVATE kata::hal_net kata::platform_crypto GTest::gtest_main kata_warnings)
+target_compile_definitions(kata_control_tests PRIVATE KATA_EXECUTABLE="$<TARGET_FILE:kata>"
+                                                      KATA_EMULATOR="${_kata_emulator}")
+add_dependencies(kata_control_tests kata)
+gtest_discover_tests(kata_control_tests PROPERTIES LABELS cli DISCOVERY_TIMEOUT 60)
