@@ -40,6 +40,7 @@ add_library(kata_engine
   loop/control_loop.cpp
   loop/period_processor.cpp
   loop/label_mapped_source.cpp
+  loop/loop_health.cpp
   protocol/crc32.cpp
   protocol/pose_packet.cpp
   protocol/marker_datagram.cpp

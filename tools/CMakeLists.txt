@@ -24,6 +24,8 @@ add_executable(kata
   kata/eval_sequence.cpp
   kata/cmd_eval.cpp
   kata/engine_runtime.cpp
+  kata/config_file.cpp
+  kata/service_status.cpp
   kata/cmd_run.cpp
   kata/loopback_receiver.cpp
   kata/cmd_bench.cpp
@@ -43,3 +45,4 @@ endif()
 
 include(GNUInstallDirs)
 install(TARGETS kata RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT runtime)
+add_subdirectory(service)

@@ -9,6 +9,8 @@ packages=(
   # engine, HAL and the command line
   libeigen3-dev libusb-1.0-0-dev libgpiod-dev zlib1g-dev
   libcli11-dev nlohmann-json3-dev libtomlplusplus-dev
+  # the service: sd_notify and the journal (libsystemd); the .deb and its checks
+  libsystemd-dev dpkg-dev systemd
   # tests, benchmarks, fuzzing
   googletest libgtest-dev libgmock-dev libbenchmark-dev libnanoflann-dev umockdev libumockdev-dev
   clang libclang-rt-14-dev

@@ -1,8 +1,10 @@
-# UDP adapters: the pose sink (one packet per datagram) and the KMRK marker source.
+# UDP adapters: the pose sink (one packet per datagram), the KMRK marker source and
+# the status lines of kata run (--status udp:).
 add_library(kata_hal_net
   endpoint.cpp
   udp_pose_sink.cpp
   udp_marker_source.cpp
+  udp_status_sender.cpp
 )
 add_library(kata::hal_net ALIAS kata_hal_net)
 target_link_libraries(kata_hal_net PUBLIC kata::engine PRIVATE kata_warnings)

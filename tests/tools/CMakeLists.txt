@@ -58,3 +58,23 @@ target_compile_definitions(kata_bench_tests PRIVATE KATA_EXECUTABLE="$<TARGET_FI
                                                     KATA_EMULATOR="${_kata_emulator}")
 add_dependencies(kata_bench_tests kata)
 gtest_discover_tests(kata_bench_tests PROPERTIES LABELS "cli;realdata" DISCOVERY_TIMEOUT 60)
+
+# `kata run --config`: the TOML configuration through the command line's own options.
+add_executable(kata_config_tests kata_config_test.cpp)
+target_link_libraries(kata_config_tests PRIVATE GTest::gtest_main kata_warnings)
+target_include_directories(kata_config_tests PRIVATE ${KATA_SOURCE_ROOT})
+target_compile_definitions(kata_config_tests PRIVATE KATA_EXECUTABLE="$<TARGET_FILE:kata>"
+                                                     KATA_EMULATOR="${_kata_emulator}"
+                                                     KATA_EXAMPLE_CONFIG="${KATA_SOURCE_ROOT}/tools/service/kata.toml")
+add_dependencies(kata_config_tests kata)
+gtest_discover_tests(kata_config_tests PROPERTIES LABELS cli DISCOVERY_TIMEOUT 60)
+
+# `kata run` under a service manager: the notification protocol (READY, STATUS,
+# WATCHDOG, STOPPING) read from the socket the test binds, the status line over UDP and
+# into a journal socket the test binds.
+add_executable(kata_service_tests kata_service_test.cpp)
+target_link_libraries(kata_service_tests PRIVATE kata_test_support GTest::gtest_main kata_warnings)
+target_compile_definitions(kata_service_tests PRIVATE KATA_EXECUTABLE="$<TARGET_FILE:kata>"
+                                                      KATA_EMULATOR="${_kata_emulator}")
+add_dependencies(kata_service_tests kata)
+gtest_discover_tests(kata_service_tests PROPERTIES LABELS "cli;realdata" DISCOVERY_TIMEOUT 60)

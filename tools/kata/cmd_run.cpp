@@ -1,41 +1,105 @@
 // kata run: the real-time engine. Loads the tables, opens the source and the sink the
-// command line names, wires them to the control loop (engine/loop) and runs its
-// threads with the real-time settings of platform/linux (tools/kata/engine_runtime)
-// until the source ends, --frames are stepped, or SIGINT/SIGTERM arrives; then prints
-// the final stats.
+// command line (and the --config file under it) names, wires them to the control loop
+// (engine/loop) and runs its threads with the real-time settings of platform/linux
+// (tools/kata/engine_runtime) until the source ends, --frames are stepped, or
+// SIGINT/SIGTERM arrives; then prints the final stats. Meanwhile the main thread
+// supervises: it tells the service manager READY=1 once the first period ran, feeds
+// its watchdog only while the loop is healthy (engine/loop/loop_health.hpp) and says
+// STOPPING=1 at the end; housekeeping sends the status line (service_status.hpp).
 #include <cstdio>
 #include <memory>
 #include <string>
 
+#include "engine/loop/loop_health.hpp"
+#include "hal/net/endpoint.hpp"
+#include "platform/linux/service_notifier.hpp"
 #include "platform/linux/stop_signals.hpp"
 #include "tools/kata/commands.hpp"
+#include "tools/kata/config_file.hpp"
 #include "tools/kata/engine_runtime.hpp"
+#include "tools/kata/service_status.hpp"
 
 namespace kata::cli {
 namespace {
 
+// The tables a configuration file may group options under ([replay] pace = "loop").
+// The kiosk's options, named --kiosk-*, belong in [kiosk].
+const std::vector<std::string> kConfigSections{"replay", "kiosk"};
+
 struct RunOptions {
   EngineSpec engine;
   double stats_s = 5.0;
+  std::string config;
+  bool check_config = false;
+  std::string status = "stderr";
+  std::string status_bind;
 };
 
-void print_stats_line(const char* line) noexcept { std::fprintf(stderr, "kata run: %s\n", line); }
+// The supervisor's window: how often health is judged and, when healthy, the watchdog
+// fed. At most a second, and at most half the manager's watchdog timeout, so one
+// healthy window always falls inside it.
+std::int64_t supervision_window_ns(std::int64_t watchdog_ns) {
+  constexpr std::int64_t kSecond = 1'000'000'000;
+  return watchdog_ns > 0 && watchdog_ns / 2 < kSecond ? watchdog_ns / 2 : kSecond;
+}
 
 void run(const RunOptions& o) {
+  ServiceNotifier notifier;
   EngineRuntime engine(o.engine);
   ControlLoop& loop = engine.loop();
+  StatusReporter reporter(parse_status_destination(o.status), o.status_bind, loop, notifier);
+  StatusReporter::activate(&reporter);
   install_stop_signal_handlers();
-  const RealtimeReport report = engine.start(o.stats_s, print_stats_line);
+  const RealtimeReport report = engine.start(o.stats_s, &StatusReporter::emit_to_active);
   // Said once; the run goes on with whatever was granted.
   std::fprintf(stderr, "kata run: %s\n", report.summary().c_str());
   std::fprintf(stderr, "kata run: running at %.6g Hz: %s -> %s (Ctrl-C stops)\n", o.engine.rate_hz,
                o.engine.source.c_str(), o.engine.sink.c_str());
+  if (reporter.local_address()[0] != '\0') {
+    std::fprintf(stderr, "kata run: status lines to %s from %s\n", o.status.c_str(), reporter.local_address());
+  }
 
+  MonotonicClock& clock = engine.clock();
+  LoopHealth health(o.engine.unpaced ? 0.0 : o.engine.rate_hz);
+  const std::int64_t window_ns = supervision_window_ns(notifier.watchdog_timeout_ns());
+  bool ready = false, stopping = false, healthy = true;
+  std::int64_t next_check_ns = 0;
+  char text[256];
   while (!loop.finished()) {
     if (stop_requested()) loop.request_stop();
-    engine.clock().sleep_until(engine.clock().now_ns() + 20'000'000);
+    const std::int64_t now = clock.now_ns();
+    if (!ready && loop.stats().periods > 0) {
+      std::snprintf(text, sizeof text, "running at %.6g Hz: %s -> %s", o.engine.rate_hz, o.engine.source.c_str(),
+                    o.engine.sink.c_str());
+      notifier.ready(text);
+      health.start(loop.stats(), now);
+      next_check_ns = now + window_ns;
+      ready = true;
+    }
+    if (!stopping && (stop_requested() || loop.control_done())) {
+      notifier.stopping(stop_requested() ? "stopping: signal" : "stopping: the run has ended");
+      stopping = true;
+    }
+    if (ready && now >= next_check_ns) {
+      const LoopHealthVerdict verdict = health.evaluate(loop.stats(), loop.control_done(), now);
+      if (verdict.healthy) {
+        notifier.watchdog();
+      } else {
+        format_health(verdict, text, sizeof text);
+        notifier.status(text);
+      }
+      if (verdict.healthy != healthy && !stopping) {
+        if (verdict.healthy) format_health(verdict, text, sizeof text);
+        std::fprintf(stderr, "kata run: %s%s\n", text, verdict.healthy ? "" : " (watchdog not fed)");
+      }
+      healthy = verdict.healthy;
+      next_check_ns = now + window_ns;
+    }
+    clock.sleep_until(clock.now_ns() + 20'000'000);
   }
+  if (!stopping) notifier.stopping("stopping: the run has ended");
   engine.join();
+  StatusReporter::activate(nullptr);
 
   char line[512];
   format_stats_line(loop.stats(), line, sizeof line);
@@ -43,6 +107,69 @@ void run(const RunOptions& o) {
   std::printf("final %s\n", line);
   if (signal != 0) std::printf("stopped by signal %d\n", signal);
   std::fflush(stdout);
+}
+
+// Spec checks as CLI11 validators, so a bad spec is refused the same way from the
+// command line and from the configuration file (there with the key's file:line).
+std::string checked_kind(const std::string& spec, const std::vector<std::string>& kinds, const std::string& expected) {
+  const std::string kind = spec.substr(0, spec.find(':'));
+  for (const std::string& k : kinds) {
+    if (k == kind) return {};
+  }
+  return "'" + spec + "': expected " + expected;
+}
+
+CLI::Validator source_spec() {
+  return CLI::Validator(
+      [](std::string& spec) {
+        return checked_kind(spec, {"replay", "udp", "reactor"}, "replay:FILE, udp:[ADDR:]PORT or reactor[:VID:PID]");
+      },
+      "SOURCE");
+}
+
+CLI::Validator sink_spec() {
+  return CLI::Validator(
+      [](std::string& spec) {
+        std::string bad = checked_kind(spec, {"udp", "serial"}, "udp:HOST:PORT or serial:DEVICE[@BAUD]");
+        if (bad.empty() && spec.rfind("udp:", 0) == 0) {
+          try {
+            net::parse_host_port(spec.substr(4));
+          } catch (const std::invalid_argument& e) {
+            bad = e.what();
+          }
+        }
+        return bad;
+      },
+      "SINK");
+}
+
+CLI::Validator status_spec() {
+  return CLI::Validator(
+      [](std::string& spec) {
+        if (spec == "stderr" || spec == "journal") return std::string();
+        std::string bad = checked_kind(spec, {"udp"}, "stderr, journal or udp:HOST:PORT");
+        if (bad.empty()) {
+          try {
+            net::parse_host_port(spec.substr(4));
+          } catch (const std::invalid_argument& e) {
+            bad = e.what();
+          }
+        }
+        return bad;
+      },
+      "DEST");
+}
+
+// --tables, --source and --sink may come from the configuration: checked once both
+// were read.
+void check_required(const RunOptions& o) {
+  std::string missing;
+  if (o.engine.tables.empty()) missing += " --tables (key 'tables')";
+  if (o.engine.source.empty()) missing += " --source (key 'source')";
+  if (o.engine.sink.empty()) missing += " --sink (key 'sink')";
+  if (!missing.empty()) {
+    throw std::invalid_argument("kata run needs" + missing + ", on the command line or in the --config file");
+  }
 }
 
 }  // namespace
@@ -54,7 +181,9 @@ void add_run_command(CLI::App& app) {
       "the tables) every control period -> one 48-byte pose packet per period to --sink (docs/protocol.md). Threads "
       "for acquisition, control, output and housekeeping get SCHED_FIFO priorities and locked memory when permitted "
       "(without permission kata says so once and runs anyway). Ends when the source ends (a replay without "
-      "--replay-loop), after --frames, or on SIGINT/SIGTERM, then prints the final stats line");
+      "--replay-loop), after --frames, or on SIGINT/SIGTERM, then prints the final stats line. Every option can also "
+      "be given in a --config file (docs/service.md); under systemd (NOTIFY_SOCKET set) it reports READY, STATUS, "
+      "STOPPING and feeds the watchdog while the loop is healthy");
   auto o = std::make_shared<RunOptions>();
   EngineSpec& e = o->engine;
   add_engine_options(*command, e,
@@ -62,10 +191,17 @@ void add_run_command(CLI::App& app) {
                      "markers matched to the tables' user markers by label), udp:[ADDR:]PORT (KMRK datagrams carrying "
                      "the tables' user markers in order) or reactor[:VID:PID] (the ReActor over USB, ids in hex; its "
                      "markers matched to the tables' user markers by label)");
+  // Required, but possibly from the configuration file (check_required).
+  const std::string required = " (required, here or in the --config file)";
+  for (const char* name : {"--tables", "--source"}) {
+    CLI::Option* option = command->get_option(name);
+    option->required(false)->description(option->get_description() + required);
+  }
+  command->get_option("--source")->check(source_spec());
   command->add_option("--sink", e.sink,
                       "where pose packets go: udp:HOST:PORT (one packet per datagram) or serial:DEVICE[@BAUD] (raw "
-                      "termios, COBS frames ended by 0x00; default 115200 baud)")
-      ->required();
+                      "termios, COBS frames ended by 0x00; default 115200 baud)" + required)
+      ->check(sink_spec());
   command->add_option("--rate", e.rate_hz, "control periods (= packets) per second")
       ->capture_default_str()
       ->check(CLI::Range(0.1, 10000.0));
@@ -73,17 +209,45 @@ void add_run_command(CLI::App& app) {
                       "GPIO lines CHIP:BUTTON,LED,PIN (e.g. gpiochip0:17,27,22): the start/mode button (a press "
                       "resets the recognition for a new user), the status LED (on while periods run) and the latency "
                       "pin (toggled each time a packet is sent)");
-  command->add_option("--stats", o->stats_s, "seconds between stats lines on stderr (0: only the final one)")
+  auto* stats = command->add_option("--stats", o->stats_s,
+                                    "seconds between status lines (0: only the final stats line); default 5 with "
+                                    "--status stderr, 1 with journal or udp")
+                    ->check(CLI::Range(0.0, 86400.0));
+  command->add_option("--status", o->status,
+                      "where the status line goes (mode, source/sink state, the stats line): stderr, journal (the "
+                      "systemd journal) or udp:HOST:PORT (one datagram per line, sent from --status-bind)")
       ->capture_default_str()
-      ->check(CLI::Range(0.0, 86400.0));
-  command->add_option("--frames", e.frames, "stop after stepping this many frames (0: no limit)")->capture_default_str();
+      ->check(status_spec());
+  command->add_option("--status-bind", o->status_bind,
+                      "local address the UDP status socket binds to (default: loopback, so status stays on this "
+                      "host unless configured otherwise)");
+  command->add_option("--frames", e.frames, "stop after stepping this many frames (0: no limit)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   command->add_option("--replay-pace", e.replay_pace,
                       "replay only: 'file' plays frames at the tables' rate on the clock; 'loop' hands one frame to "
                       "each control period, so the file plays at --rate and every frame is stepped exactly once")
       ->check(CLI::IsMember({"file", "loop"}))
       ->capture_default_str();
   command->add_flag("--replay-loop", e.replay_loop, "replay only: start the file again after its last frame");
-  command->callback([o]() { run(*o); });
+  command->add_option("--config", o->config,
+                      "TOML file holding any of these options, each under the key of its long name with '_' for "
+                      "'-' (rate = 60, status = \"journal\"), the replay options in a [replay] table (pace, loop); "
+                      "the command line overrides the file. Every bad key (unknown, wrong type, impossible value) is "
+                      "reported with FILE:LINE:COLUMN, all of them, and nothing runs")
+      ->check(CLI::ExistingFile);
+  command->add_flag("--check-config", o->check_config,
+                    "only check the options and the --config file (keys, types, values), open nothing, and exit");
+  command->callback([o, command, stats]() {
+    if (!o->config.empty()) throw_if_problems(o->config, apply_config_file(*command, o->config, kConfigSections));
+    check_required(*o);
+    if (stats->count() == 0 && o->status != "stderr") o->stats_s = 1.0;
+    if (o->check_config) {
+      std::printf("kata run: configuration OK%s%s\n", o->config.empty() ? "" : ": ", o->config.c_str());
+      return;
+    }
+    run(*o);
+  });
 }
 
 }  // namespace kata::cli

@@ -4,6 +4,7 @@
 add_executable(loop_tests
   spsc_queue_test.cpp
   deadline_schedule_test.cpp
+  loop_health_test.cpp
 )
 target_link_libraries(loop_tests PRIVATE kata::engine GTest::gtest_main Threads::Threads kata_warnings)
 gtest_discover_tests(loop_tests TEST_FILTER "-SpscSoak.*"

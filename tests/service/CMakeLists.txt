@@ -1,0 +1,10 @@
+# The .deb built from this build tree, installed, verified and purged (needs root; skips
+# saying so otherwise). In the default run: about N s.
+add_executable(deb_package_tests deb_package_test.cpp)
+target_link_libraries(deb_package_tests PRIVATE GTest::gtest_main kata_warnings)
+target_include_directories(deb_package_tests PRIVATE ${KATA_SOURCE_ROOT})
+target_compile_definitions(deb_package_tests PRIVATE KATA_BUILD_DIR="${CMAKE_BINARY_DIR}")
+add_dependencies(deb_package_tests kata)
+# dpkg's lock: one package test at a time.
+gtest_discover_tests(deb_package_tests PROPERTIES LABELS "package;root" RESOURCE_LOCK dpkg TIMEOUT 300
+                     DISCOVERY_TIMEOUT 60)

@@ -1,0 +1,320 @@
+// `kata run` under a service manager, for real: this test plays systemd's side of the
+// notification protocol (NOTIFY_SOCKET, an AF_UNIX datagram socket bound here, and
+// WATCHDOG_USEC) and reads every datagram kata sends: READY=1 once the loop runs,
+// STATUS= lines, WATCHDOG=1 while the loop is healthy and none while it is not (the
+// process frozen with SIGSTOP: its first window back serves too few periods), and
+// STOPPING=1 at the end. And the status line's destinations: UDP on loopback (from
+// the configured address) and the journal (the journal's socket bound here, in a
+// mount namespace of kata's own, root only).
+#include <fcntl.h>
+#include <netinet/in.h>
+#include <poll.h>
+#include <sched.h>
+#include <signal.h>
+#include <sys/mount.h>
+#include <sys/socket.h>
+#include <sys/stat.h>
+#include <sys/un.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "tests/support/mocap_data.hpp"
+#include "tests/tools/kata_command.hpp"
+
+namespace kata {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+struct Datagram {
+  std::string text;
+  double at_s = 0;  // since the child started
+  std::string from; // UDP: sender address
+};
+
+// A socket of this test: an AF_UNIX datagram socket at `path`, or UDP on 127.0.0.1.
+class Receiver {
+ public:
+  static Receiver unix_datagram(const std::string& path) {
+    Receiver r;
+    ::unlink(path.c_str());
+    r.fd_ = ::socket(AF_UNIX, SOCK_DGRAM | SOCK_CLOEXEC, 0);
+    sockaddr_un a{};
+    a.sun_family = AF_UNIX;
+    std::strncpy(a.sun_path, path.c_str(), sizeof a.sun_path - 1);
+    EXPECT_EQ(::bind(r.fd_, reinterpret_cast<sockaddr*>(&a), sizeof a), 0) << std::strerror(errno);
+    ::chmod(path.c_str(), 0666);
+    return r;
+  }
+  static Receiver udp_loopback() {
+    Receiver r;
+    r.fd_ = ::socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
+    sockaddr_in a{};
+    a.sin_family = AF_INET;
+    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    EXPECT_EQ(::bind(r.fd_, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
+    socklen_t n = sizeof a;
+    ::getsockname(r.fd_, reinterpret_cast<sockaddr*>(&a), &n);
+    r.port_ = ntohs(a.sin_port);
+    return r;
+  }
+  Receiver() = default;
+  Receiver(Receiver&& o) noexcept : fd_(o.fd_), port_(o.port_) { o.fd_ = -1; }
+  ~Receiver() {
+    if (fd_ >= 0) ::close(fd_);
+  }
+  int port() const { return port_; }
+
+  // Everything that arrives within timeout_ms, stamped against `start`.
+  void drain(std::vector<Datagram>& out, int timeout_ms, Clock::time_point start) {
+    pollfd p{fd_, POLLIN, 0};
+    while (::poll(&p, 1, timeout_ms) > 0) {
+      char buffer[4096];
+      sockaddr_storage from{};
+      socklen_t from_length = sizeof from;
+      const ssize_t n = ::recvfrom(fd_, buffer, sizeof buffer, 0, reinterpret_cast<sockaddr*>(&from), &from_length);
+      if (n < 0) break;
+      Datagram d;
+      d.text.assign(buffer, static_cast<std::size_t>(n));
+      d.at_s = std::chrono::duration<double>(Clock::now() - start).count();
+      if (from.ss_family == AF_INET) {
+        d.from = std::to_string(ntohl(reinterpret_cast<sockaddr_in*>(&from)->sin_addr.s_addr));
+      }
+      out.push_back(std::move(d));
+      timeout_ms = 0;
+    }
+  }
+
+ private:
+  int fd_ = -1;
+  int port_ = 0;
+};
+
+// kata as a child process with extra environment; output to a file. `journal_dir`:
+// bind-mounted over /run/systemd/journal in a mount namespace of the child's own.
+pid_t spawn_kata(const std::string& arguments, const std::vector<std::string>& environment,
+                 const std::string& output, const std::string& journal_dir = "") {
+  const pid_t pid = ::fork();
+  if (pid != 0) return pid;
+  if (!journal_dir.empty()) {
+    if (::unshare(CLONE_NEWNS) != 0 || ::mount("none", "/", nullptr, MS_REC | MS_PRIVATE, nullptr) != 0 ||
+        ::mount("tmpfs", "/run/systemd", "tmpfs", 0, nullptr) != 0 || ::mkdir("/run/systemd/journal", 0755) != 0 ||
+        ::mount(journal_dir.c_str(), "/run/systemd/journal", nullptr, MS_BIND, nullptr) != 0) {
+      ::_exit(120);
+    }
+  }
+  for (const std::string& e : environment) ::putenv(const_cast<char*>(e.c_str()));
+  const int fd = ::open(output.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  ::dup2(fd, 1);
+  ::dup2(fd, 2);
+  const std::string command = std::string("exec ") + KATA_EXECUTABLE + " " + arguments;
+  ::execl("/bin/sh", "sh", "-c", command.c_str(), static_cast<char*>(nullptr));
+  ::_exit(127);
+}
+
+int wait_exit(pid_t pid) {
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+bool running(pid_t pid) {
+  int status = 0;
+  return ::waitpid(pid, &status, WNOHANG) == 0;
+}
+
+std::string file_text(const std::string& path) {
+  std::string text;
+  if (FILE* f = std::fopen(path.c_str(), "r")) {
+    char b[4096];
+    std::size_t n = 0;
+    while ((n = std::fread(b, 1, sizeof b, f)) > 0) text.append(b, n);
+    std::fclose(f);
+  }
+  return text;
+}
+
+// Ends a child the test still has when an assertion returns early.
+struct ChildGuard {
+  pid_t pid;
+  ~ChildGuard() {
+    if (pid > 0 && running(pid)) {
+      ::kill(pid, SIGKILL);
+      ::waitpid(pid, nullptr, 0);
+    }
+  }
+};
+
+bool has(const Datagram& d, const char* assignment) { return d.text.find(assignment) != std::string::npos; }
+
+class KataService : public test::RealData {
+ protected:
+  static std::string tables_;
+  std::string dir = test::process_temp_dir("kata-service");
+
+  void SetUp() override {
+    test::RealData::SetUp();
+    if (tables_.empty()) {
+      const test::CommandResult run = test::train_kick_tables(dir, path("asfamc/hdm05_kickLFront"));
+      ASSERT_EQ(run.exit_code, 0) << run.out;
+      tables_ = dir + "/kick.tables";
+    }
+  }
+  // CMU 135_04 (front kicks, 11 s) replayed one frame per period.
+  std::string replay(int sink_port) const {
+    return "run --tables " + tables_ + " --source replay:" + path("asfamc/cmu135/135_04.amc") + " --skeleton " +
+           path("asfamc/cmu135/135.asf") + " --replay-pace loop --rate 30 --sink udp:127.0.0.1:" +
+           std::to_string(sink_port);
+  }
+};
+std::string KataService::tables_;
+
+TEST_F(KataService, NotifiesReadyStatusWatchdogAndStopping) {
+  Receiver notify = Receiver::unix_datagram(dir + "/notify.sock");
+  Receiver sink = Receiver::udp_loopback();
+  Receiver status = Receiver::udp_loopback();
+  // 120 frames at 30 Hz: a 4 s run that ends with the replay's --frames.
+  const auto start = Clock::now();
+  const pid_t pid = spawn_kata(replay(sink.port()) + " --frames 120 --status udp:127.0.0.1:" +
+                                   std::to_string(status.port()),
+                               {"NOTIFY_SOCKET=" + dir + "/notify.sock", "WATCHDOG_USEC=1000000"}, dir + "/run1.out");
+  ChildGuard guard{pid};
+  std::vector<Datagram> notes, lines, ignored;
+  while (running(pid) && Clock::now() - start < std::chrono::seconds(30)) {
+    notify.drain(notes, 50, start);
+    status.drain(lines, 0, start);
+    sink.drain(ignored, 0, start);
+  }
+  const int exit_code = wait_exit(pid);
+  notify.drain(notes, 200, start);
+  status.drain(lines, 0, start);
+  const std::string out = file_text(dir + "/run1.out");
+  ASSERT_EQ(exit_code, 0) << out;
+
+  ASSERT_FALSE(notes.empty()) << out;
+  EXPECT_TRUE(has(notes.front(), "READY=1")) << notes.front().text;
+  EXPECT_TRUE(has(notes.front(), "STATUS=running at 30 Hz")) << notes.front().text;
+  std::size_t watchdogs = 0, statuses = 0, stopping_at = notes.size(), last_watchdog = 0;
+  for (std::size_t i = 0; i < notes.size(); ++i) {
+    if (has(notes[i], "WATCHDOG=1")) {
+      ++watchdogs;
+      last_watchdog = i;
+    }
+    if (has(notes[i], "STATUS=status: mode run | source receiving | sink ok | stats: frames in")) ++statuses;
+    if (has(notes[i], "STOPPING=1") && stopping_at == notes.size()) stopping_at = i;
+  }
+  // WATCHDOG_USEC 1 s: one keep-alive every half second of the 4 s run.
+  EXPECT_GE(watchdogs, 5u) << out;
+  EXPECT_LE(watchdogs, 10u) << out;
+  EXPECT_GE(statuses, 2u);  // the status line, once a second
+  ASSERT_LT(stopping_at, notes.size()) << "no STOPPING=1";
+  EXPECT_LT(last_watchdog, stopping_at) << "a keep-alive after the run ended";
+  EXPECT_TRUE(has(notes[stopping_at], "STATUS=stopping: the run has ended")) << notes[stopping_at].text;
+
+  // The same line over UDP, from the loopback address (the default --status-bind).
+  ASSERT_GE(lines.size(), 2u) << out;
+  for (const Datagram& d : lines) {
+    EXPECT_EQ(d.text.rfind("status: mode run | source ", 0), 0u) << d.text;
+    EXPECT_NE(d.text.find("| stats: frames in "), std::string::npos) << d.text;
+    EXPECT_EQ(d.from, std::to_string(INADDR_LOOPBACK));
+  }
+  EXPECT_NE(out.find("final stats: frames in 120 stepped 120"), std::string::npos) << out;
+}
+
+TEST_F(KataService, NoKeepAliveWhileTheLoopIsFrozen) {
+  Receiver notify = Receiver::unix_datagram(dir + "/notify2.sock");
+  Receiver sink = Receiver::udp_loopback();
+  const auto start = Clock::now();
+  const pid_t pid = spawn_kata(replay(sink.port()) + " --replay-loop --stats 0",
+                               {"NOTIFY_SOCKET=" + dir + "/notify2.sock", "WATCHDOG_USEC=1000000"}, dir + "/run2.out");
+  ChildGuard guard{pid};
+  std::vector<Datagram> notes, ignored;
+  auto collect_for = [&](double seconds) {
+    const auto until = Clock::now() + std::chrono::duration<double>(seconds);
+    while (Clock::now() < until) {
+      notify.drain(notes, 20, start);
+      sink.drain(ignored, 0, start);
+    }
+  };
+  // Loading the tables and the recording takes a while on a busy machine: from READY on.
+  const auto give_up = Clock::now() + std::chrono::seconds(30);
+  while (Clock::now() < give_up && (notes.empty() || !has(notes.front(), "READY=1")) && running(pid)) collect_for(0.05);
+  ASSERT_FALSE(notes.empty()) << file_text(dir + "/run2.out");
+  ASSERT_TRUE(has(notes.front(), "READY=1")) << notes.front().text;
+  collect_for(1.5);
+  const std::size_t before = notes.size();
+  ASSERT_GE(before, 3u) << file_text(dir + "/run2.out");
+  // Frozen for 2 s: control serves nothing, then its first window back is judged.
+  ASSERT_EQ(::kill(pid, SIGSTOP), 0);
+  std::this_thread::sleep_for(std::chrono::seconds(2));
+  notify.drain(notes, 0, start);
+  const double resumed_s = std::chrono::duration<double>(Clock::now() - start).count();
+  ASSERT_EQ(::kill(pid, SIGCONT), 0);
+  collect_for(2.5);
+  ASSERT_EQ(::kill(pid, SIGTERM), 0);
+  const int exit_code = wait_exit(pid);
+  notify.drain(notes, 200, start);
+  const std::string out = file_text(dir + "/run2.out");
+  EXPECT_EQ(exit_code, 0) << out;
+
+  double first_watchdog_after = -1, unhealthy_at = -1;
+  for (std::size_t i = before; i < notes.size(); ++i) {
+    if (notes[i].at_s < resumed_s) continue;
+    if (unhealthy_at < 0 && has(notes[i], "STATUS=unhealthy (sustained missed periods)")) unhealthy_at = notes[i].at_s;
+    if (first_watchdog_after < 0 && has(notes[i], "WATCHDOG=1")) first_watchdog_after = notes[i].at_s;
+  }
+  ASSERT_GE(unhealthy_at, 0) << "no unhealthy status after the freeze\n" << out;
+  ASSERT_GE(first_watchdog_after, 0) << "the keep-alives did not resume\n" << out;
+  // The window spanning the freeze fed nothing; the next healthy one (half a second on) did.
+  EXPECT_GT(first_watchdog_after, unhealthy_at);
+  EXPECT_GE(first_watchdog_after - resumed_s, 0.3);
+  EXPECT_NE(out.find("unhealthy (sustained missed periods)"), std::string::npos) << out;
+  EXPECT_NE(out.find("(watchdog not fed)"), std::string::npos) << out;
+  bool stopping = false;
+  for (const Datagram& d : notes) stopping = stopping || (has(d, "STOPPING=1") && has(d, "STATUS=stopping: signal"));
+  EXPECT_TRUE(stopping);
+}
+
+TEST_F(KataService, StatusLinesGoToTheJournal) {
+  if (::geteuid() != 0) GTEST_SKIP() << "needs root: the journal's socket is bound in a mount namespace of its own";
+  // This test is journald here: the native protocol's datagrams on <dir>/journal/socket,
+  // which kata sees as /run/systemd/journal/socket.
+  const std::string journal = dir + "/journal";
+  std::filesystem::create_directories(journal);
+  Receiver socket = Receiver::unix_datagram(journal + "/socket");
+  Receiver sink = Receiver::udp_loopback();
+  const auto start = Clock::now();
+  const pid_t pid = spawn_kata(replay(sink.port()) + " --frames 75 --status journal", {}, dir + "/run3.out", journal);
+  ChildGuard guard{pid};
+  std::vector<Datagram> entries, ignored;
+  while (running(pid) && Clock::now() - start < std::chrono::seconds(30)) {
+    socket.drain(entries, 50, start);
+    sink.drain(ignored, 0, start);
+  }
+  const int exit_code = wait_exit(pid);
+  socket.drain(entries, 100, start);
+  const std::string out = file_text(dir + "/run3.out");
+  ASSERT_EQ(exit_code, 0) << out;
+  std::size_t lines = 0;
+  for (const Datagram& d : entries) {
+    if (d.text.find("MESSAGE=status: mode run | source receiving | sink ok | stats: frames in") == std::string::npos) continue;
+    ++lines;
+    EXPECT_NE(d.text.find("\nPRIORITY=6"), std::string::npos) << d.text;
+    EXPECT_NE(d.text.find("\nSYSLOG_IDENTIFIER=kata"), std::string::npos) << d.text;
+  }
+  EXPECT_GE(lines, 1u) << out;  // 2.5 s of run, a line a second (the journal's default)
+  EXPECT_EQ(out.find("kata run: status:"), std::string::npos) << "the status went to stderr too\n" << out;
+}
+
+}  // namespace
+}  // namespace kata
