@@ -1,5 +1,6 @@
 # The .deb built from this build tree, installed, verified and purged (needs root; skips
-# saying so otherwise). In the default run: about N s.
+# saying so otherwise). In the default run: about 21 s here (Debug build, an 82 MB
+# binary), most of it dpkg-shlibdeps, compression and dpkg -i.
 add_executable(deb_package_tests deb_package_test.cpp)
 target_link_libraries(deb_package_tests PRIVATE GTest::gtest_main kata_warnings)
 target_include_directories(deb_package_tests PRIVATE ${KATA_SOURCE_ROOT})

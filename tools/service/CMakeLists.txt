@@ -19,13 +19,17 @@ install(CODE [[
 # when installing, for the prefix installed to.
 install(CODE "
   set(KATA_INSTALL_FULL_BINDIR \"\${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_BINDIR}\")
+  set(KATA_INSTALL_CONFIG \"\${KATA_SYSCONF_DIR}/kata.toml\")
   configure_file(\"${CMAKE_CURRENT_SOURCE_DIR}/kata.service\" \"${CMAKE_CURRENT_BINARY_DIR}/kata.service\" @ONLY)
 " COMPONENT runtime)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/kata.service
         DESTINATION lib/systemd/system COMPONENT runtime)
 install(FILES kata.sysusers RENAME kata.conf DESTINATION lib/sysusers.d COMPONENT runtime)
 install(FILES 60-kata.rules DESTINATION lib/udev/rules.d COMPONENT runtime)
-install(FILES kata.toml DESTINATION "\${KATA_SYSCONF_DIR}" COMPONENT runtime)
+# file(INSTALL) itself: install(FILES) would put the prefix in front of /etc. It adds
+# DESTDIR to the absolute destination as install(FILES) does.
+install(CODE "file(INSTALL DESTINATION \"\${KATA_SYSCONF_DIR}\" TYPE FILE FILES \"${CMAKE_CURRENT_SOURCE_DIR}/kata.toml\")"
+        COMPONENT runtime)
 install(FILES ${KATA_SOURCE_ROOT}/docs/service.md DESTINATION ${CMAKE_INSTALL_DOCDIR} COMPONENT runtime)
 
 # ---- The .deb: `cpack -G DEB` in the build tree (or `cmake --build . --target package`).
@@ -37,6 +41,8 @@ set(CPACK_PACKAGE_VENDOR "kata")
 set(CPACK_PACKAGE_CONTACT "kata maintainers <kata@localhost>")
 set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "${PROJECT_DESCRIPTION}")
 set(CPACK_PACKAGING_INSTALL_PREFIX "/usr")
+# With CPACK_SET_DESTDIR, CPack installs with CMAKE_INSTALL_PREFIX = CPACK_INSTALL_PREFIX.
+set(CPACK_INSTALL_PREFIX "/usr")
 # The configuration goes to /etc (an absolute destination): install under DESTDIR.
 set(CPACK_SET_DESTDIR ON)
 set(CPACK_DEB_COMPONENT_INSTALL ON)
