@@ -8,6 +8,12 @@ add_library(kata_eval STATIC
 target_include_directories(kata_eval PUBLIC $<BUILD_INTERFACE:${KATA_SOURCE_ROOT}>)
 target_link_libraries(kata_eval PUBLIC kata::engine PRIVATE kata_warnings)
 
+# A command's TOML configuration through its own CLI11 options (kata run --config); a
+# library so that the fuzz target parses through the same code.
+add_library(kata_config STATIC kata/config_file.cpp)
+target_include_directories(kata_config PUBLIC $<BUILD_INTERFACE:${KATA_SOURCE_ROOT}>)
+target_link_libraries(kata_config PUBLIC kata::engine CLI11::CLI11 PRIVATE tomlplusplus::tomlplusplus kata_warnings)
+
 # The `kata` command line: the composition root wiring engine (+ later hal, platform).
 add_executable(kata
   kata/main.cpp
@@ -24,13 +30,12 @@ add_executable(kata
   kata/eval_sequence.cpp
   kata/cmd_eval.cpp
   kata/engine_runtime.cpp
-  kata/config_file.cpp
   kata/service_status.cpp
   kata/cmd_run.cpp
   kata/loopback_receiver.cpp
   kata/cmd_bench.cpp
 )
-target_link_libraries(kata PRIVATE kata_eval kata::engine CLI11::CLI11 nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus kata_warnings)
+target_link_libraries(kata PRIVATE kata_eval kata_config kata::engine CLI11::CLI11 nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus kata_warnings)
 # kata run wires the adapters; the optional ones (USB, GPIO) only when their library
 # was found, and the command says so when asked for one that is missing.
 target_link_libraries(kata PRIVATE kata::platform kata::hal_net kata::hal_serial kata::hal_replay)

@@ -16,6 +16,9 @@ set(KATA_FUZZ_LIBRARIES_tables ZLIB::ZLIB)
 set(KATA_FUZZ_LIBRARIES_reactor kata_hal_reactor_codec)
 # fuzz_truth: the parser of `kata eval --truth` lives in the tool's library.
 set(KATA_FUZZ_LIBRARIES_truth kata_eval)
+# fuzz_config: kata run's TOML configuration, applied to CLI11 options (tools/kata).
+list(APPEND KATA_FUZZ_TARGETS config)
+set(KATA_FUZZ_LIBRARIES_config kata_config)
 
 foreach(target IN LISTS KATA_FUZZ_TARGETS)
   add_executable(fuzz_${target}_replay fuzz_${target}.cpp replay_main.cpp)

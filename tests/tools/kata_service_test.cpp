@@ -267,17 +267,26 @@ TEST_F(KataService, NoKeepAliveWhileTheLoopIsFrozen) {
   const std::string out = file_text(dir + "/run2.out");
   EXPECT_EQ(exit_code, 0) << out;
 
-  double first_watchdog_after = -1, unhealthy_at = -1;
+  // The first window judged after the freeze spans it: unhealthy, not fed. One
+  // keep-alive may still arrive just after SIGCONT: decided before the freeze, its
+  // datagram was on its way when the process stopped.
+  double unhealthy_at = -1, watchdog_after_unhealthy = -1;
+  int decided_before_freeze = 0;
   for (std::size_t i = before; i < notes.size(); ++i) {
     if (notes[i].at_s < resumed_s) continue;
     if (unhealthy_at < 0 && has(notes[i], "STATUS=unhealthy (sustained missed periods)")) unhealthy_at = notes[i].at_s;
-    if (first_watchdog_after < 0 && has(notes[i], "WATCHDOG=1")) first_watchdog_after = notes[i].at_s;
+    if (has(notes[i], "WATCHDOG=1")) {
+      if (unhealthy_at < 0) ++decided_before_freeze;
+      else if (watchdog_after_unhealthy < 0) watchdog_after_unhealthy = notes[i].at_s;
+    }
   }
   ASSERT_GE(unhealthy_at, 0) << "no unhealthy status after the freeze\n" << out;
-  ASSERT_GE(first_watchdog_after, 0) << "the keep-alives did not resume\n" << out;
-  // The window spanning the freeze fed nothing; the next healthy one (half a second on) did.
-  EXPECT_GT(first_watchdog_after, unhealthy_at);
-  EXPECT_GE(first_watchdog_after - resumed_s, 0.3);
+  EXPECT_LT(unhealthy_at - resumed_s, 0.3) << "judged late";
+  EXPECT_LE(decided_before_freeze, 1);
+  ASSERT_GE(watchdog_after_unhealthy, 0) << "the keep-alives did not resume\n" << out;
+  // The next window (half a second) is healthy again and fed.
+  EXPECT_GE(watchdog_after_unhealthy - unhealthy_at, 0.3);
+  EXPECT_LT(watchdog_after_unhealthy - unhealthy_at, 1.5);
   EXPECT_NE(out.find("unhealthy (sustained missed periods)"), std::string::npos) << out;
   EXPECT_NE(out.find("(watchdog not fed)"), std::string::npos) << out;
   bool stopping = false;
@@ -314,6 +323,60 @@ TEST_F(KataService, StatusLinesGoToTheJournal) {
   }
   EXPECT_GE(lines, 1u) << out;  // 2.5 s of run, a line a second (the journal's default)
   EXPECT_EQ(out.find("kata run: status:"), std::string::npos) << "the status went to stderr too\n" << out;
+}
+
+TEST_F(KataService, TheUdpStatusSocketBindsOnlyToTheConfiguredAddress) {
+  // 192.0.2.1 (TEST-NET-1) is no address of this host: refused before anything runs.
+  const test::CommandResult run =
+      test::kata(replay(9) + " --frames 3 --status udp:127.0.0.1:9 --status-bind 192.0.2.1");
+  EXPECT_EQ(run.exit_code, 1) << run.out;
+  EXPECT_NE(run.out.find("status udp:127.0.0.1:9: bind to '192.0.2.1': Cannot assign requested address"),
+            std::string::npos)
+      << run.out;
+  const test::CommandResult family = test::kata(replay(9) + " --frames 3 --status udp:127.0.0.1:9 --status-bind ::1");
+  EXPECT_EQ(family.exit_code, 1) << family.out;
+  EXPECT_NE(family.out.find("bind address '::1' is not of the destination's family"), std::string::npos) << family.out;
+}
+
+// What the unit grants, without systemd: a non-root user (nobody) holding only
+// CAP_SYS_NICE and CAP_IPC_LOCK, ambient and bounding as AmbientCapabilities= and
+// CapabilityBoundingSet= set them, gets everything the real-time setup asks for
+// (SCHED_FIFO for every thread, mlockall); the same user without them does not.
+TEST_F(KataService, TheUnitsTwoCapabilitiesAreAllTheRealTimeSetupNeeds) {
+  if (::geteuid() != 0) GTEST_SKIP() << "needs root: setpriv gives another user capabilities";
+  Receiver sink = Receiver::udp_loopback();
+  const std::string as_nobody = "/usr/bin/setpriv --reuid=65534 --regid=65534 --clear-groups ";
+  const std::string caps = "--inh-caps=-all,+sys_nice,+ipc_lock --ambient-caps=+sys_nice,+ipc_lock "
+                           "--bounding-set=-all,+sys_nice,+ipc_lock ";
+  const std::string run = replay(sink.port()) + " --frames 30 --stats 0";
+  ::chmod(dir.c_str(), 0755);
+  std::vector<Datagram> ignored;
+  for (const bool granted : {true, false}) {
+    const std::string out_file = dir + (granted ? "/caps.out" : "/nocaps.out");
+    const auto start = Clock::now();
+    const pid_t pid = ::fork();
+    if (pid == 0) {
+      const int fd = ::open(out_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      ::dup2(fd, 1);
+      ::dup2(fd, 2);
+      const std::string command =
+          "exec " + as_nobody + (granted ? caps : "--bounding-set=-all ") + KATA_EXECUTABLE + " " + run;
+      ::execl("/bin/sh", "sh", "-c", command.c_str(), static_cast<char*>(nullptr));
+      ::_exit(127);
+    }
+    ChildGuard guard{pid};
+    while (running(pid) && Clock::now() - start < std::chrono::seconds(30)) sink.drain(ignored, 50, start);
+    const int exit_code = wait_exit(pid);
+    const std::string out = file_text(out_file);
+    ASSERT_EQ(exit_code, 0) << out;
+    if (granted) {
+      EXPECT_NE(out.find("kata run: real-time: all granted"), std::string::npos) << out;
+    } else {
+      EXPECT_NE(out.find("SCHED_FIFO priority"), std::string::npos) << out;
+      EXPECT_NE(out.find("mlockall"), std::string::npos) << out;
+    }
+    EXPECT_NE(out.find("final stats: frames in 30 stepped 30"), std::string::npos) << out;
+  }
 }
 
 }  // namespace

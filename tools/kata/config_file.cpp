@@ -7,6 +7,8 @@
 
 #include <toml++/toml.h>
 
+#include "engine/io/input_error.hpp"
+
 namespace kata::cli {
 namespace {
 
@@ -179,12 +181,12 @@ std::string config_key_of(const CLI::Option& option, const std::vector<std::stri
   return key + name;
 }
 
-std::vector<ConfigProblem> apply_config_file(CLI::App& command, const std::string& path,
+std::vector<ConfigProblem> apply_config_text(CLI::App& command, std::string_view text, const std::string& path,
                                              const std::vector<std::string>& sections) {
   Applier applier{command, path, {}, {}};
   toml::table root;
   try {
-    root = toml::parse_file(path);
+    root = toml::parse(text, path);
   } catch (const toml::parse_error& e) {
     const auto& at = e.source().begin;
     applier.problems.push_back({path + ":" + std::to_string(at.line) + ":" + std::to_string(at.column) + ": " +
@@ -201,6 +203,17 @@ std::vector<ConfigProblem> apply_config_file(CLI::App& command, const std::strin
     return a.line != b.line ? a.line < b.line : a.column < b.column;
   });
   return applier.problems;
+}
+
+std::vector<ConfigProblem> apply_config_file(CLI::App& command, const std::string& path,
+                                             const std::vector<std::string>& sections) {
+  std::string text;
+  try {
+    text = read_file_bytes(path, kMaxConfigFileBytes);
+  } catch (const InputError& e) {
+    return {{e.what(), 0, 0}};
+  }
+  return apply_config_text(command, text, path, sections);
 }
 
 void throw_if_problems(const std::string& path, const std::vector<ConfigProblem>& problems) {

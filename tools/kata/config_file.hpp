@@ -16,6 +16,7 @@
 // position), in the file's order, so one run lists them all. Runs before any loop starts (allocates, may throw std::bad_alloc).
 #include <cstddef>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <CLI/CLI.hpp>
@@ -33,6 +34,14 @@ struct ConfigProblem {
 // under. Returns the problems (empty: every key was applied or overridden).
 std::vector<ConfigProblem> apply_config_file(CLI::App& command, const std::string& path,
                                              const std::vector<std::string>& sections);
+
+// The same over the file's text (`path` names it in the problems); what
+// apply_config_file runs once it has read the file, and what the fuzz target feeds.
+std::vector<ConfigProblem> apply_config_text(CLI::App& command, std::string_view text, const std::string& path,
+                                             const std::vector<std::string>& sections);
+
+// A configuration is a few hundred bytes; anything beyond this is not one.
+inline constexpr std::size_t kMaxConfigFileBytes = std::size_t{1} << 20;
 
 // The TOML key of an option (its long name, see above), e.g. "replay.pace".
 std::string config_key_of(const CLI::Option& option, const std::vector<std::string>& sections);
