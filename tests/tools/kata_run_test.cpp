@@ -269,8 +269,8 @@ TEST_F(KataRun, BadSpecsAndInputsGiveOneLineErrors) {
   };
   const std::string t = "run --tables " + tables_path_;
   const std::vector<Case> cases{
-      {t + " --source nope:1 --sink udp:127.0.0.1:9", "--source 'nope:1': expected replay:FILE"},
-      {t + " --source replay:" + input() + " --skeleton " + skeleton() + " --sink tcp:1", "--sink 'tcp:1': expected udp:HOST:PORT"},
+      {t + " --source nope:1 --sink udp:127.0.0.1:9", "--source: 'nope:1': expected replay:FILE"},
+      {t + " --source replay:" + input() + " --skeleton " + skeleton() + " --sink tcp:1", "--sink: 'tcp:1': expected udp:HOST:PORT"},
       {t + " --source udp:notaport --sink udp:127.0.0.1:9", "notaport"},
       {t + " --source replay:/nonexistent.c3d --sink udp:127.0.0.1:9", "/nonexistent.c3d"},
       {t + " --source replay:" + path("c3d/cmu_135_02.c3d") + " --sink udp:127.0.0.1:9", "is not in the recording"},
