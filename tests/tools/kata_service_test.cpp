@@ -325,6 +325,29 @@ TEST_F(KataService, StatusLinesGoToTheJournal) {
   EXPECT_EQ(out.find("kata run: status:"), std::string::npos) << "the status went to stderr too\n" << out;
 }
 
+TEST_F(KataService, TheStatusLineSaysWhenTheSourceIsSilent) {
+  // A UDP marker source nobody sends to: periods go on (no input), the source is silent.
+  Receiver sink = Receiver::udp_loopback();
+  Receiver status = Receiver::udp_loopback();
+  const auto start = Clock::now();
+  const pid_t pid = spawn_kata("run --tables " + tables_ + " --source udp:127.0.0.1:0 --sink udp:127.0.0.1:" +
+                                   std::to_string(sink.port()) + " --status udp:127.0.0.1:" +
+                                   std::to_string(status.port()),
+                               {}, dir + "/silent.out");
+  ChildGuard guard{pid};
+  std::vector<Datagram> lines, ignored;
+  while (running(pid) && lines.size() < 2 && Clock::now() - start < std::chrono::seconds(30)) {
+    status.drain(lines, 50, start);
+    sink.drain(ignored, 0, start);
+  }
+  ::kill(pid, SIGTERM);
+  EXPECT_EQ(wait_exit(pid), 0) << file_text(dir + "/silent.out");
+  ASSERT_GE(lines.size(), 2u) << file_text(dir + "/silent.out");
+  for (const Datagram& d : lines) {
+    EXPECT_EQ(d.text.rfind("status: mode run | source silent | sink ok | stats: frames in 0 stepped 0", 0), 0u) << d.text;
+  }
+}
+
 TEST_F(KataService, TheUdpStatusSocketBindsOnlyToTheConfiguredAddress) {
   // 192.0.2.1 (TEST-NET-1) is no address of this host: refused before anything runs.
   const test::CommandResult run =
