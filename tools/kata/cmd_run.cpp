@@ -45,9 +45,13 @@ std::int64_t supervision_window_ns(std::int64_t watchdog_ns) {
 
 void run(const RunOptions& o) {
   ServiceNotifier notifier;
+  // Declared before the engine, so it outlives the housekeeping thread that reports
+  // through it even when an exception unwinds (the engine joins its threads first).
+  std::unique_ptr<StatusReporter> status;
   EngineRuntime engine(o.engine);
   ControlLoop& loop = engine.loop();
-  StatusReporter reporter(parse_status_destination(o.status), o.status_bind, loop, notifier);
+  status = std::make_unique<StatusReporter>(parse_status_destination(o.status), o.status_bind, loop, notifier);
+  StatusReporter& reporter = *status;
   StatusReporter::activate(&reporter);
   install_stop_signal_handlers();
   const RealtimeReport report = engine.start(o.stats_s, &StatusReporter::emit_to_active);
@@ -80,7 +84,8 @@ void run(const RunOptions& o) {
       notifier.stopping(stop_requested() ? "stopping: signal" : "stopping: the run has ended");
       stopping = true;
     }
-    if (ready && now >= next_check_ns) {
+    // Once stopping, nothing is judged: no keep-alive, and STATUS stays "stopping".
+    if (ready && !stopping && now >= next_check_ns) {
       const LoopHealthVerdict verdict = health.evaluate(loop.stats(), loop.control_done(), now);
       if (verdict.healthy) {
         notifier.watchdog();
@@ -88,7 +93,7 @@ void run(const RunOptions& o) {
         format_health(verdict, text, sizeof text);
         notifier.status(text);
       }
-      if (verdict.healthy != healthy && !stopping) {
+      if (verdict.healthy != healthy) {
         if (verdict.healthy) format_health(verdict, text, sizeof text);
         std::fprintf(stderr, "kata run: %s%s\n", text, verdict.healthy ? "" : " (watchdog not fed)");
       }
