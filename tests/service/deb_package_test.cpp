@@ -85,7 +85,7 @@ class DebPackage : public ::testing::Test {
 
 TEST_F(DebPackage, BuildsInstallsVerifiesAndRemovesCleanly) {
   // ---- build, from this build tree
-  const Shell built = sh("cd " + work + " && cpack -G DEB --config " KATA_BUILD_DIR "/CPackConfig.cmake -B " + work);
+  const Shell built = sh("cd " + work + " && " KATA_CPACK " -G DEB --config " KATA_BUILD_DIR "/CPackConfig.cmake -B " + work);
   ASSERT_EQ(built.exit_code, 0) << built.out;
   std::string deb;
   for (const auto& e : fs::directory_iterator(work)) {

@@ -16,14 +16,16 @@ install(CODE [[
   endif()
 ]] COMPONENT runtime)
 # The unit names the installed binary and the configuration by absolute path: written
-# when installing, for the prefix installed to.
+# when installing, for the prefix installed to, into a folder of that prefix's own (two
+# installs at once, e.g. CPack's and tests/package's, must not share one file).
 install(CODE "
   set(KATA_INSTALL_FULL_BINDIR \"\${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_BINDIR}\")
   set(KATA_INSTALL_CONFIG \"\${KATA_SYSCONF_DIR}/kata.toml\")
-  configure_file(\"${CMAKE_CURRENT_SOURCE_DIR}/kata.service\" \"${CMAKE_CURRENT_BINARY_DIR}/kata.service\" @ONLY)
+  string(MD5 _kata_install_id \"\$ENV{DESTDIR}|\${CMAKE_INSTALL_PREFIX}\")
+  set(_kata_unit \"${CMAKE_CURRENT_BINARY_DIR}/unit-\${_kata_install_id}/kata.service\")
+  configure_file(\"${CMAKE_CURRENT_SOURCE_DIR}/kata.service\" \"\${_kata_unit}\" @ONLY)
+  file(INSTALL DESTINATION \"\${CMAKE_INSTALL_PREFIX}/lib/systemd/system\" TYPE FILE FILES \"\${_kata_unit}\")
 " COMPONENT runtime)
-install(FILES ${CMAKE_CURRENT_BINARY_DIR}/kata.service
-        DESTINATION lib/systemd/system COMPONENT runtime)
 install(FILES kata.sysusers RENAME kata.conf DESTINATION lib/sysusers.d COMPONENT runtime)
 install(FILES 60-kata.rules DESTINATION lib/udev/rules.d COMPONENT runtime)
 # file(INSTALL) itself: install(FILES) would put the prefix in front of /etc. It adds
@@ -45,6 +47,8 @@ set(CPACK_PACKAGING_INSTALL_PREFIX "/usr")
 set(CPACK_INSTALL_PREFIX "/usr")
 # The configuration goes to /etc (an absolute destination): install under DESTDIR.
 set(CPACK_SET_DESTDIR ON)
+# Stripped, as Debian ships binaries (the debug information would be an -dbgsym package).
+set(CPACK_STRIP_FILES ON)
 set(CPACK_DEB_COMPONENT_INSTALL ON)
 set(CPACK_COMPONENTS_ALL runtime)
 set(CPACK_DEBIAN_RUNTIME_PACKAGE_NAME "kata")
