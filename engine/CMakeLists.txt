@@ -44,6 +44,7 @@ add_library(kata_engine
   kiosk/kiosk_machine.cpp
   kiosk/calibration_trainer.cpp
   kiosk/kiosk_processor.cpp
+  loop/loop_health.cpp
   protocol/crc32.cpp
   protocol/pose_packet.cpp
   protocol/marker_datagram.cpp

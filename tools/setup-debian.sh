@@ -13,6 +13,8 @@ packages=(
   libpng-dev libfreetype-dev fonts-dejavu-core libsdl2-dev
   # the control datagram's HMAC-SHA256 (libcrypto)
   libssl-dev
+  # the service: sd_notify and the journal (libsystemd); the .deb and its checks
+  libsystemd-dev dpkg-dev systemd
   # tests, benchmarks, fuzzing
   googletest libgtest-dev libgmock-dev libbenchmark-dev libnanoflann-dev umockdev libumockdev-dev
   clang libclang-rt-14-dev
