@@ -34,6 +34,7 @@ add_library(kata_engine
   runtime/smoothed_matcher.cpp
   runtime/recogniser.cpp
   runtime/recognition_metrics.cpp
+  runtime/move_detector.cpp
   loop/latency_histogram.cpp
   loop/periodic_timer.cpp
   loop/bare_periodic_loop.cpp
@@ -45,6 +46,7 @@ add_library(kata_engine
   protocol/marker_datagram.cpp
   protocol/cobs.cpp
   protocol/pose_stream.cpp
+  protocol/move_event_packet.cpp
   protocol/link_log.cpp
 )
 add_library(kata::engine ALIAS kata_engine)
@@ -81,9 +83,11 @@ set(KATA_PUBLIC_HEADERS
   ports/pose_sink.hpp
   protocol/cobs.hpp
   protocol/marker_datagram.hpp
+  protocol/move_event_packet.hpp
   protocol/pose_packet.hpp
   protocol/pose_stream.hpp
   runtime/frame_step.hpp
+  runtime/move_detector.hpp
   runtime/move_event.hpp
   runtime/pose_output.hpp
   runtime/recogniser.hpp

@@ -136,8 +136,12 @@ bool ControlLoop::serve_period() noexcept {
   item.packet = make_pose_packet(result.pose, next_sequence_++, 0);
   item.fresh = fresh;
   item.has_event = result.has_event;
-  item.event = result.event;
-  packets_.push_or_drop_newest(item);
+  if (result.has_event) {
+    item.event = result.event;
+    item.event_sequence = next_event_sequence_++;
+    bump(events_);
+  }
+  if (!packets_.push_or_drop_newest(item) && item.has_event) bump(event_queue_drops_);
   bump(periods_);
   if (gpio_ != nullptr) gpio_->set_status_led(true);
   return true;
@@ -177,6 +181,7 @@ bool ControlLoop::send_one(Outgoing& item) noexcept {
   item.packet.send_time_ns = now > 0 ? static_cast<std::uint64_t>(now) : 0;
   encode_pose_packet(item.packet, std::span<std::uint8_t, kPosePacketBytes>(wire_));
   const bool sent = sink_.send(wire_);
+  bump(sent ? poses_out_ : pose_failures_);
   if (sent) {
     if (gpio_ != nullptr) gpio_->toggle_latency_pin();
     if (item.fresh) {
@@ -186,6 +191,13 @@ bool ControlLoop::send_one(Outgoing& item) noexcept {
       latency_mut(LoopLatency::kStepEndToWritten).record(written_ns - item.step_end_ns);
       latency_mut(LoopLatency::kArrivalToWritten).record(written_ns - item.arrival_ns);
     }
+  }
+  if (item.has_event) {
+    // After its pose, whether that went out or not: the event is news of its own.
+    const std::int64_t event_now = clock_.now_ns();
+    encode_move_event_packet(make_move_event_packet(item.event, item.event_sequence, item.packet.sequence, event_now),
+                             std::span<std::uint8_t, kMoveEventPacketBytes>(event_wire_));
+    bump(sink_.send(event_wire_) ? events_out_ : event_failures_);
   }
   return sent;
 }
@@ -244,9 +256,13 @@ LoopStats ControlLoop::stats() const noexcept {
   s.no_input_periods = no_input_periods_.load(std::memory_order_relaxed);
   s.missed_periods = missed_periods_.load(std::memory_order_relaxed);
   s.packet_queue_drops = packets_.counters().dropped_newest;
-  const SinkCounters sc = sink_.counters();
-  s.packets_out = sc.packets;
-  s.sink_failures = sc.failures;
+  // The loop's own counts, not the sink's: the sink counts both packet kinds.
+  s.packets_out = poses_out_.load(std::memory_order_relaxed);
+  s.sink_failures = pose_failures_.load(std::memory_order_relaxed);
+  s.events = events_.load(std::memory_order_relaxed);
+  s.events_out = events_out_.load(std::memory_order_relaxed);
+  s.event_failures = event_failures_.load(std::memory_order_relaxed);
+  s.event_queue_drops = event_queue_drops_.load(std::memory_order_relaxed);
   s.bad_input = source_bad_input_.load(std::memory_order_relaxed);
   s.source_disconnects = source_disconnects_.load(std::memory_order_relaxed);
   const LatencyHistogram& end_to_end = latency(LoopLatency::kArrivalToWritten);
@@ -266,11 +282,12 @@ std::size_t format_stats_line(const LoopStats& s, char* out, std::size_t size) n
       "stats: frames in %" PRIu64 " stepped %" PRIu64 " | packets out %" PRIu64 " of %" PRIu64
       " periods (no input %" PRIu64 ") | drops: frame queue %" PRIu64 " superseded %" PRIu64
       " packet queue %" PRIu64 " link %" PRIu64 " | overruns %" PRIu64 " | bad input %" PRIu64
-      " disconnects %" PRIu64 " | latency us p50 %" PRId64 " p99 %" PRId64 " max %" PRId64
-      " | wake-up us p99 %" PRId64 " max %" PRId64,
+      " disconnects %" PRIu64 " | events %" PRIu64 " out %" PRIu64 " | latency us p50 %" PRId64 " p99 %" PRId64
+      " max %" PRId64 " | wake-up us p99 %" PRId64 " max %" PRId64,
       s.frames_in, s.frames_stepped, s.packets_out, s.periods, s.no_input_periods, s.frame_queue_drops,
       s.frames_superseded, s.packet_queue_drops, s.sink_failures, s.missed_periods, s.bad_input,
-      s.source_disconnects, s.latency_p50_us, s.latency_p99_us, s.latency_max_us, s.wake_p99_us, s.wake_max_us);
+      s.source_disconnects, s.events, s.events_out, s.latency_p50_us, s.latency_p99_us, s.latency_max_us,
+      s.wake_p99_us, s.wake_max_us);
   if (n < 0) {
     out[0] = '\0';
     return 0;

@@ -10,7 +10,10 @@
 //                 kPoseNoInput when no frame came) -> pose packet, and a move event
 //                 when one completed -> packet queue. A pose goes out every period.
 //   output        packet queue -> send time stamped -> encode -> sink.send; the GPIO
-//                 latency pin toggles after every packet the sink took whole.
+//                 latency pin toggles after every pose packet the sink took whole. A
+//                 period with a move event then sends its move-event packet
+//                 (docs/protocol.md) as a second send on the same sink: a datagram or
+//                 a COBS frame of its own, after the pose packet it belongs to.
 //   housekeeping  a stats line every N seconds.
 // Instrumentation, always on, in preallocated 1-us histograms (LatencyHistogram): each
 // fresh frame is timed at arrival (the source's capture time), at dequeue by control,
@@ -43,6 +46,7 @@
 #include "engine/ports/gpio.hpp"
 #include "engine/ports/mocap_source.hpp"
 #include "engine/ports/pose_sink.hpp"
+#include "engine/protocol/move_event_packet.hpp"
 #include "engine/protocol/pose_packet.hpp"
 
 namespace kata {
@@ -85,8 +89,14 @@ struct LoopStats {
   std::uint64_t no_input_periods = 0;    // periods without a new frame (packets flagged bit 3)
   std::uint64_t missed_periods = 0;      // deadlines skipped after a late wake-up (overruns)
   std::uint64_t packet_queue_drops = 0;  // packets lost to a full output queue
-  std::uint64_t packets_out = 0;         // packets the sink took whole
-  std::uint64_t sink_failures = 0;       // packets lost to the link
+  std::uint64_t packets_out = 0;         // pose packets the sink took whole
+  std::uint64_t sink_failures = 0;       // pose packets lost to the link
+  // Move events (docs/protocol.md, "Move events"): produced by the processor; each goes
+  // out, is lost to the link, or is lost with its pose to a full packet queue.
+  std::uint64_t events = 0;              // move events the processor produced
+  std::uint64_t events_out = 0;          // move-event packets the sink took whole
+  std::uint64_t event_failures = 0;      // move-event packets lost to the link
+  std::uint64_t event_queue_drops = 0;   // move events lost to a full packet queue (in packet_queue_drops too)
   std::uint64_t bad_input = 0;           // the source's rejected packets/bytes
   std::uint64_t source_disconnects = 0;
   // End to end (frame arrival to its packet written by the sink), over packets
@@ -166,6 +176,7 @@ class ControlLoop {
     std::int64_t step_end_ns = 0;
     bool has_event = false;  // a move event follows the pose packet
     MoveEvent event;
+    std::uint32_t event_sequence = 0;
   };
   LatencyHistogram& latency_mut(LoopLatency which) noexcept { return latencies_[static_cast<std::size_t>(which)]; }
   static std::array<LatencyHistogram, kLoopLatencyCount> make_histograms(std::size_t bins);
@@ -194,11 +205,13 @@ class ControlLoop {
   // Control thread's own state.
   Frame current_{};
   std::uint32_t next_sequence_ = 0;
+  std::uint32_t next_event_sequence_ = 0;
   bool button_was_pressed_ = false;
 
   // Output thread's own state.
   Outgoing outgoing_{};
   std::array<std::uint8_t, kPosePacketBytes> wire_{};
+  std::array<std::uint8_t, kMoveEventPacketBytes> event_wire_{};
 
   std::atomic<bool> stop_{false};
   std::atomic<bool> source_ended_{false};
@@ -209,6 +222,12 @@ class ControlLoop {
   std::atomic<std::uint64_t> no_input_periods_{0};  // control
   std::atomic<std::uint64_t> periods_{0};           // control
   std::atomic<std::uint64_t> missed_periods_{0};    // control
+  std::atomic<std::uint64_t> events_{0};            // control
+  std::atomic<std::uint64_t> event_queue_drops_{0}; // control
+  std::atomic<std::uint64_t> poses_out_{0};         // output
+  std::atomic<std::uint64_t> pose_failures_{0};     // output
+  std::atomic<std::uint64_t> events_out_{0};        // output
+  std::atomic<std::uint64_t> event_failures_{0};    // output
   std::atomic<std::uint64_t> source_bad_input_{0};  // the source's thread, copied after each read
   std::atomic<std::uint64_t> source_disconnects_{0};
 };

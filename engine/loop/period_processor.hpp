@@ -10,6 +10,7 @@
 
 #include "engine/core/frame.hpp"
 #include "engine/runtime/frame_step.hpp"
+#include "engine/runtime/move_detector.hpp"
 #include "engine/runtime/move_event.hpp"
 #include "engine/runtime/pose_output.hpp"
 
@@ -34,16 +35,24 @@ class PeriodProcessor {
   virtual void process(const PeriodInput& in, PeriodResult& out) noexcept = 0;
 };
 
-// One user in front of the system: each frame goes through the frame step; a period
+// One user in front of the system: each frame goes through the frame step and the
+// move detector (engine/runtime/move_detector.hpp, over the step's tables); a period
 // without a frame repeats the last pose flagged kPoseNoInput (without kPoseSwitched),
-// so the display holds it; a button press means a new user (FrameStep::reset).
+// so the display holds it; a button press means a new user (FrameStep::reset and
+// MoveDetector::reset). Every period takes at most one queued move event: a primitive
+// that completes a whole motion gives its event in that period and the motion's in
+// the next (the detector queues both).
 class StepProcessor final : public PeriodProcessor {
  public:
-  explicit StepProcessor(FrameStep& step) noexcept : step_(step) {}
+  // The step (and its tables) must outlive the processor. Allocates the detector
+  // (load time); throws std::invalid_argument for detector parameters out of range.
+  explicit StepProcessor(FrameStep& step, const MoveDetectorParams& moves = {});
   void process(const PeriodInput& in, PeriodResult& out) noexcept override;
+  const MoveDetector& move_detector() const noexcept { return detector_; }
 
  private:
   FrameStep& step_;
+  MoveDetector detector_;
   PoseOutput last_pose_{};
 };
 

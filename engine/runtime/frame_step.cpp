@@ -71,6 +71,7 @@ void FrameStep::set_coordinate_scale(double scale) noexcept {
   }
 }
 
+const Tables& FrameStep::tables() const noexcept { return state_->tables; }
 double FrameStep::coordinate_scale() const noexcept { return state_->scale; }
 double FrameStep::body_size_mm() const noexcept { return state_->body_size_mm; }
 bool FrameStep::calibrated() const noexcept { return state_->calibrated; }
@@ -134,6 +135,8 @@ PoseOutput FrameStep::step(const Frame& frame) noexcept {
 
   out.motion = motion;
   out.primitive = primitive_index;
+  out.recognition_distance_mm = recognition.distance;
+  out.regression_subset = 0;
   if (mask == 0) {
     // No selected variable visible: no estimate. Hold the frame shown before when it
     // belongs to this primitive, else show the primitive's first frame; not valid.
@@ -165,6 +168,7 @@ PoseOutput FrameStep::step(const Frame& frame) noexcept {
   out.estimate = static_cast<float>(y);
   out.score = retrieval.score;
   out.flags = static_cast<std::uint8_t>(flags | kPoseValid);
+  out.regression_subset = static_cast<std::uint8_t>(mask);
   s.last = out;
   return out;
 }

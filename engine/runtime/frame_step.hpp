@@ -26,6 +26,9 @@ class FrameStep {
   FrameStep(const FrameStep&) = delete;
   FrameStep& operator=(const FrameStep&) = delete;
 
+  // The tables the step was built from.
+  const Tables& tables() const noexcept;
+
   // Body-size calibration (docs/method.md section 6, "Body size"): the step measures
   // the user's body size over the first kCalibrationSeconds of frames it is given (the
   // visitor stands in front of the system), then applies coordinate_scale(tables, size)

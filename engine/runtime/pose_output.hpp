@@ -25,6 +25,17 @@ struct PoseOutput {
   std::uint8_t flags = kPoseNoInput;
   std::int64_t capture_time_ns = 0;     // copied from the input frame
   std::uint64_t input_sequence = 0;     // copied from the input frame
+  // What the move detector (engine/runtime/move_detector.hpp) scores a move with; not
+  // sent in the pose packet. Meaningful only when the flags say a primitive was
+  // recognised (kPoseValid or kPoseDegraded):
+  //  - the recogniser's distance of the chosen primitive at this frame (Recognition::
+  //    distance: RMS marker distance between the user's normalised pose and the best
+  //    matching frame of the primitive's reference pattern, mm at the tables'
+  //    reference body size);
+  //  - the subset regression the estimate came from: its mask (bit i = the primitive's
+  //    variable i; PrimitiveTable::subsets[mask - 1]), 0 when there is no estimate.
+  float recognition_distance_mm = 0.0f;
+  std::uint8_t regression_subset = 0;
 };
 
 }  // namespace kata

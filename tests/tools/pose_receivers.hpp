@@ -1,7 +1,8 @@
 #pragma once
-// The receiving ends of the pose links for the `kata run` tests: what kata sends over
-// UDP (one packet per datagram) or over a serial line (a pty pair: COBS-framed stream)
-// is decoded, CRC checked, by the project's decoder on a thread of the receiver's own.
+// The receiving ends of the pose links for the `kata run` and control-loop tests: what
+// kata sends over UDP (one packet per datagram) or over a serial line (a pty pair:
+// COBS-framed stream) is decoded, CRC checked, by the project's decoder on a thread of
+// the receiver's own. Pose packets and move-event packets are kept apart.
 #include <fcntl.h>
 #include <netinet/in.h>
 #include <poll.h>
@@ -37,6 +38,13 @@ class PoseReceiverThread {
     stop();
     return packets_;
   }
+  // After finish(): the move events, each with the number of pose packets received
+  // before it (so a test can check it came right after its pose).
+  struct ReceivedEvent {
+    MoveEventPacket event;
+    std::size_t poses_before = 0;
+  };
+  const std::vector<ReceivedEvent>& events() const { return events_; }
   const PoseStreamCounters& counters() const { return decoder_.counters(); }
   // Packets decoded so far that carry a new frame (flag bit 3 clear). Any thread.
   std::size_t new_frame_packets() const { return new_frame_packets_.load(); }
@@ -60,6 +68,7 @@ class PoseReceiverThread {
     packets_.push_back(packet);
     if ((packet.flags & kPoseNoInput) == 0) new_frame_packets_.fetch_add(1);
   }
+  void keep_event(const MoveEventPacket& event) { events_.push_back({event, packets_.size()}); }
   void receive(int fd, Framing framing) {
     std::array<std::uint8_t, 4096> buffer{};
     int idle_ms = 0;
@@ -76,9 +85,16 @@ class PoseReceiverThread {
       const std::span<const std::uint8_t> bytes(buffer.data(), static_cast<std::size_t>(n));
       if (framing == Framing::kDatagram) {
         PosePacket packet;
-        if (decoder_.decode_datagram(bytes, packet) == PoseDecodeError::kNone) keep(packet);
+        MoveEventPacket event;
+        switch (decoder_.decode_datagram(bytes, packet, event)) {
+          case StreamPacketKind::kPose: keep(packet); break;
+          case StreamPacketKind::kMoveEvent: keep_event(event); break;
+          case StreamPacketKind::kRejected: break;
+        }
       } else {
-        decoder_.feed_stream(bytes, [this](const PosePacket& packet) { keep(packet); });
+        decoder_.feed_stream(
+            bytes, [this](const PosePacket& packet) { keep(packet); },
+            [this](const MoveEventPacket& event) { keep_event(event); });
       }
     }
   }
@@ -87,6 +103,7 @@ class PoseReceiverThread {
   std::atomic<std::size_t> new_frame_packets_{0};
   PoseStreamDecoder decoder_;
   std::vector<PosePacket> packets_;
+  std::vector<ReceivedEvent> events_;
   std::thread thread_;
 };
 

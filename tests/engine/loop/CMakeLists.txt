@@ -14,7 +14,9 @@ set_tests_properties(SpscSoak PROPERTIES LABELS "soak;long" TIMEOUT 1800)
 # The control loop wired over the simulated backends (issue 5): deterministic, one
 # thread driving every activity on simulated time.
 add_executable(control_loop_tests control_loop_test.cpp label_mapped_source_test.cpp)
-target_link_libraries(control_loop_tests PRIVATE kata::engine kata::hal_sim kata::platform GTest::gtest_main kata_warnings)
+# hal_net and hal_serial: the move-event test runs the loop over a real UDP socket and a pty.
+target_link_libraries(control_loop_tests PRIVATE kata::engine kata::hal_sim kata::hal_net kata::hal_serial kata::platform
+                      GTest::gtest_main kata_warnings)
 gtest_discover_tests(control_loop_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 
 # The loop's zero-allocation proof: the malloc family is interposed (kata_eval's

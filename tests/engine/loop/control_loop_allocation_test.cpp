@@ -72,6 +72,7 @@ TEST_F(LoopAllocations, NoneOverTenMinutesOfSimulatedFramesInEitherSourceMode) {
     replay.pacing = pulled ? ReplayPacing::kPulledByLoop : ReplayPacing::kOwnRate;
     ReplaySource source(recording, "sweep", tables.user_markers, clock, replay);
     FrameStep step(tables, FrameStepParams{});
+    step.set_coordinate_scale(1.0);  // the sweep's user is the tables' size: moves are detected
     RecordingSink sink(64, 64, &clock);
     SimulatedGpio gpio;
     ControlLoopOptions options;
@@ -93,7 +94,7 @@ TEST_F(LoopAllocations, NoneOverTenMinutesOfSimulatedFramesInEitherSourceMode) {
       if (i == 9010) gpio.set_button(false);
       if (!loop.serve_period()) break;
       loop.drain_output();
-      if (sink.size() == sink.capacity()) sink.clear();
+      if (sink.size() + 2 > sink.capacity()) sink.clear();  // room for a pose and a move event
       if (i % 300 == 0) format_stats_line(loop.stats(), line, sizeof line);
     }
     cli::set_allocation_counting(false);
@@ -103,6 +104,9 @@ TEST_F(LoopAllocations, NoneOverTenMinutesOfSimulatedFramesInEitherSourceMode) {
     EXPECT_EQ(s.periods, kPeriods);
     EXPECT_GE(s.frames_stepped, kPeriods - 1);
     EXPECT_EQ(s.packets_out, kPeriods);
+    // Move events on (every sweep of a primitive completes one): 3 per 40 frames.
+    EXPECT_GT(s.events, kPeriods / 20) << (pulled ? "pulled" : "queued");
+    EXPECT_EQ(s.events_out, s.events);
   }
 }
 
@@ -113,6 +117,7 @@ TEST_F(LoopAllocations, NoneOnRealThreadsWithTheMonotonicClock) {
   replay.rate_hz = 300.0;  // the file, resampled, at its own pace on the clock
   ReplaySource source(recording, "sweep", tables.user_markers, clock, replay);
   FrameStep step(tables, FrameStepParams{});
+  step.set_coordinate_scale(1.0);
   RecordingSink sink(4096, 64, &clock);
   SimulatedGpio gpio;
   ControlLoopOptions options;
@@ -143,6 +148,10 @@ TEST_F(LoopAllocations, NoneOnRealThreadsWithTheMonotonicClock) {
   EXPECT_GT(s.frames_stepped, 1000u);
   EXPECT_GT(s.packets_out, 1000u);
   EXPECT_EQ(s.packet_queue_drops, 0u);
+  // Move events on: the sweep resampled to 300 Hz takes 0.67 s per primitive, so the
+  // 4.2 s give about six primitives and three whole motions (9 measured).
+  EXPECT_GE(s.events, 6u);
+  EXPECT_EQ(s.events_out, s.events);
 }
 
 }  // namespace

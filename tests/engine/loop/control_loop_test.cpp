@@ -4,8 +4,10 @@
 // packets equal to an offline frame step over the same frames.
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cstdint>
 #include <cstring>
+#include <memory>
 #include <thread>
 #include <string>
 #include <vector>
@@ -13,7 +15,9 @@
 #include "engine/core/recording.hpp"
 #include "engine/loop/bare_periodic_loop.hpp"
 #include "engine/loop/control_loop.hpp"
+#include "engine/protocol/move_event_packet.hpp"
 #include "engine/protocol/pose_packet.hpp"
+#include "engine/protocol/pose_stream.hpp"
 #include "engine/runtime/frame_step.hpp"
 #include "hal/sim/recording_sink.hpp"
 #include "hal/sim/simulated_clock.hpp"
@@ -21,7 +25,10 @@
 #include "hal/sim/simulated_source.hpp"
 #include "platform/linux/monotonic_clock.hpp"
 #include "platform/linux/realtime.hpp"
+#include "hal/net/udp_pose_sink.hpp"
+#include "hal/serial/serial_pose_sink.hpp"
 #include "tests/engine/runtime/step_tables.hpp"
+#include "tests/tools/pose_receivers.hpp"
 
 namespace kata {
 namespace {
@@ -72,16 +79,36 @@ void run_to_end(ControlLoop& loop, std::size_t max_periods = 100000) {
   FAIL() << "the loop did not end";
 }
 
-std::vector<PosePacket> decoded(const RecordingSink& sink) {
-  std::vector<PosePacket> out;
+// Everything the sink took, both kinds, decoded as a display decodes it; every packet
+// must decode.
+struct Decoded {
+  std::vector<PosePacket> poses;
+  struct Event {
+    MoveEventPacket event;
+    std::size_t sink_index = 0;    // where in the sink it was
+    std::size_t poses_before = 0;  // pose packets before it in the sink
+  };
+  std::vector<Event> events;
+  PoseStreamCounters counters;
+};
+
+Decoded decode_all(const RecordingSink& sink) {
+  Decoded out;
+  PoseStreamDecoder decoder;
   for (std::size_t i = 0; i < sink.size(); ++i) {
-    PosePacket p;
-    const PoseDecodeError error = decode_pose_packet(sink.packet(i), p);
-    EXPECT_EQ(error, PoseDecodeError::kNone) << "packet " << i << ": " << describe(error);
-    out.push_back(p);
+    PosePacket pose;
+    MoveEventPacket event;
+    switch (decoder.decode_datagram(sink.packet(i), pose, event)) {
+      case StreamPacketKind::kPose: out.poses.push_back(pose); break;
+      case StreamPacketKind::kMoveEvent: out.events.push_back({event, i, out.poses.size()}); break;
+      case StreamPacketKind::kRejected: ADD_FAILURE() << "packet " << i << " of " << sink.packet(i).size() << " bytes rejected"; break;
+    }
   }
+  out.counters = decoder.counters();
   return out;
 }
+
+std::vector<PosePacket> decoded(const RecordingSink& sink) { return decode_all(sink).poses; }
 
 SimulatedSourceOptions starting_at_first_deadline(SimulatedClock& clock, std::vector<FrameGap> gaps = {}) {
   SimulatedSourceOptions options;
@@ -309,7 +336,7 @@ TEST(ControlLoop, MaxFramesAndStopEndTheRun) {
   ControlLoop loop(source, rig.processor, rig.sink, rig.clock, nullptr, options);
   run_to_end(loop);
   EXPECT_EQ(loop.stats().frames_stepped, 250u);
-  EXPECT_EQ(rig.sink.size(), 250u);
+  EXPECT_EQ(decoded(rig.sink).size(), 250u);
 
   RecordingSink sink2(64, 64, &rig.clock);
   SimulatedSource source2(rec, rig.clock, starting_at_first_deadline(rig.clock));
@@ -371,10 +398,219 @@ TEST(ControlLoop, OnRealThreadsTheCountersAddUpAndPacketsStayInOrder) {
   for (std::size_t i = 1; i < packets.size(); ++i) ASSERT_GT(packets[i].sequence, packets[i - 1].sequence);
 }
 
+// The sweep of the step tables: each primitive swept from phase 0 to 1 over 25 frames,
+// primitives in the order (0, 0), (0, 1), (1, 0), (1, 1), ... The primitive event of
+// sweep j (motion j / 2 % 2, primitive j % 2), and after each second primitive the
+// motion's.
+struct ExpectedEvent {
+  std::uint16_t motion, primitive;
+};
+std::vector<ExpectedEvent> sweep_events(const test::StepTablesShape& shape, std::size_t frames) {
+  std::vector<ExpectedEvent> out;
+  for (std::size_t j = 0; j < frames / 25; ++j) {
+    const auto motion = static_cast<std::uint16_t>((j / shape.primitives) % shape.motions);
+    const auto primitive = static_cast<std::uint16_t>(j % shape.primitives);
+    out.push_back({motion, primitive});
+    if (primitive + 1u == shape.primitives) out.push_back({motion, kWholeMotion});
+  }
+  return out;
+}
+
+// Checks what a receiver got: every event right after the pose packet it names, the
+// events in order of their own sequence without a gap, the motions those performed.
+void expect_events_after_their_poses(const std::vector<PosePacket>& poses, const std::vector<MoveEventPacket>& events,
+                                     const std::vector<std::size_t>& poses_before,
+                                     const std::vector<ExpectedEvent>& expected, const char* link) {
+  ASSERT_EQ(events.size(), expected.size()) << link;
+  for (std::size_t i = 0; i < events.size(); ++i) {
+    const MoveEventPacket& e = events[i];
+    EXPECT_EQ(e.sequence, i) << link << " event " << i;
+    EXPECT_EQ(e.motion, expected[i].motion) << link << " event " << i;
+    EXPECT_EQ(e.primitive, expected[i].primitive) << link << " event " << i;
+    ASSERT_GE(poses_before[i], 1u) << link << " event " << i;
+    const PosePacket& pose = poses[poses_before[i] - 1];
+    EXPECT_EQ(e.pose_sequence, pose.sequence) << link << " event " << i << ": not right after its pose packet";
+    EXPECT_GE(e.send_time_ns, pose.send_time_ns) << link << " event " << i;
+    EXPECT_LE(e.start_capture_ns, e.end_capture_ns) << link << " event " << i;
+    EXPECT_LE(e.end_capture_ns, pose.capture_time_ns) << link << " event " << i;
+    // The exact imitation; 0.76 measured for the move through the gap of no input
+    // (the recogniser's path advances at most two reference frames per frame, so its
+    // match lags for a few frames after the jump).
+    EXPECT_GT(e.quality, 0.7f) << link << " event " << i;
+    if (e.primitive == kWholeMotion) {
+      // Queued behind its last primitive's event: the next period.
+      ASSERT_GT(i, 0u);
+      EXPECT_EQ(e.pose_sequence, events[i - 1].pose_sequence + 1) << link << " event " << i;
+      EXPECT_EQ(e.end_capture_ns, events[i - 1].end_capture_ns) << link << " event " << i;
+    }
+  }
+}
+
+TEST(ControlLoop, MoveEventsGoOutAfterTheirPosePacketsWithoutAGapInEitherSequence) {
+  Rig rig;
+  rig.step.set_coordinate_scale(1.0);  // the sweep's user is the tables' size
+  const std::size_t frames = 200;  // 8 sweeps: 8 primitive events, 4 whole motions
+  const Recording rec = sweep_recording(rig.shape, frames);
+  // A gap of no input in the middle of the fourth sweep (frames 85..89): the move goes on.
+  SimulatedSource source(rec, rig.clock, starting_at_first_deadline(rig.clock, {{85, 5, false}}));
+  ControlLoop loop(source, rig.processor, rig.sink, rig.clock, &rig.gpio, ControlLoopOptions{});
+  run_to_end(loop);
+
+  const LoopStats s = loop.stats();
+  const std::vector<ExpectedEvent> expected = sweep_events(rig.shape, frames);
+  ASSERT_EQ(expected.size(), 12u);
+  EXPECT_EQ(s.periods, frames);
+  EXPECT_EQ(s.packets_out, frames);  // pose packets only
+  EXPECT_EQ(s.events, 12u);
+  EXPECT_EQ(s.events_out, 12u);
+  EXPECT_EQ(s.event_failures, 0u);
+  EXPECT_EQ(s.event_queue_drops, 0u);
+  EXPECT_EQ(rig.sink.size(), frames + 12);
+  EXPECT_EQ(rig.gpio.latency_toggles(), frames);  // the latency pin: pose packets only
+  EXPECT_EQ(rig.processor.move_detector().events_dropped(), 0u);
+
+  const Decoded d = decode_all(rig.sink);
+  ASSERT_EQ(d.poses.size(), frames);
+  for (std::size_t i = 0; i < d.poses.size(); ++i) EXPECT_EQ(d.poses[i].sequence, i);
+  std::vector<MoveEventPacket> events;
+  std::vector<std::size_t> before;
+  for (const Decoded::Event& e : d.events) {
+    events.push_back(e.event);
+    before.push_back(e.poses_before);
+    // In the sink, right after its pose packet.
+    ASSERT_GT(e.sink_index, 0u);
+    PosePacket previous;
+    EXPECT_EQ(decode_pose_packet(rig.sink.packet(e.sink_index - 1), previous), PoseDecodeError::kNone);
+  }
+  expect_events_after_their_poses(d.poses, events, before, expected, "recording sink");
+  EXPECT_EQ(d.counters.events, 12u);
+  EXPECT_EQ(d.counters.missing_events, 0u);
+  EXPECT_EQ(d.counters.out_of_order_events, 0u);
+  EXPECT_EQ(d.counters.missing, 0u);
+  // No event in the no-input periods, and each primitive event in the period of the
+  // frame that completed it: its capture time is that pose's.
+  for (const Decoded::Event& e : d.events) {
+    const PosePacket& pose = d.poses[e.poses_before - 1];
+    if (e.event.primitive != kWholeMotion) {
+      EXPECT_EQ(pose.flags & kPoseNoInput, 0) << "event " << e.event.sequence;
+      EXPECT_EQ(e.event.end_capture_ns, pose.capture_time_ns) << "event " << e.event.sequence;
+    }
+  }
+}
+
+// A sink whose link loses the first move-event packet it is given (a send failing as a
+// broken link's would); every other packet goes to the recording sink.
+class LosingFirstEventSink final : public PoseSink {
+ public:
+  explicit LosingFirstEventSink(RecordingSink& inner) : inner_(inner) {}
+  bool send(std::span<const std::uint8_t> packet) noexcept override {
+    if (!lost_one_ && has_move_event_magic(packet)) {
+      lost_one_ = true;
+      return false;
+    }
+    return inner_.send(packet);
+  }
+  SinkCounters counters() const noexcept override { return inner_.counters(); }
+
+ private:
+  RecordingSink& inner_;
+  bool lost_one_ = false;
+};
+
+TEST(ControlLoop, AMoveEventLostToTheLinkIsCountedAndShowsAsAnEventGap) {
+  Rig rig;
+  rig.step.set_coordinate_scale(1.0);
+  const Recording rec = sweep_recording(rig.shape, 50);  // (0, 0), (0, 1), then motion 0
+  SimulatedSource source(rec, rig.clock, starting_at_first_deadline(rig.clock));
+  LosingFirstEventSink sink(rig.sink);
+  ControlLoop loop(source, rig.processor, sink, rig.clock, &rig.gpio, ControlLoopOptions{});
+  run_to_end(loop);
+  const LoopStats s = loop.stats();
+  EXPECT_EQ(s.events, 3u);
+  EXPECT_EQ(s.events_out, 2u);
+  EXPECT_EQ(s.event_failures, 1u);
+  EXPECT_EQ(s.packets_out, 50u);  // the pose packets are not affected
+  EXPECT_EQ(s.sink_failures, 0u);
+  const Decoded d = decode_all(rig.sink);
+  ASSERT_EQ(d.events.size(), 2u);
+  EXPECT_EQ(d.events[0].event.sequence, 1u);  // event 0 lost: the receiver sees the gap
+  EXPECT_EQ(d.counters.missing, 0u);
+  // A display that saw no event before counts no gap for the first one it sees; the
+  // lost one shows when the sequence is known from 0, as the pose sequence is.
+  EXPECT_EQ(d.events[1].event.sequence, 2u);
+  EXPECT_EQ(d.events[1].event.primitive, kWholeMotion);
+}
+
+// The same run over real links: UDP on loopback (a datagram per packet) and a serial
+// line on a pty pair (a COBS frame per packet), decoded by the display's decoder on a
+// receiving thread; the loop itself on the simulated clock.
+void run_sweep_over_link(test::PoseReceiverThread& receiver, PoseSink& sink, SimulatedClock& clock, const char* link) {
+  test::StepTablesShape shape;
+  const Tables tables = test::step_tables(shape);
+  FrameStep step(tables, FrameStepParams{});
+  step.set_coordinate_scale(1.0);
+  StepProcessor processor(step);
+  const std::size_t frames = 200;
+  const Recording rec = sweep_recording(shape, frames);
+  SimulatedSource source(rec, clock, starting_at_first_deadline(clock));
+  ControlLoop loop(source, processor, sink, clock, nullptr, ControlLoopOptions{});
+  for (std::size_t i = 0; i < 100000; ++i) {
+    loop.wait_period();
+    while (loop.acquire_once(0) == SourceStatus::kFrame) {
+    }
+    const bool served = loop.serve_period();
+    loop.drain_output();
+    if (!served) break;
+    // Paced by the receiver, not by a real clock: wait until this period's pose has
+    // arrived, so neither the socket buffer nor the pty's can overflow.
+    for (int wait = 0; wait < 5000 && receiver.new_frame_packets() < loop.stats().packets_out; ++wait) {
+      std::this_thread::sleep_for(std::chrono::microseconds(200));
+    }
+  }
+  const std::vector<PosePacket> poses = receiver.finish();
+  const LoopStats s = loop.stats();
+  EXPECT_EQ(s.packets_out, frames) << link;
+  EXPECT_EQ(s.events_out, 12u) << link;
+  EXPECT_EQ(s.event_failures + s.sink_failures, 0u) << link;
+  ASSERT_EQ(poses.size(), frames) << link;
+  std::vector<MoveEventPacket> events;
+  std::vector<std::size_t> before;
+  for (const auto& e : receiver.events()) {
+    events.push_back(e.event);
+    before.push_back(e.poses_before);
+  }
+  expect_events_after_their_poses(poses, events, before, sweep_events(shape, frames), link);
+  const PoseStreamCounters& c = receiver.counters();
+  EXPECT_EQ(c.packets, frames) << link;
+  EXPECT_EQ(c.events, 12u) << link;
+  EXPECT_EQ(c.missing, 0u) << link;
+  EXPECT_EQ(c.missing_events, 0u) << link;
+  EXPECT_EQ(c.rejected_total() + c.rejected_events_total() + c.framing_errors, 0u) << link;
+}
+
+TEST(ControlLoop, MoveEventsFollowTheirPosePacketsOverRealUdpAndSerialLinks) {
+  {
+    test::UdpPoseReceiver receiver;
+    SimulatedClock clock{1'000'000'000};
+    net::UdpPoseSink sink(net::HostPort{"127.0.0.1", receiver.port()});
+    run_sweep_over_link(receiver, sink, clock, "UDP loopback");
+  }
+  {
+    test::PtyPoseReceiver receiver;
+    SimulatedClock clock{1'000'000'000};
+    serial::SerialSinkOptions options;
+    options.device = receiver.slave_path();
+    serial::SerialPoseSink sink(options, clock);
+    run_sweep_over_link(receiver, sink, clock, "serial (pty)");
+  }
+}
+
 TEST(ControlLoop, TheStatsLineNamesEveryFigure) {
   LoopStats s;
   s.frames_in = 11;
   s.packets_out = 22;
+  s.events = 8;
+  s.events_out = 7;
   s.missed_periods = 3;
   s.bad_input = 4;
   s.latency_p50_us = 5;
@@ -384,7 +620,7 @@ TEST(ControlLoop, TheStatsLineNamesEveryFigure) {
   const std::size_t n = format_stats_line(s, line, sizeof line);
   const std::string text(line, n);
   for (const char* part : {"frames in 11", "packets out 22", "overruns 3", "bad input 4", "p50 5", "p99 6", "max 7",
-                           "frame queue 0", "packet queue 0"}) {
+                           "frame queue 0", "packet queue 0", "events 8 out 7"}) {
     EXPECT_NE(text.find(part), std::string::npos) << part << " in: " << text;
   }
   char tiny[8];

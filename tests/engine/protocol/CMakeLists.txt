@@ -1,6 +1,7 @@
 # Wire formats of the pose link and the marker datagram, COBS framing, the stream decoder.
 add_executable(protocol_tests
   pose_packet_test.cpp
+  move_event_packet_test.cpp
   marker_datagram_test.cpp
   cobs_test.cpp
   pose_stream_test.cpp
@@ -8,4 +9,6 @@ add_executable(protocol_tests
   counting_new.cpp
 )
 target_link_libraries(protocol_tests PRIVATE kata::engine GTest::gtest_main kata_warnings)
+# The move-event test checks docs/protocol.md's example bytes against the encoder.
+target_compile_definitions(protocol_tests PRIVATE KATA_DOCS_DIR="${KATA_SOURCE_ROOT}/docs")
 gtest_discover_tests(protocol_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)

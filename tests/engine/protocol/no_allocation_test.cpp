@@ -9,6 +9,7 @@
 
 #include "engine/protocol/cobs.hpp"
 #include "engine/protocol/marker_datagram.hpp"
+#include "engine/protocol/move_event_packet.hpp"
 #include "engine/protocol/pose_packet.hpp"
 #include "engine/protocol/pose_stream.hpp"
 #include "tests/engine/protocol/counting_new.hpp"
@@ -29,6 +30,12 @@ TEST(ProtocolNoAllocation, EncodeDecodeAndStreamReadingNeverAllocate) {
   Frame decoded;
   auto decoder = std::make_unique<PoseStreamDecoder>();
   std::uint64_t yielded = 0;
+  std::uint64_t events = 0;
+  std::array<std::uint8_t, kMoveEventPacketBytes> event_bytes{};
+  std::array<std::uint8_t, 64> event_framed{};
+  MoveEvent event;
+  event.motion = 0;
+  event.primitive = 1;
 
   const std::uint64_t before = test::heap_allocations();
   for (std::uint32_t s = 0; s < 1000; ++s) {
@@ -39,6 +46,15 @@ TEST(ProtocolNoAllocation, EncodeDecodeAndStreamReadingNeverAllocate) {
     const std::size_t n = cobs_encode(bytes, framed);
     framed[n] = kCobsDelimiter;
     decoder->feed_stream(std::span(framed).first(n + 1), [&](const PosePacket&) { ++yielded; });
+    // A move event after it, on the same stream.
+    encode_move_event_packet(make_move_event_packet(event, s, s, s), event_bytes);
+    MoveEventPacket event_out;
+    if (decode_move_event_packet(event_bytes, event_out) != MoveEventDecodeError::kNone) ADD_FAILURE();
+    const std::size_t m = cobs_encode(event_bytes, event_framed);
+    event_framed[m] = kCobsDelimiter;
+    decoder->feed_stream(
+        std::span(event_framed).first(m + 1), [&](const PosePacket&) { ++yielded; },
+        [&](const MoveEventPacket&) { ++events; });
     const std::size_t size = encode_marker_datagram(frame, 0, s, s, datagram);
     if (decode_marker_datagram(std::span(datagram).first(size), decoded, info) != MarkerDecodeError::kNone) {
       ADD_FAILURE();
@@ -47,6 +63,8 @@ TEST(ProtocolNoAllocation, EncodeDecodeAndStreamReadingNeverAllocate) {
   const std::uint64_t allocations = test::heap_allocations() - before;
   EXPECT_EQ(allocations, 0u);
   EXPECT_EQ(yielded, 1000u);
+  EXPECT_EQ(events, 1000u);
+  EXPECT_EQ(decoder->counters().missing_events, 0u);
   EXPECT_EQ(decoder->counters().missing, 0u);
 }
 

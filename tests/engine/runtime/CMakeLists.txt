@@ -8,6 +8,7 @@ add_executable(runtime_tests
   recogniser_contract_test.cpp
   recognition_metrics_test.cpp
   reference_distances_test.cpp
+  move_detector_test.cpp
 )
 target_link_libraries(runtime_tests PRIVATE kata_test_support GTest::gtest_main kata_warnings)
 gtest_discover_tests(runtime_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)

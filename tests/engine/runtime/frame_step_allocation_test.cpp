@@ -15,6 +15,7 @@
 
 #include "engine/core/build_info.hpp"
 #include "engine/runtime/frame_step.hpp"
+#include "engine/runtime/move_detector.hpp"
 #include "tests/engine/runtime/step_tables.hpp"
 
 namespace {
@@ -192,6 +193,7 @@ std::vector<Frame> step_inputs(const StepTablesShape& shape, std::size_t count) 
       if (p == 0) m = (m + 1) % shape.motions;
     }
     Frame f = test::step_user_frame(shape, m, p, s);
+    f.capture_time_ns = static_cast<std::int64_t>(i) * 33'333'333;
     for (std::size_t u = 0; u < shape.markers; ++u) {
       f.set_marker(u, f.position_mm[u] + Vec3f(noise(rng), noise(rng), noise(rng)));
     }
@@ -235,14 +237,25 @@ TEST(FrameStepAllocations, ExactlyZeroOverOneHundredThousandStepsOfEveryRecognis
       params.recogniser.kind = recogniser;
       params.retriever.kind = retriever;
       FrameStep step(t, params);  // allocates: load time
+      step.set_coordinate_scale(1.0);
+      MoveDetector detector(t);   // so does the move detector
       std::vector<PoseOutput> outputs(kSteps);
+      std::size_t events = 0;
       const long allocations = allocations_during([&] {
+        MoveEvent event;
         for (std::size_t i = 0; i < kSteps; ++i) {
           outputs[i] = step.step(frames[i]);
-          if (i == kSteps / 2) step.reset();  // a new user mid-way: still no allocation
+          detector.observe(outputs[i], frames[i]);
+          while (detector.next_event(event)) ++events;
+          if (i == kSteps / 2) {  // a new user mid-way: still no allocation
+            step.reset();
+            detector.reset();
+          }
         }
+        detector.rebind(t);
       });
       EXPECT_EQ(allocations, 0) << to_string(recogniser) << " x " << to_string(retriever);
+      EXPECT_GT(events, kSteps / 100) << to_string(recogniser) << " x " << to_string(retriever);
       // The loop did real work: each kind of output occurred.
       std::size_t valid = 0, degraded = 0, no_input = 0;
       for (const PoseOutput& o : outputs) {
