@@ -11,8 +11,11 @@
 //    step() never allocates, throws, locks or blocks) and its PoseOutput;
 //  - the loop that drives it at a fixed rate over the ports a program implements
 //    (MocapSource, PoseSink, Clock, optionally Gpio): ControlLoop;
-//  - the wire formats of the links: the pose packet (encode/decode), its COBS
-//    stream framing for serial links, the KMRK marker datagram.
+//  - the move detector (MoveDetector: a completed primitive or whole motion as a
+//    MoveEvent with its quality, for games), run by StepProcessor;
+//  - the wire formats of the links: the pose packet (encode/decode), the move-event
+//    packet that follows it when a move completed, their COBS stream framing for
+//    serial links and the decoder of that stream, the KMRK marker datagram.
 #include "engine/core/frame.hpp"
 #include "engine/io/input_error.hpp"
 #include "engine/loop/control_loop.hpp"
@@ -21,8 +24,10 @@
 #include "engine/ports/mocap_source.hpp"
 #include "engine/ports/pose_sink.hpp"
 #include "engine/protocol/marker_datagram.hpp"
+#include "engine/protocol/move_event_packet.hpp"
 #include "engine/protocol/pose_packet.hpp"
 #include "engine/protocol/pose_stream.hpp"
 #include "engine/runtime/frame_step.hpp"
+#include "engine/runtime/move_detector.hpp"
 #include "engine/runtime/pose_output.hpp"
 #include "engine/tables/tables.hpp"

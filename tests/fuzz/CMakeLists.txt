@@ -11,6 +11,8 @@ if(TARGET kata_hal_reactor_codec)
 endif()
 # The wire formats of the pose link and the marker datagram, and the serial framing.
 list(APPEND KATA_FUZZ_TARGETS pose_packet marker_datagram cobs_stream)
+# The move-event packet and the pose stream decoder fed both kinds.
+list(APPEND KATA_FUZZ_TARGETS move_event)
 # Libraries a target needs beyond the engine: fuzz_tables reseals its inputs' CRC.
 set(KATA_FUZZ_LIBRARIES_tables ZLIB::ZLIB)
 set(KATA_FUZZ_LIBRARIES_reactor kata_hal_reactor_codec)

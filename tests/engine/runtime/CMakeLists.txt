@@ -22,6 +22,7 @@ gtest_discover_tests(runtime_allocation_tests PROPERTIES LABELS unit DISCOVERY_T
 # On the real recordings of ../shared/data/mocap (label: realdata).
 add_executable(runtime_realdata_tests
   recognition_realdata_test.cpp
+  move_detector_realdata_test.cpp
 )
 target_link_libraries(runtime_realdata_tests PRIVATE kata_test_support GTest::gtest_main kata_warnings)
 gtest_discover_tests(runtime_realdata_tests PROPERTIES LABELS realdata DISCOVERY_TIMEOUT 60)

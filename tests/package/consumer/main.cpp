@@ -125,6 +125,11 @@ class DecodingSink final : public kata::PoseSink {
  public:
   explicit DecodingSink(std::size_t capacity) { packets_.reserve(capacity); }
   bool send(std::span<const std::uint8_t> bytes) noexcept override {
+    kata::MoveEventPacket event;
+    if (kata::decode_move_event_packet(bytes, event) == kata::MoveEventDecodeError::kNone) {
+      ++events_;  // a move event after its pose packet (docs/protocol.md)
+      return true;
+    }
     kata::PosePacket packet;
     if (kata::decode_pose_packet(bytes, packet) != kata::PoseDecodeError::kNone || packets_.size() == packets_.capacity()) {
       ++failures_;
@@ -133,11 +138,13 @@ class DecodingSink final : public kata::PoseSink {
     packets_.push_back(packet);
     return true;
   }
-  kata::SinkCounters counters() const noexcept override { return {packets_.size(), failures_, 0}; }
+  kata::SinkCounters counters() const noexcept override { return {packets_.size() + events_, failures_, 0}; }
   const std::vector<kata::PosePacket>& packets() const { return packets_; }
+  std::uint64_t events() const { return events_; }
 
  private:
   std::vector<kata::PosePacket> packets_;
+  std::uint64_t events_ = 0;
   std::uint64_t failures_ = 0;
 };
 
@@ -201,9 +208,9 @@ int run(const std::string& path) {
     if (p.sequence == i && (p.flags & kata::kPoseValid) != 0 && p.actor_frame == i) ++in_order;
   }
   const kata::LoopStats stats = loop.stats();
-  std::printf("loop: %llu frames stepped, %llu packets out, %zu on their actor frame\n",
+  std::printf("loop: %llu frames stepped, %llu packets out, %zu on their actor frame, %llu move events\n",
               static_cast<unsigned long long>(stats.frames_stepped), static_cast<unsigned long long>(stats.packets_out),
-              in_order);
+              in_order, static_cast<unsigned long long>(sink.events()));
   failures += check(stats.frames_stepped == frames.size() && in_order == frames.size(),
                     "the loop sends one packet per frame, each on the actor frame of its phase");
   return failures == 0 ? 0 : 1;

@@ -1,0 +1,135 @@
+// Move events on real recordings of one person (CMU subject 135): the recognition
+// sequence of recognition_realdata_test (front kick 135_04, oi-zuki 135_09, yoko-geri
+// 135_11, tables trained on the first part of each clip, the rest played in 8 pieces)
+// through the frame step and the move detector. Printed per piece: the events and the
+// moving primitives the segmentation finds in the piece; checked: every event names
+// the motion being performed, and the events follow the segments.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "engine/core/resample.hpp"
+#include "engine/io/asf_amc.hpp"
+#include "engine/method/marker_groups.hpp"
+#include "engine/method/segmentation.hpp"
+#include "engine/method/training.hpp"
+#include "engine/runtime/frame_step.hpp"
+#include "engine/runtime/move_detector.hpp"
+#include "tests/support/mocap_data.hpp"
+
+namespace kata {
+namespace {
+
+struct Piece {
+  int motion;
+  std::size_t first, last;  // frames [first, last) of the motion's clip at 30 Hz
+};
+
+constexpr const char* kTrials[3] = {"04", "09", "11"};
+constexpr const char* kNames[3] = {"front_kick", "oi_zuki", "yoko_geri"};
+constexpr std::size_t kTrainingEnd[3] = {120, 150, 190};
+const std::vector<Piece> kSequence = {{0, 120, 250}, {1, 150, 295}, {2, 190, 300}, {0, 250, 329},
+                                      {1, 295, 395}, {2, 300, 440}, {1, 395, 538}, {2, 440, 612}};
+
+class MoveEventsRealData : public test::RealData {
+ protected:
+  Recording load(const char* trial) {
+    const AsfSkeleton skeleton = read_asf(path("asfamc/cmu135/135.asf"));
+    return resample(read_amc(path(std::string("asfamc/cmu135/135_") + trial + ".amc"), skeleton, kDefaultAmcRateHz),
+                    30.0);
+  }
+};
+
+TEST_F(MoveEventsRealData, CmuKarateSequenceGivesEventsOfTheMotionPerformed) {
+  std::vector<Recording> clips;
+  std::vector<TrainingMotion> motions;
+  for (int m = 0; m < 3; ++m) {
+    clips.push_back(load(kTrials[m]));
+    const Recording training = slice_frames(clips[m], 0, kTrainingEnd[m]);
+    motions.push_back(TrainingMotion{kNames[m], training, {training}});
+  }
+  TrainingParams params;
+  params.segmentation.min_duration_s = 0.3;
+  params.stepwise.max_variables = 4;
+  const Tables tables = train(motions, params).tables;
+  const ResolvedGroups groups = resolve_groups(*guess_group_set(clips[0].layout()), clips[0].layout());
+  std::printf("  tables: primitives per motion:");
+  for (const MotionTable& m : tables.motions) std::printf(" %zu", m.primitives.size());
+  std::printf("\n");
+
+  for (const double noise_mm : {0.0, 30.0}) {
+    FrameStep step(tables, FrameStepParams{});
+    step.set_coordinate_scale(1.0);  // the tables' own person
+    MoveDetector detector(tables);
+    std::mt19937 rng(135);
+    std::normal_distribution<float> noise(0.0f, static_cast<float>(noise_mm));
+    std::size_t frame_index = 0, right_motion = 0, wrong_motion = 0, primitive_events = 0, whole_events = 0;
+    std::size_t segments_total = 0;
+    std::printf("  noise %.0f mm\n  | piece | motion     | frames | moving segments | events (primitive/whole) | of another motion |\n",
+                noise_mm);
+    for (const Piece& piece : kSequence) {
+      const Recording& clip = clips[static_cast<std::size_t>(piece.motion)];
+      const std::size_t last = std::min(piece.last, clip.frame_count());
+      const Recording part = slice_frames(clip, piece.first, last);
+      SegmentationParams seg = params.segmentation;
+      const std::size_t segments = segment(part, groups, seg).moving_count();
+      segments_total += segments;
+      std::size_t primitive = 0, whole = 0, other = 0;
+      std::string detail;
+      for (std::size_t f = piece.first; f < last; ++f, ++frame_index) {
+        Frame frame = clip.frame(f);
+        if (noise_mm > 0) {
+          for (std::size_t m = 0; m < frame.marker_count; ++m) {
+            if (frame.valid[m]) frame.set_marker(m, frame.position_mm[m] + Vec3f(noise(rng), noise(rng), noise(rng)));
+          }
+        }
+        frame.capture_time_ns = static_cast<std::int64_t>(frame_index) * 33'333'333;
+        frame.sequence = frame_index;
+        detector.observe(step.step(frame), frame);
+        MoveEvent e;
+        while (detector.next_event(e)) {
+          if (e.motion != piece.motion) {
+            ++other;
+          } else if (e.primitive == kWholeMotion) {
+            ++whole;
+          } else {
+            ++primitive;
+          }
+          char text[64];
+          std::snprintf(text, sizeof text, " %d/%d@%zu(q%.2f)", e.motion, e.primitive == kWholeMotion ? -1 : e.primitive,
+                        f - piece.first, static_cast<double>(e.quality));
+          detail += text;
+        }
+      }
+      std::printf("  | %3zu-%3zu | %-10s | %6zu | %15zu | %14zu / %zu | %17zu |%s\n", piece.first, last, kNames[piece.motion],
+                  last - piece.first, segments, primitive, whole, other, detail.c_str());
+      right_motion += primitive + whole;
+      wrong_motion += other;
+      primitive_events += primitive;
+      whole_events += whole;
+    }
+    std::printf("  total: %zu primitive and %zu whole-motion events of the motion performed, %zu of another; %zu moving "
+                "segments in the pieces\n",
+                primitive_events, whole_events, wrong_motion, segments_total);
+    // Every event names the motion being performed (measured: 0 of another motion at
+    // either noise).
+    EXPECT_EQ(wrong_motion, 0u) << "noise " << noise_mm;
+    // SHORTFALL, pinned as measured (8 primitive and 2 whole-motion events without
+    // noise, 12 and 2 with 30 mm): far fewer events than primitives performed. The
+    // oi-zuki gives both its primitives in each of its 3 pieces (and the whole motion in
+    // 2), the front kick one of its two in one piece of two, the side kick almost
+    // nothing: within the side kick the recogniser reports its last primitive through
+    // most of every kick, forward and back (that primitive's estimate runs between 0.6
+    // and 1.45 of its range and never comes back into its start region), and the kick's
+    // way back is seldom told from its way out. The detector is only as good as the
+    // recognition of the primitive within the motion (docs/protocol.md, "Move events").
+    EXPECT_GE(primitive_events, 8u) << "noise " << noise_mm;
+    EXPECT_GE(whole_events, 2u) << "noise " << noise_mm;
+  }
+}
+
+}  // namespace
+}  // namespace kata
