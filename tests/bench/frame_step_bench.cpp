@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "engine/runtime/frame_step.hpp"
+#include "engine/runtime/move_detector.hpp"
 #include "tests/engine/runtime/step_tables.hpp"
 
 namespace {
@@ -117,6 +118,41 @@ void frame_step_arguments(benchmark::internal::Benchmark* b) {
     for (int markers : {10, 20, 41, 64}) b->Args({10, 100, markers, recogniser});
   }
 }
+
+// The move detector alone (engine/runtime/move_detector.hpp), per frame, after the frame
+// step of the tables (10 motions x 3 primitives x 100 frames x 30 markers, the
+// smoothed recogniser): observe() and next_event() on the step's outputs, precomputed.
+void BM_MoveDetector(benchmark::State& state) {
+  StepTablesShape shape;
+  shape.motions = 10;
+  shape.primitives = kPrimitives;
+  shape.frames = 100;
+  shape.markers = 30;
+  const kata::Tables tables = kata::test::step_tables(shape);
+  kata::FrameStep step(tables, kata::FrameStepParams{});
+  step.set_coordinate_scale(1.0);
+  std::vector<kata::Frame> frames = inputs(shape);
+  std::vector<kata::PoseOutput> poses;
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    frames[i].capture_time_ns = static_cast<std::int64_t>(i) * 33'333'333;
+    poses.push_back(step.step(frames[i]));
+  }
+  kata::MoveDetector detector(tables);
+  std::size_t i = 0;
+  std::uint64_t events = 0;
+  kata::MoveEvent event;
+  for (auto _ : state) {
+    detector.observe(poses[i], frames[i]);
+    while (detector.next_event(event)) ++events;
+    if (++i == frames.size()) {
+      i = 0;
+      detector.reset();  // the replay starts over: its capture times too
+    }
+  }
+  benchmark::DoNotOptimize(events);
+  state.counters["events"] = static_cast<double>(events);
+}
+BENCHMARK(BM_MoveDetector);
 
 // The retrieval rules alone, for the default tables (10 motions x 3 primitives x 100
 // frames x 30 markers): the part of the step after recognition and estimation.
