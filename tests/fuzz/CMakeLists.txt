@@ -13,6 +13,8 @@ endif()
 list(APPEND KATA_FUZZ_TARGETS pose_packet marker_datagram cobs_stream)
 # The control datagram, checked with the real HMAC-SHA256 (platform/linux, libcrypto).
 list(APPEND KATA_FUZZ_TARGETS control_datagram)
+# The move-event packet and the pose stream decoder fed both kinds.
+list(APPEND KATA_FUZZ_TARGETS move_event)
 # Libraries a target needs beyond the engine: fuzz_tables reseals its inputs' CRC.
 set(KATA_FUZZ_LIBRARIES_tables ZLIB::ZLIB)
 set(KATA_FUZZ_LIBRARIES_reactor kata_hal_reactor_codec)

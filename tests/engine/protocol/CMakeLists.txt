@@ -2,6 +2,7 @@
 # framing, the stream decoder.
 add_executable(protocol_tests
   pose_packet_test.cpp
+  move_event_packet_test.cpp
   marker_datagram_test.cpp
   cobs_test.cpp
   pose_stream_test.cpp
@@ -11,4 +12,6 @@ add_executable(protocol_tests
 )
 # The control datagram's tests check tags with the real HMAC-SHA256 (platform/linux).
 target_link_libraries(protocol_tests PRIVATE kata::engine kata::platform_crypto GTest::gtest_main kata_warnings)
+# The move-event test checks docs/protocol.md's example bytes against the encoder.
+target_compile_definitions(protocol_tests PRIVATE KATA_DOCS_DIR="${KATA_SOURCE_ROOT}/docs")
 gtest_discover_tests(protocol_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
