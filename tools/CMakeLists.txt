@@ -56,3 +56,24 @@ add_library(kata_picture STATIC
 )
 target_include_directories(kata_picture PUBLIC $<BUILD_INTERFACE:${KATA_SOURCE_ROOT}>)
 target_link_libraries(kata_picture PUBLIC kata::engine PRIVATE Freetype::Freetype PNG::PNG kata_warnings)
+
+# kata display (docs/display.md): the pose frames and the packet intake (no SDL: the
+# headless PNG path and the tests use them alone), and the SDL2 window, built only when
+# SDL2 is found (libsdl2-dev); without it kata display runs headless only.
+add_library(kata_display STATIC
+  display/pose_frame.cpp
+  display/display_intake.cpp
+)
+target_include_directories(kata_display PUBLIC $<BUILD_INTERFACE:${KATA_SOURCE_ROOT}>)
+target_link_libraries(kata_display PUBLIC kata_picture kata::engine PRIVATE kata_warnings)
+target_sources(kata PRIVATE kata/cmd_display.cpp)
+target_link_libraries(kata PRIVATE kata_display)
+find_package(SDL2 QUIET)
+if(TARGET SDL2::SDL2)
+  add_library(kata_display_window STATIC display/display_window.cpp)
+  target_link_libraries(kata_display_window PUBLIC kata_picture PRIVATE SDL2::SDL2 kata_warnings)
+  target_link_libraries(kata PRIVATE kata_display_window)
+  target_compile_definitions(kata PRIVATE KATA_WITH_SDL2=1)
+else()
+  message(STATUS "tools: SDL2 not found (libsdl2-dev): kata display is built headless only")
+endif()

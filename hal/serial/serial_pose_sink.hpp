@@ -22,23 +22,9 @@
 #include "engine/ports/pose_sink.hpp"
 #include "engine/protocol/cobs.hpp"
 #include "engine/protocol/link_log.hpp"
+#include "hal/serial/serial_line.hpp"
 
 namespace kata::serial {
-
-struct SerialSpec {
-  std::string device;
-  int baud = 115200;
-};
-
-// "DEVICE" or "DEVICE@BAUD" (the command line's serial:DEVICE[@BAUD]); the baud rate
-// must be supported (below). Throws std::invalid_argument naming the spec.
-SerialSpec parse_serial_spec(std::string_view spec);
-
-// The rates the sink accepts: 9600 19200 38400 57600 115200 230400 460800 500000 576000
-// 921600 1000000 1500000 2000000 3000000 4000000. False for any other.
-bool is_supported_baud(int baud) noexcept;
-// "9600, 19200, ..." for error messages.
-std::string supported_bauds_text();
 
 struct SerialSinkOptions {
   std::string device;                          // e.g. /dev/ttyUSB0, /dev/serial/by-id/...
@@ -83,7 +69,6 @@ class SerialPoseSink final : public PoseSink {
   SerialSinkOptions options_;
   Clock& clock_;
   LinkLogFn log_;
-  unsigned speed_ = 0;                 // termios speed_t
   int fd_ = -1;
   int error_ = 0;                      // errno of the last failed open_device step
   const char* failed_step_ = "";

@@ -18,6 +18,7 @@ void add_train_command(CLI::App& app);
 void add_eval_command(CLI::App& app);
 void add_run_command(CLI::App& app);
 void add_bench_command(CLI::App& app);
+void add_display_command(CLI::App& app);
 
 // Writes a recording as TRC or CSV, chosen by the extension of path; the check alone
 // lets a command refuse a bad output name before doing any work.

@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
   kata::cli::add_eval_command(app);
   kata::cli::add_run_command(app);
   kata::cli::add_bench_command(app);
+  kata::cli::add_display_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -67,30 +67,42 @@ StickModel StickModel::for_layout(const MarkerLayout& layout) {
   return StickModel(groups.names, groups.markers, layout.count());
 }
 
+void StickModel::joints_of(StickBody& body) const {
+  body.joints.resize(members_.size());
+  for (std::size_t g = 0; g < members_.size(); ++g) {
+    std::array<double, 3> sum{0, 0, 0};
+    int n = 0;
+    for (const std::size_t m : members_[g]) {
+      if (!valid_point(body.markers[m])) continue;
+      for (int k = 0; k < 3; ++k) sum[static_cast<std::size_t>(k)] += body.markers[m][static_cast<std::size_t>(k)];
+      ++n;
+    }
+    body.joints[g] = n == 0 ? std::array<double, 3>{kNaN, kNaN, kNaN}
+                            : std::array<double, 3>{sum[0] / n, sum[1] / n, sum[2] / n};
+  }
+}
+
 StickBody StickModel::from_points(const std::vector<std::array<double, 3>>& markers) const {
   StickBody body;
   body.markers = markers;
   body.bones = bones_;
   body.head = head_;
-  body.joints.reserve(members_.size());
-  for (const auto& members : members_) {
-    std::array<double, 3> sum{0, 0, 0};
-    int n = 0;
-    for (const std::size_t m : members) {
-      if (!valid_point(markers[m])) continue;
-      for (int k = 0; k < 3; ++k) sum[static_cast<std::size_t>(k)] += markers[m][static_cast<std::size_t>(k)];
-      ++n;
-    }
-    body.joints.push_back(n == 0 ? std::array<double, 3>{kNaN, kNaN, kNaN}
-                                 : std::array<double, 3>{sum[0] / n, sum[1] / n, sum[2] / n});
-  }
+  joints_of(body);
   return body;
 }
 
 StickBody StickModel::pose(const float* xyz) const {
-  std::vector<std::array<double, 3>> markers(marker_count_);
-  for (std::size_t m = 0; m < marker_count_; ++m) markers[m] = {xyz[3 * m], xyz[3 * m + 1], xyz[3 * m + 2]};
-  return from_points(markers);
+  StickBody body;
+  pose_into(xyz, body);
+  return body;
+}
+
+void StickModel::pose_into(const float* xyz, StickBody& body) const {
+  body.markers.resize(marker_count_);
+  for (std::size_t m = 0; m < marker_count_; ++m) body.markers[m] = {xyz[3 * m], xyz[3 * m + 1], xyz[3 * m + 2]};
+  if (body.bones != bones_) body.bones = bones_;
+  body.head = head_;
+  joints_of(body);
 }
 
 StickBody StickModel::pose(const Recording& recording, std::size_t frame) const {

@@ -37,6 +37,9 @@ class StickModel {
 
   // xyz: marker_count x 3 floats (mm, NaN = invalid), as Tables' actor positions.
   StickBody pose(const float* xyz) const;
+  // The same pose written into `body`, reusing its vectors: once `body` has held a pose
+  // of this model, no allocation (the display draws one per packet).
+  void pose_into(const float* xyz, StickBody& body) const;
   StickBody pose(const Recording& recording, std::size_t frame) const;
   std::size_t marker_count() const { return marker_count_; }
 
@@ -47,6 +50,7 @@ class StickModel {
   std::ptrdiff_t head_ = -1;
   std::size_t marker_count_;
   StickBody from_points(const std::vector<std::array<double, 3>>& markers) const;
+  void joints_of(StickBody& body) const;  // group centres of body.markers
 };
 
 // The actor's pose at `frame` of motion `motion`. Throws std::out_of_range when either

@@ -1,0 +1,111 @@
+#include "tools/display/display_intake.hpp"
+
+#include <cstdio>
+#include <numeric>
+
+namespace kata::display {
+
+std::uint64_t IntakeCounts::rejected_total() const {
+  return std::accumulate(rejected.begin(), rejected.end(), std::uint64_t{0});
+}
+
+DisplayIntake::DisplayIntake(const PoseFrameRenderer& renderer, const char* where, LinkLogFn log)
+    : renderer_(renderer), where_(where), log_(log) {}
+
+std::uint64_t DisplayIntake::bad_total() const noexcept {
+  return decoder_.counters().rejected_total() + decoder_.counters().framing_errors;
+}
+
+bool DisplayIntake::admit(const PosePacket& packet, std::uint64_t stale_before, const char* sender) noexcept {
+  char line[320];
+  if (decoder_.counters().out_of_order != stale_before) {
+    ++counts_.stale;
+    if (!logged_stale_ && log_ != nullptr) {
+      logged_stale_ = true;
+      std::snprintf(line, sizeof line,
+                    "kata display: %s%s%s: packet %u is not after the newest one: stale, not drawn (further ones "
+                    "counted)",
+                    where_, sender != nullptr ? " from " : "", sender != nullptr ? sender : "", packet.sequence);
+      log_(line);
+    }
+    return false;
+  }
+  const PacketVerdict verdict = renderer_.check(packet);
+  if (verdict == PacketVerdict::kDraw || verdict == PacketVerdict::kNoPose) {
+    ++counts_.accepted;
+    if (verdict == PacketVerdict::kNoPose) ++counts_.no_pose;
+    return true;
+  }
+  const auto kind = static_cast<std::size_t>(verdict);
+  ++counts_.rejected[kind];
+  if (!logged_verdict_[kind] && log_ != nullptr) {
+    logged_verdict_[kind] = true;
+    const Tables& tables = renderer_.tables();
+    char what[160];
+    if (verdict == PacketVerdict::kUnknownMotion) {
+      std::snprintf(what, sizeof what, "motion %u is not in the tables (%zu motions)", unsigned{packet.motion},
+                    tables.motions.size());
+    } else if (verdict == PacketVerdict::kUnknownPrimitive) {
+      std::snprintf(what, sizeof what, "primitive %u is not one of motion '%s' (%zu primitives)",
+                    unsigned{packet.primitive}, tables.motions[packet.motion].name.c_str(),
+                    tables.motions[packet.motion].primitives.size());
+    } else {
+      std::snprintf(what, sizeof what, "actor frame %u is beyond motion '%s' (%u frames)", packet.actor_frame,
+                    tables.motions[packet.motion].name.c_str(), tables.motions[packet.motion].actor_frames);
+    }
+    std::snprintf(line, sizeof line, "kata display: %s%s%s: packet %u: %s; rejected, not drawn (further ones counted)",
+                  where_, sender != nullptr ? " from " : "", sender != nullptr ? sender : "", packet.sequence, what);
+    log_(line);
+  }
+  return false;
+}
+
+void DisplayIntake::note_bad(PoseDecodeError error, std::size_t size, const char* sender) noexcept {
+  const auto kind = static_cast<std::size_t>(error);
+  if (logged_bad_[kind] || log_ == nullptr) return;
+  logged_bad_[kind] = true;
+  char line[320];
+  std::snprintf(line, sizeof line, "kata display: %s%s%s: %zu-byte packet: %s; dropped (further ones counted)", where_,
+                sender != nullptr ? " from " : "", sender != nullptr ? sender : "", size, describe(error));
+  log_(line);
+}
+
+void DisplayIntake::note_stream_faults() noexcept {
+  const PoseStreamCounters& c = decoder_.counters();
+  for (std::size_t kind = 1; kind < kPoseDecodeErrorKinds; ++kind) {
+    if (c.rejected[kind] > 0 && !logged_bad_[kind] && log_ != nullptr) {
+      logged_bad_[kind] = true;
+      char line[320];
+      std::snprintf(line, sizeof line, "kata display: %s: frame: %s; dropped (further ones counted)", where_,
+                    describe(static_cast<PoseDecodeError>(kind)));
+      log_(line);
+    }
+  }
+  if (c.framing_errors > 0 && !logged_framing_ && log_ != nullptr) {
+    logged_framing_ = true;
+    char line[320];
+    std::snprintf(line, sizeof line,
+                  "kata display: %s: bytes that are not a COBS frame (noise or a torn frame); dropped up to the next "
+                  "0x00 (further ones counted)",
+                  where_);
+    log_(line);
+  }
+}
+
+void DisplayIntake::format_counts(char* out, std::size_t size) const noexcept {
+  const PoseStreamCounters& d = decoder_.counters();
+  const auto u = [](std::uint64_t v) { return static_cast<unsigned long long>(v); };
+  const auto bad = [&](PoseDecodeError e) { return u(d.rejected_of(e)); };
+  std::snprintf(out, size,
+                "accepted %llu no_pose %llu stale %llu unknown_motion %llu unknown_primitive %llu out_of_range %llu "
+                "short %llu long %llu bad_magic %llu bad_version %llu bad_crc %llu reserved %llu framing %llu gaps %llu",
+                u(counts_.accepted), u(counts_.no_pose), u(counts_.stale),
+                u(counts_.rejected_of(PacketVerdict::kUnknownMotion)),
+                u(counts_.rejected_of(PacketVerdict::kUnknownPrimitive)),
+                u(counts_.rejected_of(PacketVerdict::kFrameOutOfRange)), bad(PoseDecodeError::kShort),
+                bad(PoseDecodeError::kLong), bad(PoseDecodeError::kBadMagic), bad(PoseDecodeError::kBadVersion),
+                bad(PoseDecodeError::kBadCrc), bad(PoseDecodeError::kReservedNotZero), u(d.framing_errors),
+                u(d.missing));
+}
+
+}  // namespace kata::display

@@ -1,0 +1,89 @@
+#pragma once
+// What `kata display` does with the bytes that arrive, before anything is drawn: the
+// project's decoder (engine/protocol/pose_stream: CRC checked, rejected packets counted
+// by kind, sequence gaps counted), then the display's own rules:
+//  - a packet whose sequence is not after the newest one seen (reordered or repeated:
+//    the decoder's out_of_order) is stale and not drawn: a display never steps back;
+//  - a packet is checked against the tables (PoseFrameRenderer::check): an unknown
+//    motion or primitive, or an actor frame beyond the motion, is rejected, not drawn.
+// Every fault is counted; the first of each kind is logged with what and where.
+// Fixed state, no allocation, no exceptions; one thread.
+#include <array>
+#include <cstdint>
+#include <span>
+
+#include "engine/protocol/link_log.hpp"
+#include "engine/protocol/pose_stream.hpp"
+#include "tools/display/pose_frame.hpp"
+
+namespace kata::display {
+
+struct IntakeCounts {
+  std::uint64_t accepted = 0;  // packets passed on to be drawn (kDraw and kNoPose)
+  std::uint64_t no_pose = 0;   // of those, packets without a motion
+  std::uint64_t stale = 0;     // valid packets not after the newest (= the decoder's out_of_order)
+  // Rejected against the tables, by PacketVerdict (kDraw, kNoPose stay 0).
+  std::array<std::uint64_t, kPacketVerdictKinds> rejected{};
+  std::uint64_t rejected_of(PacketVerdict v) const { return rejected[static_cast<std::size_t>(v)]; }
+  std::uint64_t rejected_total() const;
+};
+
+class DisplayIntake {
+ public:
+  // `where` names the link in log lines ("udp 127.0.0.1:9000", "serial /dev/ttyUSB0");
+  // it must outlive the intake.
+  DisplayIntake(const PoseFrameRenderer& renderer, const char* where, LinkLogFn log = log_link_to_stderr);
+
+  // One UDP datagram from `sender` (for the log; may be null). Calls on_packet(const
+  // PosePacket&) when it is to be drawn.
+  template <class OnPacket>
+  void take_datagram(std::span<const std::uint8_t> datagram, const char* sender, OnPacket&& on_packet) {
+    PosePacket packet;
+    const std::uint64_t stale_before = decoder_.counters().out_of_order;
+    const PoseDecodeError error = decoder_.decode_datagram(datagram, packet);
+    if (error != PoseDecodeError::kNone) {
+      note_bad(error, datagram.size(), sender);
+      return;
+    }
+    if (admit(packet, stale_before, sender)) on_packet(packet);
+  }
+
+  // A chunk of the serial byte stream (COBS frames ended by 0x00, any split).
+  template <class OnPacket>
+  void take_stream(std::span<const std::uint8_t> bytes, OnPacket&& on_packet) {
+    std::uint64_t stale_before = decoder_.counters().out_of_order;
+    decoder_.feed_stream(bytes, [&](const PosePacket& packet) {
+      if (admit(packet, stale_before, nullptr)) on_packet(packet);
+      stale_before = decoder_.counters().out_of_order;
+    });
+    note_stream_faults();
+  }
+
+  const PoseStreamCounters& decoder_counters() const noexcept { return decoder_.counters(); }
+  const IntakeCounts& counts() const noexcept { return counts_; }
+  // Bad packets (decoder rejections and serial framing errors) and packets rejected
+  // against the tables, for the overlay.
+  std::uint64_t bad_total() const noexcept;
+
+  // The summary line's figures, "name value" pairs separated by spaces (docs/display.md):
+  // accepted no_pose stale unknown_motion unknown_primitive out_of_range short long
+  // bad_magic bad_version bad_crc reserved framing gaps. Into a caller buffer.
+  void format_counts(char* out, std::size_t size) const noexcept;
+
+ private:
+  bool admit(const PosePacket& packet, std::uint64_t stale_before, const char* sender) noexcept;
+  void note_bad(PoseDecodeError error, std::size_t size, const char* sender) noexcept;
+  void note_stream_faults() noexcept;
+
+  const PoseFrameRenderer& renderer_;
+  const char* where_;
+  LinkLogFn log_;
+  PoseStreamDecoder decoder_;
+  IntakeCounts counts_;
+  std::array<bool, kPoseDecodeErrorKinds> logged_bad_{};
+  std::array<bool, kPacketVerdictKinds> logged_verdict_{};
+  bool logged_stale_ = false;
+  bool logged_framing_ = false;
+};
+
+}  // namespace kata::display
