@@ -63,3 +63,16 @@ gtest_discover_tests(kata_bench_tests PROPERTIES LABELS "cli;realdata" DISCOVERY
 add_executable(kata_picture_tests picture/picture_test.cpp)
 target_link_libraries(kata_picture_tests PRIVATE kata_picture kata_test_support GTest::gtest_main kata_warnings)
 gtest_discover_tests(kata_picture_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+
+# kata display: its pictures and packet rules in-process, and end to end (kata run ->
+# loopback UDP -> kata display --headless; corrupted streams over UDP and a pty).
+add_executable(kata_display_unit_tests display/pose_frame_test.cpp)
+target_link_libraries(kata_display_unit_tests PRIVATE kata_display kata_test_support GTest::gtest_main kata_warnings)
+gtest_discover_tests(kata_display_unit_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+add_executable(kata_display_tests kata_display_test.cpp)
+target_link_libraries(kata_display_tests PRIVATE kata_display kata_test_support ZLIB::ZLIB Threads::Threads
+                      GTest::gtest_main kata_warnings)
+target_compile_definitions(kata_display_tests PRIVATE KATA_EXECUTABLE="$<TARGET_FILE:kata>"
+                                                      KATA_EMULATOR="${_kata_emulator}")
+add_dependencies(kata_display_tests kata)
+gtest_discover_tests(kata_display_tests PROPERTIES LABELS "cli;realdata" DISCOVERY_TIMEOUT 60)
