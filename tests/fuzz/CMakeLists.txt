@@ -11,11 +11,16 @@ if(TARGET kata_hal_reactor_codec)
 endif()
 # The wire formats of the pose link and the marker datagram, and the serial framing.
 list(APPEND KATA_FUZZ_TARGETS pose_packet marker_datagram cobs_stream)
+# kata display's intake and pictures (tools/display), against the frame step tests' tables.
+if(TARGET kata_display)
+  list(APPEND KATA_FUZZ_TARGETS display_intake)
+endif()
 # Libraries a target needs beyond the engine: fuzz_tables reseals its inputs' CRC.
 set(KATA_FUZZ_LIBRARIES_tables ZLIB::ZLIB)
 set(KATA_FUZZ_LIBRARIES_reactor kata_hal_reactor_codec)
 # fuzz_truth: the parser of `kata eval --truth` lives in the tool's library.
 set(KATA_FUZZ_LIBRARIES_truth kata_eval)
+set(KATA_FUZZ_LIBRARIES_display_intake kata_display)
 
 foreach(target IN LISTS KATA_FUZZ_TARGETS)
   add_executable(fuzz_${target}_replay fuzz_${target}.cpp replay_main.cpp)

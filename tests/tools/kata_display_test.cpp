@@ -611,5 +611,55 @@ TEST_F(KataDisplay, BadListenTablesOrOutGiveOneLineErrors) {
                  "--size '10x10'");
 }
 
+// The window (SDL2) without a display server: SDL's offscreen video driver. Packets
+// paced slower than a frame is drawn are each presented; --frames ends the run; SIGTERM
+// ends a run without --frames, with the summary.
+TEST_F(KataDisplay, TheWindowShowsEachPacketAndStopsAfterFramesOrOnSigterm) {
+  const Tables tables = read_tables(tables_path_);
+  ::setenv("SDL_VIDEODRIVER", "offscreen", 1);
+  const auto send_paced = [&](std::uint16_t port, int count) {
+    const int fd = ::socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
+    sockaddr_in to{};
+    to.sin_family = AF_INET;
+    to.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    to.sin_port = htons(port);
+    for (int i = 0; i < count; ++i) {
+      PosePacket p;
+      p.flags = kPoseValid;
+      p.motion = 0;
+      p.primitive = 0;
+      p.actor_frame = static_cast<std::uint32_t>(i) % tables.motions[0].actor_frames;
+      p.sequence = static_cast<std::uint32_t>(i);
+      const std::vector<std::uint8_t> bytes = encoded(p);
+      ::sendto(fd, bytes.data(), bytes.size(), 0, reinterpret_cast<sockaddr*>(&to), sizeof to);
+      std::this_thread::sleep_for(std::chrono::milliseconds(250));
+    }
+    ::close(fd);
+  };
+  {
+    DisplayProcess display("--tables " + tables_path_ + " --listen udp:0 --size 320x240 --frames 8");
+    const std::uint16_t port = display.udp_port();
+    ASSERT_NE(port, 0) << display.out();
+    send_paced(port, 8);
+    ASSERT_EQ(display.finish(30), 0) << display.out();
+    const std::string log = display.out();
+    EXPECT_NE(log.find("kata display: window 320x240 (offscreen video"), std::string::npos) << log;
+    EXPECT_EQ(summary_figure(log, "drawn"), 8) << log;
+    EXPECT_EQ(summary_figure(log, "superseded"), 0) << log;
+  }
+  {
+    DisplayProcess display("--tables " + tables_path_ + " --listen udp:0 --size 320x240");
+    const std::uint16_t port = display.udp_port();
+    ASSERT_NE(port, 0) << display.out();
+    send_paced(port, 3);
+    display.terminate();
+    ASSERT_EQ(display.finish(30), 0) << display.out();
+    const std::string log = display.out();
+    EXPECT_EQ(summary_figure(log, "drawn"), 3) << log;
+    EXPECT_NE(log.find("stopped by signal 15"), std::string::npos) << log;
+  }
+  ::unsetenv("SDL_VIDEODRIVER");
+}
+
 }  // namespace
 }  // namespace kata
