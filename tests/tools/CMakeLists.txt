@@ -66,7 +66,7 @@ gtest_discover_tests(kata_picture_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT
 
 # kata display: its pictures and packet rules in-process, and end to end (kata run ->
 # loopback UDP -> kata display --headless; corrupted streams over UDP and a pty).
-add_executable(kata_display_unit_tests display/pose_frame_test.cpp)
+add_executable(kata_display_unit_tests display/pose_frame_test.cpp ${KATA_SOURCE_ROOT}/tests/engine/protocol/counting_new.cpp)
 target_link_libraries(kata_display_unit_tests PRIVATE kata_display kata_test_support GTest::gtest_main kata_warnings)
 gtest_discover_tests(kata_display_unit_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 add_executable(kata_display_tests kata_display_test.cpp)

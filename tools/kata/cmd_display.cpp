@@ -328,8 +328,11 @@ class Display {
 
   void lost_link(int error) {
     if (!link_.stream) {
-      std::fprintf(stderr, "kata display: %s: receive failed: %s (continuing)\n", link_.where.c_str(),
-                   net::error_text(error));
+      if (!logged_loss_) {
+        std::fprintf(stderr, "kata display: %s: receive failed: %s (continuing; not logged again)\n",
+                     link_.where.c_str(), net::error_text(error));
+        logged_loss_ = true;
+      }
       return;
     }
     // A serial device that went away (unplugged, the other end of a pty closed): closed

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "engine/protocol/pose_packet.hpp"
+#include "tests/engine/protocol/counting_new.hpp"
 #include "tests/engine/runtime/step_tables.hpp"
 #include "tools/display/display_intake.hpp"
 #include "tools/display/pose_frame.hpp"
@@ -194,6 +195,24 @@ TEST_F(PoseFrame, TheStreamIntakeCountsFramingErrorsAndDecodesFramesSplitAnywher
   EXPECT_EQ(passed, (std::vector<std::uint32_t>{0, 1, 2, 3, 4}));
   EXPECT_EQ(intake.decoder_counters().framing_errors, 1u);
   EXPECT_EQ(intake.bad_total(), 1u);
+}
+
+// Per packet, after the first: no operator new in the intake or the drawing (the canvas
+// and the scratch pose are reused; FreeType's own malloc is not counted here).
+TEST_F(PoseFrame, TakingAndDrawingAPacketMakesNoAllocationAfterTheFirst) {
+  DisplayIntake intake(renderer_, "udp test", nullptr);
+  picture::Canvas canvas(320, 240);
+  OverlayState overlay;
+  std::size_t drawn = 0;
+  const auto draw = [&](const PosePacket& p) { drawn += renderer_.render(p, &overlay, canvas) ? 1 : 0; };
+  std::vector<std::array<std::uint8_t, kPosePacketBytes>> packets;
+  for (std::uint32_t s = 0; s < 20; ++s) packets.push_back(bytes_of(pose(s % 2, 1, (s * 13) % 80, s)));
+  packets.push_back(bytes_of(pose(0, 0, 500, 20)));  // rejected: logged nowhere, counted
+  intake.take_datagram(packets[0], "127.0.0.1:9", draw);
+  const std::uint64_t before = test::heap_allocations();
+  for (std::size_t k = 1; k < packets.size(); ++k) intake.take_datagram(packets[k], "127.0.0.1:9", draw);
+  EXPECT_EQ(test::heap_allocations() - before, 0u);
+  EXPECT_EQ(drawn, 20u);
 }
 
 }  // namespace
