@@ -215,5 +215,20 @@ TEST_F(PoseFrame, TakingAndDrawingAPacketMakesNoAllocationAfterTheFirst) {
   EXPECT_EQ(drawn, 20u);
 }
 
+// The picture module's pose_into (added for the display): the same body as pose(),
+// written into one reused StickBody.
+TEST_F(PoseFrame, PoseIntoGivesThePoseOfEachFrameInOneReusedBody) {
+  const picture::StickModel model = picture::StickModel::for_actor(tables_);
+  picture::StickBody body;
+  for (const std::size_t f : {0u, 33u, 79u, 5u}) {
+    model.pose_into(tables_.motions[1].actor_positions.data() + f * tables_.actor_markers.size() * 3, body);
+    const picture::StickBody fresh = picture::actor_pose(tables_, model, 1, f);
+    EXPECT_EQ(body.joints, fresh.joints) << "frame " << f;
+    EXPECT_EQ(body.markers, fresh.markers) << "frame " << f;
+    EXPECT_EQ(body.bones, fresh.bones);
+    EXPECT_EQ(body.head, fresh.head);
+  }
+}
+
 }  // namespace
 }  // namespace kata::display
