@@ -15,6 +15,10 @@ list(APPEND KATA_FUZZ_TARGETS pose_packet marker_datagram cobs_stream)
 list(APPEND KATA_FUZZ_TARGETS control_datagram)
 # The move-event packet and the pose stream decoder fed both kinds.
 list(APPEND KATA_FUZZ_TARGETS move_event)
+# kata display's intake and pictures (tools/display), against the frame step tests' tables.
+if(TARGET kata_display)
+  list(APPEND KATA_FUZZ_TARGETS display_intake)
+endif()
 # Libraries a target needs beyond the engine: fuzz_tables reseals its inputs' CRC.
 set(KATA_FUZZ_LIBRARIES_tables ZLIB::ZLIB)
 set(KATA_FUZZ_LIBRARIES_reactor kata_hal_reactor_codec)
@@ -24,6 +28,7 @@ set(KATA_FUZZ_LIBRARIES_control_datagram kata::platform_crypto)
 # fuzz_config: kata run's TOML configuration, applied to CLI11 options (tools/kata).
 list(APPEND KATA_FUZZ_TARGETS config)
 set(KATA_FUZZ_LIBRARIES_config kata_config)
+set(KATA_FUZZ_LIBRARIES_display_intake kata_display)
 
 foreach(target IN LISTS KATA_FUZZ_TARGETS)
   add_executable(fuzz_${target}_replay fuzz_${target}.cpp replay_main.cpp)
