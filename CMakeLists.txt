@@ -31,6 +31,12 @@ target_compile_options(kata_warnings INTERFACE -Wall -Wextra -Wpedantic -Werror)
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
   target_compile_options(kata_warnings INTERFACE -Wno-error=restrict)
 endif()
+# Clang reports an `omp simd` loop it did not vectorise (-Wpass-failed) — under the
+# fuzz preset's instrumentation the distance kernel's and the recognisers' loops are
+# not: a missed optimisation in an instrumented build, not a defect, so not an error.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  target_compile_options(kata_warnings INTERFACE -Wno-error=pass-failed)
+endif()
 
 if(KATA_SANITIZE)
   string(REPLACE ";" "," _sanitizers "${KATA_SANITIZE}")

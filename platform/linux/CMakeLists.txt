@@ -12,6 +12,7 @@ add_library(kata_platform
 )
 add_library(kata::platform ALIAS kata_platform)
 target_include_directories(kata_platform PUBLIC $<BUILD_INTERFACE:${KATA_SOURCE_ROOT}>)
+target_link_libraries(kata_platform PUBLIC kata::engine Threads::Threads PRIVATE PkgConfig::LIBSYSTEMD kata_warnings)
 
 # The control datagram's crypto: HMAC-SHA256 by OpenSSL's libcrypto and the key file
 # (docs/control.md). A library of its own, so only what signs or checks commands links
@@ -24,4 +25,3 @@ add_library(kata_platform_crypto
 add_library(kata::platform_crypto ALIAS kata_platform_crypto)
 target_include_directories(kata_platform_crypto PUBLIC $<BUILD_INTERFACE:${KATA_SOURCE_ROOT}>)
 target_link_libraries(kata_platform_crypto PUBLIC kata::engine OpenSSL::Crypto PRIVATE kata_warnings)
-target_link_libraries(kata_platform PUBLIC kata::engine Threads::Threads PRIVATE PkgConfig::LIBSYSTEMD kata_warnings)
