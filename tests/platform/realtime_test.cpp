@@ -40,6 +40,9 @@ TEST(RealtimeTable, HasOneRowPerRoleWithSaneValues) {
   EXPECT_GT(thread_spec(ThreadRole::kAcquisition).fifo_priority, thread_spec(ThreadRole::kControl).fifo_priority);
   EXPECT_GT(thread_spec(ThreadRole::kControl).fifo_priority, thread_spec(ThreadRole::kOutput).fifo_priority);
   EXPECT_EQ(thread_spec(ThreadRole::kHousekeeping).fifo_priority, 0);
+  // The kiosk's training and control-port threads never compete with the real-time ones.
+  EXPECT_EQ(thread_spec(ThreadRole::kTraining).fifo_priority, 0);
+  EXPECT_EQ(thread_spec(ThreadRole::kControlPort).fifo_priority, 0);
 }
 
 TEST(RealtimeReport, SummarisesInOneLine) {

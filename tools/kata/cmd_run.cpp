@@ -6,16 +6,20 @@
 // supervises: it tells the service manager READY=1 once the first period ran, feeds
 // its watchdog only while the loop is healthy (engine/loop/loop_health.hpp) and says
 // STOPPING=1 at the end; housekeeping sends the status line (service_status.hpp).
+#include <array>
 #include <cstdio>
 #include <memory>
 #include <string>
+#include <vector>
 
+#include "engine/kiosk/kiosk_processor.hpp"
 #include "engine/loop/loop_health.hpp"
 #include "hal/net/endpoint.hpp"
 #include "platform/linux/service_notifier.hpp"
 #include "platform/linux/stop_signals.hpp"
 #include "tools/kata/commands.hpp"
 #include "tools/kata/config_file.hpp"
+#include "tools/kata/control_port.hpp"
 #include "tools/kata/engine_runtime.hpp"
 #include "tools/kata/service_status.hpp"
 
@@ -23,11 +27,16 @@ namespace kata::cli {
 namespace {
 
 // The tables a configuration file may group options under ([replay] pace = "loop").
-// The kiosk's options, named --kiosk-*, belong in [kiosk].
-const std::vector<std::string> kConfigSections{"replay", "kiosk"};
+// The kiosk's options, named --kiosk-*, belong in [kiosk], the control port's in [control].
+const std::vector<std::string> kConfigSections{"replay", "kiosk", "control"};
 
 struct RunOptions {
   EngineSpec engine;
+  // The control port's options as given (turned into engine.control_options once read).
+  std::string control_bind;
+  std::vector<std::string> control_peers;
+  std::string control_key;
+  double control_window_s = 30.0;
   double stats_s = 5.0;
   std::string config;
   bool check_config = false;
@@ -43,6 +52,59 @@ std::int64_t supervision_window_ns(std::int64_t watchdog_ns) {
   return watchdog_ns > 0 && watchdog_ns / 2 < kSecond ? watchdog_ns / 2 : kSecond;
 }
 
+// The status line's mode with the kiosk: its mode, and what it is doing in it
+// ("calibrate (recording motion 1/2)", "play (visitor tables)"). Housekeeping's only.
+ModeSource kiosk_mode_source(const KioskProcessor& kiosk) {
+  auto text = std::make_shared<std::array<char, 128>>();
+  return [&kiosk, text]() -> const char* {
+    const KioskStatus s = kiosk.status();
+    switch (s.mode) {
+      case KioskMode::kAttract:
+        std::snprintf(text->data(), text->size(), "attract");
+        break;
+      case KioskMode::kCalibrate:
+        std::snprintf(text->data(), text->size(), "calibrate (%s motion %u)", describe(s.phase),
+                      static_cast<unsigned>(s.calibration_index) + 1u);
+        break;
+      case KioskMode::kPlay:
+        std::snprintf(text->data(), text->size(), "play (%s)", describe(s));
+        break;
+    }
+    return text->data();
+  };
+}
+
+// "control accepted 1 rejected 2 (bad-mac 2)": the control port's counters, the
+// rejections by kind when there are any.
+ModeSource control_counts_source(const net::UdpControlReceiver& receiver) {
+  static constexpr const char* kShortNames[net::kControlRejectionKinds] = {
+      "unknown-peer", "malformed", "bad-mac", "unknown-command", "replayed", "stale", "dropped", "receive-error"};
+  auto text = std::make_shared<std::array<char, 256>>();
+  return [&receiver, text]() -> const char* {
+    const net::ControlReceiverCounters c = receiver.counters();
+    std::uint64_t rejected = 0;
+    for (const std::uint64_t n : c.rejected) rejected += n;
+    char* out = text->data();
+    std::size_t left = text->size();
+    auto append = [&out, &left](int n) {
+      const std::size_t used = n < 0 ? 0 : static_cast<std::size_t>(n) < left ? static_cast<std::size_t>(n) : left - 1;
+      out += used;
+      left -= used;
+    };
+    append(std::snprintf(out, left, "control accepted %llu rejected %llu", static_cast<unsigned long long>(c.accepted),
+                         static_cast<unsigned long long>(rejected)));
+    const char* separator = " (";
+    for (std::size_t k = 0; k < net::kControlRejectionKinds; ++k) {
+      if (c.rejected[k] == 0) continue;
+      append(std::snprintf(out, left, "%s%s %llu", separator, kShortNames[k],
+                           static_cast<unsigned long long>(c.rejected[k])));
+      separator = " ";
+    }
+    if (rejected != 0) append(std::snprintf(out, left, ")"));
+    return text->data();
+  };
+}
+
 void run(const RunOptions& o) {
   ServiceNotifier notifier;
   // Declared before the engine, so it outlives the housekeeping thread that reports
@@ -52,6 +114,12 @@ void run(const RunOptions& o) {
   ControlLoop& loop = engine.loop();
   status = std::make_unique<StatusReporter>(parse_status_destination(o.status), o.status_bind, loop, notifier);
   StatusReporter& reporter = *status;
+  if (const KioskProcessor* kiosk = engine.kiosk()) reporter.set_mode_source(kiosk_mode_source(*kiosk));
+  if (const ControlPort* port = engine.control_port()) {
+    reporter.set_extra_source(control_counts_source(port->receiver()));
+    std::fprintf(stderr, "kata run: control datagrams on %s:%u\n", o.engine.control_options.receiver.bind.host.c_str(),
+                 static_cast<unsigned>(port->receiver().bound_port()));
+  }
   StatusReporter::activate(&reporter);
   install_stop_signal_handlers();
   const RealtimeReport report = engine.start(o.stats_s, &StatusReporter::emit_to_active);
@@ -177,6 +245,112 @@ void check_required(const RunOptions& o) {
   }
 }
 
+CLI::Validator bind_spec() {
+  return CLI::Validator(
+      [](std::string& spec) {
+        try {
+          net::parse_bind_spec(spec);
+        } catch (const std::invalid_argument& e) {
+          return std::string(e.what());
+        }
+        return std::string();
+      },
+      "ADDR:PORT");
+}
+
+CLI::Validator peer_spec() {
+  return CLI::Validator(
+      [](std::string& spec) {
+        try {
+          net::parse_control_peer(spec);
+        } catch (const std::invalid_argument& e) {
+          return std::string(e.what());
+        }
+        return std::string();
+      },
+      "ADDR[:PORT]");
+}
+
+// The kiosk's options, one per KioskOptions field, named after it (docs/kiosk.md).
+// Their values are judged by KioskOptions' own validation against the tables.
+void add_kiosk_options(CLI::App& command, EngineSpec& e) {
+  // "--kiosk-enabled" first, so its configuration key is kiosk.enabled (a top-level
+  // `kiosk = true` could not stand beside the [kiosk] table in TOML).
+  command.add_flag("--kiosk-enabled,--kiosk", e.kiosk,
+                   "run the kiosk (docs/kiosk.md) instead of the plain frame step: ATTRACT plays the actor's motions "
+                   "(demo poses), the button or a control datagram starts a session, CALIBRATE trains the visitor's "
+                   "tables on a thread of its own, PLAY steps them; in the configuration: [kiosk] enabled = true");
+  KioskOptions& k = e.kiosk_options;
+  command.add_option("--kiosk-session-motions", k.session_motions,
+                     "installation motion ids a visitor calibrates, in order (default: every motion)");
+  command.add_option("--kiosk-get-ready-s", k.get_ready_s, "seconds the actor's first frame is held before each motion")
+      ->capture_default_str();
+  command.add_option("--kiosk-max-lag-s", k.max_lag_s, "longest reaction lag (s): recorded after the actor ends")
+      ->capture_default_str();
+  command.add_option("--kiosk-calibration-absence-s", k.calibration_absence_s,
+                     "CALIBRATE -> ATTRACT after this many seconds with no one moving in view")
+      ->capture_default_str();
+  command.add_option("--kiosk-play-absence-s", k.play_absence_s,
+                     "PLAY -> ATTRACT after this many seconds with no one moving in view")
+      ->capture_default_str();
+  command.add_option("--kiosk-training-timeout-s", k.training_timeout_s,
+                     "seconds training may take before PLAY falls back to the default tables")
+      ->capture_default_str();
+  command.add_option("--kiosk-presence-motion-mm", k.presence_motion_mm, "movement (mm) that counts as someone there")
+      ->capture_default_str();
+  command.add_option("--kiosk-min-r2", k.min_r2, "the visitor's tables are used only if every primitive's R^2 reaches this")
+      ->capture_default_str();
+  command.add_option("--kiosk-min-valid-fraction", k.min_valid_fraction,
+                     "... and this fraction of each motion's recorded frames is valid")
+      ->capture_default_str();
+}
+
+// The control port's options (docs/control.md): need --kiosk.
+void add_control_options(CLI::App& command, RunOptions& o) {
+  command.add_option("--control-bind", o.control_bind,
+                     "ADDR:PORT the control port binds (e.g. 127.0.0.1:7010): signed control datagrams from kata "
+                     "control start/attract reach the kiosk; needs --kiosk and --control-key")
+      ->check(bind_spec());
+  command.add_option("--control-peer", o.control_peers,
+                     "a numeric address, optionally with :PORT, allowed to send commands (repeatable; default this "
+                     "host only: 127.0.0.1 and ::1)")
+      ->check(peer_spec());
+  command.add_option("--control-key", o.control_key,
+                     "the key file (64-128 hex digits, readable by kata's user only)");
+  command.add_option("--control-window-s", o.control_window_s,
+                     "freshness window (s): a datagram signed further from this host's clock is refused")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+}
+
+// The control port from its options once both the command line and the file were
+// read; refused without the kiosk (nothing to command) or without a bind or key.
+void resolve_control(CLI::App& command, RunOptions& o) {
+  bool given = false;
+  for (const char* name : {"--control-bind", "--control-peer", "--control-key", "--control-window-s"}) {
+    if (command.get_option(name)->count() > 0) given = true;
+  }
+  if (!given) return;
+  if (!o.engine.kiosk) {
+    throw std::invalid_argument(
+        "--control-bind/--control-peer/--control-key/--control-window-s (the [control] table) need --kiosk "
+        "([kiosk] enabled = true): without the kiosk there is nothing to command");
+  }
+  if (o.control_bind.empty() || o.control_key.empty()) {
+    throw std::invalid_argument("the control port needs both --control-bind (key control.bind) and --control-key "
+                                "(key control.key)");
+  }
+  ControlPortOptions& c = o.engine.control_options;
+  c.receiver.bind = net::parse_bind_spec(o.control_bind);
+  if (!o.control_peers.empty()) {
+    c.receiver.peers.clear();
+    for (const std::string& p : o.control_peers) c.receiver.peers.push_back(net::parse_control_peer(p));
+  }
+  c.receiver.freshness_window_ns = static_cast<std::int64_t>(o.control_window_s * 1e9);
+  c.key_path = o.control_key;
+  o.engine.control = true;
+}
+
 }  // namespace
 
 void add_run_command(CLI::App& app) {
@@ -235,9 +409,12 @@ void add_run_command(CLI::App& app) {
       ->check(CLI::IsMember({"file", "loop"}))
       ->capture_default_str();
   command->add_flag("--replay-loop", e.replay_loop, "replay only: start the file again after its last frame");
+  add_kiosk_options(*command, e);
+  add_control_options(*command, *o);
   command->add_option("--config", o->config,
                       "TOML file holding any of these options, each under the key of its long name with '_' for "
-                      "'-' (rate = 60, status = \"journal\"), the replay options in a [replay] table (pace, loop); "
+                      "'-' (rate = 60, status = \"journal\"), the replay options in a [replay] table (pace, loop), the kiosk's in [kiosk] (enabled, min_r2, ...), the control "
+                      "port's in [control] (bind, peer, key, window_s); "
                       "the command line overrides the file. Every bad key (unknown, wrong type, impossible value) is "
                       "reported with FILE:LINE:COLUMN, all of them, and nothing runs")
       ->check(CLI::ExistingFile);
@@ -246,8 +423,14 @@ void add_run_command(CLI::App& app) {
   command->callback([o, command, stats]() {
     if (!o->config.empty()) throw_if_problems(o->config, apply_config_file(*command, o->config, kConfigSections));
     check_required(*o);
+    resolve_control(*command, *o);
     if (stats->count() == 0 && o->status != "stderr") o->stats_s = 1.0;
     if (o->check_config) {
+      if (o->engine.kiosk) {
+        // The kiosk's values are judged against the tables (which motions exist).
+        const std::string problem = kiosk_options_problem_for_cli(o->engine.kiosk_options, read_tables(o->engine.tables));
+        if (!problem.empty()) throw std::invalid_argument(problem);
+      }
       std::printf("kata run: configuration OK%s%s\n", o->config.empty() ? "" : ": ", o->config.c_str());
       return;
     }

@@ -1,5 +1,7 @@
 #include "tools/kata/engine_runtime.hpp"
 
+#include <cstdio>
+#include <exception>
 #include <map>
 #include <stdexcept>
 #include <utility>
@@ -115,6 +117,20 @@ std::unique_ptr<Gpio> open_gpio(const EngineSpec& o, Clock& clock) {
 
 }  // namespace
 
+std::string kiosk_options_problem_for_cli(const KioskOptions& options, const Tables& tables) {
+  const std::string problem = kiosk_options_problem(options, tables);
+  if (problem.empty()) return problem;
+  // The problem starts with the field's name, which is the key's: "min_r2: ...".
+  const auto colon = problem.find(':');
+  if (colon == std::string::npos) return "--kiosk: " + problem;
+  const std::string field = problem.substr(0, colon);
+  std::string option = field;
+  for (char& c : option) {
+    if (c == '_') c = '-';
+  }
+  return "--kiosk-" + option + " (config kiosk." + field + ")" + problem.substr(colon);
+}
+
 void add_engine_options(CLI::App& command, EngineSpec& spec, const std::string& source_help) {
   command.add_option("--tables", spec.tables, "tables file written by kata train")->required()->check(CLI::ExistingFile);
   command.add_option("--source", spec.source, source_help)->required();
@@ -148,14 +164,27 @@ EngineRuntime::EngineRuntime(const EngineSpec& spec) : tables_(read_tables(spec.
   options.frame_queue_capacity =
       spec.queue_capacity != 0 ? spec.queue_capacity : (half_second > 8 ? half_second : 8);
   options.packet_queue_capacity = options.frame_queue_capacity;
-  processor_ = std::make_unique<StepProcessor>(*step_);
+  if (spec.control && !spec.kiosk) {
+    throw std::invalid_argument("the --control-* options need --kiosk: without the kiosk there is nothing to command");
+  }
+  if (spec.kiosk) {
+    const std::string problem = kiosk_options_problem_for_cli(spec.kiosk_options, tables_);
+    if (!problem.empty()) throw std::invalid_argument(problem);
+    trainer_ = std::make_unique<CalibrationTrainer>(tables_, spec.kiosk_options, params);
+    auto kiosk = std::make_unique<KioskProcessor>(tables_, spec.kiosk_options, params, *trainer_, clock_.now_ns());
+    kiosk_ = kiosk.get();
+    processor_ = std::move(kiosk);
+    if (spec.control) control_port_ = std::make_unique<ControlPort>(spec.control_options, net::deliver_to_queue(kiosk_->commands()));
+  } else {
+    processor_ = std::make_unique<StepProcessor>(*step_);
+  }
   loop_ = std::make_unique<ControlLoop>(*source_, *processor_, *sink_, clock_, gpio_.get(), options);
 }
 
 EngineRuntime::~EngineRuntime() {
   // Threads still running (start() succeeded, join() never came: an exception) are
   // told to stop and joined before what they use goes away.
-  if (!threads_.empty()) {
+  if (!threads_.empty() || !auxiliary_.empty()) {
     loop_->request_stop();
     join();
   }
@@ -176,13 +205,37 @@ RealtimeReport EngineRuntime::start(double stats_s, StatsLineFn emit, std::funct
   }
   threads_.push_back(RealtimeThread::start(thread_spec(ThreadRole::kHousekeeping),
                                            [&loop, stats_s, emit] { loop.run_housekeeping(stats_s, emit); }));
+  // Started after the loop's, so a failure here leaves only threads that end with the run.
+  if (trainer_) {
+    CalibrationTrainer& trainer = *trainer_;
+    auxiliary_.push_back(RealtimeThread::start(thread_spec(ThreadRole::kTraining), [&trainer] {
+      // Training allocates and may run out of memory: the kiosk then times the
+      // calibration out to the default tables (training_timeout_s); the run goes on.
+      try {
+        trainer.run();
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "kata run: the kiosk's trainer stopped: %s\n", e.what());
+      }
+    }));
+  }
+  if (control_port_) {
+    net::UdpControlReceiver& receiver = control_port_->receiver();
+    auxiliary_.push_back(RealtimeThread::start(thread_spec(ThreadRole::kControlPort), [&loop, &receiver] {
+      // Wakes on a datagram at once; the timeout only bounds noticing the run's end.
+      while (!loop.finished()) receiver.wait_and_poll(100'000'000);
+    }));
+  }
   for (const RealtimeThread& t : threads_) report.merge(t.report());
+  for (const RealtimeThread& t : auxiliary_) report.merge(t.report());
   return report;
 }
 
 void EngineRuntime::join() {
   for (RealtimeThread& t : threads_) t.join();
   threads_.clear();
+  if (trainer_) trainer_->request_stop();
+  for (RealtimeThread& t : auxiliary_) t.join();
+  auxiliary_.clear();
 }
 
 }  // namespace kata::cli

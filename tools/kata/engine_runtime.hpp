@@ -13,6 +13,9 @@
 
 #include <CLI/CLI.hpp>
 
+#include "engine/kiosk/calibration_trainer.hpp"
+#include "engine/kiosk/kiosk_options.hpp"
+#include "engine/kiosk/kiosk_processor.hpp"
 #include "engine/loop/control_loop.hpp"
 #include "engine/ports/gpio.hpp"
 #include "engine/ports/mocap_source.hpp"
@@ -21,6 +24,7 @@
 #include "engine/tables/tables.hpp"
 #include "platform/linux/monotonic_clock.hpp"
 #include "platform/linux/realtime.hpp"
+#include "tools/kata/control_port.hpp"
 
 namespace kata::cli {
 
@@ -38,7 +42,18 @@ struct EngineSpec {
   std::string recogniser = "smoothed";
   std::string retriever = "predicted";
   std::size_t queue_capacity = 0;  // frame and packet queues; 0: half a second of periods, at least 8
+  // kata run --kiosk: the kiosk (docs/kiosk.md) instead of the plain frame step, and
+  // with `control`, its control port (docs/control.md) delivering into its queue.
+  bool kiosk = false;
+  KioskOptions kiosk_options;
+  bool control = false;  // requires kiosk
+  ControlPortOptions control_options;
 };
+
+// The kiosk options' problem for these tables with the command-line option and the
+// configuration key named ("--kiosk-min-r2 (config kiosk.min_r2): 1.5 is outside
+// [0, 1]"); "" when they suit the tables.
+std::string kiosk_options_problem_for_cli(const KioskOptions& options, const Tables& tables);
 
 // The options both commands take the same way: --tables, --source (help text given by
 // the caller, which lists what it accepts), --skeleton, --recogniser, --retriever.
@@ -56,17 +71,24 @@ class EngineRuntime {
 
   // Locks memory, then starts the threads: housekeeping (a stats line every stats_s
   // seconds to emit, when both are set), output, control and, unless the replay is
-  // pulled by the loop, acquisition. Control runs control_body when given (it must end
+  // pulled by the loop, acquisition; with the kiosk also training (the trainer's run())
+  // and, with control, the control port (waits on its socket, polls, until the loop
+  // has finished), both on the normal scheduler. Control runs control_body when given (it must end
   // control: ControlLoop::control_done()), run_control() otherwise. Returns what the
   // system did not grant (the caller says it once and runs anyway).
   RealtimeReport start(double stats_s, StatsLineFn emit, std::function<void()> control_body = {});
-  // Waits for every thread started.
+  // Waits for every thread started: the loop's (which end with the run; the caller
+  // ends it), then tells the trainer to stop and waits for it and the control port.
   void join();
 
   ControlLoop& loop() noexcept { return *loop_; }
   MonotonicClock& clock() noexcept { return clock_; }
   const Tables& tables() const noexcept { return tables_; }
   bool source_pulled_by_loop() const noexcept { return pulled_; }
+  // With --kiosk: the kiosk (status() from any thread); else null.
+  const KioskProcessor* kiosk() const noexcept { return kiosk_; }
+  // With control: the control port (its receiver's counters() from any thread); else null.
+  const ControlPort* control_port() const noexcept { return control_port_.get(); }
 
  private:
   Tables tables_;
@@ -76,9 +98,13 @@ class EngineRuntime {
   std::unique_ptr<PoseSink> sink_;
   std::unique_ptr<Gpio> gpio_;
   std::unique_ptr<FrameStep> step_;
-  std::unique_ptr<StepProcessor> processor_;
+  std::unique_ptr<CalibrationTrainer> trainer_;
+  std::unique_ptr<PeriodProcessor> processor_;
+  KioskProcessor* kiosk_ = nullptr;  // processor_ when it is the kiosk
+  std::unique_ptr<ControlPort> control_port_;
   std::unique_ptr<ControlLoop> loop_;
-  std::vector<RealtimeThread> threads_;
+  std::vector<RealtimeThread> threads_;    // the loop's
+  std::vector<RealtimeThread> auxiliary_;  // training, control port: joined after the loop's
 };
 
 }  // namespace kata::cli

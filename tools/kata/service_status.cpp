@@ -12,6 +12,17 @@ namespace {
 
 std::atomic<StatusReporter*> active_reporter{nullptr};
 
+// A hook's text; the hook is the integrator's: whatever it throws must not end housekeeping.
+const char* text_of(const ModeSource& source) noexcept {
+  const char* text = nullptr;
+  try {
+    text = source();
+  } catch (...) {
+    text = "?";
+  }
+  return text == nullptr ? "?" : text;
+}
+
 }  // namespace
 
 StatusDestination parse_status_destination(const std::string& spec) {
@@ -52,18 +63,11 @@ std::size_t StatusReporter::compose(const char* stats_line, char* out, std::size
   const bool failing = s.sink_failures != last_sink_failures_;
   last_frames_in_ = s.frames_in;
   last_sink_failures_ = s.sink_failures;
-  const char* mode = "run";
-  if (mode_) {
-    // The hook is the integrator's: whatever it throws must not end housekeeping.
-    try {
-      mode = mode_();
-    } catch (...) {
-      mode = "?";
-    }
-    if (mode == nullptr) mode = "?";
-  }
-  const int n = std::snprintf(out, size, "status: mode %s | source %s | sink %s | %s", mode,
-                              receiving ? "receiving" : "silent", failing ? "failing" : "ok", stats_line);
+  const char* mode = mode_ ? text_of(mode_) : "run";
+  const char* extra = extra_ ? text_of(extra_) : nullptr;
+  const int n = std::snprintf(out, size, "status: mode %s | source %s | sink %s | %s%s%s", mode,
+                              receiving ? "receiving" : "silent", failing ? "failing" : "ok", extra ? extra : "",
+                              extra ? " | " : "", stats_line);
   if (n < 0 || size == 0) return 0;
   return static_cast<std::size_t>(n) < size ? static_cast<std::size_t>(n) : size - 1;
 }

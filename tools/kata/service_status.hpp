@@ -6,13 +6,15 @@
 // a UDP datagram) and, under systemd, as the unit's STATUS=.
 //
 //   status: mode run | source receiving | sink ok | stats: frames in 300 stepped ...
+//   status: mode play (visitor tables) | source receiving | sink ok | control accepted 1 rejected 0 | stats: ...
 //
 // mode     what the engine is doing: "run" (the plain frame step) until a mode source
-//          is set (the kiosk sets its state's name: attract, calibrate, play).
+//          is set (kata run --kiosk: attract, calibrate (PHASE motion N), play (OUTCOME)).
+// extra    only when an extra source is set: kata run's control port counts.
 // source   "receiving" when frames arrived since the last line, "silent" otherwise
 //          (a disconnected device, a quiet sender, a replay that ended).
 // sink     "ok", or "failing" when packets were lost to the link since the last line.
-// Threads: report() is housekeeping's (one thread); set_mode_source before start.
+// Threads: report() is housekeeping's (one thread); set_mode_source/set_extra_source before start.
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -35,8 +37,9 @@ struct StatusDestination {
 };
 StatusDestination parse_status_destination(const std::string& spec);
 
-// The name of the current mode; called on the housekeeping thread, must be thread-safe
-// and return a string that stays valid (a static one).
+// The name of the current mode; called on the housekeeping thread only, must read what
+// it reports thread-safely and return a string that stays valid until its next call
+// (a static one, or a buffer the source owns).
 using ModeSource = std::function<const char*()>;
 
 class StatusReporter {
@@ -50,6 +53,8 @@ class StatusReporter {
   StatusReporter& operator=(const StatusReporter&) = delete;
 
   void set_mode_source(ModeSource mode) { mode_ = std::move(mode); }
+  // A field after sink's (same contract as the mode source); none by default.
+  void set_extra_source(ModeSource extra) { extra_ = std::move(extra); }
 
   // The whole line for one stats line (no newline); updates the deltas "receiving"
   // and "failing" are judged by.
@@ -70,6 +75,7 @@ class StatusReporter {
   ServiceNotifier& notifier_;
   std::unique_ptr<net::UdpStatusSender> udp_;
   ModeSource mode_;
+  ModeSource extra_;
   std::uint64_t last_frames_in_ = 0;
   std::uint64_t last_sink_failures_ = 0;
 };
