@@ -102,7 +102,7 @@ gtest_discover_tests(kata_config_tests PROPERTIES LABELS cli DISCOVERY_TIMEOUT 6
 # WATCHDOG, STOPPING) read from the socket the test binds, the status line over UDP and
 # into a journal socket the test binds.
 add_executable(kata_service_tests kata_service_test.cpp)
-target_link_libraries(kata_service_tests PRIVATE kata_test_support GTest::gtest_main kata_warnings)
+target_link_libraries(kata_service_tests PRIVATE kata_test_support Threads::Threads GTest::gtest_main kata_warnings)
 target_compile_definitions(kata_service_tests PRIVATE KATA_EXECUTABLE="$<TARGET_FILE:kata>"
                                                       KATA_EMULATOR="${_kata_emulator}")
 add_dependencies(kata_service_tests kata)

@@ -120,11 +120,34 @@ TEST_F(KataConfig, TheInstalledExampleIsValid) {
   EXPECT_NE(run.out.find("configuration OK"), std::string::npos) << run.out;
 }
 
+TEST_F(KataConfig, TheExamplesKioskAndControlTablesAreValidOnceUncommented) {
+  // Everything from "# [kiosk]" on, uncommented: the kiosk's and the control port's keys.
+  std::ifstream example(KATA_EXAMPLE_CONFIG);
+  std::string text, line;
+  bool kiosk_part = false;
+  int uncommented = 0;
+  while (std::getline(example, line)) {
+    if (line.rfind("# [kiosk]", 0) == 0) kiosk_part = true;
+    const bool entry = line.rfind("# [", 0) == 0 || (line.rfind("# ", 0) == 0 && line.find(" = ") != std::string::npos);
+    if (kiosk_part && entry) {
+      line = line.substr(2);
+      ++uncommented;
+    }
+    text += line + "\n";
+  }
+  EXPECT_GE(uncommented, 16) << text;
+  const std::string path = write("example-kiosk.toml", text);
+  const CommandResult run = kata("run --config " + path + " --tables " + tables + " --check-config");
+  EXPECT_EQ(run.exit_code, 0) << run.out << text;
+  EXPECT_NE(run.out.find("configuration OK"), std::string::npos) << run.out;
+}
+
 TEST_F(KataConfig, HelpTellsAboutTheFile) {
   const CommandResult help = kata("run --help");
   EXPECT_EQ(help.exit_code, 0);
   for (const char* text : {"--config", "--check-config", "TOML file holding any of these options", "[replay]",
-                           "FILE:LINE:COLUMN", "the command line overrides the file", "--status", "--status-bind"}) {
+                           "FILE:LINE:COLUMN", "the command line overrides the file", "--status", "--status-bind", "[kiosk]",
+                           "[control]", "--kiosk", "--kiosk-min-r2", "--control-bind", "--control-peer"}) {
     EXPECT_NE(help.out.find(text), std::string::npos) << text;
   }
 }

@@ -19,7 +19,9 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdint>
 #include <cstdlib>
+#include <fstream>
 #include <cstring>
 #include <filesystem>
 #include <string>
@@ -28,8 +30,10 @@
 
 #include <gtest/gtest.h>
 
+#include "engine/runtime/pose_output.hpp"
 #include "tests/support/mocap_data.hpp"
 #include "tests/tools/kata_command.hpp"
+#include "tests/tools/pose_receivers.hpp"
 
 namespace kata {
 namespace {
@@ -400,6 +404,159 @@ TEST_F(KataService, TheUnitsTwoCapabilitiesAreAllTheRealTimeSetupNeeds) {
     }
     EXPECT_NE(out.find("final stats: frames in 30 stepped 30"), std::string::npos) << out;
   }
+}
+
+// kata run --kiosk (docs/kiosk.md, "kata run --kiosk"): the kiosk's processor, its
+// trainer thread and its control port in the real binary.
+class KataKiosk : public KataService {
+ protected:
+  std::string key_path = dir + "/control.key";
+  void SetUp() override {
+    KataService::SetUp();
+    std::filesystem::remove(key_path);
+    std::ofstream(key_path) << "00112233445566778899aabbccddeeff00112233445566778899aabbccddeeff\n";
+    ::chmod(key_path.c_str(), 0600);
+  }
+  // A UDP port on 127.0.0.1 nobody uses now (bound by the system, then closed).
+  static int free_udp_port() {
+    Receiver r = Receiver::udp_loopback();
+    return r.port();
+  }
+  // The first status line at or after `from` that contains `text`, or nullptr.
+  static const Datagram* line_with(const std::vector<Datagram>& lines, const std::string& text, std::size_t from = 0) {
+    for (std::size_t i = from; i < lines.size(); ++i) {
+      if (lines[i].text.find(text) != std::string::npos) return &lines[i];
+    }
+    return nullptr;
+  }
+};
+
+// A 48-byte KCTL version 1 datagram whose tag is all zeros (no key), from 127.0.0.1: a
+// configured peer, so only the HMAC check refuses it.
+void send_unsigned_start(int port) {
+  std::uint8_t bytes[48] = {'K', 'C', 'T', 'L', 1, 1, 0, 0};
+  timespec now{};
+  ::clock_gettime(CLOCK_REALTIME, &now);
+  const std::uint64_t counter = static_cast<std::uint64_t>(now.tv_sec) * 1'000'000'000u + static_cast<std::uint64_t>(now.tv_nsec);
+  for (int i = 0; i < 8; ++i) bytes[8 + i] = static_cast<std::uint8_t>(counter >> (8 * i));
+  const int fd = ::socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
+  sockaddr_in to{};
+  to.sin_family = AF_INET;
+  to.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  to.sin_port = htons(static_cast<std::uint16_t>(port));
+  EXPECT_EQ(::sendto(fd, bytes, sizeof bytes, 0, reinterpret_cast<const sockaddr*>(&to), sizeof to), 48);
+  ::close(fd);
+}
+
+TEST_F(KataKiosk, StartsInAttractRefusesForgedCommandsAndASignedStartCalibrates) {
+  test::UdpPoseReceiver poses;
+  Receiver status = Receiver::udp_loopback();
+  const int control = free_udp_port();
+  const std::string to = " --to udp:127.0.0.1:" + std::to_string(control) + " ";
+  const auto start = Clock::now();
+  // get-ready 3 s: CALIBRATE lasts long enough to be seen in a status line.
+  const pid_t pid = spawn_kata(replay(poses.port()) + " --replay-loop --kiosk --kiosk-get-ready-s 3 --stats 0.2" +
+                                   " --status udp:127.0.0.1:" + std::to_string(status.port()) +
+                                   " --control-bind 127.0.0.1:" + std::to_string(control) + " --control-key " +
+                                   key_path,
+                               {}, dir + "/kiosk.out");
+  ChildGuard guard{pid};
+  std::vector<Datagram> lines;
+  // Collects status lines until one at or after `from` contains `text` (at most 20 s).
+  auto wait_for = [&](const std::string& text, std::size_t from) -> const Datagram* {
+    const auto give_up = Clock::now() + std::chrono::seconds(20);
+    while (running(pid) && Clock::now() < give_up) {
+      status.drain(lines, 50, start);
+      if (const Datagram* d = line_with(lines, text, from)) return d;
+    }
+    return nullptr;
+  };
+  const Datagram* attract = wait_for("status: mode attract | source receiving | sink ok | control accepted 0 rejected 0 | stats: ", 0);
+  ASSERT_NE(attract, nullptr) << file_text(dir + "/kiosk.out");
+
+  // Forged (another key, by kata control) and unsigned: counted, and nothing changes.
+  const std::string other_key = dir + "/other.key";
+  std::ofstream(other_key) << std::string(64, '7') << "\n";
+  ::chmod(other_key.c_str(), 0600);
+  const test::CommandResult forged = test::kata("control --key " + other_key + to + "start");
+  ASSERT_EQ(forged.exit_code, 0) << forged.out;
+  send_unsigned_start(control);
+  const Datagram* refused = wait_for("control accepted 0 rejected 2 (bad-mac 2)", lines.size());
+  ASSERT_NE(refused, nullptr) << file_text(dir + "/kiosk.out");
+  EXPECT_EQ(refused->text.rfind("status: mode attract | ", 0), 0u) << refused->text;
+
+  // Signed with the installation's key: ATTRACT -> CALIBRATE.
+  const std::size_t before_start = lines.size();
+  const test::CommandResult signed_start = test::kata("control --key " + key_path + to + "start");
+  ASSERT_EQ(signed_start.exit_code, 0) << signed_start.out;
+  const Datagram* calibrate = wait_for("status: mode calibrate (get-ready motion 1) |", before_start);
+  ASSERT_NE(calibrate, nullptr) << file_text(dir + "/kiosk.out");
+  EXPECT_NE(calibrate->text.find("| control accepted 1 rejected 2 (bad-mac 2) | stats: "), std::string::npos)
+      << calibrate->text;
+
+  ::kill(pid, SIGTERM);
+  const int exit_code = wait_exit(pid);
+  const std::string out = file_text(dir + "/kiosk.out");
+  EXPECT_EQ(exit_code, 0) << out;
+  EXPECT_NE(out.find("kata run: control datagrams on 127.0.0.1:" + std::to_string(control)), std::string::npos) << out;
+  // ATTRACT's and CALIBRATE's poses are the actor's, flagged demo (bit 4), of the one motion.
+  const std::vector<PosePacket> packets = poses.finish();
+  ASSERT_GE(packets.size(), 30u) << out;
+  for (const PosePacket& p : packets) {
+    ASSERT_EQ(static_cast<int>(p.flags), kPoseValid | kPoseDemo) << "sequence " << p.sequence;
+    ASSERT_EQ(p.motion, 0u) << "sequence " << p.sequence;
+  }
+}
+
+TEST_F(KataKiosk, AKioskTableInTheConfigurationRunsTheKiosk) {
+  Receiver sink = Receiver::udp_loopback();
+  const std::string config = dir + "/kiosk.toml";
+  std::ofstream(config) << "[kiosk]\nenabled = true\nget_ready_s = 0.5\nmin_r2 = 0.7\nsession_motions = [0]\n";
+  const pid_t pid = spawn_kata(replay(sink.port()) + " --frames 45 --stats 0.5 --config " + config, {},
+                               dir + "/kiosk-config.out");
+  ChildGuard guard{pid};
+  std::vector<Datagram> ignored;
+  const auto start = Clock::now();
+  while (running(pid) && Clock::now() - start < std::chrono::seconds(30)) sink.drain(ignored, 50, start);
+  const int exit_code = wait_exit(pid);
+  const std::string out = file_text(dir + "/kiosk-config.out");
+  ASSERT_EQ(exit_code, 0) << out;
+  EXPECT_NE(out.find("kata run: status: mode attract | source receiving | sink ok | stats: "), std::string::npos) << out;
+  EXPECT_NE(out.find("final stats: frames in 45 stepped 45"), std::string::npos) << out;
+}
+
+TEST_F(KataKiosk, ABadKioskValueIsRefusedWithItsKeyNamed) {
+  const test::CommandResult line = test::kata(replay(9) + " --kiosk --kiosk-min-r2 1.5 --check-config");
+  EXPECT_EQ(line.exit_code, 1) << line.out;
+  EXPECT_NE(line.out.find("--kiosk-min-r2 (config kiosk.min_r2): 1.5 is outside [0, 1]"), std::string::npos) << line.out;
+  // The same when it runs (not only when checked), and for a motion the tables lack.
+  const test::CommandResult motion = test::kata(replay(9) + " --kiosk --kiosk-session-motions 3");
+  EXPECT_EQ(motion.exit_code, 1) << motion.out;
+  EXPECT_NE(motion.out.find("--kiosk-session-motions (config kiosk.session_motions) [0]: motion 3 does not exist"), std::string::npos) << motion.out;
+  const std::string config = dir + "/bad-kiosk.toml";
+  std::ofstream(config) << "[kiosk]\nenabled = true\nplay_absence_s = -1.0\n";
+  const test::CommandResult file = test::kata(replay(9) + " --config " + config + " --check-config");
+  EXPECT_EQ(file.exit_code, 1) << file.out;
+  EXPECT_NE(file.out.find("(config kiosk.play_absence_s): "), std::string::npos) << file.out;
+}
+
+TEST_F(KataKiosk, ControlOptionsWithoutTheKioskAreRefused) {
+  const test::CommandResult line =
+      test::kata(replay(9) + " --control-bind 127.0.0.1:7010 --control-key " + key_path + " --check-config");
+  EXPECT_EQ(line.exit_code, 1) << line.out;
+  EXPECT_NE(line.out.find("need --kiosk ([kiosk] enabled = true): without the kiosk there is nothing to command"),
+            std::string::npos)
+      << line.out;
+  const std::string config = dir + "/control-only.toml";
+  std::ofstream(config) << "[control]\nbind = \"127.0.0.1:7010\"\nkey = \"" << key_path << "\"\n";
+  const test::CommandResult file = test::kata(replay(9) + " --config " + config);
+  EXPECT_EQ(file.exit_code, 1) << file.out;
+  EXPECT_NE(file.out.find("without the kiosk there is nothing to command"), std::string::npos) << file.out;
+  // With the kiosk, a bind without a key is refused too.
+  const test::CommandResult no_key = test::kata(replay(9) + " --kiosk --control-bind 127.0.0.1:7010 --check-config");
+  EXPECT_EQ(no_key.exit_code, 1) << no_key.out;
+  EXPECT_NE(no_key.out.find("needs both --control-bind (key control.bind) and --control-key"), std::string::npos)
+      << no_key.out;
 }
 
 }  // namespace

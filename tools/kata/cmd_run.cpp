@@ -427,8 +427,11 @@ void add_run_command(CLI::App& app) {
     if (stats->count() == 0 && o->status != "stderr") o->stats_s = 1.0;
     if (o->check_config) {
       if (o->engine.kiosk) {
-        // The kiosk's values are judged against the tables (which motions exist).
-        const std::string problem = kiosk_options_problem_for_cli(o->engine.kiosk_options, read_tables(o->engine.tables));
+        // The kiosk's values, without reading the tables (opens nothing): against
+        // tables of the most motions, so only whether the session's exist is left to the run.
+        Tables any;
+        any.motions.resize(kMaxMotions);
+        const std::string problem = kiosk_options_problem_for_cli(o->engine.kiosk_options, any);
         if (!problem.empty()) throw std::invalid_argument(problem);
       }
       std::printf("kata run: configuration OK%s%s\n", o->config.empty() ? "" : ": ", o->config.c_str());

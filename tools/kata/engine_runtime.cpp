@@ -123,12 +123,15 @@ std::string kiosk_options_problem_for_cli(const KioskOptions& options, const Tab
   // The problem starts with the field's name, which is the key's: "min_r2: ...".
   const auto colon = problem.find(':');
   if (colon == std::string::npos) return "--kiosk: " + problem;
-  const std::string field = problem.substr(0, colon);
+  // "session_motions[1]: ..." names an entry: the key is the part before '['.
+  const std::string entry = problem.substr(0, colon);
+  const std::string field = entry.substr(0, entry.find('['));
   std::string option = field;
   for (char& c : option) {
     if (c == '_') c = '-';
   }
-  return "--kiosk-" + option + " (config kiosk." + field + ")" + problem.substr(colon);
+  const std::string index = entry.substr(field.size());
+  return "--kiosk-" + option + " (config kiosk." + field + ")" + (index.empty() ? "" : " " + index) + problem.substr(colon);
 }
 
 void add_engine_options(CLI::App& command, EngineSpec& spec, const std::string& source_help) {
