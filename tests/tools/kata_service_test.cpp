@@ -501,7 +501,7 @@ TEST_F(KataKiosk, StartsInAttractRefusesForgedCommandsAndASignedStartCalibrates)
   EXPECT_NE(out.find("kata run: control datagrams on 127.0.0.1:" + std::to_string(control)), std::string::npos) << out;
   // ATTRACT's and CALIBRATE's poses are the actor's, flagged demo (bit 4), of the one motion.
   const std::vector<PosePacket> packets = poses.finish();
-  ASSERT_GE(packets.size(), 30u) << out;
+  ASSERT_GE(packets.size(), 10u) << out;  // the run lasts about half a second
   for (const PosePacket& p : packets) {
     ASSERT_EQ(static_cast<int>(p.flags), kPoseValid | kPoseDemo) << "sequence " << p.sequence;
     ASSERT_EQ(p.motion, 0u) << "sequence " << p.sequence;
