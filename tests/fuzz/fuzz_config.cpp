@@ -22,6 +22,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     bool loop = false;
     std::vector<std::string> motions;
     double idle_s = 0;
+    bool kiosk = false;
+    std::vector<std::string> peers;
     command.add_option("--rate", rate)->check(CLI::Range(0.1, 10000.0));
     command.add_option("--offset", offset);
     command.add_option("--frames", frames)->check(CLI::NonNegativeNumber);
@@ -30,8 +32,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     command.add_flag("--replay-loop", loop);
     command.add_option("--kiosk-motions", motions);
     command.add_option("--kiosk-idle-timeout", idle_s)->check(CLI::Range(0.0, 3600.0));
+    command.add_flag("--kiosk-enabled,--kiosk", kiosk);  // kata run's: key kiosk.enabled
+    command.add_option("--control-peer", peers);
     command.parse(std::vector<std::string>{});
-    const auto problems = kata::cli::apply_config_text(command, text, "fuzz.toml", {"replay", "kiosk"});
+    const auto problems = kata::cli::apply_config_text(command, text, "fuzz.toml", {"replay", "kiosk", "control"});
     for (const auto& p : problems) {
       if (p.message.rfind("fuzz.toml:", 0) != 0) std::abort();  // every problem says where
     }
