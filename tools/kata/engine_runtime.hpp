@@ -1,9 +1,8 @@
 #pragma once
 // The engine as `kata run` and `kata bench` build it: tables loaded, source, sink and
 // GPIO opened from their command-line specs, the frame step (or the kiosk and its
-// control port) and the control loop
-// constructed, memory locked and the loop's threads started from platform/linux's
-// thread table. One wiring for both commands; each adds only its own options and what
+// control port) and the control loop constructed, memory locked and the loop's
+// threads started from platform/linux's thread table. One wiring for both commands; each adds only its own options and what
 // it does while the threads run.
 #include <cstddef>
 #include <cstdint>
