@@ -431,6 +431,8 @@ class KataKiosk : public KataService {
   }
 };
 
+long long final_overruns(const std::string& out) { return test::final_stats_figure(out, "overruns"); }
+
 // A 48-byte KCTL version 1 datagram whose tag is all zeros (no key), from 127.0.0.1: a
 // configured peer, so only the HMAC check refuses it.
 void send_unsigned_start(int port) {
@@ -506,6 +508,50 @@ TEST_F(KataKiosk, StartsInAttractRefusesForgedCommandsAndASignedStartCalibrates)
     ASSERT_EQ(static_cast<int>(p.flags), kPoseValid | kPoseDemo) << "sequence " << p.sequence;
     ASSERT_EQ(p.motion, 0u) << "sequence " << p.sequence;
   }
+}
+
+// The whole way to PLAY in the real binary: the replayed CMU kicks are the visitor, the
+// trainer thread trains on them, and PLAY runs on their tables or says why not.
+TEST_F(KataKiosk, ASignedStartCalibratesOnTheTrainerThreadAndPlays) {
+  Receiver sink = Receiver::udp_loopback();
+  Receiver status = Receiver::udp_loopback();
+  const int control = free_udp_port();
+  const auto start = Clock::now();
+  const pid_t pid = spawn_kata(replay(sink.port()) + " --replay-loop --kiosk --kiosk-get-ready-s 0.3 --stats 0.25" +
+                                   " --status udp:127.0.0.1:" + std::to_string(status.port()) +
+                                   " --control-bind 127.0.0.1:" + std::to_string(control) + " --control-key " +
+                                   key_path,
+                               {}, dir + "/kiosk-play.out");
+  ChildGuard guard{pid};
+  std::vector<Datagram> lines, ignored;
+  const auto give_up = Clock::now() + std::chrono::seconds(30);
+  while (running(pid) && Clock::now() < give_up && line_with(lines, "status: mode attract") == nullptr) {
+    status.drain(lines, 50, start);
+    sink.drain(ignored, 0, start);
+  }
+  const test::CommandResult sent =
+      test::kata("control --key " + key_path + " --to udp:127.0.0.1:" + std::to_string(control) + " start");
+  ASSERT_EQ(sent.exit_code, 0) << sent.out;
+  while (running(pid) && Clock::now() < give_up && line_with(lines, "status: mode play (") == nullptr) {
+    status.drain(lines, 50, start);
+    sink.drain(ignored, 0, start);
+  }
+  ::kill(pid, SIGTERM);
+  const int exit_code = wait_exit(pid);
+  const std::string out = file_text(dir + "/kiosk-play.out");
+  EXPECT_EQ(exit_code, 0) << out;
+  ASSERT_NE(line_with(lines, "status: mode calibrate (recording motion 1) |"), nullptr) << out;
+  const Datagram* play = line_with(lines, "status: mode play (");
+  ASSERT_NE(play, nullptr) << out;
+  // The replay does not follow what the kiosk shows (it is a fixed recording, wherever
+  // the start fell in it), so whether its tables pass is up to timing: measured, both
+  // "visitor tables" (a manual run) and "default tables: training failed" (this test's
+  // runs). Either way PLAY says which; the swap itself is kiosk_session_tests' (a
+  // synthetic visitor following the kiosk).
+  const bool visitor = play->text.rfind("status: mode play (visitor tables) | ", 0) == 0;
+  const bool fallback = play->text.rfind("status: mode play (default tables: ", 0) == 0;
+  EXPECT_TRUE(visitor || fallback) << play->text;
+  EXPECT_EQ(final_overruns(out), 0) << out;
 }
 
 TEST_F(KataKiosk, AKioskTableInTheConfigurationRunsTheKiosk) {
