@@ -31,8 +31,9 @@ const char* describe(const KioskStatus& status) noexcept { return describe(statu
 
 KioskProcessor::KioskProcessor(const Tables& installation, const KioskOptions& options,
                                const FrameStepParams& step_params, CalibrationTrainer& trainer, std::int64_t start_ns,
-                               std::size_t command_capacity)
+                               std::size_t command_capacity, const MoveDetectorParams& moves)
     : installation_(installation), options_(options), trainer_(trainer), default_step_(installation, step_params),
+      detector_(installation, moves),
       commands_(command_capacity), machine_(timings_for(installation, options), start_ns),
       presence_(options.presence_motion_mm), active_step_(&default_step_), attract_start_ns_(start_ns) {
   if (trainer.session_motions() != session_motion_list(options, installation).size()) {
@@ -78,26 +79,33 @@ void KioskProcessor::attract_pose(const PeriodInput& in, PoseOutput& out) const 
   demo_pose(motion, static_cast<std::uint32_t>(f), in, out);
 }
 
-void KioskProcessor::play_pose(const PeriodInput& in, PoseOutput& out) noexcept {
-  if (in.frame != nullptr) {
-    out = active_step_->step(*in.frame);
-    // The visitor's tables hold the session motions only: report the installation's ids.
-    if (active_is_visitor_ && out.motion != kNoMotion && out.motion < trainer_.session_motions()) {
-      out.motion = trainer_.session_motion(out.motion);
-    }
-    last_pose_ = out;
-    return;
+void KioskProcessor::play_period(const PeriodInput& in, PeriodResult& out) noexcept {
+  step_user_period(*active_step_, detector_, in.frame, last_pose_, out);
+  // The visitor's tables hold the session motions only: report the installation's ids
+  // (last_pose_ keeps the tables' own, so a held pose is mapped the same way).
+  if (!active_is_visitor_) return;
+  if (out.pose.motion != kNoMotion && out.pose.motion < trainer_.session_motions()) {
+    out.pose.motion = trainer_.session_motion(out.pose.motion);
   }
-  out = last_pose_;
-  out.flags = static_cast<std::uint8_t>((out.flags & ~kPoseSwitched) | kPoseNoInput);
+  if (out.has_event && out.event.motion < trainer_.session_motions()) {
+    out.event.motion = trainer_.session_motion(out.event.motion);
+  }
+}
+
+void KioskProcessor::use_step(FrameStep* step, bool visitor) noexcept {
+  active_step_ = step;
+  active_is_visitor_ = visitor;
+  // Before a visitor slot is released (the trainer may destroy its tables) and when
+  // another is taken: the detector never reads tables that are not in use.
+  detector_.rebind(step->tables());
 }
 
 void KioskProcessor::enter_attract() noexcept {
   trainer_.cancel_pending();
-  if (visitor_slot_ >= 0) trainer_.release(visitor_slot_);
+  const int released = visitor_slot_;
+  use_step(&default_step_, false);
+  if (released >= 0) trainer_.release(released);
   visitor_slot_ = -1;
-  active_step_ = &default_step_;
-  active_is_visitor_ = false;
   presence_.reset();
 }
 
@@ -106,8 +114,7 @@ void KioskProcessor::finish_calibration(CalibrationOutcome outcome) noexcept {
   outcome_.store(static_cast<std::uint8_t>(outcome), std::memory_order_relaxed);
   if (outcome != CalibrationOutcome::kVisitorTables) {
     fallbacks_.fetch_add(1, std::memory_order_relaxed);
-    active_step_ = &default_step_;
-    active_is_visitor_ = false;
+    use_step(&default_step_, false);
   }
 }
 
@@ -137,6 +144,7 @@ void KioskProcessor::handle(const KioskUpdate& u, std::int64_t now) noexcept {
   }
   if (u.events & kEventEnteredPlay) {
     active_step_->reset();  // a new user: body size and recognition history start again
+    detector_.reset();      // ... and no move under way
     last_pose_ = PoseOutput{};
   }
   if (u.events & kEventEnteredAttract) {
@@ -180,8 +188,7 @@ void KioskProcessor::process(const PeriodInput& in, PeriodResult& out) noexcept 
     if (r.ready) {
       FrameStep* visitor = r.outcome == CalibrationOutcome::kVisitorTables ? trainer_.take(r.slot, generation_) : nullptr;
       if (visitor != nullptr) {
-        active_step_ = visitor;
-        active_is_visitor_ = true;
+        use_step(visitor, true);
         visitor_slot_ = r.slot;
         swaps_.fetch_add(1, std::memory_order_relaxed);
         finish_calibration(CalibrationOutcome::kVisitorTables);
@@ -223,7 +230,7 @@ void KioskProcessor::process(const PeriodInput& in, PeriodResult& out) noexcept 
       break;
     }
     case KioskMode::kPlay:
-      play_pose(in, out.pose);
+      play_period(in, out);
       break;
   }
   publish_status();

@@ -12,7 +12,11 @@
 // pose flagged kPoseNoInput); motion ids are always the installation's (the visitor's
 // tables hold the session motions only, mapped back), and actor frames index the same
 // actor recordings. Primitive ids in PLAY are those of the tables in use (the visitor's
-// tables re-segment the same actor with the same parameters). No move events.
+// tables re-segment the same actor with the same parameters). PLAY also runs a
+// MoveDetector over the tables in use and sends its events as StepProcessor does (at
+// most one per period, after the pose); their motion ids are the installation's too.
+// ATTRACT and CALIBRATE send no events. The detector is built at construction, rebound
+// (no allocation) whenever the tables in use change, and reset when PLAY begins.
 //
 // Threads: process() on the control thread (no allocation, exception, lock or block);
 // commands() is the producer end for exactly one other thread; status() from any thread.
@@ -26,6 +30,7 @@
 #include "engine/loop/period_processor.hpp"
 #include "engine/loop/spsc_queue.hpp"
 #include "engine/runtime/frame_step.hpp"
+#include "engine/runtime/move_detector.hpp"
 
 namespace kata {
 
@@ -55,14 +60,16 @@ class KioskProcessor final : public PeriodProcessor {
  public:
   // installation: the default tables, outliving the processor (as does trainer, built
   // on the same tables and options). start_ns: the loop clock now (ATTRACT begins).
-  // Allocates the default FrameStep and the command queue; throws std::invalid_argument
-  // for bad options (naming the field).
+  // Allocates the default FrameStep, the move detector and the command queue; throws
+  // std::invalid_argument for bad options (naming the field) or move parameters.
   KioskProcessor(const Tables& installation, const KioskOptions& options, const FrameStepParams& step_params,
-                 CalibrationTrainer& trainer, std::int64_t start_ns, std::size_t command_capacity = 16);
+                 CalibrationTrainer& trainer, std::int64_t start_ns, std::size_t command_capacity = 16,
+                 const MoveDetectorParams& moves = {});
 
   void process(const PeriodInput& in, PeriodResult& out) noexcept override;
 
   SpscQueue<KioskCommand>& commands() noexcept { return commands_; }
+  const MoveDetector& move_detector() const noexcept { return detector_; }  // control thread only
   KioskStatus status() const noexcept;
 
  private:
@@ -71,7 +78,8 @@ class KioskProcessor final : public PeriodProcessor {
   void finish_calibration(CalibrationOutcome outcome) noexcept;
   void demo_pose(std::uint16_t motion, std::uint32_t frame, const PeriodInput& in, PoseOutput& out) const noexcept;
   void attract_pose(const PeriodInput& in, PoseOutput& out) const noexcept;
-  void play_pose(const PeriodInput& in, PoseOutput& out) noexcept;
+  void play_period(const PeriodInput& in, PeriodResult& out) noexcept;
+  void use_step(FrameStep* step, bool visitor) noexcept;
   std::uint32_t frames_since(std::int64_t since_ns, std::int64_t now_ns) const noexcept;
   void publish_status() noexcept;
 
@@ -79,6 +87,7 @@ class KioskProcessor final : public PeriodProcessor {
   KioskOptions options_;
   CalibrationTrainer& trainer_;
   FrameStep default_step_;
+  MoveDetector detector_;  // bound to active_step_'s tables
   SpscQueue<KioskCommand> commands_;
   KioskMachine machine_;
   PresenceDetector presence_;

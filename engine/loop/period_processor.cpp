@@ -2,6 +2,19 @@
 
 namespace kata {
 
+void step_user_period(FrameStep& step, MoveDetector& detector, const Frame* frame, PoseOutput& last_pose,
+                      PeriodResult& out) noexcept {
+  if (frame != nullptr) {
+    out.pose = step.step(*frame);
+    detector.observe(out.pose, *frame);
+    last_pose = out.pose;
+  } else {
+    out.pose = last_pose;
+    out.pose.flags = static_cast<std::uint8_t>((out.pose.flags & ~kPoseSwitched) | kPoseNoInput);
+  }
+  out.has_event = detector.next_event(out.event);
+}
+
 StepProcessor::StepProcessor(FrameStep& step, const MoveDetectorParams& moves)
     : step_(step), detector_(step.tables(), moves) {}
 
@@ -10,15 +23,7 @@ void StepProcessor::process(const PeriodInput& in, PeriodResult& out) noexcept {
     step_.reset();
     detector_.reset();
   }
-  if (in.frame != nullptr) {
-    out.pose = step_.step(*in.frame);
-    detector_.observe(out.pose, *in.frame);
-    last_pose_ = out.pose;
-  } else {
-    out.pose = last_pose_;
-    out.pose.flags = static_cast<std::uint8_t>((out.pose.flags & ~kPoseSwitched) | kPoseNoInput);
-  }
-  out.has_event = detector_.next_event(out.event);
+  step_user_period(step_, detector_, in.frame, last_pose_, out);
 }
 
 }  // namespace kata

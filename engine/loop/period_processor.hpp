@@ -35,6 +35,15 @@ class PeriodProcessor {
   virtual void process(const PeriodInput& in, PeriodResult& out) noexcept = 0;
 };
 
+// One period of one user's frame step and move detector, the semantics StepProcessor
+// and the kiosk's PLAY mode share: a frame is stepped (its pose into out.pose and
+// last_pose) and observed by the detector; a period without a frame repeats last_pose
+// flagged kPoseNoInput (without kPoseSwitched), so the display holds it; then at most
+// one queued move event is taken into out.has_event/out.event. The detector must be
+// bound to the step's tables. Control thread; no allocation, exception, lock or block.
+void step_user_period(FrameStep& step, MoveDetector& detector, const Frame* frame, PoseOutput& last_pose,
+                      PeriodResult& out) noexcept;
+
 // One user in front of the system: each frame goes through the frame step and the
 // move detector (engine/runtime/move_detector.hpp, over the step's tables); a period
 // without a frame repeats the last pose flagged kPoseNoInput (without kPoseSwitched),

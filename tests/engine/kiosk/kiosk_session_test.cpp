@@ -23,6 +23,7 @@
 #include "engine/kiosk/kiosk_processor.hpp"
 #include "engine/loop/control_loop.hpp"
 #include "engine/protocol/pose_packet.hpp"
+#include "engine/protocol/pose_stream.hpp"
 #include "hal/sim/recording_sink.hpp"
 #include "hal/sim/simulated_clock.hpp"
 #include "hal/sim/simulated_gpio.hpp"
@@ -55,6 +56,7 @@ struct Visitor {
   std::vector<std::vector<Frame>> calibration;  // per session motion
   std::vector<Frame> performance;
   std::vector<int> truth_motion;      // per performance frame: the installation motion
+  std::vector<int> truth_take;        // per performance frame: which of the four takes
   std::vector<bool> truth_moving;     // the true actor frame lies inside one of its primitives
   std::size_t markers = 0;
   std::vector<std::uint16_t> root;
@@ -75,6 +77,7 @@ struct Visitor {
       for (std::size_t f = 0; f < take.user.frame_count(); ++f) {
         performance.push_back(take.user.frame(f));
         truth_motion.push_back(static_cast<int>(m));
+        truth_take.push_back(static_cast<int>(i));
         bool inside = false;
         const double a = take.actor_frame[f];
         for (const PrimitiveTable& p : k.tables.motions[m].primitives) {
@@ -149,7 +152,8 @@ struct KioskRig {
     return l;
   }
 
-  // One period of every activity; the mode after it is kept per packet. No allocation.
+  // One period of every activity; the mode after it is kept per period (per pose
+  // packet: a period sends one, and a move event after it sometimes). No allocation.
   bool period() {
     loop.wait_period();
     while (loop.acquire_once(0) == SourceStatus::kFrame) {
@@ -196,7 +200,7 @@ struct KioskRig {
   SimulatedSource source;
   ControlLoop loop;
   std::thread trainer_thread;
-  std::vector<KioskMode> modes;  // per packet sent
+  std::vector<KioskMode> modes;  // per period (per pose packet sent)
   std::size_t training_periods = 0;  // periods served while the trainer worked
 };
 
@@ -299,7 +303,7 @@ TEST_F(KioskSession, AttractButtonCalibrateTwoMotionsPlayThenAttractWithoutAlloc
   const LoopStats stats = rig.loop.stats();
   EXPECT_EQ(stats.missed_periods, 0u);
   EXPECT_EQ(stats.packets_out, stats.periods);
-  EXPECT_EQ(rig.sink.size(), rig.modes.size());
+  EXPECT_EQ(rig.sink.size(), rig.modes.size() + stats.events_out);
   const KioskStatus end = rig.status();
   EXPECT_EQ(end.mode, KioskMode::kAttract);
   EXPECT_EQ(end.last_attract_reason, AttractReason::kPlayAbsence);
@@ -307,17 +311,61 @@ TEST_F(KioskSession, AttractButtonCalibrateTwoMotionsPlayThenAttractWithoutAlloc
   EXPECT_EQ(end.sessions, 1u);
   EXPECT_FALSE(end.visitor_tables);
 
-  // The link: demo poses in ATTRACT and CALIBRATE (every motion shown in ATTRACT), the
-  // visitor's in PLAY, whose motion ids match what the visitor did.
+  // The link, decoded as a receiver does (both packet kinds): demo poses in ATTRACT and
+  // CALIBRATE (every motion shown in ATTRACT), the visitor's in PLAY, whose motion ids
+  // match what the visitor did; move events only in PLAY, each right after the pose
+  // packet of its period, with the motion the visitor was performing.
+  PoseStreamDecoder decoder;
   std::size_t right = 0, right_ok = 0, left = 0, left_ok = 0, demo_outside_play = 0, outside_play = 0;
   bool attract_showed[2] = {false, false};
+  std::size_t poses = 0, events = 0, events_outside_play = 0, events_not_after_their_pose = 0;
+  std::size_t primitive_events = 0, primitive_events_ok = 0;
+  std::vector<MoveEventPacket> whole_motions;
+  std::vector<int> whole_motion_takes;
+  bool previous_was_pose = false;
+  std::uint32_t previous_pose_sequence = 0;
   for (std::size_t i = 0; i < rig.sink.size(); ++i) {
     PosePacket p;
-    ASSERT_EQ(decode_pose_packet(rig.sink.packet(i), p), PoseDecodeError::kNone) << i;
-    if (rig.modes[i] != KioskMode::kPlay) {
+    MoveEventPacket e;
+    const StreamPacketKind kind = decoder.decode_datagram(rig.sink.packet(i), p, e);
+    ASSERT_NE(kind, StreamPacketKind::kRejected) << i;
+    if (kind == StreamPacketKind::kMoveEvent) {
+      ++events;
+      events_not_after_their_pose += !previous_was_pose || e.pose_sequence != previous_pose_sequence;
+      previous_was_pose = false;
+      if (poses == 0 || rig.modes[poses - 1] != KioskMode::kPlay) {
+        ++events_outside_play;
+        continue;
+      }
+      // The visitor's truth at the move's first and last frame: the same take, its motion.
+      const std::size_t first = frame_index(rig.visitor.perform_start_ns, static_cast<std::int64_t>(e.start_capture_ns));
+      const std::size_t last = frame_index(rig.visitor.perform_start_ns, static_cast<std::int64_t>(e.end_capture_ns));
+      EXPECT_LE(e.start_capture_ns, e.end_capture_ns) << i;
+      EXPECT_GE(e.quality, 0.0f);
+      EXPECT_LE(e.quality, 1.0f);
+      EXPECT_GT(e.peak_speed_mm_s, 0.0f) << i;
+      ASSERT_LT(last, rig.visitor.performance.size()) << "an event after the performance ended, packet " << i;
+      const bool same_take = rig.visitor.truth_take[first] == rig.visitor.truth_take[last];
+      const bool motion_ok = same_take && rig.visitor.truth_motion[last] == static_cast<int>(e.motion);
+      if (e.primitive == kWholeMotion) {
+        EXPECT_TRUE(motion_ok) << "whole motion " << e.motion << " in take " << rig.visitor.truth_take[last];
+        whole_motions.push_back(e);
+        whole_motion_takes.push_back(rig.visitor.truth_take[last]);
+      } else {
+        ++primitive_events;
+        primitive_events_ok += motion_ok;
+      }
+      continue;
+    }
+    ++poses;
+    previous_was_pose = true;
+    previous_pose_sequence = p.sequence;
+    ASSERT_LE(poses, rig.modes.size());
+    const KioskMode mode = rig.modes[poses - 1];
+    if (mode != KioskMode::kPlay) {
       ++outside_play;
       demo_outside_play += (p.flags & kPoseDemo) != 0 && (p.flags & kPoseValid) != 0;
-      if (rig.modes[i] == KioskMode::kAttract && p.motion < 2) attract_showed[p.motion] = true;
+      if (mode == KioskMode::kAttract && p.motion < 2) attract_showed[p.motion] = true;
       continue;
     }
     EXPECT_EQ(p.flags & kPoseDemo, 0) << i;
@@ -328,6 +376,28 @@ TEST_F(KioskSession, AttractButtonCalibrateTwoMotionsPlayThenAttractWithoutAlloc
     (truth == 0 ? right : left) += 1;
     (truth == 0 ? right_ok : left_ok) += p.motion == truth;
   }
+  EXPECT_EQ(poses, rig.modes.size());
+  EXPECT_EQ(decoder.counters().rejected_total(), 0u);
+  EXPECT_EQ(decoder.counters().rejected_events_total(), 0u);
+  EXPECT_EQ(decoder.counters().missing_events, 0u);
+  EXPECT_EQ(events, stats.events);
+  EXPECT_EQ(stats.events_out, stats.events);
+  EXPECT_EQ(events_outside_play, 0u) << "move events in ATTRACT or CALIBRATE";
+  EXPECT_EQ(events_not_after_their_pose, 0u);
+  // Every take (right, left, right, left punch) is completed once as a whole motion,
+  // with the motion the visitor did, in order.
+  ASSERT_EQ(whole_motions.size(), 4u);
+  for (std::size_t t = 0; t < whole_motions.size(); ++t) {
+    EXPECT_EQ(whole_motions[t].motion, t % 2) << t;
+    EXPECT_EQ(whole_motion_takes[t], static_cast<int>(t)) << t;
+  }
+  // ... and each take's primitives (two per punch, in the visitor's tables) once each.
+  EXPECT_EQ(primitive_events_ok, primitive_events);
+  EXPECT_EQ(primitive_events, 8u);
+  double quality_sum = 0.0;
+  for (const MoveEventPacket& w : whole_motions) quality_sum += w.quality;
+  std::printf("move events in PLAY: %zu (%zu primitives, %zu whole motions, mean whole-motion quality %.2f)\n",
+              events, primitive_events, whole_motions.size(), quality_sum / static_cast<double>(whole_motions.size()));
   EXPECT_EQ(demo_outside_play, outside_play);
   EXPECT_TRUE(attract_showed[0] && attract_showed[1]);
   ASSERT_GT(right, 20u);
@@ -386,9 +456,16 @@ TEST_F(KioskSession, PoorCalibrationFallsBackToTheDefaultTablesAndSaysWhy) {
   const std::size_t before = rig.sink.size();
   rig.periods(60);
   std::size_t valid = 0;
+  PoseStreamDecoder decoder;  // PLAY may send move events between the poses
   for (std::size_t i = before; i < rig.sink.size(); ++i) {
     PosePacket p;
-    ASSERT_EQ(decode_pose_packet(rig.sink.packet(i), p), PoseDecodeError::kNone);
+    MoveEventPacket e;
+    const StreamPacketKind kind = decoder.decode_datagram(rig.sink.packet(i), p, e);
+    ASSERT_NE(kind, StreamPacketKind::kRejected) << i;
+    if (kind == StreamPacketKind::kMoveEvent) {
+      EXPECT_LT(e.motion, 2u) << "the installation's motion ids";
+      continue;
+    }
     valid += (p.flags & kPoseValid) != 0 && (p.flags & kPoseDemo) == 0;
   }
   EXPECT_GT(valid, 30u);
