@@ -13,7 +13,66 @@ DisplayIntake::DisplayIntake(const PoseFrameRenderer& renderer, const char* wher
     : renderer_(renderer), where_(where), log_(log) {}
 
 std::uint64_t DisplayIntake::bad_total() const noexcept {
-  return decoder_.counters().rejected_total() + decoder_.counters().framing_errors;
+  const PoseStreamCounters& c = decoder_.counters();
+  return c.rejected_total() + c.rejected_events_total() + c.framing_errors;
+}
+
+bool DisplayIntake::admit_event(const MoveEventPacket& event, std::uint64_t stale_before, const char* sender) noexcept {
+  char line[320];
+  const char* from = sender != nullptr ? " from " : "";
+  const char* who = sender != nullptr ? sender : "";
+  if (decoder_.counters().out_of_order_events != stale_before) {
+    ++counts_.stale_moves;
+    if (!logged_stale_move_ && log_ != nullptr) {
+      logged_stale_move_ = true;
+      std::snprintf(line, sizeof line,
+                    "kata display: %s%s%s: move event %u is not after the newest one: stale, not shown (further ones "
+                    "counted)",
+                    where_, from, who, event.sequence);
+      log_(line);
+    }
+    return false;
+  }
+  const Tables& tables = renderer_.tables();
+  const bool known_motion = event.motion < tables.motions.size();
+  if (known_motion &&
+      (event.primitive == kWholeMotion || event.primitive < tables.motions[event.motion].primitives.size())) {
+    ++counts_.moves;
+    return true;
+  }
+  ++counts_.rejected_moves;
+  if (!logged_rejected_move_ && log_ != nullptr) {
+    logged_rejected_move_ = true;
+    std::snprintf(line, sizeof line,
+                  "kata display: %s%s%s: move event %u: motion %u primitive %u is not in the tables (%zu motions); "
+                  "rejected, not shown (further ones counted)",
+                  where_, from, who, event.sequence, unsigned{event.motion}, unsigned{event.primitive},
+                  tables.motions.size());
+    log_(line);
+  }
+  return false;
+}
+
+void DisplayIntake::note_rejected(const PoseStreamCounters& before, std::size_t size, const char* sender) noexcept {
+  const PoseStreamCounters& now = decoder_.counters();
+  for (std::size_t kind = 1; kind < kPoseDecodeErrorKinds; ++kind) {
+    if (now.rejected[kind] != before.rejected[kind]) note_bad(static_cast<PoseDecodeError>(kind), size, sender);
+  }
+  for (std::size_t kind = 1; kind < kMoveEventDecodeErrorKinds; ++kind) {
+    if (now.rejected_events[kind] != before.rejected_events[kind]) {
+      note_bad_event(static_cast<MoveEventDecodeError>(kind), size, sender);
+    }
+  }
+}
+
+void DisplayIntake::note_bad_event(MoveEventDecodeError error, std::size_t size, const char* sender) noexcept {
+  const auto kind = static_cast<std::size_t>(error);
+  if (logged_bad_event_[kind] || log_ == nullptr) return;
+  logged_bad_event_[kind] = true;
+  char line[320];
+  std::snprintf(line, sizeof line, "kata display: %s%s%s: %zu-byte move event: %s; dropped (further ones counted)",
+                where_, sender != nullptr ? " from " : "", sender != nullptr ? sender : "", size, describe(error));
+  log_(line);
 }
 
 bool DisplayIntake::admit(const PosePacket& packet, std::uint64_t stale_before, const char* sender) noexcept {
@@ -81,6 +140,15 @@ void DisplayIntake::note_stream_faults() noexcept {
       log_(line);
     }
   }
+  for (std::size_t kind = 1; kind < kMoveEventDecodeErrorKinds; ++kind) {
+    if (c.rejected_events[kind] > 0 && !logged_bad_event_[kind] && log_ != nullptr) {
+      logged_bad_event_[kind] = true;
+      char line[320];
+      std::snprintf(line, sizeof line, "kata display: %s: move event frame: %s; dropped (further ones counted)",
+                    where_, describe(static_cast<MoveEventDecodeError>(kind)));
+      log_(line);
+    }
+  }
   if (c.framing_errors > 0 && !logged_framing_ && log_ != nullptr) {
     logged_framing_ = true;
     char line[320];
@@ -98,14 +166,16 @@ void DisplayIntake::format_counts(char* out, std::size_t size) const noexcept {
   const auto bad = [&](PoseDecodeError e) { return u(d.rejected_of(e)); };
   std::snprintf(out, size,
                 "accepted %llu no_pose %llu stale %llu unknown_motion %llu unknown_primitive %llu out_of_range %llu "
-                "short %llu long %llu bad_magic %llu bad_version %llu bad_crc %llu reserved %llu framing %llu gaps %llu",
+                "short %llu long %llu bad_magic %llu bad_version %llu bad_crc %llu reserved %llu framing %llu gaps %llu "
+                "moves %llu stale_moves %llu rejected_moves %llu bad_moves %llu move_gaps %llu",
                 u(counts_.accepted), u(counts_.no_pose), u(counts_.stale),
                 u(counts_.rejected_of(PacketVerdict::kUnknownMotion)),
                 u(counts_.rejected_of(PacketVerdict::kUnknownPrimitive)),
                 u(counts_.rejected_of(PacketVerdict::kFrameOutOfRange)), bad(PoseDecodeError::kShort),
                 bad(PoseDecodeError::kLong), bad(PoseDecodeError::kBadMagic), bad(PoseDecodeError::kBadVersion),
                 bad(PoseDecodeError::kBadCrc), bad(PoseDecodeError::kReservedNotZero), u(d.framing_errors),
-                u(d.missing));
+                u(d.missing), u(counts_.moves), u(counts_.stale_moves), u(counts_.rejected_moves),
+                u(d.rejected_events_total()), u(d.missing_events));
 }
 
 }  // namespace kata::display

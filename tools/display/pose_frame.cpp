@@ -121,10 +121,22 @@ void PoseFrameRenderer::draw_overlay(const PosePacket& packet, PacketVerdict ver
                 static_cast<unsigned long long>(o.bad), static_cast<unsigned long long>(o.rejected));
   put(line, o.bad + o.rejected + o.gaps > 0 ? picture::colour::kWarning : picture::colour::kInk);
 
-  // 5: the last move (reserved until the move events arrive).
+  // 5: the last move event received.
   std::snprintf(line, sizeof line, "last move: %s", o.last_move[0] != '\0' ? o.last_move : "-");
   put(line, picture::colour::kInk);
   canvas.unclip();
+}
+
+void format_last_move(const Tables& tables, const MoveEventPacket& event, char* out, std::size_t size) noexcept {
+  const MotionTable& motion = tables.motions[event.motion];
+  const double peak_m_s = static_cast<double>(event.peak_speed_mm_s) / 1000.0;
+  const double quality = static_cast<double>(event.quality);
+  if (event.primitive == kWholeMotion) {
+    std::snprintf(out, size, "%s (whole motion) quality %.2f peak %.1f m/s", motion.name.c_str(), quality, peak_m_s);
+  } else {
+    std::snprintf(out, size, "%s/%s quality %.2f peak %.1f m/s", motion.name.c_str(),
+                  motion.primitives[event.primitive].name.c_str(), quality, peak_m_s);
+  }
 }
 
 picture::Canvas render_pose_frame(PoseFrameRenderer& renderer, const PosePacket& packet, const OverlayState* overlay,

@@ -15,6 +15,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "engine/protocol/move_event_packet.hpp"
 #include "engine/protocol/pose_packet.hpp"
 #include "engine/tables/tables.hpp"
 #include "tools/picture/canvas.hpp"
@@ -52,8 +53,7 @@ struct OverlayState {
   std::uint64_t out_of_order = 0; // stale or repeated sequence numbers (not drawn)
   std::uint64_t bad = 0;          // packets the decoder rejected (size, magic, version, CRC, reserved) + framing errors
   std::uint64_t rejected = 0;     // decoded packets rejected against the tables (unknown motion/primitive, frame out of range)
-  // Reserved for the move events (the last recognised move and its score): filled by
-  // the integrator once the event-aware decoder lands. Empty shows "last move: -".
+  // The last move event received (format_last_move); empty shows "last move: -".
   char last_move[96] = "";
 };
 
@@ -83,6 +83,12 @@ class PoseFrameRenderer {
   picture::StickBody scratch_;
   picture::TextRenderer text_;
 };
+
+// The overlay's text for a move event whose motion and primitive the tables have (the
+// intake checked them): "MOTION/PRIMITIVE quality 0.87 peak 2.3 m/s", "MOTION (whole
+// motion) quality ..." for kWholeMotion; the peak speed in m/s. Truncated to fit `out`
+// (size >= 1); no allocation.
+void format_last_move(const Tables& tables, const MoveEventPacket& event, char* out, std::size_t size) noexcept;
 
 // The same picture into a new canvas: what the display shows for `packet` (tests).
 picture::Canvas render_pose_frame(PoseFrameRenderer& renderer, const PosePacket& packet, const OverlayState* overlay,

@@ -1,7 +1,8 @@
 // kata display: the reference display. Receives pose packets (UDP datagrams or a COBS
 // serial stream) with the project's decoder, checks each against the tables and draws
 // the actor's pose for its motion and frame index (tools/display/pose_frame), in an SDL2
-// window or, headless, as one PNG per drawn packet. Ends on --frames, window close /
+// window or, headless, as one PNG per drawn packet. Move-event packets on the same link
+// set the overlay's last move (headless: a row of moves.csv); they draw nothing. Ends on --frames, window close /
 // Esc, or SIGINT/SIGTERM, then prints one summary line. docs/display.md.
 #include <fcntl.h>
 #include <netinet/in.h>
@@ -166,10 +167,17 @@ class Display {
     csv_ = std::fopen(csv_path.c_str(), "w");
     if (csv_ == nullptr) throw std::runtime_error("--out " + o_.out + ": cannot write " + csv_path + ": " + std::strerror(errno));
     std::fprintf(csv_, "sequence,motion,primitive,actor_frame,flags,latency_us,png\n");
+    const std::string moves_path = o_.out + "/moves.csv";
+    moves_csv_ = std::fopen(moves_path.c_str(), "w");
+    if (moves_csv_ == nullptr) {
+      throw std::runtime_error("--out " + o_.out + ": cannot write " + moves_path + ": " + std::strerror(errno));
+    }
+    std::fprintf(moves_csv_, "event_sequence,pose_sequence,motion,primitive,quality,peak_speed_mm_s,last_move\n");
   }
 
   ~Display() {
     if (csv_ != nullptr) std::fclose(csv_);
+    if (moves_csv_ != nullptr) std::fclose(moves_csv_);
   }
 
 #if KATA_WITH_SDL2
@@ -242,7 +250,8 @@ class Display {
       if (link_.stream) {
         if (n == 0) return;  // nothing more now (a raw line with VMIN = 0)
         intake_.take_stream(std::span<const std::uint8_t>(buffer.data(), static_cast<std::size_t>(n)),
-                            [&](const PosePacket& packet) { arrived(packet, now); });
+                            [&](const PosePacket& packet) { arrived(packet, now); },
+                            [&](const MoveEventPacket& event) { moved(event); });
       } else {
         // MSG_TRUNC gives the datagram's real size; a longer one than the buffer is
         // longer than a packet too, and decodes as kLong from the buffer's length.
@@ -250,7 +259,8 @@ class Display {
         char sender[96];
         net::format_address(from, sender, sizeof sender);
         intake_.take_datagram(std::span<const std::uint8_t>(buffer.data(), size), sender,
-                              [&](const PosePacket& packet) { arrived(packet, now); });
+                              [&](const PosePacket& packet) { arrived(packet, now); },
+                              [&](const MoveEventPacket& event) { moved(event); });
       }
     }
   }
@@ -269,6 +279,17 @@ class Display {
     if (o_.headless) draw_latest();
   }
 
+  // A move event the intake passed: the overlay's next pictures show it; no picture of
+  // its own (the window shows it with the next pose, a period later at most).
+  void moved(const MoveEventPacket& event) {
+    display::format_last_move(renderer_.tables(), event, last_move_, sizeof last_move_);
+    if (moves_csv_ != nullptr) {
+      std::fprintf(moves_csv_, "%u,%u,%u,%u,%.3f,%.1f,%s\n", event.sequence, event.pose_sequence,
+                   unsigned{event.motion}, unsigned{event.primitive}, static_cast<double>(event.quality),
+                   static_cast<double>(event.peak_speed_mm_s), last_move_);
+    }
+  }
+
   display::OverlayState overlay_state() const {
     display::OverlayState s;
     s.packet_rate_hz = rate_.hz();
@@ -278,7 +299,7 @@ class Display {
     s.out_of_order = intake_.counts().stale;
     s.bad = intake_.bad_total();
     s.rejected = intake_.counts().rejected_total();
-    // s.last_move: filled once move events arrive through the decoder (issue 7's integrator).
+    std::memcpy(s.last_move, last_move_, sizeof s.last_move);
     return s;
   }
 
@@ -378,6 +399,8 @@ class Display {
   double latency_sum_ms_ = 0.0, latency_max_ms_ = 0.0;
   std::uint64_t latency_count_ = 0;
   std::FILE* csv_ = nullptr;
+  std::FILE* moves_csv_ = nullptr;
+  char last_move_[sizeof(display::OverlayState::last_move)] = "";
 };
 
 void run_display(const DisplayOptions& o) {
@@ -433,8 +456,9 @@ void add_display_command(CLI::App& app) {
   command->add_flag("--headless", o->headless,
                     "no window (no display server needed, SDL not started): one PNG per drawn packet in --out");
   command->add_option("--out", o->out,
-                      "headless: the folder for the frames, DIR/pose_<sequence>.png, and DIR/drawn.csv (sequence, "
-                      "motion, primitive, actor frame, flags, latency of each drawn packet)");
+                      "headless: the folder for the frames, DIR/pose_<sequence>.png, DIR/drawn.csv (sequence, "
+                      "motion, primitive, actor frame, flags, latency of each drawn packet) and DIR/moves.csv (each "
+                      "move event shown: sequences, motion, primitive, quality, peak speed, the overlay's text)");
   command->add_option("--frames", o->frames, "stop after drawing this many packets (0: no limit)")->capture_default_str();
   command->add_option("--size", o->size, "WIDTHxHEIGHT in pixels: the window's first size (it is resizable), or the PNGs' size")
       ->capture_default_str();

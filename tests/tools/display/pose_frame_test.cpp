@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "engine/protocol/move_event_packet.hpp"
 #include "engine/protocol/pose_packet.hpp"
 #include "tests/engine/protocol/counting_new.hpp"
 #include "tests/engine/runtime/step_tables.hpp"
@@ -31,6 +32,21 @@ PosePacket pose(std::uint16_t motion, std::uint16_t primitive, std::uint32_t fra
 std::array<std::uint8_t, kPosePacketBytes> bytes_of(const PosePacket& p) {
   std::array<std::uint8_t, kPosePacketBytes> b{};
   encode_pose_packet(p, b);
+  return b;
+}
+
+std::array<std::uint8_t, kMoveEventPacketBytes> event_bytes(std::uint16_t motion, std::uint16_t primitive,
+                                                            std::uint32_t sequence, float quality = 0.87f,
+                                                            float peak_mm_s = 2345.0f) {
+  MoveEvent e;
+  e.motion = motion;
+  e.primitive = primitive;
+  e.start_capture_ns = 1000;
+  e.end_capture_ns = 2000;
+  e.quality = quality;
+  e.peak_speed_mm_s = peak_mm_s;
+  std::array<std::uint8_t, kMoveEventPacketBytes> b{};
+  encode_move_event_packet(make_move_event_packet(e, sequence, 40 + sequence, 3000), b);
   return b;
 }
 
@@ -164,7 +180,8 @@ TEST_F(PoseFrame, TheIntakeCountsWhatTheDecoderAndTheTablesRefuseAndPassesTheRes
   intake.format_counts(line, sizeof line);
   EXPECT_STREQ(line,
                "accepted 3 no_pose 1 stale 1 unknown_motion 1 unknown_primitive 1 out_of_range 1 short 1 long 0 "
-               "bad_magic 0 bad_version 0 bad_crc 1 reserved 0 framing 0 gaps 1");
+               "bad_magic 0 bad_version 0 bad_crc 1 reserved 0 framing 0 gaps 1 moves 0 stale_moves 0 "
+               "rejected_moves 0 bad_moves 0 move_gaps 0");
   // One line per kind, naming the link, the sender and what is wrong.
   ASSERT_EQ(g_log.size(), 6u);
   EXPECT_NE(g_log[0].find("udp test from 127.0.0.1:9: packet 1 is not after the newest one"), std::string::npos)
@@ -194,6 +211,107 @@ TEST_F(PoseFrame, TheStreamIntakeCountsFramingErrorsAndDecodesFramesSplitAnywher
   }
   EXPECT_EQ(passed, (std::vector<std::uint32_t>{0, 1, 2, 3, 4}));
   EXPECT_EQ(intake.decoder_counters().framing_errors, 1u);
+  EXPECT_EQ(intake.bad_total(), 1u);
+}
+
+// Move events through the intake: a valid one is passed on (never as a pose to draw)
+// and becomes the overlay's last move; stale, unknown and corrupted ones are counted,
+// the corrupted among the bad packets, with the summary's move figures.
+TEST_F(PoseFrame, TheIntakePassesMoveEventsForTheOverlayAndCountsBadOnes) {
+  g_log.clear();
+  DisplayIntake intake(renderer_, "udp test", record);
+  std::vector<std::uint32_t> poses, events;
+  std::vector<MoveEventPacket> shown;
+  const auto take = [&](std::span<const std::uint8_t> bytes) {
+    intake.take_datagram(
+        bytes, "127.0.0.1:9", [&](const PosePacket& q) { poses.push_back(q.sequence); },
+        [&](const MoveEventPacket& e) {
+          events.push_back(e.sequence);
+          shown.push_back(e);
+        });
+  };
+  take(bytes_of(pose(0, 0, 1, 0)));
+  take(event_bytes(0, 1, 0));
+  take(event_bytes(1, kWholeMotion, 1));
+  take(event_bytes(1, kWholeMotion, 1));  // repeated: stale
+  take(event_bytes(9, 0, 2));             // unknown motion
+  take(event_bytes(0, 7, 3));             // unknown primitive
+  auto corrupted = event_bytes(0, 0, 4);
+  corrupted[20] ^= 0x10;                  // the peak speed's bytes: bad CRC
+  take(corrupted);
+  take(std::span<const std::uint8_t>(corrupted).first(30));  // short, yet "KMOV"
+  take(bytes_of(pose(0, 0, 2, 1)));
+  EXPECT_EQ(poses, (std::vector<std::uint32_t>{0, 1}));
+  EXPECT_EQ(events, (std::vector<std::uint32_t>{0, 1}));
+  EXPECT_EQ(intake.counts().moves, 2u);
+  EXPECT_EQ(intake.counts().stale_moves, 1u);
+  EXPECT_EQ(intake.counts().rejected_moves, 2u);
+  EXPECT_EQ(intake.counts().accepted, 2u);
+  EXPECT_EQ(intake.decoder_counters().rejected_event_of(MoveEventDecodeError::kBadCrc), 1u);
+  EXPECT_EQ(intake.decoder_counters().rejected_event_of(MoveEventDecodeError::kShort), 1u);
+  EXPECT_EQ(intake.decoder_counters().rejected_total(), 0u) << "an event is no bad pose packet";
+  EXPECT_EQ(intake.bad_total(), 2u);
+  char line[512];
+  intake.format_counts(line, sizeof line);
+  EXPECT_NE(std::string(line).find(" gaps 0 moves 2 stale_moves 1 rejected_moves 2 bad_moves 2 move_gaps 0"),
+            std::string::npos)
+      << line;  // the unknown ones decode (sequences 2, 3): no gap; the corrupted one is no sequence
+  // Each fault said once: stale, unknown (one line for both), bad CRC, short.
+  ASSERT_EQ(g_log.size(), 4u);
+  EXPECT_NE(g_log[0].find("move event 1 is not after the newest one"), std::string::npos) << g_log[0];
+  EXPECT_NE(g_log[1].find("move event 2: motion 9 primitive 0 is not in the tables"), std::string::npos) << g_log[1];
+  EXPECT_NE(g_log[2].find("56-byte move event: "), std::string::npos) << g_log[2];
+  EXPECT_NE(g_log[3].find("30-byte move event: "), std::string::npos) << g_log[3];
+
+  // The overlay text of the two shown.
+  char text[96];
+  format_last_move(tables_, shown[0], text, sizeof text);
+  EXPECT_EQ(std::string(text), tables_.motions[0].name + "/" + tables_.motions[0].primitives[1].name +
+                                   " quality 0.87 peak 2.3 m/s");
+  format_last_move(tables_, shown[1], text, sizeof text);
+  EXPECT_EQ(std::string(text), tables_.motions[1].name + " (whole motion) quality 0.87 peak 2.3 m/s");
+  char tiny[8];
+  format_last_move(tables_, shown[1], tiny, sizeof tiny);
+  EXPECT_EQ(std::string(tiny).size(), 7u);  // truncated, terminated
+
+  // In the picture the last move changes the overlay band only.
+  OverlayState before, after;
+  std::snprintf(after.last_move, sizeof after.last_move, "%s", text);
+  const FrameLayout layout = frame_layout(320, 240);
+  const picture::Canvas a = render_pose_frame(renderer_, pose(0, 0, 3), &before, 320, 240);
+  const picture::Canvas b = render_pose_frame(renderer_, pose(0, 0, 3), &after, 320, 240);
+  EXPECT_GT(differing(a, b, layout.overlay), 20u);
+  EXPECT_EQ(differing(a, b, layout.figure), 0u);
+}
+
+TEST_F(PoseFrame, TheStreamIntakePassesMoveEventsAndCountsCorruptedOnes) {
+  DisplayIntake intake(renderer_, "serial test", nullptr);
+  std::vector<std::uint8_t> stream;
+  const auto frame = [&](std::span<const std::uint8_t> b) {
+    std::array<std::uint8_t, cobs_max_encoded_size(kMoveEventPacketBytes)> enc{};
+    const std::size_t n = cobs_encode(b, enc);
+    stream.insert(stream.end(), enc.begin(), enc.begin() + static_cast<std::ptrdiff_t>(n));
+    stream.push_back(0);
+  };
+  frame(bytes_of(pose(0, 0, 1, 0)));
+  frame(event_bytes(0, 0, 0));
+  frame(bytes_of(pose(0, 0, 2, 1)));
+  auto corrupted = event_bytes(0, 1, 1);
+  corrupted[50] ^= 0x01;  // the quality's bytes: bad CRC
+  frame(corrupted);
+  frame(event_bytes(1, 0, 2));
+  std::vector<std::uint32_t> poses, events;
+  for (std::size_t at = 0; at < stream.size(); at += 5) {
+    intake.take_stream(
+        std::span(stream).subspan(at, std::min<std::size_t>(5, stream.size() - at)),
+        [&](const PosePacket& q) { poses.push_back(q.sequence); },
+        [&](const MoveEventPacket& e) { events.push_back(e.sequence); });
+  }
+  EXPECT_EQ(poses, (std::vector<std::uint32_t>{0, 1}));
+  EXPECT_EQ(events, (std::vector<std::uint32_t>{0, 2}));
+  EXPECT_EQ(intake.counts().moves, 2u);
+  EXPECT_EQ(intake.decoder_counters().rejected_event_of(MoveEventDecodeError::kBadCrc), 1u);
+  EXPECT_EQ(intake.decoder_counters().missing_events, 1u);
   EXPECT_EQ(intake.bad_total(), 1u);
 }
 
