@@ -4,7 +4,9 @@
 // CRC, so every 48-byte piece is also taken with its CRC made right: that reaches the
 // checks against the tables (unknown motion or primitive, a frame beyond the motion) and
 // the drawing of what passes. Every packet passed on must be one check() draws, and
-// rendering it must succeed; the counters must add up.
+// rendering it must succeed; the counters must add up. Move events likewise: every
+// 56-byte piece is also taken as a sealed "KMOV" packet (magic, version and CRC made
+// right), and every event passed on must be one of the tables' motions and primitives.
 #include <array>
 #include <cstddef>
 #include <cstdint>
@@ -49,25 +51,48 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       if (!f.renderer.render(packet, &overlay, f.canvas)) std::abort();
       ++passed;
     };
+    std::uint64_t moves = 0;
+    const auto show = [&](const kata::MoveEventPacket& event) {
+      if (event.motion >= f.tables.motions.size()) std::abort();
+      if (event.primitive != kata::kWholeMotion && event.primitive >= f.tables.motions[event.motion].primitives.size()) {
+        std::abort();
+      }
+      char text[96];
+      kata::display::format_last_move(f.tables, event, text, sizeof text);
+      ++moves;
+    };
+    // As move-event datagrams: 56-byte pieces made "KMOV" of version 1 with a right CRC.
+    for (std::size_t at = 0; at + kata::kMoveEventPacketBytes <= bytes.size(); at += kata::kMoveEventPacketBytes) {
+      std::array<std::uint8_t, kata::kMoveEventPacketBytes> sealed{};
+      std::copy(bytes.begin() + static_cast<std::ptrdiff_t>(at),
+                bytes.begin() + static_cast<std::ptrdiff_t>(at + kata::kMoveEventPacketBytes), sealed.begin());
+      std::copy(std::begin(kata::kMoveEventMagic), std::end(kata::kMoveEventMagic), sealed.begin());
+      sealed[4] = kata::kMoveEventPacketVersion;
+      kata::wire::put_u32(sealed.data() + kata::kMoveEventPacketCrcOffset,
+                          kata::wire::crc32_of(sealed.data(), kata::kMoveEventPacketCrcOffset));
+      intake.take_datagram(sealed, "fuzz", draw, show);
+    }
     // As datagrams: 48-byte pieces (and the remainder), as sent and with the CRC made right.
     for (std::size_t at = 0; at < bytes.size(); at += kata::kPosePacketBytes) {
       const std::span<const std::uint8_t> piece = bytes.subspan(at, std::min(kata::kPosePacketBytes, bytes.size() - at));
-      intake.take_datagram(piece, "fuzz", draw);
+      intake.take_datagram(piece, "fuzz", draw, show);
       if (piece.size() == kata::kPosePacketBytes) {
         std::array<std::uint8_t, kata::kPosePacketBytes> sealed{};
         std::copy(piece.begin(), piece.end(), sealed.begin());
         kata::wire::put_u32(sealed.data() + kata::kPosePacketCrcOffset,
                          kata::wire::crc32_of(sealed.data(), kata::kPosePacketCrcOffset));
-        intake.take_datagram(sealed, nullptr, draw);
+        intake.take_datagram(sealed, nullptr, draw, show);
       }
     }
     // As a serial stream, in chunks of a size taken from the input.
     const std::size_t chunk = bytes.empty() ? 1 : 1 + bytes[0] % 53;
     for (std::size_t at = 0; at < bytes.size(); at += chunk) {
-      intake.take_stream(bytes.subspan(at, std::min(chunk, bytes.size() - at)), draw);
+      intake.take_stream(bytes.subspan(at, std::min(chunk, bytes.size() - at)), draw, show);
     }
     const kata::display::IntakeCounts& c = intake.counts();
     if (passed != c.accepted) std::abort();
     if (intake.decoder_counters().packets != c.accepted + c.stale + c.rejected_total()) std::abort();
+    if (moves != c.moves) std::abort();
+    if (intake.decoder_counters().events != c.moves + c.stale_moves + c.rejected_moves) std::abort();
   });
 }

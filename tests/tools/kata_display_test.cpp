@@ -10,6 +10,8 @@
 //    truncated), reordered pairs, an unknown motion and primitive, frames beyond the
 //    motion, over UDP and over a pty: exactly the good ones are drawn, the rest counted
 //    exactly in the summary line, nothing crashes;
+//  - move events in that stream: the good ones become the overlay's last move (moves.csv),
+//    the corrupted and unknown ones are counted, none makes a picture;
 //  - --help lists the options; bad --listen, tables, --out give one-line errors.
 #include <fcntl.h>
 #include <netinet/in.h>
@@ -41,6 +43,7 @@
 #include "engine/core/resample.hpp"
 #include "engine/io/read_recording.hpp"
 #include "engine/protocol/cobs.hpp"
+#include "engine/protocol/move_event_packet.hpp"
 #include "engine/protocol/pose_packet.hpp"
 #include "engine/runtime/frame_step.hpp"
 #include "engine/tables/tables.hpp"
@@ -356,7 +359,10 @@ TEST_F(KataDisplay, ItDrawsThePoseOfTheActorFrameIndicesKataRunSent) {
 //    2^32 - 1), 44 unknown primitive: counted by the decoder as valid, rejected here;
 //  - 50 no new input (holding), 51 demo, 52 no motion (no pose): drawn, flags shown;
 //  - after 100: a 60-byte datagram (long), bad magic, bad version, reserved not zero;
-//    over serial also a run that is not COBS (framing).
+//    over serial also a run that is not COBS (framing);
+//  - after 120: move events 0 (primitive 0) and 1 (the whole motion), shown; 2 with a
+//    flipped byte (bad CRC: a bad move, and a gap of the event sequence); 3 of motion 7
+//    (rejected against the tables). No picture for any of them.
 struct BadStreamPlan {
   std::vector<std::vector<std::uint8_t>> messages;  // datagrams, or frames before COBS
   std::set<std::uint32_t> drawn;                    // sequence numbers that must be drawn
@@ -438,6 +444,27 @@ BadStreamPlan bad_stream_plan(const Tables& tables) {
       plan.messages.push_back(reserved);
       plan.drawn_after.resize(plan.messages.size(), plan.drawn.size());
     }
+    if (i == 120) {
+      const auto event = [&](std::uint16_t m, std::uint16_t primitive, std::uint32_t sequence) {
+        MoveEvent e;
+        e.motion = m;
+        e.primitive = primitive;
+        e.start_capture_ns = 500;
+        e.end_capture_ns = 900;
+        e.quality = 0.87f;
+        e.peak_speed_mm_s = 2345.0f;
+        std::array<std::uint8_t, kMoveEventPacketBytes> b{};
+        encode_move_event_packet(make_move_event_packet(e, sequence, 120, 3000), b);
+        return std::vector<std::uint8_t>(b.begin(), b.end());
+      };
+      plan.messages.push_back(event(0, 0, 0));
+      plan.messages.push_back(event(0, kWholeMotion, 1));
+      std::vector<std::uint8_t> corrupted = event(0, 0, 2);
+      corrupted[49] ^= 0x21;  // the quality's bytes: the CRC no longer matches
+      plan.messages.push_back(corrupted);
+      plan.messages.push_back(event(7, 0, 3));
+      plan.drawn_after.resize(plan.messages.size(), plan.drawn.size());
+    }
   }
   return plan;
 }
@@ -470,6 +497,27 @@ void check_bad_stream_result(const std::string& out, const std::string& log, con
   EXPECT_EQ(summary_figure(log, "reserved"), 1) << log;
   EXPECT_EQ(summary_figure(log, "framing"), framing) << log;
   EXPECT_EQ(summary_figure(log, "gaps"), 40) << log;
+  EXPECT_EQ(summary_figure(log, "moves"), 2) << log;
+  EXPECT_EQ(summary_figure(log, "stale_moves"), 0) << log;
+  EXPECT_EQ(summary_figure(log, "rejected_moves"), 1) << log;
+  EXPECT_EQ(summary_figure(log, "bad_moves"), 1) << log;
+  EXPECT_EQ(summary_figure(log, "move_gaps"), 1) << log;
+  EXPECT_NE(log.find("move event 3: motion 7 primitive 0 is not in the tables"), std::string::npos) << log;
+  // The two good events became the overlay's last move, in order; none drew a picture
+  // (the PNGs are exactly the good pose packets', below).
+  {
+    std::ifstream moves(out + "/moves.csv");
+    std::string header, first, second, extra;
+    std::getline(moves, header);
+    EXPECT_EQ(header, "event_sequence,pose_sequence,motion,primitive,quality,peak_speed_mm_s,last_move");
+    std::getline(moves, first);
+    std::getline(moves, second);
+    EXPECT_FALSE(std::getline(moves, extra)) << extra;
+    const std::string kick = tables.motions[0].name;
+    EXPECT_EQ(first, "0,120,0,0,0.870,2345.0," + kick + "/" + tables.motions[0].primitives[0].name +
+                         " quality 0.87 peak 2.3 m/s");
+    EXPECT_EQ(second, "1,120,0,65534,0.870,2345.0," + kick + " (whole motion) quality 0.87 peak 2.3 m/s");
+  }
   // The rejections are said once per kind, with what is wrong.
   EXPECT_NE(log.find("packet 40: motion 7 is not in the tables (1 motions)"), std::string::npos) << log;
   EXPECT_NE(log.find("packet 41: actor frame " + std::to_string(tables.motions[0].actor_frames) +
