@@ -48,6 +48,7 @@
 #include "engine/runtime/frame_step.hpp"
 #include "engine/tables/tables.hpp"
 #include "tests/support/mocap_data.hpp"
+#include "tests/tools/replayed_poses.hpp"
 #include "tests/tools/kata_command.hpp"
 #include "tools/display/pose_frame.hpp"
 #include "tools/picture/png.hpp"
@@ -276,15 +277,7 @@ class KataDisplay : public test::RealData {
   // What kata run sends for sequence i of a --replay-pace loop run over input(): the
   // frame step over the file's frames, looped, prepared as kata run prepares them.
   std::vector<PoseOutput> sent(std::size_t count) const {
-    const Tables tables = read_tables(tables_path_);
-    ReadOptions read;
-    read.skeleton = skeleton();
-    Recording rec = select_markers(read_recording(input(), read), tables.user_markers);
-    if (rec.rate_hz() != tables.rate_hz) rec = resample(rec, tables.rate_hz);
-    FrameStep step(tables, FrameStepParams{});
-    std::vector<PoseOutput> out;
-    for (std::size_t i = 0; i < count; ++i) out.push_back(step.step(rec.frame(i % rec.frame_count())));
-    return out;
+    return test::replayed_poses(tables_path_, input(), skeleton(), count);
   }
 };
 std::string KataDisplay::tables_path_;

@@ -38,6 +38,7 @@
 #include "engine/runtime/frame_step.hpp"
 #include "engine/tables/tables.hpp"
 #include "tests/support/mocap_data.hpp"
+#include "tests/tools/replayed_poses.hpp"
 #include "tests/tools/kata_command.hpp"
 #include "tests/tools/pose_receivers.hpp"
 
@@ -73,15 +74,7 @@ class KataRun : public test::RealData {
   // What the frame step makes of the file played `count` frames long, looping, the
   // frames prepared as kata eval prepares them (user markers by label, tables' rate).
   std::vector<PoseOutput> offline(std::size_t count) const {
-    const Tables tables = read_tables(tables_path_);
-    ReadOptions read;
-    read.skeleton = skeleton();
-    Recording rec = select_markers(read_recording(input(), read), tables.user_markers);
-    if (rec.rate_hz() != tables.rate_hz) rec = resample(rec, tables.rate_hz);
-    FrameStep step(tables, FrameStepParams{});
-    std::vector<PoseOutput> out;
-    for (std::size_t i = 0; i < count; ++i) out.push_back(step.step(rec.frame(i % rec.frame_count())));
-    return out;
+    return test::replayed_poses(tables_path_, input(), skeleton(), count);
   }
 
   // `kata eval --out` over the same file: (flags, actor frame or -1) per row.
