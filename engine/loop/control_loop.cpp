@@ -17,6 +17,7 @@ const ControlLoopOptions& checked(const ControlLoopOptions& options) {
   if (options.frame_queue_capacity == 0) throw std::invalid_argument("frame queue capacity must be at least 1");
   if (options.packet_queue_capacity == 0) throw std::invalid_argument("packet queue capacity must be at least 1");
   if (options.source_timeout_ns <= 0) throw std::invalid_argument("source timeout must be positive");
+  if (options.output_poll_ns <= 0) throw std::invalid_argument("output poll interval must be positive");
   if (options.latency_bins_us == 0) throw std::invalid_argument("latency histogram needs at least one bin");
   return options;
 }
@@ -81,13 +82,6 @@ PeriodWake ControlLoop::wait_period() noexcept {
 void ControlLoop::finish_control() noexcept {
   if (gpio_ != nullptr) gpio_->set_status_led(false);
   control_done_.store(true, std::memory_order_release);
-  signal_output();
-}
-
-void ControlLoop::signal_output() noexcept {
-  // notify_one makes a system call (futex wake) only while output is waiting.
-  output_signal_.fetch_add(1, std::memory_order_release);
-  output_signal_.notify_one();
 }
 
 bool ControlLoop::serve_period() noexcept {
@@ -148,7 +142,6 @@ bool ControlLoop::serve_period() noexcept {
     bump(events_);
   }
   if (!packets_.push_or_drop_newest(item) && item.has_event) bump(event_queue_drops_);
-  signal_output();
   bump(periods_);
   if (gpio_ != nullptr) gpio_->set_status_led(true);
   return true;
@@ -220,14 +213,15 @@ std::size_t ControlLoop::drain_output() noexcept {
 
 void ControlLoop::run_output() noexcept {
   for (;;) {
-    // Read the signal and the flag before draining: whatever control queued before
-    // them is then certainly drained by this pass, and whatever it queues after
-    // changes the signal, so the wait below cannot miss it.
-    const std::uint32_t signal = output_signal_.load(std::memory_order_acquire);
+    // Read the flag before draining: whatever control queued before it finished is
+    // then certainly drained by this pass.
     const bool control_finished = control_done();
     if (drain_output() == 0) {
       if (control_finished) break;
-      output_signal_.wait(signal, std::memory_order_acquire);
+      // A poll, not a futex wait that control would end: measured on this 2-core VM a
+      // futex wake reaches an idle vCPU late (end-to-end p99 1.2-3.0 ms against
+      // 0.23 ms polling; docs/benchmarks.md), while the poll keeps it responsive.
+      clock_.sleep_until(clock_.now_ns() + options_.output_poll_ns);
     }
   }
   output_done_.store(true, std::memory_order_release);

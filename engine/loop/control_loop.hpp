@@ -14,9 +14,8 @@
 //                 period with a move event then sends its move-event packet
 //                 (docs/protocol.md) as a second send on the same sink: a datagram or
 //                 a COBS frame of its own, after the pose packet it belongs to. With
-//                 nothing queued it sleeps until control queues something (an atomic
-//                 wait that control's notify ends), so it wakes once a period instead
-//                 of polling: a poller's wake-ups would compete with control's.
+//                 nothing queued it polls (output_poll_ns): on this VM a futex wake
+//                 from control measured worse (docs/benchmarks.md, 2026-12-13).
 //   housekeeping  a stats line every N seconds.
 // Instrumentation, always on, in preallocated 1-us histograms (LatencyHistogram): each
 // fresh frame is timed at arrival (the source's capture time), at dequeue by control,
@@ -61,6 +60,7 @@ struct ControlLoopOptions {
   bool source_paced_by_loop = false;     // control pulls one frame per period (see above)
   std::uint64_t max_frames = 0;          // stop after stepping this many frames; 0: no limit
   std::int64_t source_timeout_ns = 50'000'000;  // acquisition's wait per next_frame call
+  std::int64_t output_poll_ns = 100'000;        // output's sleep when its queue is empty
   // Every histogram (kLoopLatencyCount of them) covers 0..100 ms in 1 us bins: 8 bytes
   // a bin, 4 MB in all at the default, allocated and touched at construction.
   std::size_t latency_bins_us = 100'000;
@@ -185,7 +185,6 @@ class ControlLoop {
   bool send_one(Outgoing& item) noexcept;
   void note_source_counters() noexcept;
   void finish_control() noexcept;
-  void signal_output() noexcept;
   static void bump(std::atomic<std::uint64_t>& counter, std::uint64_t by = 1) noexcept {
     counter.store(counter.load(std::memory_order_relaxed) + by, std::memory_order_relaxed);
   }
@@ -220,8 +219,6 @@ class ControlLoop {
   std::atomic<bool> source_ended_{false};
   std::atomic<bool> control_done_{false};
   std::atomic<bool> output_done_{false};
-  // +1 each time control queues a packet or finishes: output waits for it to change.
-  std::atomic<std::uint32_t> output_signal_{0};
   std::atomic<std::uint64_t> frames_in_{0};         // acquisition (or control when pulled)
   std::atomic<std::uint64_t> frames_stepped_{0};    // control
   std::atomic<std::uint64_t> no_input_periods_{0};  // control
