@@ -58,7 +58,10 @@ UdpMarkerSource::UdpMarkerSource(const HostPort& bind_to, MarkerLayout layout, C
     throw std::invalid_argument("udp marker source: the layout has " + std::to_string(layout_.count()) +
                                 " markers, more than the " + std::to_string(kMaxMarkers) + " a frame holds");
   }
-  const ResolvedAddress address = resolve_udp(bind_to, true);
+  // No address given: loopback, never every interface (nobody else gets in unless the
+  // configuration says so: issue 8); "0.0.0.0" or "::" asks for every interface.
+  const ResolvedAddress address =
+      resolve_udp(bind_to.host.empty() ? HostPort{"127.0.0.1", bind_to.port} : bind_to, true);
   fd_ = ::socket(address.family, SOCK_DGRAM | SOCK_CLOEXEC | SOCK_NONBLOCK, 0);
   if (fd_ < 0) throw std::runtime_error(std::string("udp marker source: socket: ") + std::strerror(errno));
   if (::bind(fd_, reinterpret_cast<const sockaddr*>(&address.address), address.length) != 0) {

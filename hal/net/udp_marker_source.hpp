@@ -38,7 +38,8 @@ const char* describe(MarkerInputFault fault) noexcept;
 
 class UdpMarkerSource final : public MocapSource {
  public:
-  // Binds; throws std::runtime_error / std::invalid_argument saying what failed.
+  // Binds to bind_to (an empty host: 127.0.0.1, loopback only; "0.0.0.0" for every
+  // interface); throws std::runtime_error / std::invalid_argument saying what failed.
   // layout.count() must be <= kMaxMarkers. `clock` must outlive the source.
   UdpMarkerSource(const HostPort& bind_to, MarkerLayout layout, Clock& clock, LinkLogFn log = log_link_to_stderr);
   ~UdpMarkerSource() override;

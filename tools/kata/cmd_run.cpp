@@ -368,7 +368,7 @@ void add_run_command(CLI::App& app) {
   add_engine_options(*command, e,
                      "where frames come from: replay:FILE (any recording kata reads, resampled to the tables' rate, "
                      "markers matched to the tables' user markers by label), udp:[ADDR:]PORT (KMRK datagrams carrying "
-                     "the tables' user markers in order) or reactor[:VID:PID] (the ReActor over USB, ids in hex; its "
+                     "the tables' user markers in order; ADDR defaults to 127.0.0.1, 0.0.0.0 for every interface) or reactor[:VID:PID] (the ReActor over USB, ids in hex; its "
                      "markers matched to the tables' user markers by label)");
   // Required, but possibly from the configuration file (check_required).
   const std::string required = " (required, here or in the --config file)";

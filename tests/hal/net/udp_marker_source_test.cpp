@@ -37,11 +37,11 @@ MarkerLayout layout_of(std::size_t count) {
 
 class Sender {
  public:
-  explicit Sender(std::uint16_t port) {
+  explicit Sender(std::uint16_t port, std::uint32_t to_address = INADDR_LOOPBACK) {
     fd_ = ::socket(AF_INET, SOCK_DGRAM, 0);
     to_.sin_family = AF_INET;
     to_.sin_port = htons(port);
-    to_.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    to_.sin_addr.s_addr = htonl(to_address);
   }
   ~Sender() { ::close(fd_); }
   void send(const std::vector<std::uint8_t>& bytes) {
@@ -96,6 +96,22 @@ TEST(UdpMarkerSource, DeliversValidDatagramsIntact) {
   EXPECT_EQ(source.counters().frames, 200u);
   EXPECT_EQ(source.counters().bad_input, 0u);
   EXPECT_EQ(source.occluded_markers(), 20u);
+}
+
+TEST(UdpMarkerSource, WithoutAnAddressItListensOnLoopbackOnly) {
+  // udp:PORT binds 127.0.0.1, not every interface: a datagram to another address of
+  // this host (127.0.0.2 stands in for the LAN address, which this machine may lack)
+  // does not reach it; one to 127.0.0.1 does.
+  test::ManualClock clock;
+  UdpMarkerSource source({"", 0}, layout_of(3), clock, record_log);
+  Sender elsewhere(source.bound_port(), 0x7F000002);
+  elsewhere.send(datagram_of(frame_of(3, 1.0f), 7));
+  Frame got;
+  EXPECT_EQ(source.next_frame(got, 50'000'000), SourceStatus::kTimeout);
+  Sender loopback(source.bound_port());
+  loopback.send(datagram_of(frame_of(3, 1.0f), 8));
+  ASSERT_EQ(source.next_frame(got, kWaitNs), SourceStatus::kFrame);
+  EXPECT_EQ(got.sequence, 8u);
 }
 
 TEST(UdpMarkerSource, TimesOutWhenNothingArrives) {
