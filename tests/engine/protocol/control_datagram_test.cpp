@@ -11,6 +11,7 @@
 
 #include "engine/protocol/little_endian.hpp"
 #include "platform/linux/hmac_sha256.hpp"
+#include "tests/engine/protocol/counting_mac.hpp"
 
 namespace kata {
 namespace {
@@ -33,22 +34,7 @@ constexpr std::array<std::uint8_t, kControlDatagramBytes> kVector = {
     0xCE, 0xD5, 0xDA, 0x45, 0x55, 0x14, 0xC5, 0xB1, 0x78, 0xD7, 0x4C, 0x90, 0x42, 0x11, 0xFC, 0x68};
 constexpr std::uint64_t kVectorCounter = 1765584000123456789u;
 
-// Counts the tags checked, to show which rejections come before the MAC.
-class CountingMac final : public ControlMac {
- public:
-  explicit CountingMac(ControlMac& inner) : inner_(inner) {}
-  bool compute(std::span<const std::uint8_t> m, std::span<std::uint8_t, kControlMacBytes> t) noexcept override {
-    return inner_.compute(m, t);
-  }
-  bool verify(std::span<const std::uint8_t> m, std::span<const std::uint8_t, kControlMacBytes> t) noexcept override {
-    ++verified;
-    return inner_.verify(m, t);
-  }
-  int verified = 0;
-
- private:
-  ControlMac& inner_;
-};
+using test::CountingMac;  // counts the tags checked: which rejections come before the MAC
 
 using Bytes = std::array<std::uint8_t, kControlDatagramBytes>;
 

@@ -17,6 +17,7 @@
 #include "engine/loop/spsc_queue.hpp"
 #include "engine/protocol/pose_packet.hpp"
 #include "tests/hal/net/control_test_support.hpp"
+#include "tests/engine/protocol/counting_mac.hpp"
 #include "tests/hal/net/manual_clock.hpp"
 
 namespace kata::net {
@@ -36,22 +37,7 @@ constexpr std::uint8_t kAttract = static_cast<std::uint8_t>(KioskCommand::kAttra
 
 std::uint64_t at(std::int64_t offset_ns) { return static_cast<std::uint64_t>(kStartWallNs + offset_ns); }
 
-// Counts the tags checked, to show the peer check comes before the MAC.
-class CountingMac final : public ControlMac {
- public:
-  explicit CountingMac(ControlMac& inner) : inner_(inner) {}
-  bool compute(std::span<const std::uint8_t> m, std::span<std::uint8_t, kControlMacBytes> t) noexcept override {
-    return inner_.compute(m, t);
-  }
-  bool verify(std::span<const std::uint8_t> m, std::span<const std::uint8_t, kControlMacBytes> t) noexcept override {
-    ++verified;
-    return inner_.verify(m, t);
-  }
-  int verified = 0;
-
- private:
-  ControlMac& inner_;
-};
+using test::CountingMac;  // counts the tags checked: which rejections come before the MAC
 
 class ControlReceiverTest : public ::testing::Test {
  protected:
