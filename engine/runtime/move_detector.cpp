@@ -193,15 +193,20 @@ void MoveDetector::observe(const PoseOutput& pose, const Frame& frame) noexcept 
   }
 }
 
-void MoveDetector::complete(std::int64_t end_ns) noexcept {
+MoveEvent MoveDetector::event_of(std::uint16_t primitive, std::int64_t start_ns, std::int64_t end_ns,
+                                 const Sums& sums) const noexcept {
   MoveEvent event;
   event.motion = motion_;
-  event.primitive = primitive_;
-  event.start_capture_ns = start_ns_;
+  event.primitive = primitive;
+  event.start_capture_ns = start_ns;
   event.end_capture_ns = end_ns;
-  event.peak_speed_mm_s = move_.peak_speed_mm_s;
-  event.quality = move_.quality(params_.quality_half_distance_mm);
-  push(event);
+  event.peak_speed_mm_s = sums.peak_speed_mm_s;
+  event.quality = sums.quality(params_.quality_half_distance_mm);
+  return event;
+}
+
+void MoveDetector::complete(std::int64_t end_ns) noexcept {
+  push(event_of(primitive_, start_ns_, end_ns, move_));
 
   // The motion under way: extended by its next primitive in time, restarted by a first
   // primitive, broken by anything else.
@@ -220,14 +225,7 @@ void MoveDetector::complete(std::int64_t end_ns) noexcept {
   chain_next_ = static_cast<std::uint16_t>(primitive_ + 1);
   chain_last_end_ns_ = end_ns;
   if (chain_next_ < tables_->motions[motion_].primitives.size()) return;
-  MoveEvent whole;
-  whole.motion = motion_;
-  whole.primitive = kWholeMotion;
-  whole.start_capture_ns = chain_start_ns_;
-  whole.end_capture_ns = end_ns;
-  whole.peak_speed_mm_s = chain_.peak_speed_mm_s;
-  whole.quality = chain_.quality(params_.quality_half_distance_mm);
-  push(whole);
+  push(event_of(kWholeMotion, chain_start_ns_, end_ns, chain_));
   chain_motion_ = kNoMotion;
 }
 

@@ -123,6 +123,9 @@ class MoveDetector {
   float speed_of_variables(const PrimitiveTable& primitive, const Frame& frame) const noexcept;
   void remember(const Frame& frame) noexcept;
   void complete(std::int64_t end_ns) noexcept;
+  // The event of the motion_ under way: one primitive of it, or kWholeMotion.
+  MoveEvent event_of(std::uint16_t primitive, std::int64_t start_ns, std::int64_t end_ns,
+                     const Sums& sums) const noexcept;
   void push(const MoveEvent& event) noexcept;
 
   const Tables* tables_;
