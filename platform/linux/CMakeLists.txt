@@ -25,3 +25,12 @@ add_library(kata_platform_crypto
 add_library(kata::platform_crypto ALIAS kata_platform_crypto)
 target_include_directories(kata_platform_crypto PUBLIC $<BUILD_INTERFACE:${KATA_SOURCE_ROOT}>)
 target_link_libraries(kata_platform_crypto PUBLIC kata::engine OpenSSL::Crypto PRIVATE kata_warnings)
+
+# The process's heap allocation counter (allocation_counter.hpp): replaces operator new
+# and, with glibc outside sanitizers, interposes the malloc family of every binary that
+# calls it (kata eval and bench, the zero-allocation tests). Its own library, so only
+# the binaries that count carry the replacement.
+add_library(kata_allocation_counter STATIC allocation_counter.cpp)
+add_library(kata::allocation_counter ALIAS kata_allocation_counter)
+target_include_directories(kata_allocation_counter PUBLIC $<BUILD_INTERFACE:${KATA_SOURCE_ROOT}>)
+target_link_libraries(kata_allocation_counter PRIVATE kata_warnings)
