@@ -45,8 +45,8 @@ add_executable(engine_realdata_tests
 target_link_libraries(engine_realdata_tests PRIVATE kata_test_support GTest::gtest_main kata_warnings)
 gtest_discover_tests(engine_realdata_tests PROPERTIES LABELS realdata DISCOVERY_TIMEOUT 60)
 
-# Suites that keep their own CMakeLists.txt (binaries of their own: an allocation
-# counter that replaces operator new, a device emulator that wraps the process).
+# Suites that keep their own CMakeLists.txt (binaries of their own: the allocation
+# counter that replaces the allocator, a device emulator that wraps the process).
 foreach(_suite engine/runtime engine/protocol engine/loop engine/kiosk hal/sim hal/net hal/serial hal/reactor hal/gpio
                hal/replay platform)
   if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${_suite}/CMakeLists.txt")

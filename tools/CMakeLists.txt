@@ -1,12 +1,10 @@
 # The evaluation `kata eval` runs, a library so that tests measure through the same
-# code; it carries the allocation counter (tools/kata/allocation_counter.hpp), which
-# interposes malloc in every binary that links it.
-add_library(kata_eval STATIC
-  kata/eval_run.cpp
-  kata/allocation_counter.cpp
-)
+# code; it counts the steps' allocations with the process's allocation counter
+# (platform/linux/allocation_counter.hpp), which replaces the allocator of every binary
+# that links kata_eval.
+add_library(kata_eval STATIC kata/eval_run.cpp)
 target_include_directories(kata_eval PUBLIC $<BUILD_INTERFACE:${KATA_SOURCE_ROOT}>)
-target_link_libraries(kata_eval PUBLIC kata::engine PRIVATE kata_warnings)
+target_link_libraries(kata_eval PUBLIC kata::engine kata::allocation_counter PRIVATE kata_warnings)
 
 # A command's TOML configuration through its own CLI11 options (kata run --config); a
 # library so that the fuzz target parses through the same code.

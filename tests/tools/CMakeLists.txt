@@ -10,7 +10,8 @@ add_dependencies(kata_cli_tests kata)
 gtest_discover_tests(kata_cli_tests PROPERTIES LABELS "cli;realdata" DISCOVERY_TIMEOUT 60)
 
 # The frame step measured through `kata eval`'s own evaluation (tools/kata/eval_run) on
-# real recordings; a binary of its own because kata_eval interposes malloc.
+# real recordings; a binary of its own because kata_eval carries the allocation
+# counter (platform/linux/allocation_counter), which replaces the allocator.
 add_executable(kata_eval_realdata_tests eval_realdata_test.cpp)
 target_link_libraries(kata_eval_realdata_tests PRIVATE kata_eval kata_test_support GTest::gtest_main kata_warnings)
 gtest_discover_tests(kata_eval_realdata_tests PROPERTIES LABELS realdata DISCOVERY_TIMEOUT 60)
@@ -109,8 +110,9 @@ add_dependencies(kata_service_tests kata)
 gtest_discover_tests(kata_service_tests PROPERTIES LABELS "cli;realdata" DISCOVERY_TIMEOUT 60)
 # kata display: its pictures and packet rules in-process, and end to end (kata run ->
 # loopback UDP -> kata display --headless; corrupted streams over UDP and a pty).
-add_executable(kata_display_unit_tests display/pose_frame_test.cpp ${KATA_SOURCE_ROOT}/tests/engine/protocol/counting_new.cpp)
-target_link_libraries(kata_display_unit_tests PRIVATE kata_display kata_test_support GTest::gtest_main kata_warnings)
+add_executable(kata_display_unit_tests display/pose_frame_test.cpp)
+target_link_libraries(kata_display_unit_tests PRIVATE kata_display kata_test_support kata::allocation_counter
+                      GTest::gtest_main kata_warnings)
 gtest_discover_tests(kata_display_unit_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 add_executable(kata_display_tests kata_display_test.cpp)
 target_link_libraries(kata_display_tests PRIVATE kata_display kata_test_support ZLIB::ZLIB Threads::Threads

@@ -22,8 +22,8 @@
 #include <nlohmann/json.hpp>
 
 #include "engine/loop/bare_periodic_loop.hpp"
+#include "platform/linux/allocation_counter.hpp"
 #include "platform/linux/stop_signals.hpp"
-#include "tools/kata/allocation_counter.hpp"
 #include "tools/kata/commands.hpp"
 #include "tools/kata/engine_runtime.hpp"
 #include "tools/kata/loopback_receiver.hpp"
@@ -246,7 +246,7 @@ void bench(BenchOptions o) {
   const double engine_s = static_cast<double>(times.engine_ns) / 1e9;
   const double frames_per_s = engine_s > 0 ? static_cast<double>(stats.frames_stepped) / engine_s : 0.0;
   const std::uint64_t drops = stats.frame_queue_drops + stats.packet_queue_drops + stats.sink_failures;
-  const bool counted = allocation_counting_available();
+  const bool counted = malloc_counted();
 
   nlohmann::ordered_json j;
   j["rate_hz"] = unpaced ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(o.engine.rate_hz);

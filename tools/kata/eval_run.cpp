@@ -11,7 +11,7 @@
 #include "engine/io/input_error.hpp"
 #include "engine/io/text_cursor.hpp"
 #include "engine/method/user_coordinates.hpp"
-#include "tools/kata/allocation_counter.hpp"
+#include "platform/linux/allocation_counter.hpp"
 
 namespace kata::cli {
 
@@ -289,7 +289,7 @@ EvalReport evaluate(const Tables& tables, const std::vector<EvalPlay>& plays, co
       }
     }
   }
-  report.allocations_counted = allocation_counting_available();
+  report.allocations_counted = malloc_counted();
   report.body_size_mm = std::numeric_limits<double>::quiet_NaN();
   report.coordinate_scale = 1.0;
 

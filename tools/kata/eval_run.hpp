@@ -117,7 +117,9 @@ struct EvalReport {
   // taken from the noise-free input.
   std::optional<std::array<RecognitionScore, 3>> recognition;
   std::vector<PoseOutput> outputs;  // per frame, of the selected pair
-  bool allocations_counted = false;  // false: this build cannot count (allocations 0)
+  // false: this build cannot count every allocation (a sanitizer build counts operator
+  // new alone), so the runs' allocations are not reported.
+  bool allocations_counted = false;
   double body_size_mm = 0.0;         // the steps' calibration (NaN: failed, or --scale given)
   double coordinate_scale = 1.0;     // the factor the steps applied after calibration
 

@@ -6,8 +6,8 @@
 // periods 2 ms apart in real time (the control thread never waits for the trainer: it
 // polls the hand-over each period and keeps serving).
 //
-// The control thread allocates nothing: the process's malloc family is interposed
-// (tools/kata/allocation_counter, kata eval's counter) and counting is switched on for
+// The control thread allocates nothing: the process's allocation counter
+// (platform/linux/allocation_counter: operator new and the malloc family) counts for
 // the test thread alone (the trainer allocates, by design).
 #include <gtest/gtest.h>
 
@@ -28,8 +28,9 @@
 #include "hal/sim/simulated_clock.hpp"
 #include "hal/sim/simulated_gpio.hpp"
 #include "hal/sim/simulated_source.hpp"
+#include "platform/linux/allocation_counter.hpp"
 #include "tests/engine/kiosk/kiosk_installation.hpp"
-#include "tools/kata/allocation_counter.hpp"
+#include "tests/support/allocation_self_check.hpp"
 
 namespace kata {
 namespace {
@@ -215,28 +216,9 @@ class KioskSession : public ::testing::Test {
   // A sanitizer build cannot interpose malloc: the sessions still run (ThreadSanitizer
   // checks the hand-over), and the allocation check alone is reported as skipped.
   void SetUp() override {
-    if (!cli::allocation_counting_available()) return;
-    // The per-thread switch sees this thread's allocations ...
-    cli::reset_allocation_count();
-    cli::set_thread_allocation_counting(true);
-    auto* probe = new std::vector<int>(100);
-    cli::set_thread_allocation_counting(false);
-    delete probe;
-    ASSERT_GE(cli::allocation_count(), 1u);
-    // ... and not another thread's, made while it is on here.
-    std::atomic<int> stage{0};
-    std::thread other([&stage] {
-      while (stage.load() != 1) std::this_thread::yield();
-      for (int i = 0; i < 10; ++i) delete new std::vector<int>(100);
-      stage.store(2);
-    });
-    cli::reset_allocation_count();
-    cli::set_thread_allocation_counting(true);
-    stage.store(1);
-    while (stage.load() != 2) std::this_thread::yield();
-    cli::set_thread_allocation_counting(false);
-    other.join();
-    ASSERT_EQ(cli::allocation_count(), 0u) << "another thread's allocations were counted";
+    // The per-thread switch sees this thread's allocations, and not another thread's.
+    test::expect_deliberate_allocations_counted();
+    test::expect_thread_switch_ignores_other_threads();
   }
 };
 
@@ -244,8 +226,7 @@ TEST_F(KioskSession, AttractButtonCalibrateTwoMotionsPlayThenAttractWithoutAlloc
   KioskRig rig(session_options());
   std::uint64_t allocations = 0;
   {
-    cli::reset_allocation_count();
-    cli::set_thread_allocation_counting(true);
+    const AllocationCountScope counting(AllocationCountScope::Threads::kCalling);
 
     // ATTRACT: the actor's motions in a loop, nobody there.
     rig.periods(150);
@@ -273,8 +254,7 @@ TEST_F(KioskSession, AttractButtonCalibrateTwoMotionsPlayThenAttractWithoutAlloc
     const double back_s = rig.seconds();
     rig.periods(30);
 
-    cli::set_thread_allocation_counting(false);
-    allocations = cli::allocation_count();
+    allocations = counting.allocations();
 
     ASSERT_TRUE(calibrating);
     ASSERT_TRUE(played);
@@ -295,7 +275,7 @@ TEST_F(KioskSession, AttractButtonCalibrateTwoMotionsPlayThenAttractWithoutAlloc
                 "ATTRACT again %.1f s after the visitor left\n",
                 static_cast<double>(playing.last_min_r2), rig.training_periods, play_start_s - 1.0, back_s - away_s);
   }
-  const bool counted = cli::allocation_counting_available();
+  const bool counted = malloc_counted();
   if (counted) {
     EXPECT_EQ(allocations, 0u) << "the control thread allocated";
   }

@@ -20,9 +20,9 @@ target_link_libraries(control_loop_tests PRIVATE kata::engine kata::hal_sim kata
                       GTest::gtest_main kata_warnings)
 gtest_discover_tests(control_loop_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 
-# The loop's zero-allocation proof: the malloc family is interposed (kata_eval's
-# counter), so it is a binary of its own.
+# The loop's zero-allocation proof: the allocation counter (platform/linux) replaces the
+# allocator, so it is a binary of its own.
 add_executable(control_loop_allocation_tests control_loop_allocation_test.cpp)
-target_link_libraries(control_loop_allocation_tests PRIVATE kata_eval kata::engine kata::hal_sim kata::hal_replay
+target_link_libraries(control_loop_allocation_tests PRIVATE kata::allocation_counter kata::engine kata::hal_sim kata::hal_replay
                       kata::platform GTest::gtest_main kata_warnings)
 gtest_discover_tests(control_loop_allocation_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)

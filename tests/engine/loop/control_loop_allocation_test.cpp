@@ -1,7 +1,8 @@
 // Proof that the loop never touches the heap once started: every activity (replay
 // source, queues, frame step, packet encoding, sink, GPIO, stats) over long runs, with
-// the process's malloc family interposed (tools/kata/allocation_counter, the counter
-// kata eval uses) counting every allocation of every thread. Once on simulated time
+// the process's allocation counter (platform/linux/allocation_counter, the counter
+// kata eval uses: operator new and the malloc family) counting every allocation of
+// every thread. Once on simulated time
 // (ten minutes of 30 Hz frames, deterministic) in both source modes, once on real
 // threads with the monotonic clock and the real-time thread table.
 #include <gtest/gtest.h>
@@ -17,10 +18,11 @@
 #include "hal/sim/recording_sink.hpp"
 #include "hal/sim/simulated_clock.hpp"
 #include "hal/sim/simulated_gpio.hpp"
+#include "platform/linux/allocation_counter.hpp"
 #include "platform/linux/monotonic_clock.hpp"
 #include "platform/linux/realtime.hpp"
 #include "tests/engine/runtime/step_tables.hpp"
-#include "tools/kata/allocation_counter.hpp"
+#include "tests/support/allocation_self_check.hpp"
 
 namespace kata {
 namespace {
@@ -50,14 +52,9 @@ void ignore_line(const char*) noexcept {}
 class LoopAllocations : public ::testing::Test {
  protected:
   void SetUp() override {
-    if (!cli::allocation_counting_available()) GTEST_SKIP() << "malloc cannot be interposed in this build (sanitizer)";
+    if (!malloc_counted()) GTEST_SKIP() << "malloc cannot be interposed in this build (sanitizer)";
     // The counter sees an allocation when there is one (a zero below means something).
-    cli::reset_allocation_count();
-    cli::set_allocation_counting(true);
-    auto* probe = new std::vector<int>(100);
-    cli::set_allocation_counting(false);
-    delete probe;
-    ASSERT_GE(cli::allocation_count(), 2u);
+    test::expect_deliberate_allocations_counted();
   }
   test::StepTablesShape shape;
   Tables tables = test::step_tables(shape);
@@ -82,8 +79,8 @@ TEST_F(LoopAllocations, NoneOverTenMinutesOfSimulatedFramesInEitherSourceMode) {
     char line[512];
     constexpr std::size_t kPeriods = 30 * 600;  // ten minutes at 30 Hz
 
-    cli::reset_allocation_count();
-    cli::set_allocation_counting(true);
+    reset_allocation_count();
+    set_allocation_counting(true);
     for (std::size_t i = 0; i < kPeriods; ++i) {
       loop.wait_period();
       if (!pulled) {
@@ -97,9 +94,9 @@ TEST_F(LoopAllocations, NoneOverTenMinutesOfSimulatedFramesInEitherSourceMode) {
       if (sink.size() + 2 > sink.capacity()) sink.clear();  // room for a pose and a move event
       if (i % 300 == 0) format_stats_line(loop.stats(), line, sizeof line);
     }
-    cli::set_allocation_counting(false);
+    set_allocation_counting(false);
 
-    EXPECT_EQ(cli::allocation_count(), 0u) << (pulled ? "pulled" : "queued");
+    EXPECT_EQ(allocation_count(), 0u) << (pulled ? "pulled" : "queued");
     const LoopStats s = loop.stats();
     EXPECT_EQ(s.periods, kPeriods);
     EXPECT_GE(s.frames_stepped, kPeriods - 1);
@@ -135,11 +132,11 @@ TEST_F(LoopAllocations, NoneOnRealThreadsWithTheMonotonicClock) {
   threads.push_back(RealtimeThread::start(thread_spec(ThreadRole::kAcquisition), [&loop] { loop.run_acquisition(); }));
   // Counting starts once every thread runs its body: from here on is "after start".
   std::this_thread::sleep_for(std::chrono::milliseconds(200));
-  cli::reset_allocation_count();
-  cli::set_allocation_counting(true);
+  reset_allocation_count();
+  set_allocation_counting(true);
   std::this_thread::sleep_for(std::chrono::seconds(4));  // 1200 frames: 40 s of 30 Hz frames
-  cli::set_allocation_counting(false);
-  const std::uint64_t allocations = cli::allocation_count();
+  set_allocation_counting(false);
+  const std::uint64_t allocations = allocation_count();
   loop.request_stop();
   for (RealtimeThread& t : threads) t.join();
 

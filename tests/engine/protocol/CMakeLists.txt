@@ -8,10 +8,11 @@ add_executable(protocol_tests
   pose_stream_test.cpp
   control_datagram_test.cpp
   no_allocation_test.cpp
-  counting_new.cpp
 )
-# The control datagram's tests check tags with the real HMAC-SHA256 (platform/linux).
-target_link_libraries(protocol_tests PRIVATE kata::engine kata::platform_crypto GTest::gtest_main kata_warnings)
+# The control datagram's tests check tags with the real HMAC-SHA256 (platform/linux);
+# no_allocation_test counts with the allocation counter, which replaces the allocator.
+target_link_libraries(protocol_tests PRIVATE kata::engine kata::platform_crypto kata::allocation_counter
+                      GTest::gtest_main kata_warnings)
 # The move-event test checks docs/protocol.md's example bytes against the encoder.
 target_compile_definitions(protocol_tests PRIVATE KATA_DOCS_DIR="${KATA_SOURCE_ROOT}/docs")
 gtest_discover_tests(protocol_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)

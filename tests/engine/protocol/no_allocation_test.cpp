@@ -12,10 +12,13 @@
 #include "engine/protocol/move_event_packet.hpp"
 #include "engine/protocol/pose_packet.hpp"
 #include "engine/protocol/pose_stream.hpp"
-#include "tests/engine/protocol/counting_new.hpp"
+#include "platform/linux/allocation_counter.hpp"
+#include "tests/support/allocation_self_check.hpp"
 
 namespace kata {
 namespace {
+
+TEST(ProtocolNoAllocation, TheCounterSeesADeliberateNewAndMalloc) { test::expect_deliberate_allocations_counted(); }
 
 TEST(ProtocolNoAllocation, EncodeDecodeAndStreamReadingNeverAllocate) {
   // Everything the calls below use is made before counting starts.
@@ -37,7 +40,7 @@ TEST(ProtocolNoAllocation, EncodeDecodeAndStreamReadingNeverAllocate) {
   event.motion = 0;
   event.primitive = 1;
 
-  const std::uint64_t before = test::heap_allocations();
+  const AllocationCountScope counting;
   for (std::uint32_t s = 0; s < 1000; ++s) {
     packet.sequence = s;
     encode_pose_packet(packet, bytes);
@@ -60,7 +63,7 @@ TEST(ProtocolNoAllocation, EncodeDecodeAndStreamReadingNeverAllocate) {
       ADD_FAILURE();
     }
   }
-  const std::uint64_t allocations = test::heap_allocations() - before;
+  const std::uint64_t allocations = counting.allocations();
   EXPECT_EQ(allocations, 0u);
   EXPECT_EQ(yielded, 1000u);
   EXPECT_EQ(events, 1000u);

@@ -13,10 +13,11 @@ add_executable(runtime_tests
 target_link_libraries(runtime_tests PRIVATE kata_test_support GTest::gtest_main kata_warnings)
 gtest_discover_tests(runtime_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 
-# The frame step's zero-allocation proof: replaces the global allocators, so it is a
-# binary of its own.
+# The frame step's zero-allocation proof: the allocation counter replaces the global
+# allocators, so it is a binary of its own.
 add_executable(runtime_allocation_tests frame_step_allocation_test.cpp)
-target_link_libraries(runtime_allocation_tests PRIVATE kata::engine GTest::gtest_main kata_warnings)
+target_link_libraries(runtime_allocation_tests PRIVATE kata::engine kata::allocation_counter GTest::gtest_main
+                      kata_warnings)
 gtest_discover_tests(runtime_allocation_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 
 # On the real recordings of ../shared/data/mocap (label: realdata).

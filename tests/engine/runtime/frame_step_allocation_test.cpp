@@ -1,168 +1,49 @@
-// Proof that the frame step never touches the heap once built: this binary replaces
-// every form of global operator new/delete and, with glibc, malloc/calloc/realloc/free
-// and the aligned allocators, counts the calls made while a step loop runs, and asserts
-// exactly zero. It is a binary of its own because the replacement is process-wide.
+// Proof that the frame step never touches the heap once built: the process's allocation
+// counter (platform/linux/allocation_counter: every form of global operator new and,
+// with glibc outside sanitizers, the malloc family) counts the calls made while a step
+// loop runs, and the test asserts exactly zero. It is a binary of its own because the
+// replacement is process-wide.
 #include <gtest/gtest.h>
 
-#include <atomic>
-#include <cerrno>
 #include <cmath>
+#include <cstdint>
 #include <cstdlib>
 #include <limits>
-#include <new>
 #include <random>
 #include <vector>
 
-#include "engine/core/build_info.hpp"
 #include "engine/runtime/frame_step.hpp"
 #include "engine/runtime/move_detector.hpp"
+#include "platform/linux/allocation_counter.hpp"
 #include "tests/engine/runtime/step_tables.hpp"
-
-namespace {
-
-// Counting is armed only around the loops measured (gtest itself allocates freely).
-std::atomic<bool> g_counting{false};
-std::atomic<long> g_allocations{0};
-
-void note_allocation() {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
-}
-
-}  // namespace
-
-// ---- C allocator (glibc exports its implementation under __libc_*). Sanitizers bring
-// their own malloc; there only operator new is counted.
-#if defined(__GLIBC__) && !KATA_SANITIZED_BUILD
-#define KATA_COUNT_MALLOC 1
-extern "C" {
-void* __libc_malloc(std::size_t);
-void* __libc_calloc(std::size_t, std::size_t);
-void* __libc_realloc(void*, std::size_t);
-void* __libc_memalign(std::size_t, std::size_t);
-void __libc_free(void*);
-
-void* malloc(std::size_t n) noexcept {
-  note_allocation();
-  return __libc_malloc(n);
-}
-void* calloc(std::size_t count, std::size_t n) noexcept {
-  note_allocation();
-  return __libc_calloc(count, n);
-}
-void* realloc(void* p, std::size_t n) noexcept {
-  note_allocation();
-  return __libc_realloc(p, n);
-}
-void* aligned_alloc(std::size_t alignment, std::size_t n) noexcept {
-  note_allocation();
-  return __libc_memalign(alignment, n);
-}
-void* memalign(std::size_t alignment, std::size_t n) noexcept {
-  note_allocation();
-  return __libc_memalign(alignment, n);
-}
-int posix_memalign(void** out, std::size_t alignment, std::size_t n) noexcept {
-  note_allocation();
-  void* p = __libc_memalign(alignment, n);
-  if (p == nullptr) return ENOMEM;
-  *out = p;
-  return 0;
-}
-void free(void* p) noexcept { __libc_free(p); }
-}
-namespace {
-// operator new counts its own call: it takes memory from beneath the counted malloc.
-void* raw_malloc(std::size_t n) { return __libc_malloc(n); }
-void* raw_aligned_alloc(std::size_t alignment, std::size_t n) { return __libc_memalign(alignment, n); }
-}  // namespace
-#else
-#define KATA_COUNT_MALLOC 0
-namespace {
-void* raw_malloc(std::size_t n) { return std::malloc(n); }
-void* raw_aligned_alloc(std::size_t alignment, std::size_t n) { return std::aligned_alloc(alignment, n); }
-}  // namespace
-#endif
-
-// ---- Every replaceable global operator new and delete.
-namespace {
-void* counted_new(std::size_t n) {
-  note_allocation();
-  void* p = raw_malloc(n == 0 ? 1 : n);
-  if (p == nullptr) throw std::bad_alloc();
-  return p;
-}
-void* counted_aligned_new(std::size_t n, std::align_val_t alignment) {
-  note_allocation();
-  const auto a = static_cast<std::size_t>(alignment);
-  void* p = raw_aligned_alloc(a, ((n == 0 ? 1 : n) + a - 1) / a * a);
-  if (p == nullptr) throw std::bad_alloc();
-  return p;
-}
-}  // namespace
-
-void* operator new(std::size_t n) { return counted_new(n); }
-void* operator new[](std::size_t n) { return counted_new(n); }
-void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
-  note_allocation();
-  return raw_malloc(n == 0 ? 1 : n);
-}
-void* operator new[](std::size_t n, const std::nothrow_t&) noexcept {
-  note_allocation();
-  return raw_malloc(n == 0 ? 1 : n);
-}
-void* operator new(std::size_t n, std::align_val_t a) { return counted_aligned_new(n, a); }
-void* operator new[](std::size_t n, std::align_val_t a) { return counted_aligned_new(n, a); }
-void* operator new(std::size_t n, std::align_val_t a, const std::nothrow_t&) noexcept {
-  try {
-    return counted_aligned_new(n, a);
-  } catch (...) {
-    return nullptr;
-  }
-}
-void* operator new[](std::size_t n, std::align_val_t a, const std::nothrow_t&) noexcept {
-  try {
-    return counted_aligned_new(n, a);
-  } catch (...) {
-    return nullptr;
-  }
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
-void operator delete(void* p, const std::nothrow_t&) noexcept { std::free(p); }
-void operator delete[](void* p, const std::nothrow_t&) noexcept { std::free(p); }
-void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
-void operator delete(void* p, std::align_val_t, const std::nothrow_t&) noexcept { std::free(p); }
-void operator delete[](void* p, std::align_val_t, const std::nothrow_t&) noexcept { std::free(p); }
+#include "tests/support/allocation_self_check.hpp"
 
 namespace kata {
 namespace {
 
 using test::StepTablesShape;
 
-// Counts the allocations made by f.
+// Counts the allocations made by f, on every thread (gtest itself allocates freely
+// outside).
 template <class F>
-long allocations_during(F&& f) {
-  g_allocations = 0;
-  g_counting = true;
+std::uint64_t allocations_during(F&& f) {
+  const AllocationCountScope counting;
   f();
-  g_counting = false;
-  return g_allocations.load();
+  return counting.allocations();
 }
 
-TEST(AllocationCounter, SeesEveryKindOfAllocation) {
-  EXPECT_EQ(allocations_during([] { delete new int(1); }), 1);
-  EXPECT_EQ(allocations_during([] { delete[] new double[8]; }), 1);
-  EXPECT_EQ(allocations_during([] { std::vector<int> v(100); }), 1);
+TEST(FrameStepAllocationCounter, SeesEveryKindOfAllocation) {
+  test::expect_deliberate_allocations_counted();
+  EXPECT_EQ(allocations_during([] { std::vector<int> v(100); }), 1u);
   struct alignas(64) Wide {
     float v[16];
   };
-  EXPECT_EQ(allocations_during([] { delete new Wide; }), 1);
-  if (KATA_COUNT_MALLOC) {
+  EXPECT_EQ(allocations_during([] {
+              Wide* volatile p = new Wide;
+              delete p;
+            }),
+            1u);
+  if (malloc_counted()) {
     EXPECT_EQ(allocations_during([] {
                 void* volatile p = std::malloc(10);
                 p = std::realloc(p, 1000);
@@ -170,7 +51,7 @@ TEST(AllocationCounter, SeesEveryKindOfAllocation) {
                 void* volatile q = std::calloc(4, 4);
                 std::free(q);
               }),
-              3);
+              3u);
   }
 }
 
@@ -241,7 +122,7 @@ TEST(FrameStepAllocations, ExactlyZeroOverOneHundredThousandStepsOfEveryRecognis
       MoveDetector detector(t);   // so does the move detector
       std::vector<PoseOutput> outputs(kSteps);
       std::size_t events = 0;
-      const long allocations = allocations_during([&] {
+      const std::uint64_t allocations = allocations_during([&] {
         MoveEvent event;
         for (std::size_t i = 0; i < kSteps; ++i) {
           outputs[i] = step.step(frames[i]);
@@ -254,7 +135,7 @@ TEST(FrameStepAllocations, ExactlyZeroOverOneHundredThousandStepsOfEveryRecognis
         }
         detector.rebind(t);
       });
-      EXPECT_EQ(allocations, 0) << to_string(recogniser) << " x " << to_string(retriever);
+      EXPECT_EQ(allocations, 0u) << to_string(recogniser) << " x " << to_string(retriever);
       EXPECT_GT(events, kSteps / 100) << to_string(recogniser) << " x " << to_string(retriever);
       // The loop did real work: each kind of output occurred.
       std::size_t valid = 0, degraded = 0, no_input = 0;

@@ -4,17 +4,17 @@ add_executable(hal_net_tests
   udp_marker_source_test.cpp
   endpoint_test.cpp
   no_allocation_test.cpp
-  ${KATA_SOURCE_ROOT}/tests/engine/protocol/counting_new.cpp
 )
-target_link_libraries(hal_net_tests PRIVATE kata::hal_net GTest::gtest_main kata_warnings)
+# The allocation counter replaces the allocator of the whole binary (no_allocation_test).
+target_link_libraries(hal_net_tests PRIVATE kata::hal_net kata::allocation_counter GTest::gtest_main kata_warnings)
 gtest_discover_tests(hal_net_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 
 # The control port over real UDP on loopback with the real HMAC-SHA256 (a binary of its
-# own: kata_eval's allocation counter interposes malloc for the allocation test).
+# own: the allocation counter replaces the allocator for the allocation test).
 add_executable(hal_net_control_tests
   udp_control_receiver_test.cpp
   udp_control_receiver_allocation_test.cpp
 )
-target_link_libraries(hal_net_control_tests PRIVATE kata::hal_net kata::platform_crypto kata_eval GTest::gtest_main
-                      kata_warnings)
+target_link_libraries(hal_net_control_tests PRIVATE kata::hal_net kata::platform_crypto kata::allocation_counter
+                      GTest::gtest_main kata_warnings)
 gtest_discover_tests(hal_net_control_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)

@@ -15,14 +15,17 @@
 #include "engine/protocol/pose_packet.hpp"
 #include "hal/net/udp_marker_source.hpp"
 #include "hal/net/udp_pose_sink.hpp"
-#include "tests/engine/protocol/counting_new.hpp"
+#include "platform/linux/allocation_counter.hpp"
 #include "tests/hal/net/manual_clock.hpp"
+#include "tests/support/allocation_self_check.hpp"
 
 namespace kata::net {
 namespace {
 
 std::uint64_t g_lines = 0;
 void count_line(const char*) noexcept { ++g_lines; }
+
+TEST(UdpNoAllocation, TheCounterSeesADeliberateNewAndMalloc) { test::expect_deliberate_allocations_counted(); }
 
 TEST(UdpNoAllocation, SendingAndReceivingNeverAllocate) {
   test::ManualClock clock;
@@ -39,7 +42,7 @@ TEST(UdpNoAllocation, SendingAndReceivingNeverAllocate) {
   encode_pose_packet(PosePacket{}, wrong);
   Frame got;
 
-  const std::uint64_t before = test::heap_allocations();
+  const AllocationCountScope counting;
   std::uint64_t frames = 0;
   for (std::uint32_t s = 0; s < 500; ++s) {
     const std::size_t size = encode_marker_datagram(frame, 0, s, s, datagram);
@@ -49,7 +52,7 @@ TEST(UdpNoAllocation, SendingAndReceivingNeverAllocate) {
   }
   // The last bad datagram, then nothing.
   if (source.next_frame(got, 50'000'000) != SourceStatus::kTimeout) ADD_FAILURE();
-  const std::uint64_t allocations = test::heap_allocations() - before;
+  const std::uint64_t allocations = counting.allocations();
   EXPECT_EQ(allocations, 0u);
   EXPECT_EQ(frames, 500u);
   EXPECT_EQ(source.fault_count(MarkerInputFault::kBadMagic), 500u);

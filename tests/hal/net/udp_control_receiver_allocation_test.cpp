@@ -1,6 +1,7 @@
 // The control port after open: what the receiver itself allocates while it reads,
-// checks, refuses, logs and delivers (kata_eval's counter interposes malloc, so
-// OpenSSL's allocations are seen too).
+// checks, refuses, logs and delivers (the process's allocation counter,
+// platform/linux/allocation_counter, interposes malloc, so OpenSSL's allocations are
+// seen too).
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -9,9 +10,10 @@
 
 #include "engine/loop/spsc_queue.hpp"
 #include "hal/net/udp_control_receiver.hpp"
+#include "platform/linux/allocation_counter.hpp"
 #include "tests/hal/net/control_test_support.hpp"
 #include "tests/hal/net/manual_clock.hpp"
-#include "tools/kata/allocation_counter.hpp"
+#include "tests/support/allocation_self_check.hpp"
 
 namespace kata::net {
 namespace {
@@ -25,13 +27,9 @@ constexpr int kEach = 40;
 class ControlReceiverAllocations : public ::testing::Test {
  protected:
   void SetUp() override {
-    if (!cli::allocation_counting_available()) GTEST_SKIP() << "malloc cannot be interposed in this build (sanitizer)";
-    cli::reset_allocation_count();
-    cli::set_allocation_counting(true);
-    auto* probe = new std::vector<int>(100);
-    cli::set_allocation_counting(false);
-    delete probe;
-    ASSERT_GE(cli::allocation_count(), 1u) << "the counter sees allocations (a zero below means something)";
+    if (!malloc_counted()) GTEST_SKIP() << "malloc cannot be interposed in this build (sanitizer)";
+    // The counter sees allocations (a zero below means something).
+    test::expect_deliberate_allocations_counted();
     options.bind = {"127.0.0.1", 0};
     options.peers = {{"127.0.0.1", 0}};
     options.wall_clock = &wall;
@@ -40,11 +38,11 @@ class ControlReceiverAllocations : public ::testing::Test {
 
   // Allocations while the receiver handles everything sent so far (`events` in all).
   std::uint64_t allocations_while_handling(UdpControlReceiver& receiver, std::uint64_t events) {
-    cli::reset_allocation_count();
-    cli::set_allocation_counting(true);
+    reset_allocation_count();
+    set_allocation_counting(true);
     test::pump_until(receiver, events);
-    cli::set_allocation_counting(false);
-    return cli::allocation_count();
+    set_allocation_counting(false);
+    return allocation_count();
   }
 
   test::ManualClock wall{kStartWallNs};

@@ -1,13 +1,13 @@
 # The ReActor driver (hal/reactor, docs/reactor.md).
 #  - reactor_codec_tests: the packet format alone; its own binary because it counts
-#    allocations by replacing operator new. Label: unit.
+#    allocations (the allocation counter replaces the allocator). Label: unit.
 #  - reactor_umockdev_tests: the real libusb against a USB device emulated in the test
 #    (usb_device_model, umockdev's C API), run under umockdev-wrapper, which preloads
 #    umockdev's library so that /sys, /dev and the usbfs ioctls reach the testbed.
 #    A few seconds; label unit (tools/setup-debian.sh installs umockdev).
-# Counts allocations with the shared counter (tests/engine/protocol/counting_new.cpp).
-add_executable(reactor_codec_tests reactor_codec_test.cpp ${KATA_SOURCE_ROOT}/tests/engine/protocol/counting_new.cpp)
-target_link_libraries(reactor_codec_tests PRIVATE kata::hal_reactor GTest::gtest_main kata_warnings)
+add_executable(reactor_codec_tests reactor_codec_test.cpp)
+target_link_libraries(reactor_codec_tests PRIVATE kata::hal_reactor kata::allocation_counter GTest::gtest_main
+                      kata_warnings)
 gtest_discover_tests(reactor_codec_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 
 if(CMAKE_CROSSCOMPILING)
@@ -23,8 +23,10 @@ find_program(KATA_UMOCKDEV_WRAPPER umockdev-wrapper REQUIRED)
 add_library(kata_test_usb_device_model STATIC usb_device_model.cpp)
 target_link_libraries(kata_test_usb_device_model PUBLIC PkgConfig::UMOCKDEV kata::engine PRIVATE kata_warnings)
 add_executable(reactor_umockdev_tests reactor_umockdev_test.cpp)
-target_link_libraries(reactor_umockdev_tests PRIVATE kata::hal_reactor kata_test_usb_device_model GTest::gtest_main
-                      kata_warnings)
+# The allocation counter probes the acquisition thread (operator new and, outside
+# sanitizers, libusb's own C allocations).
+target_link_libraries(reactor_umockdev_tests PRIVATE kata::hal_reactor kata_test_usb_device_model
+                      kata::allocation_counter GTest::gtest_main kata_warnings)
 add_test(NAME reactor_umockdev_tests COMMAND ${KATA_UMOCKDEV_WRAPPER} $<TARGET_FILE:reactor_umockdev_tests>)
 set_tests_properties(reactor_umockdev_tests PROPERTIES LABELS "unit;hardware-emulation" TIMEOUT 300)
 if(KATA_SANITIZE MATCHES "address")

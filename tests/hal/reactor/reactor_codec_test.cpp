@@ -11,7 +11,8 @@
 #include <random>
 
 #include "hal/reactor/usb_transport.hpp"
-#include "tests/engine/protocol/counting_new.hpp"
+#include "platform/linux/allocation_counter.hpp"
+#include "tests/support/allocation_self_check.hpp"
 
 namespace kata::reactor {
 namespace {
@@ -262,6 +263,8 @@ TEST(ReactorCodec, BufferIsBoundedAndOverflowIsCounted) {
   EXPECT_EQ(decoder.buffered(), 3u);
 }
 
+TEST(ReactorCodec, TheCounterSeesADeliberateNewAndMalloc) { test::expect_deliberate_allocations_counted(); }
+
 TEST(ReactorCodec, DecodingAllocatesNothingAfterConstruction) {
   Bytes stream;
   for (std::uint32_t i = 0; i < 300; ++i) append(stream, encode_packet(make_frame(i), i, 0));
@@ -270,12 +273,16 @@ TEST(ReactorCodec, DecodingAllocatesNothingAfterConstruction) {
   ReactorDecoder decoder;
   DecodedPacket out;
   std::size_t decoded = 0;
-  const std::uint64_t before = test::heap_allocations();
-  for (std::size_t at = 0; at < stream.size(); at += 512) {
-    decoder.push(stream.data() + at, std::min<std::size_t>(512, stream.size() - at));
-    while (decoder.next(out)) ++decoded;
+  std::uint64_t allocations = 0;
+  {
+    const AllocationCountScope counting;
+    for (std::size_t at = 0; at < stream.size(); at += 512) {
+      decoder.push(stream.data() + at, std::min<std::size_t>(512, stream.size() - at));
+      while (decoder.next(out)) ++decoded;
+    }
+    allocations = counting.allocations();
   }
-  EXPECT_EQ(test::heap_allocations(), before);
+  EXPECT_EQ(allocations, 0u);
   EXPECT_GE(decoded, 298u);
 }
 

@@ -10,48 +10,13 @@
 #include <cstdio>
 #include <cstdlib>
 #include <limits>
-#include <new>
 #include <random>
 #include <thread>
 
-#include "engine/core/build_info.hpp"
 #include "hal/reactor/reactor_source.hpp"
+#include "platform/linux/allocation_counter.hpp"
 #include "tests/hal/reactor/usb_device_model.hpp"
-
-// Allocation probe for the acquisition thread: counts operator new and, by
-// interposing glibc's malloc family (the process's calls, libusb's included, resolve
-// to these), C allocations, only while the calling thread has switched counting on.
-// Sanitizer runtimes own malloc themselves, so there the probe is left out.
-#define KATA_ALLOCATION_PROBE (!KATA_SANITIZED_BUILD)
-namespace {
-thread_local bool t_counting = false;
-std::atomic<std::size_t> g_c_allocations{0};
-std::atomic<std::size_t> g_cxx_allocations{0};
-}  // namespace
-#if KATA_ALLOCATION_PROBE
-extern "C" void* __libc_malloc(std::size_t);
-extern "C" void* __libc_calloc(std::size_t, std::size_t);
-extern "C" void* __libc_realloc(void*, std::size_t);
-extern "C" void* malloc(std::size_t size) {
-  if (t_counting) g_c_allocations.fetch_add(1, std::memory_order_relaxed);
-  return __libc_malloc(size);
-}
-extern "C" void* calloc(std::size_t count, std::size_t size) {
-  if (t_counting) g_c_allocations.fetch_add(1, std::memory_order_relaxed);
-  return __libc_calloc(count, size);
-}
-extern "C" void* realloc(void* p, std::size_t size) {
-  if (t_counting) g_c_allocations.fetch_add(1, std::memory_order_relaxed);
-  return __libc_realloc(p, size);
-}
-void* operator new(std::size_t size) {
-  if (t_counting) g_cxx_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = __libc_malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-#endif
+#include "tests/support/allocation_self_check.hpp"
 
 namespace kata::reactor {
 namespace {
@@ -214,16 +179,19 @@ TEST_F(ReactorUmockdev, StreamedFramesComeOutIntact) {
   EXPECT_EQ(c.dropped_frames, 0u);
 }
 
+TEST_F(ReactorUmockdev, TheCounterSeesADeliberateNewAndMalloc) { test::expect_deliberate_allocations_counted(); }
+
+// The acquisition thread's allocations (the process's allocation counter, switched on for
+// this thread: operator new, and, outside sanitizers, the malloc family, which is how
+// libusb's own C allocations are seen).
 TEST_F(ReactorUmockdev, StreamingAllocatesNothingInKataCode) {
-  if (!KATA_ALLOCATION_PROBE) GTEST_SKIP() << "sanitizer build: its runtime owns malloc, no probe";
   model_->plug(2);
   ReactorSource source(burst_config(), clock_);
   for (std::uint32_t i = 0; i < 30; ++i) model_->send(device_packet(i, i));
   ASSERT_EQ(read_frames(source, 30).size(), 30u);  // warm: the stream is up
 
   const ReactorCounters start = source.reactor_counters();
-  std::size_t c_allocations = 0;
-  std::size_t cxx_allocations = 0;
+  AllocationCounts allocations;
   std::size_t frames = 0;
   Frame frame;
   // One packet at a time, as the device sends at 30 Hz: one transfer per frame.
@@ -231,27 +199,28 @@ TEST_F(ReactorUmockdev, StreamingAllocatesNothingInKataCode) {
     model_->send(device_packet(i, i));
     const auto give_up = SteadyClock::now() + std::chrono::seconds(30);
     while (frames < i - 29 && SteadyClock::now() < give_up) {
-      const std::size_t c0 = g_c_allocations.load();
-      const std::size_t cxx0 = g_cxx_allocations.load();
-      t_counting = true;
-      const SourceStatus status = source.next_frame(frame, 20'000'000);
-      t_counting = false;
-      c_allocations += g_c_allocations.load() - c0;
-      cxx_allocations += g_cxx_allocations.load() - cxx0;
+      SourceStatus status = SourceStatus::kTimeout;
+      {
+        const AllocationCountScope counting(AllocationCountScope::Threads::kCalling);
+        status = source.next_frame(frame, 20'000'000);
+        allocations += counting.counts();
+      }
       if (status == SourceStatus::kFrame) ++frames;
     }
   }
   ASSERT_EQ(frames, 300u);
   const ReactorCounters end = source.reactor_counters();
   const std::uint64_t transfers = end.usb.transfers_completed - start.usb.transfers_completed;
-  std::printf("[ measured ] acquisition thread over 300 frames (%llu transfers): %zu operator new, "
-              "%zu malloc/calloc/realloc\n",
-              static_cast<unsigned long long>(transfers), cxx_allocations, c_allocations);
-  EXPECT_EQ(cxx_allocations, 0u) << "kata's code allocated on the frame path";
+  std::printf("[ measured ] acquisition thread over 300 frames (%llu transfers): %llu operator new, "
+              "%llu malloc family%s\n",
+              static_cast<unsigned long long>(transfers), static_cast<unsigned long long>(allocations.operator_new),
+              static_cast<unsigned long long>(allocations.malloc_family),
+              malloc_counted() ? "" : " (not counted: sanitizer build)");
+  EXPECT_EQ(allocations.operator_new, 0u) << "kata's code allocated on the frame path";
   // Shortfall, pinned: libusb 1.0.26 (linux_usbfs submit_bulk_transfer) callocs its
   // URB array in every libusb_submit_transfer, i.e. once per resubmitted transfer.
   // Nothing else may allocate: at most one C allocation per completed transfer.
-  EXPECT_LE(c_allocations, transfers);
+  EXPECT_LE(allocations.malloc_family, transfers);
 }
 
 TEST_F(ReactorUmockdev, OneMegabyteOfRandomBytesCostsOnlyTheFramesItTouches) {

@@ -1,7 +1,8 @@
 # The serial sink over real termios on pty pairs (openpty).
 add_executable(hal_serial_tests
   serial_pose_sink_test.cpp
-  ${KATA_SOURCE_ROOT}/tests/engine/protocol/counting_new.cpp
 )
-target_link_libraries(hal_serial_tests PRIVATE kata::hal_serial util GTest::gtest_main kata_warnings)
+# The allocation counter replaces the allocator of the whole binary.
+target_link_libraries(hal_serial_tests PRIVATE kata::hal_serial kata::allocation_counter util GTest::gtest_main
+                      kata_warnings)
 gtest_discover_tests(hal_serial_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)

@@ -28,8 +28,9 @@
 #include "engine/protocol/cobs.hpp"
 #include "engine/protocol/pose_packet.hpp"
 #include "engine/protocol/pose_stream.hpp"
-#include "tests/engine/protocol/counting_new.hpp"
+#include "platform/linux/allocation_counter.hpp"
 #include "tests/hal/net/manual_clock.hpp"
+#include "tests/support/allocation_self_check.hpp"
 
 namespace kata::serial {
 namespace {
@@ -291,6 +292,8 @@ TEST(SerialPoseSink, AHangupIsAVanishAndTheSameDeviceReopens) {
 std::uint64_t g_counted_lines = 0;
 void count_line(const char*) noexcept { ++g_counted_lines; }
 
+TEST(SerialPoseSink, TheCounterSeesADeliberateNewAndMalloc) { test::expect_deliberate_allocations_counted(); }
+
 TEST(SerialPoseSink, SendingNeverAllocatesNotEvenWhileTheDeviceIsGone) {
   auto pty = std::make_unique<Pty>();
   test::ManualClock clock(0);
@@ -300,18 +303,21 @@ TEST(SerialPoseSink, SendingNeverAllocatesNotEvenWhileTheDeviceIsGone) {
   PoseStreamDecoder decoder;
   std::uint64_t allocations = 0;
   for (std::uint32_t s = 0; s < 500; ++s) {
-    const std::uint64_t before = test::heap_allocations();
-    const bool sent = sink.send(packets[s]);
-    allocations += test::heap_allocations() - before;
+    bool sent = false;
+    {
+      const AllocationCountScope counting;
+      sent = sink.send(packets[s]);
+      allocations += counting.allocations();
+    }
     ASSERT_TRUE(sent);
     read_packets(*pty, decoder, 1, [](const PosePacket&) {});
   }
   pty->close();  // vanish, failed reopens, logging: all inside send()
   for (std::uint32_t s = 500; s < 1000; ++s) {
     clock.advance(10'000'000);
-    const std::uint64_t before = test::heap_allocations();
+    const AllocationCountScope counting;
     sink.send(packets[s]);
-    allocations += test::heap_allocations() - before;
+    allocations += counting.allocations();
   }
   EXPECT_EQ(allocations, 0u);
   EXPECT_EQ(sink.counters().packets, 500u);

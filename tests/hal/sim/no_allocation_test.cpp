@@ -1,14 +1,11 @@
-// The frame-path pieces of this layer and of engine/loop, run in simulated time with
-// a counter on the global allocation functions: after construction, pushing, popping,
-// waiting for deadlines, recording latency, reading frames and sending packets must
-// not allocate at all.
+// The frame-path pieces of this layer and of engine/loop, run in simulated time under
+// the process's allocation counter (platform/linux/allocation_counter): after
+// construction, pushing, popping, waiting for deadlines, recording latency, reading
+// frames and sending packets must not allocate at all.
 #include <gtest/gtest.h>
 
 #include <array>
-#include <atomic>
 #include <cstdint>
-#include <cstdlib>
-#include <new>
 
 #include "engine/core/recording.hpp"
 #include "engine/loop/latency_histogram.hpp"
@@ -17,60 +14,13 @@
 #include "hal/sim/recording_sink.hpp"
 #include "hal/sim/simulated_clock.hpp"
 #include "hal/sim/simulated_source.hpp"
-
-namespace {
-// Counts allocations made by the thread that set `counting`, so gtest's own
-// bookkeeping in other phases does not show up.
-thread_local bool counting = false;
-std::atomic<std::uint64_t> allocations{0};
-
-void* allocate(std::size_t size) {
-  if (counting) allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-void* allocate_aligned(std::size_t size, std::align_val_t alignment) {
-  if (counting) allocations.fetch_add(1, std::memory_order_relaxed);
-  const std::size_t a = static_cast<std::size_t>(alignment);
-  if (void* p = std::aligned_alloc(a, (size + a - 1) / a * a)) return p;
-  throw std::bad_alloc();
-}
-}  // namespace
-
-void* operator new(std::size_t size) { return allocate(size); }
-void* operator new[](std::size_t size) { return allocate(size); }
-void* operator new(std::size_t size, std::align_val_t alignment) { return allocate_aligned(size, alignment); }
-void* operator new[](std::size_t size, std::align_val_t alignment) { return allocate_aligned(size, alignment); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
-void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+#include "platform/linux/allocation_counter.hpp"
+#include "tests/support/allocation_self_check.hpp"
 
 namespace kata {
 namespace {
 
-struct CountAllocations {
-  CountAllocations() {
-    allocations = 0;
-    counting = true;
-  }
-  ~CountAllocations() { counting = false; }
-};
-
-TEST(NoAllocationAfterStart, TheCounterSeesAllocations) {
-  std::uint64_t seen = 0;
-  {
-    CountAllocations scope;
-    auto* p = new int(3);
-    delete p;
-    seen = allocations.load();
-  }
-  EXPECT_EQ(seen, 1u);
-}
+TEST(NoAllocationAfterStart, TheCounterSeesAllocations) { test::expect_deliberate_allocations_counted(); }
 
 TEST(NoAllocationAfterStart, ALoopOfFramesQueuesDeadlinesAndPackets) {
   // Load time: everything sized here.
@@ -94,8 +44,11 @@ TEST(NoAllocationAfterStart, ALoopOfFramesQueuesDeadlinesAndPackets) {
   std::array<std::uint8_t, 48> packet{};
 
   std::uint64_t periods_with_input = 0;
+  std::uint64_t allocations = 0;
   {
-    CountAllocations scope;
+    // Counts this thread's allocations, so gtest's own bookkeeping elsewhere does not
+    // show up.
+    const AllocationCountScope counting(AllocationCountScope::Threads::kCalling);
     // 300 control periods (10 s at 30 Hz), with acquisition interleaved on one thread:
     // read the frames due in this period, keep the newest, send a packet.
     for (int period = 0; period < 300; ++period) {
@@ -109,8 +62,9 @@ TEST(NoAllocationAfterStart, ALoopOfFramesQueuesDeadlinesAndPackets) {
       std::array<std::uint8_t, 48> out{};
       while (packets.try_pop(out)) sink.send(out);
     }
+    allocations = counting.allocations();
   }
-  EXPECT_EQ(allocations.load(), 0u) << "allocations on the frame path after start";
+  EXPECT_EQ(allocations, 0u) << "allocations on the frame path after start";
   // The run did what it says: every period sent, the gap cost frames, not periods.
   EXPECT_EQ(sink.size(), 300u);
   EXPECT_EQ(latency.count(), 300u);

@@ -6,13 +6,15 @@
 #include <gtest/gtest.h>
 
 #include <array>
+#include <cstdio>
 #include <string>
 #include <vector>
 
 #include "engine/protocol/move_event_packet.hpp"
 #include "engine/protocol/pose_packet.hpp"
-#include "tests/engine/protocol/counting_new.hpp"
+#include "platform/linux/allocation_counter.hpp"
 #include "tests/engine/runtime/step_tables.hpp"
+#include "tests/support/allocation_self_check.hpp"
 #include "tools/display/display_intake.hpp"
 #include "tools/display/pose_frame.hpp"
 
@@ -315,8 +317,13 @@ TEST_F(PoseFrame, TheStreamIntakePassesMoveEventsAndCountsCorruptedOnes) {
   EXPECT_EQ(intake.bad_total(), 1u);
 }
 
+TEST(PoseFrameAllocations, TheCounterSeesADeliberateNewAndMalloc) { test::expect_deliberate_allocations_counted(); }
+
 // Per packet, after the first: no operator new in the intake or the drawing (the canvas
-// and the scratch pose are reused; FreeType's own malloc is not counted here).
+// and the scratch pose are reused). Shortfall, pinned: FreeType mallocs while it loads
+// and renders each glyph of the overlay's text (FT_Load_Char with FT_LOAD_RENDER in
+// tools/picture/text.cpp), measured 2136 C allocations over these 20 packets; a glyph
+// cache made at load would remove them. The figure may not grow.
 TEST_F(PoseFrame, TakingAndDrawingAPacketMakesNoAllocationAfterTheFirst) {
   DisplayIntake intake(renderer_, "udp test", nullptr);
   picture::Canvas canvas(320, 240);
@@ -327,9 +334,18 @@ TEST_F(PoseFrame, TakingAndDrawingAPacketMakesNoAllocationAfterTheFirst) {
   for (std::uint32_t s = 0; s < 20; ++s) packets.push_back(bytes_of(pose(s % 2, 1, (s * 13) % 80, s)));
   packets.push_back(bytes_of(pose(0, 0, 500, 20)));  // rejected: logged nowhere, counted
   intake.take_datagram(packets[0], "127.0.0.1:9", draw);
-  const std::uint64_t before = test::heap_allocations();
-  for (std::size_t k = 1; k < packets.size(); ++k) intake.take_datagram(packets[k], "127.0.0.1:9", draw);
-  EXPECT_EQ(test::heap_allocations() - before, 0u);
+  AllocationCounts allocations;
+  {
+    const AllocationCountScope counting;
+    for (std::size_t k = 1; k < packets.size(); ++k) intake.take_datagram(packets[k], "127.0.0.1:9", draw);
+    allocations = counting.counts();
+  }
+  std::printf("[ measured ] 20 packets taken and drawn: %llu operator new, %llu malloc family%s\n",
+              static_cast<unsigned long long>(allocations.operator_new),
+              static_cast<unsigned long long>(allocations.malloc_family),
+              malloc_counted() ? "" : " (not counted: sanitizer build)");
+  EXPECT_EQ(allocations.operator_new, 0u);
+  EXPECT_LE(allocations.malloc_family, 2136u) << "FreeType's per-glyph allocations grew";
   EXPECT_EQ(drawn, 20u);
 }
 
