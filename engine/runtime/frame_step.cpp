@@ -12,6 +12,14 @@
 
 namespace kata {
 
+namespace {
+
+// "Past the end" (FrameStep::step): the estimate counts as having started through a
+// primitive once it was below this fraction of the primitive's last objective.
+constexpr double kTraversalStartFraction = 0.25;
+
+}  // namespace
+
 struct FrameStep::State {
   const Tables& tables;
   std::unique_ptr<Recogniser> recogniser;
@@ -28,6 +36,12 @@ struct FrameStep::State {
   // The motion recognised at the last frame that had input (kNoMotion before any):
   // kPoseSwitched marks a change of it.
   std::uint16_t recognised_motion = kNoMotion;
+  // The end of a primitive passed (FrameStep::step, "past the end"): the primitive
+  // recognised last, and how its estimate has run since it was recognised.
+  std::uint16_t traversed_motion = kNoMotion, traversed_primitive = 0;
+  bool traversal_started = false;  // the estimate was in the primitive's first part
+  bool beyond_end = false;         // ... then at or beyond the primitive's last objective
+  bool past_end = false;           // ... then back below it: the next primitive is shown
 
   State(const Tables& t, const FrameStepParams& params)
       : tables(t),
@@ -81,6 +95,7 @@ void FrameStep::reset() noexcept {
   state_->retriever->reset();
   state_->last = PoseOutput{};
   state_->recognised_motion = kNoMotion;
+  state_->traversed_motion = kNoMotion;
   if (!state_->scale_fixed) {
     state_->scale = 1.0;
     state_->calibrated = false;
@@ -117,20 +132,65 @@ PoseOutput FrameStep::step(const Frame& frame) noexcept {
     return out;
   }
   const std::uint16_t motion = recognition.primitive.motion;
-  const std::uint16_t primitive_index = recognition.primitive.primitive;
-  const PrimitiveTable& primitive = tables.motions[motion].primitives[primitive_index];
+  std::uint16_t primitive_index = recognition.primitive.primitive;
   std::uint8_t flags = 0;
   if (s.recognised_motion != kNoMotion && s.recognised_motion != motion) flags |= kPoseSwitched;
   s.recognised_motion = motion;
 
-  // The regression of exactly the selected variables that are visible.
-  const std::size_t variables = primitive.variables.size();
+  // The regression of exactly the selected variables that are visible: the estimate
+  // (NaN when none is) and which subset gave it.
+  const auto estimate = [&](const PrimitiveTable& p, unsigned& mask) {
+    mask = 0;
+    for (std::size_t i = 0; i < p.variables.size(); ++i) {
+      const VariableRef v = p.variables[i];
+      if (std::isfinite(coordinates[3 * v.marker + v.axis])) mask |= 1u << i;
+    }
+    if (mask == 0) return std::numeric_limits<double>::quiet_NaN();
+    const SubsetRegression& regression = p.subsets[mask - 1];
+    double value = regression.intercept;
+    for (std::size_t i = 0; i < p.variables.size(); ++i) {
+      if ((mask & (1u << i)) == 0) continue;
+      const VariableRef v = p.variables[i];
+      value += regression.coefficient[i] * coordinates[3 * v.marker + v.axis];
+    }
+    return value;
+  };
   unsigned mask = 0;
-  for (std::size_t i = 0; i < variables; ++i) {
-    const VariableRef v = primitive.variables[i];
-    if (std::isfinite(coordinates[3 * v.marker + v.axis])) mask |= 1u << i;
+  double y = estimate(tables.motions[motion].primitives[primitive_index], mask);
+
+  // Past the end: a primitive's objective only grows through it (the travel of a group
+  // from the primitive's start), so an estimate that rose through the primitive, from
+  // its first part to at or beyond its last frame's objective, and then fell back below
+  // that, says the user has passed the primitive's end and is on the way back: in the
+  // next primitive of the motion when its actor frames follow on. The recogniser's
+  // paths, which remember about 20 frames, see that late when the user slows at the
+  // turn (a front kick's leg held out). Shown until the recogniser's primitive changes
+  // or the estimate is back in the primitive's first part (a repetition of it).
+  if (s.traversed_motion != motion || s.traversed_primitive != primitive_index) {
+    s.traversed_motion = motion;
+    s.traversed_primitive = primitive_index;
+    s.traversal_started = s.beyond_end = s.past_end = false;
   }
-  const unsigned all = (1u << variables) - 1u;
+  const std::vector<PrimitiveTable>& primitives = tables.motions[motion].primitives;
+  if (primitive_index + 1u < primitives.size() &&
+      primitives[primitive_index + 1u].actor_start == primitives[primitive_index].actor_end && std::isfinite(y)) {
+    const PrimitiveTable& p = primitives[primitive_index];
+    const double end_objective = static_cast<double>(p.objective[p.by_objective.back() - p.actor_start]);
+    if (y < kTraversalStartFraction * end_objective) {
+      s.traversal_started = true;
+      s.beyond_end = s.past_end = false;
+    } else if (s.traversal_started && y >= end_objective) {
+      s.beyond_end = true;
+    } else if (s.beyond_end && y < end_objective) {
+      s.past_end = true;
+    }
+  }
+  if (s.past_end) {
+    ++primitive_index;
+    y = estimate(primitives[primitive_index], mask);
+  }
+  const PrimitiveTable& primitive = primitives[primitive_index];
+  const unsigned all = (1u << primitive.variables.size()) - 1u;
   if (mask != all) flags |= kPoseDegraded;
 
   out.motion = motion;
@@ -148,13 +208,6 @@ PoseOutput FrameStep::step(const Frame& frame) noexcept {
     out.flags = flags;
     s.last = out;
     return out;
-  }
-  const SubsetRegression& regression = primitive.subsets[mask - 1];
-  double y = regression.intercept;
-  for (std::size_t i = 0; i < variables; ++i) {
-    if ((mask & (1u << i)) == 0) continue;
-    const VariableRef v = primitive.variables[i];
-    y += regression.coefficient[i] * coordinates[3 * v.marker + v.axis];
   }
   if (!std::isfinite(y)) {
     // Only a coordinate of absurd magnitude can get here (the frame caps them at

@@ -62,6 +62,15 @@ class FrameStep {
   //    differs from the one last recognised (never on the first decision after reset).
   // Held outputs repeat motion, primitive, actor_frame, estimate and score; capture time
   // and sequence are always the input frame's.
+  //
+  // The primitive shown is the recogniser's, except past the end: once the estimate in
+  // the recognised primitive p has been below a quarter of p's last objective, then at
+  // or above it, then below it again (the user went through p, beyond its end, and is
+  // coming back), the step shows primitive p + 1 of the same motion, estimated by its
+  // own regression, as long as the recogniser keeps saying p and the estimate does not
+  // return to p's first quarter (a repetition of p); only when p + 1 exists and its
+  // actor frames follow p's (actor_start == p's actor_end). docs/runtime.md
+  // ("Held-out accuracy through the step") has what it measured.
   PoseOutput step(const Frame& frame) noexcept;
 
  private:

@@ -223,16 +223,15 @@ TEST_F(EvalRealData, HeldOutTakesRetrieveTheAlignedActorFrameThroughTheStep) {
     const double med = median(pooled), med_nearest = median(pooled_nearest);
     std::printf("; pooled median %.1f (nearest %.1f) over %zu frames; %zu of %zu show another primitive than the aligned one\n",
                 med, med_nearest, pooled.size(), other_primitive, in_primitive);
-    // Goal (issue 4): a median within 2 frames. dg meets it (0.0 frames). bk does not:
-    // 3.0 frames through the step (5.0 before the smoothed recogniser chose the primitive
-    // within the motion by pose and velocity; 19 of bk's 110 frames, 49 before, now show
-    // another primitive than the aligned one); the regression alone on the true
-    // primitive gives 2.0 in TrainingRealData. Pinned as measured, a shortfall reported
-    // in docs/runtime.md.
-    EXPECT_LE(med, std::string(c.user) == "bk" ? 3.0 : 2.0) << c.user;
-    if (std::string(c.user) == "bk") {
-      EXPECT_LE(other_primitive, 19u) << "frames showing another primitive";
-    }
+    // Goal (issue 4): a median within 2 frames. dg meets it (0.0 frames), bk too (2.0,
+    // the regression's own figure on the true primitive in TrainingRealData) since the
+    // step shows the next primitive once the estimate has passed a primitive's end
+    // (frame_step.hpp, "past the end"); 3.0 before it, 5.0 before the smoothed
+    // recogniser chose the primitive by pose and velocity. bk is at the edge: 57 of 110
+    // frames within 2 (56 needed). Frames showing another primitive than the aligned
+    // one: bk 15 of 110 (19 before, 49 before the velocity), dg 6 of 128.
+    EXPECT_LE(med, 2.0) << c.user;
+    EXPECT_LE(other_primitive, std::string(c.user) == "bk" ? 15u : 6u) << c.user << ": frames showing another primitive";
   }
 }
 

@@ -143,6 +143,52 @@ TEST(FrameStep, SwitchedMarksTheFirstFrameOfAnotherMotionOnly) {
   EXPECT_EQ(step.step(test::step_user_frame(shape, 1, 1, 0.5)).flags, kPoseValid);  // no history after reset
 }
 
+// "Past the end": an estimate that rose through a primitive beyond its last objective
+// and fell back below it shows the next primitive of the motion, while the recogniser
+// (here the instant matcher, which matches these poses exactly) still says the first.
+TEST(FrameStep, AnEstimateThatPassedAPrimitivesEndAndFellBackShowsTheNextPrimitive) {
+  const StepTablesShape shape;  // motion 1: primitive 0 actor frames [0, L), primitive 1 [L, 2L)
+  const Tables t = test::step_tables(shape);
+  const double end = shape.objective_step_mm * (shape.frames - 1);  // primitive 0's last objective
+  FrameStep step(t, params());
+  const auto show = [&](std::size_t p, double s) { return step.step(test::step_user_frame(shape, 1, p, s)); };
+  for (double s : {0.1, 0.4, 0.8, 1.0, 1.1}) {
+    const PoseOutput out = show(0, s);
+    EXPECT_EQ(out.primitive, 0) << s;
+    EXPECT_EQ(out.flags, kPoseValid) << s;
+  }
+  // Back below the end: primitive 1, its frame by its own regression (phase 0.9 of the
+  // primitive-0 pose reads as the same phase there: the variables are shared).
+  for (double s : {0.9, 0.7}) {
+    const PoseOutput out = show(0, s);
+    EXPECT_EQ(out.motion, 1) << s;
+    EXPECT_EQ(out.primitive, 1) << s;
+    EXPECT_EQ(out.flags, kPoseValid) << s;  // not a switch: the motion is the same
+    EXPECT_GE(out.actor_frame, shape.frames) << s;
+    EXPECT_LT(out.actor_frame, 2 * shape.frames) << s;
+    EXPECT_NEAR(out.estimate, s * end, 1e-2) << s;
+  }
+  // Back in primitive 0's first quarter: a repetition of it, shown as such.
+  EXPECT_EQ(show(0, 0.1).primitive, 0);
+  for (double s : {0.6, 1.05}) EXPECT_EQ(show(0, s).primitive, 0) << s;
+  EXPECT_EQ(show(0, 0.8).primitive, 1);  // past the end again
+  // The recogniser's primitive changes (to 1, then 0 again): a new traversal of 0.
+  EXPECT_EQ(show(1, 0.5).primitive, 1);
+  EXPECT_EQ(show(0, 0.2).primitive, 0);
+  EXPECT_EQ(show(0, 0.6).primitive, 0);
+
+  // Not past the end: rising short of it and falling back stays in primitive 0.
+  step.reset();
+  for (double s : {0.1, 0.5, 0.95, 0.6, 0.3}) EXPECT_EQ(show(0, s).primitive, 0) << s;
+  // An estimate that starts beyond the end (no traversal seen, e.g. a pose at rest that
+  // the regression reads out of range) and falls below it stays in primitive 0.
+  step.reset();
+  for (double s : {1.3, 1.1, 0.9, 0.5}) EXPECT_EQ(show(0, s).primitive, 0) << s;
+  // The last primitive of a motion has no next one.
+  step.reset();
+  for (double s : {0.1, 0.6, 1.1, 0.8}) EXPECT_EQ(show(1, s).primitive, 1) << s;
+}
+
 TEST(FrameStep, TheCoordinateScaleMapsALargerUserOntoTheTables) {
   const StepTablesShape shape;
   const Tables t = test::step_tables(shape);
