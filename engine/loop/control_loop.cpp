@@ -1,6 +1,5 @@
 #include "engine/loop/control_loop.hpp"
 
-#include <algorithm>
 #include <cinttypes>
 #include <cmath>
 #include <cstdio>
@@ -19,22 +18,11 @@ const ControlLoopOptions& checked(const ControlLoopOptions& options) {
   if (options.packet_queue_capacity == 0) throw std::invalid_argument("packet queue capacity must be at least 1");
   if (options.source_timeout_ns <= 0) throw std::invalid_argument("source timeout must be positive");
   if (options.output_poll_ns <= 0) throw std::invalid_argument("output poll interval must be positive");
-  if (options.output_lead_ns < 0) throw std::invalid_argument("output lead after the deadline must not be negative");
   if (options.latency_bins_us == 0) throw std::invalid_argument("latency histogram needs at least one bin");
   return options;
 }
 
 }  // namespace
-
-std::int64_t output_next_look_ns(std::int64_t now_ns, std::int64_t next_deadline_ns, std::int64_t period_ns,
-                                 const ControlLoopOptions& options) noexcept {
-  const std::int64_t poll = now_ns + options.output_poll_ns;
-  if (options.unpaced) return poll;
-  if (next_deadline_ns == kNoControlDeadline) return now_ns + period_ns / 4;
-  // Deadlines are clock times well below INT64_MAX; the lead is at most a period or so.
-  const std::int64_t look = next_deadline_ns + options.output_lead_ns;
-  return look > now_ns ? std::min(look, now_ns + period_ns) : poll;
-}
 
 std::array<LatencyHistogram, kLoopLatencyCount> ControlLoop::make_histograms(std::size_t bins) {
   return {LatencyHistogram(bins), LatencyHistogram(bins), LatencyHistogram(bins), LatencyHistogram(bins),
@@ -49,15 +37,13 @@ ControlLoop::ControlLoop(MocapSource& source, PeriodProcessor& processor, PoseSi
       clock_(clock),
       gpio_(gpio),
       options_(checked(options)),
-      period_ns_(period_ns_for_rate(options_.rate_hz)),
       frames_(options.frame_queue_capacity),
       packets_(options.packet_queue_capacity),
       latencies_(make_histograms(options_.latency_bins_us)),
-      timer_(clock, period_ns_, latency_mut(LoopLatency::kWakeLateness)) {}
+      timer_(clock, period_ns_for_rate(options.rate_hz), latency_mut(LoopLatency::kWakeLateness)) {}
 
 void ControlLoop::restart_schedule() noexcept {
   timer_.restart(clock_.now_ns() + timer_.schedule().period_ns());
-  if (!options_.unpaced) next_deadline_ns_.store(timer_.schedule().deadline_ns(), std::memory_order_relaxed);
 }
 
 SourceStatus ControlLoop::acquire_once(std::int64_t timeout_ns) noexcept {
@@ -95,7 +81,6 @@ PeriodWake ControlLoop::wait_period() noexcept {
 
 void ControlLoop::finish_control() noexcept {
   if (gpio_ != nullptr) gpio_->set_status_led(false);
-  next_deadline_ns_.store(kNoControlDeadline, std::memory_order_relaxed);
   control_done_.store(true, std::memory_order_release);
 }
 
@@ -156,9 +141,6 @@ bool ControlLoop::serve_period() noexcept {
     item.event_sequence = next_event_sequence_++;
     bump(events_);
   }
-  // The deadline control serves next (wait_period has moved the schedule on), stored
-  // before the push so that output, having popped this packet, sees it.
-  if (!options_.unpaced) next_deadline_ns_.store(timer_.schedule().deadline_ns(), std::memory_order_relaxed);
   if (!packets_.push_or_drop_newest(item) && item.has_event) bump(event_queue_drops_);
   bump(periods_);
   if (gpio_ != nullptr) gpio_->set_status_led(true);
@@ -187,10 +169,7 @@ bool ControlLoop::run_control_until(std::int64_t end_ns) noexcept {
       }
       if (clock_.now_ns() >= end_ns) return true;
     } else {
-      if (timer_.schedule().deadline_ns() >= end_ns) {
-        next_deadline_ns_.store(kNoControlDeadline, std::memory_order_relaxed);  // between windows
-        return true;
-      }
+      if (timer_.schedule().deadline_ns() >= end_ns) return true;
       wait_period();
     }
     if (!serve_period()) return false;
@@ -239,16 +218,14 @@ void ControlLoop::run_output() noexcept {
     const bool control_finished = control_done();
     if (drain_output() == 0) {
       if (control_finished) break;
-      // Its own timer, not a futex wait that control would end: measured on this 2-core
-      // VM a futex wake reaches an idle vCPU late (end-to-end p99 1.2-3.0 ms against
-      // 0.23 ms polling; docs/benchmarks.md), and control makes no system call for it.
-      clock_.sleep_until(output_next_look_ns(clock_.now_ns(), next_deadline_ns_.load(std::memory_order_acquire),
-                                             period_ns_, options_));
+      // A poll, not a futex wait that control would end: measured on this 2-core VM a
+      // futex wake reaches an idle vCPU late (end-to-end p99 1.2-3.0 ms against
+      // 0.23 ms polling; docs/benchmarks.md), while the poll keeps it responsive.
+      clock_.sleep_until(clock_.now_ns() + options_.output_poll_ns);
     }
   }
   output_done_.store(true, std::memory_order_release);
 }
-
 
 void ControlLoop::run_housekeeping(double period_s, StatsLineFn emit) noexcept {
   // Sleeps in short slices so the end of a run is noticed promptly.

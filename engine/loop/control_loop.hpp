@@ -14,11 +14,8 @@
 //                 period with a move event then sends its move-event packet
 //                 (docs/protocol.md) as a second send on the same sink: a datagram or
 //                 a COBS frame of its own, after the pose packet it belongs to. With
-//                 nothing queued it sleeps on its own timer to control's next deadline
-//                 plus output_lead_ns (control publishes that deadline with every
-//                 packet), then polls every output_poll_ns until the period's packet
-//                 is there: a few wake-ups a period, none sent by control (on this VM
-//                 a futex wake from control measured worse, docs/benchmarks.md).
+//                 nothing queued it polls (output_poll_ns): on this VM a futex wake
+//                 from control measured worse (docs/benchmarks.md, 2026-12-13).
 //   housekeeping  a stats line every N seconds.
 // Instrumentation, always on, in preallocated 1-us histograms (LatencyHistogram): each
 // fresh frame is timed at arrival (the source's capture time), at dequeue by control,
@@ -63,11 +60,7 @@ struct ControlLoopOptions {
   bool source_paced_by_loop = false;     // control pulls one frame per period (see above)
   std::uint64_t max_frames = 0;          // stop after stepping this many frames; 0: no limit
   std::int64_t source_timeout_ns = 50'000'000;  // acquisition's wait per next_frame call
-  // Output, its queue empty: it sleeps to control's next deadline + output_lead_ns (the
-  // time control takes to wake and step, so that the packet is usually there), then
-  // polls every output_poll_ns until it is. Unpaced, it polls throughout.
-  std::int64_t output_lead_ns = 30'000;
-  std::int64_t output_poll_ns = 20'000;
+  std::int64_t output_poll_ns = 100'000;        // output's sleep when its queue is empty
   // Every histogram (kLoopLatencyCount of them) covers 0..100 ms in 1 us bins: 8 bytes
   // a bin, 4 MB in all at the default, allocated and touched at construction.
   std::size_t latency_bins_us = 100'000;
@@ -117,16 +110,6 @@ struct LoopStats {
   std::int64_t wake_p99_us = 0;
   std::int64_t wake_max_us = 0;
 };
-
-// Output's schedule, its queue empty at now_ns: when it looks again. next_deadline_ns is
-// the control deadline control published with its last packet, or kNoControlDeadline
-// (between kata bench's windows, at the end): then a quarter period, so that a new
-// window, whose first deadline is a period away, or the end is seen in time. Before
-// deadline + output_lead_ns: then (at most a period away). After it: control is
-// serving that period, or is late, so a poll (output_poll_ns). Unpaced: always a poll.
-inline constexpr std::int64_t kNoControlDeadline = INT64_MAX;
-std::int64_t output_next_look_ns(std::int64_t now_ns, std::int64_t next_deadline_ns, std::int64_t period_ns,
-                                 const ControlLoopOptions& options) noexcept;
 
 // One line (no newline) into out; returns its length. Never allocates.
 std::size_t format_stats_line(const LoopStats& stats, char* out, std::size_t size) noexcept;
@@ -212,7 +195,6 @@ class ControlLoop {
   Clock& clock_;
   Gpio* gpio_;
   ControlLoopOptions options_;
-  std::int64_t period_ns_;  // constant: output reads it too, never the control thread's timer_
 
   SpscQueue<Frame> frames_;
   SpscQueue<Outgoing> packets_;
@@ -237,9 +219,6 @@ class ControlLoop {
   std::atomic<bool> source_ended_{false};
   std::atomic<bool> control_done_{false};
   std::atomic<bool> output_done_{false};
-  // Control's next deadline (clock ns), published before each packet is queued so that
-  // output can sleep until then; kNoDeadline between kata bench's windows and at the end.
-  std::atomic<std::int64_t> next_deadline_ns_{kNoControlDeadline};
   std::atomic<std::uint64_t> frames_in_{0};         // acquisition (or control when pulled)
   std::atomic<std::uint64_t> frames_stepped_{0};    // control
   std::atomic<std::uint64_t> no_input_periods_{0};  // control

@@ -1,6 +1,5 @@
 #include "tools/kata/engine_runtime.hpp"
 
-#include <cmath>
 #include <cstdio>
 #include <exception>
 #include <map>
@@ -145,13 +144,6 @@ void add_engine_options(CLI::App& command, EngineSpec& spec, const std::string& 
   command.add_option("--retriever", spec.retriever, "retrieval rule: nearest, pq or predicted")
       ->check(CLI::IsMember(kRetrievers))
       ->capture_default_str();
-  command
-      .add_option("--output-lead-us", spec.output_lead_us,
-                  "microseconds after each control deadline at which the output thread wakes to send "
-                  "that period's packet (then it polls every 20 us until the packet is there); about "
-                  "control's wake-up lateness plus the step's time")
-      ->check(CLI::Range(0.0, 1e6))
-      ->capture_default_str();
 }
 
 EngineRuntime::EngineRuntime(const EngineSpec& spec) : tables_(read_tables(spec.tables)) {
@@ -169,7 +161,6 @@ EngineRuntime::EngineRuntime(const EngineSpec& spec) : tables_(read_tables(spec.
   options.unpaced = spec.unpaced;
   options.source_paced_by_loop = pulled_;
   options.max_frames = spec.frames;
-  options.output_lead_ns = static_cast<std::int64_t>(std::llround(spec.output_lead_us * 1000.0));
   // Half a second of frames and packets may queue between threads (at least 8): a
   // thread held off by the system that long loses nothing; beyond, drops are counted.
   const auto half_second = static_cast<std::size_t>(spec.rate_hz / 2.0 + 0.5);

@@ -42,8 +42,6 @@ struct EngineSpec {
   std::string recogniser = "smoothed";
   std::string retriever = "predicted";
   std::size_t queue_capacity = 0;  // frame and packet queues; 0: half a second of periods, at least 8
-  // Output wakes this long after each control deadline (ControlLoopOptions::output_lead_ns).
-  double output_lead_us = 30.0;
   // kata run --kiosk: the kiosk (docs/kiosk.md) instead of the plain frame step, and
   // with `control`, its control port (docs/control.md) delivering into its queue.
   bool kiosk = false;
@@ -58,8 +56,7 @@ struct EngineSpec {
 std::string kiosk_options_problem_for_cli(const KioskOptions& options, const Tables& tables);
 
 // The options both commands take the same way: --tables, --source (help text given by
-// the caller, which lists what it accepts), --skeleton, --recogniser, --retriever,
-// --output-lead-us.
+// the caller, which lists what it accepts), --skeleton, --recogniser, --retriever.
 void add_engine_options(CLI::App& command, EngineSpec& spec, const std::string& source_help);
 
 class EngineRuntime {

@@ -4,10 +4,7 @@
 // packets equal to an offline frame step over the same frames.
 #include <gtest/gtest.h>
 
-#include <algorithm>
-#include <atomic>
 #include <chrono>
-#include <cstdio>
 #include <cstdint>
 #include <cstring>
 #include <memory>
@@ -630,94 +627,6 @@ TEST(ControlLoop, TheStatsLineNamesEveryFigure) {
   EXPECT_EQ(format_stats_line(s, tiny, sizeof tiny), 7u);
 }
 
-// Output's schedule with its queue empty: the deadline control published plus the lead,
-// then polls; a quarter period while no deadline is pending; polls when unpaced.
-TEST(ControlLoopOutput, SleepsToControlsNextDeadlinePlusTheLeadThenPolls) {
-  ControlLoopOptions o;
-  o.output_lead_ns = 30'000;
-  o.output_poll_ns = 20'000;
-  const std::int64_t period = 10'000'000;
-  // Packet k sent at 1.000 ms; control's next deadline is 10 ms: sleep to 10.030 ms.
-  EXPECT_EQ(output_next_look_ns(1'000'000, 10'000'000, period, o), 10'030'000);
-  // Woke at 10.040 ms and control's packet is not there yet: poll.
-  EXPECT_EQ(output_next_look_ns(10'040'000, 10'000'000, period, o), 10'060'000);
-  // A deadline published long ago and then a restart: never more than a period's sleep.
-  EXPECT_EQ(output_next_look_ns(1'000'000, 50'000'000, period, o), 11'000'000);
-  // Between kata bench's windows: a quarter period.
-  EXPECT_EQ(output_next_look_ns(1'000'000, kNoControlDeadline, period, o), 3'500'000);
-  o.unpaced = true;
-  EXPECT_EQ(output_next_look_ns(1'000'000, 10'000'000, period, o), 1'020'000);
-}
-
-// The same on real threads and the real clock, 100 Hz for a second: output sleeps a few
-// times per packet, not period / poll (500) times. The count per packet is a median, so
-// a host stall that makes output poll for a while cannot decide it.
-TEST(ControlLoopOutput, OnRealThreadsOutputSleepsAFewTimesPerPacketNotOncePerPoll) {
-  test::StepTablesShape shape;
-  const Tables tables = test::step_tables(shape);
-  FrameStep step(tables, FrameStepParams{});
-  // Counts the sleeps of the thread that marked itself as output.
-  struct OutputSleepCountingClock final : Clock {
-    MonotonicClock real;
-    std::atomic<std::uint64_t> output_sleeps{0};
-    static bool& on_output() {
-      thread_local bool flag = false;
-      return flag;
-    }
-    std::int64_t now_ns() noexcept override { return real.now_ns(); }
-    void sleep_until(std::int64_t deadline_ns) noexcept override {
-      if (on_output()) output_sleeps.fetch_add(1, std::memory_order_relaxed);
-      real.sleep_until(deadline_ns);
-    }
-  } clock;
-  // Notes output's sleep count at every pose packet it sends (move events go by).
-  struct SleepsAtSend final : PoseSink {
-    OutputSleepCountingClock& clock;
-    std::vector<std::uint64_t> at_send;
-    explicit SleepsAtSend(OutputSleepCountingClock& c) : clock(c) { at_send.reserve(1000); }
-    bool send(std::span<const std::uint8_t> packet) noexcept override {
-      if (packet.size() == kPosePacketBytes && at_send.size() < at_send.capacity())
-        at_send.push_back(clock.output_sleeps.load(std::memory_order_relaxed));
-      return true;
-    }
-    SinkCounters counters() const noexcept override { return {at_send.size(), 0, 0}; }
-  } sink(clock);
-  MarkerLayout layout;
-  for (const auto& label : tables.user_markers) layout.labels.push_back(label);
-  SimulatedSource source(
-      layout, 100.0,
-      [&shape](std::uint64_t index, Frame& out) {
-        out = test::step_user_frame(shape, 0, index % 2, static_cast<double>(index % 50) / 49.0);
-        return true;
-      },
-      clock);
-  ControlLoopOptions options;
-  options.rate_hz = 100.0;
-  options.source_paced_by_loop = true;
-  options.max_frames = 100;
-  StepProcessor processor(step);
-  ControlLoop loop(source, processor, sink, clock, nullptr, options);
-  std::vector<RealtimeThread> threads;
-  threads.push_back(RealtimeThread::start(thread_spec(ThreadRole::kOutput), [&loop] {
-    OutputSleepCountingClock::on_output() = true;
-    loop.run_output();
-  }));
-  threads.push_back(RealtimeThread::start(thread_spec(ThreadRole::kControl), [&loop] { loop.run_control(); }));
-  for (RealtimeThread& t : threads) t.join();
-  ASSERT_TRUE(loop.finished());
-  // 100 frames stepped; a period whose frame was not yet due sends a no-input packet.
-  ASSERT_EQ(sink.at_send.size(), loop.stats().packets_out);
-  ASSERT_GE(sink.at_send.size(), 100u);
-  std::vector<std::uint64_t> per_packet;
-  for (std::size_t i = 1; i < sink.at_send.size(); ++i) per_packet.push_back(sink.at_send[i] - sink.at_send[i - 1]);
-  std::sort(per_packet.begin(), per_packet.end());
-  const std::uint64_t median = per_packet[per_packet.size() / 2];
-  std::printf("  output sleeps per packet: median %llu, max %llu (a 20 us poll alone: 500)\n",
-              static_cast<unsigned long long>(median), static_cast<unsigned long long>(per_packet.back()));
-  EXPECT_GE(median, 1u);
-  EXPECT_LE(median, 5u);
-}
-
 TEST(ControlLoop, RefusesOptionsOutOfRange) {
   Rig rig;
   const Recording rec = sweep_recording(rig.shape, 4);
@@ -727,9 +636,6 @@ TEST(ControlLoop, RefusesOptionsOutOfRange) {
   EXPECT_THROW(ControlLoop(source, rig.processor, rig.sink, rig.clock, nullptr, bad), std::invalid_argument);
   bad = ControlLoopOptions{};
   bad.frame_queue_capacity = 0;
-  EXPECT_THROW(ControlLoop(source, rig.processor, rig.sink, rig.clock, nullptr, bad), std::invalid_argument);
-  bad = ControlLoopOptions{};
-  bad.output_lead_ns = -1;
   EXPECT_THROW(ControlLoop(source, rig.processor, rig.sink, rig.clock, nullptr, bad), std::invalid_argument);
 }
 
