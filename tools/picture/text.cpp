@@ -5,17 +5,67 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <stdexcept>
+#include <utility>
+#include <vector>
 
 namespace kata::picture {
+
+// A glyph as FreeType rendered it, kept: FreeType allocates every time it loads a
+// glyph, and the display draws the same few characters for every packet.
+struct RenderedGlyph {
+  bool drawable = false;  // FreeType could load it (else it is skipped, no advance)
+  int left = 0, top = 0;  // bitmap offset from the pen position and the baseline
+  unsigned width = 0, rows = 0;
+  double advance = 0.0;  // pixels
+  std::vector<unsigned char> coverage;  // rows x width, 0..255
+};
 
 struct TextRenderer::Face {
   FT_Library library = nullptr;
   FT_Face face = nullptr;
-  int pixel_size = 0;
+  int pixel_size = 0;  // FreeType's current size
+  std::map<std::pair<int, char32_t>, RenderedGlyph> glyphs;  // by (pixel size, code point)
   ~Face() {
     if (face != nullptr) FT_Done_Face(face);
     if (library != nullptr) FT_Done_FreeType(library);
+  }
+
+  RenderedGlyph render(int size, char32_t cp) {
+    if (pixel_size != size) {
+      FT_Set_Pixel_Sizes(face, 0, static_cast<FT_UInt>(size));
+      pixel_size = size;
+    }
+    RenderedGlyph g;
+    if (FT_Load_Char(face, cp, FT_LOAD_RENDER) != 0) return g;
+    const FT_GlyphSlot slot = face->glyph;
+    g.drawable = true;
+    g.left = slot->bitmap_left;
+    g.top = slot->bitmap_top;
+    g.width = slot->bitmap.width;
+    g.rows = slot->bitmap.rows;
+    g.advance = static_cast<double>(slot->advance.x) / 64.0;
+    g.coverage.resize(static_cast<std::size_t>(g.width) * g.rows);
+    for (unsigned row = 0; row < g.rows; ++row) {
+      for (unsigned col = 0; col < g.width; ++col) {
+        g.coverage[row * g.width + col] = slot->bitmap.buffer[row * static_cast<unsigned>(slot->bitmap.pitch) + col];
+      }
+    }
+    return g;
+  }
+
+  // The glyph, rendered on first use; a size's first use renders all of printable
+  // ASCII at once, so that text of digits and letters allocates only then.
+  const RenderedGlyph& glyph(int size, char32_t cp) {
+    auto found = glyphs.find({size, cp});
+    if (found != glyphs.end()) return found->second;
+    if (glyphs.lower_bound({size, 0}) == glyphs.lower_bound({size + 1, 0})) {
+      for (char32_t ascii = 0x20; ascii < 0x7F; ++ascii) glyphs.emplace(std::pair{size, ascii}, render(size, ascii));
+      found = glyphs.find({size, cp});
+      if (found != glyphs.end()) return found->second;
+    }
+    return glyphs.emplace(std::pair{size, cp}, render(size, cp)).first->second;
   }
 };
 
@@ -75,40 +125,30 @@ TextRenderer::TextRenderer(const std::string& font_path) : face_(std::make_uniqu
 TextRenderer::~TextRenderer() = default;
 
 double TextRenderer::draw(Canvas& canvas, double x, double y, std::string_view text, int pixel_size, Rgb colour) {
-  FT_Face face = face_->face;
-  if (face_->pixel_size != checked_size(pixel_size)) {
-    FT_Set_Pixel_Sizes(face, 0, static_cast<FT_UInt>(pixel_size));
-    face_->pixel_size = pixel_size;
-  }
+  const int size = checked_size(pixel_size);
   double pen = x;
   for (std::size_t i = 0; i < text.size();) {
-    const char32_t cp = next_code_point(text, i);
-    if (FT_Load_Char(face, cp, FT_LOAD_RENDER) != 0) continue;
-    const FT_GlyphSlot g = face->glyph;
-    const int left = static_cast<int>(std::lround(pen)) + g->bitmap_left;
-    const int top = static_cast<int>(std::lround(y)) - g->bitmap_top;
-    for (unsigned row = 0; row < g->bitmap.rows; ++row) {
-      for (unsigned col = 0; col < g->bitmap.width; ++col) {
-        const unsigned char coverage = g->bitmap.buffer[row * static_cast<unsigned>(g->bitmap.pitch) + col];
-        canvas.blend(left + static_cast<int>(col), top + static_cast<int>(row), colour, coverage / 255.0);
+    const RenderedGlyph& g = face_->glyph(size, next_code_point(text, i));
+    if (!g.drawable) continue;
+    const int left = static_cast<int>(std::lround(pen)) + g.left;
+    const int top = static_cast<int>(std::lround(y)) - g.top;
+    for (unsigned row = 0; row < g.rows; ++row) {
+      for (unsigned col = 0; col < g.width; ++col) {
+        canvas.blend(left + static_cast<int>(col), top + static_cast<int>(row), colour,
+                     g.coverage[row * g.width + col] / 255.0);
       }
     }
-    pen += static_cast<double>(g->advance.x) / 64.0;
+    pen += g.advance;
   }
   return pen;
 }
 
 double TextRenderer::width(std::string_view text, int pixel_size) {
-  FT_Face face = face_->face;
-  if (face_->pixel_size != checked_size(pixel_size)) {
-    FT_Set_Pixel_Sizes(face, 0, static_cast<FT_UInt>(pixel_size));
-    face_->pixel_size = pixel_size;
-  }
+  const int size = checked_size(pixel_size);
   double advance = 0.0;
   for (std::size_t i = 0; i < text.size();) {
-    const char32_t cp = next_code_point(text, i);
-    if (FT_Load_Char(face, cp, FT_LOAD_DEFAULT) != 0) continue;
-    advance += static_cast<double>(face->glyph->advance.x) / 64.0;
+    const RenderedGlyph& g = face_->glyph(size, next_code_point(text, i));
+    if (g.drawable) advance += g.advance;
   }
   return advance;
 }

@@ -319,11 +319,10 @@ TEST_F(PoseFrame, TheStreamIntakePassesMoveEventsAndCountsCorruptedOnes) {
 
 TEST(PoseFrameAllocations, TheCounterSeesADeliberateNewAndMalloc) { test::expect_deliberate_allocations_counted(); }
 
-// Per packet, after the first: no operator new in the intake or the drawing (the canvas
-// and the scratch pose are reused). Shortfall, pinned: FreeType mallocs while it loads
-// and renders each glyph of the overlay's text (FT_Load_Char with FT_LOAD_RENDER in
-// tools/picture/text.cpp), measured 2136 C allocations over these 20 packets; a glyph
-// cache made at load would remove them. The figure may not grow.
+// Per packet, after the first: no allocation in the intake or the drawing (the canvas
+// and the scratch pose are reused; FreeType rendered the overlay's glyphs once, on the
+// first packet, and the text renderer keeps them: 2136 C allocations over these 20
+// packets before it did).
 TEST_F(PoseFrame, TakingAndDrawingAPacketMakesNoAllocationAfterTheFirst) {
   DisplayIntake intake(renderer_, "udp test", nullptr);
   picture::Canvas canvas(320, 240);
@@ -345,7 +344,7 @@ TEST_F(PoseFrame, TakingAndDrawingAPacketMakesNoAllocationAfterTheFirst) {
               static_cast<unsigned long long>(allocations.malloc_family),
               malloc_counted() ? "" : " (not counted: sanitizer build)");
   EXPECT_EQ(allocations.operator_new, 0u);
-  EXPECT_LE(allocations.malloc_family, 2136u) << "FreeType's per-glyph allocations grew";
+  EXPECT_EQ(allocations.malloc_family, 0u);
   EXPECT_EQ(drawn, 20u);
 }
 
