@@ -19,8 +19,9 @@ add_executable(kata_benchmarks
   recogniser_bench.cpp
   peers_bench.cpp
   kiosk_training_bench.cpp
+  display_bench.cpp
 )
-target_link_libraries(kata_benchmarks PRIVATE kata::engine kata_bench_peers benchmark::benchmark benchmark::benchmark_main kata_warnings)
+target_link_libraries(kata_benchmarks PRIVATE kata::engine kata_bench_peers kata_display benchmark::benchmark benchmark::benchmark_main kata_warnings)
 
 add_test(NAME bench_smoke COMMAND kata_benchmarks --benchmark_min_time=0.01
                                   "--benchmark_filter=-BM_PoseSearch|BM_IndexRetrieval|BM_KioskCalibration")

@@ -11,7 +11,8 @@
 // jump between packets.
 //
 // Threads: one (the display's). After construction, check() and render() allocate
-// nothing once the scratch pose has held one pose (FreeType's glyph cache aside).
+// nothing once the scratch pose has held one pose and the text renderer has rendered
+// the overlay's glyphs once (on the first packet).
 #include <cstdint>
 #include <vector>
 
