@@ -28,38 +28,43 @@ constexpr std::size_t kStackChunkBytes = 4096;
 constexpr std::size_t kMinimumStackBytes = 64 * 1024;
 constexpr std::size_t kStackReserveBytes = 32 * 1024;
 
-// Touches `bytes` of stack below the caller, one page-sized frame per call, so that the
-// pages are present (and, after mlockall, locked) before the loop needs them.
-[[gnu::noinline]] void prefault_stack(std::size_t bytes) {
+// Touches the stack below the caller down to the address `stop`, one page-sized frame
+// per call, so that the pages are present (and, after mlockall, locked) before the loop
+// needs them. The depth is measured on the frames' own addresses, not counted in
+// chunks: a frame is bigger than its chunk (a sanitizer build adds red zones around
+// it), and counting would run past the end of the stack.
+[[gnu::noinline]] void prefault_stack(std::uintptr_t stop) {
   volatile unsigned char chunk[kStackChunkBytes];
   for (std::size_t i = 0; i < kStackChunkBytes; i += 64) chunk[i] = 0;
-  if (bytes >= 2 * kStackChunkBytes) prefault_stack(bytes - kStackChunkBytes);
+  const auto here = reinterpret_cast<std::uintptr_t>(&chunk[0]);
+  if (here > stop + 2 * kStackChunkBytes) prefault_stack(stop);
   chunk[0] = chunk[kStackChunkBytes - 1];  // keeps the frame alive across the call
 }
 
-// How much stack lies below the caller, down to the end of the thread's stack mapping.
-// The prefault stays within it: glibc puts thread-local storage (large in a sanitizer
-// build) inside the requested size, so the whole size is never ours to touch.
-std::size_t stack_headroom() {
+// The lowest address of the calling thread's stack mapping, 0 when unknown. glibc puts
+// thread-local storage (large in a sanitizer build) inside the requested size, so the
+// whole size is never ours to touch: the prefault stays above this.
+std::uintptr_t stack_lowest_address() {
   pthread_attr_t attributes;
   if (pthread_getattr_np(pthread_self(), &attributes) != 0) return 0;
   void* lowest = nullptr;
   std::size_t size = 0;
   const int rc = pthread_attr_getstack(&attributes, &lowest, &size);
   pthread_attr_destroy(&attributes);
-  if (rc != 0) return 0;
-  volatile char here = 0;
-  const auto current = reinterpret_cast<std::uintptr_t>(&here);
-  const auto bottom = reinterpret_cast<std::uintptr_t>(lowest);
-  return current > bottom ? current - bottom : 0;
+  return rc == 0 ? reinterpret_cast<std::uintptr_t>(lowest) : 0;
 }
 
 // Prefaults up to `wanted` bytes of the caller's stack, leaving kStackReserveBytes
 // untouched above the end of the mapping.
 void prefault_own_stack(std::size_t wanted) {
-  const std::size_t headroom = stack_headroom();
-  const std::size_t usable = headroom > kStackReserveBytes ? headroom - kStackReserveBytes : 0;
-  prefault_stack(wanted < usable ? wanted : usable);
+  const std::uintptr_t bottom = stack_lowest_address();
+  if (bottom == 0) return;
+  volatile char here_marker = 0;
+  const auto here = reinterpret_cast<std::uintptr_t>(&here_marker);
+  const std::uintptr_t floor = bottom + kStackReserveBytes;
+  if (here <= floor) return;
+  const std::uintptr_t stop = here - floor > wanted ? here - wanted : floor;
+  prefault_stack(stop);
 }
 
 void prefault_heap(std::size_t bytes, RealtimeReport& report) {

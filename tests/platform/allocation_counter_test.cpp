@@ -137,11 +137,15 @@ TEST(AllocationCounter, EveryMallocFormCountsOnceWhereMallocIsCounted) {
     EXPECT_TRUE(aligned_to(p, 128));
     std::free(p);
   });
-  once([] {
-    void* p = nullptr;
-    EXPECT_EQ(posix_memalign(&p, 3, 10), EINVAL);
-    EXPECT_EQ(p, nullptr);
-  });
+  // Our posix_memalign keeps the contract (EINVAL); a sanitizer's aborts the process on
+  // a bad alignment instead, so the case is ours to check only where we count malloc.
+  if (malloc_counted()) {
+    once([] {
+      void* p = nullptr;
+      EXPECT_EQ(posix_memalign(&p, 3, 10), EINVAL);
+      EXPECT_EQ(p, nullptr);
+    });
+  }
   const auto page = static_cast<std::size_t>(sysconf(_SC_PAGESIZE));
   once([&] {
     void* volatile p = valloc(10);

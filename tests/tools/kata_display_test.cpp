@@ -40,6 +40,7 @@
 
 #include <zlib.h>
 
+#include "engine/core/build_info.hpp"
 #include "engine/core/resample.hpp"
 #include "engine/io/read_recording.hpp"
 #include "engine/protocol/cobs.hpp"
@@ -658,6 +659,25 @@ TEST_F(KataDisplay, BadListenTablesOrOutGiveOneLineErrors) {
 TEST_F(KataDisplay, TheWindowShowsEachPacketAndStopsAfterFramesOrOnSigterm) {
   const Tables tables = read_tables(tables_path_);
   ::setenv("SDL_VIDEODRIVER", "offscreen", 1);
+  // In an AddressSanitizer build the window's process would fail at exit on leaks that
+  // are SDL's: about 7 kB (strdup and calloc) from modules SDL loads and unloads again
+  // before the leak report, so their frames show as "<unknown module>" and no
+  // suppression can name them. The headless runs of kata display above keep the leak
+  // check for kata's own code; here it is off.
+  struct RestoredAtExit {
+    const char* before = std::getenv("ASAN_OPTIONS");
+    std::string saved = before != nullptr ? before : "";
+    ~RestoredAtExit() {
+      if (before != nullptr) {
+        ::setenv("ASAN_OPTIONS", saved.c_str(), 1);
+      } else {
+        ::unsetenv("ASAN_OPTIONS");
+      }
+    }
+  } asan_options;
+  if (KATA_SANITIZED_BUILD) {
+    ::setenv("ASAN_OPTIONS", (asan_options.saved + (asan_options.saved.empty() ? "" : ":") + "detect_leaks=0").c_str(), 1);
+  }
   const auto send_paced = [&](std::uint16_t port, int count) {
     const int fd = ::socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
     sockaddr_in to{};
