@@ -659,11 +659,15 @@ TEST_F(KataDisplay, BadListenTablesOrOutGiveOneLineErrors) {
 TEST_F(KataDisplay, TheWindowShowsEachPacketAndStopsAfterFramesOrOnSigterm) {
   const Tables tables = read_tables(tables_path_);
   ::setenv("SDL_VIDEODRIVER", "offscreen", 1);
+  // SDL's own software renderer, the same on every machine (the offscreen driver still
+  // loads Mesa's llvmpipe for its EGL context; ThreadSanitizer's reports inside it are
+  // suppressed in tests/tsan-suppressions.txt).
+  ::setenv("SDL_RENDER_DRIVER", "software", 1);
   // In an AddressSanitizer build the window's process would fail at exit on leaks that
-  // are SDL's: about 7 kB (strdup and calloc) from modules SDL loads and unloads again
-  // before the leak report, so their frames show as "<unknown module>" and no
-  // suppression can name them. The headless runs of kata display above keep the leak
-  // check for kata's own code; here it is off.
+  // are SDL's: about 7 kB (strdup and calloc, with the software renderer too) from
+  // modules SDL loads and unloads again before the leak report, so their frames show as
+  // "<unknown module>" and no suppression can name them. The headless runs of kata
+  // display above keep the leak check for kata's own code; here it is off.
   struct RestoredAtExit {
     const char* before = std::getenv("ASAN_OPTIONS");
     std::string saved = before != nullptr ? before : "";
@@ -720,6 +724,7 @@ TEST_F(KataDisplay, TheWindowShowsEachPacketAndStopsAfterFramesOrOnSigterm) {
     EXPECT_NE(log.find("stopped by signal 15"), std::string::npos) << log;
   }
   ::unsetenv("SDL_VIDEODRIVER");
+  ::unsetenv("SDL_RENDER_DRIVER");
 }
 
 }  // namespace
