@@ -66,7 +66,7 @@ TEST_F(MoveEventsRealData, CmuKarateSequenceGivesEventsOfTheMotionPerformed) {
     MoveDetector detector(tables);
     std::mt19937 rng(135);
     std::normal_distribution<float> noise(0.0f, static_cast<float>(noise_mm));
-    std::size_t frame_index = 0, right_motion = 0, wrong_motion = 0, primitive_events = 0, whole_events = 0;
+    std::size_t frame_index = 0, wrong_motion = 0, primitive_events = 0, whole_events = 0;
     std::size_t segments_total = 0;
     std::printf("  noise %.0f mm\n  | piece | motion     | frames | moving segments | events (primitive/whole) | of another motion |\n",
                 noise_mm);
@@ -106,7 +106,6 @@ TEST_F(MoveEventsRealData, CmuKarateSequenceGivesEventsOfTheMotionPerformed) {
       }
       std::printf("  | %3zu-%3zu | %-10s | %6zu | %15zu | %14zu / %zu | %17zu |%s\n", piece.first, last, kNames[piece.motion],
                   last - piece.first, segments, primitive, whole, other, detail.c_str());
-      right_motion += primitive + whole;
       wrong_motion += other;
       primitive_events += primitive;
       whole_events += whole;
@@ -118,7 +117,8 @@ TEST_F(MoveEventsRealData, CmuKarateSequenceGivesEventsOfTheMotionPerformed) {
     // either noise).
     EXPECT_EQ(wrong_motion, 0u) << "noise " << noise_mm;
     // SHORTFALL, pinned as measured (8 primitive and 2 whole-motion events without
-    // noise, 12 and 2 with 30 mm): far fewer events than primitives performed. The
+    // noise, 11 and 2 with 30 mm; 12 before the step's "past the end"): far fewer events
+    // than primitives performed. The
     // oi-zuki gives both its primitives in each of its 3 pieces (and the whole motion in
     // 2), the front kick one of its two in one piece of two, the side kick almost
     // nothing: within the side kick the recogniser reports its last primitive through
