@@ -10,7 +10,7 @@ cd "$(dirname "$0")/.."
 seconds=${1:-600}
 shift || true
 targets=("$@")
-[ ${#targets[@]} -gt 0 ] || targets=(c3d asf amc bvh trc tables truth pose_packet marker_datagram cobs_stream control_datagram reactor)
+[ ${#targets[@]} -gt 0 ] || targets=(c3d asf amc bvh trc tables truth pose_packet move_event marker_datagram cobs_stream control_datagram reactor config display_intake)
 
 cmake --preset fuzz >/dev/null
 cmake --build --preset fuzz --target "${targets[@]/#/fuzz_}" >/dev/null
