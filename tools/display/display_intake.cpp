@@ -1,5 +1,6 @@
 #include "tools/display/display_intake.hpp"
 
+#include <cstdarg>
 #include <cstdio>
 #include <numeric>
 
@@ -12,25 +13,31 @@ std::uint64_t IntakeCounts::rejected_total() const {
 DisplayIntake::DisplayIntake(const PoseFrameRenderer& renderer, const char* where, LinkLogFn log)
     : renderer_(renderer), where_(where), log_(log) {}
 
+void DisplayIntake::log_once(bool& logged, const char* sender, const char* format, ...) noexcept {
+  if (logged || log_ == nullptr) return;
+  logged = true;
+  char line[320];
+  const int prefix = std::snprintf(line, sizeof line, "kata display: %s%s%s: ", where_, sender != nullptr ? " from " : "",
+                                   sender != nullptr ? sender : "");
+  if (prefix > 0 && static_cast<std::size_t>(prefix) < sizeof line) {
+    std::va_list arguments;
+    va_start(arguments, format);
+    std::vsnprintf(line + prefix, sizeof line - static_cast<std::size_t>(prefix), format, arguments);
+    va_end(arguments);
+  }
+  log_(line);
+}
+
 std::uint64_t DisplayIntake::bad_total() const noexcept {
   const PoseStreamCounters& c = decoder_.counters();
   return c.rejected_total() + c.rejected_events_total() + c.framing_errors;
 }
 
 bool DisplayIntake::admit_event(const MoveEventPacket& event, std::uint64_t stale_before, const char* sender) noexcept {
-  char line[320];
-  const char* from = sender != nullptr ? " from " : "";
-  const char* who = sender != nullptr ? sender : "";
   if (decoder_.counters().out_of_order_events != stale_before) {
     ++counts_.stale_moves;
-    if (!logged_stale_move_ && log_ != nullptr) {
-      logged_stale_move_ = true;
-      std::snprintf(line, sizeof line,
-                    "kata display: %s%s%s: move event %u is not after the newest one: stale, not shown (further ones "
-                    "counted)",
-                    where_, from, who, event.sequence);
-      log_(line);
-    }
+    log_once(logged_stale_move_, sender,
+             "move event %u is not after the newest one: stale, not shown (further ones counted)", event.sequence);
     return false;
   }
   const Tables& tables = renderer_.tables();
@@ -41,15 +48,10 @@ bool DisplayIntake::admit_event(const MoveEventPacket& event, std::uint64_t stal
     return true;
   }
   ++counts_.rejected_moves;
-  if (!logged_rejected_move_ && log_ != nullptr) {
-    logged_rejected_move_ = true;
-    std::snprintf(line, sizeof line,
-                  "kata display: %s%s%s: move event %u: motion %u primitive %u is not in the tables (%zu motions); "
-                  "rejected, not shown (further ones counted)",
-                  where_, from, who, event.sequence, unsigned{event.motion}, unsigned{event.primitive},
-                  tables.motions.size());
-    log_(line);
-  }
+  log_once(logged_rejected_move_, sender,
+           "move event %u: motion %u primitive %u is not in the tables (%zu motions); rejected, not shown (further "
+           "ones counted)",
+           event.sequence, unsigned{event.motion}, unsigned{event.primitive}, tables.motions.size());
   return false;
 }
 
@@ -66,27 +68,15 @@ void DisplayIntake::note_rejected(const PoseStreamCounters& before, std::size_t 
 }
 
 void DisplayIntake::note_bad_event(MoveEventDecodeError error, std::size_t size, const char* sender) noexcept {
-  const auto kind = static_cast<std::size_t>(error);
-  if (logged_bad_event_[kind] || log_ == nullptr) return;
-  logged_bad_event_[kind] = true;
-  char line[320];
-  std::snprintf(line, sizeof line, "kata display: %s%s%s: %zu-byte move event: %s; dropped (further ones counted)",
-                where_, sender != nullptr ? " from " : "", sender != nullptr ? sender : "", size, describe(error));
-  log_(line);
+  log_once(logged_bad_event_[static_cast<std::size_t>(error)], sender,
+           "%zu-byte move event: %s; dropped (further ones counted)", size, describe(error));
 }
 
 bool DisplayIntake::admit(const PosePacket& packet, std::uint64_t stale_before, const char* sender) noexcept {
-  char line[320];
   if (decoder_.counters().out_of_order != stale_before) {
     ++counts_.stale;
-    if (!logged_stale_ && log_ != nullptr) {
-      logged_stale_ = true;
-      std::snprintf(line, sizeof line,
-                    "kata display: %s%s%s: packet %u is not after the newest one: stale, not drawn (further ones "
-                    "counted)",
-                    where_, sender != nullptr ? " from " : "", sender != nullptr ? sender : "", packet.sequence);
-      log_(line);
-    }
+    log_once(logged_stale_, sender, "packet %u is not after the newest one: stale, not drawn (further ones counted)",
+             packet.sequence);
     return false;
   }
   const PacketVerdict verdict = renderer_.check(packet);
@@ -97,8 +87,7 @@ bool DisplayIntake::admit(const PosePacket& packet, std::uint64_t stale_before, 
   }
   const auto kind = static_cast<std::size_t>(verdict);
   ++counts_.rejected[kind];
-  if (!logged_verdict_[kind] && log_ != nullptr) {
-    logged_verdict_[kind] = true;
+  if (!logged_verdict_[kind] && log_ != nullptr) {  // the reason is formatted only to be logged
     const Tables& tables = renderer_.tables();
     char what[160];
     if (verdict == PacketVerdict::kUnknownMotion) {
@@ -112,51 +101,35 @@ bool DisplayIntake::admit(const PosePacket& packet, std::uint64_t stale_before, 
       std::snprintf(what, sizeof what, "actor frame %u is beyond motion '%s' (%u frames)", packet.actor_frame,
                     tables.motions[packet.motion].name.c_str(), tables.motions[packet.motion].actor_frames);
     }
-    std::snprintf(line, sizeof line, "kata display: %s%s%s: packet %u: %s; rejected, not drawn (further ones counted)",
-                  where_, sender != nullptr ? " from " : "", sender != nullptr ? sender : "", packet.sequence, what);
-    log_(line);
+    log_once(logged_verdict_[kind], sender, "packet %u: %s; rejected, not drawn (further ones counted)",
+             packet.sequence, what);
   }
   return false;
 }
 
 void DisplayIntake::note_bad(PoseDecodeError error, std::size_t size, const char* sender) noexcept {
-  const auto kind = static_cast<std::size_t>(error);
-  if (logged_bad_[kind] || log_ == nullptr) return;
-  logged_bad_[kind] = true;
-  char line[320];
-  std::snprintf(line, sizeof line, "kata display: %s%s%s: %zu-byte packet: %s; dropped (further ones counted)", where_,
-                sender != nullptr ? " from " : "", sender != nullptr ? sender : "", size, describe(error));
-  log_(line);
+  log_once(logged_bad_[static_cast<std::size_t>(error)], sender, "%zu-byte packet: %s; dropped (further ones counted)",
+           size, describe(error));
 }
 
 void DisplayIntake::note_stream_faults() noexcept {
   const PoseStreamCounters& c = decoder_.counters();
   for (std::size_t kind = 1; kind < kPoseDecodeErrorKinds; ++kind) {
-    if (c.rejected[kind] > 0 && !logged_bad_[kind] && log_ != nullptr) {
-      logged_bad_[kind] = true;
-      char line[320];
-      std::snprintf(line, sizeof line, "kata display: %s: frame: %s; dropped (further ones counted)", where_,
-                    describe(static_cast<PoseDecodeError>(kind)));
-      log_(line);
+    if (c.rejected[kind] > 0) {
+      log_once(logged_bad_[kind], nullptr, "frame: %s; dropped (further ones counted)",
+               describe(static_cast<PoseDecodeError>(kind)));
     }
   }
   for (std::size_t kind = 1; kind < kMoveEventDecodeErrorKinds; ++kind) {
-    if (c.rejected_events[kind] > 0 && !logged_bad_event_[kind] && log_ != nullptr) {
-      logged_bad_event_[kind] = true;
-      char line[320];
-      std::snprintf(line, sizeof line, "kata display: %s: move event frame: %s; dropped (further ones counted)",
-                    where_, describe(static_cast<MoveEventDecodeError>(kind)));
-      log_(line);
+    if (c.rejected_events[kind] > 0) {
+      log_once(logged_bad_event_[kind], nullptr, "move event frame: %s; dropped (further ones counted)",
+               describe(static_cast<MoveEventDecodeError>(kind)));
     }
   }
-  if (c.framing_errors > 0 && !logged_framing_ && log_ != nullptr) {
-    logged_framing_ = true;
-    char line[320];
-    std::snprintf(line, sizeof line,
-                  "kata display: %s: bytes that are not a COBS frame (noise or a torn frame); dropped up to the next "
-                  "0x00 (further ones counted)",
-                  where_);
-    log_(line);
+  if (c.framing_errors > 0) {
+    log_once(logged_framing_, nullptr,
+             "bytes that are not a COBS frame (noise or a torn frame); dropped up to the next 0x00 (further ones "
+             "counted)");
   }
 }
 

@@ -113,6 +113,9 @@ class DisplayIntake {
   void note_bad(PoseDecodeError error, std::size_t size, const char* sender) noexcept;
   void note_bad_event(MoveEventDecodeError error, std::size_t size, const char* sender) noexcept;
   void note_stream_faults() noexcept;
+  // Logs "kata display: WHERE[ from SENDER]: " + the formatted message, unless `logged`
+  // (the fault's kind was logged already) or there is no log; then sets `logged`.
+  [[gnu::format(printf, 4, 5)]] void log_once(bool& logged, const char* sender, const char* format, ...) noexcept;
 
   const PoseFrameRenderer& renderer_;
   const char* where_;
