@@ -192,6 +192,18 @@ std::string checked_kind(const std::string& spec, const std::vector<std::string>
   return "'" + spec + "': expected " + expected;
 }
 
+// What a spec parser (net::parse_*, which throws std::invalid_argument naming the
+// problem) says is wrong with `text`; "" when it parses.
+template <typename Parse>
+std::string parse_problem(Parse parse, const std::string& text) {
+  try {
+    parse(text);
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  return {};
+}
+
 CLI::Validator source_spec() {
   return CLI::Validator(
       [](std::string& spec) {
@@ -203,15 +215,9 @@ CLI::Validator source_spec() {
 CLI::Validator sink_spec() {
   return CLI::Validator(
       [](std::string& spec) {
-        std::string bad = checked_kind(spec, {"udp", "serial"}, "udp:HOST:PORT or serial:DEVICE[@BAUD]");
-        if (bad.empty() && spec.rfind("udp:", 0) == 0) {
-          try {
-            net::parse_host_port(spec.substr(4));
-          } catch (const std::invalid_argument& e) {
-            bad = e.what();
-          }
-        }
-        return bad;
+        const std::string bad = checked_kind(spec, {"udp", "serial"}, "udp:HOST:PORT or serial:DEVICE[@BAUD]");
+        if (!bad.empty() || spec.rfind("udp:", 0) != 0) return bad;
+        return parse_problem([](const std::string& s) { net::parse_host_port(s); }, spec.substr(4));
       },
       "SINK");
 }
@@ -220,15 +226,9 @@ CLI::Validator status_spec() {
   return CLI::Validator(
       [](std::string& spec) {
         if (spec == "stderr" || spec == "journal") return std::string();
-        std::string bad = checked_kind(spec, {"udp"}, "stderr, journal or udp:HOST:PORT");
-        if (bad.empty()) {
-          try {
-            net::parse_host_port(spec.substr(4));
-          } catch (const std::invalid_argument& e) {
-            bad = e.what();
-          }
-        }
-        return bad;
+        const std::string bad = checked_kind(spec, {"udp"}, "stderr, journal or udp:HOST:PORT");
+        if (!bad.empty()) return bad;
+        return parse_problem([](const std::string& s) { net::parse_host_port(s); }, spec.substr(4));
       },
       "DEST");
 }
@@ -247,27 +247,13 @@ void check_required(const RunOptions& o) {
 
 CLI::Validator bind_spec() {
   return CLI::Validator(
-      [](std::string& spec) {
-        try {
-          net::parse_bind_spec(spec);
-        } catch (const std::invalid_argument& e) {
-          return std::string(e.what());
-        }
-        return std::string();
-      },
+      [](std::string& spec) { return parse_problem([](const std::string& s) { net::parse_bind_spec(s); }, spec); },
       "ADDR:PORT");
 }
 
 CLI::Validator peer_spec() {
   return CLI::Validator(
-      [](std::string& spec) {
-        try {
-          net::parse_control_peer(spec);
-        } catch (const std::invalid_argument& e) {
-          return std::string(e.what());
-        }
-        return std::string();
-      },
+      [](std::string& spec) { return parse_problem([](const std::string& s) { net::parse_control_peer(s); }, spec); },
       "ADDR[:PORT]");
 }
 
