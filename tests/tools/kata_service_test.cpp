@@ -442,6 +442,16 @@ class KataKiosk : public KataService {
     Receiver r = Receiver::udp_loopback();
     return r.port();
   }
+  // kata run --kiosk replaying the kicks in a loop to pose_port, its status lines to
+  // status_port, its control port on control_port with the installation's key; the
+  // kiosk's own settings in `kiosk_options`; output into `out_file`.
+  pid_t spawn_kiosk(int pose_port, int status_port, int control_port, const std::string& kiosk_options,
+                    const std::string& out_file) {
+    return spawn_kata(replay(pose_port) + " --replay-loop --kiosk " + kiosk_options + " --status udp:127.0.0.1:" +
+                          std::to_string(status_port) + " --control-bind 127.0.0.1:" + std::to_string(control_port) +
+                          " --control-key " + key_path,
+                      {}, out_file);
+  }
   // The first status line at or after `from` that contains `text`, or nullptr.
   static const Datagram* line_with(const std::vector<Datagram>& lines, const std::string& text, std::size_t from = 0) {
     for (std::size_t i = from; i < lines.size(); ++i) {
@@ -477,11 +487,8 @@ TEST_F(KataKiosk, StartsInAttractRefusesForgedCommandsAndASignedStartCalibrates)
   const std::string to = " --to udp:127.0.0.1:" + std::to_string(control) + " ";
   const auto start = Clock::now();
   // get-ready 3 s: CALIBRATE lasts long enough to be seen in a status line.
-  const pid_t pid = spawn_kata(replay(poses.port()) + " --replay-loop --kiosk --kiosk-get-ready-s 3 --stats 0.2" +
-                                   " --status udp:127.0.0.1:" + std::to_string(status.port()) +
-                                   " --control-bind 127.0.0.1:" + std::to_string(control) + " --control-key " +
-                                   key_path,
-                               {}, dir + "/kiosk.out");
+  const pid_t pid =
+      spawn_kiosk(poses.port(), status.port(), control, "--kiosk-get-ready-s 3 --stats 0.2", dir + "/kiosk.out");
   ChildGuard guard{pid};
   std::vector<Datagram> lines;
   // Collects status lines until one at or after `from` contains `text` (at most 20 s).
@@ -537,11 +544,8 @@ TEST_F(KataKiosk, ASignedStartCalibratesOnTheTrainerThreadAndPlays) {
   Receiver status = Receiver::udp_loopback();
   const int control = free_udp_port();
   const auto start = Clock::now();
-  const pid_t pid = spawn_kata(replay(sink.port()) + " --replay-loop --kiosk --kiosk-get-ready-s 0.3 --stats 0.25" +
-                                   " --status udp:127.0.0.1:" + std::to_string(status.port()) +
-                                   " --control-bind 127.0.0.1:" + std::to_string(control) + " --control-key " +
-                                   key_path,
-                               {}, dir + "/kiosk-play.out");
+  const pid_t pid =
+      spawn_kiosk(sink.port(), status.port(), control, "--kiosk-get-ready-s 0.3 --stats 0.25", dir + "/kiosk-play.out");
   ChildGuard guard{pid};
   std::vector<Datagram> lines, ignored;
   const auto give_up = Clock::now() + std::chrono::seconds(30);
