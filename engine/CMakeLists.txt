@@ -36,6 +36,7 @@ add_library(kata_engine
   runtime/recognition_metrics.cpp
   runtime/move_detector.cpp
   loop/latency_histogram.cpp
+  loop/window_bootstrap.cpp
   loop/periodic_timer.cpp
   loop/bare_periodic_loop.cpp
   loop/control_loop.cpp
@@ -81,6 +82,7 @@ set(KATA_PUBLIC_HEADERS
   loop/control_loop.hpp
   loop/period_processor.hpp
   loop/latency_histogram.hpp
+  loop/window_bootstrap.hpp
   loop/periodic_timer.hpp
   loop/spsc_queue.hpp
   ports/clock.hpp

@@ -2,8 +2,8 @@
 
 namespace kata {
 
-BarePeriodicLoop::BarePeriodicLoop(Clock& clock, double rate_hz, std::size_t latency_bins_us)
-    : clock_(clock), lateness_(latency_bins_us), timer_(clock, period_ns_for_rate(rate_hz), lateness_) {}
+BarePeriodicLoop::BarePeriodicLoop(Clock& clock, double rate_hz, std::size_t latency_bins_us, std::size_t kept_samples)
+    : clock_(clock), lateness_(latency_bins_us, kept_samples), timer_(clock, period_ns_for_rate(rate_hz), lateness_) {}
 
 std::uint64_t BarePeriodicLoop::run_until(std::int64_t end_ns) noexcept {
   timer_.restart(clock_.now_ns() + timer_.schedule().period_ns());

@@ -21,8 +21,9 @@ namespace kata {
 class BarePeriodicLoop {
  public:
   // rate_hz in (0, 10000] (std::invalid_argument otherwise); lateness kept in
-  // latency_bins_us 1-us bins (>= 1). clock must outlive the loop.
-  BarePeriodicLoop(Clock& clock, double rate_hz, std::size_t latency_bins_us);
+  // latency_bins_us 1-us bins (>= 1), its first kept_samples samples also in order
+  // (LatencyHistogram::kept_samples). clock must outlive the loop.
+  BarePeriodicLoop(Clock& clock, double rate_hz, std::size_t latency_bins_us, std::size_t kept_samples = 0);
 
   // Restarts the deadline grid one period from now and serves every deadline before
   // end_ns (skipping and counting those a late wake-up passed); returns the periods served.

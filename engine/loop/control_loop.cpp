@@ -24,8 +24,10 @@ const ControlLoopOptions& checked(const ControlLoopOptions& options) {
 
 }  // namespace
 
-std::array<LatencyHistogram, kLoopLatencyCount> ControlLoop::make_histograms(std::size_t bins) {
-  return {LatencyHistogram(bins), LatencyHistogram(bins), LatencyHistogram(bins), LatencyHistogram(bins),
+std::array<LatencyHistogram, kLoopLatencyCount> ControlLoop::make_histograms(std::size_t bins,
+                                                                            std::size_t wake_samples_kept) {
+  static_assert(static_cast<std::size_t>(LoopLatency::kWakeLateness) == 0, "the wake-up histogram is the first");
+  return {LatencyHistogram(bins, wake_samples_kept), LatencyHistogram(bins), LatencyHistogram(bins), LatencyHistogram(bins),
           LatencyHistogram(bins)};
 }
 
@@ -39,7 +41,7 @@ ControlLoop::ControlLoop(MocapSource& source, PeriodProcessor& processor, PoseSi
       options_(checked(options)),
       frames_(options.frame_queue_capacity),
       packets_(options.packet_queue_capacity),
-      latencies_(make_histograms(options_.latency_bins_us)),
+      latencies_(make_histograms(options_.latency_bins_us, options_.wake_samples_kept)),
       timer_(clock, period_ns_for_rate(options.rate_hz), latency_mut(LoopLatency::kWakeLateness)) {}
 
 void ControlLoop::restart_schedule() noexcept {

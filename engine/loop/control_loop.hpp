@@ -64,6 +64,9 @@ struct ControlLoopOptions {
   // Every histogram (kLoopLatencyCount of them) covers 0..100 ms in 1 us bins: 8 bytes
   // a bin, 4 MB in all at the default, allocated and touched at construction.
   std::size_t latency_bins_us = 100'000;
+  // The wake-up lateness histogram also keeps its first this many samples in order
+  // (LatencyHistogram::kept_samples; kata bench's interval on its ratios); 0: none.
+  std::size_t wake_samples_kept = 0;
   // Serve periods back to back without sleeping (kata bench --rate max: the sustained
   // frame rate). No deadlines then: no wake-up lateness and no missed periods; rate_hz
   // is still checked but unused. Control waits (20 us sleeps) while the packet queue is
@@ -181,7 +184,7 @@ class ControlLoop {
     std::uint32_t event_sequence = 0;
   };
   LatencyHistogram& latency_mut(LoopLatency which) noexcept { return latencies_[static_cast<std::size_t>(which)]; }
-  static std::array<LatencyHistogram, kLoopLatencyCount> make_histograms(std::size_t bins);
+  static std::array<LatencyHistogram, kLoopLatencyCount> make_histograms(std::size_t bins, std::size_t wake_samples_kept);
   bool send_one(Outgoing& item) noexcept;
   void note_source_counters() noexcept;
   void finish_control() noexcept;

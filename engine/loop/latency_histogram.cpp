@@ -4,9 +4,11 @@
 
 namespace kata {
 
-LatencyHistogram::LatencyHistogram(std::size_t bins) : bins_(bins) {
+LatencyHistogram::LatencyHistogram(std::size_t bins, std::size_t kept_samples)
+    : bins_(bins), kept_capacity_(kept_samples) {
   if (bins == 0) throw std::invalid_argument("LatencyHistogram: at least one bin is needed");
   counts_ = std::make_unique<std::atomic<std::uint64_t>[]>(bins);
+  if (kept_samples > 0) kept_ = std::make_unique<std::int64_t[]>(kept_samples);  // value-initialised: touched
   // Writing every bin now faults its pages in before the loop starts (with mlockall
   // they then stay resident), so the first late sample costs no page fault.
   reset();
@@ -30,6 +32,15 @@ void LatencyHistogram::record(std::int64_t latency_ns) noexcept {
   }
   sum_ns_.store(sum_ns_.load(std::memory_order_relaxed) + latency_ns, std::memory_order_relaxed);
   count_.store(previous + 1, std::memory_order_relaxed);
+  const std::size_t kept = kept_count_.load(std::memory_order_relaxed);
+  if (kept < kept_capacity_) {
+    kept_[kept] = latency_ns;
+    kept_count_.store(kept + 1, std::memory_order_release);
+  }
+}
+
+std::span<const std::int64_t> LatencyHistogram::kept_samples() const noexcept {
+  return {kept_.get(), kept_count_.load(std::memory_order_acquire)};
 }
 
 std::uint64_t LatencyHistogram::bin(std::size_t index) const noexcept {
@@ -83,6 +94,7 @@ void LatencyHistogram::reset() noexcept {
   max_ns_.store(0, std::memory_order_relaxed);
   min_ns_.store(0, std::memory_order_relaxed);
   sum_ns_.store(0, std::memory_order_relaxed);
+  kept_count_.store(0, std::memory_order_relaxed);
 }
 
 }  // namespace kata

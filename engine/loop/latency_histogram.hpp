@@ -2,6 +2,8 @@
 // A latency distribution in 1-microsecond bins (cyclictest's histogram): the wake-up
 // lateness of a periodic loop, and each stage of a frame's way through the engine.
 // Allocated and touched once at construction; record() is allocation-free and lock-free.
+// On request it also keeps the first samples in the order they came (kata bench
+// resamples its windows from them to put an interval on its ratios).
 //
 // Threads: one writer (the loop's thread) calls record(); any thread may read the
 // figures at the same time (each bin is a relaxed atomic, so a reader sees every
@@ -10,14 +12,16 @@
 #include <cstddef>
 #include <cstdint>
 #include <memory>
+#include <span>
 
 namespace kata {
 
 class LatencyHistogram {
  public:
   // bins >= 1: bin b counts latencies in [b, b + 1) microseconds; anything at or beyond
-  // `bins` microseconds is counted as overflow. Throws std::invalid_argument for 0.
-  explicit LatencyHistogram(std::size_t bins);
+  // `bins` microseconds is counted as overflow. The first kept_samples samples are also
+  // kept as recorded (0: none). Throws std::invalid_argument for 0 bins.
+  explicit LatencyHistogram(std::size_t bins, std::size_t kept_samples = 0);
 
   // One sample, nanoseconds. A negative latency (woken before the deadline: a clock
   // that does not keep its promise) is counted in early() and in bin 0.
@@ -47,6 +51,12 @@ class LatencyHistogram {
   };
   Summary summary() const noexcept;
 
+  // The samples kept so far, ns, in the order recorded: the first
+  // min(count(), kept_capacity()) of them. Safe to read while the writer records: a
+  // sample is published before the count that includes it.
+  std::span<const std::int64_t> kept_samples() const noexcept;
+  std::size_t kept_capacity() const noexcept { return kept_capacity_; }
+
   void reset() noexcept;  // writer thread only
 
  private:
@@ -62,6 +72,9 @@ class LatencyHistogram {
   std::atomic<std::int64_t> max_ns_{0};
   std::atomic<std::int64_t> min_ns_{0};
   std::atomic<std::int64_t> sum_ns_{0};  // 2^63 ns is 292 years of latency: no overflow
+  std::size_t kept_capacity_;
+  std::unique_ptr<std::int64_t[]> kept_;
+  std::atomic<std::size_t> kept_count_{0};
 };
 
 }  // namespace kata

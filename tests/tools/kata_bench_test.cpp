@@ -59,6 +59,15 @@ void expect_distribution(const nlohmann::json& d, const std::string& what) {
   EXPECT_LE(d["overflow"].get<long long>(), d["count"].get<long long>());
 }
 
+// A ratio's interval: two positive numbers, low <= high.
+void expect_interval(const nlohmann::json& interval, const std::string& what) {
+  SCOPED_TRACE(what);
+  ASSERT_TRUE(interval.is_array()) << interval;
+  ASSERT_EQ(interval.size(), 2u) << interval;
+  EXPECT_GT(interval[0].get<double>(), 0.0);
+  EXPECT_LE(interval[0].get<double>(), interval[1].get<double>());
+}
+
 // The kick tables (HDM05: actor bd, user bk), trained once per test binary, as
 // kata_run_tests trains them; the replayed input is CMU 135_04 (another subject's front
 // kicks, 11 s of real AMC).
@@ -113,6 +122,10 @@ TEST_F(KataBench, ThreeSecondsAt30HzReportEveryFieldConsistently) {
   expect_distribution(j["wake_late_us"]["bare"], "wake_late_us.bare");
   EXPECT_GT(j["jitter_ratio_p50"].get<double>(), 0.0);
   EXPECT_GT(j["jitter_ratio_p99"].get<double>(), 0.0);
+  // Three windows of each loop: each ratio has its bootstrap interval, [low, high].
+  expect_interval(j["jitter_ratio_p50_ci95"], "jitter_ratio_p50_ci95");
+  expect_interval(j["jitter_ratio_p99_ci95"], "jitter_ratio_p99_ci95");
+  EXPECT_EQ(j["a_a"], false);
   EXPECT_TRUE(j["deadline_misses"].is_number_unsigned());
   EXPECT_TRUE(j["deadline_misses_bare"].is_number_unsigned());
 
@@ -149,6 +162,8 @@ TEST_F(KataBench, RateMaxRunsBackToBackAndStatesTheSustainedFrameRate) {
   EXPECT_TRUE(j["wake_late_us"]["bare"].is_null());
   EXPECT_TRUE(j["jitter_ratio_p50"].is_null());
   EXPECT_TRUE(j["jitter_ratio_p99"].is_null());
+  EXPECT_TRUE(j["jitter_ratio_p50_ci95"].is_null());
+  EXPECT_TRUE(j["jitter_ratio_p99_ci95"].is_null());
   EXPECT_EQ(j["deadline_misses"], 0);
   expect_distribution(j["end_to_end_us"], "end_to_end_us");
   EXPECT_EQ(j["packets"]["bad"], 0);
@@ -160,6 +175,26 @@ TEST_F(KataBench, RateMaxRunsBackToBackAndStatesTheSustainedFrameRate) {
   ASSERT_EQ(text.exit_code, 0) << text.out;
   EXPECT_NE(text.out.find("frames/s sustained"), std::string::npos) << text.out;
   EXPECT_NE(text.out.find("no bare loop"), std::string::npos) << text.out;
+}
+
+TEST_F(KataBench, AnAARunComparesTheBareLoopWithItselfAndStepsNoFrame) {
+  const CommandResult run = kata(bench("--rate 30 --duration 2 --window 0.25 --a-a --json"));
+  ASSERT_EQ(run.exit_code, 0) << run.out;
+  const nlohmann::json j = report(run);
+  ASSERT_TRUE(j.is_object());
+  EXPECT_EQ(j["a_a"], true);
+  EXPECT_EQ(j["frames"], 0) << "the engine's windows ran the second bare loop";
+  EXPECT_TRUE(j["wake_late_us"]["engine"].is_null());
+  expect_distribution(j["wake_late_us"]["bare"], "wake_late_us.bare");
+  expect_distribution(j["wake_late_us"]["bare_in_engine_windows"], "wake_late_us.bare_in_engine_windows");
+  EXPECT_GT(j["jitter_ratio_p99"].get<double>(), 0.0);
+  expect_interval(j["jitter_ratio_p99_ci95"], "jitter_ratio_p99_ci95");
+  test::expect_no_allocations(j["allocations_after_start"]);
+
+  const CommandResult text = kata(bench("--rate 30 --duration 1 --window 0.25 --a-a"));
+  ASSERT_EQ(text.exit_code, 0) << text.out;
+  EXPECT_NE(text.out.find("jitter ratio bare A/B (--a-a)"), std::string::npos) << text.out;
+  EXPECT_NE(text.out.find("95% interval"), std::string::npos) << text.out;
 }
 
 TEST_F(KataBench, WithoutRealTimePermissionItSaysSoOnceAndRuns) {
@@ -198,6 +233,7 @@ TEST_F(KataBench, BadCommandLinesGiveOneClearError) {
       {bench("--rate 20000"), "--rate '20000'"},
       {bench("--rate 30x"), "--rate '30x'"},
       {bench("--duration 1 --window 2"), "--window 2 s is longer than --duration 1 s"},
+      {bench("--rate max --a-a"), "--a-a compares two sleeping loops: it needs a --rate in Hz, not max"},
       {bench("--duration 0"), "--duration"},
       {bench("--plot /no/such/dir/p.svg --duration 1 --window 0.5"), "--plot /no/such/dir/p.svg: no directory /no/such/dir"},
       {"bench --source replay:" + input, "--tables is required"},

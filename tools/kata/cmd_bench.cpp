@@ -15,6 +15,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -22,6 +23,7 @@
 #include <nlohmann/json.hpp>
 
 #include "engine/loop/bare_periodic_loop.hpp"
+#include "engine/loop/window_bootstrap.hpp"
 #include "platform/linux/allocation_counter.hpp"
 #include "platform/linux/stop_signals.hpp"
 #include "tools/kata/commands.hpp"
@@ -40,7 +42,16 @@ struct BenchOptions {
   bool window_given = false;  // --window on the command line (else clipped to --duration)
   bool json = false;
   std::string plot;
+  bool a_a = false;  // the bare loop in the engine's windows too: the ratios' noise floor
 };
+
+// Each loop keeps at most this many wake-ups in order for the ratios' interval (8 bytes
+// each: 32 MB a loop); a longer run quotes the ratios without one.
+constexpr std::size_t kMaxKeptWakeUps = 4'000'000;
+// The interval: 95 %, from this many bootstrap draws at most, fewer for long runs (each
+// draw sorts every kept wake-up of both loops once).
+constexpr double kRatioConfidence = 0.95;
+constexpr std::size_t kMaxResamples = 2000, kMinResamples = 200;
 
 // "max" -> unpaced; otherwise a rate in Hz in the loop's range.
 void apply_rate(const std::string& text, EngineSpec& engine) {
@@ -80,11 +91,29 @@ nlohmann::ordered_json summary_json(const LatencyHistogram& h) {
 // Percentiles are whole-microsecond bins [u, u + 1): the ratio of their midpoints, so
 // that a platform waking within a microsecond (bin 0) still gives a finite ratio.
 double jitter_ratio(std::int64_t engine_us, std::int64_t bare_us) {
-  return std::round((static_cast<double>(engine_us) + 0.5) / (static_cast<double>(bare_us) + 0.5) * 1000.0) / 1000.0;
+  return std::round(lateness_ratio(engine_us, bare_us) * 1000.0) / 1000.0;
 }
 
-void write_lateness_plot(const LatencyHistogram& engine, const LatencyHistogram& bare, const std::string& title,
-                         const std::string& path) {
+// The bootstrap interval of one jitter ratio (engine/loop/window_bootstrap.hpp) as
+// [low, high], or null when the run kept too few windows or wake-ups for one.
+nlohmann::ordered_json ratio_interval_json(const WindowedSamples& engine, const WindowedSamples& bare, double p) {
+  const std::size_t samples = engine.samples_ns.size() + bare.samples_ns.size();
+  const std::size_t resamples =
+      std::clamp<std::size_t>(samples > 0 ? 200'000'000 / samples : kMaxResamples, kMinResamples, kMaxResamples);
+  const std::optional<RatioInterval> interval = bootstrap_ratio_interval(engine, bare, p, kRatioConfidence, resamples);
+  if (!interval) return nullptr;
+  return {std::round(interval->low * 1000.0) / 1000.0, std::round(interval->high * 1000.0) / 1000.0};
+}
+
+std::string interval_text(const nlohmann::ordered_json& interval) {
+  if (interval.is_null()) return "no interval";
+  char text[64];
+  std::snprintf(text, sizeof text, "95%% interval %.3f-%.3f", interval[0].get<double>(), interval[1].get<double>());
+  return text;
+}
+
+void write_lateness_plot(const LatencyHistogram& engine, const std::string& engine_name, const LatencyHistogram& bare,
+                         const std::string& title, const std::string& path) {
   // The x axis covers the bulk of both distributions (twice the larger p99.9, at least
   // 50 us) so a single stall of tens of milliseconds does not squash it; what lies
   // beyond is counted in the legend.
@@ -106,7 +135,7 @@ void write_lateness_plot(const LatencyHistogram& engine, const LatencyHistogram&
   fig.panel(50, 400, {0, x_max}, {0.5, top * 2.0}, "wake-up lateness (us, 1-us bins)", "periods (log scale)", true);
   std::vector<std::pair<std::string, std::string>> legend;
   std::size_t colour = 0;
-  for (const auto& [name, h] : {std::pair<std::string, const LatencyHistogram*>{"engine", &engine},
+  for (const auto& [name, h] : {std::pair<std::string, const LatencyHistogram*>{engine_name, &engine},
                                 std::pair<std::string, const LatencyHistogram*>{"bare loop", &bare}}) {
     // A step outline of the bins, as cyclictest histograms are drawn; a point only
     // where the count changes.
@@ -169,10 +198,21 @@ void bench(BenchOptions o) {
     }
   }
   const bool unpaced = o.engine.unpaced;
+  if (unpaced && o.a_a) throw std::invalid_argument("--a-a compares two sleeping loops: it needs a --rate in Hz, not max");
+  // Every window's wake-ups are kept in order, for the ratios' interval: at most one
+  // wake-up per period, plus one per window (each window restarts the grid).
+  const auto windows = static_cast<std::size_t>(std::ceil(o.duration_s / o.window_s)) + 1;
+  const double periods = std::ceil(o.duration_s * o.engine.rate_hz) + static_cast<double>(windows) + 16.0;
+  const std::size_t kept = unpaced || periods > static_cast<double>(kMaxKeptWakeUps) ? 0 : static_cast<std::size_t>(periods);
+  o.engine.wake_samples_kept = o.a_a ? 0 : kept;
 
   // What the control thread uses is declared before the engine, whose destructor
   // joins the threads (should anything below throw), so it outlives them.
   std::unique_ptr<BarePeriodicLoop> bare_loop;
+  std::unique_ptr<BarePeriodicLoop> bare_in_engine_windows;  // --a-a
+  std::vector<SampleWindow> engine_spans, bare_spans;        // the windows over each loop's kept wake-ups
+  engine_spans.reserve(windows + 1);
+  bare_spans.reserve(windows + 1);
   std::atomic<bool> go{false};
   WindowTimes times;  // the control thread's; read after join
   LoopbackReceiver receiver;
@@ -186,8 +226,11 @@ void bench(BenchOptions o) {
   EngineRuntime engine(o.engine);
   ControlLoop& loop = engine.loop();
   MonotonicClock& clock = engine.clock();
-  bare_loop = std::make_unique<BarePeriodicLoop>(clock, o.engine.rate_hz, 100'000);
+  bare_loop = std::make_unique<BarePeriodicLoop>(clock, o.engine.rate_hz, 100'000, kept);
   BarePeriodicLoop& bare = *bare_loop;
+  if (o.a_a) bare_in_engine_windows = std::make_unique<BarePeriodicLoop>(clock, o.engine.rate_hz, 100'000, kept);
+  // What the engine's windows measure: control's wake-ups, or with --a-a the second bare loop's.
+  const LatencyHistogram& wake = o.a_a ? bare_in_engine_windows->lateness() : loop.latency(LoopLatency::kWakeLateness);
 
   const auto duration_ns = static_cast<std::int64_t>(std::llround(o.duration_s * 1e9));
   const auto window_ns = static_cast<std::int64_t>(std::llround(o.window_s * 1e9));
@@ -201,14 +244,24 @@ void bench(BenchOptions o) {
       const std::int64_t window_end = unpaced ? end : std::min(t0 + (k + 1) * window_ns, end);
       const std::int64_t w0 = clock.now_ns();
       if (unpaced || k % 2 == 0) {
-        const bool going = loop.run_control_until(window_end);
+        const std::size_t first = wake.kept_samples().size();
+        bool going = true;
+        if (o.a_a) {
+          if (stop_requested()) return;
+          bare_in_engine_windows->run_until(window_end);
+        } else {
+          going = loop.run_control_until(window_end);
+        }
         times.engine_ns += clock.now_ns() - w0;
         ++times.engine_windows;
+        if (engine_spans.size() < engine_spans.capacity()) engine_spans.push_back({first, wake.kept_samples().size()});
         if (!going) return;  // stopped (a signal)
       } else {
+        const std::size_t first = bare.lateness().kept_samples().size();
         bare.run_until(window_end);
         times.bare_ns += clock.now_ns() - w0;
         ++times.bare_windows;
+        if (bare_spans.size() < bare_spans.capacity()) bare_spans.push_back({first, bare.lateness().kept_samples().size()});
       }
       if (window_end >= end) break;
     }
@@ -241,7 +294,6 @@ void bench(BenchOptions o) {
 
   const LoopStats stats = loop.stats();
   const ReceiverCounts received = receiver.counts();
-  const LatencyHistogram& wake = loop.latency(LoopLatency::kWakeLateness);
   const LatencyHistogram& bare_wake = bare.lateness();
   const double engine_s = static_cast<double>(times.engine_ns) / 1e9;
   const double frames_per_s = engine_s > 0 ? static_cast<double>(stats.frames_stepped) / engine_s : 0.0;
@@ -252,6 +304,7 @@ void bench(BenchOptions o) {
   j["rate_hz"] = unpaced ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(o.engine.rate_hz);
   j["rate"] = unpaced ? "max" : "periodic";
   j["duration_s"] = o.duration_s;
+  j["a_a"] = o.a_a;
   j["window_s"] = unpaced ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(o.window_s);
   j["engine_s"] = engine_s;
   j["bare_s"] = static_cast<double>(times.bare_ns) / 1e9;
@@ -266,10 +319,19 @@ void bench(BenchOptions o) {
     j["wake_late_us"] = {{"engine", nullptr}, {"bare", nullptr}};
     j["jitter_ratio_p50"] = nullptr;
     j["jitter_ratio_p99"] = nullptr;
+    j["jitter_ratio_p50_ci95"] = nullptr;
+    j["jitter_ratio_p99_ci95"] = nullptr;
   } else {
-    j["wake_late_us"] = {{"engine", summary_json(wake)}, {"bare", summary_json(bare_wake)}};
+    if (o.a_a) {
+      j["wake_late_us"] = {{"engine", nullptr}, {"bare", summary_json(bare_wake)}, {"bare_in_engine_windows", summary_json(wake)}};
+    } else {
+      j["wake_late_us"] = {{"engine", summary_json(wake)}, {"bare", summary_json(bare_wake)}};
+    }
     j["jitter_ratio_p50"] = jitter_ratio(wake.percentile_us(0.50), bare_wake.percentile_us(0.50));
     j["jitter_ratio_p99"] = jitter_ratio(wake.percentile_us(0.99), bare_wake.percentile_us(0.99));
+    const WindowedSamples engine_samples{wake.kept_samples(), engine_spans}, bare_samples{bare_wake.kept_samples(), bare_spans};
+    j["jitter_ratio_p50_ci95"] = ratio_interval_json(engine_samples, bare_samples, 0.50);
+    j["jitter_ratio_p99_ci95"] = ratio_interval_json(engine_samples, bare_samples, 0.99);
   }
   j["deadline_misses"] = stats.missed_periods;
   j["deadline_misses_bare"] = bare.missed_periods();
@@ -289,7 +351,7 @@ void bench(BenchOptions o) {
     char title[160];
     std::snprintf(title, sizeof title, "kata bench: wake-up lateness at %.6g Hz, engine vs bare loop (%.6g s)",
                   o.engine.rate_hz, o.duration_s);
-    write_lateness_plot(wake, bare_wake, title, o.plot);
+    write_lateness_plot(wake, o.a_a ? "bare loop in the engine's windows" : "engine", bare_wake, title, o.plot);
   }
 
   if (o.json) {
@@ -311,10 +373,11 @@ void bench(BenchOptions o) {
   print_summary_row("step end -> written", loop.latency(LoopLatency::kStepEndToWritten));
   print_summary_row("end to end", loop.latency(LoopLatency::kArrivalToWritten));
   if (!unpaced) {
-    print_summary_row("wake-up late: engine", wake);
-    print_summary_row("wake-up late: bare", bare_wake);
-    std::printf("  jitter ratio engine/bare: p50 %.3f, p99 %.3f\n", j["jitter_ratio_p50"].get<double>(),
-                j["jitter_ratio_p99"].get<double>());
+    print_summary_row(o.a_a ? "wake-up late: bare (A)" : "wake-up late: engine", wake);
+    print_summary_row(o.a_a ? "wake-up late: bare (B)" : "wake-up late: bare", bare_wake);
+    std::printf("  jitter ratio %s: p50 %.3f (%s), p99 %.3f (%s; over windows)\n", o.a_a ? "bare A/B (--a-a)" : "engine/bare",
+                j["jitter_ratio_p50"].get<double>(), interval_text(j["jitter_ratio_p50_ci95"]).c_str(),
+                j["jitter_ratio_p99"].get<double>(), interval_text(j["jitter_ratio_p99_ci95"]).c_str());
   }
   std::printf("  deadline misses %llu (bare loop %llu) | drops %llu | packets sent %llu, received %llu (bad %llu, "
               "gaps %llu) | %.1f frames/s\n",
@@ -358,9 +421,16 @@ void add_bench_command(CLI::App& app) {
   command->add_flag("--json", o->json,
                     "print the report as JSON: rate_hz, frames, frames_per_s, stages_us{arrival_to_dequeue, "
                     "dequeue_to_step_end, step_end_to_written}, end_to_end_us and wake_late_us{engine,bare} (each "
-                    "{count,min,mean,p50,p99,p999,max,overflow}, us), jitter_ratio_p50/p99, deadline_misses, drops, "
+                    "{count,min,mean,p50,p99,p999,max,overflow}, us), jitter_ratio_p50/p99 and their 95 % bootstrap "
+                    "intervals over the windows jitter_ratio_p50/p99_ci95 ([low, high], null when there are fewer "
+                    "than two windows of each loop), a_a, deadline_misses, drops, "
                     "packets, allocations_after_start (null when this build cannot count)");
   command->add_option("--plot", o->plot, "write both loops' wake-up lateness histograms (log counts) as SVG");
+  command->add_flag("--a-a", o->a_a,
+                    "calibration (an A/A run): the engine's windows run a second bare loop instead of the engine, so "
+                    "the jitter ratios compare the platform with itself and show how far they move on this machine "
+                    "and run length when nothing differs (wake_late_us.engine is then null and "
+                    "wake_late_us.bare_in_engine_windows holds the second loop)");
   command->callback([o, window]() {
     o->window_given = window->count() > 0;
     bench(*o);

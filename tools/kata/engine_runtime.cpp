@@ -161,6 +161,7 @@ EngineRuntime::EngineRuntime(const EngineSpec& spec) : tables_(read_tables(spec.
   options.unpaced = spec.unpaced;
   options.source_paced_by_loop = pulled_;
   options.max_frames = spec.frames;
+  options.wake_samples_kept = spec.wake_samples_kept;
   // Half a second of frames and packets may queue between threads (at least 8): a
   // thread held off by the system that long loses nothing; beyond, drops are counted.
   const auto half_second = static_cast<std::size_t>(spec.rate_hz / 2.0 + 0.5);

@@ -42,6 +42,7 @@ struct EngineSpec {
   std::string recogniser = "smoothed";
   std::string retriever = "predicted";
   std::size_t queue_capacity = 0;  // frame and packet queues; 0: half a second of periods, at least 8
+  std::size_t wake_samples_kept = 0;  // ControlLoopOptions::wake_samples_kept (kata bench)
   // kata run --kiosk: the kiosk (docs/kiosk.md) instead of the plain frame step, and
   // with `control`, its control port (docs/control.md) delivering into its queue.
   bool kiosk = false;

@@ -1,10 +1,11 @@
 # The loop's building blocks: the SPSC queue, the deadline schedule, the latency
-# histogram. Binary loop_tests; the SpscSoak tests are the long variants of the stress
+# histogram and the bootstrap of its ratios. Binary loop_tests; the SpscSoak tests are the long variants of the stress
 # tests (labels soak + long: the default test presets leave them out).
 add_executable(loop_tests
   spsc_queue_test.cpp
   deadline_schedule_test.cpp
   loop_health_test.cpp
+  window_bootstrap_test.cpp
 )
 target_link_libraries(loop_tests PRIVATE kata::engine GTest::gtest_main Threads::Threads kata_warnings)
 gtest_discover_tests(loop_tests TEST_FILTER "-SpscSoak.*"
