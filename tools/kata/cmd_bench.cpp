@@ -247,7 +247,7 @@ void bench(BenchOptions o) {
         const std::size_t first = wake.kept_samples().size();
         bool going = true;
         if (o.a_a) {
-          if (stop_requested()) return;
+          if (stop_requested()) break;  // below: control finishes, so output drains and the run ends
           bare_in_engine_windows->run_until(window_end);
         } else {
           going = loop.run_control_until(window_end);
@@ -276,8 +276,8 @@ void bench(BenchOptions o) {
   if (unpaced) {
     std::fprintf(stderr, "kata bench: %.6g s back to back (--rate max: no sleeping, no bare loop)\n", o.duration_s);
   } else {
-    std::fprintf(stderr, "kata bench: %.6g s at %.6g Hz, engine and bare loop alternating in %.6g s windows\n",
-                 o.duration_s, o.engine.rate_hz, o.window_s);
+    std::fprintf(stderr, "kata bench: %.6g s at %.6g Hz, %s alternating in %.6g s windows\n", o.duration_s,
+                 o.engine.rate_hz, o.a_a ? "two bare loops (--a-a: no engine)" : "engine and bare loop", o.window_s);
   }
   // From here on the process allocates nothing (engine, receiver and this thread).
   reset_allocation_count();
