@@ -82,7 +82,6 @@ set(KATA_PUBLIC_HEADERS
   loop/control_loop.hpp
   loop/period_processor.hpp
   loop/latency_histogram.hpp
-  loop/window_bootstrap.hpp
   loop/periodic_timer.hpp
   loop/spsc_queue.hpp
   ports/clock.hpp
