@@ -349,8 +349,8 @@ void bench(BenchOptions o) {
 
   if (!o.plot.empty()) {
     char title[160];
-    std::snprintf(title, sizeof title, "kata bench: wake-up lateness at %.6g Hz, engine vs bare loop (%.6g s)",
-                  o.engine.rate_hz, o.duration_s);
+    std::snprintf(title, sizeof title, "kata bench: wake-up lateness at %.6g Hz, %s (%.6g s)", o.engine.rate_hz,
+                  o.a_a ? "bare loop vs bare loop (--a-a)" : "engine vs bare loop", o.duration_s);
     write_lateness_plot(wake, o.a_a ? "bare loop in the engine's windows" : "engine", bare_wake, title, o.plot);
   }
 
@@ -422,8 +422,8 @@ void add_bench_command(CLI::App& app) {
                     "print the report as JSON: rate_hz, frames, frames_per_s, stages_us{arrival_to_dequeue, "
                     "dequeue_to_step_end, step_end_to_written}, end_to_end_us and wake_late_us{engine,bare} (each "
                     "{count,min,mean,p50,p99,p999,max,overflow}, us), jitter_ratio_p50/p99 and their 95 % bootstrap "
-                    "intervals over the windows jitter_ratio_p50/p99_ci95 ([low, high], null when there are fewer "
-                    "than two windows of each loop), a_a, deadline_misses, drops, "
+                    "intervals over the windows jitter_ratio_p50/p99_ci95 ([low, high]; null with fewer than two "
+                    "windows of each loop or more than 4000000 periods to keep), a_a, deadline_misses, drops, "
                     "packets, allocations_after_start (null when this build cannot count)");
   command->add_option("--plot", o->plot, "write both loops' wake-up lateness histograms (log counts) as SVG");
   command->add_flag("--a-a", o->a_a,
