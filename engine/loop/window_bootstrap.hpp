@@ -3,7 +3,7 @@
 // engine and the bare loop in alternating windows and quotes engine p99 / bare p99.
 // With a few hundred wake-ups per loop, p99 is the 5th-10th worst one, and on a shared
 // machine where those fall is luck: the bare loop compared with itself (kata bench
-// --a-a) gives p99 ratios from 0.5 to 2.8 over 60 s runs (docs/benchmarks.md). So the
+// --a-a) gives p99 ratios from 0.46 to 3.7 over 60 s runs (docs/benchmarks.md). So the
 // ratio comes with an interval: a bootstrap over the windows, each loop's windows drawn
 // with replacement (a window is the unit, not a wake-up, since the machine's slow
 // spells last longer than one period), the ratio computed on every draw, and the
