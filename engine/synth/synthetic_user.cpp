@@ -10,6 +10,7 @@
 #include <Eigen/Geometry>
 
 #include "engine/method/segmentation.hpp"
+#include "engine/synth/ordered_draws.hpp"
 
 namespace kata {
 
@@ -181,7 +182,7 @@ SyntheticUser synthesize_user(const Recording& actor, const ResolvedGroups& grou
     const double w = actor_frame - static_cast<double>(f0);
     for (std::size_t m = 0; m < markers; ++m) {
       const std::size_t a = f0 * markers + m, b = f1 * markers + m;
-      const Vec3d noise(gauss(rng), gauss(rng), gauss(rng));
+      const Vec3d noise = draw_vector3<Vec3d>(gauss, rng);
       const double u = unit(rng);
       occluded[m] = occluded[m] ? (u >= end ? 1 : 0) : (u < start ? 1 : 0);
       const bool seen = body.valid[a] && (w == 0 || body.valid[b]) && !occluded[m];

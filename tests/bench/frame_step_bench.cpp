@@ -22,6 +22,7 @@
 
 #include "engine/runtime/frame_step.hpp"
 #include "engine/runtime/move_detector.hpp"
+#include "engine/synth/ordered_draws.hpp"
 #include "tests/engine/runtime/step_tables.hpp"
 
 namespace {
@@ -53,7 +54,7 @@ std::vector<kata::Frame> inputs(const StepTablesShape& shape) {
     }
     kata::Frame f = kata::test::step_user_frame(shape, m, p, s);
     for (std::size_t u = 0; u < shape.markers; ++u) {
-      f.set_marker(u, f.position_mm[u] + kata::Vec3f(noise(rng), noise(rng), noise(rng)));
+      f.set_marker(u, f.position_mm[u] + kata::draw_vector3<kata::Vec3f>(noise, rng));
     }
     if (uniform(rng) < 0.1) f.valid[1] = false;  // a selected marker occluded now and then
     frames.push_back(f);

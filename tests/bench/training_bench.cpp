@@ -11,6 +11,7 @@
 
 #include "engine/method/regression.hpp"
 #include "engine/synth/minimum_jerk_actor.hpp"
+#include "engine/synth/ordered_draws.hpp"
 
 namespace kata {
 namespace {
@@ -35,10 +36,10 @@ TrainingSet make_primitive(std::mt19937& rng) {
   std::vector<double> lag(kMarkers), wobble(kMarkers), sway_cycles(kMarkers), sway_phase(kMarkers);
   std::vector<bool> moving(kMarkers);
   for (int m = 0; m < kMarkers; ++m) {
-    base[m] = Eigen::Vector3d(uniform(rng), uniform(rng), uniform(rng)) * 800;
+    base[m] = draw_vector3<Eigen::Vector3d>(uniform, rng) * 800;
     moving[m] = rng() % 3 == 0;
-    stroke[m] = Eigen::Vector3d(uniform(rng), uniform(rng), uniform(rng)) * amplitude(rng);
-    bow[m] = Eigen::Vector3d(uniform(rng), uniform(rng), uniform(rng)) * 60;
+    stroke[m] = draw_vector3<Eigen::Vector3d>(uniform, rng) * amplitude(rng);
+    bow[m] = draw_vector3<Eigen::Vector3d>(uniform, rng) * 60;
     lag[m] = 0.08 * uniform(rng);
     wobble[m] = 0.05 * uniform(rng);
     sway_cycles[m] = 1.5 + uniform(rng);

@@ -11,6 +11,7 @@
 #include "engine/io/input_error.hpp"
 #include "engine/io/text_cursor.hpp"
 #include "engine/method/user_coordinates.hpp"
+#include "engine/synth/ordered_draws.hpp"
 #include "platform/linux/allocation_counter.hpp"
 
 namespace kata::cli {
@@ -79,7 +80,7 @@ std::vector<Frame> input_frames(const std::vector<EvalPlay>& plays, const EvalPa
       if (params.noise_mm > 0) {
         for (std::size_t m = 0; m < frame.marker_count; ++m) {
           if (!frame.valid[m]) continue;
-          const Vec3f noise(static_cast<float>(gauss(rng)), static_cast<float>(gauss(rng)), static_cast<float>(gauss(rng)));
+          const Vec3f noise = draw_vector3<Vec3f>(gauss, rng);
           frame.set_marker(m, frame.position_mm[m] + static_cast<float>(params.noise_mm) * noise);
         }
       }

@@ -37,7 +37,9 @@ Recording random_recording(std::uint32_t seed) {
     std::vector<Vec3f> p;
     std::vector<bool> v;
     for (int m = 0; m < 4; ++m) {
-      p.emplace_back(coordinate(rng), coordinate(rng) * 1e-6f, coordinate(rng));
+      // z first: the order of engine/synth/ordered_draws.hpp, the same on every target.
+      const float z = coordinate(rng), y = coordinate(rng) * 1e-6f, x = coordinate(rng);
+      p.emplace_back(x, y, z);
       v.push_back(rng() % 7 != 0);
     }
     r.append_frame(p, v);

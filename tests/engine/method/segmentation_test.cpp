@@ -7,6 +7,7 @@
 
 #include "engine/method/segmentation.hpp"
 #include "engine/synth/minimum_jerk_actor.hpp"
+#include "engine/synth/ordered_draws.hpp"
 
 namespace kata {
 namespace {
@@ -31,7 +32,7 @@ StrokeSequence make_strokes(std::uint32_t seed, int strokes, double noise_mm, do
   double t = 0.8;
   StrokeSequence out;
   for (int i = 0; i < strokes; ++i) {
-    Eigen::Vector3d dir(unit(rng), unit(rng), unit(rng));
+    Eigen::Vector3d dir = draw_vector3<Eigen::Vector3d>(unit, rng);
     dir.normalize();
     const double d = duration(rng);
     plan.push_back({t, t + d, amplitude(rng) * dir});
@@ -53,7 +54,7 @@ StrokeSequence make_strokes(std::uint32_t seed, int strokes, double noise_mm, do
     std::vector<Vec3f> p;
     for (const Eigen::Vector3d& centre : {arm, body}) {
       for (const Eigen::Vector3d& o : offsets) {
-        p.push_back((centre + o + Eigen::Vector3d(noise(rng), noise(rng), noise(rng))).cast<float>());
+        p.push_back((centre + o + draw_vector3<Eigen::Vector3d>(noise, rng)).cast<float>());
       }
     }
     out.recording.append_frame(p, std::vector<bool>(6, true));

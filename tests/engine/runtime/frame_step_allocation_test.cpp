@@ -14,6 +14,7 @@
 
 #include "engine/runtime/frame_step.hpp"
 #include "engine/runtime/move_detector.hpp"
+#include "engine/synth/ordered_draws.hpp"
 #include "platform/linux/allocation_counter.hpp"
 #include "tests/engine/runtime/step_tables.hpp"
 #include "tests/support/allocation_self_check.hpp"
@@ -76,7 +77,7 @@ std::vector<Frame> step_inputs(const StepTablesShape& shape, std::size_t count) 
     Frame f = test::step_user_frame(shape, m, p, s);
     f.capture_time_ns = static_cast<std::int64_t>(i) * 33'333'333;
     for (std::size_t u = 0; u < shape.markers; ++u) {
-      f.set_marker(u, f.position_mm[u] + Vec3f(noise(rng), noise(rng), noise(rng)));
+      f.set_marker(u, f.position_mm[u] + draw_vector3<Vec3f>(noise, rng));
     }
     const double r = uniform(rng);
     if (r < 0.15) {

@@ -18,6 +18,7 @@
 #include "engine/method/training.hpp"
 #include "engine/runtime/frame_step.hpp"
 #include "engine/runtime/move_detector.hpp"
+#include "engine/synth/ordered_draws.hpp"
 #include "tests/support/mocap_data.hpp"
 
 namespace kata {
@@ -83,7 +84,7 @@ TEST_F(MoveEventsRealData, CmuKarateSequenceGivesEventsOfTheMotionPerformed) {
         Frame frame = clip.frame(f);
         if (noise_mm > 0) {
           for (std::size_t m = 0; m < frame.marker_count; ++m) {
-            if (frame.valid[m]) frame.set_marker(m, frame.position_mm[m] + Vec3f(noise(rng), noise(rng), noise(rng)));
+            if (frame.valid[m]) frame.set_marker(m, frame.position_mm[m] + draw_vector3<Vec3f>(noise, rng));
           }
         }
         frame.capture_time_ns = static_cast<std::int64_t>(frame_index) * 33'333'333;

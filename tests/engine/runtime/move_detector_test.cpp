@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "engine/runtime/frame_step.hpp"
+#include "engine/synth/ordered_draws.hpp"
 #include "tests/engine/runtime/punch_tables.hpp"
 #include "tests/engine/runtime/step_tables.hpp"
 
@@ -65,7 +66,7 @@ class Player {
 Frame noisy(Frame f, double noise_mm, std::mt19937& rng) {
   if (noise_mm <= 0) return f;
   std::normal_distribution<float> n(0.0f, static_cast<float>(noise_mm));
-  for (std::size_t u = 0; u < f.marker_count; ++u) f.set_marker(u, f.position_mm[u] + Vec3f(n(rng), n(rng), n(rng)));
+  for (std::size_t u = 0; u < f.marker_count; ++u) f.set_marker(u, f.position_mm[u] + draw_vector3<Vec3f>(n, rng));
   return f;
 }
 

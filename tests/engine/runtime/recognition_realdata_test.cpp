@@ -13,6 +13,7 @@
 #include "engine/method/training.hpp"
 #include "engine/runtime/recogniser.hpp"
 #include "engine/runtime/recognition_metrics.hpp"
+#include "engine/synth/ordered_draws.hpp"
 #include "tests/support/mocap_data.hpp"
 
 namespace kata {
@@ -81,7 +82,7 @@ class RecognitionSequence : public RecognitionRealData {
         std::vector<bool> v;
         for (std::size_t m = 0; m < clip.marker_count(); ++m) {
           Vec3f x = clip.position(f, m);
-          if (noise_mm > 0) x += Vec3f(noise(rng), noise(rng), noise(rng));
+          if (noise_mm > 0) x += draw_vector3<Vec3f>(noise, rng);
           p.push_back(x);
           v.push_back(clip.valid(f, m));
         }
