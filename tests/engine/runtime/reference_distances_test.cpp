@@ -186,7 +186,10 @@ TEST(ReferenceDistances, FastestAndPortableKernelsAgree) {
   for (int trial = 0; trial < 30; ++trial) {
     std::vector<double> live = test::reference_frame(t, trial % 4, trial % 3, static_cast<std::uint32_t>(trial % 23));
     for (double& v : live) v += noise(rng);
-    for (int occluded = 0; occluded < trial % 5; ++occluded) live[3 * (rng() % 30) + rng() % 3] = kNaN;
+    for (int occluded = 0; occluded < trial % 5; ++occluded) {
+      const std::size_t marker = rng() % 30;  // two statements: the draws' order is then fixed on every target
+      live[3 * marker + rng() % 3] = kNaN;
+    }
     ASSERT_TRUE(fastest.compute(live));
     ASSERT_TRUE(portable.compute(live));
     for (std::size_t f = 0; f < fastest.total_frames(); ++f) {
