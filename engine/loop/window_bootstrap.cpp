@@ -12,6 +12,17 @@ namespace {
 
 std::int64_t whole_us(std::int64_t ns) { return ns < 0 ? 0 : ns / 1000; }
 
+// sample_percentile_us's rule on values it may reorder (no copy).
+std::int64_t percentile_us_in_place(std::vector<std::int64_t>& values, double p) {
+  if (values.empty()) return 0;
+  p = std::clamp(p, 0.0, 1.0);
+  // The rank LatencyHistogram::percentile_us takes, 1-based, at least 1.
+  auto rank = static_cast<std::size_t>(p * static_cast<double>(values.size()) + 0.999999);
+  rank = std::clamp<std::size_t>(rank, 1, values.size());
+  std::nth_element(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(rank - 1), values.end());
+  return whole_us(values[rank - 1]);
+}
+
 // The windows that hold samples; empty when any window lies outside the samples.
 std::vector<SampleWindow> usable_windows(const WindowedSamples& loop) {
   std::vector<SampleWindow> usable;
@@ -24,8 +35,7 @@ std::vector<SampleWindow> usable_windows(const WindowedSamples& loop) {
 
 // One draw: as many windows as the loop has, with replacement, their samples pooled.
 std::int64_t resampled_percentile(const WindowedSamples& loop, const std::vector<SampleWindow>& windows, double p,
-                                  std::mt19937_64& rng, std::vector<std::int64_t>& pooled,
-                                  std::vector<std::int64_t>& scratch) {
+                                  std::mt19937_64& rng, std::vector<std::int64_t>& pooled) {
   std::uniform_int_distribution<std::size_t> pick(0, windows.size() - 1);
   pooled.clear();
   for (std::size_t k = 0; k < windows.size(); ++k) {
@@ -33,20 +43,14 @@ std::int64_t resampled_percentile(const WindowedSamples& loop, const std::vector
     pooled.insert(pooled.end(), loop.samples_ns.begin() + static_cast<std::ptrdiff_t>(w.begin),
                   loop.samples_ns.begin() + static_cast<std::ptrdiff_t>(w.end));
   }
-  return sample_percentile_us(pooled, p, scratch);
+  return percentile_us_in_place(pooled, p);
 }
 
 }  // namespace
 
 std::int64_t sample_percentile_us(std::span<const std::int64_t> samples_ns, double p, std::vector<std::int64_t>& scratch) {
-  if (samples_ns.empty()) return 0;
-  p = std::clamp(p, 0.0, 1.0);
-  // The rank LatencyHistogram::percentile_us takes, 1-based, at least 1.
-  auto rank = static_cast<std::size_t>(p * static_cast<double>(samples_ns.size()) + 0.999999);
-  rank = std::clamp<std::size_t>(rank, 1, samples_ns.size());
   scratch.assign(samples_ns.begin(), samples_ns.end());
-  std::nth_element(scratch.begin(), scratch.begin() + static_cast<std::ptrdiff_t>(rank - 1), scratch.end());
-  return whole_us(scratch[rank - 1]);
+  return percentile_us_in_place(scratch, p);
 }
 
 double lateness_ratio(std::int64_t a_us, std::int64_t b_us) noexcept {
@@ -64,11 +68,11 @@ std::optional<RatioInterval> bootstrap_ratio_interval(const WindowedSamples& a, 
   if (windows_a.size() < 2 || windows_b.size() < 2) return std::nullopt;
 
   std::mt19937_64 rng(seed);
-  std::vector<std::int64_t> pooled, scratch;
+  std::vector<std::int64_t> pooled;
   std::vector<double> ratios(resamples);
   for (double& ratio : ratios) {
-    const std::int64_t pa = resampled_percentile(a, windows_a, p, rng, pooled, scratch);
-    const std::int64_t pb = resampled_percentile(b, windows_b, p, rng, pooled, scratch);
+    const std::int64_t pa = resampled_percentile(a, windows_a, p, rng, pooled);
+    const std::int64_t pb = resampled_percentile(b, windows_b, p, rng, pooled);
     ratio = lateness_ratio(pa, pb);
   }
   std::sort(ratios.begin(), ratios.end());
