@@ -243,26 +243,24 @@ void bench(BenchOptions o) {
       // Unpaced there is no sleeping loop to compare with: the engine runs throughout.
       const std::int64_t window_end = unpaced ? end : std::min(t0 + (k + 1) * window_ns, end);
       const std::int64_t w0 = clock.now_ns();
-      if (unpaced || k % 2 == 0) {
-        const std::size_t first = wake.kept_samples().size();
-        bool going = true;
-        if (o.a_a) {
-          if (stop_requested()) break;  // below: control finishes, so output drains and the run ends
-          bare_in_engine_windows->run_until(window_end);
-        } else {
-          going = loop.run_control_until(window_end);
-        }
-        times.engine_ns += clock.now_ns() - w0;
-        ++times.engine_windows;
-        if (engine_spans.size() < engine_spans.capacity()) engine_spans.push_back({first, wake.kept_samples().size()});
-        if (!going) return;  // stopped (a signal)
-      } else {
-        const std::size_t first = bare.lateness().kept_samples().size();
+      const bool engine_window = unpaced || k % 2 == 0;
+      if (engine_window && o.a_a && stop_requested()) break;  // below: control finishes, output drains, the run ends
+      // The window's wake-ups are the kept samples its loop adds meanwhile.
+      const LatencyHistogram& lateness = engine_window ? wake : bare.lateness();
+      std::vector<SampleWindow>& spans = engine_window ? engine_spans : bare_spans;
+      const std::size_t first = lateness.kept_samples().size();
+      bool going = true;
+      if (!engine_window) {
         bare.run_until(window_end);
-        times.bare_ns += clock.now_ns() - w0;
-        ++times.bare_windows;
-        if (bare_spans.size() < bare_spans.capacity()) bare_spans.push_back({first, bare.lateness().kept_samples().size()});
+      } else if (o.a_a) {
+        bare_in_engine_windows->run_until(window_end);
+      } else {
+        going = loop.run_control_until(window_end);
       }
+      (engine_window ? times.engine_ns : times.bare_ns) += clock.now_ns() - w0;
+      ++(engine_window ? times.engine_windows : times.bare_windows);
+      if (spans.size() < spans.capacity()) spans.push_back({first, lateness.kept_samples().size()});
+      if (!going) return;  // stopped (a signal)
       if (window_end >= end) break;
     }
     loop.request_stop();
