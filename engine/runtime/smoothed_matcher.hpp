@@ -28,9 +28,10 @@
 //    a backward difference over kVelocityBaselineS and multiplied by the horizon h (the
 //    pose difference the velocity difference would make in h seconds). The motion stays
 //    decided on pose alone: velocity differences between motions are large and noisy
-//    (with it in the motion decision the CMU 135 sequence's spurious switches went
-//    from 1 to 18 without noise), whereas between the primitives of one motion they are
-//    what tells the primitives apart. Horizon 0: the primitive of the best pose path.
+//    (with it in the motion decision the CMU 135 sequence with its cut-off last
+//    repetitions went from 1 to 18 spurious switches without noise), whereas between
+//    the primitives of one motion they are what tells the primitives apart. Horizon 0:
+//    the primitive of the best pose path.
 #include <cstdint>
 #include <vector>
 

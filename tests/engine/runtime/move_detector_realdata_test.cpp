@@ -1,7 +1,8 @@
 // Move events on real recordings of one person (CMU subject 135): the recognition
-// sequence of recognition_realdata_test (front kick 135_04, oi-zuki 135_09, yoko-geri
-// 135_11, tables trained on the first part of each clip, the rest played in 8 pieces)
-// through the frame step and the move detector. Printed per piece: the events and the
+// sequence of recognition_realdata_test (tests/support/karate_sequence.hpp: front kick
+// 135_04, oi-zuki 135_09, yoko-geri 135_11, tables trained on the first part of each
+// clip, the rest played in 8 pieces that begin and end at rest) through the frame step
+// and the move detector. Printed per piece: the events and the
 // moving primitives the segmentation finds in the piece; checked: every event names
 // the motion being performed, and the events follow the segments.
 #include <gtest/gtest.h>
@@ -12,50 +13,28 @@
 #include <vector>
 
 #include "engine/core/resample.hpp"
-#include "engine/io/asf_amc.hpp"
 #include "engine/method/marker_groups.hpp"
 #include "engine/method/segmentation.hpp"
 #include "engine/method/training.hpp"
 #include "engine/runtime/frame_step.hpp"
 #include "engine/runtime/move_detector.hpp"
 #include "engine/synth/ordered_draws.hpp"
+#include "tests/support/karate_sequence.hpp"
 #include "tests/support/mocap_data.hpp"
 
 namespace kata {
 namespace {
 
-struct Piece {
-  int motion;
-  std::size_t first, last;  // frames [first, last) of the motion's clip at 30 Hz
-};
+using test::KaratePiece;
+using test::kKarateNames;
 
-constexpr const char* kTrials[3] = {"04", "09", "11"};
-constexpr const char* kNames[3] = {"front_kick", "oi_zuki", "yoko_geri"};
-constexpr std::size_t kTrainingEnd[3] = {120, 150, 190};
-const std::vector<Piece> kSequence = {{0, 120, 250}, {1, 150, 295}, {2, 190, 300}, {0, 250, 329},
-                                      {1, 295, 395}, {2, 300, 440}, {1, 395, 538}, {2, 440, 612}};
-
-class MoveEventsRealData : public test::RealData {
- protected:
-  Recording load(const char* trial) {
-    const AsfSkeleton skeleton = read_asf(path("asfamc/cmu135/135.asf"));
-    return resample(read_amc(path(std::string("asfamc/cmu135/135_") + trial + ".amc"), skeleton, kDefaultAmcRateHz),
-                    30.0);
-  }
-};
+class MoveEventsRealData : public test::RealData {};
 
 TEST_F(MoveEventsRealData, CmuKarateSequenceGivesEventsOfTheMotionPerformed) {
-  std::vector<Recording> clips;
-  std::vector<TrainingMotion> motions;
-  for (int m = 0; m < 3; ++m) {
-    clips.push_back(load(kTrials[m]));
-    const Recording training = slice_frames(clips[m], 0, kTrainingEnd[m]);
-    motions.push_back(TrainingMotion{kNames[m], training, {training}});
-  }
-  TrainingParams params;
-  params.segmentation.min_duration_s = 0.3;
-  params.stepwise.max_variables = 4;
-  const Tables tables = train(motions, params).tables;
+  const test::KarateSequence sequence;
+  const std::vector<Recording>& clips = sequence.clips();
+  const Tables& tables = sequence.tables();
+  const TrainingParams params = test::karate_training_params();
   const ResolvedGroups groups = resolve_groups(*guess_group_set(clips[0].layout()), clips[0].layout());
   std::printf("  tables: primitives per motion:");
   for (const MotionTable& m : tables.motions) std::printf(" %zu", m.primitives.size());
@@ -71,7 +50,7 @@ TEST_F(MoveEventsRealData, CmuKarateSequenceGivesEventsOfTheMotionPerformed) {
     std::size_t segments_total = 0;
     std::printf("  noise %.0f mm\n  | piece | motion     | frames | moving segments | events (primitive/whole) | of another motion |\n",
                 noise_mm);
-    for (const Piece& piece : kSequence) {
+    for (const KaratePiece& piece : sequence.pieces(test::ClipEnd::kLastRest)) {
       const Recording& clip = clips[static_cast<std::size_t>(piece.motion)];
       const std::size_t last = std::min(piece.last, clip.frame_count());
       const Recording part = slice_frames(clip, piece.first, last);
@@ -105,7 +84,7 @@ TEST_F(MoveEventsRealData, CmuKarateSequenceGivesEventsOfTheMotionPerformed) {
           detail += text;
         }
       }
-      std::printf("  | %3zu-%3zu | %-10s | %6zu | %15zu | %14zu / %zu | %17zu |%s\n", piece.first, last, kNames[piece.motion],
+      std::printf("  | %3zu-%3zu | %-10s | %6zu | %15zu | %14zu / %zu | %17zu |%s\n", piece.first, last, kKarateNames[piece.motion],
                   last - piece.first, segments, primitive, whole, other, detail.c_str());
       wrong_motion += other;
       primitive_events += primitive;
@@ -118,8 +97,7 @@ TEST_F(MoveEventsRealData, CmuKarateSequenceGivesEventsOfTheMotionPerformed) {
     // either noise).
     EXPECT_EQ(wrong_motion, 0u) << "noise " << noise_mm;
     // SHORTFALL, pinned as measured (8 primitive and 2 whole-motion events without
-    // noise, 11 and 2 with 30 mm; 12 before the step's "past the end"): far fewer events
-    // than primitives performed. The
+    // noise, 10 and 2 with 30 mm): far fewer events than primitives performed. The
     // oi-zuki gives both its primitives in each of its 3 pieces (and the whole motion in
     // 2), the front kick one of its two in one piece of two, the side kick almost
     // nothing: within the side kick the recogniser reports its last primitive through

@@ -1,81 +1,57 @@
 // Recognition on real recordings of one person (CMU subject 135): front kick (135_04),
-// oi-zuki punch (135_09) and side kick (135_11), played one after another.
+// oi-zuki punch (135_09) and side kick (135_11), played one after another
+// (tests/support/karate_sequence.hpp).
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdio>
+#include <memory>
 #include <random>
 #include <string>
 #include <vector>
 
-#include "engine/core/resample.hpp"
-#include "engine/io/asf_amc.hpp"
-#include "engine/method/training.hpp"
 #include "engine/runtime/recogniser.hpp"
 #include "engine/runtime/recognition_metrics.hpp"
 #include "engine/synth/ordered_draws.hpp"
+#include "tests/support/karate_sequence.hpp"
 #include "tests/support/mocap_data.hpp"
 
 namespace kata {
 namespace {
 
-class RecognitionRealData : public test::RealData {
- protected:
-  Recording load(const char* trial) {
-    const AsfSkeleton skeleton = read_asf(path("asfamc/cmu135/135.asf"));
-    return resample(read_amc(path(std::string("asfamc/cmu135/135_") + trial + ".amc"), skeleton, kDefaultAmcRateHz),
-                    30.0);
-  }
-};
-
-struct Piece {
-  int motion;  // index into the tables
-  std::size_t first, last;  // frames [first, last) of the motion's clip at 30 Hz
-};
+using test::ClipEnd;
+using test::KaratePiece;
 
 struct Scores {
   RecognitionScore instant, one_pass_dp, smoothed;
 };
 
-// The clips, cut at rest (found from the marker speeds): the first part of each trains,
-// the rest is played in pieces, alternating between the motions (7 switches).
-constexpr const char* kTrials[3] = {"04", "09", "11"};
-constexpr const char* kNames[3] = {"front_kick", "oi_zuki", "yoko_geri"};
-constexpr std::size_t kTrainingEnd[3] = {120, 150, 190};
-const std::vector<Piece> kSequence = {{0, 120, 250}, {1, 150, 295}, {2, 190, 300}, {0, 250, 329},
-                                      {1, 295, 395}, {2, 300, 440}, {1, 395, 538}, {2, 440, 612}};
+struct RecognitionRun {
+  std::vector<int> recognised;  // per frame, the recognised motion (-1: no decision)
+  RecognitionScore score;
+};
 
-class RecognitionSequence : public RecognitionRealData {
+class RecognitionSequence : public test::RealData {
  protected:
   void SetUp() override {
-    RecognitionRealData::SetUp();
+    RealData::SetUp();
     if (HasFatalFailure()) return;
-    std::vector<TrainingMotion> motions;
-    for (int m = 0; m < 3; ++m) {
-      clips_.push_back(load(kTrials[m]));
-      // The user's own first repetitions are both the "actor" and the imitation take:
-      // the reference patterns are the user's (user compared with user, method 8).
-      const Recording training = slice_frames(clips_[m], 0, kTrainingEnd[m]);
-      motions.push_back(TrainingMotion{kNames[m], training, {training}});
-    }
-    // At 30 Hz a primitive of the default minimum duration (0.15 s) has too few frames
-    // for a regression on up to 6 variables: longer primitives, at most 4 variables
-    // (the paper advises 2-4).
-    TrainingParams params;
-    params.segmentation.min_duration_s = 0.3;
-    params.stepwise.max_variables = 4;
-    tables_ = train(motions, params).tables;
-    for (std::size_t k = 0; k < tables_.user_root_markers.size(); ++k) root_.push_back(tables_.user_root_markers[k]);
+    sequence_ = std::make_unique<test::KarateSequence>();
+    const Tables& tables = sequence_->tables();
+    for (std::size_t k = 0; k < tables.user_root_markers.size(); ++k) root_.push_back(tables.user_root_markers[k]);
   }
 
-  // Root-relative coordinates of every frame of the sequence, with Gaussian noise of
+  const Tables& tables() const { return sequence_->tables(); }
+
+  // Root-relative coordinates of every frame of the pieces, with Gaussian noise of
   // noise_mm (standard deviation per coordinate) on the marker positions.
-  std::vector<std::vector<double>> coordinates(double noise_mm, std::vector<int>* truth) const {
+  std::vector<std::vector<double>> coordinates(const std::vector<KaratePiece>& pieces, double noise_mm,
+                                               std::vector<int>* truth) const {
     std::mt19937 rng(135);
     std::normal_distribution<float> noise(0.0f, static_cast<float>(noise_mm));
     std::vector<std::vector<double>> out;
-    for (const Piece& piece : kSequence) {
-      const Recording& clip = clips_[static_cast<std::size_t>(piece.motion)];
+    for (const KaratePiece& piece : pieces) {
+      const Recording& clip = sequence_->clips()[static_cast<std::size_t>(piece.motion)];
       Recording noisy(clip.layout(), clip.rate_hz());
       for (std::size_t f = piece.first; f < piece.last && f < clip.frame_count(); ++f) {
         std::vector<Vec3f> p;
@@ -98,46 +74,49 @@ class RecognitionSequence : public RecognitionRealData {
     return out;
   }
 
-  RecognitionScore run(const RecogniserParams& params, const std::vector<std::vector<double>>& frames,
-                       const RecognitionTruth& truth, bool print_runs = false) const {
-    auto recogniser = make_recogniser(tables_, params);
-    std::vector<int> recognised;
-    for (const auto& frame : frames) {
+  RecognitionTruth truth(const std::vector<KaratePiece>& pieces) const {
+    std::vector<int> motion;
+    const auto clean = coordinates(pieces, 0.0, &motion);
+    return recognition_truth(motion, clean);
+  }
+
+  RecognitionRun run(const std::vector<KaratePiece>& pieces, RecogniserKind kind, double noise_mm, float margin_mm = 0.0f,
+          bool print_runs = false) const {
+    RecogniserParams params;
+    params.kind = kind;
+    params.smoothed_switch_margin_mm = margin_mm;
+    auto recogniser = make_recogniser(tables(), params);
+    RecognitionRun out;
+    for (const auto& frame : coordinates(pieces, noise_mm, nullptr)) {
       const Recognition r = recogniser->step(frame);
-      recognised.push_back(r.valid ? r.primitive.motion : -1);
+      out.recognised.push_back(r.valid ? r.primitive.motion : -1);
     }
     if (print_runs) {
       // Runs of the recognised motion: motion x frames @ first frame.
       std::printf("  runs %s:", std::string(to_string(params.kind)).c_str());
-      for (std::size_t f = 0, first = 0; f < recognised.size(); ++f) {
-        if (f + 1 == recognised.size() || recognised[f + 1] != recognised[f]) {
-          std::printf(" %dx%zu@%zu", recognised[f], f + 1 - first, first);
+      for (std::size_t f = 0, first = 0; f < out.recognised.size(); ++f) {
+        if (f + 1 == out.recognised.size() || out.recognised[f + 1] != out.recognised[f]) {
+          std::printf(" %dx%zu@%zu", out.recognised[f], f + 1 - first, first);
           first = f + 1;
         }
       }
       std::printf("\n");
     }
-    return score_recognition(truth, recognised);
+    out.score = score_recognition(truth(pieces), out.recognised);
+    return out;
   }
 
-  RecognitionTruth truth() const {
-    std::vector<int> motion;
-    const auto clean = coordinates(0.0, &motion);
-    return recognition_truth(motion, clean);
-  }
-
-  RecognitionScore score(RecogniserKind kind, double noise_mm, float margin_mm = 0.0f, bool print_runs = false) const {
-    RecogniserParams params;
-    params.kind = kind;
-    params.smoothed_switch_margin_mm = margin_mm;
-    return run(params, coordinates(noise_mm, nullptr), truth(), print_runs);
-  }
-
-  Scores scores(double noise_mm) const {
+  Scores scores(const std::vector<KaratePiece>& pieces, double noise_mm) const {
     const bool print_runs = noise_mm > 0;
-    return {score(RecogniserKind::kInstant, noise_mm, 0.0f, print_runs),
-            score(RecogniserKind::kOnePassDp, noise_mm, 0.0f, print_runs),
-            score(RecogniserKind::kSmoothed, noise_mm, 0.0f, print_runs)};
+    return {run(pieces, RecogniserKind::kInstant, noise_mm, 0.0f, print_runs).score,
+            run(pieces, RecogniserKind::kOnePassDp, noise_mm, 0.0f, print_runs).score,
+            run(pieces, RecogniserKind::kSmoothed, noise_mm, 0.0f, print_runs).score};
+  }
+
+  static void print_header(const std::vector<KaratePiece>& pieces) {
+    std::printf("  pieces (motion clip-frames):");
+    for (const KaratePiece& p : pieces) std::printf(" %d %zu-%zu", p.motion, p.first, p.last);
+    std::printf("\n  | condition      | recogniser  | accuracy | median delay | max delay | spurious | missed |\n");
   }
 
   static void print(const char* condition, const char* name, const RecognitionScore& s) {
@@ -147,30 +126,35 @@ class RecognitionSequence : public RecognitionRealData {
     std::printf("\n");
   }
 
-  std::vector<Recording> clips_;
-  Tables tables_;
+  static void print_all(const Scores& clean, const Scores& noisy) {
+    print("no noise", "instant", clean.instant);
+    print("no noise", "one_pass_dp", clean.one_pass_dp);
+    print("no noise", "smoothed", clean.smoothed);
+    print("30 mm noise", "instant", noisy.instant);
+    print("30 mm noise", "one_pass_dp", noisy.one_pass_dp);
+    print("30 mm noise", "smoothed", noisy.smoothed);
+  }
+
+  std::unique_ptr<test::KarateSequence> sequence_;
   std::vector<std::size_t> root_;
 };
 
 TEST_F(RecognitionSequence, InstantIsFasterThanOnePassDpAndSmoothedIgnoresNoise) {
-  std::printf("  tables: %zu motions, primitives:", tables_.motions.size());
-  for (const MotionTable& m : tables_.motions) std::printf(" %zu", m.primitives.size());
-  std::printf("; user markers %zu\n", tables_.user_markers.size());
-  const Scores clean = scores(0.0);
-  const Scores noisy = scores(30.0);
-  std::printf("  | condition      | recogniser  | accuracy | median delay | max delay | spurious | missed |\n");
-  print("no noise", "instant", clean.instant);
-  print("no noise", "one_pass_dp", clean.one_pass_dp);
-  print("no noise", "smoothed", clean.smoothed);
-  print("30 mm noise", "instant", noisy.instant);
-  print("30 mm noise", "one_pass_dp", noisy.one_pass_dp);
-  print("30 mm noise", "smoothed", noisy.smoothed);
-  const RecognitionScore margin_clean = score(RecogniserKind::kSmoothed, 0.0, 15.0f);
-  const RecognitionScore margin_noisy = score(RecogniserKind::kSmoothed, 30.0, 15.0f);
+  std::printf("  tables: %zu motions, primitives:", tables().motions.size());
+  for (const MotionTable& m : tables().motions) std::printf(" %zu", m.primitives.size());
+  std::printf("; user markers %zu\n", tables().user_markers.size());
+  // Every piece begins and ends at rest (ClipEnd::kLastRest).
+  const std::vector<KaratePiece> pieces = sequence_->pieces(ClipEnd::kLastRest);
+  const Scores clean = scores(pieces, 0.0);
+  const Scores noisy = scores(pieces, 30.0);
+  print_header(pieces);
+  print_all(clean, noisy);
+  const RecognitionScore margin_clean = run(pieces, RecogniserKind::kSmoothed, 0.0, 15.0f).score;
+  const RecognitionScore margin_noisy = run(pieces, RecogniserKind::kSmoothed, 30.0, 15.0f).score;
   print("no noise", "smoothed+15", margin_clean);
   print("30 mm noise", "smoothed+15", margin_noisy);
   std::printf("  switches (ambiguous_from-frame-onset):");
-  for (const SwitchWindow& w : truth().switches) std::printf(" %zu-%zu-%zu", w.ambiguous_from, w.frame, w.onset);
+  for (const SwitchWindow& w : truth(pieces).switches) std::printf(" %zu-%zu-%zu", w.ambiguous_from, w.frame, w.onset);
   std::printf("\n");
 
   ASSERT_GE(clean.instant.switches, 6u);
@@ -181,22 +165,65 @@ TEST_F(RecognitionSequence, InstantIsFasterThanOnePassDpAndSmoothedIgnoresNoise)
   EXPECT_LT(clean.instant.median_delay_frames, clean.one_pass_dp.median_delay_frames);
   EXPECT_EQ(clean.instant.median_delay_frames, 0.0);
   EXPECT_EQ(clean.one_pass_dp.median_delay_frames, 3.0);
-  // The instant matcher's weakness: noise multiplies its spurious switches.
+  // The instant matcher's weakness: noise multiplies its spurious switches, where One
+  // Pass DP makes none.
   EXPECT_GE(noisy.instant.spurious_switches, clean.instant.spurious_switches + 10);
-  // Recogniser (3): noise adds no spurious switch and its median delay stays <= 1.
+  EXPECT_EQ(noisy.one_pass_dp.spurious_switches, 0u);
+  // Recogniser (3): no spurious switch with 30 mm of noise, median delay at most 1.
+  EXPECT_EQ(noisy.smoothed.spurious_switches, 0u);
+  EXPECT_EQ(clean.smoothed.spurious_switches, 0u);
   EXPECT_LE(noisy.smoothed.median_delay_frames, 1.0);
   EXPECT_GE(noisy.smoothed.accuracy, 0.9);
-  EXPECT_LE(noisy.smoothed.spurious_switches, clean.smoothed.spurious_switches);
   EXPECT_EQ(noisy.smoothed.missed_switches, 0u);
-  // SHORTFALL: the goal is no spurious switch at all with 30 mm of noise; measured 1.
-  // It is not noise (it is there without noise too, and for One Pass DP): the last 5
-  // frames of the front-kick clip are a kick the tables (trained on the clip's first
-  // kick) do not hold, and the side kick explains them better. A switch margin of
-  // 15 mm removes it but then misses the switch to the second front-kick piece
-  // altogether (printed as smoothed+15): pinned as measured.
-  EXPECT_LE(noisy.smoothed.spurious_switches, 1u);
-  EXPECT_EQ(margin_noisy.spurious_switches, 0u);
+  // Why the default switch margin is 0: 15 mm of hysteresis misses the switch into the
+  // second front-kick piece altogether (it begins in a stance close to the side kick's).
   EXPECT_EQ(margin_noisy.missed_switches, 1u);
+}
+
+// The same sequence with the cut-off repetitions at the ends of 135_04 and 135_11
+// played too (ClipEnd::kLastFrame). The front-kick clip's last 0.7 s are a step-in (the
+// left foot slides 256 mm forward, never above 65 mm) that the front kick's tables,
+// trained on a kick whose rear foot swings straight up, do not hold and the side
+// kick's cross-step resembles: every path recogniser shows the side kick for its last
+// frames, with or without noise. Pinned as measured: that one switch, and nothing else.
+TEST_F(RecognitionSequence, TheCutOffStepInAtTheFrontKickClipsEndIsTheOneSwitchNoiseDoesNotCause) {
+  const std::vector<KaratePiece> pieces = sequence_->pieces(ClipEnd::kLastFrame);
+  const Scores clean = scores(pieces, 0.0);
+  const Scores noisy = scores(pieces, 30.0);
+  print_header(pieces);
+  print_all(clean, noisy);
+  EXPECT_EQ(clean.smoothed.spurious_switches, 1u);
+  EXPECT_EQ(noisy.smoothed.spurious_switches, 1u);
+  EXPECT_LE(noisy.smoothed.median_delay_frames, 1.0);
+  EXPECT_EQ(noisy.smoothed.missed_switches, 0u);
+  // The run of the wrong motion lies in the front-kick piece's cut-off step-in: frames
+  // of that piece from its last rest on.
+  const RecognitionRun smoothed = run(pieces, RecogniserKind::kSmoothed, 30.0);
+  const RecognitionTruth truth_of_pieces = truth(pieces);
+  // pieces[3] is the second front-kick piece, the one that runs to 135_04's end.
+  std::size_t piece_start = 0;
+  for (std::size_t k = 0; k < 3; ++k) piece_start += pieces[k].last - pieces[k].first;
+  const KaratePiece& kick = pieces[3];
+  ASSERT_EQ(kick.motion, 0);
+  const std::size_t step_in_begin = piece_start + (test::end_of_last_rest(sequence_->clips()[0]) - kick.first);
+  const std::size_t step_in_end = piece_start + (kick.last - kick.first);
+  ASSERT_LT(step_in_begin, step_in_end);
+  std::size_t wrong_in_step_in = 0, wrong_elsewhere = 0;
+  for (std::size_t f = 0; f < smoothed.recognised.size(); ++f) {
+    if (smoothed.recognised[f] == truth_of_pieces.motion[f]) continue;
+    // A switch's own delay is not a wrong motion shown spuriously.
+    bool in_delay = false;
+    for (std::size_t k = 0; k < truth_of_pieces.switches.size(); ++k) {
+      const SwitchWindow& w = truth_of_pieces.switches[k];
+      if (f >= w.ambiguous_from && f < w.onset + smoothed.score.delays[k]) in_delay = true;
+    }
+    if (in_delay) continue;
+    ++(f >= step_in_begin && f < step_in_end ? wrong_in_step_in : wrong_elsewhere);
+  }
+  std::printf("  smoothed, 30 mm: %zu frames of another motion in the step-in (sequence frames %zu-%zu), %zu elsewhere\n",
+              wrong_in_step_in, step_in_begin, step_in_end, wrong_elsewhere);
+  EXPECT_GT(wrong_in_step_in, 0u);
+  EXPECT_EQ(wrong_elsewhere, 0u);
 }
 
 }  // namespace

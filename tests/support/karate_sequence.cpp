@@ -1,0 +1,76 @@
+#include "tests/support/karate_sequence.hpp"
+
+#include <filesystem>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "engine/core/resample.hpp"
+#include "engine/io/asf_amc.hpp"
+
+namespace kata::test {
+
+namespace {
+
+// Where a piece runs to its clip's end.
+constexpr std::size_t kToClipEnd = static_cast<std::size_t>(-1);
+
+// The pieces after the training parts, cut between repetitions (at lulls of the marker
+// speeds), alternating: kick, punch, side kick, kick, punch, side kick, punch, side kick.
+constexpr KaratePiece kPieces[] = {{0, 120, 250}, {1, 150, 295}, {2, 190, 300},        {0, 250, kToClipEnd},
+                                   {1, 295, 395}, {2, 300, 440}, {1, 395, kToClipEnd}, {2, 440, kToClipEnd}};
+
+std::string existing(const std::string& relative) {
+  const std::string full = mocap_dir() + "/" + relative;
+  EXPECT_TRUE(std::filesystem::exists(full)) << "real mocap file missing: " << full;
+  return full;
+}
+
+double fastest_marker_speed_mm_per_s(const Recording& clip, std::size_t frame) {
+  double fastest = 0.0;
+  for (std::size_t m = 0; m < clip.marker_count(); ++m) {
+    if (!clip.valid(frame, m) || !clip.valid(frame - 1, m)) continue;
+    const double speed = static_cast<double>((clip.position(frame, m) - clip.position(frame - 1, m)).norm()) * clip.rate_hz();
+    if (speed > fastest) fastest = speed;
+  }
+  return fastest;
+}
+
+}  // namespace
+
+TrainingParams karate_training_params() {
+  TrainingParams params;
+  params.segmentation.min_duration_s = 0.3;
+  params.stepwise.max_variables = 4;
+  return params;
+}
+
+std::size_t end_of_last_rest(const Recording& clip) {
+  std::size_t end = clip.frame_count();
+  while (end > 1 && fastest_marker_speed_mm_per_s(clip, end - 1) > kRestSpeedMmPerS) --end;
+  return end;
+}
+
+KarateSequence::KarateSequence() {
+  const AsfSkeleton skeleton = read_asf(existing("asfamc/cmu135/135.asf"));
+  std::vector<TrainingMotion> motions;
+  for (int m = 0; m < kKarateMotions; ++m) {
+    const std::string amc = existing(std::string("asfamc/cmu135/135_") + kKarateTrials[m] + ".amc");
+    clips_.push_back(resample(read_amc(amc, skeleton, kDefaultAmcRateHz), 30.0));
+    const Recording training = slice_frames(clips_.back(), 0, kKarateTrainingEnd[m]);
+    motions.push_back(TrainingMotion{kKarateNames[m], training, {training}});
+  }
+  tables_ = train(motions, karate_training_params()).tables;
+}
+
+std::vector<KaratePiece> KarateSequence::pieces(ClipEnd end) const {
+  std::vector<KaratePiece> out;
+  for (KaratePiece piece : kPieces) {
+    const Recording& clip = clips_[static_cast<std::size_t>(piece.motion)];
+    if (piece.last == kToClipEnd) piece.last = end == ClipEnd::kLastRest ? end_of_last_rest(clip) : clip.frame_count();
+    out.push_back(piece);
+  }
+  return out;
+}
+
+}  // namespace kata::test
