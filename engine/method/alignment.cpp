@@ -262,24 +262,42 @@ AlignmentFeatures amplitude_matched(const FeaturePair& f) {
 
 }  // namespace
 
+DtwBand dtw_band(std::size_t n, std::size_t m, double band_fraction) {
+  if (n < 2 || m < 2) throw std::invalid_argument("dtw_band: both recordings need at least 2 frames");
+  if (!(band_fraction > 0)) throw std::invalid_argument("dtw_band: the band fraction must be > 0");
+  // Integer arithmetic, floor(c) and ceil(c) exactly. In floating point the aarch64
+  // Release build stored lo = 8 for row 120 of a 121 x 41 band (c = 40 - 3e-15 after a
+  // fused multiply-add) while the cost array had x86-64's size, from lo = 9: the row
+  // ran one cell past the array's end, and glibc aborted (kata train on a user take
+  // of another motion).
+  const std::size_t rows_step = n - 1, columns_step = m - 1;
+  // A half-width of m frames already covers every row; the clamp keeps a huge fraction
+  // from overflowing the conversion.
+  const auto fraction_frames = static_cast<std::size_t>(
+      std::min(std::ceil(band_fraction * static_cast<double>(std::max(n, m))), static_cast<double>(m)));
+  const std::size_t half_width = std::max({std::size_t{1}, (columns_step + rows_step - 1) / rows_step, fraction_frames});
+  DtwBand band{std::vector<std::size_t>(n), std::vector<std::size_t>(n)};
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t centre_floor = i * columns_step / rows_step;
+    const std::size_t centre_ceil = (i * columns_step + rows_step - 1) / rows_step;
+    band.lo[i] = centre_floor > half_width ? centre_floor - half_width : 0;
+    band.hi[i] = std::min(columns_step, centre_ceil + half_width);
+  }
+  return band;
+}
+
 FramePairs align_dtw(const GroupSeries& user, const GroupSeries& actor, const DtwParams& params) {
   if (!(params.band_fraction > 0)) throw std::invalid_argument("align_dtw: the band fraction must be > 0");
   const FeaturePair f = features_of(user, actor);
   const std::size_t n = user.frames(), m = actor.frames();
   const AlignmentFeatures user_path = params.match_amplitude ? amplitude_matched(f) : f.user;
 
-  // The band: row i (user frame) covers actor frames [lo[i], hi[i]] around the diagonal
-  // from (0, 0) to (n-1, m-1). Stored row after row in flat arrays sized once.
-  const double slope = static_cast<double>(m - 1) / static_cast<double>(n - 1);
-  const double half_width =
-      std::max({1.0, std::ceil(slope), std::ceil(params.band_fraction * static_cast<double>(std::max(n, m)))});
-  std::vector<std::size_t> lo(n), hi(n), offset(n + 1, 0);
-  for (std::size_t i = 0; i < n; ++i) {
-    const double c = slope * static_cast<double>(i);
-    lo[i] = static_cast<std::size_t>(std::max(0.0, std::floor(c - half_width)));
-    hi[i] = static_cast<std::size_t>(std::min(static_cast<double>(m - 1), std::ceil(c + half_width)));
-    offset[i + 1] = offset[i] + (hi[i] - lo[i] + 1);
-  }
+  // The band, stored row after row in flat arrays sized once.
+  const DtwBand band = dtw_band(n, m, params.band_fraction);
+  const std::vector<std::size_t>& lo = band.lo;
+  const std::vector<std::size_t>& hi = band.hi;
+  std::vector<std::size_t> offset(n + 1, 0);
+  for (std::size_t i = 0; i < n; ++i) offset[i + 1] = offset[i] + (hi[i] - lo[i] + 1);
   enum Step : std::uint8_t { kDiagonal, kFromPreviousUser, kFromPreviousActor };
   std::vector<double> total(offset[n], std::numeric_limits<double>::infinity());
   std::vector<std::uint8_t> step(offset[n], kDiagonal);
@@ -316,7 +334,18 @@ FramePairs align_dtw(const GroupSeries& user, const GroupSeries& actor, const Dt
     first_actor[i] = std::min(first_actor[i], j);
     last_actor[i] = std::max(last_actor[i], j);
     if (i == 0 && j == 0) break;
-    switch (step[at(i, j)]) {
+    // Every stored step leads to a cell of the band, unless a cost was not a number (no
+    // comparison then holds and the default, diagonal, stays): an error, never an
+    // index outside the arrays.
+    const std::uint8_t back = step[at(i, j)];
+    const bool inside = back == kDiagonal          ? i > 0 && j > 0 && in_row(i - 1, j - 1)
+                        : back == kFromPreviousUser ? i > 0 && in_row(i - 1, j)
+                                                    : j > lo[i];
+    if (!inside) {
+      throw AlignmentError("alignment (dtw): the path leaves the band at user frame " + std::to_string(i) +
+                           ", actor frame " + std::to_string(j) + " (a feature distance is not a number)");
+    }
+    switch (back) {
       case kDiagonal: --i, --j; break;
       case kFromPreviousUser: --i; break;
       case kFromPreviousActor: --j; break;

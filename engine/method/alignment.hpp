@@ -159,4 +159,16 @@ FramePairs align_sync(const GroupSeries& user, const GroupSeries& actor, int max
 // velocities are per second). Throws AlignmentError as described above.
 FramePairs align_dtw(const GroupSeries& user, const GroupSeries& actor, const DtwParams& params = {});
 
+// The band align_dtw searches: row i (user frame, i < n) covers actor frames
+// [lo[i], hi[i]] around the diagonal from (0, 0) to (n-1, m-1), whose actor frame at
+// row i is c = i (m-1) / (n-1): lo = max(0, floor(c) - w), hi = min(m-1, ceil(c) + w),
+// with the half-width w = max(1, ceil((m-1) / (n-1)), ceil(band_fraction max(n, m)))
+// frames. Exact (integer arithmetic): the cost arrays are sized from these limits, so
+// a rounding that differed between the sizing and the use would write past their end.
+// n, m >= 2 and band_fraction > 0 (std::invalid_argument otherwise).
+struct DtwBand {
+  std::vector<std::size_t> lo, hi;
+};
+DtwBand dtw_band(std::size_t n, std::size_t m, double band_fraction);
+
 }  // namespace kata

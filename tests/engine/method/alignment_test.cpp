@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <stdexcept>
 #include <vector>
 
 #include <Eigen/Geometry>
@@ -131,6 +132,50 @@ TEST(AlignDtw, PairsStayInsideTheBand) {
   const double slope = (m - 1) / (n - 1), half_width = std::ceil(params.band_fraction * std::max(n, m));
   for (std::size_t k = 0; k < pairs.size(); ++k) {
     EXPECT_LE(std::abs(static_cast<double>(pairs.actor_frame[k]) - slope * static_cast<double>(k)), half_width + 1) << k;
+  }
+}
+
+// The band's limits against their definition, checked by multiplication rather than
+// by the division dtw_band uses: lo = max(0, floor(c) - w), hi = min(m-1, ceil(c) + w),
+// c = i (m-1) / (n-1), for every shape up to 160 x 160 frames.
+TEST(DtwBand, LimitsAreTheExactFloorAndCeilingOfTheDiagonalForEveryShape) {
+  for (std::size_t n = 2; n <= 160; ++n) {
+    for (std::size_t m = 2; m <= 160; ++m) {
+      const DtwBand band = dtw_band(n, m, 0.25);
+      ASSERT_EQ(band.lo.size(), n);
+      ASSERT_EQ(band.hi.size(), n);
+      // w: the smallest k >= 1 with k (n-1) >= m-1 and k >= max(n, m) / 4.
+      std::size_t w = 1;
+      while (w * (n - 1) < m - 1 || 4 * w < std::max(n, m)) ++w;
+      for (std::size_t i = 0; i < n; ++i) {
+        const std::size_t numerator = i * (m - 1), denominator = n - 1;
+        std::size_t floor_c = 0;
+        while ((floor_c + 1) * denominator <= numerator) ++floor_c;
+        const std::size_t ceil_c = floor_c * denominator == numerator ? floor_c : floor_c + 1;
+        ASSERT_EQ(band.lo[i], floor_c > w ? floor_c - w : 0) << n << " x " << m << ", row " << i;
+        ASSERT_EQ(band.hi[i], std::min(m - 1, ceil_c + w)) << n << " x " << m << ", row " << i;
+      }
+      ASSERT_EQ(band.lo.front(), 0u);
+      ASSERT_EQ(band.hi.back(), m - 1);
+    }
+  }
+  // The shape that overran the cost array on aarch64 (kata train, HDM05 bk's throw as a
+  // user take of bd's kick at 30 Hz): row 120's c is exactly 40.
+  const DtwBand band = dtw_band(121, 41, 0.25);
+  EXPECT_EQ(band.lo[120], 9u);
+  EXPECT_EQ(band.hi[120], 40u);
+}
+
+TEST(DtwBand, RefusesFewerThanTwoFramesAndANonPositiveFraction) {
+  EXPECT_THROW(dtw_band(1, 10, 0.25), std::invalid_argument);
+  EXPECT_THROW(dtw_band(10, 1, 0.25), std::invalid_argument);
+  EXPECT_THROW(dtw_band(10, 10, 0.0), std::invalid_argument);
+  EXPECT_THROW(dtw_band(10, 10, std::numeric_limits<double>::quiet_NaN()), std::invalid_argument);
+  // A huge fraction is the whole matrix, not an overflow.
+  const DtwBand whole = dtw_band(10, 20, 1e300);
+  for (std::size_t i = 0; i < 10; ++i) {
+    EXPECT_EQ(whole.lo[i], 0u);
+    EXPECT_EQ(whole.hi[i], 19u);
   }
 }
 
