@@ -1,9 +1,6 @@
 #include "tests/support/karate_sequence.hpp"
 
-#include <filesystem>
 #include <string>
-
-#include <gtest/gtest.h>
 
 #include "engine/core/resample.hpp"
 #include "engine/io/asf_amc.hpp"
@@ -19,12 +16,6 @@ constexpr std::size_t kToClipEnd = static_cast<std::size_t>(-1);
 // speeds), alternating: kick, punch, side kick, kick, punch, side kick, punch, side kick.
 constexpr KaratePiece kPieces[] = {{0, 120, 250}, {1, 150, 295}, {2, 190, 300},        {0, 250, kToClipEnd},
                                    {1, 295, 395}, {2, 300, 440}, {1, 395, kToClipEnd}, {2, 440, kToClipEnd}};
-
-std::string existing(const std::string& relative) {
-  const std::string full = mocap_dir() + "/" + relative;
-  EXPECT_TRUE(std::filesystem::exists(full)) << "real mocap file missing: " << full;
-  return full;
-}
 
 double fastest_marker_speed_mm_per_s(const Recording& clip, std::size_t frame) {
   double fastest = 0.0;
@@ -52,10 +43,10 @@ std::size_t end_of_last_rest(const Recording& clip) {
 }
 
 KarateSequence::KarateSequence() {
-  const AsfSkeleton skeleton = read_asf(existing("asfamc/cmu135/135.asf"));
+  const AsfSkeleton skeleton = read_asf(mocap_file("asfamc/cmu135/135.asf"));
   std::vector<TrainingMotion> motions;
   for (int m = 0; m < kKarateMotions; ++m) {
-    const std::string amc = existing(std::string("asfamc/cmu135/135_") + kKarateTrials[m] + ".amc");
+    const std::string amc = mocap_file(std::string("asfamc/cmu135/135_") + kKarateTrials[m] + ".amc");
     clips_.push_back(resample(read_amc(amc, skeleton, kDefaultAmcRateHz), 30.0));
     const Recording training = slice_frames(clips_.back(), 0, kKarateTrainingEnd[m]);
     motions.push_back(TrainingMotion{kKarateNames[m], training, {training}});

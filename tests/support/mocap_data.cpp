@@ -17,7 +17,7 @@ void RealData::SetUp() {
   }
 }
 
-std::string RealData::path(const std::string& relative) const {
+std::string mocap_file(const std::string& relative) {
   const std::string full = mocap_dir() + "/" + relative;
   EXPECT_TRUE(std::filesystem::exists(full)) << "real mocap file missing: " << full;
   return full;
