@@ -22,13 +22,13 @@ namespace {
 using test::ClipEnd;
 using test::KaratePiece;
 
-struct Scores {
-  RecognitionScore instant, one_pass_dp, smoothed;
-};
-
 struct RecognitionRun {
   std::vector<int> recognised;  // per frame, the recognised motion (-1: no decision)
   RecognitionScore score;
+};
+
+struct Runs {
+  RecognitionRun instant, one_pass_dp, smoothed;
 };
 
 class RecognitionSequence : public test::RealData {
@@ -74,20 +74,15 @@ class RecognitionSequence : public test::RealData {
     return out;
   }
 
-  RecognitionTruth truth(const std::vector<KaratePiece>& pieces) const {
-    std::vector<int> motion;
-    const auto clean = coordinates(pieces, 0.0, &motion);
-    return recognition_truth(motion, clean);
-  }
-
-  RecognitionRun run(const std::vector<KaratePiece>& pieces, RecogniserKind kind, double noise_mm, float margin_mm = 0.0f,
-          bool print_runs = false) const {
+  // One recogniser over the frames of a sequence, scored against its truth.
+  RecognitionRun run(const std::vector<std::vector<double>>& frames, const RecognitionTruth& truth, RecogniserKind kind,
+                     float margin_mm = 0.0f, bool print_runs = false) const {
     RecogniserParams params;
     params.kind = kind;
     params.smoothed_switch_margin_mm = margin_mm;
     auto recogniser = make_recogniser(tables(), params);
     RecognitionRun out;
-    for (const auto& frame : coordinates(pieces, noise_mm, nullptr)) {
+    for (const auto& frame : frames) {
       const Recognition r = recogniser->step(frame);
       out.recognised.push_back(r.valid ? r.primitive.motion : -1);
     }
@@ -102,15 +97,15 @@ class RecognitionSequence : public test::RealData {
       }
       std::printf("\n");
     }
-    out.score = score_recognition(truth(pieces), out.recognised);
+    out.score = score_recognition(truth, out.recognised);
     return out;
   }
 
-  Scores scores(const std::vector<KaratePiece>& pieces, double noise_mm) const {
-    const bool print_runs = noise_mm > 0;
-    return {run(pieces, RecogniserKind::kInstant, noise_mm, 0.0f, print_runs).score,
-            run(pieces, RecogniserKind::kOnePassDp, noise_mm, 0.0f, print_runs).score,
-            run(pieces, RecogniserKind::kSmoothed, noise_mm, 0.0f, print_runs).score};
+  // The three recognisers over the same frames (the runs printed when noisy).
+  Runs runs(const std::vector<std::vector<double>>& frames, const RecognitionTruth& truth, bool print_runs) const {
+    return {run(frames, truth, RecogniserKind::kInstant, 0.0f, print_runs),
+            run(frames, truth, RecogniserKind::kOnePassDp, 0.0f, print_runs),
+            run(frames, truth, RecogniserKind::kSmoothed, 0.0f, print_runs)};
   }
 
   static void print_header(const std::vector<KaratePiece>& pieces) {
@@ -126,13 +121,13 @@ class RecognitionSequence : public test::RealData {
     std::printf("\n");
   }
 
-  static void print_all(const Scores& clean, const Scores& noisy) {
-    print("no noise", "instant", clean.instant);
-    print("no noise", "one_pass_dp", clean.one_pass_dp);
-    print("no noise", "smoothed", clean.smoothed);
-    print("30 mm noise", "instant", noisy.instant);
-    print("30 mm noise", "one_pass_dp", noisy.one_pass_dp);
-    print("30 mm noise", "smoothed", noisy.smoothed);
+  static void print_all(const Runs& clean, const Runs& noisy) {
+    print("no noise", "instant", clean.instant.score);
+    print("no noise", "one_pass_dp", clean.one_pass_dp.score);
+    print("no noise", "smoothed", clean.smoothed.score);
+    print("30 mm noise", "instant", noisy.instant.score);
+    print("30 mm noise", "one_pass_dp", noisy.one_pass_dp.score);
+    print("30 mm noise", "smoothed", noisy.smoothed.score);
   }
 
   std::unique_ptr<test::KarateSequence> sequence_;
@@ -145,36 +140,40 @@ TEST_F(RecognitionSequence, InstantIsFasterThanOnePassDpAndSmoothedIgnoresNoise)
   std::printf("; user markers %zu\n", tables().user_markers.size());
   // Every piece begins and ends at rest (ClipEnd::kLastRest).
   const std::vector<KaratePiece> pieces = sequence_->pieces(ClipEnd::kLastRest);
-  const Scores clean = scores(pieces, 0.0);
-  const Scores noisy = scores(pieces, 30.0);
+  std::vector<int> true_motion;
+  const std::vector<std::vector<double>> clean_frames = coordinates(pieces, 0.0, &true_motion);
+  const RecognitionTruth truth_of_pieces = recognition_truth(true_motion, clean_frames);
+  const std::vector<std::vector<double>> noisy_frames = coordinates(pieces, 30.0, nullptr);
+  const Runs clean = runs(clean_frames, truth_of_pieces, false);
+  const Runs noisy = runs(noisy_frames, truth_of_pieces, true);
   print_header(pieces);
   print_all(clean, noisy);
-  const RecognitionScore margin_clean = run(pieces, RecogniserKind::kSmoothed, 0.0, 15.0f).score;
-  const RecognitionScore margin_noisy = run(pieces, RecogniserKind::kSmoothed, 30.0, 15.0f).score;
+  const RecognitionScore margin_clean = run(clean_frames, truth_of_pieces, RecogniserKind::kSmoothed, 15.0f).score;
+  const RecognitionScore margin_noisy = run(noisy_frames, truth_of_pieces, RecogniserKind::kSmoothed, 15.0f).score;
   print("no noise", "smoothed+15", margin_clean);
   print("30 mm noise", "smoothed+15", margin_noisy);
   std::printf("  switches (ambiguous_from-frame-onset):");
-  for (const SwitchWindow& w : truth(pieces).switches) std::printf(" %zu-%zu-%zu", w.ambiguous_from, w.frame, w.onset);
+  for (const SwitchWindow& w : truth_of_pieces.switches) std::printf(" %zu-%zu-%zu", w.ambiguous_from, w.frame, w.onset);
   std::printf("\n");
 
-  ASSERT_GE(clean.instant.switches, 6u);
+  ASSERT_GE(clean.instant.score.switches, 6u);
   // The paper's comparison: the instant matcher sees a switch at once (0 frames), One
   // Pass DP after its trace-back lag (3 frames), at a frame accuracy of at least 0.9.
-  EXPECT_GE(clean.instant.accuracy, 0.9);
-  EXPECT_GE(clean.one_pass_dp.accuracy, 0.9);
-  EXPECT_LT(clean.instant.median_delay_frames, clean.one_pass_dp.median_delay_frames);
-  EXPECT_EQ(clean.instant.median_delay_frames, 0.0);
-  EXPECT_EQ(clean.one_pass_dp.median_delay_frames, 3.0);
+  EXPECT_GE(clean.instant.score.accuracy, 0.9);
+  EXPECT_GE(clean.one_pass_dp.score.accuracy, 0.9);
+  EXPECT_LT(clean.instant.score.median_delay_frames, clean.one_pass_dp.score.median_delay_frames);
+  EXPECT_EQ(clean.instant.score.median_delay_frames, 0.0);
+  EXPECT_EQ(clean.one_pass_dp.score.median_delay_frames, 3.0);
   // The instant matcher's weakness: noise multiplies its spurious switches, where One
   // Pass DP makes none.
-  EXPECT_GE(noisy.instant.spurious_switches, clean.instant.spurious_switches + 10);
-  EXPECT_EQ(noisy.one_pass_dp.spurious_switches, 0u);
+  EXPECT_GE(noisy.instant.score.spurious_switches, clean.instant.score.spurious_switches + 10);
+  EXPECT_EQ(noisy.one_pass_dp.score.spurious_switches, 0u);
   // Recogniser (3): no spurious switch with 30 mm of noise, median delay at most 1.
-  EXPECT_EQ(noisy.smoothed.spurious_switches, 0u);
-  EXPECT_EQ(clean.smoothed.spurious_switches, 0u);
-  EXPECT_LE(noisy.smoothed.median_delay_frames, 1.0);
-  EXPECT_GE(noisy.smoothed.accuracy, 0.9);
-  EXPECT_EQ(noisy.smoothed.missed_switches, 0u);
+  EXPECT_EQ(noisy.smoothed.score.spurious_switches, 0u);
+  EXPECT_EQ(clean.smoothed.score.spurious_switches, 0u);
+  EXPECT_LE(noisy.smoothed.score.median_delay_frames, 1.0);
+  EXPECT_GE(noisy.smoothed.score.accuracy, 0.9);
+  EXPECT_EQ(noisy.smoothed.score.missed_switches, 0u);
   // Why the default switch margin is 0: 15 mm of hysteresis misses the switch into the
   // second front-kick piece altogether (it begins in a stance close to the side kick's).
   EXPECT_EQ(margin_noisy.missed_switches, 1u);
@@ -188,18 +187,20 @@ TEST_F(RecognitionSequence, InstantIsFasterThanOnePassDpAndSmoothedIgnoresNoise)
 // frames, with or without noise. Pinned as measured: that one switch, and nothing else.
 TEST_F(RecognitionSequence, TheCutOffStepInAtTheFrontKickClipsEndIsTheOneSwitchNoiseDoesNotCause) {
   const std::vector<KaratePiece> pieces = sequence_->pieces(ClipEnd::kLastFrame);
-  const Scores clean = scores(pieces, 0.0);
-  const Scores noisy = scores(pieces, 30.0);
+  std::vector<int> true_motion;
+  const std::vector<std::vector<double>> clean_frames = coordinates(pieces, 0.0, &true_motion);
+  const RecognitionTruth truth_of_pieces = recognition_truth(true_motion, clean_frames);
+  const Runs clean = runs(clean_frames, truth_of_pieces, false);
+  const Runs noisy = runs(coordinates(pieces, 30.0, nullptr), truth_of_pieces, true);
   print_header(pieces);
   print_all(clean, noisy);
-  EXPECT_EQ(clean.smoothed.spurious_switches, 1u);
-  EXPECT_EQ(noisy.smoothed.spurious_switches, 1u);
-  EXPECT_LE(noisy.smoothed.median_delay_frames, 1.0);
-  EXPECT_EQ(noisy.smoothed.missed_switches, 0u);
+  EXPECT_EQ(clean.smoothed.score.spurious_switches, 1u);
+  EXPECT_EQ(noisy.smoothed.score.spurious_switches, 1u);
+  EXPECT_LE(noisy.smoothed.score.median_delay_frames, 1.0);
+  EXPECT_EQ(noisy.smoothed.score.missed_switches, 0u);
   // The run of the wrong motion lies in the front-kick piece's cut-off step-in: frames
   // of that piece from its last rest on.
-  const RecognitionRun smoothed = run(pieces, RecogniserKind::kSmoothed, 30.0);
-  const RecognitionTruth truth_of_pieces = truth(pieces);
+  const RecognitionRun& smoothed = noisy.smoothed;
   // pieces[3] is the second front-kick piece, the one that runs to 135_04's end.
   std::size_t piece_start = 0;
   for (std::size_t k = 0; k < 3; ++k) piece_start += pieces[k].last - pieces[k].first;
