@@ -88,22 +88,91 @@ std::string format_cost(double value) {
   return text;
 }
 
-// Fills pair_cost and mean_cost, and fails when the mean is above the criteria's limit.
+double cosine(const std::vector<double>& a, const std::vector<double>& b) {
+  double dot = 0, aa = 0, bb = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    dot += a[i] * b[i];
+    aa += a[i] * a[i];
+    bb += b[i] * b[i];
+  }
+  return aa > 0 && bb > 0 ? dot / std::sqrt(aa * bb) : 0.0;
+}
+
+// "left_thigh->left_shank 45 %, right_thigh->right_shank 20 %": the largest shares.
+std::string largest_shares(const std::vector<double>& share, const std::vector<GroupSegment>& segments) {
+  std::vector<std::size_t> order(share.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return share[a] > share[b]; });
+  std::string out;
+  for (std::size_t k = 0; k < std::min<std::size_t>(3, order.size()); ++k) {
+    char text[96];
+    std::snprintf(text, sizeof text, "%s%s->%s %.0f %%", k == 0 ? "" : ", ", segments[order[k]].parent,
+                  segments[order[k]].child, 100.0 * share[order[k]]);
+    out += text;
+  }
+  return out;
+}
+
+// The motion check (kMinEnergyAgreement): fills pair_cost, mean_cost and the evidence,
+// and fails when the evidence says the recordings show different motions.
 void score(FramePairs& pairs, const FeaturePair& f, const AlignmentCriteria& criteria, const char* protocol) {
+  const std::size_t s_count = f.user.segments.size();
+  const double vw = criteria.velocity_weight_s;
   pairs.pair_cost.resize(pairs.size());
-  double sum = 0;
+  std::vector<double> own(pairs.size());  // the two frames' change magnitudes, the denominator
+  double sum = 0, sum_own = 0;
   for (std::size_t k = 0; k < pairs.size(); ++k) {
-    pairs.pair_cost[k] =
-        feature_distance(f.user, pairs.user_frame[k], f.actor, pairs.actor_frame[k], f.weights,
-                                          criteria.velocity_weight_s);
+    const std::size_t i = pairs.user_frame[k], j = pairs.actor_frame[k];
+    pairs.pair_cost[k] = feature_distance(f.user, i, f.actor, j, f.weights, vw);
+    for (std::size_t s = 0; s < s_count; ++s) {
+      own[k] += f.weights[s] * (f.user.change[i * s_count + s].norm() + f.actor.change[j * s_count + s].norm() +
+                                vw * (f.user.velocity[i * s_count + s].norm() + f.actor.velocity[j * s_count + s].norm()));
+    }
     sum += pairs.pair_cost[k];
+    sum_own += own[k];
   }
   pairs.mean_cost = pairs.size() > 0 ? sum / static_cast<double>(pairs.size()) : 0.0;
-  if (!(pairs.mean_cost <= criteria.max_mean_cost)) {
-    throw AlignmentError(std::string("alignment (") + protocol + "): the recordings do not show the same motion: " +
-                         "mean feature distance " + format_cost(pairs.mean_cost) + " per pair is above the limit " +
-                         format_cost(criteria.max_mean_cost) + " (weighted mean chord between the changes of the segment directions)");
+  MotionEvidence& e = pairs.evidence;
+  e.segments = f.user.segments;
+  e.user_energy = energy_shares(f.user);
+  e.actor_energy = energy_shares(f.actor);
+  e.energy_agreement = cosine(e.user_energy, e.actor_energy);
+  // Two recordings that never move agree perfectly; one that moves against one that
+  // does not disagrees completely (own > 0, cost = own).
+  e.path_disagreement = sum_own > 0 ? sum / sum_own : 0.0;
+  const std::size_t window =
+      std::min(pairs.size(), std::max<std::size_t>(3, static_cast<std::size_t>(std::lround(f.user.rate_hz / 3.0))));
+  double cost_in = 0, own_in = 0;
+  for (std::size_t k = 0; k < pairs.size(); ++k) {
+    cost_in += pairs.pair_cost[k];
+    own_in += own[k];
+    if (k >= window) {
+      cost_in -= pairs.pair_cost[k - window];
+      own_in -= own[k - window];
+    }
+    if (k + 1 < window) continue;
+    const double d = own_in > 0 ? cost_in / own_in : 0.0;
+    if (k + 1 == window || d > e.worst_path_disagreement) {
+      e.worst_path_disagreement = d;
+      e.worst_user_first = pairs.user_frame[k + 1 - window];
+      e.worst_user_last = pairs.user_frame[k];
+      e.worst_actor_first = pairs.actor_frame[k + 1 - window];
+      e.worst_actor_last = pairs.actor_frame[k];
+    }
   }
+  const bool parts_differ = e.energy_agreement < criteria.min_energy_agreement;
+  const bool path_differs = !(e.path_disagreement <= criteria.max_path_disagreement);
+  if (!parts_differ && !path_differs) return;
+  std::string why = std::string("alignment (") + protocol + "): the recordings do not show the same motion: ";
+  why += "energy agreement " + format_cost(e.energy_agreement) + (parts_differ ? " is below the limit " : " (limit ") +
+         format_cost(criteria.min_energy_agreement) + (parts_differ ? "" : ")") + " (the user moves " +
+         largest_shares(e.user_energy, e.segments) + "; the actor " + largest_shares(e.actor_energy, e.segments) +
+         "); path disagreement " + format_cost(e.path_disagreement) +
+         (path_differs ? " is above the limit " : " (limit ") + format_cost(criteria.max_path_disagreement) +
+         (path_differs ? "" : ")") + ", worst at user frames " + std::to_string(e.worst_user_first) + "-" +
+         std::to_string(e.worst_user_last) + " against actor frames " + std::to_string(e.worst_actor_first) + "-" +
+         std::to_string(e.worst_actor_last) + " (" + format_cost(e.worst_path_disagreement) + ")";
+  throw AlignmentError(why);
 }
 
 }  // namespace
@@ -165,6 +234,21 @@ AlignmentFeatures alignment_features(const GroupSeries& series, const std::vecto
   }
   for (double& share : out.length_share) share /= total_length;
   return out;
+}
+
+std::vector<double> energy_shares(const AlignmentFeatures& features) {
+  const std::size_t s_count = features.segments.size(), frames = features.frames();
+  std::vector<double> share(s_count, 0.0);
+  double total = 0;
+  for (std::size_t s = 0; s < s_count; ++s) {
+    for (std::size_t f = 0; f < frames; ++f) share[s] += features.velocity[f * s_count + s].squaredNorm();
+    share[s] *= features.length_share[s] * features.length_share[s];
+    total += share[s];
+  }
+  if (total > 0) {
+    for (double& x : share) x /= total;
+  }
+  return share;
 }
 
 std::vector<double> segment_weights(const AlignmentFeatures& user, const AlignmentFeatures& actor) {

@@ -19,22 +19,31 @@
 
 namespace kata {
 
-// Mean per-pair feature distance above which two recordings are taken not to show the
-// same motion. Calibrated on the HDM05 clips of ../shared/data/mocap at 30 Hz, group
-// centres smoothed over 5 frames, DTW with the default parameters, every ordered
-// (user, actor) pair of clips (alignment_realdata_test.cpp measures it again):
-//  A. left front kick vs left front kick by another actor (bd, bk, dg; 216 pairs):
-//     median 0.50, 90th percentile 0.63, max 0.78;
-//  B. left front kick (user) vs basketball throw (actor) (162 pairs): min 0.56,
-//     10th percentile 0.70, median 0.91; the throw as user against a kick: min 0.49,
-//     median 0.79.
-// A and B overlap: people kick differently (bd kicks the foot to 1.3 m, bk to 0.9 m)
-// and swing their arms in their own way. 0.63 balances the two errors: it refuses
-// 8.8 % of the same-motion pairs and passes 5.6 % of the kick-vs-throw pairs (9.3 % of
-// throw-vs-kick). Sync alignment uses the same limit; it cannot absorb tempo
-// differences, so recordings that were not made in sync cost more there (median 0.62
-// for the kicks above).
-inline constexpr double kMaxMeanAlignmentCost = 0.63;
+// The motion check: do two recordings show the same motion? Two dimensionless pieces of
+// evidence, neither of which depends on body size, range of motion or tempo
+// (docs/method.md, "The motion check", gives the figures):
+//  1. Energy agreement: which body parts move, and how much. For every segment of
+//     AlignmentFeatures, its share of the recording's motion energy: the mean over frames
+//     of (segment length x |du/dt|)^2, the squared speed of the segment's far end about
+//     its near end. The agreement is the cosine between the user's and the actor's
+//     shares (1: the same parts move in the same proportions; 0: no part in common). A
+//     kick puts its energy into one leg, a throw into both arms, whoever performs them
+//     and however high or fast. Measured on HDM05 at 30 Hz (bd, bk, dg; every ordered
+//     pair of takes by different people, kicks and throws, 270 pairs): 0.80-0.99; a
+//     kick against a throw, either way (324 pairs): 0.10-0.58. Leaving one
+//     person out, the midpoint between the other two people's lowest same-motion and
+//     highest other-motion agreement is 0.62-0.70, and each classifies every pair of
+//     the person left out correctly. The limit is the midpoint over all three, 0.69.
+//  2. Path disagreement: how much of the two motions the best alignment leaves
+//     unexplained: the sum over pairs of feature_distance over the sum of the two
+//     frames' own change magnitudes (the same weighted terms against zero), 0 for the
+//     same motion, about 0.71 for two unrelated (orthogonal) motions of equal size, 1
+//     for opposite ones. Measured: genuine pairs across people 0.25-0.72, a kick
+//     against a throw 0.48-0.90: it cannot tell the two apart alone (people imitate
+//     loosely), so its limit, 0.85, refuses only a path worse than unrelated motions;
+//     it catches what the energy cannot, the same parts moved another way.
+inline constexpr double kMinEnergyAgreement = 0.69;
+inline constexpr double kMaxPathDisagreement = 0.85;
 
 // Fewer frames than this (in either recording, or in the overlap of sync) cannot be
 // aligned meaningfully: a third of a second at the paper's 30 Hz.
@@ -55,9 +64,12 @@ struct AlignmentCriteria {
   // the worst DTW error from 17 to 4 frames; on HDM05 it hardly changes how well same
   // and different motions separate (0.05 s separates slightly worse).
   double velocity_weight_s = 0.02;
-  // Mean per-pair cost above which the alignment fails (AlignmentError). +infinity to
-  // measure the cost of any pair of recordings.
-  double max_mean_cost = kMaxMeanAlignmentCost;
+  // The motion check (see kMinEnergyAgreement): the alignment fails (AlignmentError)
+  // when the energy agreement is below min_energy_agreement or the path disagreement
+  // above max_path_disagreement. 0 and 1 (or more) turn either off, to measure any
+  // pair of recordings.
+  double min_energy_agreement = kMinEnergyAgreement;
+  double max_path_disagreement = kMaxPathDisagreement;
 };
 
 struct DtwParams {
@@ -72,7 +84,7 @@ struct DtwParams {
   // actor's height) is then matched by the phase of the motion rather than by equal
   // direction changes, which would pair the way out too early and the way back too
   // late. The costs (and the refusal) are those of the unscaled features along that
-  // path, so kMaxMeanAlignmentCost keeps its calibration.
+  // path, so the motion check sees what the user did.
   bool match_amplitude = false;
 };
 
@@ -135,10 +147,27 @@ std::vector<double> segment_weights(const AlignmentFeatures& user, const Alignme
 double feature_distance(const AlignmentFeatures& a, std::size_t fa, const AlignmentFeatures& b, std::size_t fb,
                         const std::vector<double>& weights, double velocity_weight_s);
 
+// Per segment, its share of the recording's motion energy (see kMinEnergyAgreement);
+// sums to 1, all zero for a recording that never moves.
+std::vector<double> energy_shares(const AlignmentFeatures& features);
+
+// The evidence of the motion check for one alignment.
+struct MotionEvidence {
+  double energy_agreement = 0;   // cosine of the energy shares, 0..1
+  double path_disagreement = 0;  // 0..1, over every pair
+  std::vector<double> user_energy, actor_energy;  // energy_shares, per segment of `segments`
+  std::vector<GroupSegment> segments;
+  // The third of a second of user frames (at least 3 frames) whose pairs disagree most,
+  // and the actor frames they are paired with.
+  std::size_t worst_user_first = 0, worst_user_last = 0, worst_actor_first = 0, worst_actor_last = 0;
+  double worst_path_disagreement = 0;
+};
+
 struct FramePairs {
   std::vector<std::size_t> user_frame, actor_frame;  // pairs, user frames ascending
   std::vector<double> pair_cost;  // feature_distance of each pair
   double mean_cost = 0;           // mean of pair_cost (units of feature_distance)
+  MotionEvidence evidence;        // what the motion check decided on
   double lag_frames = 0;          // sync only: estimated user delay (frames, sub-frame refined); 0 for dtw
   std::size_t size() const { return user_frame.size(); }
 };

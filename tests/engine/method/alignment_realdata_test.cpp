@@ -1,6 +1,7 @@
 // Alignment on real recordings: HDM05 left front kicks by three actors (bd, bk, dg)
 // against each other and against HDM05 basketball throws, at the paper's 30 Hz. These
-// tests re-measure the calibration of kMaxMeanAlignmentCost stated in alignment.hpp.
+// tests re-measure the calibration of the motion check stated in alignment.hpp
+// (kMinEnergyAgreement, kMaxPathDisagreement).
 #include <algorithm>
 #include <cstdio>
 #include <limits>
@@ -61,9 +62,12 @@ class AlignRealData : public test::RealData {
   }
 };
 
-DtwParams unlimited() {
+// Training's DTW (pairing by phase) with the motion check off, to measure any pair.
+DtwParams unchecked() {
   DtwParams p;
-  p.criteria.max_mean_cost = std::numeric_limits<double>::infinity();
+  p.match_amplitude = true;
+  p.criteria.min_energy_agreement = 0;
+  p.criteria.max_path_disagreement = std::numeric_limits<double>::infinity();
   return p;
 }
 
@@ -86,7 +90,7 @@ TEST_F(AlignRealData, AKickByBdAlignsWithAKickByBk) {
   const Clip user = load("kick", "bd", 2), actor = load("kick", "bk", 9);
   const FramePairs pairs = align_dtw(user.series, actor.series);
   expect_monotone_and_complete(pairs, user, actor);
-  EXPECT_LT(pairs.mean_cost, kMaxMeanAlignmentCost);
+  EXPECT_GE(pairs.evidence.energy_agreement, kMinEnergyAgreement);
   // The top of bd's kick is paired with the top of bk's.
   EXPECT_LE(std::abs(static_cast<double>(pairs.actor_frame[user.kick_peak]) - static_cast<double>(actor.kick_peak)), 2.0)
       << "bd peak " << user.kick_peak << " -> " << pairs.actor_frame[user.kick_peak] << ", bk peak " << actor.kick_peak;
@@ -111,8 +115,8 @@ TEST_F(AlignRealData, MostKicksByBdAlignWithKicksByBkAndTheirPeaksPair) {
       }
     }
   }
-  // Measured: 29 of the 36 (81 %); see the calibration in alignment.hpp.
-  EXPECT_GE(aligned, 27u) << aligned << " of " << pairs_tried;
+  // Every one (with the absolute cost limit that came before the motion check: 29 of 36).
+  EXPECT_EQ(aligned, pairs_tried);
 }
 
 TEST_F(AlignRealData, AKickAgainstABasketballThrowFails) {
@@ -124,41 +128,71 @@ TEST_F(AlignRealData, AKickAgainstABasketballThrowFails) {
   EXPECT_THROW(align_dtw(other_kick.series, other_throw.series), AlignmentError);
 }
 
-TEST_F(AlignRealData, TheThresholdLiesBetweenSameAndDifferentMotions) {
-  const std::vector<Clip> kicks = all("kick"), throws = all("throw");
-  std::vector<double> same, kick_vs_throw, throw_vs_kick;
-  for (const Clip& a : kicks) {
-    for (const Clip& b : kicks) {
-      if (a.actor != b.actor) same.push_back(align_dtw(a.series, b.series, unlimited()).mean_cost);
-    }
-    for (const Clip& b : throws) {
-      kick_vs_throw.push_back(align_dtw(a.series, b.series, unlimited()).mean_cost);
-      throw_vs_kick.push_back(align_dtw(b.series, a.series, unlimited()).mean_cost);
+struct CheckedPair {
+  std::string user_person, actor_person;
+  bool same_motion;
+  MotionEvidence evidence;
+};
+
+TEST_F(AlignRealData, TheMotionCheckSeparatesSameAndOtherMotionsAcrossPeople) {
+  std::vector<Clip> takes = all("kick");
+  for (Clip& c : all("throw")) takes.push_back(std::move(c));
+  std::vector<CheckedPair> pairs;
+  for (const Clip& actor : takes) {
+    for (const Clip& user : takes) {
+      const bool same = actor.name.substr(3, 4) == user.name.substr(3, 4);  // "kick" or "thro"
+      if (same && actor.actor == user.actor) continue;  // genuine pairs are across people
+      pairs.push_back({user.actor, actor.actor, same, align_dtw(user.series, actor.series, unchecked()).evidence});
     }
   }
-  const auto share_above = [](const std::vector<double>& v, double limit) {
-    return static_cast<double>(std::count_if(v.begin(), v.end(), [&](double c) { return c > limit; })) /
-           static_cast<double>(v.size());
+  ASSERT_EQ(pairs.size(), 216u + 54u + 2 * 162u);
+  const auto range = [&](bool same, auto value) {
+    double lo = 1e9, hi = -1e9;
+    for (const CheckedPair& p : pairs) {
+      if (p.same_motion != same) continue;
+      lo = std::min(lo, value(p.evidence));
+      hi = std::max(hi, value(p.evidence));
+    }
+    return std::make_pair(lo, hi);
   };
-  std::printf("same motion (%zu pairs): median %.3f p90 %.3f max %.3f\n", same.size(), quantile(same, 0.5),
-              quantile(same, 0.9), quantile(same, 1.0));
-  std::printf("kick vs throw (%zu): min %.3f p10 %.3f median %.3f; throw vs kick: min %.3f median %.3f\n",
-              kick_vs_throw.size(), quantile(kick_vs_throw, 0.0), quantile(kick_vs_throw, 0.1),
-              quantile(kick_vs_throw, 0.5), quantile(throw_vs_kick, 0.0), quantile(throw_vs_kick, 0.5));
-  ASSERT_EQ(same.size(), 216u);
-  ASSERT_EQ(kick_vs_throw.size(), 162u);
-  // The numbers written in alignment.hpp.
-  EXPECT_NEAR(quantile(same, 0.5), 0.50, 0.01);
-  EXPECT_NEAR(quantile(same, 0.9), 0.63, 0.01);
-  EXPECT_NEAR(quantile(kick_vs_throw, 0.0), 0.56, 0.01);
-  EXPECT_NEAR(quantile(kick_vs_throw, 0.5), 0.91, 0.01);
-  EXPECT_NEAR(quantile(throw_vs_kick, 0.5), 0.79, 0.01);
-  EXPECT_LT(quantile(same, 0.5), kMaxMeanAlignmentCost);
-  EXPECT_GT(quantile(kick_vs_throw, 0.1), kMaxMeanAlignmentCost);
-  EXPECT_GT(quantile(throw_vs_kick, 0.1), kMaxMeanAlignmentCost);
-  EXPECT_LT(share_above(same, kMaxMeanAlignmentCost), 0.10);
-  EXPECT_GT(share_above(kick_vs_throw, kMaxMeanAlignmentCost), 0.93);
-  EXPECT_GT(share_above(throw_vs_kick, kMaxMeanAlignmentCost), 0.90);
+  const auto agreement = [](const MotionEvidence& e) { return e.energy_agreement; };
+  const auto path = [](const MotionEvidence& e) { return e.path_disagreement; };
+  const auto [same_lo, same_hi] = range(true, agreement);
+  const auto [other_lo, other_hi] = range(false, agreement);
+  const auto [same_path_lo, same_path_hi] = range(true, path);
+  const auto [other_path_lo, other_path_hi] = range(false, path);
+  std::printf("energy agreement: same motion %.3f-%.3f, other motion %.3f-%.3f\n", same_lo, same_hi, other_lo, other_hi);
+  std::printf("path disagreement: same motion %.3f-%.3f, other motion %.3f-%.3f\n", same_path_lo, same_path_hi,
+              other_path_lo, other_path_hi);
+  // The figures written in alignment.hpp.
+  EXPECT_NEAR(same_lo, 0.80, 0.01);
+  EXPECT_NEAR(other_hi, 0.58, 0.01);
+  EXPECT_NEAR(same_path_hi, 0.72, 0.01);
+  EXPECT_GT(same_lo, kMinEnergyAgreement);
+  EXPECT_LT(other_hi, kMinEnergyAgreement);
+  EXPECT_LT(same_path_hi, kMaxPathDisagreement);
+  // Leave one person out: the midpoint between the other two people's lowest
+  // same-motion and highest other-motion agreement classifies every pair in which the
+  // person left out is the user.
+  for (const char* left_out : {"bd", "bk", "dg"}) {
+    double lowest_same = 1, highest_other = 0;
+    for (const CheckedPair& p : pairs) {
+      if (p.user_person == left_out || p.actor_person == left_out) continue;
+      if (p.same_motion) lowest_same = std::min(lowest_same, p.evidence.energy_agreement);
+      else highest_other = std::max(highest_other, p.evidence.energy_agreement);
+    }
+    const double limit = (lowest_same + highest_other) / 2;
+    std::size_t right = 0, tried = 0;
+    for (const CheckedPair& p : pairs) {
+      if (p.user_person != left_out) continue;
+      ++tried;
+      right += (p.evidence.energy_agreement >= limit) == p.same_motion;
+    }
+    std::printf("left out %s: limit %.3f from the others, %zu of %zu of its pairs right\n", left_out, limit, right, tried);
+    EXPECT_EQ(right, tried) << left_out;
+    EXPECT_GT(limit, 0.60);
+    EXPECT_LT(limit, 0.72);
+  }
 }
 
 TEST_F(AlignRealData, ASyntheticUserOfARealKickIsPairedWithItsTrueFrames) {

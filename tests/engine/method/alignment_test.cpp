@@ -116,7 +116,7 @@ TEST(AlignDtw, RecoversTheWarpOfAShorterStifferUser) {
     SCOPED_TRACE(seed);
     SyntheticUserParams p;
     p.seed = seed;
-    expect_dtw_recovers_the_truth(actor, p, 2.0, 4.0, kMaxMeanAlignmentCost);
+    expect_dtw_recovers_the_truth(actor, p, 2.0, 4.0, 0.6);
   }
 }
 
@@ -195,7 +195,8 @@ TEST(AlignSync, RecoversAKnownLag) {
     ASSERT_FALSE(pairs.user_frame.empty());
     EXPECT_EQ(pairs.user_frame.front(), lag);
     for (std::size_t k = 0; k < pairs.size(); ++k) EXPECT_EQ(pairs.user_frame[k] - pairs.actor_frame[k], lag);
-    EXPECT_LT(pairs.mean_cost, kMaxMeanAlignmentCost);
+    EXPECT_GE(pairs.evidence.energy_agreement, kMinEnergyAgreement);
+    EXPECT_LE(pairs.evidence.path_disagreement, kMaxPathDisagreement);
   }
 }
 
@@ -209,7 +210,8 @@ TEST(AlignSync, RefusesALagOutsideItsRangeByTheCost) {
   const SyntheticUser user = synthesize_user(actor.recording, actor.groups, p);
   const GroupSeries user_series = group_series(user.user, actor.groups, kWindow);
   AlignmentCriteria any;
-  any.max_mean_cost = std::numeric_limits<double>::infinity();
+  any.min_energy_agreement = 0;
+  any.max_path_disagreement = std::numeric_limits<double>::infinity();
   const FramePairs short_search = align_sync(user_series, actor.series, 5, any);
   const FramePairs full_search = align_sync(user_series, actor.series, 25, any);
   EXPECT_NEAR(short_search.lag_frames, 5.0, 0.5);
@@ -335,19 +337,24 @@ TEST(AlignFailure, AnUnrelatedMotionThrowsAlignmentError) {
   } catch (const AlignmentError& e) {
     const std::string what = e.what();
     EXPECT_NE(what.find("do not show the same motion"), std::string::npos) << what;
-    EXPECT_NE(what.find("above the limit 0.630"), std::string::npos) << what;
+    // The evidence is named: which parts move in each, and where the path is worst.
+    EXPECT_NE(what.find("energy agreement"), std::string::npos) << what;
+    EXPECT_NE(what.find("is below the limit 0.690"), std::string::npos) << what;
+    EXPECT_NE(what.find("the user moves left_thigh->left_shank"), std::string::npos) << what;
+    EXPECT_NE(what.find("worst at user frames"), std::string::npos) << what;
   }
   EXPECT_THROW(align_sync(swing, actor.series, 10), AlignmentError);
-  // The cost grows with how much moves differently: a leg raised by only 80 degrees
-  // against the punch stays below the limit (0.50), which is calibrated on people who
-  // kick and swing their arms in their own ways. The limit catches large differences.
+  // A smaller swing of the same leg is no more the punch: the energy goes to the leg
+  // whatever its amplitude, while the path disagreement grows with it.
   DtwParams any;
-  any.criteria.max_mean_cost = std::numeric_limits<double>::infinity();
-  const double high = align_dtw(swing, actor.series, any).mean_cost;
-  const double low = align_dtw(leg_swing(actor.series, actor.series.frames(), 1.4), actor.series, any).mean_cost;
-  EXPECT_GT(high, kMaxMeanAlignmentCost);
-  EXPECT_LT(low, high);
-  EXPECT_GT(low, 0.4);
+  any.criteria.min_energy_agreement = 0;
+  any.criteria.max_path_disagreement = std::numeric_limits<double>::infinity();
+  const FramePairs high = align_dtw(swing, actor.series, any);
+  const FramePairs low = align_dtw(leg_swing(actor.series, actor.series.frames(), 1.4), actor.series, any);
+  EXPECT_LT(high.evidence.energy_agreement, kMinEnergyAgreement);
+  EXPECT_LT(low.evidence.energy_agreement, kMinEnergyAgreement);
+  EXPECT_LT(low.evidence.path_disagreement, high.evidence.path_disagreement);
+  EXPECT_GT(low.evidence.path_disagreement, 0.5);
 }
 
 TEST(AlignFailure, TooShortRecordingsThrowAlignmentError) {
