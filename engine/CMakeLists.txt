@@ -26,6 +26,7 @@ add_library(kata_engine
   method/training.cpp
   method/evaluation.cpp
   method/alignment.cpp
+  method/training_matrix.cpp
   runtime/retriever.cpp
   runtime/frame_step.cpp
   runtime/reference_distances.cpp

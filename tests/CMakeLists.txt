@@ -9,8 +9,9 @@ add_library(kata_test_support STATIC
   support/c3d_writer.cpp
   support/karate_sequence.cpp
 )
-target_link_libraries(kata_test_support PUBLIC kata::engine GTest::gtest PRIVATE kata_warnings)
-target_compile_definitions(kata_test_support PRIVATE KATA_MOCAP_DIR_DEFAULT="${KATA_MOCAP_DIR}")
+target_link_libraries(kata_test_support PUBLIC kata::engine GTest::gtest PRIVATE kata_plan kata_warnings)
+target_compile_definitions(kata_test_support PRIVATE KATA_MOCAP_DIR_DEFAULT="${KATA_MOCAP_DIR}"
+                                                     KATA_TEST_PLANS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/plans")
 
 # Unit tests: no file outside the repository needed.
 add_executable(engine_tests

@@ -6,6 +6,12 @@ add_library(kata_eval STATIC kata/eval_run.cpp)
 target_include_directories(kata_eval PUBLIC $<BUILD_INTERFACE:${KATA_SOURCE_ROOT}>)
 target_link_libraries(kata_eval PUBLIC kata::engine kata::allocation_counter PRIVATE kata_warnings)
 
+# The training plan (kata train): its reader, its settings table and training from it;
+# a library so that the tests train their tables through the same code as kata train.
+add_library(kata_plan STATIC kata/plan.cpp)
+target_include_directories(kata_plan PUBLIC $<BUILD_INTERFACE:${KATA_SOURCE_ROOT}>)
+target_link_libraries(kata_plan PUBLIC kata::engine PRIVATE tomlplusplus::tomlplusplus kata_warnings)
+
 # A command's TOML configuration through its own CLI11 options (kata run --config); a
 # library so that the fuzz target parses through the same code.
 add_library(kata_config STATIC kata/config_file.cpp)
@@ -23,7 +29,6 @@ add_executable(kata
   kata/cmd_segment.cpp
   kata/segment_plot.cpp
   kata/svg.cpp
-  kata/plan.cpp
   kata/cmd_train.cpp
   kata/eval_sequence.cpp
   kata/cmd_eval.cpp
@@ -37,7 +42,7 @@ add_executable(kata
   kata/cmd_control.cpp
   kata/control_port.cpp
 )
-target_link_libraries(kata PRIVATE kata_eval kata_config kata_render kata_picture kata::engine CLI11::CLI11 nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus kata_warnings)
+target_link_libraries(kata PRIVATE kata_eval kata_config kata_plan kata_render kata_picture kata::engine CLI11::CLI11 nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus kata_warnings)
 # kata run wires the adapters; the optional ones (USB, GPIO) only when their library
 # was found, and the command says so when asked for one that is missing.
 target_link_libraries(kata PRIVATE kata::platform kata::hal_net kata::hal_serial kata::hal_replay)

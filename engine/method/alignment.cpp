@@ -172,7 +172,7 @@ void score(FramePairs& pairs, const FeaturePair& f, const AlignmentCriteria& cri
          (path_differs ? "" : ")") + ", worst at user frames " + std::to_string(e.worst_user_first) + "-" +
          std::to_string(e.worst_user_last) + " against actor frames " + std::to_string(e.worst_actor_first) + "-" +
          std::to_string(e.worst_actor_last) + " (" + format_cost(e.worst_path_disagreement) + ")";
-  throw AlignmentError(why);
+  throw AlignmentError(why, AlignmentError::Kind::kDifferentMotion);
 }
 
 }  // namespace

@@ -51,9 +51,16 @@ inline constexpr std::size_t kMinAlignmentFrames = 10;
 
 // Thrown when two recordings cannot be aligned: too short, the groups the features need
 // are missing, or the best alignment is too poor (they show different motions).
+// kind() tells a refusal by the motion check from recordings that cannot be compared.
 class AlignmentError : public std::runtime_error {
  public:
-  using std::runtime_error::runtime_error;
+  enum class Kind { kCannotAlign, kDifferentMotion };
+  explicit AlignmentError(const std::string& what, Kind kind = Kind::kCannotAlign)
+      : std::runtime_error(what), kind_(kind) {}
+  Kind kind() const { return kind_; }
+
+ private:
+  Kind kind_;
 };
 
 struct AlignmentCriteria {

@@ -1,6 +1,7 @@
 #include "engine/method/segmentation.hpp"
 
 #include <algorithm>
+#include <string>
 #include <cmath>
 #include <stdexcept>
 
@@ -213,12 +214,83 @@ bool passes_mdpp(const BellWaveform& w, const SegmentationParams& params, double
   return params.rule == MdppRule::kAnd ? !(short_one && slow_one) : !(short_one || slow_one);
 }
 
+namespace {
+
+// A moving primitive shorter than min_frames grows into the rest beside it: it takes
+// frames from the rest after it, then from the rest before it, leaving each rest at
+// least one frame (a rest used up entirely is absorbed). A stroke's onset and its
+// settling are rest-like, so the travel distance of its objective stays monotonic.
+// Only where no rest is beside it, or the rests are too short, it merges with the
+// shorter moving neighbour (the merged one is defined by the faster waveform): two
+// strokes in one primitive, whose objective may no longer be monotonic, but one that
+// can be fitted. Shortest first, until none is short or one primitive is left.
+void lengthen_short_primitives(Segmentation& seg, std::size_t min_frames) {
+  const auto length = [](const Primitive& p) { return p.end - p.start; };
+  const auto rebuild_split_points = [&]() {
+    seg.split_points.clear();
+    for (std::size_t k = 1; k < seg.primitives.size(); ++k) seg.split_points.push_back(seg.primitives[k].start);
+  };
+  while (seg.primitives.size() > 1) {
+    std::size_t i = seg.primitives.size();
+    for (std::size_t k = 0; k < seg.primitives.size(); ++k) {
+      const Primitive& p = seg.primitives[k];
+      if (p.moving && length(p) < min_frames && (i == seg.primitives.size() || length(p) < length(seg.primitives[i]))) {
+        i = k;
+      }
+    }
+    if (i == seg.primitives.size()) break;
+    Primitive& p = seg.primitives[i];
+    std::size_t deficit = min_frames - length(p);
+    if (i + 1 < seg.primitives.size() && !seg.primitives[i + 1].moving) {
+      Primitive& rest = seg.primitives[i + 1];
+      const std::size_t take = std::min(deficit, length(rest));
+      p.end += take;
+      rest.start += take;
+      deficit -= take;
+    }
+    if (deficit > 0 && i > 0 && !seg.primitives[i - 1].moving) {
+      Primitive& rest = seg.primitives[i - 1];
+      const std::size_t take = std::min(deficit, length(rest));
+      p.start -= take;
+      rest.end -= take;
+      deficit -= take;
+    }
+    std::erase_if(seg.primitives, [&](const Primitive& q) { return length(q) == 0; });
+    if (deficit == 0) continue;
+    // Still short, with a moving neighbour on some side (or no neighbour at all).
+    const auto at = std::find_if(seg.primitives.begin(), seg.primitives.end(),
+                                 [&](const Primitive& q) { return q.moving && length(q) < min_frames; });
+    std::size_t j = static_cast<std::size_t>(at - seg.primitives.begin());
+    for (std::size_t k = 0; k < seg.primitives.size(); ++k) {
+      const Primitive& q = seg.primitives[k];
+      if (q.moving && length(q) < length(seg.primitives[j])) j = k;
+    }
+    const bool left = j > 0 && seg.primitives[j - 1].moving;
+    const bool right = j + 1 < seg.primitives.size() && seg.primitives[j + 1].moving;
+    if (!left && !right) break;  // alone between recording ends: as long as it can be
+    const std::size_t other =
+        left && right ? (length(seg.primitives[j - 1]) <= length(seg.primitives[j + 1]) ? j - 1 : j + 1) : left ? j - 1 : j + 1;
+    const std::size_t first = std::min(j, other);
+    Primitive& a = seg.primitives[first];
+    const Primitive& b = seg.primitives[first + 1];
+    if (b.peak_speed > a.peak_speed) {
+      a.group = b.group;
+      a.peak_speed = b.peak_speed;
+    }
+    a.end = b.end;
+    seg.primitives.erase(seg.primitives.begin() + static_cast<std::ptrdiff_t>(first + 1));
+  }
+  rebuild_split_points();
+}
+
+}  // namespace
+
 Segmentation segment(const Recording& recording, const ResolvedGroups& groups, const SegmentationParams& params) {
   if (params.smoothing_window < 1 || params.smoothing_window % 2 == 0) {
     throw std::invalid_argument("smoothing window must be an odd number of frames >= 1");
   }
   if (!(params.min_duration_s >= 0) || !(params.min_peak_speed >= 0) || !(params.merge_distance_s >= 0) ||
-      !(params.min_relative_peak >= 0 && params.min_relative_peak <= 1)) {
+      !(params.min_relative_peak >= 0 && params.min_relative_peak <= 1) || !(params.min_primitive_s >= 0)) {
     throw std::invalid_argument("segmentation thresholds must be >= 0");
   }
   const std::size_t n = recording.frame_count();
@@ -310,6 +382,7 @@ Segmentation segment(const Recording& recording, const ResolvedGroups& groups, c
     }
     seg.primitives.push_back(p);
   }
+  lengthen_short_primitives(seg, static_cast<std::size_t>(std::ceil(params.min_primitive_s * seg.rate_hz - 1e-9)));
   return seg;
 }
 

@@ -29,6 +29,11 @@ struct SegmentationParams {
   double min_relative_peak = 0.35;
   // Undo the widening of every bell by smoothing and differencing (observed_half_width).
   bool compensate_widening = true;
+  // A moving primitive shorter than this grows into the rest beside it, or merges with a
+  // moving neighbour where there is no rest (kata's addition, docs/method.md section
+  // 4): a primitive needs enough frames to fit a regression on. Rounded up to whole
+  // frames at the recording's rate; 0 disables.
+  double min_primitive_s = 0.25;
 };
 
 // Smoothed group positions (mm) and speeds (mm/s), one series per group.
@@ -80,7 +85,8 @@ struct Segmentation {
 };
 
 // Throws std::invalid_argument for a recording too short to segment (fewer frames than
-// three smoothing windows) or a bad parameter.
+// three smoothing windows) or a bad parameter. No moving primitive is shorter than
+// min_primitive_s unless the recording itself is.
 Segmentation segment(const Recording& recording, const ResolvedGroups& groups, const SegmentationParams& params);
 
 // Half-maximum width (frames) that a minimum-jerk bell of `duration` frames shows after

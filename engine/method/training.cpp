@@ -50,19 +50,23 @@ struct Samples {
   std::vector<std::size_t> user_frame;
 };
 
-// The pairs of every take that fall into the primitive, with the actor's objective as
-// target. Coordinates missing too often are blanked (NaN: screening drops them); rows
-// missing any other coordinate are dropped.
+// The pairs of every take whose actor frame falls into the primitive widened by
+// `widen` frames on each side, with the actor's objective as target (held at its first
+// value before the primitive and at its last after it: the actor has not started, or
+// has finished). Coordinates missing too often are blanked (NaN: screening drops them);
+// rows missing any other coordinate are dropped.
 Samples primitive_samples(const std::vector<Eigen::MatrixXd>& rows, const std::vector<FramePairs>& pairs,
-                          const Primitive& p, const ObjectiveChoice& objective, double max_missing) {
+                          const Primitive& p, const ObjectiveChoice& objective, double max_missing,
+                          std::size_t widen = 0) {
   std::vector<std::pair<int, std::size_t>> picked;  // (take, user frame) -> actor frame
   std::vector<double> target;
+  const std::size_t lo = p.start > widen ? p.start - widen : 0, hi = p.end + widen;
   for (std::size_t k = 0; k < pairs.size(); ++k) {
     for (std::size_t i = 0; i < pairs[k].size(); ++i) {
       const std::size_t a = pairs[k].actor_frame[i];
-      if (a < p.start || a >= p.end) continue;
+      if (a < lo || a >= hi) continue;
       picked.emplace_back(static_cast<int>(k), pairs[k].user_frame[i]);
-      target.push_back(objective.values[a - p.start]);
+      target.push_back(objective.values[std::clamp(a, p.start, p.end - 1) - p.start]);
     }
   }
   const auto n = static_cast<Eigen::Index>(picked.size());
@@ -165,7 +169,23 @@ std::vector<std::uint16_t> as_marker_indices(const std::vector<std::size_t>& mar
   return out;
 }
 
-TrainingResult train(const std::vector<TrainingMotion>& motions, const TrainingParams& params) {
+const char* refusal_name(TrainingRefusal reason) {
+  switch (reason) {
+    case TrainingRefusal::kDifferentMotion: return "different motion";
+    case TrainingRefusal::kCannotAlign: return "cannot align";
+    case TrainingRefusal::kNoMovingPrimitive: return "no moving primitive";
+    case TrainingRefusal::kNoRegression: return "no regression";
+    case TrainingRefusal::kNoBodySize: return "no body size";
+    case TrainingRefusal::kBadInput: return "bad input";
+  }
+  return "?";
+}
+
+namespace {
+
+[[noreturn]] void refuse(TrainingRefusal reason, const std::string& what) { throw TrainingError(reason, what); }
+
+TrainingResult train_motions(const std::vector<TrainingMotion>& motions, const TrainingParams& params) {
   if (motions.empty()) throw std::invalid_argument("training: no motion");
   if (motions.size() > kMaxMotions) {
     throw std::invalid_argument("training: " + std::to_string(motions.size()) + " motions, at most " +
@@ -218,7 +238,7 @@ TrainingResult train(const std::vector<TrainingMotion>& motions, const TrainingP
       for (const Recording& u : motions[i].users) {
         const double scale = coordinate_scale(t, body_size_mm(u, t));
         if (!std::isfinite(scale)) {
-          throw std::invalid_argument("motion '" + motions[i].name + "': the user take " + u.source.path +
+          refuse(TrainingRefusal::kNoBodySize, "motion '" + motions[i].name + "': the user take " + u.source.path +
                                       " gives no body size (fewer than half of the size pairs are seen in half of "
                                       "the frames of its first second, the calibration)");
         }
@@ -237,9 +257,13 @@ TrainingResult train(const std::vector<TrainingMotion>& motions, const TrainingP
   for (std::size_t motion_index = 0; motion_index < motions.size(); ++motion_index) {
     const TrainingMotion& motion = motions[motion_index];
     const std::string what = "motion '" + motion.name + "'";
-    const Segmentation seg = segment(motion.actor, actor_groups, params.segmentation);
+    // No primitive shorter than the regression needs samples (max_variables + 3).
+    SegmentationParams segmentation = params.segmentation;
+    segmentation.min_primitive_s = std::max(
+        segmentation.min_primitive_s, static_cast<double>(params.stepwise.max_variables + 3) / motion.actor.rate_hz());
+    const Segmentation seg = segment(motion.actor, actor_groups, segmentation);
     if (seg.moving_count() == 0) {
-      throw std::runtime_error(what + ": the actor recording " + motion.actor.source.path +
+      refuse(TrainingRefusal::kNoMovingPrimitive, what + ": the actor recording " + motion.actor.source.path +
                                " has no moving primitive (no bell-shaped waveform survives MDPP)");
     }
     const GroupSeries actor_series = group_series(motion.actor, actor_groups, params.alignment_window);
@@ -259,9 +283,12 @@ TrainingResult train(const std::vector<TrainingMotion>& motions, const TrainingP
                                          params.dtw.criteria)
                             : align_dtw(user_series, actor_series, params.dtw));
       } catch (const AlignmentError& e) {
-        throw AlignmentError(what + ", user take " + user.source.path + ": " + e.what());
+        refuse(e.kind() == AlignmentError::Kind::kDifferentMotion ? TrainingRefusal::kDifferentMotion
+                                                                   : TrainingRefusal::kCannotAlign,
+               what + ", user take " + user.source.path + ": " + e.what());
       }
       report.alignment_cost.push_back(pairs.back().mean_cost);
+      report.motion_check.push_back(pairs.back().evidence);
       report.lag_frames.push_back(pairs.back().lag_frames);
       rows.push_back(candidate_rows(user, root, take_scale[motion_index][k]));
     }
@@ -278,8 +305,18 @@ TrainingResult train(const std::vector<TrainingMotion>& motions, const TrainingP
       if (!p.moving) continue;
       const std::string where = what + ", primitive at actor frames " + std::to_string(p.start) + "-" + std::to_string(p.end);
       const ObjectiveChoice objective = choose_objective(seg.series, p, params.objective);
-      const Samples s = primitive_samples(rows, pairs, p, objective, params.max_missing_fraction);
+      // A primitive that the takes pair with too few user frames (a user faster than
+      // the actor, a short stroke) takes the pairs of its neighbours' nearest frames
+      // too, one frame more on each side at a time, until the regression can be fitted.
+      const auto needed = static_cast<Eigen::Index>(params.stepwise.max_variables + 3);
+      std::size_t widen = 0;
+      Samples s = primitive_samples(rows, pairs, p, objective, params.max_missing_fraction);
+      while (s.y.size() < needed && (p.start > widen || p.end + widen < motion.actor.frame_count())) {
+        ++widen;
+        s = primitive_samples(rows, pairs, p, objective, params.max_missing_fraction, widen);
+      }
       PrimitiveReport pr;
+      pr.widened_by = widen;
       pr.start = p.start;
       pr.end = p.end;
       pr.defining_group = seg.series.names[static_cast<std::size_t>(p.group)];
@@ -289,21 +326,22 @@ TrainingResult train(const std::vector<TrainingMotion>& motions, const TrainingP
       pr.objective_monotonicity = objective.monotonicity;
       pr.samples = static_cast<std::size_t>(s.y.size());
       pr.candidates = static_cast<std::size_t>(s.x.cols());
-      if (s.y.size() < static_cast<Eigen::Index>(params.stepwise.max_variables + 3)) {
-        throw std::runtime_error(where + ": only " + std::to_string(s.y.size()) +
-                                 " user frames pair with it (the user takes do not cover it)");
+      if (s.y.size() < needed) {
+        refuse(TrainingRefusal::kNoRegression, where + ": only " + std::to_string(s.y.size()) +
+                                 " complete user frames pair with it and its whole motion (the user takes are "
+                                 "too short or too often occluded)");
       }
       StepwiseResult selection;
       try {
         selection = select_stepwise(s.x, s.y, params.stepwise, &s.take);
       } catch (const std::invalid_argument& e) {
-        throw std::runtime_error(where + ": " + e.what());
+        refuse(TrainingRefusal::kNoRegression, where + ": " + e.what());
       }
       pr.steps = selection.steps;
       for (const CandidateScreen& c : selection.screen) pr.screened_in += c.verdict == CandidateScreen::Verdict::kKept;
       const RegressionFit& fit = selection.fit;
       if (fit.variables.empty()) {
-        throw std::runtime_error(where + ": no user coordinate predicts the objective (" +
+        refuse(TrainingRefusal::kNoRegression, where + ": no user coordinate predicts the objective (" +
                                  (pr.steps.empty() ? std::string("nothing entered") : pr.steps.back()) + ")");
       }
       for (int v : fit.variables) pr.variables.push_back(coordinate_name(first_user.layout(), static_cast<std::size_t>(v)));
@@ -368,9 +406,20 @@ TrainingResult train(const std::vector<TrainingMotion>& motions, const TrainingP
     result.motions.push_back(std::move(report));
   }
   if (const std::string problem = validate_tables(t); !problem.empty()) {
-    throw std::runtime_error("training produced inconsistent tables: " + problem);
+    throw std::logic_error("training produced inconsistent tables: " + problem);
   }
   return result;
+}
+
+}  // namespace
+
+TrainingResult train(const std::vector<TrainingMotion>& motions, const TrainingParams& params) {
+  try {
+    return train_motions(motions, params);
+  } catch (const std::invalid_argument& e) {
+    // Layouts, rates, groups, a recording too short to segment: what the caller gave.
+    throw TrainingError(TrainingRefusal::kBadInput, e.what());
+  }
 }
 
 }  // namespace kata

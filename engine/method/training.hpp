@@ -53,6 +53,26 @@ struct TrainingParams {
   double max_missing_fraction = 0.1;
 };
 
+// Why training refused (TrainingError::reason): what `kata train --matrix` counts.
+enum class TrainingRefusal {
+  kDifferentMotion,   // the motion check: a user take does not show the actor's motion
+  kCannotAlign,       // a take too short to align, or without the groups alignment needs
+  kNoMovingPrimitive, // the actor recording has no stroke that survives MDPP
+  kNoRegression,      // no user coordinate predicts a primitive's objective
+  kNoBodySize,        // a user take's calibration second measures no body size
+  kBadInput,          // layouts, rates, counts: the recordings cannot be trained together
+};
+const char* refusal_name(TrainingRefusal reason);  // "different motion", ...
+
+class TrainingError : public std::runtime_error {
+ public:
+  TrainingError(TrainingRefusal reason, const std::string& what) : std::runtime_error(what), reason_(reason) {}
+  TrainingRefusal reason() const { return reason_; }
+
+ private:
+  TrainingRefusal reason_;
+};
+
 struct TrainingMotion {
   std::string name;
   Recording actor;               // at the training rate
@@ -68,6 +88,9 @@ struct PrimitiveReport {
   // Mean over takes of the R^2 on a take left out of training (NaN with one take).
   double predictive_r2 = std::numeric_limits<double>::quiet_NaN();
   std::size_t samples = 0, candidates = 0, screened_in = 0;
+  // Frames of the neighbours on each side whose pairs were added because the user
+  // frames paired with the primitive itself were too few to fit on (0: none needed).
+  std::size_t widened_by = 0;
   std::vector<std::string> steps;
 };
 
@@ -76,6 +99,7 @@ struct MotionReport {
   std::size_t actor_frames = 0;
   std::vector<std::size_t> split_points;
   std::vector<double> alignment_cost;  // per user take
+  std::vector<MotionEvidence> motion_check;  // per user take: the evidence of the motion check
   std::vector<double> lag_frames;      // per user take (sync)
   std::vector<PrimitiveReport> primitives;
 };
@@ -85,9 +109,8 @@ struct TrainingResult {
   std::vector<MotionReport> motions;
 };
 
-// Throws std::invalid_argument (bad input, with what and which motion), AlignmentError
-// (a user take that does not resemble the actor) and std::runtime_error (a motion
-// without a moving primitive, a primitive that gets no regression).
+// Throws TrainingError, whose reason() says why and whose message says what, which
+// motion and which take.
 TrainingResult train(const std::vector<TrainingMotion>& motions, const TrainingParams& params);
 
 // The candidates of one user frame: every user marker's coordinates relative to the

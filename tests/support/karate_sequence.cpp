@@ -4,6 +4,7 @@
 
 #include "engine/core/resample.hpp"
 #include "engine/io/asf_amc.hpp"
+#include "tools/kata/plan.hpp"
 
 namespace kata::test {
 
@@ -29,12 +30,7 @@ double fastest_marker_speed_mm_per_s(const Recording& clip, std::size_t frame) {
 
 }  // namespace
 
-TrainingParams karate_training_params() {
-  TrainingParams params;
-  params.segmentation.min_duration_s = 0.3;
-  params.stepwise.max_variables = 4;
-  return params;
-}
+std::string karate_plan_path() { return std::string(KATA_TEST_PLANS_DIR) + "/cmu135_karate.toml"; }
 
 std::size_t end_of_last_rest(const Recording& clip) {
   std::size_t end = clip.frame_count();
@@ -44,14 +40,13 @@ std::size_t end_of_last_rest(const Recording& clip) {
 
 KarateSequence::KarateSequence() {
   const AsfSkeleton skeleton = read_asf(mocap_file("asfamc/cmu135/135.asf"));
-  std::vector<TrainingMotion> motions;
   for (int m = 0; m < kKarateMotions; ++m) {
     const std::string amc = mocap_file(std::string("asfamc/cmu135/135_") + kKarateTrials[m] + ".amc");
     clips_.push_back(resample(read_amc(amc, skeleton, kDefaultAmcRateHz), 30.0));
-    const Recording training = slice_frames(clips_.back(), 0, kKarateTrainingEnd[m]);
-    motions.push_back(TrainingMotion{kKarateNames[m], training, {training}});
   }
-  tables_ = train(motions, karate_training_params()).tables;
+  const cli::Plan plan = cli::read_plan(karate_plan_path(), mocap_dir());
+  params_ = plan.params;
+  tables_ = cli::train_plan(plan).tables;
 }
 
 std::vector<KaratePiece> KarateSequence::pieces(ClipEnd end) const {

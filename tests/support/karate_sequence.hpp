@@ -6,6 +6,7 @@
 // rest of the clips is played in 8 pieces, alternating between the motions (7
 // switches). One definition, so that both tests play the same frames.
 #include <cstddef>
+#include <string>
 #include <vector>
 
 #include "engine/core/recording.hpp"
@@ -18,13 +19,9 @@ namespace kata::test {
 inline constexpr int kKarateMotions = 3;
 inline constexpr const char* kKarateTrials[kKarateMotions] = {"04", "09", "11"};
 inline constexpr const char* kKarateNames[kKarateMotions] = {"front_kick", "oi_zuki", "yoko_geri"};
-// Frames [0, end) of each clip at 30 Hz train.
-inline constexpr std::size_t kKarateTrainingEnd[kKarateMotions] = {120, 150, 190};
-
-// At 30 Hz a primitive of the default minimum duration (0.15 s) has too few frames for
-// a regression on up to 6 variables: longer primitives (0.3 s), at most 4 variables
-// (the paper advises 2-4).
-TrainingParams karate_training_params();
+// The plan the tables are trained from (frames [0, 120), [0, 150), [0, 190) of each
+// clip at 30 Hz), through kata train's own code.
+std::string karate_plan_path();
 
 // Rest: the fastest marker moves at most this fast (one-frame difference at 30 Hz).
 // Within a kick or a punch it passes 1000 mm/s (up to 10 m/s at the kicking foot);
@@ -61,12 +58,15 @@ class KarateSequence {
 
   const std::vector<Recording>& clips() const { return clips_; }
   const Tables& tables() const { return tables_; }
+  // The plan's training settings (its segmentation, for one).
+  const TrainingParams& training_params() const { return params_; }
   // The 8 pieces, those that run to their clip's end ending as `end` says.
   std::vector<KaratePiece> pieces(ClipEnd end) const;
 
  private:
   std::vector<Recording> clips_;
   Tables tables_;
+  TrainingParams params_;
 };
 
 }  // namespace kata::test

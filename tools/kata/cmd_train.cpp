@@ -1,5 +1,6 @@
 // kata train PLAN.toml -o TABLES: the offline half of the method, from recordings to
 // the tables file the run time loads, and the paper's Table 1 as a report.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -7,10 +8,9 @@
 
 #include <nlohmann/json.hpp>
 
-#include "engine/core/resample.hpp"
 #include "engine/io/atomic_file.hpp"
-#include "engine/io/read_recording.hpp"
 #include "engine/method/training.hpp"
+#include "engine/method/training_matrix.hpp"
 #include "tools/kata/commands.hpp"
 #include "tools/kata/plan.hpp"
 
@@ -22,16 +22,13 @@ struct TrainOptions {
   std::string plan;
   std::string output;
   std::string report;
-  std::size_t max_variables = 4;
+  std::string data_dir;
+  std::size_t max_variables = 0;  // 0: the plan's (regression.max_variables)
+  std::vector<std::string> matrix;
+  double matrix_rate_hz = 30.0;
+  double first_s = 0;
+  bool same_motion_only = false;
 };
-
-Recording load(const PlanRecording& r, double rate_hz) {
-  ReadOptions options;
-  if (!r.skeleton.empty()) options.skeleton = r.skeleton;
-  Recording recording = read_recording(r.file, options);
-  if (r.frames) recording = slice_frames(recording, r.frames->first, r.frames->second);
-  return resample(recording, rate_hz);
-}
 
 nlohmann::json number_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
 
@@ -67,20 +64,61 @@ nlohmann::json report_json(const Plan& plan, const TrainingResult& result) {
   return j;
 }
 
-void run_train(const TrainOptions& o) {
-  const Plan plan = read_plan(o.plan);
-  std::vector<TrainingMotion> motions;
-  for (const PlanMotion& pm : plan.motions) {
-    TrainingMotion m;
-    m.name = pm.name;
-    m.actor = load(pm.actor, plan.rate_hz);
-    for (const PlanRecording& u : pm.users) m.users.push_back(load(u, plan.rate_hz));
-    motions.push_back(std::move(m));
-  }
+double median_of(std::vector<double> v) {
+  if (v.empty()) return std::nan("");
+  std::sort(v.begin(), v.end());
+  return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+}
+
+// kata train --matrix DIR...: every self pair, every pair across people, every pair
+// across motions; one line per kind, then each refusal.
+void run_matrix(const TrainOptions& o) {
   TrainingParams params;
-  params.pairing = plan.align == "sync" ? PairingProtocol::kSync : PairingProtocol::kDtw;
-  params.stepwise.max_variables = o.max_variables;
-  const TrainingResult result = train(motions, params);
+  if (!o.plan.empty()) params = read_plan(o.plan, o.data_dir).params;
+  if (o.max_variables > 0) params.stepwise.max_variables = o.max_variables;
+  std::vector<MatrixTake> takes;
+  for (const std::string& folder : o.matrix) {
+    for (MatrixTake& t : matrix_takes(folder, o.matrix_rate_hz, o.first_s)) takes.push_back(std::move(t));
+  }
+  const TrainingMatrix m = run_training_matrix(std::move(takes), params, !o.same_motion_only);
+  std::printf("%zu takes from %zu folders at %g Hz%s\n", m.takes.size(), o.matrix.size(), o.matrix_rate_hz,
+              o.first_s > 0 ? (", first " + std::to_string(o.first_s).substr(0, 4) + " s of each").c_str() : "");
+  std::printf("%-13s %6s %8s %8s  %-16s %s\n", "pairs", "count", "trained", "refused", "pred R2 median", "refusals");
+  for (MatrixPairKind kind : {MatrixPairKind::kSelf, MatrixPairKind::kSameMotion, MatrixPairKind::kOtherMotion}) {
+    const MatrixSummary s = m.summary(kind);
+    if (s.pairs == 0) continue;
+    std::string reasons;
+    for (const auto& [name, count] : s.refusals) reasons += (reasons.empty() ? "" : ", ") + name + " " + std::to_string(count);
+    char r2[32] = "-";
+    if (!s.predictive_r2.empty()) std::snprintf(r2, sizeof r2, "%.3f (%zu)", median_of(s.predictive_r2), s.predictive_r2.size());
+    std::printf("%-13s %6zu %8zu %8zu  %-16s %s\n", matrix_pair_kind_name(kind), s.pairs, s.trained, s.pairs - s.trained,
+                r2, reasons.empty() ? "-" : reasons.c_str());
+  }
+  // What went against the expectation: a self pair or a pair of one motion refused, a
+  // pair across motions trained.
+  for (const MatrixPair& p : m.pairs) {
+    if (p.kind != MatrixPairKind::kOtherMotion && !p.trained) {
+      std::printf("refused, %s: actor %s, user %s: %s\n", matrix_pair_kind_name(p.kind), m.takes[p.actor].path.c_str(),
+                  m.takes[p.user].path.c_str(), p.message.c_str());
+    }
+    if (p.kind == MatrixPairKind::kOtherMotion && p.trained) {
+      std::printf("trained across motions: actor %s, user %s\n", m.takes[p.actor].path.c_str(), m.takes[p.user].path.c_str());
+    }
+  }
+}
+
+void run_train(const TrainOptions& o) {
+  if (!o.matrix.empty()) return run_matrix(o);
+  if (o.plan.empty()) throw CLI::RequiredError("PLAN (or --matrix DIR...)");
+  if (o.output.empty()) throw CLI::RequiredError("--output");
+  Plan plan = read_plan(o.plan, o.data_dir);
+  if (o.max_variables > 0) plan.params.stepwise.max_variables = o.max_variables;
+  if (plan.params.stepwise.min_variables > plan.params.stepwise.max_variables) {
+    throw std::invalid_argument("--max-variables " + std::to_string(o.max_variables) +
+                                " is below the plan's regression.min_variables (" +
+                                std::to_string(plan.params.stepwise.min_variables) + ")");
+  }
+  const TrainingResult result = train_plan(plan);
   write_tables(result.tables, o.output);
 
   std::printf("%-14s %-11s %-16s %-40s %6s %6s %7s %7s\n", "motion", "frames", "objective", "variables", "R2",
@@ -106,15 +144,35 @@ void run_train(const TrainOptions& o) {
 
 void add_train_command(CLI::App& app) {
   auto* command = app.add_subcommand(
-      "train", "Train the regression tables from a plan (actor and user recordings per motion) and report Table 1");
+      "train", "Train the regression tables from a plan (actor and user recordings per motion) and report Table 1; "
+               "or, with --matrix, try training on every pair of takes in folders");
   auto o = std::make_shared<TrainOptions>();
-  command->add_option("PLAN", o->plan, "training plan (TOML; paths relative to its folder)")->required()->check(CLI::ExistingFile);
-  command->add_option("-o,--output", o->output, "tables file to write")->required();
+  command->add_option("PLAN", o->plan, "training plan (TOML; paths relative to its folder); with --matrix, only its "
+                                       "settings are used")
+      ->check(CLI::ExistingFile);
+  command->add_option("-o,--output", o->output, "tables file to write (required without --matrix)");
+  command->add_option("--data-dir", o->data_dir, "folder the plan's recording paths are relative to (default: the plan's)")
+      ->check(CLI::ExistingDirectory);
+  command->add_option("--matrix", o->matrix,
+                      "folders of takes, a folder per motion (AMC takes find their .asf in the folder; a take's person "
+                      "is its skeleton, else its folder): train every take against itself (sync), every pair of one "
+                      "motion by different people (dtw), every pair across motions (must be refused), and print "
+                      "what trained and why the rest did not")
+      ->expected(1, -1)
+      ->check(CLI::ExistingDirectory);
+  command->add_option("--matrix-rate", o->matrix_rate_hz, "--matrix: the rate every take is resampled to, Hz")
+      ->capture_default_str()
+      ->check(CLI::Range(1.0, 1000.0));
+  command->add_option("--first-s", o->first_s, "--matrix: use only the first S seconds of every take (0: whole takes)")
+      ->check(CLI::Range(0.0, 3600.0));
+  command->add_flag("--same-motion-only", o->same_motion_only, "--matrix: leave out the pairs across motions");
+  command->footer("Plan settings (TOML tables in the plan, each optional):\n" + plan_settings_help());
   command->add_option("--report", o->report, "write the training report as JSON (motions[].primitives[]: start, end, "
                                               "objective_group, variables, r2, adjusted_r2, residual_sd, predictive_r2)");
-  command->add_option("--max-variables", o->max_variables, "most variables per primitive (2-6; the paper advises 2-4)")
-      ->capture_default_str()
-      ->check(CLI::Range(1, 6));
+  command->add_option("--max-variables", o->max_variables,
+                      "most variables per primitive (2-6; the paper advises 2-4); overrides the plan's "
+                      "regression.max_variables (default 4)")
+      ->check(CLI::Range(2, 6));
   command->callback([o]() { run_train(*o); });
 }
 

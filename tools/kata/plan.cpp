@@ -1,10 +1,15 @@
 #include "tools/kata/plan.hpp"
 
+#include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <set>
 #include <stdexcept>
 
 #include <toml++/toml.h>
+
+#include "engine/core/resample.hpp"
+#include "engine/io/read_recording.hpp"
 
 namespace kata::cli {
 
@@ -47,9 +52,172 @@ PlanRecording read_recording(const toml::node* node, const std::filesystem::path
   return r;
 }
 
+std::string number_text(double v) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%g", v);
+  return text;
+}
+
+// Reads the settings tables of the plan into params, refusing unknown keys and values
+// outside their range.
+void read_settings(const toml::table& root, const std::string& plan, TrainingParams& params) {
+  std::set<std::string> tables;
+  for (const PlanSetting& s : plan_settings()) tables.insert(s.table);
+  for (const std::string& table_name : tables) {
+    const toml::node* node = root.get(table_name);
+    if (node == nullptr) continue;
+    const toml::table* table = node->as_table();
+    if (table == nullptr) fail(plan, table_name, "must be a table ([" + table_name + "])");
+    std::set<std::string> known;
+    for (const PlanSetting& s : plan_settings()) {
+      if (table_name == s.table) known.insert(s.key);
+    }
+    if (table_name == "segmentation") known.insert("mdpp_rule");
+    refuse_unknown_keys(*table, known, plan, table_name);
+    for (const PlanSetting& s : plan_settings()) {
+      if (table_name != s.table) continue;
+      const toml::node* value = table->get(s.key);
+      if (value == nullptr) continue;
+      const std::string where = table_name + "." + s.key;
+      const auto v = value->value<double>();
+      const std::string range = number_text(s.min) + " to " + number_text(s.max) + (*s.unit ? std::string(" ") + s.unit : "");
+      if (!v || !std::isfinite(*v) || *v < s.min || *v > s.max) fail(plan, where, "must be a number from " + range);
+      if (s.integer && std::floor(*v) != *v) fail(plan, where, "must be a whole number from " + range);
+      if (s.odd && static_cast<long long>(*v) % 2 == 0) fail(plan, where, "must be an odd number from " + range);
+      s.set(params, *v);
+    }
+    if (table_name == "segmentation") {
+      if (const toml::node* rule = table->get("mdpp_rule")) {
+        const auto v = rule->value<std::string>();
+        if (!v || (*v != "or" && *v != "and")) fail(plan, "segmentation.mdpp_rule", "must be \"or\" or \"and\"");
+        params.segmentation.rule = *v == "and" ? MdppRule::kAnd : MdppRule::kOr;
+      }
+    }
+  }
+  if (params.stepwise.min_variables > params.stepwise.max_variables) {
+    fail(plan, "regression.min_variables", "is above regression.max_variables (" +
+                                               std::to_string(params.stepwise.max_variables) + ")");
+  }
+}
+
+Recording load(const PlanRecording& r, double rate_hz) {
+  ReadOptions options;
+  if (!r.skeleton.empty()) options.skeleton = r.skeleton;
+  Recording recording = read_recording(r.file, options);
+  if (r.frames) recording = slice_frames(recording, r.frames->first, r.frames->second);
+  return resample(recording, rate_hz);
+}
+
 }  // namespace
 
-Plan read_plan(const std::string& path) {
+// The defaults are the code's own (TrainingParams{}), read through `get`, so this list
+// and the engine cannot disagree.
+const std::vector<PlanSetting>& plan_settings() {
+  static const std::vector<PlanSetting> settings = {
+      {"segmentation", "smoothing_frames", "frames", 1, 31, true, true,
+       "moving average of the group centres before their speeds are taken",
+       [](const TrainingParams& p) { return static_cast<double>(p.segmentation.smoothing_window); },
+       [](TrainingParams& p, double v) { p.segmentation.smoothing_window = static_cast<int>(v); }},
+      {"segmentation", "mdpp_min_duration_s", "s", 0, 5, false, false,
+       "MDPP's D: a bell-shaped waveform shorter than this is no stroke",
+       [](const TrainingParams& p) { return p.segmentation.min_duration_s; },
+       [](TrainingParams& p, double v) { p.segmentation.min_duration_s = v; }},
+      {"segmentation", "mdpp_min_peak_speed_mm_s", "mm/s", 0, 100000, false, false,
+       "MDPP's P: a waveform whose peak speed is below this is no stroke",
+       [](const TrainingParams& p) { return p.segmentation.min_peak_speed; },
+       [](TrainingParams& p, double v) { p.segmentation.min_peak_speed = v; }},
+      {"segmentation", "merge_distance_s", "s", 0, 5, false, false, "split points closer than this merge",
+       [](const TrainingParams& p) { return p.segmentation.merge_distance_s; },
+       [](TrainingParams& p, double v) { p.segmentation.merge_distance_s = v; }},
+      {"segmentation", "min_relative_peak", "", 0, 1, false, false,
+       "inside a stroke's interval, split off only waveforms at least this fraction of its peak (0: off)",
+       [](const TrainingParams& p) { return p.segmentation.min_relative_peak; },
+       [](TrainingParams& p, double v) { p.segmentation.min_relative_peak = v; }},
+      {"segmentation", "min_primitive_s", "s", 0, 5, false, false,
+       "a shorter moving primitive grows into the rest beside it, or merges with its neighbour (never below "
+       "max_variables + 3 frames)",
+       [](const TrainingParams& p) { return p.segmentation.min_primitive_s; },
+       [](TrainingParams& p, double v) { p.segmentation.min_primitive_s = v; }},
+      {"objective", "min_monotonicity", "", 0, 1, false, false,
+       "the objective's travel distance must rise at least this monotonically (net rise / total variation)",
+       [](const TrainingParams& p) { return p.objective.min_monotonicity; },
+       [](TrainingParams& p, double v) { p.objective.min_monotonicity = v; }},
+      {"objective", "min_range_mm", "mm", 0, 10000, false, false, "and travel at least this far",
+       [](const TrainingParams& p) { return p.objective.min_range_mm; },
+       [](TrainingParams& p, double v) { p.objective.min_range_mm = v; }},
+      {"alignment", "smoothing_frames", "frames", 1, 31, true, true,
+       "moving average of the group centres that the alignment compares",
+       [](const TrainingParams& p) { return static_cast<double>(p.alignment_window); },
+       [](TrainingParams& p, double v) { p.alignment_window = static_cast<int>(v); }},
+      {"alignment", "band_fraction", "", 0.01, 1, false, false,
+       "dtw: half-width of the band around the diagonal, as a fraction of the longer take",
+       [](const TrainingParams& p) { return p.dtw.band_fraction; },
+       [](TrainingParams& p, double v) { p.dtw.band_fraction = v; }},
+      {"alignment", "max_lag_s", "s", 0, 5, false, false, "sync: the longest reaction lag searched",
+       [](const TrainingParams& p) { return p.max_lag_s; }, [](TrainingParams& p, double v) { p.max_lag_s = v; }},
+      {"alignment", "min_energy_agreement", "", 0, 1, false, false,
+       "motion check: a user take whose body parts' energy agrees less with the actor's is refused (0: off)",
+       [](const TrainingParams& p) { return p.dtw.criteria.min_energy_agreement; },
+       [](TrainingParams& p, double v) { p.dtw.criteria.min_energy_agreement = v; }},
+      {"alignment", "max_path_disagreement", "", 0, 1, false, false,
+       "motion check: a take whose aligned path leaves more of the two motions unexplained is refused (1: off)",
+       [](const TrainingParams& p) { return p.dtw.criteria.max_path_disagreement; },
+       [](TrainingParams& p, double v) { p.dtw.criteria.max_path_disagreement = v; }},
+      {"regression", "max_variables", "", 2, 6, true, false, "most user coordinates per primitive",
+       [](const TrainingParams& p) { return static_cast<double>(p.stepwise.max_variables); },
+       [](TrainingParams& p, double v) { p.stepwise.max_variables = static_cast<std::size_t>(v); }},
+      {"regression", "min_variables", "", 1, 6, true, false,
+       "fewest (with one, an occluded marker leaves no regression to fall back on)",
+       [](const TrainingParams& p) { return static_cast<double>(p.stepwise.min_variables); },
+       [](TrainingParams& p, double v) { p.stepwise.min_variables = static_cast<std::size_t>(v); }},
+      {"regression", "min_single_r2", "", 0, 1, false, false,
+       "screening: a coordinate whose own regression on the objective has a lower R^2 is dropped",
+       [](const TrainingParams& p) { return p.stepwise.min_single_r2; },
+       [](TrainingParams& p, double v) { p.stepwise.min_single_r2 = v; }},
+      {"regression", "min_variance_mm2", "mm^2", 0, 1e6, false, false,
+       "screening: a coordinate varying this little or less is dropped",
+       [](const TrainingParams& p) { return p.stepwise.min_variance; },
+       [](TrainingParams& p, double v) { p.stepwise.min_variance = v; }},
+      {"regression", "max_collinearity_r2", "", 0, 1, false, false,
+       "a coordinate explained this well by those already chosen does not enter",
+       [](const TrainingParams& p) { return p.stepwise.max_collinearity_r2; },
+       [](TrainingParams& p, double v) { p.stepwise.max_collinearity_r2 = v; }},
+      {"regression", "max_missing_fraction", "", 0, 1, false, false,
+       "a coordinate missing in more of a primitive's samples is no candidate",
+       [](const TrainingParams& p) { return p.max_missing_fraction; },
+       [](TrainingParams& p, double v) { p.max_missing_fraction = v; }},
+  };
+  return settings;
+}
+
+std::string plan_settings_help() {
+  const TrainingParams defaults;
+  std::string out;
+  for (const PlanSetting& s : plan_settings()) {
+    out += "  [" + std::string(s.table) + "] " + s.key + " (" + (*s.unit ? std::string(s.unit) + ", " : "") +
+           (s.odd ? "odd, " : s.integer ? "whole, " : "") + number_text(s.min) + "-" + number_text(s.max) +
+           ", default " + number_text(s.get(defaults)) + "): " + s.what + "\n";
+  }
+  out += "  [segmentation] mdpp_rule (\"or\" or \"and\", default \"or\"): discard a waveform that is short or "
+         "slow (\"and\": short and slow, as printed in the paper)\n";
+  return out;
+}
+
+std::vector<TrainingMotion> load_plan_motions(const Plan& plan) {
+  std::vector<TrainingMotion> motions;
+  for (const PlanMotion& pm : plan.motions) {
+    TrainingMotion m;
+    m.name = pm.name;
+    m.actor = load(pm.actor, plan.rate_hz);
+    for (const PlanRecording& u : pm.users) m.users.push_back(load(u, plan.rate_hz));
+    motions.push_back(std::move(m));
+  }
+  return motions;
+}
+
+TrainingResult train_plan(const Plan& plan) { return train(load_plan_motions(plan), plan.params); }
+
+Plan read_plan(const std::string& path, const std::string& data_dir) {
   toml::table root;
   try {
     root = toml::parse_file(path);
@@ -57,8 +225,10 @@ Plan read_plan(const std::string& path) {
     const auto& where = e.source().begin;
     throw std::invalid_argument(path + ":" + std::to_string(where.line) + ": " + std::string(e.description()));
   }
-  const std::filesystem::path folder = std::filesystem::absolute(path).parent_path();
-  refuse_unknown_keys(root, {"rate_hz", "align", "groups", "motion"}, path, "plan");
+  const std::filesystem::path folder =
+      data_dir.empty() ? std::filesystem::absolute(path).parent_path() : std::filesystem::absolute(data_dir);
+  refuse_unknown_keys(root, {"rate_hz", "align", "groups", "motion", "segmentation", "objective", "alignment", "regression"},
+                      path, "plan");
   Plan plan;
   plan.path = path;
   if (const toml::node* rate = root.get("rate_hz")) {
@@ -92,6 +262,8 @@ Plan read_plan(const std::string& path) {
     }
     plan.motions.push_back(std::move(motion));
   }
+  read_settings(root, path, plan.params);
+  plan.params.pairing = plan.align == "sync" ? PairingProtocol::kSync : PairingProtocol::kDtw;
   return plan;
 }
 

@@ -294,7 +294,12 @@ TEST_F(TrainingRealData, BadTrainingInputGetsClearMessages) {
   const Recording actor = load({kKick, "bd", "kickLFront1Reps_001"});
   const Recording user = load({kKick, "bk", "kickLFront1Reps_007"});
   // Too short to segment.
-  EXPECT_THROW(train({TrainingMotion{"k", slice_frames(actor, 0, 5), {user}}}, TrainingParams{}), std::invalid_argument);
+  try {
+    train({TrainingMotion{"k", slice_frames(actor, 0, 5), {user}}}, TrainingParams{});
+    FAIL() << "no error";
+  } catch (const TrainingError& e) {
+    EXPECT_EQ(e.reason(), TrainingRefusal::kBadInput) << e.what();
+  }
   // No bell waveform: the actor stands still (the first frame, held).
   Recording still(actor.layout(), actor.rate_hz());
   for (std::size_t f = 0; f < 60; ++f) {
@@ -309,15 +314,18 @@ TEST_F(TrainingRealData, BadTrainingInputGetsClearMessages) {
   try {
     train({TrainingMotion{"k", still, {user}}}, TrainingParams{});
     FAIL() << "no error";
-  } catch (const std::runtime_error& e) {
+  } catch (const TrainingError& e) {
+    EXPECT_EQ(e.reason(), TrainingRefusal::kNoMovingPrimitive) << e.what();
     EXPECT_NE(std::string(e.what()).find("no moving primitive"), std::string::npos) << e.what();
   }
   // A user take that does not resemble the actor: a throw against a kick.
   try {
     train({TrainingMotion{"k", actor, {load({kThrow, "bk", "throwBasketball_004"})}}}, TrainingParams{});
     FAIL() << "no error";
-  } catch (const AlignmentError& e) {
+  } catch (const TrainingError& e) {
+    EXPECT_EQ(e.reason(), TrainingRefusal::kDifferentMotion) << e.what();
     EXPECT_NE(std::string(e.what()).find("motion 'k', user take"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("energy agreement"), std::string::npos) << e.what();
   }
   // A constant marker (one that moves rigidly with the root) is never selected.
   Recording stiff(user.layout(), user.rate_hz());

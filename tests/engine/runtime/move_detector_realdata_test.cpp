@@ -34,7 +34,7 @@ TEST_F(MoveEventsRealData, CmuKarateSequenceGivesEventsOfTheMotionPerformed) {
   const test::KarateSequence sequence;
   const std::vector<Recording>& clips = sequence.clips();
   const Tables& tables = sequence.tables();
-  const TrainingParams params = test::karate_training_params();
+  const TrainingParams& params = sequence.training_params();
   const ResolvedGroups groups = resolve_groups(*guess_group_set(clips[0].layout()), clips[0].layout());
   std::printf("  tables: primitives per motion:");
   for (const MotionTable& m : tables.motions) std::printf(" %zu", m.primitives.size());
