@@ -293,6 +293,13 @@ TrainingResult train_motions(const std::vector<TrainingMotion>& motions, const T
       rows.push_back(candidate_rows(user, root, take_scale[motion_index][k]));
     }
 
+    if (std::count_if(seg.primitives.begin(), seg.primitives.end(), [](const Primitive& p) { return p.moving; }) >
+        static_cast<std::ptrdiff_t>(kMaxPrimitivesPerMotion)) {
+      refuse(TrainingRefusal::kBadInput, what + ": the actor recording " + motion.actor.source.path + " has " +
+                                             std::to_string(seg.moving_count()) + " moving primitives, at most " +
+                                             std::to_string(kMaxPrimitivesPerMotion) +
+                                             " fit one motion (cut it into several motions)");
+    }
     MotionTable table;
     table.name = motion.name;
     table.actor_frames = static_cast<std::uint32_t>(motion.actor.frame_count());

@@ -26,7 +26,7 @@ inline constexpr std::uint32_t kTablesVersion = 2;
 // Compile-time capacities: the loader refuses a file beyond any of them, so the engine
 // can size its buffers once at start. Marker counts are bounded by kMaxMarkers.
 inline constexpr std::size_t kMaxMotions = 16;
-inline constexpr std::size_t kMaxPrimitivesPerMotion = 16;
+inline constexpr std::size_t kMaxPrimitivesPerMotion = 32;  // the most that keeps a full tables file under 1 GiB
 inline constexpr std::size_t kMaxVariables = 6;
 inline constexpr std::size_t kMaxActorFrames = 8192;     // per motion
 inline constexpr std::size_t kMaxReferenceFrames = 2048;  // per primitive

@@ -5,7 +5,8 @@ target_link_libraries(kata_cli_tests PRIVATE kata_test_support nlohmann_json::nl
 # as a child process needs it too.
 list(JOIN CMAKE_CROSSCOMPILING_EMULATOR " " _kata_emulator)
 target_compile_definitions(kata_cli_tests PRIVATE KATA_EXECUTABLE="$<TARGET_FILE:kata>"
-                                                  KATA_EMULATOR="${_kata_emulator}")
+                                                  KATA_EMULATOR="${_kata_emulator}"
+                                                  KATA_SOURCE_DIR="${KATA_SOURCE_ROOT}")
 add_dependencies(kata_cli_tests kata)
 gtest_discover_tests(kata_cli_tests PROPERTIES LABELS "cli;realdata" DISCOVERY_TIMEOUT 60)
 

@@ -193,6 +193,64 @@ TEST_F(Cli, TrainRefusesABadPlanNamingTheKeyAndAnUnrelatedUser) {
   EXPECT_FALSE(std::filesystem::exists(dir + "/y.tables"));
 }
 
+TEST_F(Cli, TrainReadsEverySettingFromThePlanAndRefusesOneOutOfRange) {
+  const std::string dir = temp_dir();
+  // Every key that --help lists is documented in docs/tables-format.md's plan section.
+  const CommandResult help = kata("train --help");
+  ASSERT_EQ(help.exit_code, 0) << help.out;
+  std::ifstream doc(std::string(KATA_SOURCE_DIR) + "/docs/tables-format.md");
+  const std::string docs((std::istreambuf_iterator<char>(doc)), std::istreambuf_iterator<char>());
+  const std::string plan_section = docs.substr(docs.find("## The plan"));
+  std::size_t listed = 0;
+  for (std::size_t at = help.out.find("  ["); at != std::string::npos; at = help.out.find("  [", at + 1)) {
+    const std::size_t key_start = help.out.find("] ", at) + 2;
+    const std::string key = help.out.substr(key_start, help.out.find(' ', key_start) - key_start);
+    EXPECT_NE(plan_section.find("\n" + key + " = "), std::string::npos) << key << " is not in docs/tables-format.md";
+    ++listed;
+  }
+  EXPECT_GE(listed, 20u);
+  const std::string kick = path("asfamc/hdm05_kickLFront");
+  const auto plan_with = [&](const std::string& name, const std::string& settings) {
+    std::ofstream plan(dir + "/" + name);
+    plan << settings << "\n[[motion]]\nname = \"kick\"\nactor = { file = \"HDM_bd_kickLFront1Reps_001_120.amc\", "
+         << "skeleton = \"HDM_bd.asf\" }\nusers = [ { file = \"HDM_bk_kickLFront1Reps_007_120.amc\", skeleton = "
+         << "\"HDM_bk.asf\" } ]\n";
+    return dir + "/" + name;
+  };
+  // Paths relative to --data-dir; a setting changes what is trained (3 variables at most).
+  const CommandResult three = kata("train " + plan_with("three.toml", "[regression]\nmax_variables = 3\n") + " --data-dir " +
+                                   kick + " -o " + dir + "/three.tables --report " + dir + "/three.json");
+  ASSERT_EQ(three.exit_code, 0) << three.out;
+  std::ifstream in(dir + "/three.json");
+  const auto j = nlohmann::json::parse(in);
+  for (const auto& p : j["motions"][0]["primitives"]) EXPECT_LE(p["variables"].size(), 3u);
+  const CommandResult range = kata("train " + plan_with("range.toml", "[segmentation]\nsmoothing_frames = 4\n") +
+                                   " --data-dir " + kick + " -o " + dir + "/x.tables");
+  EXPECT_EQ(range.exit_code, 1);
+  EXPECT_NE(range.out.find("segmentation.smoothing_frames: must be an odd number from 1 to 31 frames"), std::string::npos)
+      << range.out;
+  const CommandResult unknown = kata("train " + plan_with("unknown.toml", "[regression]\nmax_variable = 3\n") +
+                                     " --data-dir " + kick + " -o " + dir + "/x.tables");
+  EXPECT_EQ(unknown.exit_code, 1);
+  EXPECT_NE(unknown.out.find("unknown key 'max_variable'"), std::string::npos) << unknown.out;
+}
+
+TEST_F(Cli, TrainMatrixCountsWhatTrainsAndWhatIsRefused) {
+  const CommandResult run = kata("train --matrix " + path("asfamc/hdm05_throwBasketball") + " --same-motion-only");
+  ASSERT_EQ(run.exit_code, 0) << run.out;
+  EXPECT_NE(run.out.find("9 takes from 1 folders at 30 Hz"), std::string::npos) << run.out;
+  EXPECT_NE(run.out.find("self               9        9        0"), std::string::npos) << run.out;
+  EXPECT_NE(run.out.find("same motion       54       54        0"), std::string::npos) << run.out;
+}
+
+TEST_F(Cli, TheKarateTablesOfTheRecognitionTestsTrainFromTheirPlan) {
+  const std::string dir = temp_dir();
+  const CommandResult run = kata("train " + std::string(KATA_SOURCE_DIR) + "/tests/plans/cmu135_karate.toml --data-dir " +
+                                 test::mocap_dir() + " -o " + dir + "/karate.tables");
+  ASSERT_EQ(run.exit_code, 0) << run.out;
+  for (const char* motion : {"front_kick", "oi_zuki", "yoko_geri"}) EXPECT_NE(run.out.find(motion), std::string::npos);
+}
+
 TEST(CliDemo, RunsTheMainJobWithoutAnyInputFile) {
   const std::string dir = temp_dir() + "/demo";
   const CommandResult run = kata("demo --out " + dir);

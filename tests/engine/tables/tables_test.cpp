@@ -583,7 +583,7 @@ TEST(Tables, EveryCapacityExceededByOneIsRefusedAtItsCount) {
       {{.motions = kMaxMotions + 1}, "motions", "17 motions exceed the compiled capacity of 16"},
       {{.primitives = kMaxPrimitivesPerMotion + 1, .actor_frames = 2 * (kMaxPrimitivesPerMotion + 1)},
        "primitives",
-       "motion 0 'mm': 17 primitives exceed the compiled capacity of 16"},
+       "motion 0 'mm': 33 primitives exceed the compiled capacity of 32"},
       {{.variables = kMaxVariables + 1},
        "variables",
        "motion 0 'mm': primitive 0 'p0': 7 variables exceed the compiled capacity of 6"},
@@ -776,7 +776,7 @@ TEST(Tables, WriterRefusesInconsistentTablesNamingTheRule) {
       {"motion 0 'motion-0': actor_positions[4] is -inf, not finite or NaN",
        [](Tables& t) { t.motions[0].actor_positions[4] = -kInf; }},
       {"motion 1 'motion-1': 0 primitives: at least 1 needed", [](Tables& t) { t.motions[1].primitives.clear(); }},
-      {"motion 1 'motion-1': 17 primitives exceed the compiled capacity of 16",
+      {"motion 1 'motion-1': 33 primitives exceed the compiled capacity of 32",
        [](Tables& t) {
          auto& prims = t.motions[1].primitives;
          while (prims.size() <= kMaxPrimitivesPerMotion) prims.push_back(prims.back());
