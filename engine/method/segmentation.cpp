@@ -1,8 +1,8 @@
 #include "engine/method/segmentation.hpp"
 
 #include <algorithm>
-#include <string>
 #include <cmath>
+#include <string>
 #include <stdexcept>
 
 #include "engine/synth/minimum_jerk_actor.hpp"
@@ -217,8 +217,8 @@ bool passes_mdpp(const BellWaveform& w, const SegmentationParams& params, double
 namespace {
 
 // A moving primitive shorter than min_frames grows into the rest beside it: it takes
-// frames from the rest after it, then from the rest before it, leaving each rest at
-// least one frame (a rest used up entirely is absorbed). A stroke's onset and its
+// frames from the rest after it, then from the rest before it (a rest used up entirely
+// is absorbed). A stroke's onset and its
 // settling are rest-like, so the travel distance of its objective stays monotonic.
 // Only where no rest is beside it, or the rests are too short, it merges with the
 // shorter moving neighbour (the merged one is defined by the faster waveform): two
@@ -255,19 +255,17 @@ void lengthen_short_primitives(Segmentation& seg, std::size_t min_frames) {
       rest.end -= take;
       deficit -= take;
     }
+    const std::size_t grown_start = p.start;
     std::erase_if(seg.primitives, [&](const Primitive& q) { return length(q) == 0; });
     if (deficit == 0) continue;
-    // Still short, with a moving neighbour on some side (or no neighbour at all).
-    const auto at = std::find_if(seg.primitives.begin(), seg.primitives.end(),
-                                 [&](const Primitive& q) { return q.moving && length(q) < min_frames; });
-    std::size_t j = static_cast<std::size_t>(at - seg.primitives.begin());
-    for (std::size_t k = 0; k < seg.primitives.size(); ++k) {
-      const Primitive& q = seg.primitives[k];
-      if (q.moving && length(q) < length(seg.primitives[j])) j = k;
-    }
+    // Still short: the rests beside it are used up. Merge with a moving neighbour; with
+    // none (two rests in a row), the next round grows it into the rest now beside it.
+    // Every round lengthens a primitive or removes one, so this ends.
+    std::size_t j = 0;
+    while (seg.primitives[j].start != grown_start) ++j;
     const bool left = j > 0 && seg.primitives[j - 1].moving;
     const bool right = j + 1 < seg.primitives.size() && seg.primitives[j + 1].moving;
-    if (!left && !right) break;  // alone between recording ends: as long as it can be
+    if (!left && !right) continue;
     const std::size_t other =
         left && right ? (length(seg.primitives[j - 1]) <= length(seg.primitives[j + 1]) ? j - 1 : j + 1) : left ? j - 1 : j + 1;
     const std::size_t first = std::min(j, other);

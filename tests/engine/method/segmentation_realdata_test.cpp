@@ -110,5 +110,33 @@ TEST_F(SegmentationRealData, OrRuleSegmentsFarLessThanTheAndRuleAsPrinted) {
   EXPECT_LE(count(kicks, MdppRule::kOr, 0.35), 7u);
 }
 
+// A moving primitive shorter than min_primitive_s grows into the rest beside it: the
+// 6- and 7-frame returns of two of 135_04's kicks (frames 97-103 and 207-214 with the
+// rule off) take frames from the rest after them and stay primitives of their own, so
+// each kick keeps its way out and its way back.
+TEST_F(SegmentationRealData, AShortReturnGrowsIntoTheRestAfterIt) {
+  const Recording kicks = at_30hz("asfamc/cmu135/135.asf", "asfamc/cmu135/135_04.amc");
+  const ResolvedGroups groups = resolve_groups(*builtin_group_set("asf"), kicks.layout());
+  SegmentationParams off;
+  off.min_primitive_s = 0;
+  const Segmentation before = segment(kicks, groups, off), after = segment(kicks, groups, SegmentationParams{});
+  const auto minimum = static_cast<std::size_t>(std::ceil(SegmentationParams{}.min_primitive_s * 30.0 - 1e-9));
+  std::size_t short_before = 0;
+  for (const Primitive& p : before.primitives) short_before += p.moving && p.end - p.start < minimum;
+  EXPECT_EQ(short_before, 2u);
+  EXPECT_EQ(after.moving_count(), before.moving_count());
+  for (const Primitive& p : after.primitives) {
+    if (p.moving) {
+      EXPECT_GE(p.end - p.start, minimum) << p.start << "-" << p.end;
+    }
+  }
+  ASSERT_EQ(after.split_points.size() + 1, after.primitives.size());
+  for (std::size_t k = 0; k + 1 < after.primitives.size(); ++k) {
+    EXPECT_EQ(after.primitives[k].end, after.primitives[k + 1].start);
+    EXPECT_EQ(after.split_points[k], after.primitives[k + 1].start);
+  }
+  EXPECT_EQ(after.primitives.back().end, kicks.frame_count());
+}
+
 }  // namespace
 }  // namespace kata
