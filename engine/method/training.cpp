@@ -293,8 +293,7 @@ TrainingResult train_motions(const std::vector<TrainingMotion>& motions, const T
       rows.push_back(candidate_rows(user, root, take_scale[motion_index][k]));
     }
 
-    if (std::count_if(seg.primitives.begin(), seg.primitives.end(), [](const Primitive& p) { return p.moving; }) >
-        static_cast<std::ptrdiff_t>(kMaxPrimitivesPerMotion)) {
+    if (seg.moving_count() > kMaxPrimitivesPerMotion) {
       refuse(TrainingRefusal::kBadInput, what + ": the actor recording " + motion.actor.source.path + " has " +
                                              std::to_string(seg.moving_count()) + " moving primitives, at most " +
                                              std::to_string(kMaxPrimitivesPerMotion) +

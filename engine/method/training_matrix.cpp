@@ -4,10 +4,12 @@
 #include <cmath>
 #include <filesystem>
 #include <limits>
+#include <span>
 #include <stdexcept>
 
 #include "engine/core/resample.hpp"
 #include "engine/io/read_recording.hpp"
+#include "engine/method/evaluation.hpp"
 #include "engine/method/user_coordinates.hpp"
 
 namespace kata {
@@ -117,20 +119,17 @@ double held_out_r2(const Tables& tables, std::size_t motion, const Recording& ac
   }
   const double scale = coordinate_scale(tables, body_size_mm(take, tables));
   if (!std::isfinite(scale)) return kNaN;
-  std::vector<double> row(3 * take.marker_count());
+  Eigen::VectorXd row(static_cast<Eigen::Index>(3 * take.marker_count()));
   double sum = 0;
   int counted = 0;
   for (const PrimitiveTable& p : tables.motions[motion].primitives) {
-    const SubsetRegression& all = p.subsets.back();
     std::vector<double> y, predicted;
     for (std::size_t k = 0; k < pairs.size(); ++k) {
       const std::size_t a = pairs.actor_frame[k];
       if (a < p.actor_start || a >= p.actor_end) continue;
-      root_relative_coordinates(take.frame(pairs.user_frame[k]), tables.user_root_markers, scale, row);
-      double estimate = all.intercept;
-      for (std::size_t v = 0; v < p.variables.size(); ++v) {
-        estimate += all.coefficient[v] * row[3 * p.variables[v].marker + p.variables[v].axis];
-      }
+      root_relative_coordinates(take.frame(pairs.user_frame[k]), tables.user_root_markers, scale,
+                                std::span<double>(row.data(), static_cast<std::size_t>(row.size())));
+      const double estimate = estimate_objective(p, row);
       if (!std::isfinite(estimate)) continue;
       y.push_back(p.objective[a - p.actor_start]);
       predicted.push_back(estimate);

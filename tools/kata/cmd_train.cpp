@@ -81,8 +81,9 @@ void run_matrix(const TrainOptions& o) {
     for (MatrixTake& t : matrix_takes(folder, o.matrix_rate_hz, o.first_s)) takes.push_back(std::move(t));
   }
   const TrainingMatrix m = run_training_matrix(std::move(takes), params, !o.same_motion_only);
-  std::printf("%zu takes from %zu folders at %g Hz%s\n", m.takes.size(), o.matrix.size(), o.matrix_rate_hz,
-              o.first_s > 0 ? (", first " + std::to_string(o.first_s).substr(0, 4) + " s of each").c_str() : "");
+  char cut[48] = "";
+  if (o.first_s > 0) std::snprintf(cut, sizeof cut, ", first %g s of each", o.first_s);
+  std::printf("%zu takes from %zu folders at %g Hz%s\n", m.takes.size(), o.matrix.size(), o.matrix_rate_hz, cut);
   std::printf("%-13s %6s %8s %8s  %-16s %s\n", "pairs", "count", "trained", "refused", "pred R2 median", "refusals");
   for (MatrixPairKind kind : {MatrixPairKind::kSelf, MatrixPairKind::kSameMotion, MatrixPairKind::kOtherMotion}) {
     const MatrixSummary s = m.summary(kind);
