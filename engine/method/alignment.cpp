@@ -113,10 +113,21 @@ std::string largest_shares(const std::vector<double>& share, const std::vector<G
   return out;
 }
 
+// A frame's distance from the first frame's pose at rest: feature_distance against a
+// frame with no change and no rate, the same weighted terms.
+double feature_magnitude(const AlignmentFeatures& a, std::size_t frame, const std::vector<double>& weights,
+                         double velocity_weight_s) {
+  const std::size_t s_count = a.segments.size();
+  double sum = 0;
+  for (std::size_t s = 0; s < s_count; ++s) {
+    sum += weights[s] * (a.change[frame * s_count + s].norm() + velocity_weight_s * a.velocity[frame * s_count + s].norm());
+  }
+  return sum;
+}
+
 // The motion check (kMinEnergyAgreement): fills pair_cost, mean_cost and the evidence,
 // and fails when the evidence says the recordings show different motions.
 void score(FramePairs& pairs, const FeaturePair& f, const AlignmentCriteria& criteria, const char* protocol) {
-  const std::size_t s_count = f.user.segments.size();
   const double vw = criteria.velocity_weight_s;
   pairs.pair_cost.resize(pairs.size());
   std::vector<double> own(pairs.size());  // the two frames' change magnitudes, the denominator
@@ -124,10 +135,7 @@ void score(FramePairs& pairs, const FeaturePair& f, const AlignmentCriteria& cri
   for (std::size_t k = 0; k < pairs.size(); ++k) {
     const std::size_t i = pairs.user_frame[k], j = pairs.actor_frame[k];
     pairs.pair_cost[k] = feature_distance(f.user, i, f.actor, j, f.weights, vw);
-    for (std::size_t s = 0; s < s_count; ++s) {
-      own[k] += f.weights[s] * (f.user.change[i * s_count + s].norm() + f.actor.change[j * s_count + s].norm() +
-                                vw * (f.user.velocity[i * s_count + s].norm() + f.actor.velocity[j * s_count + s].norm()));
-    }
+    own[k] = feature_magnitude(f.user, i, f.weights, vw) + feature_magnitude(f.actor, j, f.weights, vw);
     sum += pairs.pair_cost[k];
     sum_own += own[k];
   }

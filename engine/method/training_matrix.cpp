@@ -1,6 +1,7 @@
 #include "engine/method/training_matrix.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <filesystem>
 #include <limits>
@@ -65,9 +66,9 @@ std::vector<MatrixTake> matrix_takes(const std::string& folder, double rate_hz, 
   }
   std::sort(files.begin(), files.end());
   if (files.empty()) throw std::invalid_argument(folder + ": no take (.amc, .c3d, .bvh or .trc) in the folder");
-  const std::string motion = fs::path(folder).lexically_normal().filename().empty()
-                                 ? fs::path(folder).lexically_normal().parent_path().filename().string()
-                                 : fs::path(folder).lexically_normal().filename().string();
+  fs::path named = fs::path(folder).lexically_normal();
+  if (named.filename().empty()) named = named.parent_path();  // "dir/" names dir
+  const std::string motion = named.filename().string();
   std::vector<MatrixTake> takes;
   for (const fs::path& f : files) {
     ReadOptions options;

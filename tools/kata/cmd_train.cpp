@@ -70,12 +70,24 @@ double median_of(std::vector<double> v) {
   return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
 }
 
+// --max-variables over the plan's regression.max_variables, for both a plan and the
+// matrix: it may not fall below the plan's regression.min_variables.
+void apply_max_variables(const TrainOptions& o, TrainingParams& params) {
+  if (o.max_variables == 0) return;
+  params.stepwise.max_variables = o.max_variables;
+  if (params.stepwise.min_variables > params.stepwise.max_variables) {
+    throw std::invalid_argument("--max-variables " + std::to_string(o.max_variables) +
+                                " is below the plan's regression.min_variables (" +
+                                std::to_string(params.stepwise.min_variables) + ")");
+  }
+}
+
 // kata train --matrix DIR...: every self pair, every pair across people, every pair
 // across motions; one line per kind, then each refusal.
 void run_matrix(const TrainOptions& o) {
   TrainingParams params;
   if (!o.plan.empty()) params = read_plan(o.plan, o.data_dir).params;
-  if (o.max_variables > 0) params.stepwise.max_variables = o.max_variables;
+  apply_max_variables(o, params);
   std::vector<MatrixTake> takes;
   for (const std::string& folder : o.matrix) {
     for (MatrixTake& t : matrix_takes(folder, o.matrix_rate_hz, o.first_s)) takes.push_back(std::move(t));
@@ -113,12 +125,7 @@ void run_train(const TrainOptions& o) {
   if (o.plan.empty()) throw CLI::RequiredError("PLAN (or --matrix DIR...)");
   if (o.output.empty()) throw CLI::RequiredError("--output");
   Plan plan = read_plan(o.plan, o.data_dir);
-  if (o.max_variables > 0) plan.params.stepwise.max_variables = o.max_variables;
-  if (plan.params.stepwise.min_variables > plan.params.stepwise.max_variables) {
-    throw std::invalid_argument("--max-variables " + std::to_string(o.max_variables) +
-                                " is below the plan's regression.min_variables (" +
-                                std::to_string(plan.params.stepwise.min_variables) + ")");
-  }
+  apply_max_variables(o, plan.params);
   const TrainingResult result = train_plan(plan);
   write_tables(result.tables, o.output);
 

@@ -227,8 +227,9 @@ Plan read_plan(const std::string& path, const std::string& data_dir) {
   }
   const std::filesystem::path folder =
       data_dir.empty() ? std::filesystem::absolute(path).parent_path() : std::filesystem::absolute(data_dir);
-  refuse_unknown_keys(root, {"rate_hz", "align", "groups", "motion", "segmentation", "objective", "alignment", "regression"},
-                      path, "plan");
+  std::set<std::string> top_level = {"rate_hz", "align", "groups", "motion"};
+  for (const PlanSetting& s : plan_settings()) top_level.insert(s.table);
+  refuse_unknown_keys(root, top_level, path, "plan");
   Plan plan;
   plan.path = path;
   if (const toml::node* rate = root.get("rate_hz")) {
