@@ -22,6 +22,7 @@ add_library(kata_engine
   method/objective.cpp
   method/regression.cpp
   tables/tables.cpp
+  tables/actor_pose.cpp
   method/user_coordinates.cpp
   method/training.cpp
   method/evaluation.cpp
@@ -29,6 +30,7 @@ add_library(kata_engine
   method/training_matrix.cpp
   runtime/retriever.cpp
   runtime/frame_step.cpp
+  runtime/motion_course.cpp
   runtime/reference_distances.cpp
   runtime/instant_matcher.cpp
   runtime/one_pass_dp.cpp

@@ -2,7 +2,7 @@
 # code; it counts the steps' allocations with the process's allocation counter
 # (platform/linux/allocation_counter.hpp), which replaces the allocator of every binary
 # that links kata_eval.
-add_library(kata_eval STATIC kata/eval_run.cpp)
+add_library(kata_eval STATIC kata/eval_run.cpp kata/person_out.cpp)
 target_include_directories(kata_eval PUBLIC $<BUILD_INTERFACE:${KATA_SOURCE_ROOT}>)
 target_link_libraries(kata_eval PUBLIC kata::engine kata::allocation_counter PRIVATE kata_warnings)
 

@@ -9,16 +9,9 @@
 #include <string>
 
 #include "engine/method/user_coordinates.hpp"
+#include "engine/runtime/motion_course.hpp"
 
 namespace kata {
-
-namespace {
-
-// "Past the end" (FrameStep::step): the estimate counts as having started through a
-// primitive once it was below this fraction of the primitive's last objective.
-constexpr double kTraversalStartFraction = 0.25;
-
-}  // namespace
 
 struct FrameStep::State {
   const Tables& tables;
@@ -36,18 +29,17 @@ struct FrameStep::State {
   // The motion recognised at the last frame that had input (kNoMotion before any):
   // kPoseSwitched marks a change of it.
   std::uint16_t recognised_motion = kNoMotion;
-  // The end of a primitive passed (FrameStep::step, "past the end"): the primitive
-  // recognised last, and how its estimate has run since it was recognised.
-  std::uint16_t traversed_motion = kNoMotion, traversed_primitive = 0;
-  bool traversal_started = false;  // the estimate was in the primitive's first part
-  bool beyond_end = false;         // ... then at or beyond the primitive's last objective
-  bool past_end = false;           // ... then back below it: the next primitive is shown
+  // Where the user is in the recognised motion: which side of a move, or inside which
+  // primitive (engine/runtime/motion_course.hpp).
+  MotionCourse course;
+  std::array<double, kMaxPrimitivesPerMotion> progress{};
 
   State(const Tables& t, const FrameStepParams& params)
       : tables(t),
         recogniser(make_recogniser(t, params.recogniser)),
         retriever(make_retriever(t, params.retriever)),
-        calibration(t, static_cast<std::size_t>(std::max(1.0, std::round(t.rate_hz * kCalibrationSeconds)))) {}
+        calibration(t, static_cast<std::size_t>(std::max(1.0, std::round(t.rate_hz * kCalibrationSeconds)))),
+        course(t) {}
 
   // Feeds the calibration until it succeeds; a failed one starts over.
   void calibrate(const Frame& frame) noexcept {
@@ -95,7 +87,7 @@ void FrameStep::reset() noexcept {
   state_->retriever->reset();
   state_->last = PoseOutput{};
   state_->recognised_motion = kNoMotion;
-  state_->traversed_motion = kNoMotion;
+  state_->course.reset();
   if (!state_->scale_fixed) {
     state_->scale = 1.0;
     state_->calibrated = false;
@@ -155,52 +147,49 @@ PoseOutput FrameStep::step(const Frame& frame) noexcept {
     }
     return value;
   };
-  unsigned mask = 0;
-  double y = estimate(tables.motions[motion].primitives[primitive_index], mask);
-
-  // Past the end: a primitive's objective only grows through it (the travel of a group
-  // from the primitive's start), so an estimate that rose through the primitive, from
-  // its first part to at or beyond its last frame's objective, and then fell back below
-  // that, says the user has passed the primitive's end and is on the way back: in the
-  // next primitive of the motion when its actor frames follow on. The recogniser's
-  // paths, which remember about 20 frames, see that late when the user slows at the
-  // turn (a front kick's leg held out). Shown until the recogniser's primitive changes
-  // or the estimate is back in the primitive's first part (a repetition of it).
-  if (s.traversed_motion != motion || s.traversed_primitive != primitive_index) {
-    s.traversed_motion = motion;
-    s.traversed_primitive = primitive_index;
-    s.traversal_started = s.beyond_end = s.past_end = false;
-  }
   const std::vector<PrimitiveTable>& primitives = tables.motions[motion].primitives;
-  if (primitive_index + 1u < primitives.size() &&
-      primitives[primitive_index + 1u].actor_start == primitives[primitive_index].actor_end && std::isfinite(y)) {
-    const PrimitiveTable& p = primitives[primitive_index];
-    const double end_objective = static_cast<double>(p.objective[p.by_objective.back() - p.actor_start]);
-    if (y < kTraversalStartFraction * end_objective) {
-      s.traversal_started = true;
-      s.beyond_end = s.past_end = false;
-    } else if (s.traversal_started && y >= end_objective) {
-      s.beyond_end = true;
-    } else if (s.beyond_end && y < end_objective) {
-      s.past_end = true;
-    }
+  for (std::size_t p = 0; p < primitives.size(); ++p) {
+    unsigned ignored = 0;
+    s.progress[p] = progress_of(primitives[p], estimate(primitives[p], ignored));
   }
-  if (s.past_end) {
-    ++primitive_index;
-    y = estimate(primitives[primitive_index], mask);
+  const std::uint32_t last_shown = s.last.motion == motion ? s.last.actor_frame : MotionCourse::kNoFrame;
+  const std::uint32_t references = primitives[primitive_index].reference_frames;
+  const double matched = references > 1 ? static_cast<double>(recognition.reference_frame) / (references - 1) : 0.0;
+  const CoursePlace place = s.course.step(motion, primitive_index, std::span<const double>(s.progress.data(), primitives.size()),
+                                          matched, last_shown);
+
+  out.motion = motion;
+  out.recognition_distance_mm = recognition.distance;
+  out.regression_subset = 0;
+  if (!place.in_primitive) {
+    // A rest: the actor plays on and holds; the primitive reported is the next one, with
+    // its live estimate, so that the move detector sees the user leave its start.
+    const PrimitiveTable& reported = primitives[place.primitive];
+    unsigned mask = 0;
+    const double y = estimate(reported, mask);
+    out.primitive = place.primitive;
+    out.actor_frame = place.rest_frame;
+    if (std::isfinite(y)) out.estimate = static_cast<float>(y);
+    out.score = 0.0f;
+    out.regression_subset = static_cast<std::uint8_t>(mask);
+    const unsigned all = (1u << reported.variables.size()) - 1u;
+    if (mask != all) flags |= kPoseDegraded;
+    out.flags = static_cast<std::uint8_t>(flags | kPoseRest | (std::isfinite(y) ? kPoseValid : 0));
+    s.last = out;
+    return out;
   }
+  primitive_index = place.primitive;
+  unsigned mask = 0;
+  const double y = estimate(primitives[primitive_index], mask);
   const PrimitiveTable& primitive = primitives[primitive_index];
   const unsigned all = (1u << primitive.variables.size()) - 1u;
   if (mask != all) flags |= kPoseDegraded;
 
-  out.motion = motion;
   out.primitive = primitive_index;
-  out.recognition_distance_mm = recognition.distance;
-  out.regression_subset = 0;
   if (mask == 0) {
     // No selected variable visible: no estimate. Hold the frame shown before when it
     // belongs to this primitive, else show the primitive's first frame; not valid.
-    if (s.last.motion != motion || s.last.primitive != primitive_index) {
+    if (s.last.motion != motion || s.last.primitive != primitive_index || (s.last.flags & kPoseRest) != 0) {
       out.actor_frame = primitive.actor_start;
       out.estimate = primitive.objective.front();
       out.score = 0.0f;

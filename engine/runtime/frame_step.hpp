@@ -59,18 +59,18 @@ class FrameStep {
   //    nothing recognised or estimated, the output shown before is held;
   //  - 0: input, but the recogniser has not decided yet (One Pass DP within its lag);
   //  - kPoseSwitched, with a recognised primitive (the first three): the recognised motion
-  //    differs from the one last recognised (never on the first decision after reset).
+  //    differs from the one last recognised (never on the first decision after reset);
+  //  - kPoseRest, with the others: the actor frame is one of the motion's rests.
   // Held outputs repeat motion, primitive, actor_frame, estimate and score; capture time
   // and sequence are always the input frame's.
   //
-  // The primitive shown is the recogniser's, except past the end: once the estimate in
-  // the recognised primitive p has been below a quarter of p's last objective, then at
-  // or above it, then below it again (the user went through p, beyond its end, and is
-  // coming back), the step shows primitive p + 1 of the same motion, estimated by its
-  // own regression, as long as the recogniser keeps saying p and the estimate does not
-  // return to p's first quarter (a repetition of p); only when p + 1 exists and its
-  // actor frames follow p's (actor_start == p's actor_end). docs/runtime.md
-  // ("Held-out accuracy through the step") has what it measured.
+  // Which primitive, or which rest, is shown follows the course of the recognised
+  // motion (engine/runtime/motion_course.hpp, docs/method.md section 7): the user goes
+  // through the actor's rests and primitives in order, so a user at rest before a move
+  // sees the actor's rest before it, never the end of the move that looks alike. Inside
+  // a primitive the actor frame is retrieved from its estimate; in a rest the output
+  // carries kPoseRest (with kPoseValid when the next primitive's estimate exists), the
+  // actor frame of the rest, and the primitive that comes next with its estimate.
   PoseOutput step(const Frame& frame) noexcept;
 
  private:

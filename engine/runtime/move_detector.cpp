@@ -71,6 +71,7 @@ void MoveDetector::reset() noexcept {
   history_->newest = 0;
   motion_ = primitive_ = kNoMotion;
   armed_ = false;
+  resting_ = false;
   move_ = Sums{};
   chain_motion_ = kNoMotion;
   chain_next_ = 0;
@@ -152,6 +153,11 @@ void MoveDetector::observe(const PoseOutput& pose, const Frame& frame) noexcept 
     primitive_ = pose.primitive;
     armed_ = false;
   }
+  // The frame step's course says the user left the rest before this primitive here:
+  // its estimate rose out of the primitive's start (motion_course.hpp), which may be
+  // past the start region when the estimate rose fast.
+  const bool begun_from_rest = resting_ && (pose.flags & kPoseRest) == 0;
+  resting_ = (pose.flags & kPoseRest) != 0;
 
   // This frame's contribution to the move.
   Sums frame_sums;
@@ -176,8 +182,8 @@ void MoveDetector::observe(const PoseOutput& pose, const Frame& frame) noexcept 
   const double travel = static_cast<double>(primitive.objective.back()) - y_start;
   if (std::fabs(travel) < kMinObjectiveTravelMm) return;
   const double progress = (pose.estimate - y_start) / travel;
-  if (progress <= params_.start_fraction) {
-    // In the start region: the move starts (again) here.
+  if (progress <= params_.start_fraction || (begun_from_rest && !armed_)) {
+    // In the start region, or begun from the rest before it: the move starts (again) here.
     armed_ = true;
     frames_at_end_ = 0;
     start_ns_ = pose.capture_time_ns;

@@ -9,7 +9,11 @@
 // end). A move of primitive (m, p):
 //  - starts (is armed) at the last frame, while (m, p) is the recognised primitive, whose
 //    progress is at most start_fraction: the user left the primitive's start region
-//    there; every further frame in the start region starts it again;
+//    there; every further frame in the start region starts it again. The frame at which
+//    the frame step leaves the rest before (m, p) for (m, p) itself (kPoseRest on the
+//    frame before, not on this one: the course saw its estimate rise out of its start,
+//    engine/runtime/motion_course.hpp) starts it too when it is not under way,
+//    wherever its progress is;
 //  - completes at the end_frames-th consecutive later frame with an estimate, with
 //    (m, p) still recognised throughout, whose progress is at least end_fraction (one
 //    frame's estimate carries the noise of every selected coordinate: a single
@@ -138,6 +142,7 @@ class MoveDetector {
   std::uint16_t motion_ = kNoMotion;
   std::uint16_t primitive_ = kNoMotion;
   bool armed_ = false;
+  bool resting_ = false;  // the last frame with a primitive showed a rest (kPoseRest)
   int frames_at_end_ = 0;  // consecutive frames with an estimate at or beyond end_fraction
   std::int64_t start_ns_ = 0;
   Sums move_;

@@ -12,6 +12,7 @@ enum PoseFlag : std::uint8_t {
   kPoseDegraded = 1u << 2,   // some selected markers were occluded: a subset regression was used
   kPoseNoInput = 1u << 3,    // no usable input this period (no frame, or every marker invalid)
   kPoseDemo = 1u << 4,       // not the user's: the kiosk plays the actor's motion (attract, calibrate)
+  kPoseRest = 1u << 5,       // the actor frame is one of the motion's rests (before, between or after its primitives)
 };
 
 inline constexpr std::uint16_t kNoMotion = 0xFFFF;

@@ -10,6 +10,18 @@ std::string mocap_dir() {
   return KATA_MOCAP_DIR_DEFAULT;
 }
 
+std::string truth_dir() {
+  if (const char* env = std::getenv("KATA_TRUTH_DIR"); env != nullptr && *env != '\0') return env;
+  return (std::filesystem::path(mocap_dir()) / ".." / "truth").lexically_normal().string();
+}
+
+std::string truth_file(const std::string& name) {
+  const std::string full = truth_dir() + "/" + name;
+  EXPECT_TRUE(std::filesystem::exists(full))
+      << "truth file missing: " << full << " (set KATA_TRUTH_DIR to the folder of ../shared/data/truth)";
+  return full;
+}
+
 void RealData::SetUp() {
   if (!std::filesystem::is_directory(mocap_dir())) {
     FAIL() << "real mocap data not found at '" << mocap_dir()

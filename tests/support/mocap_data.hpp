@@ -10,6 +10,14 @@ namespace kata::test {
 
 std::string mocap_dir();
 
+// The per-frame truth of HDM05 takes (user frame -> actor frame, made by a separate
+// implementation): the environment variable KATA_TRUTH_DIR, else the folder `truth`
+// beside the mocap folder (../shared/data/truth for the default).
+std::string truth_dir();
+// Absolute path of a truth file; fails the calling test, naming the folder and how to
+// change it, when it is missing.
+std::string truth_file(const std::string& name);
+
 // Absolute path of a file below the mocap folder; fails the calling test when it is
 // missing.
 std::string mocap_file(const std::string& relative);

@@ -443,8 +443,10 @@ TEST(CliEval, BadArgumentsAreRefusedWithOneLine) {
   }
   const CommandResult short_truth = kata("eval --tables " + f.tables + " --input " + f.user + " --truth " + f.dir + "/short_truth.csv");
   EXPECT_EQ(short_truth.exit_code, 1);
-  EXPECT_NE(short_truth.out.find("2 rows, but " + f.user + " has " + std::to_string(f.user_frames) + " frames"), std::string::npos)
+  EXPECT_NE(short_truth.out.find("short_truth.csv: 2 rows, but the recording has " + std::to_string(f.user_frames) + " frames"),
+            std::string::npos)
       << short_truth.out;
+  EXPECT_NE(short_truth.out.find("--truth-rate HZ"), std::string::npos) << short_truth.out;
   const CommandResult bad_truth = kata("eval --tables " + f.tables + " --input " + f.user + " --truth " + f.dir + "/bad_truth.csv");
   EXPECT_EQ(bad_truth.exit_code, 1);
   EXPECT_NE(bad_truth.out.find("bad_truth.csv"), std::string::npos) << bad_truth.out;
@@ -458,6 +460,18 @@ TEST(CliEval, BadArgumentsAreRefusedWithOneLine) {
   refused("eval --tables " + f.tables + " --sequence " + f.dir + "/unknown_motion.toml",
           "unknown_motion.toml: play[0].motion: no motion 'kick' in the tables");
   refused("eval --tables " + f.tables + " --sequence " + f.dir + "/skeleton_trc.toml", "belongs to an .amc file only");
+  refused("eval --tables " + f.tables + " --input " + f.user + " --truth-rate 30", "--truth-rate requires --truth");
+  refused("eval --tables " + f.tables + " --input " + f.user + " --reset-each-play", "--reset-each-play requires --sequence");
+  refused("eval --tables " + f.tables + " --input " + f.user + " --truth " + f.truth + " --truth-rate 0", "--truth-rate");
+  {
+    std::ofstream(f.dir + "/truth_frames.toml") << "[[play]]\nmotion = \"punch\"\nfile = \"u3.trc\"\ntruth = \"u3_truth.csv\"\n"
+                                                << "frames = [0, 10]\n";
+    std::ofstream(f.dir + "/rate_alone.toml") << "[[play]]\nmotion = \"punch\"\nfile = \"u3.trc\"\ntruth_rate_hz = 30\n";
+  }
+  refused("eval --tables " + f.tables + " --sequence " + f.dir + "/truth_frames.toml",
+          "truth_frames.toml: play[0].truth: cannot be combined with frames");
+  refused("eval --tables " + f.tables + " --sequence " + f.dir + "/rate_alone.toml",
+          "rate_alone.toml: play[0].truth_rate_hz: belongs to a truth");
 }
 
 TEST(CliEval, AnInputWithoutALabelTheTablesNeedIsRefusedNamingIt) {
@@ -509,15 +523,20 @@ TEST(CliEval, ReportsEveryFigureAsJsonAndWritesTheCsv) {
   }
   const auto& e = j["frame_error"];
   ASSERT_TRUE(e.is_object());
-  EXPECT_GE(e["frames"].get<std::size_t>(), 15u);  // frames whose truth lies in a moving primitive
+  EXPECT_GE(e["frames"].get<std::size_t>(), 15u);  // every frame with a true actor frame, rests included
   EXPECT_GE(e["median"].get<double>(), 0.0);
   EXPECT_LE(e["median"].get<double>(), e["p90"].get<double>());
+  EXPECT_LE(e["p90"].get<double>(), e["max"].get<double>());
   EXPECT_LT(e["median"].get<double>(), 5.0);  // a sanity bound: the truth is a frame count of ~40-frame primitives
+  EXPECT_GE(e["pose_median_mm"].get<double>(), 0.0);
+  EXPECT_LE(e["pose_median_mm"].get<double>(), e["pose_p90_mm"].get<double>());
+  EXPECT_LE(e["pose_p90_mm"].get<double>(), e["pose_max_mm"].get<double>());
   EXPECT_EQ(j["runs"].size(), 9u);
 
   const std::vector<std::string> rows = read_lines(csv);
   ASSERT_FALSE(rows.empty());
-  EXPECT_EQ(rows.front(), "frame,motion,primitive,actor_frame,estimate,score,flags,true_motion,true_actor_frame");
+  EXPECT_EQ(rows.front(),
+            "frame,motion,primitive,actor_frame,estimate,score,flags,true_motion,true_actor_frame,pose_error_mm");
   EXPECT_EQ(rows.size() - 1, f.user_frames);
   EXPECT_EQ(rows[1].rfind("0,", 0), 0u) << rows[1];
   EXPECT_EQ(rows.back().rfind(std::to_string(f.user_frames - 1) + ",punch,", 0), 0u) << rows.back();
@@ -546,6 +565,62 @@ TEST(CliEval, WithoutTruthSaysSoAndPlaysASequence) {
   EXPECT_EQ(j["plays"][1]["motion"], "punch");
   EXPECT_EQ(j["noise_mm"], 5.0);
   EXPECT_TRUE(j["recognition"]["smoothed"].is_object());
+}
+
+// The HDM05 truth files (../shared/data/truth: 30 Hz user frame -> actor frame, header
+// `frame,actor_frame`) scored over the whole take, for one take and for takes played
+// as new visitors one after another.
+TEST_F(Cli, EvalScoresTheHdm05TruthOfAWholeTakeFramesAndPoses) {
+  const std::string dir = temp_dir() + "/eval-truth";
+  std::filesystem::create_directories(dir);
+  const std::string kick = path("asfamc/hdm05_kickLFront");
+  const auto take = [&](const char* who, const char* number) {
+    return kick + "/HDM_" + who + "_kickLFront1Reps_" + number + "_120.amc";
+  };
+  {
+    std::ofstream plan(dir + "/kick.toml");
+    plan << "rate_hz = 30\n[[motion]]\nname = \"kick\"\nactor = { file = \"" << take("bd", "001") << "\", skeleton = \""
+         << kick << "/HDM_bd.asf\" }\nusers = [ { file = \"" << take("dg", "013") << "\", skeleton = \"" << kick
+         << "/HDM_dg.asf\" }, { file = \"" << take("dg", "014") << "\", skeleton = \"" << kick << "/HDM_dg.asf\" } ]\n";
+    std::ofstream seq(dir + "/seq.toml");
+    for (const char* number : {"015", "016"}) {
+      seq << "[[play]]\nmotion = \"kick\"\nfile = \"" << take("dg", number) << "\"\nskeleton = \"" << kick
+          << "/HDM_dg.asf\"\ntruth = \"" << test::truth_file(std::string("kick_dg") + number + "_vs_bd001.csv")
+          << "\"\ntruth_rate_hz = 30\n";
+    }
+  }
+  ASSERT_EQ(kata("train " + dir + "/kick.toml -o " + dir + "/kick.tables").exit_code, 0);
+  const std::string truth = test::truth_file("kick_dg015_vs_bd001.csv");
+  const std::string input = "--input " + take("dg", "015") + " --skeleton " + kick + "/HDM_dg.asf";
+  // At the take's own 120 Hz the 30 Hz truth has too few rows: the error says so and how.
+  const CommandResult wrong_rate = kata("eval --tables " + dir + "/kick.tables " + input + " --truth " + truth);
+  EXPECT_EQ(wrong_rate.exit_code, 1) << wrong_rate.out;
+  EXPECT_NE(wrong_rate.out.find("--truth-rate HZ"), std::string::npos) << wrong_rate.out;
+  const CommandResult one = kata("eval --tables " + dir + "/kick.tables " + input + " --truth " + truth +
+                                 " --truth-rate 30 --json --out " + dir + "/one.csv");
+  ASSERT_EQ(one.exit_code, 0) << one.out;
+  const auto e = nlohmann::json::parse(one.out)["frame_error"];
+  const std::size_t truth_rows = read_lines(truth).size() - 1;
+  EXPECT_EQ(e["frames"].get<std::size_t>() + e["wrong_motion_frames"].get<std::size_t>() +
+                e["no_output_frames"].get<std::size_t>(),
+            truth_rows);  // the whole take, rests included
+  // Sanity bounds around what this take measures (frame median 0, pose p90 64 mm); the
+  // acceptance figures over every take are EvalRealData's (docs/runtime.md, "Rests and
+  // the whole take").
+  EXPECT_LE(e["median"].get<double>(), 2.0);
+  EXPECT_LE(e["pose_p90_mm"].get<double>(), 80.0);
+  // The CSV has the truth and each frame's pose error.
+  const std::vector<std::string> rows = read_lines(dir + "/one.csv");
+  ASSERT_EQ(rows.size() - 1, truth_rows);
+  EXPECT_EQ(rows.front(), "frame,motion,primitive,actor_frame,estimate,score,flags,true_motion,true_actor_frame,pose_error_mm");
+  EXPECT_NE(rows[1].find(",kick,0.000,0.0"), std::string::npos) << rows[1];  // at rest, the actor's first frame
+  // Two takes, each a new visitor: the same figures pooled.
+  const CommandResult two = kata("eval --tables " + dir + "/kick.tables --sequence " + dir + "/seq.toml --reset-each-play --json");
+  ASSERT_EQ(two.exit_code, 0) << two.out;
+  const auto j = nlohmann::json::parse(two.out);
+  EXPECT_EQ(j["frame_error"]["frames"].get<std::size_t>(),
+            truth_rows + read_lines(test::truth_file("kick_dg016_vs_bd001.csv")).size() - 1);
+  EXPECT_GE(j["frame_error"]["pose_p90_mm"].get<double>(), e["pose_median_mm"].get<double>());
 }
 
 // A sequence of real recordings of two motions (HDM05 user dg: kick, throw, kick), the

@@ -13,6 +13,7 @@
 #include "engine/io/atomic_file.hpp"
 #include "engine/io/read_recording.hpp"
 #include "engine/io/text_cursor.hpp"
+#include "engine/tables/actor_pose.hpp"
 #include "tools/kata/commands.hpp"
 #include "tools/kata/eval_run.hpp"
 #include "tools/kata/eval_sequence.hpp"
@@ -28,6 +29,7 @@ struct EvalCommandOptions {
   RecordingInput input;
   std::string sequence;
   std::string truth;
+  double truth_rate_hz = 0.0;  // 0: the input's own rate
   std::string motion;
   bool json = false;
   std::string out;
@@ -44,6 +46,27 @@ int motion_index(const Tables& tables, const std::string& name, const std::strin
   throw std::invalid_argument(where + ": no motion '" + name + "' in the tables (motions: " + names + ")");
 }
 
+// The truth of a recording at the tables' rate: the file's frames, user and actor, are
+// at truth_rate_hz (0: the recording's own rate); its rows must cover the recording.
+std::vector<double> load_truth(const std::string& path, double truth_rate_hz, const Recording& recording,
+                               const Tables& tables, std::size_t play_frames) {
+  const std::vector<double> truth = read_truth(path);
+  const double truth_rate = truth_rate_hz > 0.0 ? truth_rate_hz : recording.rate_hz();
+  const std::size_t expected =
+      recording.frame_count() == 0
+          ? 0
+          : static_cast<std::size_t>(std::floor(static_cast<double>(recording.frame_count() - 1) / recording.rate_hz() *
+                                                    truth_rate + 1e-9)) + 1;
+  if (truth.size() != expected) {
+    char rates[160];
+    std::snprintf(rates, sizeof rates, "%g Hz (%zu frames at %g Hz)", truth_rate, recording.frame_count(), recording.rate_hz());
+    throw std::invalid_argument(path + ": " + std::to_string(truth.size()) + " rows, but the recording has " +
+                                std::to_string(expected) + " frames at " + rates +
+                                "; the truth's rate is given by --truth-rate HZ (a sequence: truth_rate_hz)");
+  }
+  return resample_truth(truth, truth_rate, tables.rate_hz, play_frames);
+}
+
 std::vector<EvalPlay> load_plays(const EvalCommandOptions& o, const Tables& tables) {
   std::vector<EvalPlay> plays;
   if (!o.sequence.empty()) {
@@ -58,6 +81,7 @@ std::vector<EvalPlay> load_plays(const EvalCommandOptions& o, const Tables& tabl
       Recording recording = read_recording(s.recording.file, read);
       if (s.recording.frames) recording = slice_frames(recording, s.recording.frames->first, s.recording.frames->second);
       play.recording = prepare_play(tables, recording, play.name);
+      if (!s.truth.empty()) play.truth = load_truth(s.truth, s.truth_rate_hz, recording, tables, play.recording.frame_count());
       plays.push_back(std::move(play));
     }
     return plays;
@@ -72,16 +96,11 @@ std::vector<EvalPlay> load_plays(const EvalCommandOptions& o, const Tables& tabl
     play.motion = 0;
   }
   if (!o.truth.empty()) {
-    const std::vector<double> truth = read_truth(o.truth);
-    if (truth.size() != recording.frame_count()) {
-      throw std::invalid_argument(o.truth + ": " + std::to_string(truth.size()) + " rows, but " + o.input.path + " has " +
-                                  std::to_string(recording.frame_count()) + " frames");
-    }
     if (play.motion < 0) {
       throw std::invalid_argument("--truth: the tables have " + std::to_string(tables.motions.size()) +
                                   " motions; say which one the input shows with --motion NAME");
     }
-    play.truth = resample_truth(truth, recording.rate_hz(), tables.rate_hz, play.recording.frame_count());
+    play.truth = load_truth(o.truth, o.truth_rate_hz, recording, tables, play.recording.frame_count());
   }
   plays.push_back(std::move(play));
   return plays;
@@ -97,8 +116,15 @@ nlohmann::json continuity_json(const ContinuityScore& c) {
 }
 
 nlohmann::json frame_error_json(const FrameErrorScore& e) {
-  return {{"median", e.median}, {"p90", e.p90}, {"max", e.max}, {"frames", e.frames},
-          {"wrong_motion_frames", e.wrong_motion_frames}, {"no_output_frames", e.no_output_frames}};
+  return {{"median", e.median},
+          {"p90", e.p90},
+          {"max", e.max},
+          {"pose_median_mm", e.pose_median_mm},
+          {"pose_p90_mm", e.pose_p90_mm},
+          {"pose_max_mm", e.pose_max_mm},
+          {"frames", e.frames},
+          {"wrong_motion_frames", e.wrong_motion_frames},
+          {"no_output_frames", e.no_output_frames}};
 }
 
 nlohmann::json compute_json(const ComputeTime& t) { return {{"p50", t.p50_us}, {"p99", t.p99_us}, {"max", t.max_us}}; }
@@ -219,11 +245,14 @@ void print_report(const EvalCommandOptions& o, const Tables& tables, const EvalR
   }
   std::printf("\n");
   if (selected.frame_error) {
-    std::printf("frame error (actor frames)   median   p90    max   scored   wrong motion   no output\n");
+    std::printf("error against the truth, whole take (recogniser %s)\n",
+                std::string(to_string(p.selected.recogniser.kind)).c_str());
+    std::printf("  rule         frames: median   p90    max   pose mm: median    p90    max   scored   wrong motion   no output\n");
     for (RetrieverKind kind : kEvalRetrievers) {
       const FrameErrorScore& e = *r.run(p.selected.recogniser.kind, kind).frame_error;
-      std::printf("  %-26s %6.2f %6.2f %6.1f %8zu %14zu %11zu\n", std::string(to_string(kind)).c_str(), e.median, e.p90, e.max,
-                  e.frames, e.wrong_motion_frames, e.no_output_frames);
+      std::printf("  %-19s %6.2f %5.2f %6.1f %16.1f %6.1f %6.1f %8zu %14zu %11zu\n", std::string(to_string(kind)).c_str(),
+                  e.median, e.p90, e.max, e.pose_median_mm, e.pose_p90_mm, e.pose_max_mm, e.frames, e.wrong_motion_frames,
+                  e.no_output_frames);
     }
   } else {
     std::printf("frame error: no ground truth given (--truth FILE)\n");
@@ -234,7 +263,7 @@ void print_report(const EvalCommandOptions& o, const Tables& tables, const EvalR
 void write_outputs_csv(const Tables& tables, const EvalReport& r, const std::string& path) {
   const bool with_truth = !r.truth.empty();
   std::string text = "frame,motion,primitive,actor_frame,estimate,score,flags,true_motion";
-  text += with_truth ? ",true_actor_frame\n" : "\n";
+  text += with_truth ? ",true_actor_frame,pose_error_mm\n" : "\n";
   text.reserve(text.size() + 80 * r.outputs.size());
   char row[256];
   for (std::size_t k = 0; k < r.outputs.size(); ++k) {
@@ -256,8 +285,19 @@ void write_outputs_csv(const Tables& tables, const EvalReport& r, const std::str
       if (r.truth[k] >= 0) {
         std::snprintf(row, sizeof row, ",%.3f", r.truth[k]);
         text += row;
+        const auto true_motion = static_cast<std::size_t>(r.true_motion[k]);
+        const std::size_t true_frame =
+            std::min(static_cast<std::size_t>(std::lround(r.truth[k])), tables.motions[true_motion].actor_frames - std::size_t{1});
+        const double pose = has_motion && o.motion == true_motion ? actor_pose_distance_mm(tables, true_motion, o.actor_frame, true_frame)
+                                                                   : std::nan("");
+        if (std::isfinite(pose)) {
+          std::snprintf(row, sizeof row, ",%.1f", pose);
+          text += row;
+        } else {
+          text += ",";
+        }
       } else {
-        text += ",";
+        text += ",,";
       }
     }
     text += "\n";
@@ -294,7 +334,7 @@ void add_eval_command(CLI::App& app) {
       "of the distance each moved; backward jumps: the actor frame goes back inside a primitive); recognition per "
       "recogniser when the true motion is known (engine/runtime/recognition_metrics.hpp: accuracy outside the "
       "ambiguous rest windows, delay in frames from the new motion's onset at each true switch, spurious switches); and with "
-      "--truth the actor-frame error (median, p90) over frames whose true actor frame lies in a moving primitive");
+      "--truth the error against the truth over the whole take: actor frames and pose, median, p90, max");
   auto o = std::make_shared<EvalCommandOptions>();
   command->add_option("--tables", o->tables, "tables file written by kata train")->required()->check(CLI::ExistingFile);
   CLI::Option* input = o->input.add_as_option(
@@ -305,15 +345,25 @@ void add_eval_command(CLI::App& app) {
           ->add_option("--sequence", o->sequence,
                        "TOML of recordings to play one after another: [[play]] motion = NAME (the true motion, by its "
                        "name in the tables), file = PATH, skeleton = ASF (AMC only), frames = [first, last] (optional, "
-                       "at the file's rate); paths relative to the file's folder")
+                       "at the file's rate), truth = CSV and truth_rate_hz = HZ (optional, as --truth and --truth-rate); "
+                       "paths relative to the file's folder")
           ->check(CLI::ExistingFile)
           ->excludes(input);
   input->excludes(sequence);
-  command->add_option("--truth", o->truth,
-                      "ground truth of --input: the CSV `user_frame,actor_frame` kata synth --truth writes (frames of "
-                      "the input at its own rate, actor frames at the same rate, -1 for none)")
-      ->check(CLI::ExistingFile)
-      ->needs(input);
+  CLI::Option* truth =
+      command
+          ->add_option("--truth", o->truth,
+                       "ground truth of --input: a CSV user frame -> actor frame, 0-based, header `user_frame,actor_frame` "
+                       "(what kata synth --truth writes) or `frame,actor_frame` (the HDM05 truth files), -1 for none; "
+                       "scored over the whole take (rests included): frame error and pose error (the mean marker distance "
+                       "between the actor frame shown and the true one, each pose centred on its markers' mean, mm)")
+          ->check(CLI::ExistingFile)
+          ->needs(input);
+  command->add_option("--truth-rate", o->truth_rate_hz,
+                      "rate of the truth's frames, user and actor, Hz (default: the input's own rate; 30 for the HDM05 "
+                      "truth files, which are at 30 Hz for 120 Hz takes)")
+      ->check(CLI::Range(1.0, 10000.0))
+      ->needs(truth);
   command->add_option("--motion", o->motion,
                       "the true motion of --input, by its name in the tables (default: the only one, when the tables "
                       "have one); enables recognition scores on a single recording")
@@ -322,12 +372,13 @@ void add_eval_command(CLI::App& app) {
                     "print the report as JSON: frames, compute_us{p50,p99,max} (the selected pair), allocations (inside "
                     "step(), all nine runs; null when this build cannot count), continuity{nearest,pq,"
                     "predicted}, recognition{instant,one_pass_dp,smoothed} (null when the true motion is unknown), "
-                    "frame_error{median,p90} (null without --truth), runs[] (all nine pairs)");
+                    "frame_error{median,p90,max,pose_median_mm,pose_p90_mm,pose_max_mm,frames,wrong_motion_frames,"
+                    "no_output_frames} (null without --truth), runs[] (all nine pairs)");
   command->add_option("--out", o->out,
                       "write the selected pair's outputs as CSV, one row per input frame (0-based, at the tables' "
                       "rate): frame,motion (name),primitive (index in the motion),actor_frame (at the tables' rate),"
-                      "estimate (mm),score,flags (1 valid, 2 switched, 4 degraded, 8 no input),true_motion"
-                      "[,true_actor_frame]; fields empty where the output is not valid");
+                      "estimate (mm),score,flags (1 valid, 2 switched, 4 degraded, 8 no input, 32 rest),true_motion"
+                      "[,true_actor_frame,pose_error_mm]; fields empty where the output is not valid");
   add_step_options(*command, o->step, o->params,
                    "of the --out rows, the timing and the continuity table",
                    "of the --out rows, the timing and the recognition table");
@@ -337,6 +388,12 @@ void add_eval_command(CLI::App& app) {
       ->capture_default_str()
       ->check(CLI::Range(0.0, 1000.0));
   command->add_option("--seed", o->params.seed, "seed of the --noise-mm noise")->capture_default_str();
+  command
+      ->add_flag("--reset-each-play", o->params.reset_each_play,
+                 "--sequence: start every play with a reset step, as for a new visitor (recognition, the course of the "
+                 "motion and the body-size calibration start again), as per-take truths assume; default: the plays "
+                 "follow one another as one visitor's")
+      ->needs(sequence);
   command->callback([o, input, sequence]() {
     if (input->count() == 0 && sequence->count() == 0) throw CLI::RequiredError("--input or --sequence");
     o->step.apply(o->params);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 
@@ -12,6 +13,7 @@
 #include "engine/method/training.hpp"
 #include "engine/method/training_matrix.hpp"
 #include "tools/kata/commands.hpp"
+#include "tools/kata/person_out.hpp"
 #include "tools/kata/plan.hpp"
 
 namespace kata::cli {
@@ -28,12 +30,40 @@ struct TrainOptions {
   double matrix_rate_hz = 30.0;
   double first_s = 0;
   bool same_motion_only = false;
+  bool leave_one_out = true;
 };
+
+// The person of a plan's user take: its skeleton's name (an AMC take), else its folder
+// (the rule of kata train --matrix).
+std::string person_of(const PlanRecording& r) {
+  return r.skeleton.empty() ? std::filesystem::path(r.file).parent_path().string()
+                            : std::filesystem::path(r.skeleton).stem().string();
+}
+
+nlohmann::json person_out_json(const std::vector<PersonOut>& rows) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const PersonOut& r : rows) {
+    nlohmann::json e{{"motion", r.motion}, {"person", r.person}, {"takes", r.takes}, {"other_takes", r.other_takes},
+                     {"trained", r.trained}};
+    if (r.trained) {
+      e["frame_error"] = {{"median", r.score.median},
+                          {"p90", r.score.p90},
+                          {"pose_median_mm", r.score.pose_median_mm},
+                          {"pose_p90_mm", r.score.pose_p90_mm},
+                          {"frames", r.score.frames}};
+    } else {
+      e["refusal"] = r.refusal;
+    }
+    out.push_back(std::move(e));
+  }
+  return out;
+}
 
 nlohmann::json number_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
 
-nlohmann::json report_json(const Plan& plan, const TrainingResult& result) {
+nlohmann::json report_json(const Plan& plan, const TrainingResult& result, const std::vector<PersonOut>* person_out) {
   nlohmann::json j;
+  j["leave_one_person_out"] = person_out != nullptr ? person_out_json(*person_out) : nlohmann::json(nullptr);
   j["plan"] = plan.path;
   j["rate_hz"] = plan.rate_hz;
   j["align"] = plan.align;
@@ -126,7 +156,8 @@ void run_train(const TrainOptions& o) {
   if (o.output.empty()) throw CLI::RequiredError("--output");
   Plan plan = read_plan(o.plan, o.data_dir);
   apply_max_variables(o, plan.params);
-  const TrainingResult result = train_plan(plan);
+  const std::vector<TrainingMotion> motions = load_plan_motions(plan);
+  const TrainingResult result = train(motions, plan.params);
   write_tables(result.tables, o.output);
 
   std::printf("%-14s %-11s %-16s %-40s %6s %6s %7s %7s\n", "motion", "frames", "objective", "variables", "R2",
@@ -142,8 +173,38 @@ void run_train(const TrainOptions& o) {
     }
   }
   std::printf("wrote %s\n", o.output.c_str());
+
+  std::vector<PersonOut> person_out;
+  if (o.leave_one_out) {
+    std::vector<std::vector<std::string>> persons;
+    for (const PlanMotion& m : plan.motions) {
+      persons.emplace_back();
+      for (const PlanRecording& u : m.users) persons.back().push_back(person_of(u));
+    }
+    person_out = leave_one_person_out(motions, persons, plan.params);
+    if (person_out.empty()) {
+      std::printf("\nleave one person out: no motion has users of two people or more\n");
+    } else {
+      std::printf("\nleave one person out: tables without the person, their takes played as new visitors, against each "
+                  "take's own alignment to the actor (whole take)\n");
+      std::printf("%-14s %-18s %5s %6s  %-14s %-18s\n", "motion", "person", "takes", "others", "frames med/p90",
+                  "pose mm med/p90");
+      for (const PersonOut& r : person_out) {
+        if (!r.trained) {
+          std::printf("%-14s %-18s %5zu %6zu  refused: %s\n", r.motion.c_str(), r.person.c_str(), r.takes, r.other_takes,
+                      r.refusal.c_str());
+          continue;
+        }
+        char frames[32], pose[32];
+        std::snprintf(frames, sizeof frames, "%.0f / %.0f", r.score.median, r.score.p90);
+        std::snprintf(pose, sizeof pose, "%.0f / %.0f", r.score.pose_median_mm, r.score.pose_p90_mm);
+        std::printf("%-14s %-18s %5zu %6zu  %-14s %-18s\n", r.motion.c_str(), r.person.c_str(), r.takes, r.other_takes,
+                    frames, pose);
+      }
+    }
+  }
   if (!o.report.empty()) {
-    write_file_atomically(o.report, report_json(plan, result).dump(2) + "\n");
+    write_file_atomically(o.report, report_json(plan, result, o.leave_one_out ? &person_out : nullptr).dump(2) + "\n");
     std::printf("wrote %s\n", o.report.c_str());
   }
 }
@@ -176,7 +237,13 @@ void add_train_command(CLI::App& app) {
   command->add_flag("--same-motion-only", o->same_motion_only, "--matrix: leave out the pairs across motions");
   command->footer("Plan settings (TOML tables in the plan, each optional):\n" + plan_settings_help());
   command->add_option("--report", o->report, "write the training report as JSON (motions[].primitives[]: start, end, "
-                                              "objective_group, variables, r2, adjusted_r2, residual_sd, predictive_r2)");
+                                              "objective_group, variables, r2, adjusted_r2, residual_sd, predictive_r2; "
+                                              "leave_one_person_out[]: motion, person, takes, frame_error{median, p90, "
+                                              "pose_median_mm, pose_p90_mm}, or refusal; null with --no-leave-one-out)");
+  command->add_flag("!--no-leave-one-out", o->leave_one_out,
+                    "skip the report's leave-one-person-out check (for each motion with users of two people or more: "
+                    "tables trained without each person, their takes played as new visitors, frame and pose error "
+                    "against each take's own alignment to the actor; a take's person is its skeleton, else its folder)");
   command->add_option("--max-variables", o->max_variables,
                       "most variables per primitive (2-6; the paper advises 2-4); overrides the plan's "
                       "regression.max_variables (default 4)")

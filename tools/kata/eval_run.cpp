@@ -1,6 +1,7 @@
 #include "tools/kata/eval_run.hpp"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -11,6 +12,7 @@
 #include "engine/io/input_error.hpp"
 #include "engine/io/text_cursor.hpp"
 #include "engine/method/user_coordinates.hpp"
+#include "engine/tables/actor_pose.hpp"
 #include "engine/synth/ordered_draws.hpp"
 #include "platform/linux/allocation_counter.hpp"
 
@@ -37,13 +39,18 @@ void check_plays(const Tables& tables, const std::vector<EvalPlay>& plays) {
 // One recogniser x retrieval pair over the frames, as the engine runs it: a fresh step
 // that calibrates the body size on its first second of input (unless a scale is given).
 // step_us, when given, receives each step's compute time.
+// resets: the frames before which the step is reset (a new visitor), ascending.
 StepOutputs run_pair(const Tables& tables, const std::vector<Frame>& frames, const FrameStepParams& step_params,
-                     double coordinate_scale, std::vector<double>* step_us) {
+                     double coordinate_scale, const std::vector<std::size_t>& resets, std::vector<double>* step_us) {
   StepOutputs run;
   run.outputs.resize(frames.size());
   FrameStep step(tables, step_params);
   if (coordinate_scale > 0.0) step.set_coordinate_scale(coordinate_scale);
+  std::size_t next_reset = 0;
   for (std::size_t k = 0; k < frames.size(); ++k) {
+    for (; next_reset < resets.size() && resets[next_reset] <= k; ++next_reset) {
+      if (resets[next_reset] == k && k > 0) step.reset();
+    }
     set_allocation_counting(true);
     const auto start = std::chrono::steady_clock::now();
     run.outputs[k] = step.step(frames[k]);
@@ -133,34 +140,38 @@ ContinuityScore score_continuity(const Tables& tables, const std::vector<PoseOut
   return s;
 }
 
-bool in_moving_primitive(const MotionTable& motion, double actor_frame) {
-  for (const PrimitiveTable& p : motion.primitives) {
-    if (actor_frame >= p.actor_start && actor_frame < p.actor_end) return true;
-  }
-  return false;
-}
-
 FrameErrorScore score_frame_error(const Tables& tables, const std::vector<PoseOutput>& outputs,
                                   const std::vector<int>& true_motion, const std::vector<double>& truth) {
   FrameErrorScore s;
-  std::vector<double> errors;
+  std::vector<double> errors, pose_errors;
   for (std::size_t k = 0; k < outputs.size(); ++k) {
     if (truth[k] < 0 || true_motion[k] < 0) continue;
-    if (!in_moving_primitive(tables.motions[static_cast<std::size_t>(true_motion[k])], truth[k])) continue;
     const PoseOutput& o = outputs[k];
-    if ((o.flags & kPoseValid) == 0) {
+    // What the display shows: a held frame (no estimate, or no input) is shown too; only
+    // a step that has shown nothing yet has no frame to score.
+    if (o.motion >= tables.motions.size()) {
       ++s.no_output_frames;
-    } else if (o.motion != true_motion[k]) {
-      ++s.wrong_motion_frames;
-    } else {
-      errors.push_back(std::fabs(static_cast<double>(o.actor_frame) - truth[k]));
+      continue;
     }
+    if (o.motion != true_motion[k]) {
+      ++s.wrong_motion_frames;
+      continue;
+    }
+    const MotionTable& motion = tables.motions[static_cast<std::size_t>(true_motion[k])];
+    errors.push_back(std::fabs(static_cast<double>(o.actor_frame) - truth[k]));
+    const auto true_frame = std::min(static_cast<std::size_t>(std::lround(truth[k])), static_cast<std::size_t>(motion.actor_frames - 1));
+    const double pose = actor_pose_distance_mm(tables, static_cast<std::size_t>(true_motion[k]), o.actor_frame, true_frame);
+    if (std::isfinite(pose)) pose_errors.push_back(pose);
   }
   s.frames = errors.size();
   s.median = percentile(errors, 0.5);
   s.p90 = percentile(errors, 0.9);
   s.max = percentile(errors, 1.0);
+  s.pose_median_mm = percentile(pose_errors, 0.5);
+  s.pose_p90_mm = percentile(pose_errors, 0.9);
+  s.pose_max_mm = percentile(pose_errors, 1.0);
   s.errors = std::move(errors);
+  s.pose_errors_mm = std::move(pose_errors);
   return s;
 }
 
@@ -248,8 +259,12 @@ std::vector<double> resample_truth(const std::vector<double>& truth, double rate
 
 std::vector<double> parse_truth(std::string_view text, const std::string& file) {
   TextCursor in(text, file);
-  if (!in.next_content_line('#') || trim(in.line()) != "user_frame,actor_frame") {
-    in.fail("expected the header 'user_frame,actor_frame' (the truth kata synth --truth writes)");
+  // `user_frame,actor_frame` is kata synth's header; `frame,actor_frame` the HDM05
+  // truth's (../shared/data/truth): the same columns.
+  const bool header = in.next_content_line('#');
+  const std::string_view first = header ? trim(in.line()) : std::string_view{};
+  if (first != "user_frame,actor_frame" && first != "frame,actor_frame") {
+    in.fail("expected the header 'user_frame,actor_frame' (or 'frame,actor_frame'): user frame -> actor frame");
   }
   std::vector<double> truth;
   while (in.next_content_line('#')) {
@@ -290,6 +305,7 @@ EvalReport evaluate(const Tables& tables, const std::vector<EvalPlay>& plays, co
       }
     }
   }
+  const std::vector<std::size_t> resets = params.reset_each_play ? report.play_first_frame : std::vector<std::size_t>{};
   report.allocations_counted = malloc_counted();
   report.body_size_mm = std::numeric_limits<double>::quiet_NaN();
   report.coordinate_scale = 1.0;
@@ -303,7 +319,7 @@ EvalReport evaluate(const Tables& tables, const std::vector<EvalPlay>& plays, co
       step_params.recogniser.kind = kEvalRecognisers[ri];
       step_params.retriever.kind = kEvalRetrievers[ti];
       reset_allocation_count();
-      StepOutputs pair = run_pair(tables, frames, step_params, params.coordinate_scale, &step_us);
+      StepOutputs pair = run_pair(tables, frames, step_params, params.coordinate_scale, resets, &step_us);
       outputs = std::move(pair.outputs);
       report.body_size_mm = pair.body_size_mm;
       report.coordinate_scale = pair.coordinate_scale;
@@ -334,7 +350,15 @@ EvalReport evaluate(const Tables& tables, const std::vector<EvalPlay>& plays, co
 
 StepOutputs run_selected_step(const Tables& tables, const std::vector<EvalPlay>& plays, const EvalParams& params) {
   check_plays(tables, plays);
-  return run_pair(tables, input_frames(plays, params), params.selected, params.coordinate_scale, nullptr);
+  std::vector<std::size_t> resets;
+  if (params.reset_each_play) {
+    std::size_t first = 0;
+    for (const EvalPlay& p : plays) {
+      resets.push_back(first);
+      first += p.recording.frame_count();
+    }
+  }
+  return run_pair(tables, input_frames(plays, params), params.selected, params.coordinate_scale, resets, nullptr);
 }
 
 }  // namespace kata::cli

@@ -48,7 +48,8 @@ Recording prepare_play(const Tables& tables, const Recording& recording, const s
 std::vector<double> resample_truth(const std::vector<double>& truth, double rate_hz, double tables_rate_hz,
                                    std::size_t frames);
 
-// Parses the truth `kata synth --truth` writes: the header `user_frame,actor_frame`, then
+// Parses the truth `kata synth --truth` writes: the header `user_frame,actor_frame` (or
+// `frame,actor_frame`, the same columns, as the HDM05 truth files name them), then
 // one row per frame, user frames 0, 1, 2, ... in order, actor frame a number (-1: none).
 // Throws InputError naming the file and line.
 std::vector<double> parse_truth(std::string_view text, const std::string& file);
@@ -61,6 +62,10 @@ struct EvalParams {
   // FrameStep::set_coordinate_scale; 0 = calibrate as the engine does: the frame step
   // measures the body size over its first kCalibrationSeconds of input.
   double coordinate_scale = 0.0;
+  // Each play starts with a reset step (FrameStep::reset: a new visitor, calibrated
+  // again unless the scale is given), as a truth that starts at the take's first frame
+  // assumes; false: the plays follow one another as one visitor's.
+  bool reset_each_play = false;
 };
 
 // Marker jump between consecutive output frames: for two consecutive input frames whose
@@ -78,17 +83,28 @@ struct ContinuityScore {
   std::size_t primitive_changes = 0;  // pairs whose primitive differs
 };
 
-// |output actor frame - true actor frame| over the frames whose true actor frame lies in
-// a moving primitive of the true motion; frames where the output is of another motion
-// or not valid are counted apart, not scored.
+// Over every frame with a true actor frame (the whole take, rests included), what the
+// display shows against the truth:
+//  - frame error: |output actor frame - true actor frame|;
+//  - pose error: actor_pose_distance_mm (engine/tables/actor_pose.hpp) between the
+//    actor frame shown and the true one: the mean marker distance, each pose centred on
+//    the mean of its markers (mm); two frames that look alike count as alike, which a
+//    frame difference does not (every rest frame looks like the others).
+// A frame counts as shown once the step has shown anything (held outputs included);
+// frames where the output is of another motion, or where nothing was shown yet, are
+// counted apart, not scored.
 struct FrameErrorScore {
   std::size_t frames = 0;
   double median = 0.0;
   double p90 = 0.0;
   double max = 0.0;
+  double pose_median_mm = 0.0;
+  double pose_p90_mm = 0.0;
+  double pose_max_mm = 0.0;
   std::size_t wrong_motion_frames = 0;
   std::size_t no_output_frames = 0;
-  std::vector<double> errors;  // per scored frame, in frame order
+  std::vector<double> errors;          // per scored frame, in frame order
+  std::vector<double> pose_errors_mm;  // per scored frame whose poses share a valid marker
 };
 
 struct ComputeTime {

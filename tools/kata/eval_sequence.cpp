@@ -34,8 +34,8 @@ std::vector<SequencePlay> read_sequence(const std::string& path) {
     if (t == nullptr) fail(path, where, "must be a [[play]] table");
     for (const auto& [key, value] : *t) {
       const std::string k(key.str());
-      if (k != "motion" && k != "file" && k != "skeleton" && k != "frames") {
-        fail(path, where, "unknown key '" + k + "' (known: file, frames, motion, skeleton)");
+      if (k != "motion" && k != "file" && k != "skeleton" && k != "frames" && k != "truth" && k != "truth_rate_hz") {
+        fail(path, where, "unknown key '" + k + "' (known: file, frames, motion, skeleton, truth, truth_rate_hz)");
       }
     }
     SequencePlay play;
@@ -60,6 +60,18 @@ std::vector<SequencePlay> read_sequence(const std::string& path) {
       const auto first = (*a)[0].value<std::int64_t>().value_or(-1), last = (*a)[1].value<std::int64_t>().value_or(-1);
       if (first < 0 || last <= first) fail(path, where + ".frames", "needs 0 <= first < last");
       play.recording.frames = std::make_pair(static_cast<std::size_t>(first), static_cast<std::size_t>(last));
+    }
+    if (const toml::node* truth = t->get("truth")) {
+      const auto s = truth->value<std::string>();
+      if (!s || s->empty()) fail(path, where + ".truth", "must be the path of a truth CSV (user frame -> actor frame)");
+      if (play.recording.frames) fail(path, where + ".truth", "cannot be combined with frames (the truth is the whole file's)");
+      play.truth = (folder / *s).lexically_normal().string();
+    }
+    if (const toml::node* rate = t->get("truth_rate_hz")) {
+      const auto hz = rate->value<double>();
+      if (play.truth.empty()) fail(path, where + ".truth_rate_hz", "belongs to a truth (no truth = \"...\" given)");
+      if (!hz || !(*hz >= 1.0 && *hz <= 10000.0)) fail(path, where + ".truth_rate_hz", "must be a rate in 1-10000 Hz");
+      play.truth_rate_hz = *hz;
     }
     out.push_back(std::move(play));
   }

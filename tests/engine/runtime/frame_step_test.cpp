@@ -4,7 +4,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <string>
+#include <vector>
 #include <limits>
 
 #include "tests/engine/runtime/step_tables.hpp"
@@ -137,56 +140,181 @@ TEST(FrameStep, SwitchedMarksTheFirstFrameOfAnotherMotionOnly) {
   play(0, 1, 5, 10);   // 15-19: switch at 15
   for (std::size_t i = 0; i < flags.size(); ++i) {
     const std::uint8_t want = (i == 10 || i == 15) ? (kPoseValid | kPoseSwitched) : kPoseValid;
-    EXPECT_EQ(flags[i], want) << "frame " << i;
+    // Whether the actor is shown at rest or inside the primitive (kPoseRest) is the
+    // course's business (the tests below); the switch is the recogniser's.
+    EXPECT_EQ(flags[i] & ~kPoseRest, want) << "frame " << i;
   }
   step.reset();
   EXPECT_EQ(step.step(test::step_user_frame(shape, 1, 1, 0.5)).flags, kPoseValid);  // no history after reset
 }
 
-// "Past the end": an estimate that rose through a primitive beyond its last objective
-// and fell back below it shows the next primitive of the motion, while the recogniser
-// (here the instant matcher, which matches these poses exactly) still says the first.
-TEST(FrameStep, AnEstimateThatPassedAPrimitivesEndAndFellBackShowsTheNextPrimitive) {
-  const StepTablesShape shape;  // motion 1: primitive 0 actor frames [0, L), primitive 1 [L, 2L)
-  const Tables t = test::step_tables(shape);
-  const double end = shape.objective_step_mm * (shape.frames - 1);  // primitive 0's last objective
-  FrameStep step(t, params());
-  const auto show = [&](std::size_t p, double s) { return step.step(test::step_user_frame(shape, 1, p, s)); };
-  for (double s : {0.1, 0.4, 0.8, 1.0, 1.1}) {
-    const PoseOutput out = show(0, s);
-    EXPECT_EQ(out.primitive, 0) << s;
-    EXPECT_EQ(out.flags, kPoseValid) << s;
+// The step tables with rests: every motion's actor recording becomes `before` rest
+// frames (the first primitive's first pose), its primitives with `between` rest frames
+// after each but the last (the pose each ended in), and `after` rest frames (the last
+// pose).
+Tables with_rests(Tables t, std::uint32_t before, std::uint32_t between, std::uint32_t after) {
+  const std::size_t width = 3 * t.actor_markers.size();
+  for (MotionTable& m : t.motions) {
+    std::vector<float> positions;
+    const auto append = [&](std::uint32_t frame, std::uint32_t times) {
+      for (std::uint32_t k = 0; k < times; ++k) {
+        positions.insert(positions.end(), m.actor_positions.begin() + frame * width,
+                         m.actor_positions.begin() + (frame + 1) * width);
+      }
+    };
+    append(0, before);
+    for (std::size_t p = 0; p < m.primitives.size(); ++p) {
+      PrimitiveTable& prim = m.primitives[p];
+      const std::uint32_t start = static_cast<std::uint32_t>(positions.size() / width);
+      for (std::uint32_t f = prim.actor_start; f < prim.actor_end; ++f) append(f, 1);
+      for (std::uint32_t& f : prim.by_objective) f = f - prim.actor_start + start;
+      const std::uint32_t last = prim.actor_end - 1;
+      prim.actor_end = start + (prim.actor_end - prim.actor_start);
+      prim.actor_start = start;
+      append(last, p + 1 < m.primitives.size() ? between : after);
+    }
+    m.actor_positions = std::move(positions);
+    m.actor_frames = static_cast<std::uint32_t>(m.actor_positions.size() / width);
   }
-  // Back below the end: primitive 1, its frame by its own regression (phase 0.9 of the
-  // primitive-0 pose reads as the same phase there: the variables are shared).
-  for (double s : {0.9, 0.7}) {
-    const PoseOutput out = show(0, s);
-    EXPECT_EQ(out.motion, 1) << s;
-    EXPECT_EQ(out.primitive, 1) << s;
-    EXPECT_EQ(out.flags, kPoseValid) << s;  // not a switch: the motion is the same
-    EXPECT_GE(out.actor_frame, shape.frames) << s;
-    EXPECT_LT(out.actor_frame, 2 * shape.frames) << s;
-    EXPECT_NEAR(out.estimate, s * end, 1e-2) << s;
-  }
-  // Back in primitive 0's first quarter: a repetition of it, shown as such.
-  EXPECT_EQ(show(0, 0.1).primitive, 0);
-  for (double s : {0.6, 1.05}) EXPECT_EQ(show(0, s).primitive, 0) << s;
-  EXPECT_EQ(show(0, 0.8).primitive, 1);  // past the end again
-  // The recogniser's primitive changes (to 1, then 0 again): a new traversal of 0.
-  EXPECT_EQ(show(1, 0.5).primitive, 1);
-  EXPECT_EQ(show(0, 0.2).primitive, 0);
-  EXPECT_EQ(show(0, 0.6).primitive, 0);
+  EXPECT_EQ(validate_tables(t), "");
+  return t;
+}
 
-  // Not past the end: rising short of it and falling back stays in primitive 0.
-  step.reset();
-  for (double s : {0.1, 0.5, 0.95, 0.6, 0.3}) EXPECT_EQ(show(0, s).primitive, 0) << s;
-  // An estimate that starts beyond the end (no traversal seen, e.g. a pose at rest that
-  // the regression reads out of range) and falls below it stays in primitive 0.
-  step.reset();
-  for (double s : {1.3, 1.1, 0.9, 0.5}) EXPECT_EQ(show(0, s).primitive, 0) << s;
-  // The last primitive of a motion has no next one.
-  step.reset();
-  for (double s : {0.1, 0.6, 1.1, 0.8}) EXPECT_EQ(show(1, s).primitive, 1) << s;
+// The course of a motion (engine/runtime/motion_course.hpp) through the step: the rest
+// before the move, the move, the rest after it.
+TEST(FrameStep, TheActorRestsBeforeTheMoveMovesWithTheUserAndRestsAfterIt) {
+  const StepTablesShape shape;  // 2 primitives of 40 frames, sharing their variables
+  const Tables t = with_rests(test::step_tables(shape), 10, 5, 10);
+  const MotionTable& motion = t.motions[1];
+  ASSERT_EQ(motion.primitives[0].actor_start, 10u);
+  ASSERT_EQ(motion.primitives[1].actor_start, 55u);
+  for (RetrieverKind kind : {RetrieverKind::kNearest, RetrieverKind::kPq, RetrieverKind::kPredicted}) {
+    SCOPED_TRACE(std::string(to_string(kind)));
+    FrameStep step(t, params(RecogniserKind::kInstant, kind));
+    step.set_coordinate_scale(1.0);  // these poses are no body to calibrate on
+    const auto show = [&](std::size_t p, double s) { return step.step(test::step_user_frame(shape, 1, p, s)); };
+    // Standing at the start: the actor's own rest before the move plays at its tempo
+    // and holds its last frame; the primitive reported is the one to come.
+    for (std::uint32_t k = 0; k < 15; ++k) {
+      const PoseOutput out = show(0, 0.0);
+      EXPECT_EQ(out.flags, kPoseValid | kPoseRest) << k;
+      EXPECT_EQ(out.primitive, 0) << k;
+      EXPECT_EQ(out.actor_frame, std::min(k, 9u)) << k;
+    }
+    // The move: once the estimate rose out of the start, the actor follows it through
+    // primitive 0, never back.
+    std::uint32_t shown = 0;
+    bool entered = false;
+    for (int k = 1; k <= 20; ++k) {
+      const double s = 0.05 * k;
+      const PoseOutput out = show(0, s);
+      if ((out.flags & kPoseRest) == 0) {
+        entered = true;
+        EXPECT_EQ(out.primitive, 0) << s;
+        EXPECT_GE(out.actor_frame, 10u) << s;
+        EXPECT_LT(out.actor_frame, 50u) << s;
+        EXPECT_GE(out.actor_frame, shown) << s;
+        shown = out.actor_frame;
+      } else if (entered) {
+        EXPECT_GE(s, 0.9) << "back at rest before the move's end";  // done: kDoneProgress
+      } else {
+        EXPECT_LE(s, 0.3) << "the move must begin once the estimate left the start";
+      }
+    }
+    EXPECT_TRUE(entered);
+    EXPECT_GE(shown, 45u);  // near primitive 0's end (frame 49)
+    // Held at the end: primitive 0 is done; the actor plays on to the rest after it
+    // and holds that rest's first frame (50) until primitive 1 begins.
+    PoseOutput out;
+    for (int k = 0; k < 10; ++k) out = show(0, 1.0);
+    EXPECT_EQ(out.flags, kPoseValid | kPoseRest);
+    EXPECT_EQ(out.primitive, 1);
+    EXPECT_EQ(out.actor_frame, 50u);
+    // Primitive 1, then its rest: the actor at the first frame after it (95), and
+    // standing there it never shows the end of the move again.
+    for (int k = 0; k <= 18; ++k) out = show(1, 0.05 * k);
+    EXPECT_EQ(out.flags & kPoseRest, 0);
+    EXPECT_EQ(out.primitive, 1);
+    EXPECT_GE(out.actor_frame, 85u);
+    for (int k = 0; k < 20; ++k) {
+      out = show(1, 1.0);
+      if (k >= 3) {
+        EXPECT_EQ(out.flags, kPoseValid | kPoseRest) << k;
+        EXPECT_EQ(out.actor_frame, 95u) << k;
+        EXPECT_EQ(out.primitive, 0) << k;  // after the last comes the first again
+      }
+    }
+  }
+}
+
+// The kiosk case: a visitor at rest looks like the end of the motion (a kick's
+// foot back down); the step must not show the end of the kick before it began.
+TEST(FrameStep, AUserAtRestWhomTheRecogniserTakesForTheEndIsShownBeforeTheMove) {
+  const StepTablesShape shape;
+  const Tables t = with_rests(test::step_tables(shape), 10, 5, 10);
+  FrameStep step(t, params(RecogniserKind::kInstant, RetrieverKind::kPredicted));
+  step.set_coordinate_scale(1.0);  // these poses are no body to calibrate on
+  for (std::uint32_t k = 0; k < 12; ++k) {
+    const PoseOutput out = step.step(test::step_user_frame(shape, 1, 1, 1.0));  // primitive 1's last pose
+    EXPECT_EQ(out.flags, kPoseValid | kPoseRest) << k;
+    EXPECT_EQ(out.actor_frame, std::min(k, 9u)) << k;  // the rest before the move
+  }
+}
+
+// A move given up half way: the estimate, past the middle, falls back; the primitive is
+// over (the actor does not run back through it), and the next one can begin.
+TEST(FrameStep, AMoveGivenUpHalfWayIsLeftNotRunBackwards) {
+  const StepTablesShape shape;
+  const Tables t = with_rests(test::step_tables(shape), 10, 5, 10);
+  FrameStep step(t, params(RecogniserKind::kInstant, RetrieverKind::kNearest));
+  step.set_coordinate_scale(1.0);  // these poses are no body to calibrate on
+  const auto show = [&](double s) { return step.step(test::step_user_frame(shape, 1, 0, s)); };
+  for (int k = 0; k < 5; ++k) show(0.0);
+  std::uint32_t top = 0;
+  for (int k = 1; k <= 14; ++k) top = std::max(top, show(0.05 * k).actor_frame);
+  EXPECT_GE(top, 30u);
+  std::uint32_t lowest_inside = 1000;
+  bool rested = false;
+  for (int k = 13; k >= 0; --k) {
+    const PoseOutput out = show(0.05 * k);
+    if ((out.flags & kPoseRest) != 0) {
+      rested = true;
+    } else {
+      EXPECT_FALSE(rested) << "inside the primitive again without a new start";
+      lowest_inside = std::min(lowest_inside, out.actor_frame);
+    }
+  }
+  EXPECT_TRUE(rested);
+  // It follows the estimate back by the turn-back margin (kBeginRise of the range,
+  // smoothed: here about 10 of the 40 frames) and no further.
+  EXPECT_GE(lowest_inside + 12, top) << "the actor ran back through the primitive";
+}
+
+// Repetitions of a single-primitive motion: each comes out of the rest after the last
+// repetition, which is the rest before the first.
+TEST(FrameStep, EachRepetitionOfAMoveBeginsFromTheRest) {
+  StepTablesShape shape;
+  shape.primitives = 1;
+  const Tables t = with_rests(test::step_tables(shape), 10, 0, 10);
+  FrameStep step(t, params(RecogniserKind::kInstant, RetrieverKind::kPredicted));
+  step.set_coordinate_scale(1.0);  // these poses are no body to calibrate on
+  int moves = 0;
+  bool inside = false;
+  for (int r = 0; r < 3; ++r) {
+    for (int k = 0; k < 8; ++k) step.step(test::step_user_frame(shape, 0, 0, 0.0));
+    for (int k = 0; k <= 20; ++k) {
+      const PoseOutput out = step.step(test::step_user_frame(shape, 0, 0, 0.05 * k));
+      const bool now_inside = (out.flags & kPoseRest) == 0;
+      moves += now_inside && !inside;
+      inside = now_inside;
+    }
+    for (int k = 0; k < 8; ++k) {
+      const PoseOutput out = step.step(test::step_user_frame(shape, 0, 0, 1.0));
+      inside = (out.flags & kPoseRest) == 0;
+    }
+    EXPECT_FALSE(inside) << "repetition " << r;
+  }
+  EXPECT_EQ(moves, 3);
 }
 
 TEST(FrameStep, TheCoordinateScaleMapsALargerUserOntoTheTables) {

@@ -174,14 +174,23 @@ int run(const std::string& path) {
 
   kata::FrameStep step(tables, kata::FrameStepParams{});
   step.set_coordinate_scale(1.0);  // the user is the tables' reference size
+  // The actor waits at its first frame (the rest before the move, kPoseRest) until the
+  // estimate has risen out of the primitive's start (docs/method.md, "Rests and the
+  // course of a motion"), a few frames into the sweep; then every frame is its own,
+  // the last one (the move done) flagged as the rest after it.
+  const auto on_course = [](std::uint32_t k, std::uint8_t flags, std::uint32_t actor_frame) {
+    if ((flags & kata::kPoseValid) == 0) return false;
+    if ((flags & kata::kPoseRest) != 0 && actor_frame == 0) return k < kActorFrames / 4;
+    return actor_frame == k;  // inside the move, and at its end (done: the rest after it)
+  };
   std::size_t exact = 0;
   for (std::uint32_t k = 0; k < frames.size(); ++k) {
     const kata::PoseOutput out = step.step(frames[k]);
     std::printf("step %u: flags %u motion %u primitive %u actor_frame %u estimate %.1f\n", k, unsigned{out.flags},
                 unsigned{out.motion}, unsigned{out.primitive}, out.actor_frame, static_cast<double>(out.estimate));
-    if ((out.flags & kata::kPoseValid) != 0 && out.motion == 0 && out.primitive == 0 && out.actor_frame == k) ++exact;
+    if (out.motion == 0 && out.primitive == 0 && on_course(k, out.flags, out.actor_frame)) ++exact;
   }
-  std::printf("step: %zu of %zu frames on their actor frame\n", exact, frames.size());
+  std::printf("step: %zu of %zu frames on their actor frame (or at the rest before the move)\n", exact, frames.size());
   failures += check(exact == frames.size(), "every stepped frame on the actor frame of its phase");
 
   // The same sweep through the loop, one period per frame (the source paced by the
@@ -205,7 +214,7 @@ int run(const std::string& path) {
   for (std::size_t i = 0; i < sink.packets().size(); ++i) {
     const kata::PosePacket& p = sink.packets()[i];
     std::printf("packet %u: flags %u actor_frame %u\n", p.sequence, unsigned{p.flags}, p.actor_frame);
-    if (p.sequence == i && (p.flags & kata::kPoseValid) != 0 && p.actor_frame == i) ++in_order;
+    if (p.sequence == i && on_course(static_cast<std::uint32_t>(i), p.flags, p.actor_frame)) ++in_order;
   }
   const kata::LoopStats stats = loop.stats();
   std::printf("loop: %llu frames stepped, %llu packets out, %zu on their actor frame, %llu move events\n",

@@ -1,0 +1,193 @@
+#include "engine/runtime/motion_course.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace kata {
+
+namespace {
+
+// Weight of the newest frame in a smoothed progress: one frame's estimate carries the
+// noise of every selected coordinate, and the lowest value of a noisy series sinks with
+// every frame (the minimum of noise), so that noise alone would look like a rise.
+constexpr double kProgressSmoothing = 0.5;
+
+// A primitive whose smoothed progress passed this and then fell by kBeginRise below
+// its peak is done: the estimate of a primitive only grows through it.
+constexpr double kTurnBackPeak = 0.5;
+
+}  // namespace
+
+double progress_of(const PrimitiveTable& p, double y) noexcept {
+  const double first = p.objective.front(), last = p.objective.back();
+  return last > first ? (y - first) / (last - first) : 0.0 * y;
+}
+
+bool MotionCourse::Rise::update(double at, double memory_frames) noexcept {
+  if (!std::isfinite(at)) return false;
+  smoothed = seen ? kProgressSmoothing * at + (1.0 - kProgressSmoothing) * smoothed : at;
+  if (!seen) lowest = smoothed;
+  seen = true;
+  const bool rose = smoothed - lowest >= kBeginRise;
+  // The lowest forgets over the memory: a start rises through the primitive at about
+  // its tempo, a drift of the estimate over a long rest slowly.
+  lowest = std::min(smoothed, lowest + (smoothed - lowest) / memory_frames);
+  return rose;
+}
+
+MotionCourse::MotionCourse(const Tables& tables) noexcept
+    : tables_(tables),
+      resync_frames_(static_cast<std::uint32_t>(std::max(1.0, std::round(kResyncSeconds * tables.rate_hz)))) {}
+
+void MotionCourse::reset() noexcept {
+  motion_ = kNoMotion;
+  other_ = kNoMotion;
+  other_frames_ = 0;
+}
+
+const PrimitiveTable& MotionCourse::primitive(int p) const noexcept {
+  return tables_.motions[motion_].primitives[static_cast<std::size_t>(p)];
+}
+
+std::uint32_t MotionCourse::rest_first(int rest) const noexcept {
+  return rest == 0 ? 0u : primitive(rest - 1).actor_end;
+}
+
+std::uint32_t MotionCourse::rest_hold(int rest) const noexcept {
+  const std::uint32_t first = rest_first(rest);
+  const std::uint32_t end = rest == count_ ? tables_.motions[motion_].actor_frames : primitive(rest).actor_start;
+  if (end == first) return first > 0 ? first - 1 : 0u;  // empty: the frame before it
+  return rest == 0 ? end - 1 : first;                  // before the first: its last; after a primitive: its first
+}
+
+double MotionCourse::memory_of(int p) const noexcept {
+  return std::max(2.0, 0.5 * static_cast<double>(primitive(p).actor_end - primitive(p).actor_start));
+}
+
+void MotionCourse::enter_primitive(int p, double progress) noexcept {
+  stage_ = 2 * p + 1;
+  smoothed_ = peak_ = std::isfinite(progress) ? progress : 0.0;
+  other_frames_ = 0;
+}
+
+void MotionCourse::enter_rest(int rest, std::uint32_t frame) noexcept {
+  stage_ = 2 * rest;
+  rest_last_ = rest_hold(rest);
+  rest_frame_ = std::min(frame, rest_last_);
+  next_rise_ = Rise{};
+  again_rise_ = Rise{};
+  matched_rise_ = Rise{};
+  other_frames_ = 0;
+}
+
+void MotionCourse::place(std::uint16_t recognised, double progress) noexcept {
+  const int r = recognised;
+  if (progress >= kDoneProgress) {
+    // After the last primitive is before the first: the same rest, and the side a user
+    // who stands waiting is on.
+    enter_rest(r + 1 == count_ ? 0 : r + 1, r + 1 == count_ ? 0u : rest_first(r + 1));
+  } else if (!(progress > kBeginRise)) {
+    // Not begun (NaN included: no estimate says it has): a user who has not begun the
+    // primitive named waits to begin the motion, which begins with its first one.
+    enter_rest(0, 0);
+  } else {
+    enter_primitive(r, progress);
+  }
+}
+
+CoursePlace MotionCourse::step(std::uint16_t motion, std::uint16_t recognised, std::span<const double> progress,
+                               double matched_progress, std::uint32_t last_shown) noexcept {
+  if (motion != motion_) {
+    motion_ = motion;
+    count_ = static_cast<int>(tables_.motions[motion].primitives.size());
+    place(recognised, progress[recognised]);
+  }
+  const bool in_primitive = (stage_ % 2) == 1;
+  const int current = stage_ / 2;  // the primitive, or the rest before it
+  const auto at = [&](int p) { return progress[static_cast<std::size_t>(p)]; };
+
+  // Placed again: the recogniser has named one other primitive for kResyncSeconds and
+  // its estimate advanced through it meanwhile (by kBeginRise): the user is moving
+  // through it (a user who skipped part of the motion, or a course that lost them). A
+  // name alone is not enough: at rest every primitive's start or end looks like the
+  // user, and the recogniser may name any of them. Agreeing with the course: inside
+  // primitive i, i or the one after it; in the rest before primitive i, i or the one
+  // before the rest (a user standing after a primitive looks like its end).
+  const int before_rest = (current + count_ - 1) % count_;
+  const bool agrees = in_primitive ? recognised == current || (current + 1 < count_ && recognised == current + 1)
+                                   : recognised == current % count_ || recognised == before_rest;
+  const double named_at = progress[recognised];
+  if (agrees || !std::isfinite(named_at)) {
+    other_frames_ = 0;
+  } else if (recognised == other_ && other_frames_ > 0) {
+    ++other_frames_;
+    other_lowest_ = std::min(other_lowest_, named_at);
+  } else {
+    other_ = recognised;
+    other_frames_ = 1;
+    other_lowest_ = named_at;
+  }
+  if (other_frames_ >= resync_frames_ && named_at - other_lowest_ >= kBeginRise) {
+    place(recognised, named_at);
+    return advance();
+  }
+
+  if (in_primitive) {
+    // Done by the frames before this one: the frame that completes a primitive still
+    // shows it (the move detector counts the frames at its end, move_detector.hpp).
+    // Turned back: past the middle, the progress fell well below its peak; the user is
+    // past the primitive's end, or gave it up, and goes on.
+    const bool turned_back = peak_ >= kTurnBackPeak && smoothed_ <= peak_ - kBeginRise;
+    const int after = current + 1;
+    const PrimitiveTable& p = primitive(current);
+    const std::uint32_t shown = last_shown != kNoFrame ? std::clamp(last_shown, p.actor_start, p.actor_end - 1) : p.actor_end - 1;
+    if (after < count_ && recognised == after && !(at(after) >= kDoneProgress)) {
+      enter_primitive(after, at(after));
+    } else if (smoothed_ >= kDoneProgress) {
+      // Done: the actor plays on from the frame shown last into the rest after it.
+      enter_rest(current + 1, shown + 1);
+    } else if (turned_back) {
+      // Turned back: the actor stops where the user turned, until the next begins.
+      enter_rest(current + 1, shown);
+      rest_last_ = shown;
+    } else if (std::isfinite(at(current))) {
+      smoothed_ = kProgressSmoothing * at(current) + (1.0 - kProgressSmoothing) * smoothed_;
+      peak_ = std::max(peak_, smoothed_);
+    }
+    return advance();
+  }
+
+  // A rest: the next primitive begins, or the one before the rest again (a repetition
+  // of it without the rest of the motion), when its estimate rises out of its start.
+  // The repetition needs the recogniser's word; the next one takes it, or an estimate
+  // inside its range (a recogniser naming the wrong primitive at rest must not hold
+  // the user there).
+  const int next = current % count_;
+  const bool next_rose = next_rise_.update(at(next), memory_of(next));
+  const bool again_rose = current > 0 && again_rise_.update(at(current - 1), memory_of(current - 1));
+  // The recogniser's own evidence, independent of the regression: the frame of the
+  // named primitive's reference pattern that the user's pose matches moves on.
+  const bool matched_rose = recognised == next && matched_rise_.update(matched_progress, memory_of(next));
+  if (recognised != next) matched_rise_ = Rise{};
+  if (again_rose && recognised == current - 1 && recognised != next) {
+    enter_primitive(current - 1, at(current - 1));
+  } else if ((next_rose && (recognised == next || (at(next) >= 0.0 && at(next) < kDoneProgress))) || matched_rose) {
+    enter_primitive(next, at(next));
+  }
+  return advance();
+}
+
+CoursePlace MotionCourse::advance() noexcept {
+  CoursePlace out;
+  out.in_primitive = (stage_ % 2) == 1;
+  if (out.in_primitive) {
+    out.primitive = static_cast<std::uint16_t>(stage_ / 2);
+    return out;
+  }
+  out.primitive = static_cast<std::uint16_t>((stage_ / 2) % count_);
+  out.rest_frame = rest_frame_;
+  rest_frame_ = std::min(rest_frame_ + 1, std::max(rest_frame_, rest_last_));
+  return out;
+}
+
+}  // namespace kata

@@ -1,0 +1,125 @@
+#pragma once
+// The course of a motion (docs/method.md, "Rests and the course of a motion"): where
+// the user is in the recognised motion, so that the actor is shown on the right side
+// of a move. The actor's recording is its rests and its moving primitives in order
+// (before, between and after them), and a user imitating it goes through them in that
+// order; rests before and after a move look alike, so only the order can say which
+// side the user is on.
+//
+// Stages of a motion of n primitives: 2i is the rest before primitive i (2n: the rest
+// after the last), 2i + 1 primitive i itself. Per frame the course is given the
+// recognised motion and primitive, every primitive's progress at this frame
+// (progress_of: 0 at the primitive's first actor frame's objective, 1 at its last) and
+// the recognised primitive's matched reference frame as a progress, and decides:
+//  - placement, when the recognised motion changes: by the recognised primitive's
+//    progress: after it when at least kDoneProgress (after the last primitive is before
+//    the first), before the motion's first primitive when at most kBeginRise (a user who
+//    has not begun waits to begin the motion), else inside it;
+//  - inside primitive i: done once its smoothed progress reached kDoneProgress (judged
+//    on the frames before: the frame that completes it still shows it), or once, having
+//    passed the middle, it fell by kBeginRise below its peak (the user passed its end or
+//    gave it up; the estimate of a primitive only grows through it); then the rest
+//    after it. Left early for the next primitive (not for a repetition) when the
+//    recogniser names that one;
+//  - in the rest before primitive j (after the last: the first again): j begins when
+//    its smoothed progress has risen by kBeginRise above its lowest since the rest
+//    began (forgetting over half j's duration) and the recogniser names j or the
+//    progress lies inside j's range (an estimate far outside its primitive is
+//    extrapolation, not evidence); or when the recogniser names j and the reference
+//    frame it matches moved on by kBeginRise of the pattern. The primitive before the
+//    rest begins again (a repetition) on the same rise with the recogniser's word;
+//  - placed again when the recogniser has named one unexpected primitive for
+//    kResyncSeconds and that primitive's estimate rose by kBeginRise meanwhile (a name
+//    alone is no evidence: at rest every primitive's start or end looks like the user);
+//  - in a rest the actor plays on at its own tempo, one actor frame per step, from the
+//    frame shown last, and holds where the rest says: the rest before the first
+//    primitive plays through to its last frame (the actor stands waiting as the user
+//    does); a rest after a primitive holds its first frame (an empty rest: the
+//    primitive's last frame; after a turn back: the frame where the user turned).
+// The thresholds are fractions of each primitive's own objective range, so they hold
+// for any body size, range of motion or tempo.
+//
+// Fixed size; step and reset never allocate, throw, lock or make a system call.
+#include <cstdint>
+#include <span>
+
+#include "engine/runtime/pose_output.hpp"
+#include "engine/tables/tables.hpp"
+
+namespace kata {
+
+inline constexpr double kBeginRise = 0.15;
+inline constexpr double kDoneProgress = 0.9;
+inline constexpr double kResyncSeconds = 0.5;
+
+// Progress through primitive p at estimate y (mm): 0 at its first actor frame's
+// objective, 1 at its last one's (the move detector's measure). NaN for a NaN y.
+double progress_of(const PrimitiveTable& p, double y) noexcept;
+
+struct CoursePlace {
+  bool in_primitive = false;
+  // In a primitive: that primitive. In a rest: the primitive that comes next (after
+  // the last: the first), whose start the user waits at; the output reports it, and
+  // the move detector follows its estimate there.
+  std::uint16_t primitive = 0;
+  std::uint32_t rest_frame = 0;  // in a rest: the actor frame to show
+};
+
+class MotionCourse {
+ public:
+  // tables must have passed validate_tables and outlive the course.
+  explicit MotionCourse(const Tables& tables) noexcept;
+
+  void reset() noexcept;
+
+  // One frame: the recognised motion and primitive, progress[p] of every primitive p of
+  // that motion (NaN where it has no estimate), and the actor frame shown at the
+  // previous frame when it was of this motion (else kNoFrame).
+  static constexpr std::uint32_t kNoFrame = 0xFFFFFFFFu;
+  CoursePlace step(std::uint16_t motion, std::uint16_t recognised, std::span<const double> progress,
+                   double matched_progress, std::uint32_t last_shown) noexcept;
+
+  int stage() const noexcept { return stage_; }
+
+ private:
+  // A primitive's progress in a rest, smoothed, and its lowest since the rest began
+  // (forgetting over memory_frames): update() says whether it rose by kBeginRise.
+  struct Rise {
+    double smoothed = 0.0;
+    double lowest = 0.0;
+    bool seen = false;
+    bool update(double progress, double memory_frames) noexcept;
+  };
+
+  void place(std::uint16_t recognised, double progress) noexcept;
+  // This frame's place; in a rest, the actor frame moves on for the next.
+  CoursePlace advance() noexcept;
+  void enter_primitive(int primitive, double progress) noexcept;
+  void enter_rest(int rest, std::uint32_t frame) noexcept;
+  const PrimitiveTable& primitive(int p) const noexcept;
+  std::uint32_t rest_first(int rest) const noexcept;
+  std::uint32_t rest_hold(int rest) const noexcept;
+  // How long a rise may take: half the primitive's own duration, frames.
+  double memory_of(int p) const noexcept;
+
+  const Tables& tables_;
+  std::uint32_t resync_frames_ = 1;
+  std::uint16_t motion_ = kNoMotion;
+  int count_ = 0;  // primitives of motion_
+  int stage_ = 0;
+  std::uint32_t rest_frame_ = 0;  // in a rest: the actor frame shown
+  std::uint32_t rest_last_ = 0;   // ... and the one it plays on to and holds
+  // In a primitive: its progress, smoothed, and the highest that reached.
+  double smoothed_ = 0.0;
+  double peak_ = 0.0;
+  // In a rest: the next primitive rising, and the one before the rest rising again.
+  Rise next_rise_;
+  Rise again_rise_;
+  Rise matched_rise_;  // the recognised primitive's matched reference frame, as a progress
+  // The recogniser naming a primitive that the course does not expect.
+  std::uint16_t other_ = kNoMotion;
+  std::uint32_t other_frames_ = 0;
+  double other_lowest_ = 0.0;  // its lowest progress while named
+};
+
+}  // namespace kata
