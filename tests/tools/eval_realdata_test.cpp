@@ -277,3 +277,99 @@ TEST(EvalTruth, TheParserNamesTheLineOfABadRow) {
 
 }  // namespace
 }  // namespace kata
+
+namespace kata {
+namespace {
+
+// The whole take against the independent truth (../shared/data/truth: HDM05 user frame
+// -> actor frame at 30 Hz, made by a separate implementation), every take a new visitor:
+// personal tables (trained on the person's own other takes) and pooled tables (trained
+// on the other people's takes, the person left out). The figures of docs/runtime.md,
+// "Rests and the whole take".
+class WholeTakeRealData : public test::RealData {
+ protected:
+  Recording load(const char* folder, const char* who, const char* clip, int number) {
+    const std::string dir = std::string("asfamc/") + folder + "/";
+    char name[96];
+    std::snprintf(name, sizeof name, "HDM_%s_%s_%03d_120.amc", who, clip, number);
+    const AsfSkeleton skeleton = read_asf(path(dir + "HDM_" + who + ".asf"));
+    return resample(read_amc(path(dir + name), skeleton, kDefaultAmcRateHz), kRateHz);
+  }
+};
+
+struct Take {
+  const char* who;
+  int number;
+};
+
+struct WholeTakeCase {
+  const char* name;
+  bool kick;
+  std::vector<Take> train, play;
+  // Pinned as measured: frame error median and p90 (actor frames), pose error p90 (mm).
+  double frame_median, frame_p90, pose_p90;
+};
+
+TEST_F(WholeTakeRealData, PersonalAndPooledTablesAgainstTheIndependentTruth) {
+  const std::vector<Take> bd_kicks = {{"bd", 2}, {"bd", 3}, {"bd", 4}, {"bd", 5}, {"bd", 6}};
+  const auto takes = [](const char* who, int first, int last) {
+    std::vector<Take> out;
+    for (int n = first; n <= last; ++n) out.push_back({who, n});
+    return out;
+  };
+  const auto join = [](std::vector<Take> a, const std::vector<Take>& b) {
+    a.insert(a.end(), b.begin(), b.end());
+    return a;
+  };
+  const std::vector<WholeTakeCase> cases = {
+      {"personal kick, dg", true, takes("dg", 13, 14), takes("dg", 15, 18), 1, 4, 76.4},
+      {"personal kick, bk", true, takes("bk", 7, 8), takes("bk", 9, 12), 3, 12, 281.3},
+      {"personal throw, dg", false, takes("dg", 7, 7), takes("dg", 8, 9), 4, 13, 267.3},
+      {"personal throw, bk", false, takes("bk", 4, 4), takes("bk", 5, 6), 7, 60, 216.1},
+      {"pooled kick, bk left out", true, join(bd_kicks, takes("dg", 13, 18)), takes("bk", 7, 12), 1, 4, 123.5},
+      {"pooled kick, dg left out", true, join(bd_kicks, takes("bk", 7, 12)), takes("dg", 13, 18), 1, 5, 131.4},
+      {"pooled throw, bk left out", false, join(takes("bd", 2, 3), takes("dg", 7, 9)), takes("bk", 4, 6), 11, 39, 323.5},
+      {"pooled throw, dg left out", false, join(takes("bd", 2, 3), takes("bk", 4, 6)), takes("dg", 7, 9), 11, 61, 305.0},
+  };
+  const EvalParams params = [] {
+    EvalParams p;  // the engine's defaults: smoothed recogniser, predicted rule, calibrated body size
+    p.reset_each_play = true;
+    return p;
+  }();
+  for (const WholeTakeCase& c : cases) {
+    const char* folder = c.kick ? kKick : kThrow;
+    const char* clip = c.kick ? "kickLFront1Reps" : "throwBasketball";
+    TrainingMotion motion{c.kick ? "kick" : "throw", load(folder, "bd", clip, 1), {}};
+    for (const Take& t : c.train) motion.users.push_back(load(folder, t.who, clip, t.number));
+    const TrainingResult trained = train({motion}, TrainingParams{});
+    std::vector<EvalPlay> plays;
+    for (const Take& t : c.play) {
+      EvalPlay play;
+      play.name = std::string(t.who) + std::to_string(t.number);
+      play.recording = cli::prepare_play(trained.tables, load(folder, t.who, clip, t.number), play.name);
+      play.motion = 0;
+      char truth[64];
+      std::snprintf(truth, sizeof truth, "%s_%s%03d_vs_bd001.csv", c.kick ? "kick" : "throw", t.who, t.number);
+      play.truth = cli::resample_truth(cli::read_truth(test::truth_file(truth)), kRateHz, kRateHz,
+                                       play.recording.frame_count());
+      plays.push_back(std::move(play));
+    }
+    const EvalReport r = cli::evaluate(trained.tables, plays, params);
+    const cli::FrameErrorScore& e = *r.selected(params).frame_error;
+    std::printf("  %-28s frames %4.0f / %4.0f   pose %6.1f / %6.1f mm   (%zu frames, %zu of another motion, %zu with "
+                "nothing shown)\n",
+                c.name, e.median, e.p90, e.pose_median_mm, e.pose_p90_mm, e.frames, e.wrong_motion_frames,
+                e.no_output_frames);
+    EXPECT_EQ(e.wrong_motion_frames + e.no_output_frames, 0u) << c.name;
+    // SHORTFALL against the goals (personal: median <= 2 frames and pose p90 <= 60 mm;
+    // person left out: median <= 3 and p90 <= 80 mm), pinned as measured, 1 frame and
+    // 2 mm of slack for rounding: the kicks' medians meet them but bk's personal one;
+    // no pose p90 does; the throws meet nothing. docs/runtime.md says why.
+    EXPECT_LE(e.median, c.frame_median) << c.name;
+    EXPECT_LE(e.p90, c.frame_p90 + 1.0) << c.name;
+    EXPECT_LE(e.pose_p90_mm, c.pose_p90 + 2.0) << c.name;
+  }
+}
+
+}  // namespace
+}  // namespace kata

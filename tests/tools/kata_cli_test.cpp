@@ -623,6 +623,51 @@ TEST_F(Cli, EvalScoresTheHdm05TruthOfAWholeTakeFramesAndPoses) {
   EXPECT_GE(j["frame_error"]["pose_p90_mm"].get<double>(), e["pose_median_mm"].get<double>());
 }
 
+// The training report leaves each person out: tables from the others' takes, the
+// person's takes played to them; one person alone has nobody to leave out.
+TEST_F(Cli, TrainReportsLeaveOnePersonOutWithFrameAndPoseErrors) {
+  const std::string dir = temp_dir() + "/train-lopo";
+  std::filesystem::create_directories(dir);
+  const std::string kick = path("asfamc/hdm05_kickLFront");
+  const auto user = [&](const char* who, const char* number) {
+    return "{ file = \"" + kick + "/HDM_" + who + "_kickLFront1Reps_" + number + "_120.amc\", skeleton = \"" + kick + "/HDM_" +
+           who + ".asf\" }";
+  };
+  {
+    std::ofstream plan(dir + "/two.toml");
+    plan << "rate_hz = 30\n[[motion]]\nname = \"kick\"\nactor = " << user("bd", "001") << "\nusers = [ " << user("bk", "007")
+         << ", " << user("bk", "008") << ", " << user("dg", "013") << " ]\n";
+    std::ofstream one(dir + "/one.toml");
+    one << "rate_hz = 30\n[[motion]]\nname = \"kick\"\nactor = " << user("bd", "001") << "\nusers = [ " << user("dg", "013")
+        << " ]\n";
+  }
+  const CommandResult run = kata("train " + dir + "/two.toml -o " + dir + "/two.tables --report " + dir + "/two.json");
+  ASSERT_EQ(run.exit_code, 0) << run.out;
+  EXPECT_NE(run.out.find("leave one person out"), std::string::npos) << run.out;
+  const auto rows = nlohmann::json::parse(read_whole(dir + "/two.json"))["leave_one_person_out"];
+  ASSERT_EQ(rows.size(), 2u) << rows.dump();
+  EXPECT_EQ(rows[0]["person"], "HDM_bk");
+  EXPECT_EQ(rows[0]["takes"], 2);
+  EXPECT_EQ(rows[0]["other_takes"], 1);
+  EXPECT_EQ(rows[1]["person"], "HDM_dg");
+  for (const auto& r : rows) {
+    ASSERT_TRUE(r["trained"].get<bool>()) << r.dump();
+    const auto& e = r["frame_error"];
+    EXPECT_GT(e["frames"].get<std::size_t>(), 30u);
+    EXPECT_LE(e["median"].get<double>(), e["p90"].get<double>());
+    EXPECT_LE(e["pose_median_mm"].get<double>(), e["pose_p90_mm"].get<double>());
+  }
+  const CommandResult one = kata("train " + dir + "/one.toml -o " + dir + "/one.tables --report " + dir + "/one.json");
+  ASSERT_EQ(one.exit_code, 0) << one.out;
+  EXPECT_NE(one.out.find("no motion has users of two people or more"), std::string::npos) << one.out;
+  EXPECT_TRUE(nlohmann::json::parse(read_whole(dir + "/one.json"))["leave_one_person_out"].empty());
+  const CommandResult skipped =
+      kata("train " + dir + "/two.toml -o " + dir + "/two.tables --no-leave-one-out --report " + dir + "/skip.json");
+  ASSERT_EQ(skipped.exit_code, 0) << skipped.out;
+  EXPECT_EQ(skipped.out.find("leave one person out"), std::string::npos) << skipped.out;
+  EXPECT_TRUE(nlohmann::json::parse(read_whole(dir + "/skip.json"))["leave_one_person_out"].is_null());
+}
+
 // A sequence of real recordings of two motions (HDM05 user dg: kick, throw, kick), the
 // tables trained on two other takes of each: the true switches are known, so every
 // recogniser is scored.
