@@ -62,7 +62,10 @@ void run_render(RenderOptions& o) {
       const MotionTable& m = tables.motions[c.output.motion];
       what = m.name + (c.output.primitive < m.primitives.size() ? " / " + m.primitives[c.output.primitive].name : "");
     }
-    const char* pose = c.pose_valid ? ((c.output.flags & kPoseDegraded) ? "degraded" : "valid") : (c.actor_drawn ? "held" : "none");
+    const char* pose = c.pose_valid ? ((c.output.flags & kPoseDegraded) ? "degraded"
+                                       : (c.output.flags & kPoseRest)   ? "rest"
+                                                                         : "valid")
+                                    : (c.actor_drawn ? "held" : "none");
     std::printf("  %6zu %7.2f  %-30s %11s  %-8s %*s %6s %6s\n", i, c.time_s, what.c_str(),
                 c.actor_drawn ? std::to_string(c.output.actor_frame).c_str() : "-", pose,
                 static_cast<int>(strip.rising_group.size()) + 10, "", mm(c.user_group_z_mm).c_str(),
@@ -83,8 +86,9 @@ void add_render_command(CLI::App& app) {
       "runs over the recording as kata eval runs it (markers matched by label, resampled to the tables' rate, body "
       "size calibrated on the first second). Both rows share one height scale with the floor drawn; the actor is "
       "seen from the side (across the way its motion moves most), the user from the same side of their own body. A frame "
-      "without a valid pose shows the frame the step holds in grey ('no pose, held') or 'no pose'. Prints per "
-      "column the motion, primitive, actor frame and the height of the group that rises most (a kick's foot)");
+      "without a valid pose shows the frame the step holds in grey ('no pose, held') or 'no pose'; a frame of the "
+      "actor's rests is labelled 'rest before' the primitive that comes next. Prints per column the motion, "
+      "primitive, actor frame and the height of the group that rises most (a kick's foot)");
   auto o = std::make_shared<RenderOptions>();
   command->add_option("--tables", o->tables, "tables file written by kata train")->required()->check(CLI::ExistingFile);
   o->input.add_as_option(*command, "--input",

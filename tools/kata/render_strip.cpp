@@ -315,7 +315,10 @@ Strip render_strip(const Tables& tables, const Recording& recording, const std::
       picture::draw_body(canvas, c.actor, c.actor_view, c.actor_panel, c.pose_valid ? colour::kActor : kHeldPoseColour);
       const MotionTable& motion = tables.motions[c.output.motion];
       std::string what = motion.name;
-      if (c.output.primitive < motion.primitives.size()) what += " / " + motion.primitives[c.output.primitive].name;
+      if (c.output.primitive < motion.primitives.size()) {
+        // A rest frame reports the primitive that comes next (docs/method.md section 7).
+        what += ((c.output.flags & kPoseRest) != 0 ? " / rest before " : " / ") + motion.primitives[c.output.primitive].name;
+      }
       text.draw(canvas, label_x, y, fit_text(text, what, 12, label_width), 12, colour::kInk);
       y += layout.label_line;
       text.draw(canvas, label_x, y, fit_text(text, "actor frame " + std::to_string(c.output.actor_frame), 11, label_width), 11,
