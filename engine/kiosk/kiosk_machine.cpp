@@ -50,15 +50,28 @@ KioskUpdate KioskMachine::update(const KioskSignals& s) noexcept {
   const bool present = s.person_moving || (phase_ == CalibrationPhase::kTraining && s.person_in_view);
   if (present) last_presence_ns_ = now;
 
+  const auto start_calibration = [&] {
+    mode_ = KioskMode::kCalibrate;
+    phase_ = CalibrationPhase::kGetReady;
+    index_ = 0;
+    phase_start_ns_ = now;
+    last_presence_ns_ = now;  // the button was pressed by someone
+    u.events |= kEventSessionStarted;
+  };
   if (mode_ == KioskMode::kAttract) {
-    if (s.start_requested) {
-      mode_ = KioskMode::kCalibrate;
-      phase_ = CalibrationPhase::kGetReady;
-      index_ = 0;
+    if (s.start_requested && timings_.play_first) {
+      // PLAY at once on the installation's tables.
+      mode_ = KioskMode::kPlay;
       phase_start_ns_ = now;
-      last_presence_ns_ = now;  // the button was pressed by someone
-      u.events |= kEventSessionStarted;
+      last_presence_ns_ = now;
+      u.events |= kEventEnteredPlay | kEventPlayAtOnce;
+    } else if (s.start_requested) {
+      start_calibration();
     }
+    return u;
+  }
+  if (s.start_requested && mode_ == KioskMode::kPlay && timings_.play_first && !s.attract_requested) {
+    start_calibration();  // the visitor asks for tables of their own
     return u;
   }
 

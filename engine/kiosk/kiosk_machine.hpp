@@ -3,11 +3,16 @@
 // own, no allocation. KioskProcessor feeds it one KioskSignals per control period and
 // acts on the events it returns; tests drive it directly.
 //
-//   ATTRACT --start--> CALIBRATE (per session motion: GET_READY -> RECORDING; then TRAINING)
-//   CALIBRATE --training finished or timed out--> PLAY
+//   play_first (the default):
+//     ATTRACT --start--> PLAY (the installation's tables)
+//     PLAY --start--> CALIBRATE (refining them for the visitor)
+//   else:
+//     ATTRACT --start--> CALIBRATE
+//   CALIBRATE (per session motion: GET_READY -> RECORDING; then TRAINING)
+//   CALIBRATE --training finished or timed out--> PLAY (the visitor's tables, or the installation's)
 //   CALIBRATE --no one moving for calibration_absence_s, or kAttract--> ATTRACT
 //   PLAY --no one moving for play_absence_s, or kAttract--> ATTRACT
-// A start request outside ATTRACT is ignored (and reported as such).
+// Any other start request is ignored (and reported as such).
 #include <array>
 #include <cstddef>
 #include <cstdint>
@@ -47,7 +52,8 @@ enum KioskEvent : std::uint16_t {
   kEventTrainingTimedOut = 1u << 4, // TRAINING gave up waiting: PLAY with the default tables
   kEventEnteredPlay = 1u << 5,      // -> PLAY
   kEventEnteredAttract = 1u << 6,   // -> ATTRACT (see `attract_reason`)
-  kEventStartIgnored = 1u << 7,     // a start request outside ATTRACT
+  kEventStartIgnored = 1u << 7,     // a start request the mode does not take
+  kEventPlayAtOnce = 1u << 8,       // with kEventEnteredPlay: ATTRACT -> PLAY, no calibration (play_first)
 };
 
 enum class AttractReason : std::uint8_t {
@@ -71,6 +77,7 @@ struct KioskTimings {
   std::int64_t calibration_absence_ns = 0;
   std::int64_t play_absence_ns = 0;
   std::int64_t training_timeout_ns = 0;
+  bool play_first = false;  // KioskOptions::play_first
 };
 
 class KioskMachine {

@@ -12,6 +12,11 @@
 namespace kata {
 
 struct KioskOptions {
+  // The button (or kStartSession) in ATTRACT: true, PLAY at once on the installation's
+  // tables (pooled from many people, they fit a visitor nobody recorded), and the
+  // button in PLAY starts a calibration that refines them for the visitor (CALIBRATE,
+  // then PLAY on the visitor's tables); false, every session calibrates first.
+  bool play_first = true;
   // Indices into the installation tables' motions, in the order a visitor calibrates
   // them (distinct, 1..kMaxMotions). Empty: every motion of the tables, in order.
   std::vector<std::uint16_t> session_motions;

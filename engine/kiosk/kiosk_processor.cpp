@@ -22,6 +22,7 @@ KioskTimings timings_for(const Tables& tables, const KioskOptions& options) {
   t.calibration_absence_ns = seconds_ns(options.calibration_absence_s);
   t.play_absence_ns = seconds_ns(options.play_absence_s);
   t.training_timeout_ns = seconds_ns(options.training_timeout_s);
+  t.play_first = options.play_first;
   return t;
 }
 
@@ -141,6 +142,10 @@ void KioskProcessor::handle(const KioskUpdate& u, std::int64_t now) noexcept {
   if (u.events & kEventTrainingTimedOut) {
     trainer_.cancel_pending();
     finish_calibration(CalibrationOutcome::kFallbackTimedOut);
+  }
+  if (u.events & kEventPlayAtOnce) {
+    // No calibration for this visitor (yet): the latest outcome was someone else's.
+    outcome_.store(static_cast<std::uint8_t>(CalibrationOutcome::kNone), std::memory_order_relaxed);
   }
   if (u.events & kEventEnteredPlay) {
     active_step_->reset();  // a new user: body size and recognition history start again

@@ -447,7 +447,10 @@ class KataKiosk : public KataService {
   // kiosk's own settings in `kiosk_options`; output into `out_file`.
   pid_t spawn_kiosk(int pose_port, int status_port, int control_port, const std::string& kiosk_options,
                     const std::string& out_file) {
-    return spawn_kata(replay(pose_port) + " --replay-loop --kiosk " + kiosk_options + " --status udp:127.0.0.1:" +
+    // These sessions calibrate first (--kiosk-play-first false): what they check is the
+    // calibration's swap; the play-first flow is KioskSession's.
+    return spawn_kata(replay(pose_port) + " --replay-loop --kiosk --kiosk-play-first false " + kiosk_options +
+                      " --status udp:127.0.0.1:" +
                           std::to_string(status_port) + " --control-bind 127.0.0.1:" + std::to_string(control_port) +
                           " --control-key " + key_path,
                       {}, out_file);

@@ -67,7 +67,15 @@ ModeSource kiosk_mode_source(const KioskProcessor& kiosk) {
                       static_cast<unsigned>(s.calibration_index) + 1u);
         break;
       case KioskMode::kPlay:
-        std::snprintf(text->data(), text->size(), "play (%s)", describe(s));
+        // Which tables play: the visitor's own, or the installation's, and why (no
+        // calibration asked for, or the calibration's fallback).
+        if (s.visitor_tables) {
+          std::snprintf(text->data(), text->size(), "play (visitor tables)");
+        } else if (s.outcome == CalibrationOutcome::kNone || s.outcome == CalibrationOutcome::kAbandoned) {
+          std::snprintf(text->data(), text->size(), "play (installation tables)");
+        } else {
+          std::snprintf(text->data(), text->size(), "play (installation tables; %s)", describe(s));
+        }
         break;
     }
     return text->data();
@@ -267,6 +275,11 @@ void add_kiosk_options(CLI::App& command, EngineSpec& e) {
                    "(demo poses), the button or a control datagram starts a session, CALIBRATE trains the visitor's "
                    "tables on a thread of its own, PLAY steps them; in the configuration: [kiosk] enabled = true");
   KioskOptions& k = e.kiosk_options;
+  command.add_option("--kiosk-play-first", k.play_first,
+                     "true: the button in ATTRACT starts PLAY at once on the installation's tables (pooled from many "
+                     "people) and the button in PLAY starts a calibration that refines them for the visitor; false: "
+                     "every session calibrates first")
+      ->capture_default_str();
   command.add_option("--kiosk-session-motions", k.session_motions,
                      "installation motion ids a visitor calibrates, in order (default: every motion)");
   command.add_option("--kiosk-get-ready-s", k.get_ready_s, "seconds the actor's first frame is held before each motion")

@@ -46,6 +46,36 @@ std::uint16_t run(KioskMachine& m, std::int64_t from, std::int64_t to, KioskSign
   return events;
 }
 
+// play_first (KioskOptions' default): the start plays at once; a start while playing
+// calibrates; a start while calibrating is ignored.
+TEST(KioskMachine, PlayFirstPlaysAtOnceAndAStartWhilePlayingCalibrates) {
+  KioskTimings t = two_motions();
+  t.play_first = true;
+  KioskMachine m(t, 0);
+  KioskSignals start = moving(1000 * kMs);
+  start.start_requested = true;
+  EXPECT_EQ(m.update(start).events, kEventEnteredPlay | kEventPlayAtOnce);
+  EXPECT_EQ(m.mode(), KioskMode::kPlay);
+  EXPECT_EQ(m.phase(), CalibrationPhase::kNone);
+  EXPECT_EQ(run(m, 1033 * kMs, 4000 * kMs, moving(0)), 0) << "PLAY until asked";
+  start.now_ns = 4000 * kMs;
+  EXPECT_EQ(m.update(start).events, kEventSessionStarted);
+  EXPECT_EQ(m.mode(), KioskMode::kCalibrate);
+  EXPECT_EQ(m.phase(), CalibrationPhase::kGetReady);
+  start.now_ns = 4033 * kMs;
+  EXPECT_EQ(m.update(start).events & kEventStartIgnored, kEventStartIgnored);
+  EXPECT_EQ(m.mode(), KioskMode::kCalibrate);
+  // A start together with kAttract: ATTRACT wins.
+  KioskMachine again(t, 0);
+  again.update(start);
+  ASSERT_EQ(again.mode(), KioskMode::kPlay);
+  KioskSignals both = moving(5000 * kMs);
+  both.start_requested = true;
+  both.attract_requested = true;
+  EXPECT_NE(again.update(both).events & kEventEnteredAttract, 0);
+  EXPECT_EQ(again.mode(), KioskMode::kAttract);
+}
+
 TEST(KioskMachine, WalksAttractCalibratePlayOnTimersAndTheTrainersAnswer) {
   KioskMachine m(two_motions(), 0);
   EXPECT_EQ(m.mode(), KioskMode::kAttract);

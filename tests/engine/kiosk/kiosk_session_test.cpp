@@ -205,8 +205,11 @@ struct KioskRig {
   std::size_t training_periods = 0;  // periods served while the trainer worked
 };
 
+// The sessions that calibrate first (KioskOptions::play_first false): the test of the
+// play-first flow says so where it sets it.
 KioskOptions session_options() {
   KioskOptions o;
+  o.play_first = false;
   o.training_timeout_s = 3600.0;  // simulated time runs fast while the trainer works in real time
   return o;
 }
@@ -388,6 +391,50 @@ TEST_F(KioskSession, AttractButtonCalibrateTwoMotionsPlayThenAttractWithoutAlloc
   if (!counted) GTEST_SKIP() << "allocations not counted: malloc cannot be interposed in this build (sanitizer)";
 }
 
+// The default (play_first): the button in ATTRACT plays at once on the installation's
+// tables; the button in PLAY calibrates, and PLAY goes on on the visitor's tables; the
+// status says which tables play.
+TEST_F(KioskSession, TheButtonPlaysAtOnceOnTheInstallationsTablesAndAgainCalibratesTheVisitors) {
+  KioskOptions o = session_options();
+  o.play_first = true;
+  KioskRig rig(o);
+  rig.periods(30);
+  rig.visitor.act = Act::kStand;
+  rig.press_button();
+  KioskStatus s = rig.status();
+  ASSERT_EQ(s.mode, KioskMode::kPlay);
+  EXPECT_FALSE(s.visitor_tables);
+  EXPECT_EQ(s.outcome, CalibrationOutcome::kNone);
+  EXPECT_EQ(s.sessions, 0u);  // no calibration session: nothing recorded or trained
+  // The visitor's poses are stepped on the installation's tables: no demo flag.
+  const std::size_t before = rig.sink.size();
+  rig.visitor.perform_start_ns = rig.clock.now_ns();
+  rig.visitor.act = Act::kPerform;
+  rig.periods(rig.visitor.performance.size());
+  std::size_t stepped = 0, demo = 0;
+  for (std::size_t i = before; i < rig.sink.size(); ++i) {
+    PosePacket p;
+    if (decode_pose_packet(rig.sink.packet(i), p) != PoseDecodeError::kNone) continue;
+    demo += (p.flags & kPoseDemo) != 0;
+    stepped += (p.flags & (kPoseValid | kPoseDegraded)) != 0;
+  }
+  EXPECT_EQ(demo, 0u);
+  EXPECT_GT(stepped, rig.visitor.performance.size() / 2);
+  EXPECT_EQ(rig.status().mode, KioskMode::kPlay);
+  // The button again: a calibration refines the tables for this visitor.
+  rig.visitor.act = Act::kStand;
+  rig.press_button();
+  EXPECT_EQ(rig.status().mode, KioskMode::kCalibrate);
+  EXPECT_EQ(rig.status().sessions, 1u);
+  rig.visitor.act = Act::kFollowKiosk;
+  ASSERT_TRUE(rig.until([&] { return rig.status().mode == KioskMode::kPlay; }, 20000));
+  s = rig.status();
+  EXPECT_TRUE(s.visitor_tables) << describe(s);
+  EXPECT_EQ(s.outcome, CalibrationOutcome::kVisitorTables);
+  EXPECT_EQ(s.ignored_starts, 0u);
+  EXPECT_EQ(rig.loop.stats().missed_periods, 0u);
+}
+
 TEST_F(KioskSession, AVisitorWhoLeavesDuringCalibrationTimesOutToAttract) {
   KioskRig rig(session_options());
   rig.periods(30);
@@ -465,6 +512,7 @@ TEST_F(KioskSession, HiddenPelvisMeansTooFewValidFramesAndTheDefaultTables) {
 
 TEST_F(KioskSession, WithoutATrainerTheCalibrationTimesOutToTheDefaultTables_StartIgnoredInPlay_AttractEndsIt) {
   KioskOptions o;
+  o.play_first = false;
   o.training_timeout_s = 2.0;
   KioskRig rig(o, /*start_trainer=*/false);  // nobody runs the trainer: it never answers
   rig.visitor.act = Act::kStand;
