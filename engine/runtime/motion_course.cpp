@@ -107,8 +107,8 @@ CoursePlace MotionCourse::step(std::uint16_t motion, std::uint16_t recognised, s
   const auto at = [&](int p) { return progress[static_cast<std::size_t>(p)]; };
 
   // Placed again: the recogniser has named one other primitive for kResyncSeconds and
-  // its estimate advanced through it meanwhile (by kBeginRise): the user is moving
-  // through it (a user who skipped part of the motion, or a course that lost them). A
+  // its estimate advanced through it meanwhile (by kBeginRise, and is inside its range):
+  // the user is moving through it (a user who skipped part of the motion, or a course that lost them). A
   // name alone is not enough: at rest every primitive's start or end looks like the
   // user, and the recogniser may name any of them. Agreeing with the course: inside
   // primitive i, i or the one after it; in the rest before primitive i, i or the one
@@ -127,8 +127,11 @@ CoursePlace MotionCourse::step(std::uint16_t motion, std::uint16_t recognised, s
     other_frames_ = 1;
     other_lowest_ = named_at;
   }
-  if (other_frames_ >= resync_frames_ && named_at - other_lowest_ >= kBeginRise) {
-    place(recognised, named_at);
+  if (other_frames_ >= resync_frames_ && named_at - other_lowest_ >= kBeginRise && named_at > kBeginRise &&
+      named_at < kDoneProgress) {
+    // Only into the primitive: a placement into a rest would move the actor's rest
+    // frame without evidence of where the user stands.
+    enter_primitive(recognised, named_at);
     return advance();
   }
 

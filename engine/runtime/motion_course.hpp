@@ -28,9 +28,10 @@
 //    extrapolation, not evidence); or when the recogniser names j and the reference
 //    frame it matches moved on by kBeginRise of the pattern. The primitive before the
 //    rest begins again (a repetition) on the same rise with the recogniser's word;
-//  - placed again when the recogniser has named one unexpected primitive for
-//    kResyncSeconds and that primitive's estimate rose by kBeginRise meanwhile (a name
-//    alone is no evidence: at rest every primitive's start or end looks like the user);
+//  - placed again, inside a primitive, when the recogniser has named it, unexpected,
+//    for kResyncSeconds and its estimate rose by kBeginRise meanwhile into its range (a
+//    name alone is no evidence: at rest every primitive's start or end looks like the
+//    user);
 //  - in a rest the actor plays on at its own tempo, one actor frame per step, from the
 //    frame shown last, and holds where the rest says: the rest before the first
 //    primitive plays through to its last frame (the actor stands waiting as the user
