@@ -96,8 +96,9 @@ TEST_F(MoveEventsRealData, CmuKarateSequenceGivesEventsOfTheMotionPerformed) {
     // Every event names the motion being performed (measured: 0 of another motion at
     // either noise).
     EXPECT_EQ(wrong_motion, 0u) << "noise " << noise_mm;
-    // SHORTFALL, pinned as measured (8 primitive and 2 whole-motion events without
-    // noise, 10 and 2 with 30 mm): far fewer events than primitives performed. The
+    // SHORTFALL, pinned as measured (9 primitive and 2 whole-motion events without
+    // noise, 11 and 2 with 30 mm, since the course of a motion; 8/2 and 10/2 before):
+    // far fewer events than primitives performed. The
     // oi-zuki gives both its primitives in each of its 3 pieces (and the whole motion in
     // 2), the front kick one of its two in one piece of two, the side kick almost
     // nothing: within the side kick the recogniser reports its last primitive through
@@ -105,7 +106,7 @@ TEST_F(MoveEventsRealData, CmuKarateSequenceGivesEventsOfTheMotionPerformed) {
     // and 1.45 of its range and never comes back into its start region), and the kick's
     // way back is seldom told from its way out. The detector is only as good as the
     // recognition of the primitive within the motion (docs/protocol.md, "Move events").
-    EXPECT_GE(primitive_events, 8u) << "noise " << noise_mm;
+    EXPECT_GE(primitive_events, noise_mm > 0 ? 11u : 9u) << "noise " << noise_mm;
     EXPECT_GE(whole_events, 2u) << "noise " << noise_mm;
   }
 }
