@@ -80,27 +80,15 @@ void MotionCourse::enter_rest(int rest, std::uint32_t frame) noexcept {
   other_frames_ = 0;
 }
 
-void MotionCourse::place(std::uint16_t recognised, double progress) noexcept {
-  const int r = recognised;
-  if (progress >= kDoneProgress) {
-    // After the last primitive is before the first: the same rest, and the side a user
-    // who stands waiting is on.
-    enter_rest(r + 1 == count_ ? 0 : r + 1, r + 1 == count_ ? 0u : rest_first(r + 1));
-  } else if (!(progress > kBeginRise)) {
-    // Not begun (NaN included: no estimate says it has): a user who has not begun the
-    // primitive named waits to begin the motion, which begins with its first one.
-    enter_rest(0, 0);
-  } else {
-    enter_primitive(r, progress);
-  }
-}
-
 CoursePlace MotionCourse::step(std::uint16_t motion, std::uint16_t recognised, std::span<const double> progress,
                                double matched_progress, std::uint32_t last_shown) noexcept {
   if (motion != motion_) {
     motion_ = motion;
     count_ = static_cast<int>(tables_.motions[motion].primitives.size());
-    place(recognised, progress[recognised]);
+    // A new motion: the user is taken to stand before it. The recogniser's primitive
+    // alone is no evidence of a place further on (at rest a primitive's start or end
+    // looks like the user); the rules below move them on the evidence of a rise.
+    enter_rest(0, 0);
   }
   const bool in_primitive = (stage_ % 2) == 1;
   const int current = stage_ / 2;  // the primitive, or the rest before it

@@ -11,10 +11,9 @@
 // recognised motion and primitive, every primitive's progress at this frame
 // (progress_of: 0 at the primitive's first actor frame's objective, 1 at its last) and
 // the recognised primitive's matched reference frame as a progress, and decides:
-//  - placement, when the recognised motion changes: by the recognised primitive's
-//    progress: after it when at least kDoneProgress (after the last primitive is before
-//    the first), before the motion's first primitive when at most kBeginRise (a user who
-//    has not begun waits to begin the motion), else inside it;
+//  - a new recognised motion: the user stands before its first primitive (the
+//    recogniser's primitive alone is no evidence of a place further on: at rest a
+//    primitive's start or end looks like the user); the rules below move them on;
 //  - inside primitive i: done once its smoothed progress reached kDoneProgress (judged
 //    on the frames before: the frame that completes it still shows it), or once, having
 //    passed the middle, it fell by kBeginRise below its peak (the user passed its end or
@@ -28,10 +27,9 @@
 //    extrapolation, not evidence); or when the recogniser names j and the reference
 //    frame it matches moved on by kBeginRise of the pattern. The primitive before the
 //    rest begins again (a repetition) on the same rise with the recogniser's word;
-//  - placed again, inside a primitive, when the recogniser has named it, unexpected,
-//    for kResyncSeconds and its estimate rose by kBeginRise meanwhile into its range (a
-//    name alone is no evidence: at rest every primitive's start or end looks like the
-//    user);
+//  - placed, inside a primitive, when the recogniser has named it, unexpected, for
+//    kResyncSeconds and its estimate rose by kBeginRise meanwhile into its range (a user
+//    who arrived in the middle of the motion, or skipped part of it);
 //  - in a rest the actor plays on at its own tempo, one actor frame per step, from the
 //    frame shown last, and holds where the rest says: the rest before the first
 //    primitive plays through to its last frame (the actor stands waiting as the user
@@ -92,7 +90,6 @@ class MotionCourse {
     bool update(double progress, double memory_frames) noexcept;
   };
 
-  void place(std::uint16_t recognised, double progress) noexcept;
   // This frame's place; in a rest, the actor frame moves on for the next.
   CoursePlace advance() noexcept;
   void enter_primitive(int primitive, double progress) noexcept;

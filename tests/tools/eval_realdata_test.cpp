@@ -323,13 +323,13 @@ TEST_F(WholeTakeRealData, PersonalAndPooledTablesAgainstTheIndependentTruth) {
   };
   const std::vector<WholeTakeCase> cases = {
       {"personal kick, dg", true, takes("dg", 13, 14), takes("dg", 15, 18), 1, 4, 76.4},
-      {"personal kick, bk", true, takes("bk", 7, 8), takes("bk", 9, 12), 3, 12, 281.3},
+      {"personal kick, bk", true, takes("bk", 7, 8), takes("bk", 9, 12), 2, 10, 252.3},
       {"personal throw, dg", false, takes("dg", 7, 7), takes("dg", 8, 9), 4, 13, 267.3},
-      {"personal throw, bk", false, takes("bk", 4, 4), takes("bk", 5, 6), 7, 60, 216.1},
+      {"personal throw, bk", false, takes("bk", 4, 4), takes("bk", 5, 6), 7, 19, 212.8},
       {"pooled kick, bk left out", true, join(bd_kicks, takes("dg", 13, 18)), takes("bk", 7, 12), 1, 4, 123.5},
       {"pooled kick, dg left out", true, join(bd_kicks, takes("bk", 7, 12)), takes("dg", 13, 18), 1, 5, 131.4},
-      {"pooled throw, bk left out", false, join(takes("bd", 2, 3), takes("dg", 7, 9)), takes("bk", 4, 6), 11, 39, 323.5},
-      {"pooled throw, dg left out", false, join(takes("bd", 2, 3), takes("bk", 4, 6)), takes("dg", 7, 9), 11, 61, 305.0},
+      {"pooled throw, bk left out", false, join(takes("bd", 2, 3), takes("dg", 7, 9)), takes("bk", 4, 6), 8, 22, 323.5},
+      {"pooled throw, dg left out", false, join(takes("bd", 2, 3), takes("bk", 4, 6)), takes("dg", 7, 9), 4, 17, 287.4},
   };
   const EvalParams params = [] {
     EvalParams p;  // the engine's defaults: smoothed recogniser, predicted rule, calibrated body size
@@ -363,8 +363,8 @@ TEST_F(WholeTakeRealData, PersonalAndPooledTablesAgainstTheIndependentTruth) {
     EXPECT_EQ(e.wrong_motion_frames + e.no_output_frames, 0u) << c.name;
     // SHORTFALL against the goals (personal: median <= 2 frames and pose p90 <= 60 mm;
     // person left out: median <= 3 and p90 <= 80 mm), pinned as measured, 1 frame and
-    // 2 mm of slack for rounding: the kicks' medians meet them but bk's personal one;
-    // no pose p90 does; the throws meet nothing. docs/runtime.md says why.
+    // 2 mm of slack for rounding: every kick's median meets them; no pose p90 does; the
+    // throws meet only the pooled median for dg. docs/runtime.md says why.
     EXPECT_LE(e.median, c.frame_median) << c.name;
     EXPECT_LE(e.p90, c.frame_p90 + 1.0) << c.name;
     EXPECT_LE(e.pose_p90_mm, c.pose_p90 + 2.0) << c.name;

@@ -28,11 +28,26 @@ FrameStepParams params(RecogniserKind recogniser = RecogniserKind::kInstant,
 // Phase of actor frame k of a primitive of L frames.
 double phase(std::uint32_t k, std::uint32_t frames) { return static_cast<double>(k) / (frames - 1); }
 
+// A user who begins a motion stands before its first primitive until an estimate rises
+// out of a start (the course of a motion, motion_course.hpp). These tests are about
+// frames inside a primitive, so the user walks there first: motion m's primitives
+// before p from start to end, then p from its start up to phase s; returns the last
+// output (inside p).
+PoseOutput walk_to(FrameStep& step, const test::StepTablesShape& shape, std::size_t m, std::size_t p, double s) {
+  PoseOutput out;
+  for (std::size_t q = 0; q < p; ++q) {
+    for (int k = 0; k <= 10; ++k) out = step.step(test::step_user_frame(shape, m, q, 0.1 * k));
+  }
+  for (int k = 0; k <= 10; ++k) out = step.step(test::step_user_frame(shape, m, p, s * k / 10.0));
+  return out;
+}
+
 TEST(FrameStep, AFullyVisibleFrameGivesTheExactEstimateAndActorFrame) {
   const StepTablesShape shape;
   const Tables t = test::step_tables(shape);
   FrameStep step(t, params());
-  const PoseOutput out = step.step(test::step_user_frame(shape, 1, 1, phase(17, shape.frames)));
+  step.set_coordinate_scale(1.0);  // these poses are no body to calibrate on
+  const PoseOutput out = walk_to(step, shape, 1, 1, phase(17, shape.frames));
   EXPECT_EQ(out.flags, kPoseValid);
   EXPECT_EQ(out.motion, 1);
   EXPECT_EQ(out.primitive, 1);
@@ -52,6 +67,7 @@ TEST(FrameStep, AnOccludedSelectedMarkerUsesTheRegressionOfTheVisibleSubsetAndFl
   }
   FrameStep step(t, params());
   const double s = phase(23, shape.frames);
+  walk_to(step, shape, 0, 1, s);
   const auto estimate_with = [&](std::initializer_list<std::size_t> occluded, std::uint8_t* flags) {
     Frame f = test::step_user_frame(shape, 0, 1, s);
     for (std::size_t u : occluded) f.set_marker(u, Vec3f::Constant(std::numeric_limits<float>::quiet_NaN()));
@@ -75,7 +91,7 @@ TEST(FrameStep, NoVisibleSelectedMarkerHoldsTheFrameShownWithoutValid) {
   const StepTablesShape shape;
   const Tables t = test::step_tables(shape);
   FrameStep step(t, params());
-  const PoseOutput shown = step.step(test::step_user_frame(shape, 0, 0, phase(12, shape.frames)));
+  const PoseOutput shown = walk_to(step, shape, 0, 0, phase(12, shape.frames));
   ASSERT_EQ(shown.flags, kPoseValid);
   Frame f = test::step_user_frame(shape, 0, 0, phase(30, shape.frames));
   for (std::size_t u : {1, 2, 3}) f.valid[u] = false;
@@ -92,7 +108,7 @@ TEST(FrameStep, EveryMarkerInvalidOrNoRootGivesNoInputAndKeepsTheLastFrame) {
   for (RetrieverKind kind : {RetrieverKind::kNearest, RetrieverKind::kPq, RetrieverKind::kPredicted}) {
     FrameStep step(t, params(RecogniserKind::kInstant, kind));
     EXPECT_EQ(step.step(Frame{}).flags, kPoseNoInput);  // 0 markers: wrong count
-    ASSERT_EQ(step.step(test::step_user_frame(shape, 1, 0, phase(9, shape.frames))).flags, kPoseValid);
+    ASSERT_EQ(walk_to(step, shape, 1, 0, phase(9, shape.frames)).flags, kPoseValid);
     Frame none = test::step_user_frame(shape, 1, 0, phase(20, shape.frames));
     none.valid.reset();
     none.capture_time_ns = 123456789;
@@ -145,7 +161,7 @@ TEST(FrameStep, SwitchedMarksTheFirstFrameOfAnotherMotionOnly) {
     EXPECT_EQ(flags[i] & ~kPoseRest, want) << "frame " << i;
   }
   step.reset();
-  EXPECT_EQ(step.step(test::step_user_frame(shape, 1, 1, 0.5)).flags, kPoseValid);  // no history after reset
+  EXPECT_EQ(step.step(test::step_user_frame(shape, 1, 1, 0.5)).flags & ~kPoseRest, kPoseValid);  // no history after reset
 }
 
 // The step tables with rests: every motion's actor recording becomes `before` rest
@@ -328,6 +344,12 @@ TEST(FrameStep, TheCoordinateScaleMapsALargerUserOntoTheTables) {
   step.set_coordinate_scale(0.5);
   step.set_coordinate_scale(std::nan(""));  // ignored
   step.set_coordinate_scale(-1.0);          // ignored
+  // Walked into primitive 0 at the same size (the user's frames, twice as large).
+  for (int k = 0; k <= 10; ++k) {
+    Frame f = test::step_user_frame(shape, 1, 0, phase(31, shape.frames) * k / 10.0, root);
+    for (std::size_t u = 0; u < shape.markers; ++u) f.position_mm[u] = root + 2.0f * (f.position_mm[u] - root);
+    step.step(f);
+  }
   const PoseOutput out = step.step(big);
   EXPECT_EQ(out.flags, kPoseValid);
   EXPECT_EQ(out.actor_frame, 31u);
