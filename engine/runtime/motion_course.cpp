@@ -76,6 +76,7 @@ void MotionCourse::enter_rest(int rest, std::uint32_t frame) noexcept {
   rest_frame_ = std::min(frame, rest_last_);
   next_rise_ = Rise{};
   again_rise_ = Rise{};
+  skip_rise_ = Rise{};
   matched_rise_ = Rise{};
   other_frames_ = 0;
 }
@@ -160,10 +161,16 @@ CoursePlace MotionCourse::step(std::uint16_t motion, std::uint16_t recognised, s
   // named primitive's reference pattern that the user's pose matches moves on.
   const bool matched_rose = recognised == next && matched_rise_.update(matched_progress, memory_of(next));
   if (recognised != next) matched_rise_ = Rise{};
+  // The one after the next, skipped to on the same rise with the recogniser's word (a
+  // user whose estimate of the next one does not rise, or who leaves it out).
+  const int skip = (next + 1) % count_;
+  const bool skip_rose = current == 0 && count_ > 2 && skip_rise_.update(at(skip), memory_of(skip));
   if (again_rose && recognised == current - 1 && recognised != next) {
     enter_primitive(current - 1, at(current - 1));
   } else if ((next_rose && (recognised == next || (at(next) >= 0.0 && at(next) < kDoneProgress))) || matched_rose) {
     enter_primitive(next, at(next));
+  } else if (skip_rose && recognised == skip && at(skip) >= 0.0 && at(skip) < kDoneProgress) {
+    enter_primitive(skip, at(skip));
   }
   return advance();
 }

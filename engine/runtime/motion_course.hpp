@@ -26,7 +26,9 @@
 //    progress lies inside j's range (an estimate far outside its primitive is
 //    extrapolation, not evidence); or when the recogniser names j and the reference
 //    frame it matches moved on by kBeginRise of the pattern. The primitive before the
-//    rest begins again (a repetition) on the same rise with the recogniser's word;
+//    rest begins again (a repetition) on the same rise with the recogniser's word, and
+//    from the rest before the motion the second primitive may begin so too (a user
+//    whose first primitive's estimate does not rise, or whom the recogniser sees late);
 //  - placed, inside a primitive, when the recogniser has named it, unexpected, for
 //    kResyncSeconds and its estimate rose by kBeginRise meanwhile into its range (a user
 //    who arrived in the middle of the motion, or skipped part of it);
@@ -35,8 +37,9 @@
 //    primitive plays through to its last frame (the actor stands waiting as the user
 //    does); a rest after a primitive holds its first frame (an empty rest: the
 //    primitive's last frame; after a turn back: the frame where the user turned).
-// The thresholds are fractions of each primitive's own objective range, so they hold
-// for any body size, range of motion or tempo.
+// The thresholds are fractions of each primitive's own objective range or duration, so
+// they hold for any body size, range of motion or tempo; only kResyncSeconds is a time
+// (how long a name must persist before it counts).
 //
 // Fixed size; step and reset never allocate, throw, lock or make a system call.
 #include <cstdint>
@@ -113,6 +116,7 @@ class MotionCourse {
   // In a rest: the next primitive rising, and the one before the rest rising again.
   Rise next_rise_;
   Rise again_rise_;
+  Rise skip_rise_;  // the one after the next
   Rise matched_rise_;  // the recognised primitive's matched reference frame, as a progress
   // The recogniser naming a primitive that the course does not expect.
   std::uint16_t other_ = kNoMotion;
