@@ -32,6 +32,10 @@ struct FrameStep::State {
   // Where the user is in the recognised motion: which side of a move, or inside which
   // primitive (engine/runtime/motion_course.hpp).
   MotionCourse course;
+  // This frame's estimate (NaN: none), the subset it came from, and progress, per
+  // primitive of the recognised motion.
+  std::array<double, kMaxPrimitivesPerMotion> estimates{};
+  std::array<unsigned, kMaxPrimitivesPerMotion> masks{};
   std::array<double, kMaxPrimitivesPerMotion> progress{};
 
   State(const Tables& t, const FrameStepParams& params)
@@ -148,9 +152,11 @@ PoseOutput FrameStep::step(const Frame& frame) noexcept {
     return value;
   };
   const std::vector<PrimitiveTable>& primitives = tables.motions[motion].primitives;
+  // Every primitive's estimate once: the course weighs them all, and the output uses
+  // the one it shows.
   for (std::size_t p = 0; p < primitives.size(); ++p) {
-    unsigned ignored = 0;
-    s.progress[p] = progress_of(primitives[p], estimate(primitives[p], ignored));
+    s.estimates[p] = estimate(primitives[p], s.masks[p]);
+    s.progress[p] = progress_of(primitives[p], s.estimates[p]);
   }
   const std::uint32_t last_shown = s.last.motion == motion ? s.last.actor_frame : MotionCourse::kNoFrame;
   const std::uint32_t references = primitives[primitive_index].reference_frames;
@@ -165,8 +171,8 @@ PoseOutput FrameStep::step(const Frame& frame) noexcept {
     // A rest: the actor plays on and holds; the primitive reported is the next one, with
     // its live estimate, so that the move detector sees the user leave its start.
     const PrimitiveTable& reported = primitives[place.primitive];
-    unsigned mask = 0;
-    const double y = estimate(reported, mask);
+    const unsigned mask = s.masks[place.primitive];
+    const double y = s.estimates[place.primitive];
     out.primitive = place.primitive;
     out.actor_frame = place.rest_frame;
     if (std::isfinite(y)) out.estimate = static_cast<float>(y);
@@ -179,8 +185,8 @@ PoseOutput FrameStep::step(const Frame& frame) noexcept {
     return out;
   }
   primitive_index = place.primitive;
-  unsigned mask = 0;
-  const double y = estimate(primitives[primitive_index], mask);
+  const unsigned mask = s.masks[primitive_index];
+  const double y = s.estimates[primitive_index];
   const PrimitiveTable& primitive = primitives[primitive_index];
   const unsigned all = (1u << primitive.variables.size()) - 1u;
   if (mask != all) flags |= kPoseDegraded;
