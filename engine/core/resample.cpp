@@ -14,6 +14,14 @@ Recording empty_like(const Recording& recording, MarkerLayout layout, double rat
 }
 }  // namespace
 
+std::size_t resampled_frame_count(std::size_t frames, double rate_hz, double target_hz) {
+  if (frames == 0) return 0;
+  const double duration = static_cast<double>(frames - 1) / rate_hz;
+  // A tolerance keeps k / target that equals the last frame's time from being lost to
+  // rounding (e.g. 120 -> 30 Hz).
+  return static_cast<std::size_t>(std::floor(duration * target_hz + 1e-9)) + 1;
+}
+
 Recording resample(const Recording& recording, double target_hz) {
   if (!(target_hz > 0.0) || !std::isfinite(target_hz)) {
     throw std::invalid_argument("resample: the rate must be a positive number of Hz");
@@ -22,10 +30,7 @@ Recording resample(const Recording& recording, double target_hz) {
   const std::size_t frames = recording.frame_count();
   if (frames == 0) return out;
   const std::size_t markers = recording.marker_count();
-  const double duration = static_cast<double>(frames - 1) / recording.rate_hz();
-  // A tolerance keeps k / target that equals the last frame's time from being lost to
-  // rounding (e.g. 120 -> 30 Hz).
-  const auto count = static_cast<std::size_t>(std::floor(duration * target_hz + 1e-9)) + 1;
+  const std::size_t count = resampled_frame_count(frames, recording.rate_hz(), target_hz);
   out.reserve_frames(count);
   std::vector<Vec3f> positions(markers);
   std::vector<bool> valid(markers);

@@ -1,5 +1,6 @@
 #pragma once
 // Offline reshaping of a recording: a new rate, a subset of markers, a range of frames.
+#include <cstddef>
 #include <string>
 #include <vector>
 
@@ -14,6 +15,10 @@ namespace kata {
 // mocap at 120 Hz has little content above 15 Hz (say otherwise when it does).
 // Throws std::invalid_argument when target_hz is not positive.
 Recording resample(const Recording& recording, double target_hz);
+
+// How many frames resample() gives for `frames` frames at rate_hz brought to target_hz
+// (both > 0): one per k / target_hz up to the last frame's time.
+std::size_t resampled_frame_count(std::size_t frames, double rate_hz, double target_hz);
 
 // The markers named in `labels`, in that order. Throws std::invalid_argument naming
 // an unknown label and the labels there are.

@@ -52,11 +52,7 @@ std::vector<double> load_truth(const std::string& path, double truth_rate_hz, co
                                const Tables& tables, std::size_t play_frames) {
   const std::vector<double> truth = read_truth(path);
   const double truth_rate = truth_rate_hz > 0.0 ? truth_rate_hz : recording.rate_hz();
-  const std::size_t expected =
-      recording.frame_count() == 0
-          ? 0
-          : static_cast<std::size_t>(std::floor(static_cast<double>(recording.frame_count() - 1) / recording.rate_hz() *
-                                                    truth_rate + 1e-9)) + 1;
+  const std::size_t expected = resampled_frame_count(recording.frame_count(), recording.rate_hz(), truth_rate);
   if (truth.size() != expected) {
     char rates[160];
     std::snprintf(rates, sizeof rates, "%g Hz (%zu frames at %g Hz)", truth_rate, recording.frame_count(), recording.rate_hz());
