@@ -124,6 +124,12 @@ const std::vector<GroupSegment>& group_segment_tree() {
   return tree;
 }
 
+ResolvedGroups resolve_guessed_groups(const MarkerLayout& layout, const std::string& what) {
+  const auto set = guess_group_set(layout);
+  if (!set) throw std::invalid_argument(what + ": no built-in marker grouping (cmu41, asf, bvh-bandai) fits its labels");
+  return resolve_groups(*set, layout);
+}
+
 ResolvedGroups resolve_groups(const GroupSet& set, const MarkerLayout& layout) {
   ResolvedGroups out;
   std::string missing;

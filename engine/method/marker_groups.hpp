@@ -43,6 +43,11 @@ struct ResolvedGroups {
 // Throws std::invalid_argument naming the groups of which no member is in the layout.
 ResolvedGroups resolve_groups(const GroupSet& set, const MarkerLayout& layout);
 
+// The guessed built-in set resolved against the layout. Throws std::invalid_argument
+// "<what>: no built-in marker grouping (cmu41, asf, bvh-bandai) fits its labels" when
+// none fits, or as resolve_groups does.
+ResolvedGroups resolve_guessed_groups(const MarkerLayout& layout, const std::string& what);
+
 // One body segment between two group centres, named by the group names every built-in
 // set uses ("pelvis" -> "torso", "left_thigh" -> "left_shank", ...).
 struct GroupSegment {

@@ -20,12 +20,6 @@ std::string coordinate_name(const MarkerLayout& layout, std::size_t candidate) {
   return layout.labels[candidate / 3] + axis[candidate % 3];
 }
 
-ResolvedGroups groups_for(const MarkerLayout& layout, const std::string& what) {
-  const auto set = guess_group_set(layout);
-  if (!set) throw std::invalid_argument(what + ": no built-in marker grouping (cmu41, asf, bvh-bandai) fits its labels");
-  return resolve_groups(*set, layout);
-}
-
 std::vector<std::size_t> indices_of(const ResolvedGroups& groups, const char* name, const std::string& what) {
   const int g = groups.index_of(name);
   if (g < 0) throw std::invalid_argument(what + ": no '" + std::string(name) + "' group");
@@ -213,8 +207,8 @@ TrainingResult train_motions(const std::vector<TrainingMotion>& motions, const T
       }
     }
   }
-  const ResolvedGroups actor_groups = groups_for(first_actor.layout(), "actor " + first_actor.source.path);
-  const ResolvedGroups user_groups = groups_for(first_user.layout(), "user " + first_user.source.path);
+  const ResolvedGroups actor_groups = resolve_guessed_groups(first_actor.layout(), "actor " + first_actor.source.path);
+  const ResolvedGroups user_groups = resolve_guessed_groups(first_user.layout(), "user " + first_user.source.path);
   const std::vector<std::size_t> root = indices_of(user_groups, "pelvis", "user " + first_user.source.path);
 
   TrainingResult result;

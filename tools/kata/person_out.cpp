@@ -9,19 +9,12 @@
 
 namespace kata::cli {
 
-namespace {
-
-ResolvedGroups groups_of(const MarkerLayout& layout) {
-  const auto set = guess_group_set(layout);
-  if (!set) throw std::invalid_argument("no built-in marker grouping fits the labels");
-  return resolve_groups(*set, layout);
-}
-
-}  // namespace
-
 std::vector<double> aligned_truth(const Recording& take, const Recording& actor, const TrainingParams& params) {
-  const FramePairs pairs = align_dtw(group_series(take, groups_of(take.layout()), params.alignment_window),
-                                     group_series(actor, groups_of(actor.layout()), params.alignment_window), params.dtw);
+  const FramePairs pairs =
+      align_dtw(group_series(take, resolve_guessed_groups(take.layout(), "user " + take.source.path), params.alignment_window),
+                group_series(actor, resolve_guessed_groups(actor.layout(), "actor " + actor.source.path),
+                             params.alignment_window),
+                params.dtw);
   std::vector<double> truth(take.frame_count(), -1.0);
   for (std::size_t i = 0; i < pairs.size(); ++i) truth[pairs.user_frame[i]] = static_cast<double>(pairs.actor_frame[i]);
   return truth;
