@@ -53,6 +53,11 @@ const char* matrix_pair_kind_name(MatrixPairKind kind) {
   return "?";
 }
 
+std::string person_of_take(const std::string& file, const std::string& skeleton) {
+  if (!skeleton.empty()) return std::filesystem::path(skeleton).stem().string();
+  return std::filesystem::path(file).lexically_normal().parent_path().filename().string();
+}
+
 std::vector<MatrixTake> matrix_takes(const std::string& folder, double rate_hz, double first_s) {
   namespace fs = std::filesystem;
   std::error_code error;
@@ -72,13 +77,12 @@ std::vector<MatrixTake> matrix_takes(const std::string& folder, double rate_hz, 
   std::vector<MatrixTake> takes;
   for (const fs::path& f : files) {
     ReadOptions options;
-    std::string person = motion;
     if (lower_extension(f) == ".amc") {
       const fs::path skeleton = skeleton_for(f, skeletons);
       if (skeleton.empty()) throw std::invalid_argument(f.string() + ": no .asf skeleton in its folder for it");
       options.skeleton = skeleton.string();
-      person = skeleton.stem().string();
     }
+    const std::string person = person_of_take(f.string(), options.skeleton ? *options.skeleton : std::string());
     Recording r = resample(read_recording(f.string(), options), rate_hz);
     if (first_s > 0) {
       const auto frames = static_cast<std::size_t>(std::lround(first_s * rate_hz));

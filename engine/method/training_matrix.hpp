@@ -15,6 +15,11 @@
 
 namespace kata {
 
+// Who a take is: the stem of its skeleton file (an AMC take, one skeleton per person),
+// else the name of the folder it lies in. The rule of the matrix and of kata train's
+// leave-one-person-out report.
+std::string person_of_take(const std::string& file, const std::string& skeleton);
+
 struct MatrixTake {
   std::string path;
   std::string motion;  // the folder's name

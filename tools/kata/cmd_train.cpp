@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
 #include <fstream>
 #include <iostream>
 
@@ -32,13 +31,6 @@ struct TrainOptions {
   bool same_motion_only = false;
   bool leave_one_out = true;
 };
-
-// The person of a plan's user take: its skeleton's name (an AMC take), else its folder
-// (the rule of kata train --matrix).
-std::string person_of(const PlanRecording& r) {
-  return r.skeleton.empty() ? std::filesystem::path(r.file).parent_path().string()
-                            : std::filesystem::path(r.skeleton).stem().string();
-}
 
 nlohmann::json person_out_json(const std::vector<PersonOut>& rows) {
   nlohmann::json out = nlohmann::json::array();
@@ -179,7 +171,7 @@ void run_train(const TrainOptions& o) {
     std::vector<std::vector<std::string>> persons;
     for (const PlanMotion& m : plan.motions) {
       persons.emplace_back();
-      for (const PlanRecording& u : m.users) persons.back().push_back(person_of(u));
+      for (const PlanRecording& u : m.users) persons.back().push_back(person_of_take(u.file, u.skeleton));
     }
     person_out = leave_one_person_out(motions, persons, plan.params);
     if (person_out.empty()) {
