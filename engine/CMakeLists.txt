@@ -1,13 +1,12 @@
 # The engine: the method, its vocabulary and the file readers. C++20 + Eigen (+ zlib
-# for the tables CRC-32):
-# it links no platform or device code (see docs/architecture.md).
-# The engine is three libraries; the layout and docs/architecture.md say which folder
-# goes where (engine/README.md):
+# for the tables CRC-32); it links no platform or device code (docs/architecture.md).
+# Three libraries; engine/README.md says which folder goes where:
 #  - kata_runtime: what a kiosk's firmware or a game runs each period: the vocabulary,
-#    the tables reader (and writer), the frame step, recognisers, retrievers, the move
+#    the tables reader and encoder, the frame step, recognisers, retrievers, the move
 #    detector, the loop and the wire protocols. It includes nothing of the others (a
-#    test checks: tests/package/runtime_alone.cmake).
-#  - kata_offline: what a workstation runs: the file readers, kinematics, segmentation,
+#    test checks: tests/layering/runtime_alone.cmake).
+#  - kata_offline: what a workstation runs: the file readers and formatters, kinematics,
+#    segmentation,
 #    the objective, regression, alignment, training, synthetic actors and users.
 #  - kata_kiosk: the kiosk, which trains at run time: the one library that links both.
 # kata_engine links all three, for the tools and tests.
@@ -15,7 +14,6 @@ add_library(kata_runtime
   core/frame.cpp
   io/input_error.cpp
   io/byte_cursor.cpp
-  io/atomic_file.cpp
   tables/tables.cpp
   tables/actor_pose.cpp
   runtime/user_coordinates.cpp
@@ -30,9 +28,7 @@ add_library(kata_runtime
   runtime/recognition_metrics.cpp
   runtime/move_detector.cpp
   loop/latency_histogram.cpp
-  loop/window_bootstrap.cpp
   loop/periodic_timer.cpp
-  loop/bare_periodic_loop.cpp
   loop/control_loop.cpp
   loop/period_processor.cpp
   loop/label_mapped_source.cpp
@@ -81,10 +77,12 @@ add_library(kata::runtime ALIAS kata_runtime)
 add_library(kata::offline ALIAS kata_offline)
 add_library(kata::kiosk ALIAS kata_kiosk)
 add_library(kata::engine ALIAS kata_engine)
-# Installed as kata::engine too (find_package(kata)): headers rooted at <prefix>/include.
+# Installed as kata::runtime (find_package(kata), or pkg-config kata-runtime): headers
+# under <prefix>/include/kata, included as "engine/...", as in this tree.
 include(GNUInstallDirs)
+set(KATA_INSTALL_INCLUDEDIR ${CMAKE_INSTALL_INCLUDEDIR}/kata)
 target_include_directories(kata_runtime PUBLIC $<BUILD_INTERFACE:${KATA_SOURCE_ROOT}>
-                                               $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+                                               $<INSTALL_INTERFACE:${KATA_INSTALL_INCLUDEDIR}>)
 # kata_warnings is ours alone: BUILD_INTERFACE keeps it out of the installed package
 # (a static library's private links are exported as $<LINK_ONLY:...>).
 target_link_libraries(kata_runtime PUBLIC Eigen3::Eigen PRIVATE ZLIB::ZLIB $<BUILD_INTERFACE:kata_warnings>)
@@ -107,6 +105,7 @@ set(KATA_PUBLIC_HEADERS
   core/frame.hpp
   io/input_error.hpp
   loop/control_loop.hpp
+  loop/counters.hpp
   loop/period_processor.hpp
   loop/latency_histogram.hpp
   loop/periodic_timer.hpp
@@ -130,7 +129,7 @@ set(KATA_PUBLIC_HEADERS
 )
 foreach(_header IN LISTS KATA_PUBLIC_HEADERS)
   cmake_path(GET _header PARENT_PATH _folder)
-  install(FILES ${_header} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/engine/${_folder} COMPONENT development)
+  install(FILES ${_header} DESTINATION ${KATA_INSTALL_INCLUDEDIR}/engine/${_folder} COMPONENT development)
 endforeach()
 
 set_target_properties(kata_runtime PROPERTIES EXPORT_NAME runtime)
@@ -148,3 +147,11 @@ write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/kataConfigVersion.c
                                  COMPATIBILITY SameMinorVersion)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/kataConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/kataConfigVersion.cmake
         DESTINATION ${KATA_CMAKE_INSTALL_DIR} COMPONENT development)
+# pkg-config kata-runtime, for builds that are not CMake's. Relocatable: the prefix is
+# found from the .pc file's own folder, so `cmake --install --prefix DIR` works too.
+set(KATA_PKGCONFIG_INSTALL_DIR ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
+cmake_path(RELATIVE_PATH CMAKE_INSTALL_PREFIX BASE_DIRECTORY ${CMAKE_INSTALL_PREFIX}/${KATA_PKGCONFIG_INSTALL_DIR}
+           OUTPUT_VARIABLE KATA_PKGCONFIG_TO_PREFIX)
+configure_file(${KATA_SOURCE_ROOT}/cmake/kata-runtime.pc.in ${CMAKE_CURRENT_BINARY_DIR}/kata-runtime.pc @ONLY)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/kata-runtime.pc DESTINATION ${KATA_PKGCONFIG_INSTALL_DIR}
+        COMPONENT development)

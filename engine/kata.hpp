@@ -6,7 +6,8 @@
 // (the offline method, the readers of motion files) are not installed.
 //
 //  - the tables file kata train writes: read_tables / parse_tables (throw InputError
-//    naming the file and the byte), validate_tables, write_tables;
+//    naming the file and the byte), validate_tables, encode_tables (the bytes; the
+//    run time writes no file);
 //  - the run-time method for one live frame: FrameStep (built once from the tables;
 //    step() never allocates, throws, locks or blocks) and its PoseOutput;
 //  - the loop that drives it at a fixed rate over the ports a program implements

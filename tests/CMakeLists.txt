@@ -32,7 +32,7 @@ add_executable(engine_tests
   engine/method/alignment_test.cpp
   engine/method/marker_groups_test.cpp
 )
-target_link_libraries(engine_tests PRIVATE kata_test_support ZLIB::ZLIB GTest::gtest_main kata_warnings)
+target_link_libraries(engine_tests PRIVATE kata_test_support kata::platform ZLIB::ZLIB GTest::gtest_main kata_warnings)
 gtest_discover_tests(engine_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 
 # Tests on the real recordings of ../shared/data/mocap (label: realdata). They fail,
@@ -48,13 +48,13 @@ add_executable(engine_realdata_tests
   engine/method/found_groups_realdata_test.cpp
   engine/synth/synthetic_user_realdata_test.cpp
 )
-target_link_libraries(engine_realdata_tests PRIVATE kata_test_support GTest::gtest_main kata_warnings)
+target_link_libraries(engine_realdata_tests PRIVATE kata_test_support kata::platform GTest::gtest_main kata_warnings)
 gtest_discover_tests(engine_realdata_tests PROPERTIES LABELS realdata DISCOVERY_TIMEOUT 60)
 
 # Suites that keep their own CMakeLists.txt (binaries of their own: the allocation
 # counter that replaces the allocator, a device emulator that wraps the process).
 foreach(_suite engine/runtime engine/protocol engine/loop engine/kiosk hal/sim hal/net hal/serial hal/reactor hal/gpio
-               hal/replay platform)
+               hal/replay hal/crypto platform tools/instrument tools/bench)
   if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${_suite}/CMakeLists.txt")
     add_subdirectory(${_suite})
   endif()
@@ -69,9 +69,13 @@ add_test(NAME layering_runtime_stands_alone
                  -DRUNTIME_LIBRARY=$<TARGET_FILE:kata_runtime> -DNM=${CMAKE_NM}
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/layering/runtime_alone.cmake)
 set_tests_properties(layering_runtime_stands_alone PROPERTIES LABELS unit)
+add_test(NAME layering_engine_without_os
+         COMMAND ${CMAKE_COMMAND} -DSOURCE_ROOT=${KATA_SOURCE_ROOT} -P ${CMAKE_CURRENT_SOURCE_DIR}/layering/engine_without_os.cmake)
+set_tests_properties(layering_engine_without_os PROPERTIES LABELS unit)
 
 add_subdirectory(bench)
 add_subdirectory(fuzz)
 add_subdirectory(tools)
 add_subdirectory(package)
 add_subdirectory(service)
+add_subdirectory(docs)

@@ -83,7 +83,7 @@ run "$kata" segment "$mocap/asfamc/cmu135/135_04.amc" --skeleton "$mocap/asfamc/
   --plot "$out/segmentation-135_04.svg"
 
 run "$kata" bench --tables "$work/kick.tables" --source "replay:$kick/HDM_bd_kickLFront1Reps_003_120.amc" \
-  --skeleton "$kick/HDM_bd.asf" --rate 30 --duration "$bench_seconds" --window 0.5 --plot "$out/latency.svg"
+  --skeleton "$kick/HDM_bd.asf" --rate 30 --duration-s "$bench_seconds" --window-s 0.5 --plot "$out/latency.svg"
 
 echo
 ls -l "$out"

@@ -18,6 +18,8 @@ packages=(
   # tests, benchmarks, fuzzing
   googletest libgtest-dev libgmock-dev libbenchmark-dev libnanoflann-dev umockdev libumockdev-dev
   clang libclang-rt-14-dev
+  # formatting (checked by the tests) and static analysis
+  clang-format clang-tidy
 )
 
 missing=()

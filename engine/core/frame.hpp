@@ -26,9 +26,8 @@ using Vec3f = Eigen::Vector3f;
 
 // True when p can be used: finite and inside the plausible range.
 inline bool is_plausible_position(const Vec3f& p) {
-  return std::isfinite(p.x()) && std::isfinite(p.y()) && std::isfinite(p.z()) &&
-         std::fabs(p.x()) <= kMaxCoordinateMm && std::fabs(p.y()) <= kMaxCoordinateMm &&
-         std::fabs(p.z()) <= kMaxCoordinateMm;
+  return std::isfinite(p.x()) && std::isfinite(p.y()) && std::isfinite(p.z()) && std::fabs(p.x()) <= kMaxCoordinateMm &&
+         std::fabs(p.y()) <= kMaxCoordinateMm && std::fabs(p.z()) <= kMaxCoordinateMm;
 }
 
 struct Frame {

@@ -5,8 +5,7 @@
 
 namespace kata {
 
-Recording::Recording(MarkerLayout layout, double rate_hz)
-    : layout_(std::move(layout)), rate_hz_(rate_hz) {}
+Recording::Recording(MarkerLayout layout, double rate_hz) : layout_(std::move(layout)), rate_hz_(rate_hz) {}
 
 void Recording::reserve_frames(std::size_t frames) {
   positions_.reserve(frames * marker_count());

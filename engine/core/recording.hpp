@@ -15,11 +15,11 @@ enum class UpAxis { Y, Z };
 
 // Where a recording came from, for reports: the readers fill it in.
 struct SourceInfo {
-  std::string format;           // "c3d", "asf/amc", "bvh", "trc", "synth"
-  std::string path;             // the file read
-  std::string units;            // units of the file as stored ("mm", "m", "asf 0.45 inch", ...)
-  UpAxis up_axis = UpAxis::Z;   // the file's vertical axis before conversion
-  std::string notes;            // anything a user should know (e.g. "forward kinematics of 31 joints")
+  std::string format;          // "c3d", "asf/amc", "bvh", "trc", "synth"
+  std::string path;            // the file read
+  std::string units;           // units of the file as stored ("mm", "m", "asf 0.45 inch", ...)
+  UpAxis up_axis = UpAxis::Z;  // the file's vertical axis before conversion
+  std::string notes;           // anything a user should know (e.g. "forward kinematics of 31 joints")
 };
 
 class Recording {
@@ -41,9 +41,7 @@ class Recording {
   const Vec3f& position(std::size_t frame, std::size_t marker) const {
     return positions_[frame * marker_count() + marker];
   }
-  bool valid(std::size_t frame, std::size_t marker) const {
-    return valid_[frame * marker_count() + marker] != 0;
-  }
+  bool valid(std::size_t frame, std::size_t marker) const { return valid_[frame * marker_count() + marker] != 0; }
   std::size_t invalid_sample_count() const;
 
   // A run-time frame for sample `index`, timestamped at index / rate. Requires

@@ -1,5 +1,5 @@
-#include <algorithm>
 #include "engine/core/resample.hpp"
+#include <algorithm>
 
 #include <cmath>
 #include <stdexcept>

@@ -353,9 +353,9 @@ Recording parse_amc(std::string_view text, const std::string& file, const AsfSke
     for (std::size_t i = 0; i < bone_count; ++i) {
       const bool moves = i == 0 || !skeleton.bones[i].dof.empty();
       if (moves && !seen[i]) {
-        throw InputError::at_line(file, frame_line,
-                                  "frame " + std::to_string(expected_frame) + " has no line for bone '" +
-                                      skeleton.bones[i].name + "'");
+        throw InputError::at_line(
+            file, frame_line,
+            "frame " + std::to_string(expected_frame) + " has no line for bone '" + skeleton.bones[i].name + "'");
       }
     }
     forward_kinematics(tree, local_rotation, local_offset, world_position, world_rotation);
@@ -399,12 +399,13 @@ Recording parse_amc(std::string_view text, const std::string& file, const AsfSke
     const auto it = bone_index.find(std::string(tokens[0]));
     if (it == bone_index.end()) in.fail("bone '" + std::string(tokens[0]) + "' is not in the skeleton");
     const std::size_t b = it->second;
-    if (seen[b]) in.fail("bone '" + std::string(tokens[0]) + "' appears twice in frame " + std::to_string(expected_frame));
+    if (seen[b])
+      in.fail("bone '" + std::string(tokens[0]) + "' appears twice in frame " + std::to_string(expected_frame));
     seen[b] = 1;
     const std::vector<char>& channels = b == 0 ? skeleton.root_order : skeleton.bones[b].dof;
     if (tokens.size() - 1 != channels.size()) {
-      in.fail("bone '" + std::string(tokens[0]) + "' has " + std::to_string(tokens.size() - 1) + " values, the skeleton gives it " +
-              std::to_string(channels.size()));
+      in.fail("bone '" + std::string(tokens[0]) + "' has " + std::to_string(tokens.size() - 1) +
+              " values, the skeleton gives it " + std::to_string(channels.size()));
     }
     const double to_deg = degrees ? 1.0 : 180.0 / std::numbers::pi;
     std::vector<char> rotation_axes;

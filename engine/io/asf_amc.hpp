@@ -20,18 +20,18 @@ namespace kata {
 
 struct AsfBone {
   std::string name;
-  int parent = -1;                           // index into AsfSkeleton::bones, -1 for the root
-  Eigen::Vector3d direction = Eigen::Vector3d::Zero();  // unit vector, ASF global axes
-  double length = 0.0;                       // ASF units
+  int parent = -1;                                         // index into AsfSkeleton::bones, -1 for the root
+  Eigen::Vector3d direction = Eigen::Vector3d::Zero();     // unit vector, ASF global axes
+  double length = 0.0;                                     // ASF units
   Eigen::Vector3d axis_degrees = Eigen::Vector3d::Zero();  // `axis` angles about x, y, z
   std::vector<char> axis_order{'x', 'y', 'z'};             // the order they are applied in
   Eigen::Matrix3d axis = Eigen::Matrix3d::Identity();      // C: the bone's local frame
-  std::vector<char> dof;                     // 'x','y','z' rotations, 'X','Y','Z' translations, 'l' length
+  std::vector<char> dof;  // 'x','y','z' rotations, 'X','Y','Z' translations, 'l' length
 };
 
 struct AsfSkeleton {
   std::string name;
-  double length_unit = 1.0;     // `:units length`
+  double length_unit = 1.0;  // `:units length`
   bool angles_in_degrees = true;
   // bones[0] is the root (position + orientation from `:root`); the others in the
   // order of :bonedata, reordered so that parents come first.

@@ -34,8 +34,7 @@ std::uint16_t ByteCursor::u16(Endian e) {
   const auto b0 = static_cast<std::uint8_t>(bytes_[offset_]);
   const auto b1 = static_cast<std::uint8_t>(bytes_[offset_ + 1]);
   offset_ += 2;
-  return e == Endian::kLittle ? static_cast<std::uint16_t>(b0 | (b1 << 8))
-                              : static_cast<std::uint16_t>((b0 << 8) | b1);
+  return e == Endian::kLittle ? static_cast<std::uint16_t>(b0 | (b1 << 8)) : static_cast<std::uint16_t>((b0 << 8) | b1);
 }
 
 std::uint32_t ByteCursor::u32(Endian e) {

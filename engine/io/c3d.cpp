@@ -208,15 +208,15 @@ class C3dParser {
   // the processor type: it decides how every other number in the file is read.
   void read_parameter_section_header() {
     if (cursor_.size() < kBlockBytes) {
-      cursor_.fail_at(cursor_.size(), "file ends after " + std::to_string(cursor_.size()) +
-                                          " bytes, inside the 512-byte C3D header");
+      cursor_.fail_at(cursor_.size(),
+                      "file ends after " + std::to_string(cursor_.size()) + " bytes, inside the 512-byte C3D header");
     }
     cursor_.seek(0);
     const std::uint8_t parameter_block = cursor_.u8();
     const std::uint8_t key = cursor_.u8();
     if (key != kC3dKey) {
-      cursor_.fail_at(1, "not a C3D file: byte 1 is " + hex_byte(key) + ", a C3D header has " +
-                             hex_byte(kC3dKey) + " there");
+      cursor_.fail_at(
+          1, "not a C3D file: byte 1 is " + hex_byte(key) + ", a C3D header has " + hex_byte(kC3dKey) + " there");
     }
     if (parameter_block < 2) {
       cursor_.fail_at(0, "the parameter section pointer is block " + std::to_string(parameter_block) +
@@ -224,8 +224,8 @@ class C3dParser {
     }
     parameter_start_ = (static_cast<std::size_t>(parameter_block) - 1) * kBlockBytes;
     if (parameter_start_ + 4 > cursor_.size()) {
-      cursor_.fail_at(0, "the parameter section pointer is block " + std::to_string(parameter_block) +
-                             " (byte " + std::to_string(parameter_start_) + "), beyond the end of the file (" +
+      cursor_.fail_at(0, "the parameter section pointer is block " + std::to_string(parameter_block) + " (byte " +
+                             std::to_string(parameter_start_) + "), beyond the end of the file (" +
                              std::to_string(cursor_.size()) + " bytes)");
     }
     cursor_.seek(parameter_start_ + 2);
@@ -235,8 +235,8 @@ class C3dParser {
     if (processor != static_cast<std::uint8_t>(Processor::kIntel) &&
         processor != static_cast<std::uint8_t>(Processor::kDec) &&
         processor != static_cast<std::uint8_t>(Processor::kMips)) {
-      cursor_.fail_at(parameter_start_ + 3, "unknown processor type " + std::to_string(processor) +
-                                                " (C3D knows 84 Intel, 85 DEC, 86 MIPS)");
+      cursor_.fail_at(parameter_start_ + 3,
+                      "unknown processor type " + std::to_string(processor) + " (C3D knows 84 Intel, 85 DEC, 86 MIPS)");
     }
     numbers_ = NumberFormat(static_cast<Processor>(processor));
     parameter_end_ = std::min(parameter_start_ + blocks * kBlockBytes, cursor_.size());
@@ -283,7 +283,8 @@ class C3dParser {
         group_names.emplace(-group_id, name);
       } else {
         const auto group = group_names.find(group_id);
-        const std::string group_label = group != group_names.end() ? group->second : "group " + std::to_string(group_id);
+        const std::string group_label =
+            group != group_names.end() ? group->second : "group " + std::to_string(group_id);
         members.push_back({group_id, name, read_parameter_body(group_label + ":" + name)});
       }
       if (link == 0) break;
@@ -346,14 +347,16 @@ class C3dParser {
   std::optional<Located<double>> number(const std::string& name, bool int16_unsigned) {
     const Parameter* parameter = find(name);
     if (parameter == nullptr) return std::nullopt;
-    if (parameter->type == ParameterType::kText) cursor_.fail_at(parameter->data_offset, name + " is text, not a number");
+    if (parameter->type == ParameterType::kText)
+      cursor_.fail_at(parameter->data_offset, name + " is text, not a number");
     if (parameter->element_count == 0) cursor_.fail_at(parameter->data_offset, name + " holds no value");
     cursor_.seek(parameter->data_offset);
     double value = 0.0;
     switch (parameter->type) {
       case ParameterType::kByte: value = cursor_.u8(); break;
       case ParameterType::kInt16:
-        value = int16_unsigned ? static_cast<double>(numbers_.u16(cursor_)) : static_cast<double>(numbers_.i16(cursor_));
+        value =
+            int16_unsigned ? static_cast<double>(numbers_.u16(cursor_)) : static_cast<double>(numbers_.i16(cursor_));
         break;
       case ParameterType::kReal: value = numbers_.real(cursor_); break;
       case ParameterType::kText: break;
@@ -369,8 +372,8 @@ class C3dParser {
       cursor_.fail_at(value->offset, name + " is " + format_number(value->value) + "; a whole number was expected");
     }
     if (value->value > static_cast<double>(max)) {
-      cursor_.fail_at(value->offset, name + " is " + format_number(value->value) + "; at most " +
-                                         std::to_string(max) + " is accepted");
+      cursor_.fail_at(value->offset, name + " is " + format_number(value->value) + "; at most " + std::to_string(max) +
+                                         " is accepted");
     }
     return Located<std::uint64_t>{static_cast<std::uint64_t>(value->value), value->offset};
   }
@@ -415,16 +418,14 @@ class C3dParser {
     }
     data.points = static_cast<std::size_t>(points.value);
 
-    const Located<double> rate =
-        number("POINT:RATE", false).value_or(Located<double>{header.rate_hz, kHeaderRate});
+    const Located<double> rate = number("POINT:RATE", false).value_or(Located<double>{header.rate_hz, kHeaderRate});
     if (!std::isfinite(rate.value) || rate.value <= 0.0 || rate.value > kMaxRateHz) {
       cursor_.fail_at(rate.offset, "the point rate is " + format_number(rate.value) +
                                        " Hz; a rate above 0 and at most 100000 Hz was expected");
     }
     data.rate_hz = rate.value;
 
-    const Located<double> scale =
-        number("POINT:SCALE", false).value_or(Located<double>{header.scale, kHeaderScale});
+    const Located<double> scale = number("POINT:SCALE", false).value_or(Located<double>{header.scale, kHeaderScale});
     if (!std::isfinite(scale.value) || scale.value == 0.0) {
       cursor_.fail_at(scale.offset, "POINT:SCALE is " + format_number(scale.value) +
                                         "; its sign selects float (< 0) or integer (> 0) storage, so it cannot be 0");
@@ -523,8 +524,8 @@ class C3dParser {
   }
 
   std::size_t data_section_offset(const Header& header) {
-    const Located<std::uint64_t> block = count("POINT:DATA_START", 65535)
-                                             .value_or(Located<std::uint64_t>{header.data_start_block, kHeaderDataStart});
+    const Located<std::uint64_t> block =
+        count("POINT:DATA_START", 65535).value_or(Located<std::uint64_t>{header.data_start_block, kHeaderDataStart});
     const std::size_t parameter_block = parameter_start_ / kBlockBytes + 1;
     if (block.value <= parameter_block) {
       cursor_.fail_at(block.offset, "the data section is said to start at block " + std::to_string(block.value) +
@@ -546,12 +547,11 @@ class C3dParser {
     const std::uint64_t frame_bytes = (data.points * 4 + data.analog_values_per_frame) * data.bytes_per_value();
     const std::uint64_t available = cursor_.size() - data.data_offset;
     if (data.frames > available / frame_bytes) {
-      cursor_.fail_at(data.data_offset,
-                      std::to_string(data.frames) + " frames of " + std::to_string(data.points) + " points and " +
-                          std::to_string(data.analog_values_per_frame) + " analog values (" +
-                          std::to_string(frame_bytes) + " bytes each, " + (data.float_storage ? "float" : "int16") +
-                          " storage) do not fit in the " + std::to_string(available) +
-                          " bytes from here to the end of the file");
+      cursor_.fail_at(data.data_offset, std::to_string(data.frames) + " frames of " + std::to_string(data.points) +
+                                            " points and " + std::to_string(data.analog_values_per_frame) +
+                                            " analog values (" + std::to_string(frame_bytes) + " bytes each, " +
+                                            (data.float_storage ? "float" : "int16") + " storage) do not fit in the " +
+                                            std::to_string(available) + " bytes from here to the end of the file");
     }
   }
 

@@ -2,11 +2,9 @@
 
 #include <cstdio>
 
-#include "engine/io/atomic_file.hpp"
-
 namespace kata {
 
-void write_csv(const Recording& recording, const std::string& path) {
+std::string format_csv(const Recording& recording) {
   std::string out = "frame,time_s";
   for (const std::string& label : recording.layout().labels) {
     out += "," + label + "_x," + label + "_y," + label + "_z";
@@ -28,7 +26,7 @@ void write_csv(const Recording& recording, const std::string& path) {
     }
     out += "\n";
   }
-  write_file_atomically(path, out);
+  return out;
 }
 
 }  // namespace kata

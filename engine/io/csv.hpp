@@ -7,6 +7,7 @@
 
 namespace kata {
 
-void write_csv(const Recording& recording, const std::string& path);
+// The text of the file; the tools write it with platform/linux/atomic_file.
+std::string format_csv(const Recording& recording);
 
 }  // namespace kata

@@ -7,7 +7,8 @@
 namespace kata {
 
 namespace {
-std::string compose(const std::string& file, InputError::Where where, std::size_t position, const std::string& message) {
+std::string compose(const std::string& file, InputError::Where where, std::size_t position,
+                    const std::string& message) {
   switch (where) {
     case InputError::Where::kByte: return file + ": byte " + std::to_string(position) + ": " + message;
     case InputError::Where::kLine: return file + ":" + std::to_string(position) + ": " + message;
@@ -38,8 +39,8 @@ std::string read_file_bytes(const std::string& path, std::size_t max_bytes) {
   const std::streamoff size = in.tellg();
   if (size < 0) throw InputError(path, "cannot determine the file size (not a regular file?)");
   if (static_cast<std::size_t>(size) > max_bytes) {
-    throw InputError(path, "file is " + std::to_string(size) + " bytes; kata reads at most " +
-                               std::to_string(max_bytes));
+    throw InputError(path,
+                     "file is " + std::to_string(size) + " bytes; kata reads at most " + std::to_string(max_bytes));
   }
   std::string bytes(static_cast<std::size_t>(size), '\0');
   in.seekg(0, std::ios::beg);

@@ -28,7 +28,8 @@ Recording read_recording(const std::string& path, const ReadOptions& options) {
     const AsfSkeleton skeleton = read_asf(*options.skeleton);
     return read_amc(path, skeleton, options.amc_rate_hz.value_or(kDefaultAmcRateHz));
   }
-  if (extension == ".asf") throw InputError(path, "an ASF file is a skeleton without motion: read its AMC with --skeleton");
+  if (extension == ".asf")
+    throw InputError(path, "an ASF file is a skeleton without motion: read its AMC with --skeleton");
   throw InputError(path, "unknown file type '" + extension + "' (kata reads .c3d, .amc with .asf, .bvh, .trc)");
 }
 

@@ -26,9 +26,7 @@ bool TextCursor::next_content_line(char comment) {
   return false;
 }
 
-void TextCursor::fail(const std::string& message) const {
-  throw InputError::at_line(file_, line_number_, message);
-}
+void TextCursor::fail(const std::string& message) const { throw InputError::at_line(file_, line_number_, message); }
 
 double TextCursor::to_double(std::string_view token, const char* what) const {
   double value = 0.0;

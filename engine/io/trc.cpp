@@ -4,7 +4,6 @@
 #include <cstdio>
 #include <filesystem>
 
-#include "engine/io/atomic_file.hpp"
 #include "engine/io/input_error.hpp"
 #include "engine/io/text_cursor.hpp"
 
@@ -57,8 +56,8 @@ Recording parse_trc(std::string_view text, const std::string& file) {
     if (!label.empty()) layout.labels.emplace_back(label);
   }
   if (layout.count() != static_cast<std::size_t>(markers)) {
-    in.fail("NumMarkers is " + std::to_string(markers) + " but the label line names " +
-            std::to_string(layout.count()) + " markers");
+    in.fail("NumMarkers is " + std::to_string(markers) + " but the label line names " + std::to_string(layout.count()) +
+            " markers");
   }
   if (!in.next_line()) in.fail("missing the X1 Y1 Z1 line");
 
@@ -69,7 +68,8 @@ Recording parse_trc(std::string_view text, const std::string& file) {
   recording.source.up_axis = UpAxis::Z;
   // Each row holds at least one character per field: NumFrames cannot ask for more
   // rows than the rest of the file could hold.
-  recording.reserve_frames(std::min<std::size_t>(static_cast<std::size_t>(frames), text.size() / (2 * layout.count() + 2) + 1));
+  recording.reserve_frames(
+      std::min<std::size_t>(static_cast<std::size_t>(frames), text.size() / (2 * layout.count() + 2) + 1));
 
   const std::size_t m = layout.count();
   std::vector<Vec3f> positions(m);
@@ -106,12 +106,12 @@ Recording parse_trc(std::string_view text, const std::string& file) {
 
 Recording read_trc(const std::string& path) { return parse_trc(read_file_bytes(path, kMaxInputFileBytes), path); }
 
-void write_trc(const Recording& recording, const std::string& path) {
+std::string format_trc(const Recording& recording, const std::string& file_name) {
   std::string out;
   char buffer[64];
   const std::size_t m = recording.marker_count();
   const std::size_t frames = recording.frame_count();
-  out += "PathFileType\t4\t(X/Y/Z)\t" + std::filesystem::path(path).filename().string() + "\n";
+  out += "PathFileType\t4\t(X/Y/Z)\t" + std::filesystem::path(file_name).filename().string() + "\n";
   out += "DataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\tOrigDataRate\tOrigDataStartFrame\tOrigNumFrames\n";
   std::snprintf(buffer, sizeof buffer, "%.9g", recording.rate_hz());
   const std::string rate = buffer;
@@ -141,7 +141,7 @@ void write_trc(const Recording& recording, const std::string& path) {
     }
     out += "\n";
   }
-  write_file_atomically(path, out);
+  return out;
 }
 
 }  // namespace kata

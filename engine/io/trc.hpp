@@ -11,7 +11,8 @@ namespace kata {
 
 Recording parse_trc(std::string_view text, const std::string& file);
 Recording read_trc(const std::string& path);
-// Written atomically (temporary file + rename). Throws InputError when it cannot write.
-void write_trc(const Recording& recording, const std::string& path);
+// The text of a TRC file named `file_name` (its header names it); the tools write it
+// with platform/linux/atomic_file.
+std::string format_trc(const Recording& recording, const std::string& file_name);
 
 }  // namespace kata

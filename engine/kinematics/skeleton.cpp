@@ -21,8 +21,7 @@ Eigen::Matrix3d compose_euler(std::span<const char> axes, std::span<const double
   Eigen::Matrix3d r = Eigen::Matrix3d::Identity();
   for (std::size_t i = 0; i < axes.size(); ++i) {
     const Eigen::Matrix3d step = axis_rotation(axes[i], degrees[i]);
-    r = composition == EulerComposition::kFirstListedOutermost ? Eigen::Matrix3d(r * step)
-                                                               : Eigen::Matrix3d(step * r);
+    r = composition == EulerComposition::kFirstListedOutermost ? Eigen::Matrix3d(r * step) : Eigen::Matrix3d(step * r);
   }
   return r;
 }

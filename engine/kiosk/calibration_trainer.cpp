@@ -1,7 +1,6 @@
 #include "engine/kiosk/calibration_trainer.hpp"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <exception>
 #include <limits>
@@ -59,7 +58,9 @@ Recording actor_recording(const Tables& tables, const MotionTable& motion) {
 
 CalibrationTrainer::CalibrationTrainer(const Tables& installation, const KioskOptions& options,
                                        const FrameStepParams& step_params)
-    : installation_(installation), options_(options), step_params_(step_params),
+    : installation_(installation),
+      options_(options),
+      step_params_(step_params),
       last_min_r2_(std::numeric_limits<float>::quiet_NaN()) {
   validate_kiosk_options(options, installation);
   session_ = session_motion_list(options, installation);
@@ -164,9 +165,10 @@ const Tables& CalibrationTrainer::slot_tables(int slot) const noexcept { return 
 
 // ---- trainer thread
 
-void CalibrationTrainer::run(unsigned poll_interval_us) {
+void CalibrationTrainer::run(Clock& clock, unsigned poll_interval_us) {
+  const std::int64_t interval_ns = std::int64_t{poll_interval_us} * 1000;
   while (!stop_.load(std::memory_order_relaxed)) {
-    if (!train_pending()) std::this_thread::sleep_for(std::chrono::microseconds(poll_interval_us));
+    if (!train_pending()) clock.sleep_until(clock.now_ns() + interval_ns);
   }
 }
 
@@ -184,7 +186,8 @@ int CalibrationTrainer::claim_slot() noexcept {
   }
 }
 
-void CalibrationTrainer::publish(std::uint32_t generation, int slot, CalibrationOutcome outcome, float min_r2) noexcept {
+void CalibrationTrainer::publish(std::uint32_t generation, int slot, CalibrationOutcome outcome,
+                                 float min_r2) noexcept {
   last_min_r2_.store(min_r2, std::memory_order_relaxed);
   trainings_.fetch_add(1, std::memory_order_relaxed);
   result_.store(pack(generation, slot, outcome), std::memory_order_release);

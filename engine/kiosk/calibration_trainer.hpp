@@ -37,6 +37,7 @@
 #include "engine/core/frame.hpp"
 #include "engine/core/recording.hpp"
 #include "engine/kiosk/kiosk_options.hpp"
+#include "engine/ports/clock.hpp"
 #include "engine/runtime/frame_step.hpp"
 #include "engine/tables/tables.hpp"
 
@@ -44,14 +45,14 @@ namespace kata {
 
 // How a visitor's calibration ended (KioskStatus::outcome).
 enum class CalibrationOutcome : std::uint8_t {
-  kNone = 0,                  // no calibration yet
-  kInProgress = 1,            // recording or training
-  kVisitorTables = 2,         // the visitor's tables are in use
-  kFallbackPoorFit = 3,       // some primitive's R^2 below KioskOptions::min_r2: default tables
-  kFallbackTooFewFrames = 4,  // a motion with fewer valid frames than min_valid_fraction: default tables
-  kFallbackTrainingFailed = 5,// training refused the recordings (no alignment, no regression): default tables
-  kFallbackTimedOut = 6,      // the trainer did not deliver within training_timeout_s: default tables
-  kAbandoned = 7,             // the session ended before the calibration did
+  kNone = 0,                    // no calibration yet
+  kInProgress = 1,              // recording or training
+  kVisitorTables = 2,           // the visitor's tables are in use
+  kFallbackPoorFit = 3,         // some primitive's R^2 below KioskOptions::min_r2: default tables
+  kFallbackTooFewFrames = 4,    // a motion with fewer valid frames than min_valid_fraction: default tables
+  kFallbackTrainingFailed = 5,  // training refused the recordings (no alignment, no regression): default tables
+  kFallbackTimedOut = 6,        // the trainer did not deliver within training_timeout_s: default tables
+  kAbandoned = 7,               // the session ended before the calibration did
 };
 const char* describe(CalibrationOutcome outcome) noexcept;
 bool is_fallback(CalibrationOutcome outcome) noexcept;
@@ -59,7 +60,7 @@ bool is_fallback(CalibrationOutcome outcome) noexcept;
 struct CalibrationResult {
   bool ready = false;  // the trainer finished this generation's job
   CalibrationOutcome outcome = CalibrationOutcome::kNone;
-  int slot = -1;       // with kVisitorTables: the slot to take()
+  int slot = -1;  // with kVisitorTables: the slot to take()
 };
 
 class CalibrationTrainer {
@@ -100,8 +101,9 @@ class CalibrationTrainer {
   void release(int slot) noexcept;
 
   // ---- trainer thread
-  // Polls for a job every poll_interval_us, trains it, until request_stop().
-  void run(unsigned poll_interval_us = 1000);
+  // Polls for a job every poll_interval_us (sleeping on `clock`, the loop's), trains
+  // it, until request_stop().
+  void run(Clock& clock, unsigned poll_interval_us = 1000);
   // Trains the pending job, if any; true when there was one.
   bool train_pending();
   // The last training's problem in words ("" after a success); trainer thread only.

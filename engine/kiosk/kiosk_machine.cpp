@@ -125,8 +125,7 @@ KioskUpdate KioskMachine::update(const KioskSignals& s) noexcept {
       }
       break;
     }
-    case CalibrationPhase::kNone:
-      break;
+    case CalibrationPhase::kNone: break;
   }
   return u;
 }

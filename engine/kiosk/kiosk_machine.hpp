@@ -24,10 +24,10 @@ namespace kata {
 
 enum class KioskMode : std::uint8_t { kAttract = 0, kCalibrate = 1, kPlay = 2 };
 enum class CalibrationPhase : std::uint8_t {
-  kNone = 0,      // not calibrating
-  kGetReady = 1,  // the actor's first frame held; nothing recorded
-  kRecording = 2, // the actor's motion playing, the visitor's frames recorded
-  kTraining = 3,  // every motion recorded; waiting for the trainer
+  kNone = 0,       // not calibrating
+  kGetReady = 1,   // the actor's first frame held; nothing recorded
+  kRecording = 2,  // the actor's motion playing, the visitor's frames recorded
+  kTraining = 3,   // every motion recorded; waiting for the trainer
 };
 
 const char* describe(KioskMode mode) noexcept;
@@ -45,15 +45,15 @@ struct KioskSignals {
 
 // Bits of KioskUpdate::events: what happened in this update, in this order.
 enum KioskEvent : std::uint16_t {
-  kEventSessionStarted = 1u << 0,   // ATTRACT -> CALIBRATE
-  kEventRecordingStarted = 1u << 1, // calibration_index()'s recording begins now
-  kEventRecordingEnded = 1u << 2,   // the recording of `ended_index` is complete
-  kEventAllRecorded = 1u << 3,      // -> TRAINING: hand the recordings to the trainer
-  kEventTrainingTimedOut = 1u << 4, // TRAINING gave up waiting: PLAY with the default tables
-  kEventEnteredPlay = 1u << 5,      // -> PLAY
-  kEventEnteredAttract = 1u << 6,   // -> ATTRACT (see `attract_reason`)
-  kEventStartIgnored = 1u << 7,     // a start request the mode does not take
-  kEventPlayAtOnce = 1u << 8,       // with kEventEnteredPlay: ATTRACT -> PLAY, no calibration (play_first)
+  kEventSessionStarted = 1u << 0,    // ATTRACT -> CALIBRATE
+  kEventRecordingStarted = 1u << 1,  // calibration_index()'s recording begins now
+  kEventRecordingEnded = 1u << 2,    // the recording of `ended_index` is complete
+  kEventAllRecorded = 1u << 3,       // -> TRAINING: hand the recordings to the trainer
+  kEventTrainingTimedOut = 1u << 4,  // TRAINING gave up waiting: PLAY with the default tables
+  kEventEnteredPlay = 1u << 5,       // -> PLAY
+  kEventEnteredAttract = 1u << 6,    // -> ATTRACT (see `attract_reason`)
+  kEventStartIgnored = 1u << 7,      // a start request the mode does not take
+  kEventPlayAtOnce = 1u << 8,        // with kEventEnteredPlay: ATTRACT -> PLAY, no calibration (play_first)
 };
 
 enum class AttractReason : std::uint8_t {
@@ -71,8 +71,8 @@ struct KioskUpdate {
 };
 
 struct KioskTimings {
-  std::size_t motions = 0;                              // session motions, 1..kMaxMotions
-  std::array<std::int64_t, kMaxMotions> recording_ns{}; // per session motion: actor frames + lag
+  std::size_t motions = 0;                               // session motions, 1..kMaxMotions
+  std::array<std::int64_t, kMaxMotions> recording_ns{};  // per session motion: actor frames + lag
   std::int64_t get_ready_ns = 0;
   std::int64_t calibration_absence_ns = 0;
   std::int64_t play_absence_ns = 0;
@@ -89,7 +89,7 @@ class KioskMachine {
 
   KioskMode mode() const noexcept { return mode_; }
   CalibrationPhase phase() const noexcept { return phase_; }
-  std::size_t calibration_index() const noexcept { return index_; }  // the session motion being calibrated
+  std::size_t calibration_index() const noexcept { return index_; }         // the session motion being calibrated
   std::int64_t phase_start_ns() const noexcept { return phase_start_ns_; }  // when the mode or phase began
   std::int64_t last_presence_ns() const noexcept { return last_presence_ns_; }
 

@@ -39,8 +39,8 @@ std::string kiosk_options_problem(const KioskOptions& options, const Tables& tab
   for (std::size_t i = 0; i < options.session_motions.size(); ++i) {
     const std::uint16_t m = options.session_motions[i];
     if (m >= tables.motions.size()) {
-      return "session_motions[" + std::to_string(i) + "]: motion " + std::to_string(m) + " does not exist (the tables have " +
-             std::to_string(tables.motions.size()) + ")";
+      return "session_motions[" + std::to_string(i) + "]: motion " + std::to_string(m) +
+             " does not exist (the tables have " + std::to_string(tables.motions.size()) + ")";
     }
     for (std::size_t j = 0; j < i; ++j) {
       if (options.session_motions[j] == m) {
@@ -62,7 +62,8 @@ std::string kiosk_options_problem(const KioskOptions& options, const Tables& tab
   if (!std::isfinite(options.min_r2) || options.min_r2 < 0.0 || options.min_r2 > 1.0) {
     return "min_r2: " + number(options.min_r2) + " is outside [0, 1]";
   }
-  if (!std::isfinite(options.min_valid_fraction) || options.min_valid_fraction < 0.0 || options.min_valid_fraction > 1.0) {
+  if (!std::isfinite(options.min_valid_fraction) || options.min_valid_fraction < 0.0 ||
+      options.min_valid_fraction > 1.0) {
     return "min_valid_fraction: " + number(options.min_valid_fraction) + " is outside [0, 1]";
   }
   return "";

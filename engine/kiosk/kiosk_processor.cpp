@@ -33,10 +33,16 @@ const char* describe(const KioskStatus& status) noexcept { return describe(statu
 KioskProcessor::KioskProcessor(const Tables& installation, const KioskOptions& options,
                                const FrameStepParams& step_params, CalibrationTrainer& trainer, std::int64_t start_ns,
                                std::size_t command_capacity, const MoveDetectorParams& moves)
-    : installation_(installation), options_(options), trainer_(trainer), default_step_(installation, step_params),
+    : installation_(installation),
+      options_(options),
+      trainer_(trainer),
+      default_step_(installation, step_params),
       detector_(installation, moves),
-      commands_(command_capacity), machine_(timings_for(installation, options), start_ns),
-      presence_(options.presence_motion_mm), active_step_(&default_step_), attract_start_ns_(start_ns) {
+      commands_(command_capacity),
+      machine_(timings_for(installation, options), start_ns),
+      presence_(options.presence_motion_mm),
+      active_step_(&default_step_),
+      attract_start_ns_(start_ns) {
   if (trainer.session_motions() != session_motion_list(options, installation).size()) {
     throw std::invalid_argument("KioskProcessor: the trainer was built for another session");
   }
@@ -114,19 +120,19 @@ void KioskProcessor::finish_calibration(CalibrationOutcome outcome) noexcept {
   calibration_decided_ = true;
   outcome_.store(static_cast<std::uint8_t>(outcome), std::memory_order_relaxed);
   if (outcome != CalibrationOutcome::kVisitorTables) {
-    fallbacks_.fetch_add(1, std::memory_order_relaxed);
+    counts_.bump(&KioskCounts::fallbacks);
     use_step(&default_step_, false);
   }
 }
 
 void KioskProcessor::handle(const KioskUpdate& u, std::int64_t now) noexcept {
-  if (u.events & kEventStartIgnored) ignored_starts_.fetch_add(1, std::memory_order_relaxed);
+  if (u.events & kEventStartIgnored) counts_.bump(&KioskCounts::ignored_starts);
   if (u.events & kEventSessionStarted) {
     ++generation_;
     enter_attract();  // a clean slate: default step, no slot, no pending job
     calibration_decided_ = false;
     training_requested_ = false;
-    sessions_.fetch_add(1, std::memory_order_relaxed);
+    counts_.bump(&KioskCounts::sessions);
     outcome_.store(static_cast<std::uint8_t>(CalibrationOutcome::kInProgress), std::memory_order_relaxed);
   }
   if (u.events & kEventRecordingStarted) trainer_.begin_recording(machine_.calibration_index());
@@ -161,7 +167,7 @@ void KioskProcessor::handle(const KioskUpdate& u, std::int64_t now) noexcept {
     attract_start_ns_ = now;
     attract_reason_.store(static_cast<std::uint8_t>(u.attract_reason), std::memory_order_relaxed);
     if (u.attract_reason == AttractReason::kCalibrationAbsence || u.attract_reason == AttractReason::kPlayAbsence) {
-      absence_timeouts_.fetch_add(1, std::memory_order_relaxed);
+      counts_.bump(&KioskCounts::absence_timeouts);
     }
   }
 }
@@ -172,13 +178,13 @@ void KioskProcessor::process(const PeriodInput& in, PeriodResult& out) noexcept 
   s.start_requested = in.button_pressed;
   KioskCommand command{};
   while (commands_.try_pop(command)) {
-    commands_taken_.fetch_add(1, std::memory_order_relaxed);
+    counts_.bump(&KioskCounts::commands);
     if (command == KioskCommand::kStartSession) {
       s.start_requested = true;
     } else if (command == KioskCommand::kAttract) {
       s.attract_requested = true;
     } else {
-      bad_commands_.fetch_add(1, std::memory_order_relaxed);
+      counts_.bump(&KioskCounts::bad_commands);
     }
   }
   const PresenceDetector::Verdict seen = presence_.update(in.frame);
@@ -191,11 +197,12 @@ void KioskProcessor::process(const PeriodInput& in, PeriodResult& out) noexcept 
     if (!training_requested_) training_requested_ = trainer_.request_training(generation_);
     const CalibrationResult r = training_requested_ ? trainer_.poll(generation_) : CalibrationResult{};
     if (r.ready) {
-      FrameStep* visitor = r.outcome == CalibrationOutcome::kVisitorTables ? trainer_.take(r.slot, generation_) : nullptr;
+      FrameStep* visitor =
+          r.outcome == CalibrationOutcome::kVisitorTables ? trainer_.take(r.slot, generation_) : nullptr;
       if (visitor != nullptr) {
         use_step(visitor, true);
         visitor_slot_ = r.slot;
-        swaps_.fetch_add(1, std::memory_order_relaxed);
+        counts_.bump(&KioskCounts::swaps);
         finish_calibration(CalibrationOutcome::kVisitorTables);
       } else {
         finish_calibration(r.outcome == CalibrationOutcome::kVisitorTables ? CalibrationOutcome::kFallbackTrainingFailed
@@ -209,9 +216,7 @@ void KioskProcessor::process(const PeriodInput& in, PeriodResult& out) noexcept 
   handle(machine_.update(s), in.now_ns);
 
   switch (machine_.mode()) {
-    case KioskMode::kAttract:
-      attract_pose(in, out.pose);
-      break;
+    case KioskMode::kAttract: attract_pose(in, out.pose); break;
     case KioskMode::kCalibrate: {
       const std::size_t index = machine_.calibration_index();
       const std::uint16_t motion = trainer_.session_motion(index);
@@ -234,9 +239,7 @@ void KioskProcessor::process(const PeriodInput& in, PeriodResult& out) noexcept 
       }
       break;
     }
-    case KioskMode::kPlay:
-      play_period(in, out);
-      break;
+    case KioskMode::kPlay: play_period(in, out); break;
   }
   publish_status();
 }
@@ -263,13 +266,7 @@ KioskStatus KioskProcessor::status() const noexcept {
   s.last_attract_reason = static_cast<AttractReason>(attract_reason_.load(std::memory_order_relaxed));
   s.visitor_tables = visitor_tables_.load(std::memory_order_relaxed);
   s.last_min_r2 = trainer_.last_min_r2();
-  s.sessions = sessions_.load(std::memory_order_relaxed);
-  s.swaps = swaps_.load(std::memory_order_relaxed);
-  s.fallbacks = fallbacks_.load(std::memory_order_relaxed);
-  s.absence_timeouts = absence_timeouts_.load(std::memory_order_relaxed);
-  s.ignored_starts = ignored_starts_.load(std::memory_order_relaxed);
-  s.commands = commands_taken_.load(std::memory_order_relaxed);
-  s.bad_commands = bad_commands_.load(std::memory_order_relaxed);
+  s.counts = counts_.snapshot();
   return s;
 }
 

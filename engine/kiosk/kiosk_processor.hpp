@@ -24,35 +24,41 @@
 #include <cstdint>
 
 #include "engine/kiosk/calibration_trainer.hpp"
-#include "engine/protocol/kiosk_command.hpp"
 #include "engine/kiosk/kiosk_machine.hpp"
 #include "engine/kiosk/kiosk_options.hpp"
+#include "engine/loop/counters.hpp"
 #include "engine/loop/period_processor.hpp"
 #include "engine/loop/spsc_queue.hpp"
+#include "engine/protocol/kiosk_command.hpp"
 #include "engine/runtime/frame_step.hpp"
 #include "engine/runtime/move_detector.hpp"
 
 namespace kata {
 
 // A snapshot of the kiosk's status; each field read atomically (not all at one instant).
+// What the control thread counted since the kiosk started (each only grows).
+struct KioskCounts {
+  std::uint64_t sessions = 0;          // sessions started
+  std::uint64_t swaps = 0;             // visitor tables swapped in
+  std::uint64_t fallbacks = 0;         // sessions that played on the default tables
+  std::uint64_t absence_timeouts = 0;  // returns to ATTRACT because no one was in view
+  std::uint64_t ignored_starts = 0;    // start requests outside ATTRACT
+  std::uint64_t commands = 0;          // commands taken from the queue
+  std::uint64_t bad_commands = 0;      // queue entries that are no KioskCommand
+};
+
 struct KioskStatus {
   KioskMode mode = KioskMode::kAttract;
   CalibrationPhase phase = CalibrationPhase::kNone;
-  std::uint16_t calibration_index = 0;     // the session motion being calibrated
-  std::int64_t phase_start_ns = 0;         // loop clock: when the mode or phase began
-  std::int64_t last_presence_ns = 0;       // loop clock: someone last moved in view (the absence timers' origin)
+  std::uint16_t calibration_index = 0;  // the session motion being calibrated
+  std::int64_t phase_start_ns = 0;      // loop clock: when the mode or phase began
+  std::int64_t last_presence_ns = 0;    // loop clock: someone last moved in view (the absence timers' origin)
   CalibrationOutcome outcome = CalibrationOutcome::kNone;  // of the latest session
   AttractReason last_attract_reason = AttractReason::kNone;
-  bool visitor_tables = false;             // PLAY uses the visitor's tables (else the installation's)
-  float last_min_r2 = 0.0f;                // the latest training's smallest primitive R^2 (NaN: none)
-  std::uint32_t session = 0;               // session generation, +1 per session started
-  std::uint64_t sessions = 0;              // sessions started
-  std::uint64_t swaps = 0;                 // visitor tables swapped in
-  std::uint64_t fallbacks = 0;             // sessions that played on the default tables
-  std::uint64_t absence_timeouts = 0;      // returns to ATTRACT because no one was in view
-  std::uint64_t ignored_starts = 0;        // start requests outside ATTRACT
-  std::uint64_t commands = 0;              // commands taken from the queue
-  std::uint64_t bad_commands = 0;          // queue entries that are no KioskCommand
+  bool visitor_tables = false;  // PLAY uses the visitor's tables (else the installation's)
+  float last_min_r2 = 0.0f;     // the latest training's smallest primitive R^2 (NaN: none)
+  std::uint32_t session = 0;    // session generation, +1 per session started
+  KioskCounts counts;
 };
 const char* describe(const KioskStatus& status) noexcept;  // the outcome's words
 
@@ -109,8 +115,7 @@ class KioskProcessor final : public PeriodProcessor {
   std::atomic<std::int64_t> phase_start_ns_{0}, last_presence_ns_{0};
   std::atomic<bool> visitor_tables_{false};
   std::atomic<std::uint32_t> session_{0};
-  std::atomic<std::uint64_t> sessions_{0}, swaps_{0}, fallbacks_{0}, absence_timeouts_{0}, ignored_starts_{0},
-      commands_taken_{0}, bad_commands_{0};
+  CountsOf<KioskCounts> counts_;
 };
 
 }  // namespace kata

@@ -25,10 +25,10 @@ const ControlLoopOptions& checked(const ControlLoopOptions& options) {
 }  // namespace
 
 std::array<LatencyHistogram, kLoopLatencyCount> ControlLoop::make_histograms(std::size_t bins,
-                                                                            std::size_t wake_samples_kept) {
+                                                                             std::size_t wake_samples_kept) {
   static_assert(static_cast<std::size_t>(LoopLatency::kWakeLateness) == 0, "the wake-up histogram is the first");
-  return {LatencyHistogram(bins, wake_samples_kept), LatencyHistogram(bins), LatencyHistogram(bins), LatencyHistogram(bins),
-          LatencyHistogram(bins)};
+  return {LatencyHistogram(bins, wake_samples_kept), LatencyHistogram(bins), LatencyHistogram(bins),
+          LatencyHistogram(bins), LatencyHistogram(bins)};
 }
 
 ControlLoop::ControlLoop(MocapSource& source, PeriodProcessor& processor, PoseSink& sink, Clock& clock, Gpio* gpio,
@@ -44,16 +44,14 @@ ControlLoop::ControlLoop(MocapSource& source, PeriodProcessor& processor, PoseSi
       latencies_(make_histograms(options_.latency_bins_us, options_.wake_samples_kept)),
       timer_(clock, period_ns_for_rate(options.rate_hz), latency_mut(LoopLatency::kWakeLateness)) {}
 
-void ControlLoop::restart_schedule() noexcept {
-  timer_.restart(clock_.now_ns() + timer_.schedule().period_ns());
-}
+void ControlLoop::restart_schedule() noexcept { timer_.restart(clock_.now_ns() + timer_.schedule().period_ns()); }
 
 SourceStatus ControlLoop::acquire_once(std::int64_t timeout_ns) noexcept {
   Frame& frame = current_scratch_;
   const SourceStatus status = source_.next_frame(frame, timeout_ns);
   note_source_counters();
   if (status == SourceStatus::kFrame) {
-    bump(frames_in_);
+    acquisition_counts_.bump(&AcquisitionCounts::frames_in);
     frames_.push_or_drop_newest(frame);
   } else if (status == SourceStatus::kEnd) {
     source_ended_.store(true, std::memory_order_release);
@@ -65,8 +63,8 @@ void ControlLoop::note_source_counters() noexcept {
   // Copied on the thread that reads the source, so stats() never calls into the source
   // from another thread (a port's counters() need not be thread-safe).
   const SourceCounters c = source_.counters();
-  source_bad_input_.store(c.bad_input, std::memory_order_relaxed);
-  source_disconnects_.store(c.disconnects, std::memory_order_relaxed);
+  acquisition_counts_.store(&AcquisitionCounts::bad_input, c.bad_input);
+  acquisition_counts_.store(&AcquisitionCounts::source_disconnects, c.disconnects);
 }
 
 void ControlLoop::run_acquisition() noexcept {
@@ -77,7 +75,7 @@ void ControlLoop::run_acquisition() noexcept {
 
 PeriodWake ControlLoop::wait_period() noexcept {
   const PeriodWake wake = timer_.wait_next();
-  if (wake.skipped != 0) bump(missed_periods_, wake.skipped);
+  if (wake.skipped != 0) control_counts_.bump(&ControlCounts::missed_periods, wake.skipped);
   return wake;
 }
 
@@ -89,7 +87,7 @@ void ControlLoop::finish_control() noexcept {
 bool ControlLoop::serve_period() noexcept {
   if (control_done()) return false;
   if (stop_.load(std::memory_order_relaxed) ||
-      (options_.max_frames != 0 && frames_stepped_.load(std::memory_order_relaxed) >= options_.max_frames)) {
+      (options_.max_frames != 0 && control_counts_.load(&ControlCounts::frames_stepped) >= options_.max_frames)) {
     finish_control();
     return false;
   }
@@ -105,7 +103,7 @@ bool ControlLoop::serve_period() noexcept {
     const SourceStatus status = source_.next_frame(current_, 0);
     note_source_counters();
     if (status == SourceStatus::kFrame) {
-      bump(frames_in_);
+      acquisition_counts_.bump(&AcquisitionCounts::frames_in);
       fresh = true;
     } else if (status == SourceStatus::kEnd) {
       source_ended_.store(true, std::memory_order_release);
@@ -131,9 +129,9 @@ bool ControlLoop::serve_period() noexcept {
   processor_.process(input, result);
   if (fresh) {
     item.step_end_ns = clock_.now_ns();
-    bump(frames_stepped_);
+    control_counts_.bump(&ControlCounts::frames_stepped);
   } else {
-    bump(no_input_periods_);
+    control_counts_.bump(&ControlCounts::no_input_periods);
   }
   item.packet = make_pose_packet(result.pose, next_sequence_++, 0);
   item.fresh = fresh;
@@ -141,10 +139,10 @@ bool ControlLoop::serve_period() noexcept {
   if (result.has_event) {
     item.event = result.event;
     item.event_sequence = next_event_sequence_++;
-    bump(events_);
+    control_counts_.bump(&ControlCounts::events);
   }
-  if (!packets_.push_or_drop_newest(item) && item.has_event) bump(event_queue_drops_);
-  bump(periods_);
+  if (!packets_.push_or_drop_newest(item) && item.has_event) control_counts_.bump(&ControlCounts::event_queue_drops);
+  control_counts_.bump(&ControlCounts::periods);
   if (gpio_ != nullptr) gpio_->set_status_led(true);
   return true;
 }
@@ -183,7 +181,7 @@ bool ControlLoop::send_one(Outgoing& item) noexcept {
   item.packet.send_time_ns = now > 0 ? static_cast<std::uint64_t>(now) : 0;
   encode_pose_packet(item.packet, std::span<std::uint8_t, kPosePacketBytes>(wire_));
   const bool sent = sink_.send(wire_);
-  bump(sent ? poses_out_ : pose_failures_);
+  output_counts_.bump(sent ? &OutputCounts::packets_out : &OutputCounts::sink_failures);
   if (sent) {
     if (gpio_ != nullptr) gpio_->toggle_latency_pin();
     if (item.fresh) {
@@ -199,7 +197,7 @@ bool ControlLoop::send_one(Outgoing& item) noexcept {
     const std::int64_t event_now = clock_.now_ns();
     encode_move_event_packet(make_move_event_packet(item.event, item.event_sequence, item.packet.sequence, event_now),
                              std::span<std::uint8_t, kMoveEventPacketBytes>(event_wire_));
-    bump(sink_.send(event_wire_) ? events_out_ : event_failures_);
+    output_counts_.bump(sink_.send(event_wire_) ? &OutputCounts::events_out : &OutputCounts::event_failures);
   }
   return sent;
 }
@@ -252,24 +250,14 @@ void ControlLoop::run_housekeeping(double period_s, StatsLineFn emit) noexcept {
 
 LoopStats ControlLoop::stats() const noexcept {
   LoopStats s;
-  s.frames_in = frames_in_.load(std::memory_order_relaxed);
-  s.frames_stepped = frames_stepped_.load(std::memory_order_relaxed);
-  const SpscCounters fq = frames_.counters();
-  s.frame_queue_drops = fq.dropped_newest;
-  s.frames_superseded = fq.superseded;
-  s.periods = periods_.load(std::memory_order_relaxed);
-  s.no_input_periods = no_input_periods_.load(std::memory_order_relaxed);
-  s.missed_periods = missed_periods_.load(std::memory_order_relaxed);
-  s.packet_queue_drops = packets_.counters().dropped_newest;
+  static_cast<AcquisitionCounts&>(s) = acquisition_counts_.snapshot();
+  static_cast<ControlCounts&>(s) = control_counts_.snapshot();
   // The loop's own counts, not the sink's: the sink counts both packet kinds.
-  s.packets_out = poses_out_.load(std::memory_order_relaxed);
-  s.sink_failures = pose_failures_.load(std::memory_order_relaxed);
-  s.events = events_.load(std::memory_order_relaxed);
-  s.events_out = events_out_.load(std::memory_order_relaxed);
-  s.event_failures = event_failures_.load(std::memory_order_relaxed);
-  s.event_queue_drops = event_queue_drops_.load(std::memory_order_relaxed);
-  s.bad_input = source_bad_input_.load(std::memory_order_relaxed);
-  s.source_disconnects = source_disconnects_.load(std::memory_order_relaxed);
+  static_cast<OutputCounts&>(s) = output_counts_.snapshot();
+  const SpscCounters frame_queue = frames_.counters();
+  s.frame_queue_drops = frame_queue.dropped_newest;
+  s.frames_superseded = frame_queue.superseded;
+  s.packet_queue_drops = packets_.counters().dropped_newest;
   const LatencyHistogram& end_to_end = latency(LoopLatency::kArrivalToWritten);
   const LatencyHistogram& wake = latency(LoopLatency::kWakeLateness);
   s.latency_p50_us = end_to_end.percentile_us(0.50);
@@ -282,17 +270,16 @@ LoopStats ControlLoop::stats() const noexcept {
 
 std::size_t format_stats_line(const LoopStats& s, char* out, std::size_t size) noexcept {
   if (size == 0) return 0;
-  const int n = std::snprintf(
-      out, size,
-      "stats: frames in %" PRIu64 " stepped %" PRIu64 " | packets out %" PRIu64 " of %" PRIu64
-      " periods (no input %" PRIu64 ") | drops: frame queue %" PRIu64 " superseded %" PRIu64
-      " packet queue %" PRIu64 " link %" PRIu64 " | overruns %" PRIu64 " | bad input %" PRIu64
-      " disconnects %" PRIu64 " | events %" PRIu64 " out %" PRIu64 " | latency us p50 %" PRId64 " p99 %" PRId64
-      " max %" PRId64 " | wake-up us p99 %" PRId64 " max %" PRId64,
-      s.frames_in, s.frames_stepped, s.packets_out, s.periods, s.no_input_periods, s.frame_queue_drops,
-      s.frames_superseded, s.packet_queue_drops, s.sink_failures, s.missed_periods, s.bad_input,
-      s.source_disconnects, s.events, s.events_out, s.latency_p50_us, s.latency_p99_us, s.latency_max_us,
-      s.wake_p99_us, s.wake_max_us);
+  const int n = std::snprintf(out, size,
+                              "stats: frames in %" PRIu64 " stepped %" PRIu64 " | packets out %" PRIu64 " of %" PRIu64
+                              " periods (no input %" PRIu64 ") | drops: frame queue %" PRIu64 " superseded %" PRIu64
+                              " packet queue %" PRIu64 " link %" PRIu64 " | overruns %" PRIu64 " | bad input %" PRIu64
+                              " disconnects %" PRIu64 " | events %" PRIu64 " out %" PRIu64 " | latency us p50 %" PRId64
+                              " p99 %" PRId64 " max %" PRId64 " | wake-up us p99 %" PRId64 " max %" PRId64,
+                              s.frames_in, s.frames_stepped, s.packets_out, s.periods, s.no_input_periods,
+                              s.frame_queue_drops, s.frames_superseded, s.packet_queue_drops, s.sink_failures,
+                              s.missed_periods, s.bad_input, s.source_disconnects, s.events, s.events_out,
+                              s.latency_p50_us, s.latency_p99_us, s.latency_max_us, s.wake_p99_us, s.wake_max_us);
   if (n < 0) {
     out[0] = '\0';
     return 0;

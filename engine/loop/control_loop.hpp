@@ -1,7 +1,7 @@
 #pragma once
-// The run-time loop (issue 5): pure logic over the engine's ports, driven by the
+// The run-time loop: pure logic over the engine's ports, driven by the
 // injected Clock. Four activities, each a method a thread runs (thread creation and
-// real-time settings are platform/'s, wired by tools/kata):
+// real-time settings are platform/'s, wired by tools/run):
 //   acquisition   source.next_frame -> frame queue (drop-newest when full, counted)
 //   control       every period (absolute deadlines, missed ones skipped and counted):
 //                 the newest queued frame (older ones superseded, counted), or none ->
@@ -40,6 +40,7 @@
 #include <cstdint>
 
 #include "engine/core/frame.hpp"
+#include "engine/loop/counters.hpp"
 #include "engine/loop/latency_histogram.hpp"
 #include "engine/loop/period_processor.hpp"
 #include "engine/loop/periodic_timer.hpp"
@@ -54,11 +55,11 @@
 namespace kata {
 
 struct ControlLoopOptions {
-  double rate_hz = 30.0;                 // control periods per second (> 0, <= 10 kHz)
-  std::size_t frame_queue_capacity = 8;  // acquisition -> control
-  std::size_t packet_queue_capacity = 8; // control -> output
-  bool source_paced_by_loop = false;     // control pulls one frame per period (see above)
-  std::uint64_t max_frames = 0;          // stop after stepping this many frames; 0: no limit
+  double rate_hz = 30.0;                        // control periods per second (> 0, <= 10 kHz)
+  std::size_t frame_queue_capacity = 8;         // acquisition -> control
+  std::size_t packet_queue_capacity = 8;        // control -> output
+  bool source_paced_by_loop = false;            // control pulls one frame per period (see above)
+  std::uint64_t max_frames = 0;                 // stop after stepping this many frames; 0: no limit
   std::int64_t source_timeout_ns = 50'000'000;  // acquisition's wait per next_frame call
   std::int64_t output_poll_ns = 100'000;        // output's sleep when its queue is empty
   // Every histogram (kLoopLatencyCount of them) covers 0..100 ms in 1 us bins: 8 bytes
@@ -76,34 +77,45 @@ struct ControlLoopOptions {
 
 // The loop's latency histograms (latency()), microsecond bins.
 enum class LoopLatency : std::size_t {
-  kWakeLateness = 0,   // control's wake-up minus its deadline, every period
-  kArrivalToDequeue,   // frame captured by the source -> taken by control (queue wait)
-  kDequeueToStepEnd,   // taken by control -> frame step done (the step itself)
-  kStepEndToWritten,   // frame step done -> its packet written by the sink (queue + encode + send)
-  kArrivalToWritten,   // end to end: frame captured -> its packet written
+  kWakeLateness = 0,  // control's wake-up minus its deadline, every period
+  kArrivalToDequeue,  // frame captured by the source -> taken by control (queue wait)
+  kDequeueToStepEnd,  // taken by control -> frame step done (the step itself)
+  kStepEndToWritten,  // frame step done -> its packet written by the sink (queue + encode + send)
+  kArrivalToWritten,  // end to end: frame captured -> its packet written
 };
 inline constexpr std::size_t kLoopLatencyCount = 5;
 
-// A snapshot of the counters; every figure is monotonically increasing over a run.
-struct LoopStats {
-  std::uint64_t frames_in = 0;           // frames the source delivered
-  std::uint64_t frames_stepped = 0;      // frames the frame step processed
-  std::uint64_t frame_queue_drops = 0;   // frames lost to a full acquisition queue
-  std::uint64_t frames_superseded = 0;   // frames replaced by a newer one before their period
-  std::uint64_t periods = 0;             // control periods served (= packets produced)
-  std::uint64_t no_input_periods = 0;    // periods without a new frame (packets flagged bit 3)
-  std::uint64_t missed_periods = 0;      // deadlines skipped after a late wake-up (overruns)
-  std::uint64_t packet_queue_drops = 0;  // packets lost to a full output queue
-  std::uint64_t packets_out = 0;         // pose packets the sink took whole
-  std::uint64_t sink_failures = 0;       // pose packets lost to the link
+// The loop's counts, a struct per thread that writes them; the loop keeps each in a
+// CountsOf block of its own (engine/loop/counters.hpp), a cache line apart. Every
+// figure only grows over a run.
+struct AcquisitionCounts {      // the acquisition thread (the control thread when the loop pulls)
+  std::uint64_t frames_in = 0;  // frames the source delivered
+  // The source's own counts, copied after each read:
+  std::uint64_t bad_input = 0;           // its rejected packets/bytes
+  std::uint64_t source_disconnects = 0;  // times it lost its device or link
+};
+struct ControlCounts {
+  std::uint64_t frames_stepped = 0;    // frames the frame step processed
+  std::uint64_t periods = 0;           // control periods served (= packets produced)
+  std::uint64_t no_input_periods = 0;  // periods without a new frame (packets flagged bit 3)
+  std::uint64_t missed_periods = 0;    // deadlines skipped after a late wake-up (overruns)
   // Move events (docs/protocol.md, "Move events"): produced by the processor; each goes
   // out, is lost to the link, or is lost with its pose to a full packet queue.
-  std::uint64_t events = 0;              // move events the processor produced
-  std::uint64_t events_out = 0;          // move-event packets the sink took whole
-  std::uint64_t event_failures = 0;      // move-event packets lost to the link
-  std::uint64_t event_queue_drops = 0;   // move events lost to a full packet queue (in packet_queue_drops too)
-  std::uint64_t bad_input = 0;           // the source's rejected packets/bytes
-  std::uint64_t source_disconnects = 0;
+  std::uint64_t events = 0;             // move events the processor produced
+  std::uint64_t event_queue_drops = 0;  // move events lost to a full packet queue (in packet_queue_drops too)
+};
+struct OutputCounts {
+  std::uint64_t packets_out = 0;     // pose packets the sink took whole
+  std::uint64_t sink_failures = 0;   // pose packets lost to the link
+  std::uint64_t events_out = 0;      // move-event packets the sink took whole
+  std::uint64_t event_failures = 0;  // move-event packets lost to the link
+};
+
+// A snapshot of the loop: its counts, the queues' and the latencies.
+struct LoopStats : AcquisitionCounts, ControlCounts, OutputCounts {
+  std::uint64_t frame_queue_drops = 0;   // frames lost to a full acquisition queue
+  std::uint64_t frames_superseded = 0;   // frames replaced by a newer one before their period
+  std::uint64_t packet_queue_drops = 0;  // packets lost to a full output queue
   // End to end (frame arrival to its packet written by the sink), over packets
   // carrying a new frame, microseconds.
   std::int64_t latency_p50_us = 0;
@@ -147,7 +159,9 @@ class ControlLoop {
   void request_stop() noexcept { stop_.store(true, std::memory_order_relaxed); }
   // True once control has stopped (stop requested, max_frames stepped, or the source
   // ended and its queue drained) and output has sent everything queued.
-  bool finished() const noexcept { return control_done_.load(std::memory_order_acquire) && output_done_.load(std::memory_order_acquire); }
+  bool finished() const noexcept {
+    return control_done_.load(std::memory_order_acquire) && output_done_.load(std::memory_order_acquire);
+  }
   bool control_done() const noexcept { return control_done_.load(std::memory_order_acquire); }
 
   LoopStats stats() const noexcept;
@@ -184,13 +198,11 @@ class ControlLoop {
     std::uint32_t event_sequence = 0;
   };
   LatencyHistogram& latency_mut(LoopLatency which) noexcept { return latencies_[static_cast<std::size_t>(which)]; }
-  static std::array<LatencyHistogram, kLoopLatencyCount> make_histograms(std::size_t bins, std::size_t wake_samples_kept);
+  static std::array<LatencyHistogram, kLoopLatencyCount> make_histograms(std::size_t bins,
+                                                                         std::size_t wake_samples_kept);
   bool send_one(Outgoing& item) noexcept;
   void note_source_counters() noexcept;
   void finish_control() noexcept;
-  static void bump(std::atomic<std::uint64_t>& counter, std::uint64_t by = 1) noexcept {
-    counter.store(counter.load(std::memory_order_relaxed) + by, std::memory_order_relaxed);
-  }
 
   MocapSource& source_;
   PeriodProcessor& processor_;
@@ -222,19 +234,10 @@ class ControlLoop {
   std::atomic<bool> source_ended_{false};
   std::atomic<bool> control_done_{false};
   std::atomic<bool> output_done_{false};
-  std::atomic<std::uint64_t> frames_in_{0};         // acquisition (or control when pulled)
-  std::atomic<std::uint64_t> frames_stepped_{0};    // control
-  std::atomic<std::uint64_t> no_input_periods_{0};  // control
-  std::atomic<std::uint64_t> periods_{0};           // control
-  std::atomic<std::uint64_t> missed_periods_{0};    // control
-  std::atomic<std::uint64_t> events_{0};            // control
-  std::atomic<std::uint64_t> event_queue_drops_{0}; // control
-  std::atomic<std::uint64_t> poses_out_{0};         // output
-  std::atomic<std::uint64_t> pose_failures_{0};     // output
-  std::atomic<std::uint64_t> events_out_{0};        // output
-  std::atomic<std::uint64_t> event_failures_{0};    // output
-  std::atomic<std::uint64_t> source_bad_input_{0};  // the source's thread, copied after each read
-  std::atomic<std::uint64_t> source_disconnects_{0};
+  // The counts behind stats(), a block per writing thread (engine/loop/counters.hpp).
+  CountsOf<AcquisitionCounts> acquisition_counts_;
+  CountsOf<ControlCounts> control_counts_;
+  CountsOf<OutputCounts> output_counts_;
 };
 
 }  // namespace kata

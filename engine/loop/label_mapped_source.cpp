@@ -17,8 +17,9 @@ LabelMappedSource::LabelMappedSource(MocapSource& inner, const std::vector<std::
     if (at < 0) {
       std::string list;
       for (const auto& l : have.labels) list += (list.empty() ? "" : ", ") + l;
-      throw std::invalid_argument(source_name + ": marker '" + labels[i] + "' (wanted by the tables) is not among its " +
-                                  std::to_string(have.count()) + " markers: " + list);
+      throw std::invalid_argument(source_name + ": marker '" + labels[i] +
+                                  "' (wanted by the tables) is not among its " + std::to_string(have.count()) +
+                                  " markers: " + list);
     }
     from_[i] = static_cast<std::uint16_t>(at);
   }

@@ -23,12 +23,12 @@ void LatencyHistogram::record(std::int64_t latency_ns) noexcept {
     min_ns_.store(latency_ns, std::memory_order_relaxed);
   }
   if (latency_ns < 0) {
-    bump(early_);
-    bump(counts_[0]);
+    bump_relaxed(early_);
+    bump_relaxed(counts_[0]);
   } else if (static_cast<std::uint64_t>(latency_ns / 1000) >= bins_) {
-    bump(overflow_);
+    bump_relaxed(overflow_);
   } else {
-    bump(counts_[static_cast<std::size_t>(latency_ns / 1000)]);
+    bump_relaxed(counts_[static_cast<std::size_t>(latency_ns / 1000)]);
   }
   sum_ns_.store(sum_ns_.load(std::memory_order_relaxed) + latency_ns, std::memory_order_relaxed);
   count_.store(previous + 1, std::memory_order_relaxed);

@@ -14,6 +14,8 @@
 #include <memory>
 #include <span>
 
+#include "engine/loop/counters.hpp"
+
 namespace kata {
 
 class LatencyHistogram {
@@ -60,10 +62,6 @@ class LatencyHistogram {
   void reset() noexcept;  // writer thread only
 
  private:
-  static void bump(std::atomic<std::uint64_t>& counter) noexcept {
-    counter.store(counter.load(std::memory_order_relaxed) + 1, std::memory_order_relaxed);
-  }
-
   std::size_t bins_;
   std::unique_ptr<std::atomic<std::uint64_t>[]> counts_;
   std::atomic<std::uint64_t> count_{0};

@@ -38,9 +38,9 @@ void format_health(const LoopHealthVerdict& v, char* out, std::size_t size) noex
     std::snprintf(out, size, "healthy: %" PRIu64 " periods of %" PRIu64 " expected in %.2f s", v.periods_served,
                   v.periods_expected, static_cast<double>(v.window_ns) * 1e-9);
   } else {
-    std::snprintf(out, size, "unhealthy (%s): %" PRIu64 " periods of %" PRIu64 " expected, %" PRIu64 " missed in %.2f s",
-                  v.reason, v.periods_served, v.periods_expected, v.periods_missed,
-                  static_cast<double>(v.window_ns) * 1e-9);
+    std::snprintf(out, size,
+                  "unhealthy (%s): %" PRIu64 " periods of %" PRIu64 " expected, %" PRIu64 " missed in %.2f s", v.reason,
+                  v.periods_served, v.periods_expected, v.periods_missed, static_cast<double>(v.window_ns) * 1e-9);
   }
 }
 

@@ -23,12 +23,9 @@
 #include <type_traits>
 #include <utility>
 
-namespace kata {
+#include "engine/loop/counters.hpp"
 
-// Bytes that keep two independently written variables off one cache line. 64 on the
-// x86-64 and Cortex-A cores kata targets; std::hardware_destructive_interference_size
-// would say the same but GCC warns (-Winterference-size) when it appears in a header.
-inline constexpr std::size_t kCacheLineBytes = 64;
+namespace kata {
 
 struct SpscCounters {
   std::uint64_t pushed = 0;          // elements accepted by the queue
@@ -49,12 +46,12 @@ class SpscQueue {
     if (capacity > kMaxCapacity) throw std::invalid_argument("SpscQueue: capacity too large");
     // Whole cache lines, so no other heap object shares the first or last slot's line.
     const std::size_t bytes = (sizeof(T) * slot_count_ + kCacheLineBytes - 1) / kCacheLineBytes * kCacheLineBytes;
-    slots_ = static_cast<T*>(::operator new(bytes, std::align_val_t{kSlotAlignment}));
+    slots_ = static_cast<T*>(::operator new (bytes, std::align_val_t{kSlotAlignment}));
   }
 
   ~SpscQueue() {
     destroy_remaining();
-    ::operator delete(slots_, std::align_val_t{kSlotAlignment});
+    ::operator delete (slots_, std::align_val_t{kSlotAlignment});
   }
 
   SpscQueue(const SpscQueue&) = delete;
@@ -75,7 +72,7 @@ class SpscQueue {
     }
     ::new (static_cast<void*>(slots_ + write)) T(std::forward<Args>(args)...);
     write_index_.store(next, std::memory_order_release);
-    bump(pushed_);
+    bump_relaxed(pushed_);
     return true;
   }
 
@@ -90,7 +87,7 @@ class SpscQueue {
   // counters().dropped_newest. The result says whether it was queued.
   bool push_or_drop_newest(const T& value) noexcept(std::is_nothrow_copy_constructible_v<T>) {
     if (try_emplace(value)) return true;
-    bump(dropped_newest_);
+    bump_relaxed(dropped_newest_);
     return false;
   }
 
@@ -104,7 +101,7 @@ class SpscQueue {
     out = std::move(slots_[read]);
     slots_[read].~T();
     read_index_.store(increment(read), std::memory_order_release);
-    bump(popped_);
+    bump_relaxed(popped_);
     return true;
   }
 
@@ -124,8 +121,8 @@ class SpscQueue {
     out = std::move(slots_[read]);
     slots_[read].~T();
     read_index_.store(increment(read), std::memory_order_release);
-    bump(popped_);
-    if (discarded != 0) bump(superseded_, discarded);
+    bump_relaxed(popped_);
+    if (discarded != 0) bump_relaxed(superseded_, discarded);
     return true;
   }
 
@@ -140,24 +137,16 @@ class SpscQueue {
   // Any thread; each figure is monotonically increasing.
   SpscCounters counters() const noexcept {
     return SpscCounters{pushed_.load(std::memory_order_relaxed), popped_.load(std::memory_order_relaxed),
-                        dropped_newest_.load(std::memory_order_relaxed),
-                        superseded_.load(std::memory_order_relaxed)};
+                        dropped_newest_.load(std::memory_order_relaxed), superseded_.load(std::memory_order_relaxed)};
   }
 
  private:
-  static constexpr std::size_t kSlotAlignment =
-      alignof(T) > kCacheLineBytes ? alignof(T) : kCacheLineBytes;
+  static constexpr std::size_t kSlotAlignment = alignof(T) > kCacheLineBytes ? alignof(T) : kCacheLineBytes;
   static constexpr std::size_t kMaxCapacity = (static_cast<std::size_t>(-1) / 2) / sizeof(T);
 
   std::size_t increment(std::size_t index) const noexcept {
     const std::size_t next = index + 1;
     return next == slot_count_ ? 0 : next;
-  }
-
-  // Each counter has a single writer (the side that owns it), so a relaxed load and
-  // store suffice; no read-modify-write is needed.
-  static void bump(std::atomic<std::uint64_t>& counter, std::uint64_t by = 1) noexcept {
-    counter.store(counter.load(std::memory_order_relaxed) + by, std::memory_order_relaxed);
   }
 
   void destroy_remaining() noexcept {

@@ -42,7 +42,8 @@ double recording_heading(const GroupSeries& series) {
     if (!pairs.empty()) break;
   }
   if (pairs.empty()) {
-    throw AlignmentError("alignment needs a left and a right group (thighs, upper arms, feet or hands) to find the heading");
+    throw AlignmentError(
+        "alignment needs a left and a right group (thighs, upper arms, feet or hands) to find the heading");
   }
   std::vector<double> yaw;
   yaw.reserve(series.frames());
@@ -65,8 +66,8 @@ double recording_heading(const GroupSeries& series) {
 
 void require_length(const GroupSeries& series, const char* which) {
   if (series.frames() < kMinAlignmentFrames) {
-    throw AlignmentError(std::string("alignment: the ") + which + " recording is too short: " +
-                         std::to_string(series.frames()) + " frames, at least " +
+    throw AlignmentError(std::string("alignment: the ") + which +
+                         " recording is too short: " + std::to_string(series.frames()) + " frames, at least " +
                          std::to_string(kMinAlignmentFrames) + " needed");
   }
 }
@@ -128,7 +129,8 @@ double feature_magnitude(const AlignmentFeatures& a, std::size_t frame, const st
   const std::size_t s_count = a.segments.size();
   double sum = 0;
   for (std::size_t s = 0; s < s_count; ++s) {
-    sum += weights[s] * (a.change[frame * s_count + s].norm() + velocity_weight_s * a.velocity[frame * s_count + s].norm());
+    sum += weights[s] *
+           (a.change[frame * s_count + s].norm() + velocity_weight_s * a.velocity[frame * s_count + s].norm());
   }
   return sum;
 }
@@ -218,8 +220,8 @@ AlignmentFeatures alignment_features(const GroupSeries& series, const std::vecto
   for (std::size_t s = 0; s < s_count; ++s) {
     const int parent = group_index(series, segments[s].parent), child = group_index(series, segments[s].child);
     if (parent < 0 || child < 0) {
-      throw AlignmentError(std::string("alignment: no marker group '") + (parent < 0 ? segments[s].parent : segments[s].child) +
-                           "' in the recording");
+      throw AlignmentError(std::string("alignment: no marker group '") +
+                           (parent < 0 ? segments[s].parent : segments[s].child) + "' in the recording");
     }
     Eigen::Vector3d mean = Eigen::Vector3d::Zero();
     for (std::size_t f = 0; f < n; ++f) {
@@ -293,7 +295,8 @@ double feature_distance(const AlignmentFeatures& a, std::size_t fa, const Alignm
 FramePairs align_sync(const GroupSeries& user, const GroupSeries& actor, int max_lag_frames,
                       const AlignmentCriteria& criteria) {
   if (max_lag_frames < 0) throw std::invalid_argument("align_sync: the largest lag must be >= 0 frames");
-  if (!(std::abs(user.rate_hz - actor.rate_hz) <= 1e-9 * std::max(user.rate_hz, actor.rate_hz)) || !(user.rate_hz > 0)) {
+  if (!(std::abs(user.rate_hz - actor.rate_hz) <= 1e-9 * std::max(user.rate_hz, actor.rate_hz)) ||
+      !(user.rate_hz > 0)) {
     throw std::invalid_argument("align_sync: user and actor must have the same rate (resample one of them)");
   }
   const FeaturePair f = features_of(user, actor);
@@ -307,7 +310,8 @@ FramePairs align_sync(const GroupSeries& user, const GroupSeries& actor, int max
     const std::size_t end = std::min(n, m + lag);
     if (end - lag < min_overlap) continue;
     double sum = 0;
-    for (std::size_t t = lag; t < end; ++t) sum += feature_distance(f.user, t, f.actor, t - lag, f.weights, criteria.velocity_weight_s);
+    for (std::size_t t = lag; t < end; ++t)
+      sum += feature_distance(f.user, t, f.actor, t - lag, f.weights, criteria.velocity_weight_s);
     cost[lag] = sum / static_cast<double>(end - lag);
   }
   const auto best = static_cast<std::size_t>(std::min_element(cost.begin(), cost.end()) - cost.begin());
@@ -372,7 +376,8 @@ DtwBand dtw_band(std::size_t n, std::size_t m, double band_fraction) {
   // from overflowing the conversion.
   const auto fraction_frames = static_cast<std::size_t>(
       std::min(std::ceil(band_fraction * static_cast<double>(std::max(n, m))), static_cast<double>(m)));
-  const std::size_t half_width = std::max({std::size_t{1}, (columns_step + rows_step - 1) / rows_step, fraction_frames});
+  const std::size_t half_width =
+      std::max({std::size_t{1}, (columns_step + rows_step - 1) / rows_step, fraction_frames});
   DtwBand band{std::vector<std::size_t>(n), std::vector<std::size_t>(n)};
   for (std::size_t i = 0; i < n; ++i) {
     const std::size_t centre_floor = i * columns_step / rows_step;
@@ -435,7 +440,7 @@ FramePairs align_dtw(const GroupSeries& user, const GroupSeries& actor, const Dt
     // comparison then holds and the default, diagonal, stays): an error, never an
     // index outside the arrays.
     const std::uint8_t back = step[at(i, j)];
-    const bool inside = back == kDiagonal          ? i > 0 && j > 0 && in_row(i - 1, j - 1)
+    const bool inside = back == kDiagonal           ? i > 0 && j > 0 && in_row(i - 1, j - 1)
                         : back == kFromPreviousUser ? i > 0 && in_row(i - 1, j)
                                                     : j > lo[i];
     if (!inside) {

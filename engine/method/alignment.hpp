@@ -163,8 +163,8 @@ std::vector<double> energy_shares(const AlignmentFeatures& features);
 
 // The evidence of the motion check for one alignment.
 struct MotionEvidence {
-  double energy_agreement = 0;   // cosine of the energy shares, 0..1
-  double path_disagreement = 0;  // 0..1, over every pair
+  double energy_agreement = 0;                    // cosine of the energy shares, 0..1
+  double path_disagreement = 0;                   // 0..1, over every pair
   std::vector<double> user_energy, actor_energy;  // energy_shares, per segment of `segments`
   std::vector<GroupSegment> segments;
   // The third of a second of user frames (at least 3 frames) whose pairs disagree most,
@@ -175,10 +175,10 @@ struct MotionEvidence {
 
 struct FramePairs {
   std::vector<std::size_t> user_frame, actor_frame;  // pairs, user frames ascending
-  std::vector<double> pair_cost;  // feature_distance of each pair
-  double mean_cost = 0;           // mean of pair_cost (units of feature_distance)
-  MotionEvidence evidence;        // what the motion check decided on
-  double lag_frames = 0;          // sync only: estimated user delay (frames, sub-frame refined); 0 for dtw
+  std::vector<double> pair_cost;                     // feature_distance of each pair
+  double mean_cost = 0;                              // mean of pair_cost (units of feature_distance)
+  MotionEvidence evidence;                           // what the motion check decided on
+  double lag_frames = 0;  // sync only: estimated user delay (frames, sub-frame refined); 0 for dtw
   std::size_t size() const { return user_frame.size(); }
 };
 

@@ -12,8 +12,8 @@
 namespace kata {
 
 struct BodySizeReference {
-  std::vector<SizePair> pairs;    // 1..kMaxSizePairs, most rigid first
-  double reference_size_mm = 0;   // the sum of the pairs' reference lengths
+  std::vector<SizePair> pairs;   // 1..kMaxSizePairs, most rigid first
+  double reference_size_mm = 0;  // the sum of the pairs' reference lengths
   // True when no two markers keep their distance over the takes (a sparse set) and the
   // pairs are instead those that hold still over every calibration: the measure then
   // assumes the visitor stands for the calibration as the training users did.

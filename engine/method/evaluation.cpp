@@ -4,8 +4,8 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "engine/method/training.hpp"
 #include "engine/method/body_size_reference.hpp"
+#include "engine/method/training.hpp"
 
 namespace kata {
 
@@ -39,7 +39,8 @@ RetrievalScore score_retrieval(const Tables& tables, std::size_t motion, const R
   // Calibrated on the take's own first second, as the run time calibrates a visitor.
   const double scale = coordinate_scale(tables, body_size_mm(take, tables));
   if (!std::isfinite(scale)) {
-    throw std::invalid_argument("take " + take.source.path + " gives no body size (fewer than half of the size pairs are seen in half of the "
+    throw std::invalid_argument("take " + take.source.path +
+                                " gives no body size (fewer than half of the size pairs are seen in half of the "
                                 "frames of its first second, the calibration)");
   }
   RetrievalScore score;

@@ -3,7 +3,7 @@
 // far the actor frame retrieved from the regression lies from the actor frame the take
 // truly corresponds to (an alignment, or a synthetic user's ground truth). Retrieval
 // here is the paper's baseline (the nearest index, method 7), and the primitive is the
-// true one: recognition and the P/Q rule are the run time's (issue 4).
+// true one: recognition and the P/Q rule are the run time's.
 #include <vector>
 
 #include "engine/core/recording.hpp"
@@ -12,10 +12,10 @@
 namespace kata {
 
 struct RetrievalScore {
-  std::size_t frames = 0;          // user frames scored (their true frame lies in a moving primitive)
-  double median_error = 0;         // |retrieved - true| actor frames
+  std::size_t frames = 0;   // user frames scored (their true frame lies in a moving primitive)
+  double median_error = 0;  // |retrieved - true| actor frames
   double p90_error = 0;
-  std::vector<double> errors;      // per scored frame
+  std::vector<double> errors;  // per scored frame
 };
 
 // truth[u] = actor frame of user frame u (fractional, < 0 for none). Frames whose true

@@ -44,8 +44,8 @@ constexpr std::size_t kNone = std::numeric_limits<std::size_t>::max();
 constexpr double kUnseenPairSd = 1e9;  // mm: larger than any body's
 
 struct Marker {
-  std::size_t index;      // in the layout
-  Eigen::Vector3d rest;   // median over the first take's first kRestSeconds, mm
+  std::size_t index;     // in the layout
+  Eigen::Vector3d rest;  // median over the first take's first kRestSeconds, mm
 };
 
 double median(std::vector<double> v) {
@@ -160,7 +160,8 @@ PairSteadiness pair_steadiness(const std::vector<const Recording*>& takes, const
   for (Eigen::Index a = 0; a < n; ++a) {
     for (Eigen::Index b = a + 1; b < n; ++b) {
       double worst_sd = 0, worst_variation = 0;
-      const std::size_t ma = markers[static_cast<std::size_t>(a)].index, mb = markers[static_cast<std::size_t>(b)].index;
+      const std::size_t ma = markers[static_cast<std::size_t>(a)].index,
+                        mb = markers[static_cast<std::size_t>(b)].index;
       for (const Recording* take : takes) {
         double sum = 0, sum2 = 0;
         std::size_t count = 0;
@@ -235,7 +236,9 @@ Ends find_ends(const BodyTree& tree, const std::vector<const Recording*>& takes)
   // Another limb's end: a limb's length away along the tree; in a set too sparse for
   // the tree, a marker that does not keep its distance (a heel and a toe of one foot,
   // the wrist and fingers of one hand, do).
-  const auto far_on_tree = [&](std::size_t a, std::size_t b) { return tree.path_length(a, b) > kOtherLimbPath * height; };
+  const auto far_on_tree = [&](std::size_t a, std::size_t b) {
+    return tree.path_length(a, b) > kOtherLimbPath * height;
+  };
   const auto unsteady = [&](std::size_t a, std::size_t b) { return tree.variation(a, b) > kMaxSizePairVariation; };
   for (std::size_t i = 0; i < n; ++i) {
     if (i != e.head && (e.foot_a == kNone || h(i) < h(e.foot_a))) e.foot_a = i;
@@ -292,7 +295,8 @@ Ends find_ends(const BodyTree& tree, const std::vector<const Recording*>& takes)
     if (e.hand_b == kNone || tree.sd(i, e.head) > tree.sd(e.hand_b, e.head)) e.hand_b = i;
   }
   if (e.hand_b == kNone) {
-    throw std::invalid_argument("finding body parts: no two hands (the markers furthest along the arms from the trunk)");
+    throw std::invalid_argument(
+        "finding body parts: no two hands (the markers furthest along the arms from the trunk)");
   }
   return e;
 }
@@ -313,8 +317,9 @@ FoundGroups find_groups(const std::vector<const Recording*>& takes) {
   // Markers seen in half of every take's frames, with their pose at rest.
   std::vector<Marker> markers;
   const Recording& first = *takes.front();
-  const std::size_t calibration = std::min(
-      first.frame_count(), std::max<std::size_t>(1, static_cast<std::size_t>(std::lround(kRestSeconds * first.rate_hz()))));
+  const std::size_t calibration =
+      std::min(first.frame_count(),
+               std::max<std::size_t>(1, static_cast<std::size_t>(std::lround(kRestSeconds * first.rate_hz()))));
   for (std::size_t m = 0; m < layout.count(); ++m) {
     bool seen = true;
     for (const Recording* t : takes) {
@@ -388,7 +393,9 @@ FoundGroups find_groups(const std::vector<const Recording*>& takes) {
     }
   }
   const auto is_foot = [&](std::size_t e) { return e == foot_a || e == foot_b; };
-  const auto straight = [&](std::size_t i, std::size_t j) { return (tree.marker(i).rest - tree.marker(j).rest).norm(); };
+  const auto straight = [&](std::size_t i, std::size_t j) {
+    return (tree.marker(i).rest - tree.marker(j).rest).norm();
+  };
   // A leg ends at the hips (legs stand straight at rest). An arm ends at the shoulder,
   // the body's most mobile joint: on the hand's chain, once the chain has covered an
   // arm's length from the hand, the marker across which the distance of its two chain
@@ -438,7 +445,8 @@ FoundGroups find_groups(const std::vector<const Recording*>& takes) {
       if (limb_of(i) == foot && h(i) < foot_zone) low.push_back(i);
     }
     if (low.size() < 2) continue;
-    const std::size_t ankle = *std::max_element(low.begin(), low.end(), [&](std::size_t x, std::size_t y) { return h(x) < h(y); });
+    const std::size_t ankle =
+        *std::max_element(low.begin(), low.end(), [&](std::size_t x, std::size_t y) { return h(x) < h(y); });
     Eigen::Vector3d rest_of_foot = Eigen::Vector3d::Zero();
     for (std::size_t i : low) {
       if (i != ankle) rest_of_foot += tree.marker(i).rest;

@@ -27,8 +27,8 @@
 namespace kata {
 
 struct FoundGroups {
-  GroupSet set;                      // name "found"; the standard part names, parts with no marker left out
-  std::vector<std::string> unplaced; // labels seen too rarely to place (in fewer than half of a take's frames)
+  GroupSet set;                       // name "found"; the standard part names, parts with no marker left out
+  std::vector<std::string> unplaced;  // labels seen too rarely to place (in fewer than half of a take's frames)
 };
 
 // The parts of these takes' markers (one layout, the first take starting at rest);

@@ -249,11 +249,20 @@ int ResolvedGroups::index_of(const std::string& group) const {
 
 const std::vector<GroupSegment>& group_segment_tree() {
   static const std::vector<GroupSegment> tree = {
-      {"pelvis", "torso"},           {"torso", "head"},
-      {"torso", "left_upper_arm"},   {"left_upper_arm", "left_forearm"},   {"left_forearm", "left_hand"},
-      {"torso", "right_upper_arm"},  {"right_upper_arm", "right_forearm"}, {"right_forearm", "right_hand"},
-      {"pelvis", "left_thigh"},      {"left_thigh", "left_shank"},         {"left_shank", "left_foot"},
-      {"pelvis", "right_thigh"},     {"right_thigh", "right_shank"},       {"right_shank", "right_foot"},
+      {"pelvis", "torso"},
+      {"torso", "head"},
+      {"torso", "left_upper_arm"},
+      {"left_upper_arm", "left_forearm"},
+      {"left_forearm", "left_hand"},
+      {"torso", "right_upper_arm"},
+      {"right_upper_arm", "right_forearm"},
+      {"right_forearm", "right_hand"},
+      {"pelvis", "left_thigh"},
+      {"left_thigh", "left_shank"},
+      {"left_shank", "left_foot"},
+      {"pelvis", "right_thigh"},
+      {"right_thigh", "right_shank"},
+      {"right_shank", "right_foot"},
   };
   return tree;
 }

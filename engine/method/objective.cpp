@@ -31,7 +31,8 @@ ObjectiveChoice choose_objective(const GroupSeries& series, const Primitive& pri
   };
   std::vector<Candidate> candidates;
   for (std::size_t g = 0; g < series.names.size(); ++g) {
-    Candidate c{static_cast<int>(g), travel_distance(series, static_cast<int>(g), primitive.start, primitive.end), 0, 0};
+    Candidate c{static_cast<int>(g), travel_distance(series, static_cast<int>(g), primitive.start, primitive.end), 0,
+                0};
     c.m = monotonicity(c.y);
     c.range = c.y.empty() ? 0 : *std::max_element(c.y.begin(), c.y.end());
     candidates.push_back(std::move(c));
@@ -54,9 +55,10 @@ ObjectiveChoice choose_objective(const GroupSeries& series, const Primitive& pri
   for (std::size_t i = 0; i < candidates.size(); ++i) {
     const Candidate& c = candidates[i];
     if (c.m >= params.min_monotonicity && c.range >= params.min_range_mm) {
-      return take(c, true, i == 0 && c.group == primitive.group ? "defining group"
-                                                               : "next group meeting (A) and (B): " +
-                                                                     series.names[static_cast<std::size_t>(c.group)]);
+      return take(c, true,
+                  i == 0 && c.group == primitive.group
+                      ? "defining group"
+                      : "next group meeting (A) and (B): " + series.names[static_cast<std::size_t>(c.group)]);
     }
   }
   const auto best = std::max_element(candidates.begin(), candidates.end(), [](const Candidate& a, const Candidate& b) {

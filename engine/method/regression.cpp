@@ -1,9 +1,9 @@
 #include "engine/method/regression.hpp"
 
 #include <algorithm>
-#include <functional>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <limits>
 #include <map>
 #include <optional>
@@ -309,7 +309,8 @@ double partial_f(double sse_without, double sse_with, double dof, double sst) {
 std::vector<std::vector<Index>> take_folds(const std::vector<int>* take_of_sample) {
   if (take_of_sample == nullptr) return {};
   std::map<int, std::vector<Index>> by_take;
-  for (std::size_t i = 0; i < take_of_sample->size(); ++i) by_take[(*take_of_sample)[i]].push_back(static_cast<Index>(i));
+  for (std::size_t i = 0; i < take_of_sample->size(); ++i)
+    by_take[(*take_of_sample)[i]].push_back(static_cast<Index>(i));
   std::vector<std::vector<Index>> out;
   for (auto& [take, rows] : by_take) out.push_back(std::move(rows));
   if (out.size() < 2) out.clear();
@@ -344,7 +345,8 @@ double cross_take_press(const UnitDesign& design, const std::vector<Index>& posi
     const Eigen::VectorXd b = a.colPivHouseholderQr().solve(Eigen::VectorXd(y(train)));
     for (Index i : test) {
       double estimate = b(0);
-      for (Index j = 0; fits && j < k; ++j) estimate += b(j + 1) * design.unit(i, positions[static_cast<std::size_t>(j)]);
+      for (Index j = 0; fits && j < k; ++j)
+        estimate += b(j + 1) * design.unit(i, positions[static_cast<std::size_t>(j)]);
       press += (y(i) - estimate) * (y(i) - estimate);
     }
   }
@@ -361,16 +363,11 @@ double RegressionFit::predict(const Eigen::Ref<const Eigen::VectorXd>& candidate
 
 const char* verdict_name(CandidateScreen::Verdict verdict) {
   switch (verdict) {
-    case CandidateScreen::Verdict::kKept:
-      return "kept";
-    case CandidateScreen::Verdict::kLowR2:
-      return "low R^2";
-    case CandidateScreen::Verdict::kLowVariance:
-      return "low variance";
-    case CandidateScreen::Verdict::kConstant:
-      return "constant";
-    case CandidateScreen::Verdict::kNonFinite:
-      return "non-finite";
+    case CandidateScreen::Verdict::kKept: return "kept";
+    case CandidateScreen::Verdict::kLowR2: return "low R^2";
+    case CandidateScreen::Verdict::kLowVariance: return "low variance";
+    case CandidateScreen::Verdict::kConstant: return "constant";
+    case CandidateScreen::Verdict::kNonFinite: return "non-finite";
   }
   return "?";
 }
@@ -489,17 +486,17 @@ StepwiseResult select_stepwise(const Eigen::MatrixXd& X, const Eigen::VectorXd& 
   // The one stepwise skeleton; the rule (partial F, or the cross-take PRESS) scores the
   // candidates and decides each entry and removal.
   struct StepRule {
-    double no_entry;                                              // a score no candidate beats
-    std::function<double(Index, const EntryScores&)> entry_score;  // higher enters first
-    std::function<void(Index, const EntryScores&)> blocked;        // kept out by the guards
-    std::function<bool(double)> earns_entry;                       // the best score enters on merit
-    std::function<std::string(double)> entered;                    // of the entry score: "F=12.34", "PRESS=56.7"
-    std::function<std::string(double)> removed;                    // of the removal score
-    std::function<std::string(double)> refusal;                    // why the best stays out
-    std::string forced;                                            // how min_variables makes it enter
-    std::function<void()> begin_removal;                           // before the selection's removal scores
+    double no_entry;                                                 // a score no candidate beats
+    std::function<double(Index, const EntryScores&)> entry_score;    // higher enters first
+    std::function<void(Index, const EntryScores&)> blocked;          // kept out by the guards
+    std::function<bool(double)> earns_entry;                         // the best score enters on merit
+    std::function<std::string(double)> entered;                      // of the entry score: "F=12.34", "PRESS=56.7"
+    std::function<std::string(double)> removed;                      // of the removal score
+    std::function<std::string(double)> refusal;                      // why the best stays out
+    std::string forced;                                              // how min_variables makes it enter
+    std::function<void()> begin_removal;                             // before the selection's removal scores
     std::function<double(const std::vector<Index>&)> removal_score;  // of the selection without one; lower leaves first
-    std::function<bool(double)> leaves;                            // the lowest removal score leaves
+    std::function<bool(double)> leaves;                              // the lowest removal score leaves
   };
   const auto run_steps = [&](const StepRule& rule) {
     for (int entries = 0;; ++entries) {
@@ -561,28 +558,29 @@ StepwiseResult select_stepwise(const Eigen::MatrixXd& X, const Eigen::VectorXd& 
 
   if (!folds.empty()) {
     // Cross-take PRESS: lower is better, so the scores are its negation on entry.
-    const auto press = [&](const std::vector<Index>& positions) { return cross_take_press(design, positions, y, folds); };
+    const auto press = [&](const std::vector<Index>& positions) {
+      return cross_take_press(design, positions, y, folds);
+    };
     result.steps.push_back("cross-take selection over " + std::to_string(folds.size()) + " takes");
     double current = 0, with_all = 0;
-    run_steps(StepRule{
-        -std::numeric_limits<double>::infinity(),
-        [&](Index j, const EntryScores&) {
-          std::vector<Index> with = selected;
-          with.push_back(j);
-          return -press(with);
-        },
-        [](Index, const EntryScores&) {},
-        [&](double best) {
-          current = press(selected);
-          return -best < current;
-        },
-        [](double score) { return "PRESS=" + format_number(-score, 1); },
-        [](double press_without) { return "PRESS=" + format_number(press_without, 1); },
-        [&](double best) { return " gives PRESS=" + format_number(-best, 1) + ", not below " + format_number(current, 1); },
-        " enters without lowering PRESS",
-        [&]() { with_all = press(selected); },
-        press,
-        [&](double lowest) { return lowest < with_all; }});
+    run_steps(StepRule{-std::numeric_limits<double>::infinity(),
+                       [&](Index j, const EntryScores&) {
+                         std::vector<Index> with = selected;
+                         with.push_back(j);
+                         return -press(with);
+                       },
+                       [](Index, const EntryScores&) {},
+                       [&](double best) {
+                         current = press(selected);
+                         return -best < current;
+                       },
+                       [](double score) { return "PRESS=" + format_number(-score, 1); },
+                       [](double press_without) { return "PRESS=" + format_number(press_without, 1); },
+                       [&](double best) {
+                         return " gives PRESS=" + format_number(-best, 1) + ", not below " + format_number(current, 1);
+                       },
+                       " enters without lowering PRESS", [&]() { with_all = press(selected); }, press,
+                       [&](double lowest) { return lowest < with_all; }});
   } else {
     // Partial F against f_enter / f_remove.
     double selected_sse = 0, selected_dof = 0;
@@ -607,8 +605,7 @@ StepwiseResult select_stepwise(const Eigen::MatrixXd& X, const Eigen::VectorXd& 
                                                   " (F=" + format_number(f, 2) + ")"));
           block_logged[static_cast<std::size_t>(j)] = true;
         },
-        [&](double best) { return !(best < p.f_enter); },
-        [](double f) { return "F=" + format_number(f, 2); },
+        [&](double best) { return !(best < p.f_enter); }, [](double f) { return "F=" + format_number(f, 2); },
         [](double f) { return "F=" + format_number(f, 2); },
         [&](double best) { return " has F=" + format_number(best, 2) + " < f_enter " + format_number(p.f_enter, 2); },
         " enters below f_enter",

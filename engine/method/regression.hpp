@@ -46,11 +46,11 @@ struct RegressionFit {
 RegressionFit fit_ols(const Eigen::MatrixXd& X, const Eigen::VectorXd& y, const std::vector<int>& variables);
 
 struct StepwiseParams {
-  double min_single_r2 = 0.6;        // screening: R^2 of the single regression on y
-  double min_variance = 0.5;         // screening: mm^2; candidates at or below are dropped
-  double f_enter = 4.0;              // partial F a candidate needs to enter
-  double f_remove = 3.9;             // a selected variable whose partial F falls below leaves
-  std::size_t max_variables = 4;     // 1 .. kMaxRegressionVariables
+  double min_single_r2 = 0.6;     // screening: R^2 of the single regression on y
+  double min_variance = 0.5;      // screening: mm^2; candidates at or below are dropped
+  double f_enter = 4.0;           // partial F a candidate needs to enter
+  double f_remove = 3.9;          // a selected variable whose partial F falls below leaves
+  std::size_t max_variables = 4;  // 1 .. kMaxRegressionVariables
   // Enter the best admissible candidates even below f_enter until this many are
   // selected, and never remove below it (0 or 1: plain stepwise).
   std::size_t min_variables = 0;

@@ -2,8 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <string>
 #include <stdexcept>
+#include <string>
 
 #include "engine/synth/minimum_jerk_actor.hpp"
 
@@ -77,11 +77,13 @@ double observed_half_width(double duration, int window) {
 }
 
 std::size_t Segmentation::moving_count() const {
-  return static_cast<std::size_t>(std::count_if(primitives.begin(), primitives.end(), [](const Primitive& p) { return p.moving; }));
+  return static_cast<std::size_t>(
+      std::count_if(primitives.begin(), primitives.end(), [](const Primitive& p) { return p.moving; }));
 }
 
 GroupSeries group_series(const Recording& recording, const ResolvedGroups& groups, int window) {
-  if (window < 1 || window % 2 == 0) throw std::invalid_argument("smoothing window must be an odd number of frames >= 1");
+  if (window < 1 || window % 2 == 0)
+    throw std::invalid_argument("smoothing window must be an odd number of frames >= 1");
   GroupSeries out;
   out.rate_hz = recording.rate_hz();
   out.names = groups.names;
@@ -266,8 +268,10 @@ void lengthen_short_primitives(Segmentation& seg, std::size_t min_frames) {
     const bool left = j > 0 && seg.primitives[j - 1].moving;
     const bool right = j + 1 < seg.primitives.size() && seg.primitives[j + 1].moving;
     if (!left && !right) continue;
-    const std::size_t other =
-        left && right ? (length(seg.primitives[j - 1]) <= length(seg.primitives[j + 1]) ? j - 1 : j + 1) : left ? j - 1 : j + 1;
+    const std::size_t other = left && right
+                                  ? (length(seg.primitives[j - 1]) <= length(seg.primitives[j + 1]) ? j - 1 : j + 1)
+                              : left ? j - 1
+                                     : j + 1;
     const std::size_t first = std::min(j, other);
     Primitive& a = seg.primitives[first];
     const Primitive& b = seg.primitives[first + 1];

@@ -19,11 +19,11 @@ enum class MdppRule {
 };
 
 struct SegmentationParams {
-  int smoothing_window = 3;          // moving average, frames at the analysis rate (odd, >= 1)
-  double min_duration_s = 0.15;      // D of MDPP
-  double min_peak_speed = 1500.0;    // P of MDPP, mm/s
+  int smoothing_window = 3;        // moving average, frames at the analysis rate (odd, >= 1)
+  double min_duration_s = 0.15;    // D of MDPP
+  double min_peak_speed = 1500.0;  // P of MDPP, mm/s
   MdppRule rule = MdppRule::kOr;
-  double merge_distance_s = 0.15;    // split points closer than this merge
+  double merge_distance_s = 0.15;  // split points closer than this merge
   // Inside an interval cut from a waveform of peak p, split off only waveforms whose
   // peak is at least this fraction of p (kata's addition; 0 disables it).
   double min_relative_peak = 0.35;
@@ -62,7 +62,8 @@ struct BellWaveform {
 
 // Every waveform of one speed series (before MDPP): one per local maximum, bounded by
 // the lowest points towards the nearest higher maxima on each side.
-std::vector<BellWaveform> detect_waveforms(const std::vector<double>& speed, int group, const SegmentationParams& params);
+std::vector<BellWaveform> detect_waveforms(const std::vector<double>& speed, int group,
+                                           const SegmentationParams& params);
 
 // True when the waveform passes MDPP at `rate_hz`.
 bool passes_mdpp(const BellWaveform& w, const SegmentationParams& params, double rate_hz);

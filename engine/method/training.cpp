@@ -23,7 +23,8 @@ std::string coordinate_name(const MarkerLayout& layout, std::size_t candidate) {
 
 // All user frames of one take as candidate rows, scaled by `scale`.
 Eigen::MatrixXd candidate_rows(const Recording& user, const std::vector<std::size_t>& root, double scale) {
-  Eigen::MatrixXd rows(static_cast<Eigen::Index>(user.frame_count()), static_cast<Eigen::Index>(3 * user.marker_count()));
+  Eigen::MatrixXd rows(static_cast<Eigen::Index>(user.frame_count()),
+                       static_cast<Eigen::Index>(3 * user.marker_count()));
   for (std::size_t f = 0; f < user.frame_count(); ++f) {
     Eigen::VectorXd row(rows.cols());
     root_relative_coordinates(user, f, root, row, scale);
@@ -239,9 +240,10 @@ TrainingResult train_motions(const std::vector<TrainingMotion>& motions, const T
       for (const Recording& u : motions[i].users) {
         const double scale = coordinate_scale(t, body_size_mm(u, t));
         if (!std::isfinite(scale)) {
-          refuse(TrainingRefusal::kNoBodySize, "motion '" + motions[i].name + "': the user take " + u.source.path +
-                                      " gives no body size (fewer than half of the size pairs are seen in half of "
-                                      "the frames of its first second, the calibration)");
+          refuse(TrainingRefusal::kNoBodySize,
+                 "motion '" + motions[i].name + "': the user take " + u.source.path +
+                     " gives no body size (fewer than half of the size pairs are seen in half of "
+                     "the frames of its first second, the calibration)");
         }
         take_scale[i].push_back(scale);
       }
@@ -264,8 +266,9 @@ TrainingResult train_motions(const std::vector<TrainingMotion>& motions, const T
         segmentation.min_primitive_s, static_cast<double>(params.stepwise.max_variables + 3) / motion.actor.rate_hz());
     const Segmentation seg = segment(motion.actor, actor_groups, segmentation);
     if (seg.moving_count() == 0) {
-      refuse(TrainingRefusal::kNoMovingPrimitive, what + ": the actor recording " + motion.actor.source.path +
-                               " has no moving primitive (no bell-shaped waveform survives MDPP)");
+      refuse(TrainingRefusal::kNoMovingPrimitive,
+             what + ": the actor recording " + motion.actor.source.path +
+                 " has no moving primitive (no bell-shaped waveform survives MDPP)");
     }
     const GroupSeries actor_series = group_series(motion.actor, actor_groups, params.alignment_window);
     MotionReport report;
@@ -280,12 +283,12 @@ TrainingResult train_motions(const std::vector<TrainingMotion>& motions, const T
       const GroupSeries user_series = group_series(user, user_groups, params.alignment_window);
       try {
         pairs.push_back(params.pairing == PairingProtocol::kSync
-                            ? align_sync(user_series, actor_series, static_cast<int>(std::lround(params.max_lag_s * rate)),
-                                         params.dtw.criteria)
+                            ? align_sync(user_series, actor_series,
+                                         static_cast<int>(std::lround(params.max_lag_s * rate)), params.dtw.criteria)
                             : align_dtw(user_series, actor_series, params.dtw));
       } catch (const AlignmentError& e) {
         refuse(e.kind() == AlignmentError::Kind::kDifferentMotion ? TrainingRefusal::kDifferentMotion
-                                                                   : TrainingRefusal::kCannotAlign,
+                                                                  : TrainingRefusal::kCannotAlign,
                what + ", user take " + user.source.path + ": " + e.what());
       }
       report.alignment_cost.push_back(pairs.back().mean_cost);
@@ -310,7 +313,8 @@ TrainingResult train_motions(const std::vector<TrainingMotion>& motions, const T
 
     for (const Primitive& p : seg.primitives) {
       if (!p.moving) continue;
-      const std::string where = what + ", primitive at actor frames " + std::to_string(p.start) + "-" + std::to_string(p.end);
+      const std::string where =
+          what + ", primitive at actor frames " + std::to_string(p.start) + "-" + std::to_string(p.end);
       const ObjectiveChoice objective = choose_objective(seg.series, p, params.objective);
       // A primitive that the takes pair with too few user frames (a user faster than
       // the actor, a short stroke) takes the pairs of its neighbours' nearest frames
@@ -334,9 +338,10 @@ TrainingResult train_motions(const std::vector<TrainingMotion>& motions, const T
       pr.samples = static_cast<std::size_t>(s.y.size());
       pr.candidates = static_cast<std::size_t>(s.x.cols());
       if (s.y.size() < needed) {
-        refuse(TrainingRefusal::kNoRegression, where + ": only " + std::to_string(s.y.size()) +
-                                 " complete user frames pair with it and its whole motion (the user takes are "
-                                 "too short or too often occluded)");
+        refuse(TrainingRefusal::kNoRegression,
+               where + ": only " + std::to_string(s.y.size()) +
+                   " complete user frames pair with it and its whole motion (the user takes are "
+                   "too short or too often occluded)");
       }
       StepwiseResult selection;
       try {
@@ -348,10 +353,12 @@ TrainingResult train_motions(const std::vector<TrainingMotion>& motions, const T
       for (const CandidateScreen& c : selection.screen) pr.screened_in += c.verdict == CandidateScreen::Verdict::kKept;
       const RegressionFit& fit = selection.fit;
       if (fit.variables.empty()) {
-        refuse(TrainingRefusal::kNoRegression, where + ": no user coordinate predicts the objective (" +
-                                 (pr.steps.empty() ? std::string("nothing entered") : pr.steps.back()) + ")");
+        refuse(TrainingRefusal::kNoRegression,
+               where + ": no user coordinate predicts the objective (" +
+                   (pr.steps.empty() ? std::string("nothing entered") : pr.steps.back()) + ")");
       }
-      for (int v : fit.variables) pr.variables.push_back(coordinate_name(first_user.layout(), static_cast<std::size_t>(v)));
+      for (int v : fit.variables)
+        pr.variables.push_back(coordinate_name(first_user.layout(), static_cast<std::size_t>(v)));
       pr.r2 = fit.r2;
       pr.adjusted_r2 = fit.adjusted_r2;
       pr.residual_sd = fit.residual_sd;

@@ -5,8 +5,8 @@
 // regression, and fit every subset of them for occlusions. The result is a Tables
 // (engine/tables) that the run time loads, and a report: the paper's Table 1 plus the
 // predictive R^2 on takes left out.
-#include <optional>
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -44,11 +44,11 @@ struct TrainingParams {
   ObjectiveParams objective;
   StepwiseParams stepwise = training_stepwise_defaults();
   PairingProtocol pairing = PairingProtocol::kDtw;
-  double max_lag_s = 0.6;        // sync: the longest reaction lag considered
+  double max_lag_s = 0.6;  // sync: the longest reaction lag considered
   // Pairing by the phase of the motion, not by equal direction changes: users imitate
   // with a smaller range of motion (DtwParams::match_amplitude).
   DtwParams dtw = training_dtw_defaults();
-  int alignment_window = 5;      // smoothing of the series the alignment compares (its calibration)
+  int alignment_window = 5;  // smoothing of the series the alignment compares (its calibration)
   // A coordinate missing in more than this fraction of a primitive's samples is not a
   // candidate; samples missing any remaining candidate are dropped.
   double max_missing_fraction = 0.1;
@@ -59,12 +59,12 @@ struct TrainingParams {
 
 // Why training refused (TrainingError::reason): what `kata train --matrix` counts.
 enum class TrainingRefusal {
-  kDifferentMotion,   // the motion check: a user take does not show the actor's motion
-  kCannotAlign,       // a take too short to align, or without the groups alignment needs
-  kNoMovingPrimitive, // the actor recording has no stroke that survives MDPP
-  kNoRegression,      // no user coordinate predicts a primitive's objective
-  kNoBodySize,        // a user take's calibration second measures no body size
-  kBadInput,          // layouts, rates, counts: the recordings cannot be trained together
+  kDifferentMotion,    // the motion check: a user take does not show the actor's motion
+  kCannotAlign,        // a take too short to align, or without the groups alignment needs
+  kNoMovingPrimitive,  // the actor recording has no stroke that survives MDPP
+  kNoRegression,       // no user coordinate predicts a primitive's objective
+  kNoBodySize,         // a user take's calibration second measures no body size
+  kBadInput,           // layouts, rates, counts: the recordings cannot be trained together
 };
 const char* refusal_name(TrainingRefusal reason);  // "different motion", ...
 
@@ -102,19 +102,19 @@ struct MotionReport {
   std::string name;
   std::size_t actor_frames = 0;
   std::vector<std::size_t> split_points;
-  std::vector<double> alignment_cost;  // per user take
+  std::vector<double> alignment_cost;        // per user take
   std::vector<MotionEvidence> motion_check;  // per user take: the evidence of the motion check
-  std::vector<double> lag_frames;      // per user take (sync)
+  std::vector<double> lag_frames;            // per user take (sync)
   std::vector<PrimitiveReport> primitives;
 };
 
 // How training read the user's markers (docs/method.md section 2.1).
 struct UserMarkerReport {
-  std::string grouping;             // the set's name: a built-in one, "plan", or "found" (from the data)
-  GroupSet groups;                  // the parts as training resolved them, by the users' labels
-  std::vector<std::string> parts;   // the parts present
-  std::string root;                 // the part whose mean is the coordinates' origin
-  std::size_t size_pairs = 0;       // the body size's pairs
+  std::string grouping;                  // the set's name: a built-in one, "plan", or "found" (from the data)
+  GroupSet groups;                       // the parts as training resolved them, by the users' labels
+  std::vector<std::string> parts;        // the parts present
+  std::string root;                      // the part whose mean is the coordinates' origin
+  std::size_t size_pairs = 0;            // the body size's pairs
   bool size_from_standing_pose = false;  // no rigid pair: the pairs held while standing (BodySizeReference)
 };
 

@@ -10,8 +10,8 @@
 
 #include "engine/core/resample.hpp"
 #include "engine/io/read_recording.hpp"
-#include "engine/method/evaluation.hpp"
 #include "engine/method/body_size_reference.hpp"
+#include "engine/method/evaluation.hpp"
 
 namespace kata {
 
@@ -31,7 +31,8 @@ std::string lower_extension(const std::filesystem::path& p) {
 
 // The folder's skeleton for an AMC take: the .asf whose stem begins the take's name
 // (the longest such), else the folder's only .asf; empty when there is none.
-std::filesystem::path skeleton_for(const std::filesystem::path& amc, const std::vector<std::filesystem::path>& skeletons) {
+std::filesystem::path skeleton_for(const std::filesystem::path& amc,
+                                   const std::vector<std::filesystem::path>& skeletons) {
   const std::string name = amc.stem().string();
   std::filesystem::path best;
   for (const auto& s : skeletons) {
@@ -165,10 +166,14 @@ TrainingMatrix run_training_matrix(std::vector<MatrixTake> takes, const Training
       MatrixPair pair;
       pair.actor = a;
       pair.user = u;
-      if (a == u) pair.kind = MatrixPairKind::kSelf;
-      else if (actor.motion != user.motion) pair.kind = MatrixPairKind::kOtherMotion;
-      else if (actor.person != user.person) pair.kind = MatrixPairKind::kSameMotion;
-      else continue;  // two takes of one person: neither self nor across people
+      if (a == u)
+        pair.kind = MatrixPairKind::kSelf;
+      else if (actor.motion != user.motion)
+        pair.kind = MatrixPairKind::kOtherMotion;
+      else if (actor.person != user.person)
+        pair.kind = MatrixPairKind::kSameMotion;
+      else
+        continue;  // two takes of one person: neither self nor across people
       if (pair.kind == MatrixPairKind::kOtherMotion && !cross_motion) continue;
       TrainingParams p = params;
       p.pairing = pair.kind == MatrixPairKind::kSelf ? PairingProtocol::kSync : PairingProtocol::kDtw;

@@ -22,9 +22,9 @@ std::string person_of_take(const std::string& file, const std::string& skeleton)
 
 struct MatrixTake {
   std::string path;
-  std::string motion;  // the folder's name
-  std::string person;  // the skeleton's stem for an AMC take, else the folder's name
-  Recording recording; // at the matrix's rate
+  std::string motion;   // the folder's name
+  std::string person;   // the skeleton's stem for an AMC take, else the folder's name
+  Recording recording;  // at the matrix's rate
 };
 
 // Every .amc (with the folder's .asf whose stem begins its name, or its only .asf),
@@ -41,8 +41,8 @@ struct MatrixPair {
   MatrixPairKind kind = MatrixPairKind::kSelf;
   bool trained = false;
   TrainingRefusal refusal = TrainingRefusal::kBadInput;  // when not trained
-  std::string message;                                    // the refusal's text
-  double min_r2 = 0;                                      // trained: lowest in-sample R^2 of its primitives
+  std::string message;                                   // the refusal's text
+  double min_r2 = 0;                                     // trained: lowest in-sample R^2 of its primitives
   std::size_t primitives = 0;
   // Trained pairs across people: mean over the user's next two takes of the motion
   // (cyclically) of the mean over primitives of the R^2 on that take; NaN when the
@@ -53,7 +53,7 @@ struct MatrixPair {
 struct MatrixSummary {
   std::size_t pairs = 0, trained = 0;
   std::map<std::string, std::size_t> refusals;  // refusal_name -> count
-  std::vector<double> predictive_r2;           // of the trained pairs that have one
+  std::vector<double> predictive_r2;            // of the trained pairs that have one
 };
 
 struct TrainingMatrix {
@@ -65,7 +65,8 @@ struct TrainingMatrix {
 // Runs every pair described above over the takes (which it keeps). `params` are the
 // plan's settings; self pairs use sync pairing and the others dtw, whatever
 // params.pairing says. cross_motion = false leaves the pairs across motions out.
-TrainingMatrix run_training_matrix(std::vector<MatrixTake> takes, const TrainingParams& params, bool cross_motion = true);
+TrainingMatrix run_training_matrix(std::vector<MatrixTake> takes, const TrainingParams& params,
+                                   bool cross_motion = true);
 
 // The R^2 of trained tables' regressions (all variables) on a take they were not
 // trained on: the take is aligned to the actor (dtw, motion check off) and calibrated

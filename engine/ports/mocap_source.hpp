@@ -9,16 +9,16 @@
 namespace kata {
 
 enum class SourceStatus {
-  kFrame,     // `out` holds a new frame
-  kTimeout,   // nothing arrived within the timeout (keep calling)
-  kEnd,       // the source is exhausted (a replay that does not loop); stop reading
+  kFrame,    // `out` holds a new frame
+  kTimeout,  // nothing arrived within the timeout (keep calling)
+  kEnd,      // the source is exhausted (a replay that does not loop); stop reading
 };
 
 // Counters a source keeps for the stats line; monotonically increasing.
 struct SourceCounters {
-  std::uint64_t frames = 0;          // frames delivered
-  std::uint64_t bad_input = 0;       // packets/bytes rejected (sync, length, CRC, magic, count)
-  std::uint64_t disconnects = 0;     // device lost (a reconnect follows when possible)
+  std::uint64_t frames = 0;       // frames delivered
+  std::uint64_t bad_input = 0;    // packets/bytes rejected (sync, length, CRC, magic, count)
+  std::uint64_t disconnects = 0;  // device lost (a reconnect follows when possible)
 };
 
 class MocapSource {

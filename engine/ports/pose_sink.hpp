@@ -8,9 +8,9 @@
 namespace kata {
 
 struct SinkCounters {
-  std::uint64_t packets = 0;       // packets written whole
-  std::uint64_t failures = 0;      // packets lost to a link error
-  std::uint64_t reopens = 0;       // successful reopenings after a failure
+  std::uint64_t packets = 0;   // packets written whole
+  std::uint64_t failures = 0;  // packets lost to a link error
+  std::uint64_t reopens = 0;   // successful reopenings after a failure
 };
 
 class PoseSink {

@@ -21,10 +21,10 @@ std::size_t cobs_encode(std::span<const std::uint8_t> in, std::span<std::uint8_t
 
 enum class CobsDecodeError : std::uint8_t {
   kNone = 0,
-  kEmpty,          // no bytes: not an encoding
-  kZeroByte,       // a 0x00 inside the encoding
-  kTruncated,      // a code byte announces more bytes than follow
-  kOutputTooSmall, // `out` cannot hold the decoded bytes
+  kEmpty,           // no bytes: not an encoding
+  kZeroByte,        // a 0x00 inside the encoding
+  kTruncated,       // a code byte announces more bytes than follow
+  kOutputTooSmall,  // `out` cannot hold the decoded bytes
 };
 
 struct CobsDecodeResult {
@@ -38,10 +38,10 @@ CobsDecodeResult cobs_decode(std::span<const std::uint8_t> in, std::span<std::ui
 
 // Counters of a CobsFrameReader; monotonically increasing.
 struct CobsReaderCounters {
-  std::uint64_t frames = 0;      // frames decoded
-  std::uint64_t malformed = 0;   // delimited runs that are not valid COBS (garbage, torn frames)
-  std::uint64_t oversized = 0;   // runs longer than the reader's capacity, dropped whole
-  std::uint64_t bytes = 0;       // bytes fed
+  std::uint64_t frames = 0;     // frames decoded
+  std::uint64_t malformed = 0;  // delimited runs that are not valid COBS (garbage, torn frames)
+  std::uint64_t oversized = 0;  // runs longer than the reader's capacity, dropped whole
+  std::uint64_t bytes = 0;      // bytes fed
 };
 
 // Cuts a byte stream (a serial link) into frames at 0x00 and decodes each. After garbage

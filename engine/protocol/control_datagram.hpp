@@ -5,7 +5,7 @@
 //   8 counter u64 (the sender's CLOCK_REALTIME ns when it signed)
 //   16 HMAC-SHA256 tag, 32 bytes, over bytes 0..15
 // The engine links no crypto library: the tag is computed and checked through a
-// ControlMac the caller supplies (platform/linux/hmac_sha256 in kata). Encoding and
+// ControlMac the caller supplies (hal/crypto/hmac_sha256 in kata). Encoding and
 // decoding never allocate, throw or lock. The replay rule (the counter must grow) is
 // the receiver's (hal/net/udp_control_receiver): it needs state this codec has not.
 #include <cstddef>
@@ -28,10 +28,12 @@ class ControlMac {
   virtual ~ControlMac() = default;
   // Writes the tag of `message`. False only when the implementation failed (then `tag`
   // is unspecified and must not be sent). Never allocates or throws.
-  virtual bool compute(std::span<const std::uint8_t> message, std::span<std::uint8_t, kControlMacBytes> tag) noexcept = 0;
+  virtual bool compute(std::span<const std::uint8_t> message,
+                       std::span<std::uint8_t, kControlMacBytes> tag) noexcept = 0;
   // True when `tag` is the tag of `message`; the comparison takes the same time
   // wherever the first differing byte is. Never allocates or throws.
-  virtual bool verify(std::span<const std::uint8_t> message, std::span<const std::uint8_t, kControlMacBytes> tag) noexcept = 0;
+  virtual bool verify(std::span<const std::uint8_t> message,
+                      std::span<const std::uint8_t, kControlMacBytes> tag) noexcept = 0;
 };
 
 struct ControlDatagram {

@@ -4,38 +4,34 @@
 #include <cmath>
 #include <limits>
 
-#include "engine/protocol/crc32.hpp"
-#include "engine/protocol/little_endian.hpp"
+#include "engine/protocol/wire_format.hpp"
 
 namespace kata {
 namespace {
 
-constexpr std::uint8_t kMagic[4] = {'K', 'M', 'R', 'K'};
+constexpr wire::Opening kOpening{{'K', 'M', 'R', 'K'}, kMarkerDatagramVersion};
+constexpr std::array<const char*, kMarkerDecodeErrorKinds> kErrorTexts = {
+    "valid datagram",
+    "short datagram (fewer than 24 bytes)",
+    "bad magic (not KMRK)",
+    "unsupported version (not 1)",
+    "marker count over 64 or not matching the datagram length",
+    "bad CRC-32",
+};
 
 }  // namespace
 
-const char* describe(MarkerDecodeError error) noexcept {
-  switch (error) {
-    case MarkerDecodeError::kNone: return "valid datagram";
-    case MarkerDecodeError::kShort: return "short datagram (fewer than 24 bytes)";
-    case MarkerDecodeError::kBadMagic: return "bad magic (not KMRK)";
-    case MarkerDecodeError::kBadVersion: return "unsupported version (not 1)";
-    case MarkerDecodeError::kBadCount: return "marker count over 64 or not matching the datagram length";
-    case MarkerDecodeError::kBadCrc: return "bad CRC-32";
-  }
-  return "unknown error";
-}
+const char* describe(MarkerDecodeError error) noexcept { return wire::describe_error(kErrorTexts, error); }
 
 MarkerDecodeError decode_marker_datagram(std::span<const std::uint8_t> bytes, Frame& frame,
                                          MarkerDatagramInfo& info) noexcept {
-  if (bytes.size() < marker_datagram_bytes(0)) return MarkerDecodeError::kShort;
+  const auto opening = wire::check_opening<MarkerDecodeError>(bytes, kOpening, marker_datagram_bytes(0));
+  if (opening != MarkerDecodeError::kNone) return opening;
   const std::uint8_t* p = bytes.data();
-  if (!std::equal(std::begin(kMagic), std::end(kMagic), p)) return MarkerDecodeError::kBadMagic;
-  if (p[4] != kMarkerDatagramVersion) return MarkerDecodeError::kBadVersion;
   const std::size_t count = wire::get_u16(p + 6);
   if (count > kMaxMarkers || bytes.size() != marker_datagram_bytes(count)) return MarkerDecodeError::kBadCount;
   const std::size_t crc_at = bytes.size() - 4;
-  if (wire::get_u32(p + crc_at) != wire::crc32_of(p, crc_at)) return MarkerDecodeError::kBadCrc;
+  if (!wire::crc_matches(p, crc_at)) return MarkerDecodeError::kBadCrc;
 
   info.flags = p[5];
   info.sequence = wire::get_u32(p + 8);
@@ -68,8 +64,7 @@ std::size_t encode_marker_datagram(const Frame& frame, std::uint8_t flags, std::
   const std::size_t size = marker_datagram_bytes(count);
   if (out.size() < size) return 0;
   std::uint8_t* p = out.data();
-  std::copy(std::begin(kMagic), std::end(kMagic), p);
-  p[4] = kMarkerDatagramVersion;
+  wire::put_opening(p, kOpening);
   p[5] = flags;
   wire::put_u16(p + 6, static_cast<std::uint16_t>(count));
   wire::put_u32(p + 8, sequence);
@@ -81,7 +76,7 @@ std::size_t encode_marker_datagram(const Frame& frame, std::uint8_t flags, std::
       wire::put_f32(xyz + 4 * axis, frame.valid[i] ? frame.position_mm[i][axis] : kOccluded);
     }
   }
-  wire::put_u32(p + size - 4, wire::crc32_of(p, size - 4));
+  wire::seal_crc(p, size - 4);
   return size;
 }
 

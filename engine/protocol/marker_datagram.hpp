@@ -26,11 +26,11 @@ inline constexpr std::size_t kMarkerDatagramMaxBytes = marker_datagram_bytes(kMa
 // What is wrong with a buffer that is not a marker datagram; checked in this order.
 enum class MarkerDecodeError : std::uint8_t {
   kNone = 0,
-  kShort,        // shorter than a datagram of zero markers (24 bytes)
-  kBadMagic,     // bytes 0..3 are not "KMRK"
-  kBadVersion,   // byte 4 is not 1
-  kBadCount,     // M > kMaxMarkers, or the length is not 24 + 12 M
-  kBadCrc,       // the last 4 bytes are not the CRC-32 of the rest
+  kShort,       // shorter than a datagram of zero markers (24 bytes)
+  kBadMagic,    // bytes 0..3 are not "KMRK"
+  kBadVersion,  // byte 4 is not 1
+  kBadCount,    // M > kMaxMarkers, or the length is not 24 + 12 M
+  kBadCrc,      // the last 4 bytes are not the CRC-32 of the rest
 };
 inline constexpr std::size_t kMarkerDecodeErrorKinds = 6;
 

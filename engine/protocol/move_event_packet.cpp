@@ -3,11 +3,23 @@
 #include <algorithm>
 #include <cmath>
 
-#include "engine/protocol/crc32.hpp"
-#include "engine/protocol/little_endian.hpp"
+#include "engine/protocol/wire_format.hpp"
 
 namespace kata {
 namespace {
+
+constexpr wire::Opening kOpening{{kMoveEventMagic[0], kMoveEventMagic[1], kMoveEventMagic[2], kMoveEventMagic[3]},
+                                 kMoveEventPacketVersion};
+constexpr std::array<const char*, kMoveEventDecodeErrorKinds> kErrorTexts = {
+    "valid move event",
+    "short move event (fewer than 56 bytes)",
+    "long move event (more than 56 bytes)",
+    "bad magic (not KMOV)",
+    "unsupported move event version (not 1)",
+    "bad CRC-32 of a move event",
+    "move event reserved field not zero",
+    "move event field out of range",
+};
 
 std::uint64_t non_negative(std::int64_t ns) noexcept { return ns < 0 ? 0 : static_cast<std::uint64_t>(ns); }
 
@@ -44,54 +56,33 @@ MoveEvent to_move_event(const MoveEventPacket& packet) noexcept {
 void encode_move_event_packet(const MoveEventPacket& packet,
                               std::span<std::uint8_t, kMoveEventPacketBytes> out) noexcept {
   std::uint8_t* p = out.data();
-  std::copy(std::begin(kMoveEventMagic), std::end(kMoveEventMagic), p);
-  p[4] = kMoveEventPacketVersion;
-  p[5] = 0;
-  wire::put_u16(p + 6, packet.motion);
-  wire::put_u16(p + 8, packet.primitive);
-  wire::put_u16(p + 10, 0);
-  wire::put_u32(p + 12, packet.sequence);
+  wire::put_link_head(p, kOpening, {0, packet.motion, packet.primitive, packet.sequence});
   wire::put_u32(p + 16, packet.pose_sequence);
   wire::put_f32(p + 20, packet.peak_speed_mm_s);
   wire::put_u64(p + 24, packet.start_capture_ns);
   wire::put_u64(p + 32, packet.end_capture_ns);
   wire::put_u64(p + 40, packet.send_time_ns);
   wire::put_f32(p + 48, packet.quality);
-  wire::put_u32(p + kMoveEventPacketCrcOffset, wire::crc32_of(p, kMoveEventPacketCrcOffset));
+  wire::seal_crc(p, kMoveEventPacketCrcOffset);
 }
 
-const char* describe(MoveEventDecodeError error) noexcept {
-  switch (error) {
-    case MoveEventDecodeError::kNone: return "valid move event";
-    case MoveEventDecodeError::kShort: return "short move event (fewer than 56 bytes)";
-    case MoveEventDecodeError::kLong: return "long move event (more than 56 bytes)";
-    case MoveEventDecodeError::kBadMagic: return "bad magic (not KMOV)";
-    case MoveEventDecodeError::kBadVersion: return "unsupported move event version (not 1)";
-    case MoveEventDecodeError::kBadCrc: return "bad CRC-32 of a move event";
-    case MoveEventDecodeError::kReservedNotZero: return "move event reserved field not zero";
-    case MoveEventDecodeError::kBadField: return "move event field out of range";
-  }
-  return "unknown error";
-}
+const char* describe(MoveEventDecodeError error) noexcept { return wire::describe_error(kErrorTexts, error); }
 
 bool has_move_event_magic(std::span<const std::uint8_t> bytes) noexcept {
-  return bytes.size() >= 4 && std::equal(std::begin(kMoveEventMagic), std::end(kMoveEventMagic), bytes.begin());
+  return wire::has_magic(bytes, kOpening.magic);
 }
 
 MoveEventDecodeError decode_move_event_packet(std::span<const std::uint8_t> bytes, MoveEventPacket& out) noexcept {
-  if (bytes.size() < kMoveEventPacketBytes) return MoveEventDecodeError::kShort;
-  if (bytes.size() > kMoveEventPacketBytes) return MoveEventDecodeError::kLong;
+  const auto opening = wire::check_fixed_opening<MoveEventDecodeError>(bytes, kOpening, kMoveEventPacketBytes);
+  if (opening != MoveEventDecodeError::kNone) return opening;
   const std::uint8_t* p = bytes.data();
-  if (!has_move_event_magic(bytes)) return MoveEventDecodeError::kBadMagic;
-  if (p[4] != kMoveEventPacketVersion) return MoveEventDecodeError::kBadVersion;
-  if (wire::get_u32(p + kMoveEventPacketCrcOffset) != wire::crc32_of(p, kMoveEventPacketCrcOffset)) {
-    return MoveEventDecodeError::kBadCrc;
-  }
-  if (p[5] != 0 || wire::get_u16(p + 10) != 0) return MoveEventDecodeError::kReservedNotZero;
+  if (!wire::crc_matches(p, kMoveEventPacketCrcOffset)) return MoveEventDecodeError::kBadCrc;
+  const wire::LinkHead head = wire::get_link_head(p);
+  if (head.flags != 0 || !wire::link_head_reserved_zero(p)) return MoveEventDecodeError::kReservedNotZero;
   MoveEventPacket packet;
-  packet.motion = wire::get_u16(p + 6);
-  packet.primitive = wire::get_u16(p + 8);
-  packet.sequence = wire::get_u32(p + 12);
+  packet.motion = head.motion;
+  packet.primitive = head.primitive;
+  packet.sequence = head.sequence;
   packet.pose_sequence = wire::get_u32(p + 16);
   packet.peak_speed_mm_s = wire::get_f32(p + 20);
   packet.start_capture_ns = wire::get_u64(p + 24);
@@ -100,9 +91,8 @@ MoveEventDecodeError decode_move_event_packet(std::span<const std::uint8_t> byte
   packet.quality = wire::get_f32(p + 48);
   // `!(x >= 0)` and `!(q <= 1)` are true for NaN too.
   const bool fields_ok = packet.motion != kNoMotion && packet.primitive != kNoMotion &&
-                         packet.end_capture_ns >= packet.start_capture_ns &&
-                         std::isfinite(packet.peak_speed_mm_s) && packet.peak_speed_mm_s >= 0.0f &&
-                         packet.quality >= 0.0f && packet.quality <= 1.0f;
+                         packet.end_capture_ns >= packet.start_capture_ns && std::isfinite(packet.peak_speed_mm_s) &&
+                         packet.peak_speed_mm_s >= 0.0f && packet.quality >= 0.0f && packet.quality <= 1.0f;
   if (!fields_ok) return MoveEventDecodeError::kBadField;
   out = packet;
   return MoveEventDecodeError::kNone;

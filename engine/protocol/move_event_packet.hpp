@@ -24,15 +24,15 @@ inline constexpr std::size_t kMoveEventPacketCrcOffset = 52;
 inline constexpr std::uint8_t kMoveEventMagic[4] = {'K', 'M', 'O', 'V'};
 
 struct MoveEventPacket {
-  std::uint16_t motion = 0;              // index into the tables' motions
-  std::uint16_t primitive = 0;           // index into its primitives, or kWholeMotion
-  std::uint32_t sequence = 0;            // +1 per event packet produced (its own count, not the pose's)
-  std::uint32_t pose_sequence = 0;       // the sequence of the pose packet this event follows
-  float peak_speed_mm_s = 0.0f;          // mm/s, finite, >= 0
-  std::uint64_t start_capture_ns = 0;    // engine monotonic ns, <= end
+  std::uint16_t motion = 0;            // index into the tables' motions
+  std::uint16_t primitive = 0;         // index into its primitives, or kWholeMotion
+  std::uint32_t sequence = 0;          // +1 per event packet produced (its own count, not the pose's)
+  std::uint32_t pose_sequence = 0;     // the sequence of the pose packet this event follows
+  float peak_speed_mm_s = 0.0f;        // mm/s, finite, >= 0
+  std::uint64_t start_capture_ns = 0;  // engine monotonic ns, <= end
   std::uint64_t end_capture_ns = 0;
-  std::uint64_t send_time_ns = 0;        // engine monotonic ns when the packet was sent
-  float quality = 0.0f;                  // 0..1
+  std::uint64_t send_time_ns = 0;  // engine monotonic ns when the packet was sent
+  float quality = 0.0f;            // 0..1
 
   friend bool operator==(const MoveEventPacket&, const MoveEventPacket&) = default;
 };

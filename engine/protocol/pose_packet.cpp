@@ -1,14 +1,20 @@
 #include "engine/protocol/pose_packet.hpp"
 
-#include <algorithm>
-
-#include "engine/protocol/crc32.hpp"
-#include "engine/protocol/little_endian.hpp"
+#include "engine/protocol/wire_format.hpp"
 
 namespace kata {
 namespace {
 
-constexpr std::uint8_t kMagic[4] = {'K', 'A', 'T', 'A'};
+constexpr wire::Opening kOpening{{'K', 'A', 'T', 'A'}, kPosePacketVersion};
+constexpr std::array<const char*, kPoseDecodeErrorKinds> kErrorTexts = {
+    "valid packet",
+    "short packet (fewer than 48 bytes)",
+    "long packet (more than 48 bytes)",
+    "bad magic (not KATA)",
+    "unsupported version (not 1)",
+    "bad CRC-32",
+    "reserved field not zero",
+};
 
 }  // namespace
 
@@ -28,48 +34,28 @@ PosePacket make_pose_packet(const PoseOutput& pose, std::uint32_t sequence, std:
 
 void encode_pose_packet(const PosePacket& packet, std::span<std::uint8_t, kPosePacketBytes> out) noexcept {
   std::uint8_t* p = out.data();
-  std::copy(std::begin(kMagic), std::end(kMagic), p);
-  p[4] = kPosePacketVersion;
-  p[5] = packet.flags;
-  wire::put_u16(p + 6, packet.motion);
-  wire::put_u16(p + 8, packet.primitive);
-  wire::put_u16(p + 10, 0);
-  wire::put_u32(p + 12, packet.sequence);
+  wire::put_link_head(p, kOpening, {packet.flags, packet.motion, packet.primitive, packet.sequence});
   wire::put_u64(p + 16, packet.capture_time_ns);
   wire::put_u64(p + 24, packet.send_time_ns);
   wire::put_u32(p + 32, packet.actor_frame);
   wire::put_f32(p + 36, packet.estimate);
   wire::put_f32(p + 40, packet.score);
-  wire::put_u32(p + kPosePacketCrcOffset, wire::crc32_of(p, kPosePacketCrcOffset));
+  wire::seal_crc(p, kPosePacketCrcOffset);
 }
 
-const char* describe(PoseDecodeError error) noexcept {
-  switch (error) {
-    case PoseDecodeError::kNone: return "valid packet";
-    case PoseDecodeError::kShort: return "short packet (fewer than 48 bytes)";
-    case PoseDecodeError::kLong: return "long packet (more than 48 bytes)";
-    case PoseDecodeError::kBadMagic: return "bad magic (not KATA)";
-    case PoseDecodeError::kBadVersion: return "unsupported version (not 1)";
-    case PoseDecodeError::kBadCrc: return "bad CRC-32";
-    case PoseDecodeError::kReservedNotZero: return "reserved field not zero";
-  }
-  return "unknown error";
-}
+const char* describe(PoseDecodeError error) noexcept { return wire::describe_error(kErrorTexts, error); }
 
 PoseDecodeError decode_pose_packet(std::span<const std::uint8_t> bytes, PosePacket& out) noexcept {
-  if (bytes.size() < kPosePacketBytes) return PoseDecodeError::kShort;
-  if (bytes.size() > kPosePacketBytes) return PoseDecodeError::kLong;
+  const auto opening = wire::check_fixed_opening<PoseDecodeError>(bytes, kOpening, kPosePacketBytes);
+  if (opening != PoseDecodeError::kNone) return opening;
   const std::uint8_t* p = bytes.data();
-  if (!std::equal(std::begin(kMagic), std::end(kMagic), p)) return PoseDecodeError::kBadMagic;
-  if (p[4] != kPosePacketVersion) return PoseDecodeError::kBadVersion;
-  if (wire::get_u32(p + kPosePacketCrcOffset) != wire::crc32_of(p, kPosePacketCrcOffset)) {
-    return PoseDecodeError::kBadCrc;
-  }
-  if (wire::get_u16(p + 10) != 0) return PoseDecodeError::kReservedNotZero;
-  out.flags = p[5];
-  out.motion = wire::get_u16(p + 6);
-  out.primitive = wire::get_u16(p + 8);
-  out.sequence = wire::get_u32(p + 12);
+  if (!wire::crc_matches(p, kPosePacketCrcOffset)) return PoseDecodeError::kBadCrc;
+  if (!wire::link_head_reserved_zero(p)) return PoseDecodeError::kReservedNotZero;
+  const wire::LinkHead head = wire::get_link_head(p);
+  out.flags = head.flags;
+  out.motion = head.motion;
+  out.primitive = head.primitive;
+  out.sequence = head.sequence;
   out.capture_time_ns = wire::get_u64(p + 16);
   out.send_time_ns = wire::get_u64(p + 24);
   out.actor_frame = wire::get_u32(p + 32);

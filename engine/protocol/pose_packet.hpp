@@ -18,14 +18,14 @@ inline constexpr std::uint8_t kPosePacketVersion = 1;
 inline constexpr std::size_t kPosePacketCrcOffset = 44;
 
 struct PosePacket {
-  std::uint8_t flags = kPoseNoInput;   // PoseFlag bits
+  std::uint8_t flags = kPoseNoInput;  // PoseFlag bits
   std::uint16_t motion = kNoMotion;
   std::uint16_t primitive = kNoMotion;
-  std::uint32_t sequence = 0;          // +1 per packet sent
-  std::uint64_t capture_time_ns = 0;   // engine monotonic ns at arrival of the input frame
-  std::uint64_t send_time_ns = 0;      // engine monotonic ns when the packet was sent
+  std::uint32_t sequence = 0;         // +1 per packet sent
+  std::uint64_t capture_time_ns = 0;  // engine monotonic ns at arrival of the input frame
+  std::uint64_t send_time_ns = 0;     // engine monotonic ns when the packet was sent
   std::uint32_t actor_frame = 0;
-  float estimate = 0.0f;               // mm
+  float estimate = 0.0f;  // mm
   float score = 0.0f;
 
   friend bool operator==(const PosePacket&, const PosePacket&) = default;
@@ -41,12 +41,12 @@ void encode_pose_packet(const PosePacket& packet, std::span<std::uint8_t, kPoseP
 // What is wrong with a buffer that is not a pose packet; checked in this order.
 enum class PoseDecodeError : std::uint8_t {
   kNone = 0,
-  kShort,             // fewer than 48 bytes
-  kLong,              // more than 48 bytes (a datagram or frame carries exactly one packet)
-  kBadMagic,          // bytes 0..3 are not "KATA"
-  kBadVersion,        // byte 4 is not 1
-  kBadCrc,            // bytes 44..47 are not the CRC-32 of bytes 0..43
-  kReservedNotZero,   // CRC right but bytes 10..11 not zero (a different protocol revision)
+  kShort,            // fewer than 48 bytes
+  kLong,             // more than 48 bytes (a datagram or frame carries exactly one packet)
+  kBadMagic,         // bytes 0..3 are not "KATA"
+  kBadVersion,       // byte 4 is not 1
+  kBadCrc,           // bytes 44..47 are not the CRC-32 of bytes 0..43
+  kReservedNotZero,  // CRC right but bytes 10..11 not zero (a different protocol revision)
 };
 inline constexpr std::size_t kPoseDecodeErrorKinds = 7;
 

@@ -20,14 +20,14 @@
 namespace kata {
 
 struct PoseStreamCounters {
-  std::uint64_t packets = 0;          // valid pose packets yielded
+  std::uint64_t packets = 0;  // valid pose packets yielded
   // Rejected pose packets by PoseDecodeError (index 0, kNone, stays 0).
   std::array<std::uint64_t, kPoseDecodeErrorKinds> rejected{};
-  std::uint64_t framing_errors = 0;   // serial: runs that were not valid COBS, or oversized (either kind)
-  std::uint64_t missing = 0;          // pose packets skipped by the pose sequence numbers (sum of gaps)
-  std::uint64_t out_of_order = 0;     // pose packets whose sequence is not after the previous one
+  std::uint64_t framing_errors = 0;  // serial: runs that were not valid COBS, or oversized (either kind)
+  std::uint64_t missing = 0;         // pose packets skipped by the pose sequence numbers (sum of gaps)
+  std::uint64_t out_of_order = 0;    // pose packets whose sequence is not after the previous one
   // Move events (their own sequence numbers; a lost pose packet is no event gap).
-  std::uint64_t events = 0;           // valid move-event packets
+  std::uint64_t events = 0;                                                 // valid move-event packets
   std::array<std::uint64_t, kMoveEventDecodeErrorKinds> rejected_events{};  // by MoveEventDecodeError
   std::uint64_t missing_events = 0;
   std::uint64_t out_of_order_events = 0;
@@ -77,11 +77,8 @@ class PoseStreamDecoder {
           }
           break;
         case CobsFrameReader::Event::kMalformed:
-        case CobsFrameReader::Event::kOversized:
-          ++counters_.framing_errors;
-          break;
-        case CobsFrameReader::Event::kNone:
-          break;
+        case CobsFrameReader::Event::kOversized: ++counters_.framing_errors; break;
+        case CobsFrameReader::Event::kNone: break;
       }
     }
   }

@@ -8,8 +8,8 @@
 #include <stdexcept>
 #include <string>
 
-#include "engine/runtime/user_coordinates.hpp"
 #include "engine/runtime/motion_course.hpp"
+#include "engine/runtime/user_coordinates.hpp"
 
 namespace kata {
 
@@ -161,8 +161,8 @@ PoseOutput FrameStep::step(const Frame& frame) noexcept {
   const std::uint32_t last_shown = s.last.motion == motion ? s.last.actor_frame : MotionCourse::kNoFrame;
   const std::uint32_t references = primitives[primitive_index].reference_frames;
   const double matched = references > 1 ? static_cast<double>(recognition.reference_frame) / (references - 1) : 0.0;
-  const CoursePlace place = s.course.step(motion, primitive_index, std::span<const double>(s.progress.data(), primitives.size()),
-                                          matched, last_shown);
+  const CoursePlace place = s.course.step(
+      motion, primitive_index, std::span<const double>(s.progress.data(), primitives.size()), matched, last_shown);
 
   out.motion = motion;
   out.recognition_distance_mm = recognition.distance;

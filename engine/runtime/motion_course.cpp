@@ -57,7 +57,7 @@ std::uint32_t MotionCourse::rest_hold(int rest) const noexcept {
   const std::uint32_t first = rest_first(rest);
   const std::uint32_t end = rest == count_ ? tables_.motions[motion_].actor_frames : primitive(rest).actor_start;
   if (end == first) return first > 0 ? first - 1 : 0u;  // empty: the frame before it
-  return rest == 0 ? end - 1 : first;                  // before the first: its last; after a primitive: its first
+  return rest == 0 ? end - 1 : first;                   // before the first: its last; after a primitive: its first
 }
 
 double MotionCourse::memory_of(int p) const noexcept {
@@ -132,7 +132,8 @@ CoursePlace MotionCourse::step(std::uint16_t motion, std::uint16_t recognised, s
     const bool turned_back = peak_ >= kTurnBackPeak && smoothed_ <= peak_ - kBeginRise;
     const int after = current + 1;
     const PrimitiveTable& p = primitive(current);
-    const std::uint32_t shown = last_shown != kNoFrame ? std::clamp(last_shown, p.actor_start, p.actor_end - 1) : p.actor_end - 1;
+    const std::uint32_t shown =
+        last_shown != kNoFrame ? std::clamp(last_shown, p.actor_start, p.actor_end - 1) : p.actor_end - 1;
     if (after < count_ && recognised == after && !(at(after) >= kDoneProgress)) {
       enter_primitive(after, at(after));
     } else if (smoothed_ >= kDoneProgress) {

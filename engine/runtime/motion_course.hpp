@@ -116,7 +116,7 @@ class MotionCourse {
   // In a rest: the next primitive rising, and the one before the rest rising again.
   Rise next_rise_;
   Rise again_rise_;
-  Rise skip_rise_;  // the one after the next
+  Rise skip_rise_;     // the one after the next
   Rise matched_rise_;  // the recognised primitive's matched reference frame, as a progress
   // The recogniser naming a primitive that the course does not expect.
   std::uint16_t other_ = kNoMotion;

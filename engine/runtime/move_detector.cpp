@@ -24,7 +24,8 @@ const MoveDetectorParams& checked(const MoveDetectorParams& p) {
     fail("start_fraction must be in [0, end_fraction), got " + std::to_string(p.start_fraction));
   }
   if (p.end_frames < 1 || p.end_frames > 30) fail("end_frames must be in 1..30, got " + std::to_string(p.end_frames));
-  if (!(p.end_fraction <= 1.0f)) fail("end_fraction must be in (start_fraction, 1], got " + std::to_string(p.end_fraction));
+  if (!(p.end_fraction <= 1.0f))
+    fail("end_fraction must be in (start_fraction, 1], got " + std::to_string(p.end_fraction));
   if (!(p.quality_half_distance_mm > 0.0f && std::isfinite(p.quality_half_distance_mm))) {
     fail("quality_half_distance_mm must be positive, got " + std::to_string(p.quality_half_distance_mm));
   }
@@ -216,8 +217,8 @@ void MoveDetector::complete(std::int64_t end_ns) noexcept {
 
   // The motion under way: extended by its next primitive in time, restarted by a first
   // primitive, broken by anything else.
-  const bool extends = chain_motion_ == motion_ && primitive_ == chain_next_ &&
-                       start_ns_ - chain_last_end_ns_ <= max_gap_ns_;
+  const bool extends =
+      chain_motion_ == motion_ && primitive_ == chain_next_ && start_ns_ - chain_last_end_ns_ <= max_gap_ns_;
   if (extends) {
     chain_.add(move_);
   } else if (primitive_ == 0) {

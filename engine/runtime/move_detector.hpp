@@ -63,12 +63,12 @@
 namespace kata {
 
 struct MoveDetectorParams {
-  float start_fraction = 0.3f;             // progress at or below which a move starts, in [0, end_fraction)
-  float end_fraction = 0.75f;              // progress at or above which it completes, (start_fraction, 1]
-  int end_frames = 2;                      // ... on this many consecutive frames with an estimate, 1..30
-  float quality_half_distance_mm = 100.0f; // h above, mm, > 0
-  double speed_span_s = 0.1;               // speed difference span, s, in (0, 1]
-  double max_motion_gap_s = 1.5;           // whole motion: longest pause between primitives, s, >= 0
+  float start_fraction = 0.3f;              // progress at or below which a move starts, in [0, end_fraction)
+  float end_fraction = 0.75f;               // progress at or above which it completes, (start_fraction, 1]
+  int end_frames = 2;                       // ... on this many consecutive frames with an estimate, 1..30
+  float quality_half_distance_mm = 100.0f;  // h above, mm, > 0
+  double speed_span_s = 0.1;                // speed difference span, s, in (0, 1]
+  double max_motion_gap_s = 1.5;            // whole motion: longest pause between primitives, s, >= 0
 };
 
 class MoveDetector {
@@ -142,7 +142,7 @@ class MoveDetector {
   std::uint16_t motion_ = kNoMotion;
   std::uint16_t primitive_ = kNoMotion;
   bool armed_ = false;
-  bool resting_ = false;  // the last frame with a primitive showed a rest (kPoseRest)
+  bool resting_ = false;   // the last frame with a primitive showed a rest (kPoseRest)
   int frames_at_end_ = 0;  // consecutive frames with an estimate at or beyond end_fraction
   std::int64_t start_ns_ = 0;
   Sums move_;

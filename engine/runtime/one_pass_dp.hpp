@@ -42,7 +42,7 @@ class OnePassDp final : public Recogniser {
   std::vector<std::uint32_t> back_pointer_;
   std::vector<float> distance_ring_;
   float previous_minimum_ = 0.0f;  // the minimum of previous_
-  std::size_t frames_seen_ = 0;  // valid input frames since reset
+  std::size_t frames_seen_ = 0;    // valid input frames since reset
   Recognition last_;
 };
 

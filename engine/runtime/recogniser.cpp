@@ -11,10 +11,8 @@ namespace kata {
 
 std::unique_ptr<Recogniser> make_recogniser(const Tables& tables, const RecogniserParams& params) {
   switch (params.kind) {
-    case RecogniserKind::kInstant:
-      return std::make_unique<InstantMatcher>(tables);
-    case RecogniserKind::kOnePassDp:
-      return std::make_unique<OnePassDp>(tables, params.one_pass_dp_lag);
+    case RecogniserKind::kInstant: return std::make_unique<InstantMatcher>(tables);
+    case RecogniserKind::kOnePassDp: return std::make_unique<OnePassDp>(tables, params.one_pass_dp_lag);
     case RecogniserKind::kSmoothed:
       return std::make_unique<SmoothedMatcher>(tables, params.smoothed_memory, params.smoothed_switch_margin_mm,
                                                params.smoothed_velocity_horizon_s);

@@ -19,10 +19,10 @@ struct PrimitiveRef {
 };
 
 struct Recognition {
-  bool valid = false;             // false until the recogniser has decided anything
-  PrimitiveRef primitive;         // the recognised primitive
+  bool valid = false;                 // false until the recogniser has decided anything
+  PrimitiveRef primitive;             // the recognised primitive
   std::uint32_t reference_frame = 0;  // best-matching frame of its reference pattern
-  float distance = 0.0f;          // mean per-valid-marker distance of that match, mm
+  float distance = 0.0f;              // mean per-valid-marker distance of that match, mm
 };
 
 class Recogniser {
@@ -38,9 +38,9 @@ class Recogniser {
 };
 
 enum class RecogniserKind {
-  kInstant,     // the paper's equation 2: the current frame only
-  kOnePassDp,   // Ney 1984, decided by trace-back with a lag
-  kSmoothed,    // kata's: the instant matcher's speed without its spurious switches
+  kInstant,    // the paper's equation 2: the current frame only
+  kOnePassDp,  // Ney 1984, decided by trace-back with a lag
+  kSmoothed,   // kata's: the instant matcher's speed without its spurious switches
 };
 
 struct RecogniserParams {

@@ -22,8 +22,8 @@ double max_marker_distance(const std::vector<double>& a, const std::vector<doubl
 
 }  // namespace
 
-RecognitionTruth recognition_truth(std::span<const int> true_motion, const std::vector<std::vector<double>>& coordinates,
-                                   double rest_threshold_mm) {
+RecognitionTruth recognition_truth(std::span<const int> true_motion,
+                                   const std::vector<std::vector<double>>& coordinates, double rest_threshold_mm) {
   if (true_motion.size() != coordinates.size()) {
     throw std::invalid_argument("recognition truth: " + std::to_string(true_motion.size()) + " true motions for " +
                                 std::to_string(coordinates.size()) + " frames of coordinates");
@@ -112,8 +112,8 @@ RecognitionScore score_recognition(const RecognitionTruth& truth, std::span<cons
     std::vector<std::size_t> sorted = s.delays;
     std::sort(sorted.begin(), sorted.end());
     const std::size_t n = sorted.size();
-    s.median_delay_frames = n % 2 == 1 ? static_cast<double>(sorted[n / 2])
-                                       : 0.5 * static_cast<double>(sorted[n / 2 - 1] + sorted[n / 2]);
+    s.median_delay_frames =
+        n % 2 == 1 ? static_cast<double>(sorted[n / 2]) : 0.5 * static_cast<double>(sorted[n / 2 - 1] + sorted[n / 2]);
     s.max_delay_frames = static_cast<double>(sorted.back());
   }
   return s;

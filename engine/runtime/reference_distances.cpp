@@ -53,11 +53,9 @@ struct PortableWiden {
 // distance written, or -1. Widen turns 16 stored int16 into Lanes; the variants below
 // inline everything (flatten), so that the body is compiled for each one's instruction set.
 template <typename Widen>
-inline void rms_distances(const std::int16_t* reference, const float* weights,
-                                                 const std::uint32_t* block_weight_row,
-                                                 const std::uint16_t* live_markers, const float* live,
-                                                 std::size_t count, std::size_t markers, std::size_t blocks,
-                                                 float step, float* out, float* largest_finite) noexcept {
+inline void rms_distances(const std::int16_t* reference, const float* weights, const std::uint32_t* block_weight_row,
+                          const std::uint16_t* live_markers, const float* live, std::size_t count, std::size_t markers,
+                          std::size_t blocks, float step, float* out, float* largest_finite) noexcept {
   const Widen widen;
   const std::size_t block_values = markers * 3 * kBlock;
   float largest[kBlock];
@@ -123,10 +121,11 @@ inline void rms_distances(const std::int16_t* reference, const float* weights,
 #endif
 
 KATA_DISTANCE_CLONES [[gnu::flatten]] void rms_distances_portable(const std::int16_t* reference, const float* weights,
-                                                 const std::uint32_t* block_weight_row,
-                                                 const std::uint16_t* live_markers, const float* live,
-                                                 std::size_t count, std::size_t markers, std::size_t blocks,
-                                                 float step, float* out, float* largest_finite) noexcept {
+                                                                  const std::uint32_t* block_weight_row,
+                                                                  const std::uint16_t* live_markers, const float* live,
+                                                                  std::size_t count, std::size_t markers,
+                                                                  std::size_t blocks, float step, float* out,
+                                                                  float* largest_finite) noexcept {
   rms_distances<PortableWiden>(reference, weights, block_weight_row, live_markers, live, count, markers, blocks, step,
                                out, largest_finite);
 }
@@ -147,10 +146,11 @@ struct Avx512Widen {
 };
 
 [[gnu::target("avx512f"), gnu::flatten]] void rms_distances_avx512(const std::int16_t* reference, const float* weights,
-                                                    const std::uint32_t* block_weight_row,
-                                                    const std::uint16_t* live_markers, const float* live,
-                                                    std::size_t count, std::size_t markers, std::size_t blocks,
-                                                    float step, float* out, float* largest_finite) noexcept {
+                                                                   const std::uint32_t* block_weight_row,
+                                                                   const std::uint16_t* live_markers, const float* live,
+                                                                   std::size_t count, std::size_t markers,
+                                                                   std::size_t blocks, float step, float* out,
+                                                                   float* largest_finite) noexcept {
   rms_distances<Avx512Widen>(reference, weights, block_weight_row, live_markers, live, count, markers, blocks, step,
                              out, largest_finite);
 }

@@ -147,7 +147,7 @@ class ContinuityRetriever final : public Retriever {
       if (kind_ == RetrieverKind::kPredicted) {
         const double last = static_cast<double>(p.actor_end - 1);
         const double target = std::clamp(static_cast<double>(previous_frame_) + std::max(velocity_, 0.0),
-                                          static_cast<double>(p.actor_start), last);
+                                         static_cast<double>(p.actor_start), last);
         const auto lower = static_cast<std::uint32_t>(std::floor(target));
         const std::uint32_t upper = std::min(lower + 1, p.actor_end - 1);
         const double t = target - lower;
@@ -169,9 +169,9 @@ class ContinuityRetriever final : public Retriever {
       const auto i = static_cast<std::size_t>(k);
       p_term[i] = std::abs(y - objective_of(p, frames[i]));
       // Without a previous frame in this primitive there is no continuity to keep: Q = 0.
-      q_term[i] = reference_pose == nullptr ? 0.0
-                                            : pose_distance(&m.actor_positions[frames[i] * markers * 3],
-                                                            reference_pose, markers);
+      q_term[i] = reference_pose == nullptr
+                      ? 0.0
+                      : pose_distance(&m.actor_positions[frames[i] * markers * 3], reference_pose, markers);
     }
     standardise(p_term, n);
     standardise(q_term, n);
@@ -214,31 +214,26 @@ class ContinuityRetriever final : public Retriever {
 
 std::unique_ptr<Retriever> make_retriever(const Tables& tables, const RetrieverParams& params) {
   if (params.candidates < 1 || params.candidates > kMaxCandidates) {
-    throw std::invalid_argument("retriever: candidates (n) must be in 1.." + std::to_string(kMaxCandidates) +
-                                ", got " + std::to_string(params.candidates));
+    throw std::invalid_argument("retriever: candidates (n) must be in 1.." + std::to_string(kMaxCandidates) + ", got " +
+                                std::to_string(params.candidates));
   }
   if (tables.actor_markers.size() > kMaxMarkers) {
     throw std::invalid_argument("retriever: the tables have " + std::to_string(tables.actor_markers.size()) +
                                 " actor markers, more than the " + std::to_string(kMaxMarkers) + " compiled in");
   }
   switch (params.kind) {
-    case RetrieverKind::kNearest:
-      return std::make_unique<NearestRetriever>(tables);
+    case RetrieverKind::kNearest: return std::make_unique<NearestRetriever>(tables);
     case RetrieverKind::kPq:
-    case RetrieverKind::kPredicted:
-      return std::make_unique<ContinuityRetriever>(tables, params);
+    case RetrieverKind::kPredicted: return std::make_unique<ContinuityRetriever>(tables, params);
   }
   throw std::invalid_argument("retriever: unknown kind " + std::to_string(static_cast<int>(params.kind)));
 }
 
 std::string_view to_string(RetrieverKind kind) {
   switch (kind) {
-    case RetrieverKind::kNearest:
-      return "nearest";
-    case RetrieverKind::kPq:
-      return "pq";
-    case RetrieverKind::kPredicted:
-      return "predicted";
+    case RetrieverKind::kNearest: return "nearest";
+    case RetrieverKind::kPq: return "pq";
+    case RetrieverKind::kPredicted: return "predicted";
   }
   return "unknown";
 }

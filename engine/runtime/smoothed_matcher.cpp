@@ -34,7 +34,8 @@ Tables velocity_patterns(const Tables& tables, std::size_t baseline, double scal
           const double a = pose[from * values + k], b = pose[to * values + k];
           primitive.reference[j * values + k] =
               span > 0 ? static_cast<float>(scale * (b - a) / span * static_cast<double>(baseline)) : 0.0f;
-          if (!std::isfinite(a) || !std::isfinite(b)) primitive.reference[j * values + k] = std::numeric_limits<float>::quiet_NaN();
+          if (!std::isfinite(a) || !std::isfinite(b))
+            primitive.reference[j * values + k] = std::numeric_limits<float>::quiet_NaN();
         }
       }
     }
@@ -218,7 +219,8 @@ Recognition SmoothedMatcher::step(std::span<const double> coordinates) noexcept 
     if (candidate_cost_[best] + switch_margin_mm_ >= candidate_cost_[best_of_current]) chosen = best_of_current;
   }
   // The motion stands; its primitive is the one of the best pose + velocity path.
-  if (!velocity_distances_.empty()) chosen = primitive_by_velocity(distances_.candidate(chosen).motion, coordinates, d_raw, was_started);
+  if (!velocity_distances_.empty())
+    chosen = primitive_by_velocity(distances_.candidate(chosen).motion, coordinates, d_raw, was_started);
   const std::size_t frame = distances_.first_frame(chosen) + candidate_best_frame_[chosen];
   last_.valid = true;
   last_.primitive = distances_.candidate(chosen);

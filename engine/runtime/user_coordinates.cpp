@@ -43,7 +43,10 @@ void root_relative_coordinates(const Frame& frame, std::span<const std::uint16_t
 
 BodySizeCalibration::BodySizeCalibration(std::span<const SizePair> pairs, double reference_size_mm,
                                          std::size_t marker_count, std::size_t capacity)
-    : pairs_(pairs.begin(), pairs.end()), reference_size_mm_(reference_size_mm), markers_(marker_count), capacity_(capacity) {
+    : pairs_(pairs.begin(), pairs.end()),
+      reference_size_mm_(reference_size_mm),
+      markers_(marker_count),
+      capacity_(capacity) {
   if (marker_count == 0 || marker_count > kMaxMarkers) {
     throw std::invalid_argument("body-size calibration: " + std::to_string(marker_count) + " markers, need 1 to " +
                                 std::to_string(kMaxMarkers));
@@ -68,7 +71,8 @@ BodySizeCalibration::BodySizeCalibration(std::span<const SizePair> pairs, double
 }
 
 BodySizeCalibration::BodySizeCalibration(const Tables& tables, std::size_t capacity)
-    : BodySizeCalibration(tables.user_size_pairs, tables.user_reference_size_mm, tables.user_markers.size(), capacity) {}
+    : BodySizeCalibration(tables.user_size_pairs, tables.user_reference_size_mm, tables.user_markers.size(), capacity) {
+}
 
 void BodySizeCalibration::reset() noexcept { frames_ = 0; }
 

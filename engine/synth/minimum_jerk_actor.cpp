@@ -13,12 +13,12 @@ namespace {
 
 // The figure's joint angles (degrees).
 enum Dof : int {
-  kTorsoTwist,        // about the vertical axis; positive turns the right shoulder forward
-  kRightShoulderFlex, // arm raised forward from hanging down
+  kTorsoTwist,         // about the vertical axis; positive turns the right shoulder forward
+  kRightShoulderFlex,  // arm raised forward from hanging down
   kRightElbowFlex,
   kLeftShoulderFlex,
   kLeftElbowFlex,
-  kKneeFlex,          // both knees: the actor sinks a little into the punch
+  kKneeFlex,  // both knees: the actor sinks a little into the punch
   kDofCount
 };
 
@@ -172,15 +172,16 @@ Recording synthesize_punch_actor(const SynthActorOptions& options) {
   recording.source.path = "(generated: minimum-jerk punch)";
   recording.source.units = "mm";
   recording.source.up_axis = UpAxis::Z;
-  recording.source.notes = "synthetic actor, right straight punch x" + std::to_string(options.repetitions) +
-                           ", 41 CMU-protocol markers";
+  recording.source.notes =
+      "synthetic actor, right straight punch x" + std::to_string(options.repetitions) + ", 41 CMU-protocol markers";
   recording.reserve_frames(frames);
   std::vector<Vec3f> positions(layout.count());
   const std::vector<bool> valid(layout.count(), true);
   for (std::size_t f = 0; f < frames; ++f) {
     const double t = static_cast<double>(f) / options.rate_hz;
     std::array<double, kDofCount> q = kGuard;
-    for (const MinimumJerkStroke& s : strokes) q[static_cast<std::size_t>(s.dof)] += s.delta_deg * minimum_jerk((t - s.start_s) / s.duration_s);
+    for (const MinimumJerkStroke& s : strokes)
+      q[static_cast<std::size_t>(s.dof)] += s.delta_deg * minimum_jerk((t - s.start_s) / s.duration_s);
     const Figure fig = pose_markers(q);
     for (std::size_t m = 0; m < fig.markers.size(); ++m) positions[m] = fig.markers[m].cast<float>();
     recording.append_frame(positions, valid);

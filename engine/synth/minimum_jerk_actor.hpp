@@ -19,10 +19,10 @@ struct SynthActorOptions {
 // One stroke of one joint angle: from the value it has at `start_s` to `target`,
 // over `duration_s`, along the minimum-jerk profile.
 struct MinimumJerkStroke {
-  int dof;            // index into the actor's joint angles
+  int dof;  // index into the actor's joint angles
   double start_s;
   double duration_s;
-  double delta_deg;   // change of the angle over the stroke
+  double delta_deg;  // change of the angle over the stroke
 };
 
 // The punch's strokes, for tests that need the true boundaries: moving intervals are

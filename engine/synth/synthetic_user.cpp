@@ -36,9 +36,9 @@ void check(const SyntheticUserParams& p) {
 // parents come first, and the group each marker belongs to.
 struct BodyPlan {
   std::size_t root = 0;
-  std::vector<int> parent;        // per group, -1 for the root
+  std::vector<int> parent;         // per group, -1 for the root
   std::vector<std::size_t> order;  // groups, parents first
-  std::vector<int> marker_group;  // per marker, -1: in no group (moves with the root)
+  std::vector<int> marker_group;   // per marker, -1: in no group (moves with the root)
 };
 
 BodyPlan plan_body(const ResolvedGroups& groups, std::size_t markers) {
@@ -151,14 +151,16 @@ SyntheticUser synthesize_user(const Recording& actor, const ResolvedGroups& grou
   // frame (mean kOcclusionBurstS) and starts with `start`, so that the occluded fraction
   // is start / (start + end) = occlusion_rate.
   const double rate_occ = p.occlusion_rate;
-  const double end = std::min({1.0, 1.0 / std::max(1.0, kOcclusionBurstS * rate), (1 - rate_occ) / std::max(rate_occ, 1e-12)});
+  const double end =
+      std::min({1.0, 1.0 / std::max(1.0, kOcclusionBurstS * rate), (1 - rate_occ) / std::max(rate_occ, 1e-12)});
   const double start = rate_occ > 0 ? rate_occ * end / (1 - rate_occ) : 0.0;
   std::vector<char> occluded(markers);
   for (std::size_t m = 0; m < markers; ++m) occluded[m] = unit(rng) < rate_occ ? 1 : 0;
 
   Recording user(actor.layout(), rate);
   user.source.format = "synth";
-  user.source.path = "(synthetic user of " + (actor.source.path.empty() ? std::string("an actor") : actor.source.path) + ")";
+  user.source.path =
+      "(synthetic user of " + (actor.source.path.empty() ? std::string("an actor") : actor.source.path) + ")";
   user.source.units = "mm";
   user.source.up_axis = UpAxis::Z;
   user.source.notes = "synthetic user, seed " + std::to_string(p.seed);

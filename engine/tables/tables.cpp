@@ -9,7 +9,6 @@
 
 #include <zlib.h>
 
-#include "engine/io/atomic_file.hpp"
 #include "engine/io/byte_cursor.hpp"
 #include "engine/io/input_error.hpp"
 
@@ -39,10 +38,9 @@ constexpr std::size_t kLeastMotionBytes = kLeastNameBytes + 4 + 3 * kFloatBytes 
 
 // The largest content the capacities allow (names at full length are negligible beside
 // the arrays): it must stay readable by read_file_bytes.
-constexpr std::size_t kMaxPrimitiveBytes = 64 + 4 + 4 + 2 + 2 + kMaxVariables * kVariableBytes +
-                                           ((std::size_t{1} << kMaxVariables) - 1) * kSubsetBytes +
-                                           kMaxActorFrames * 8 + 4 + kMaxReferenceFrames * kMaxMarkers * 3 * kFloatBytes +
-                                           4 * kFloatBytes;
+constexpr std::size_t kMaxPrimitiveBytes =
+    64 + 4 + 4 + 2 + 2 + kMaxVariables * kVariableBytes + ((std::size_t{1} << kMaxVariables) - 1) * kSubsetBytes +
+    kMaxActorFrames * 8 + 4 + kMaxReferenceFrames * kMaxMarkers * 3 * kFloatBytes + 4 * kFloatBytes;
 constexpr std::size_t kMaxMotionBytes =
     64 + 4 + kMaxActorFrames * kMaxMarkers * 3 * kFloatBytes + 2 + kMaxPrimitivesPerMotion * kMaxPrimitiveBytes;
 constexpr std::size_t kMaxContentBytes = 8 + 3 * (2 + kMaxMarkers * 64) + 4 + 2 + kMaxSizePairs * kSizePairBytes + 2 +
@@ -242,9 +240,8 @@ template <class Io, class Names>
 void walk_unique_name(Io& io, Names& names, std::size_t i, const std::string& singular) {
   io.name(names[i], [&] { return singular + " " + str(i); });
   for (std::size_t j = 0; j < i; ++j) {
-    io.require(names[j] != names[i], [&] {
-      return singular + " " + str(i) + " '" + names[i] + "' repeats " + singular + " " + str(j);
-    });
+    io.require(names[j] != names[i],
+               [&] { return singular + " " + str(i) + " '" + names[i] + "' repeats " + singular + " " + str(j); });
   }
 }
 
@@ -262,8 +259,8 @@ void walk_indices(Io& io, Indices& indices, std::size_t bound, const std::string
   for (std::size_t i = 0; i < n; ++i) {
     io.u16(indices[i]);
     io.require(indices[i] < bound, [&] {
-      return at(where, singular + " " + str(i) + " is " + str(indices[i]) + ", not below the " + str(bound) + " " +
-                           target);
+      return at(where,
+                singular + " " + str(i) + " is " + str(indices[i]) + ", not below the " + str(bound) + " " + target);
     });
     for (std::size_t j = 0; j < i; ++j) {
       io.require(indices[j] != indices[i], [&] {
@@ -308,8 +305,8 @@ void walk_subset(Io& io, Subset& subset, std::size_t index, const std::string& w
   for (std::size_t i = 0; i < kMaxVariables; ++i) {
     walk_number(io, subset.coefficient[i], what + " coefficient " + str(i), finite, "finite");
     io.require(((mask >> i) & 1U) != 0 || subset.coefficient[i] == 0.0, [&] {
-      return what + " coefficient " + str(i) + " is " + number(subset.coefficient[i]) +
-             ", but variable " + str(i) + " is not in the subset (must be 0)";
+      return what + " coefficient " + str(i) + " is " + number(subset.coefficient[i]) + ", but variable " + str(i) +
+             " is not in the subset (must be 0)";
     });
   }
   walk_number(io, subset.r2, what + " r2", finite, "finite");
@@ -355,9 +352,8 @@ void walk_primitive(Io& io, T& t, Motion& motion, std::size_t index, const std::
            str(previous_end) + ")";
   });
   io.u32(p.actor_end);
-  io.require(p.actor_end > p.actor_start, [&] {
-    return where + ": actor frames [" + str(p.actor_start) + ", " + str(p.actor_end) + ") are empty";
-  });
+  io.require(p.actor_end > p.actor_start,
+             [&] { return where + ": actor frames [" + str(p.actor_start) + ", " + str(p.actor_end) + ") are empty"; });
   io.require(p.actor_end <= motion.actor_frames, [&] {
     return where + ": ends at actor frame " + str(p.actor_end) + ", beyond the motion's " + str(motion.actor_frames);
   });
@@ -377,7 +373,8 @@ void walk_primitive(Io& io, T& t, Motion& motion, std::size_t index, const std::
              str(t.user_markers.size()) + " user markers";
     });
     io.u8(v.axis);
-    io.require(v.axis < 3, [&] { return where + ": variable " + str(i) + " axis " + str(v.axis) + " is not 0, 1 or 2"; });
+    io.require(v.axis < 3,
+               [&] { return where + ": variable " + str(i) + " axis " + str(v.axis) + " is not 0, 1 or 2"; });
     for (std::size_t j = 0; j < i; ++j) {
       io.require(p.variables[j].marker != v.marker || p.variables[j].axis != v.axis,
                  [&] { return where + ": variable " + str(i) + " repeats variable " + str(j); });
@@ -388,8 +385,9 @@ void walk_primitive(Io& io, T& t, Motion& motion, std::size_t index, const std::
   for (std::size_t s = 0; s < subsets; ++s) walk_subset(io, p.subsets[s], s, where);
 
   const std::size_t frames = p.actor_end - p.actor_start;
-  walk_floats(io, p.objective, frames, where + ": objective", "actor_end - actor_start",
-              [](float v) { return std::isfinite(v); }, "finite");
+  walk_floats(
+      io, p.objective, frames, where + ": objective", "actor_end - actor_start",
+      [](float v) { return std::isfinite(v); }, "finite");
   walk_by_objective(io, p, where);
 
   io.u32(p.reference_frames);
@@ -401,8 +399,8 @@ void walk_primitive(Io& io, T& t, Motion& motion, std::size_t index, const std::
   walk_number(io, p.r2, where + ": r2", finite, "finite");
   walk_number(io, p.adjusted_r2, where + ": adjusted_r2", finite, "finite");
   walk_number(io, p.residual_sd, where + ": residual_sd", finite_non_negative, "finite and >= 0");
-  walk_number(io, p.predictive_r2, where + ": predictive_r2", [](double v) { return !std::isinf(v); },
-              "finite or NaN");
+  walk_number(
+      io, p.predictive_r2, where + ": predictive_r2", [](double v) { return !std::isinf(v); }, "finite or NaN");
 }
 
 template <class Io, class T>
@@ -410,9 +408,8 @@ void walk_motion(Io& io, T& t, std::size_t index) {
   auto& motion = t.motions[index];
   io.name(motion.name, [&] { return "motion " + str(index); });
   for (std::size_t j = 0; j < index; ++j) {
-    io.require(t.motions[j].name != motion.name, [&] {
-      return "motion " + str(index) + " '" + motion.name + "' repeats the name of motion " + str(j);
-    });
+    io.require(t.motions[j].name != motion.name,
+               [&] { return "motion " + str(index) + " '" + motion.name + "' repeats the name of motion " + str(j); });
   }
   const std::string where = "motion " + str(index) + " '" + motion.name + "'";
 
@@ -429,7 +426,8 @@ void walk_motion(Io& io, T& t, std::size_t index) {
 
 template <class Io, class T>
 void walk_tables(Io& io, T& t) {
-  walk_number(io, t.rate_hz, "rate_hz", [](double v) { return std::isfinite(v) && v > 0.0; }, "finite and > 0");
+  walk_number(
+      io, t.rate_hz, "rate_hz", [](double v) { return std::isfinite(v) && v > 0.0; }, "finite and > 0");
   walk_labels(io, t.user_markers, "user marker");
   walk_indices(io, t.user_root_markers, t.user_markers.size(), "", "user root marker", "user markers");
   walk_number(io, t.user_reference_size_mm, "user_reference_size_mm", plausible_length, kPlausibleLength);
@@ -501,8 +499,6 @@ std::string encode_tables(const Tables& t) {
   return file;
 }
 
-void write_tables(const Tables& tables, const std::string& path) { write_file_atomically(path, encode_tables(tables)); }
-
 Tables parse_tables(std::string_view bytes, const std::string& file) {
   ByteCursor in(bytes, file);
   const std::size_t magic_present = std::min(bytes.size(), kMagic.size());
@@ -510,14 +506,14 @@ Tables parse_tables(std::string_view bytes, const std::string& file) {
     in.fail_at(0, "not a kata tables file (it does not start with the magic \"kata-tables\\0\")");
   }
   if (bytes.size() < kHeaderBytes) {
-    in.fail_at(bytes.size(), "truncated: the header needs " + str(kHeaderBytes) + " bytes, the file has " +
-                                 str(bytes.size()));
+    in.fail_at(bytes.size(),
+               "truncated: the header needs " + str(kHeaderBytes) + " bytes, the file has " + str(bytes.size()));
   }
   in.seek(kVersionOffset);
   const std::uint32_t version = in.u32(Endian::kLittle);
   if (version > kTablesVersion) {
-    in.fail_at(kVersionOffset, "version " + str(version) + " is newer than this kata (reads version " +
-                                   str(kTablesVersion) + ")");
+    in.fail_at(kVersionOffset,
+               "version " + str(version) + " is newer than this kata (reads version " + str(kTablesVersion) + ")");
   }
   if (version < kTablesVersion) {
     in.fail_at(kVersionOffset, "version " + str(version) + " is not a tables version (this kata reads version " +
@@ -530,13 +526,15 @@ Tables parse_tables(std::string_view bytes, const std::string& file) {
                                  " content bytes, the file has " + str(present));
   }
   if (present > declared) {
-    in.fail_at(kHeaderBytes + declared, str(present - declared) + " bytes after the end of the content (the header, byte " +
-                                            str(kContentBytesOffset) + ", declares " + str(declared) + " content bytes)");
+    in.fail_at(kHeaderBytes + declared,
+               str(present - declared) + " bytes after the end of the content (the header, byte " +
+                   str(kContentBytesOffset) + ", declares " + str(declared) + " content bytes)");
   }
   const std::uint32_t stored_crc = in.u32(Endian::kLittle);
   const std::uint32_t content_crc = crc_of(bytes.substr(kHeaderBytes));
   if (stored_crc != content_crc) {
-    in.fail_at(kCrcOffset, "CRC mismatch (file says " + hex32(stored_crc) + ", content gives " + hex32(content_crc) + ")");
+    in.fail_at(kCrcOffset,
+               "CRC mismatch (file says " + hex32(stored_crc) + ", content gives " + hex32(content_crc) + ")");
   }
 
   Tables tables;

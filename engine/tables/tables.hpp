@@ -28,7 +28,7 @@ inline constexpr std::uint32_t kTablesVersion = 2;
 inline constexpr std::size_t kMaxMotions = 16;
 inline constexpr std::size_t kMaxPrimitivesPerMotion = 32;  // the most that keeps a full tables file under 1 GiB
 inline constexpr std::size_t kMaxVariables = 6;
-inline constexpr std::size_t kMaxActorFrames = 8192;     // per motion
+inline constexpr std::size_t kMaxActorFrames = 8192;      // per motion
 inline constexpr std::size_t kMaxReferenceFrames = 2048;  // per primitive
 inline constexpr std::size_t kMaxGroups = 32;
 inline constexpr std::size_t kMaxNameLength = 63;  // bytes, every name and label
@@ -56,16 +56,16 @@ struct SubsetRegression {
 // takes): the body-size measure compares their live distance with reference_length_mm,
 // the distance at the tables' reference size (engine/runtime/user_coordinates.hpp).
 struct SizePair {
-  std::uint16_t a = 0, b = 0;       // indices into Tables::user_markers, a != b
+  std::uint16_t a = 0, b = 0;        // indices into Tables::user_markers, a != b
   float reference_length_mm = 0.0f;  // mm, finite, > 0, <= kMaxCoordinateMm
 };
 
 // One moving primitive (simple motion) of a motion.
 struct PrimitiveTable {
   std::string name;
-  std::uint32_t actor_start = 0;  // first actor frame of the primitive
-  std::uint32_t actor_end = 0;    // one past its last actor frame: frames [start, end)
-  std::uint16_t objective_group = 0;  // index into Tables::actor_groups: the group whose travel is y
+  std::uint32_t actor_start = 0;       // first actor frame of the primitive
+  std::uint32_t actor_end = 0;         // one past its last actor frame: frames [start, end)
+  std::uint16_t objective_group = 0;   // index into Tables::actor_groups: the group whose travel is y
   std::vector<VariableRef> variables;  // 1..kMaxVariables, distinct
   // 2^variables.size() - 1 regressions; subsets[mask - 1] uses the variables whose bit
   // is set in mask (bit i = variables[i]); the last one uses them all.
@@ -89,7 +89,7 @@ struct PrimitiveTable {
 
 // One recorded motion of the actor and its primitives.
 struct MotionTable {
-  std::string name;  // unique among the motions
+  std::string name;                // unique among the motions
   std::uint32_t actor_frames = 0;  // 1..kMaxActorFrames
   // [frame][actor marker][axis]: actor_frames x actor_markers x 3 values, mm in kata's
   // axes (Z up), NaN = invalid marker.
@@ -108,13 +108,13 @@ struct Tables {
   // root that every user coordinate is taken relative to.
   std::vector<std::uint16_t> user_root_markers;
   // The reference body size every user coordinate of these tables is scaled to (the
-  // regressions' variables and the reference patterns): mm, finite, > 0, <= 
+  // regressions' variables and the reference patterns): mm, finite, > 0, <=
   // kMaxCoordinateMm; kata train writes the sum of the size pairs' reference lengths.
   // The run time measures a live user's body size on user_size_pairs
   // (engine/runtime/user_coordinates.hpp) and scales the coordinates by
   // user_reference_size_mm / that size.
   float user_reference_size_mm = 0.0f;
-  std::vector<SizePair> user_size_pairs;  // 1..kMaxSizePairs
+  std::vector<SizePair> user_size_pairs;   // 1..kMaxSizePairs
   std::vector<std::string> actor_markers;  // 1..kMaxMarkers distinct labels
   std::vector<std::string> actor_groups;   // 1..kMaxGroups distinct group names
   // One entry per actor group: 1..kMaxMarkers distinct indices into actor_markers.
@@ -127,13 +127,9 @@ struct Tables {
 std::string validate_tables(const Tables& t);
 
 // The file's bytes. Throws std::invalid_argument with validate_tables' message when t
-// is inconsistent.
+// is inconsistent. The engine writes no file: kata's tools write these bytes with
+// platform/linux/atomic_file, and a program embedding the run time stores them its way.
 std::string encode_tables(const Tables& t);
-
-// Validates (throws std::invalid_argument naming the problem), then writes the file
-// atomically: a crash or a failed write leaves the previous file, never half a file.
-// Throws InputError naming the path when the file cannot be written.
-void write_tables(const Tables& tables, const std::string& path);
 
 // Parses a whole tables file. Throws InputError naming `file`, the byte offset and
 // what is wrong (bad magic, newer version, truncation, CRC mismatch, a count beyond a

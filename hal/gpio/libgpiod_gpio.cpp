@@ -26,8 +26,6 @@ unsigned parse_line_number(std::string_view text, std::string_view what, std::st
   return value;
 }
 
-void bump(std::atomic<std::uint64_t>& counter) noexcept { counter.fetch_add(1, std::memory_order_relaxed); }
-
 }  // namespace
 
 GpioConfig parse_gpio_spec(std::string_view spec) {
@@ -66,6 +64,10 @@ struct LibgpiodGpio::Lines {
   std::string chip_label;
   unsigned line_count = 0;
   bool latency_level = false;
+  // Two writers: the control thread (button, status LED) and the output thread (the
+  // latency pin) both count write failures, so these are read-modify-writes, unlike
+  // the one-writer counts of engine/loop/counters.hpp (a failure is rare: the locked
+  // add costs nothing that matters).
   std::atomic<std::uint64_t> read_failures{0};
   std::atomic<std::uint64_t> write_failures{0};
 };
@@ -103,8 +105,8 @@ LibgpiodGpio::LibgpiodGpio(const GpioConfig& config, Clock& clock) : lines_(std:
   const auto get_line = [&](unsigned offset, const char* role) {
     gpiod_line* line = gpiod_chip_get_line(lines_->chip, offset);
     if (line == nullptr) {
-      throw GpioError("gpio chip '" + chip + "': " + role + " line " + std::to_string(offset) + " (" +
-                      reason(errno) + ")");
+      throw GpioError("gpio chip '" + chip + "': " + role + " line " + std::to_string(offset) + " (" + reason(errno) +
+                      ")");
     }
     return line;
   };
@@ -131,20 +133,21 @@ LibgpiodGpio::~LibgpiodGpio() = default;
 bool LibgpiodGpio::button_pressed() noexcept {
   const int level = gpiod_line_get_value(lines_->button);  // active-low already applied
   if (level < 0) {
-    bump(lines_->read_failures);
+    lines_->read_failures.fetch_add(1, std::memory_order_relaxed);
     return lines_->debouncer.state();
   }
   return lines_->debouncer.update(level == 1, lines_->clock.now_ns());
 }
 
 void LibgpiodGpio::set_status_led(bool on) noexcept {
-  if (gpiod_line_set_value(lines_->led, on ? 1 : 0) != 0) bump(lines_->write_failures);
+  if (gpiod_line_set_value(lines_->led, on ? 1 : 0) != 0)
+    lines_->write_failures.fetch_add(1, std::memory_order_relaxed);
 }
 
 void LibgpiodGpio::toggle_latency_pin() noexcept {
   const bool next = !lines_->latency_level;
   if (gpiod_line_set_value(lines_->latency, next ? 1 : 0) != 0) {
-    bump(lines_->write_failures);
+    lines_->write_failures.fetch_add(1, std::memory_order_relaxed);
     return;
   }
   lines_->latency_level = next;

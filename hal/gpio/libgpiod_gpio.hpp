@@ -23,9 +23,9 @@ struct GpioConfig {
   unsigned button_line = 0;        // line offsets on that chip
   unsigned led_line = 1;
   unsigned latency_line = 2;
-  bool button_active_low = true;     // a button to ground with a pull-up reads 0 when pressed
+  bool button_active_low = true;          // a button to ground with a pull-up reads 0 when pressed
   std::int64_t debounce_ns = 20'000'000;  // the level must hold this long (20 ms)
-  std::string consumer = "kata";     // the owner name the kernel shows for the lines
+  std::string consumer = "kata";          // the owner name the kernel shows for the lines
 };
 
 // "CHIP:BUTTON,LED,PIN" as `kata run --gpio` takes it, e.g. "gpiochip0:17,27,22".

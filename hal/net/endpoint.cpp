@@ -3,6 +3,9 @@
 #include <arpa/inet.h>
 #include <netdb.h>
 #include <netinet/in.h>
+#include <unistd.h>
+
+#include <cerrno>
 
 #include <charconv>
 #include <cstdio>
@@ -103,6 +106,34 @@ void format_address(const sockaddr_storage& address, char* out, std::size_t size
 const char* error_text(int error) noexcept {
   const char* text = strerrordesc_np(error);
   return text != nullptr ? text : "unknown error";
+}
+
+BoundUdp bind_udp(const ResolvedAddress& address, std::string_view what, const UdpBindOptions& options) {
+  const std::string who(what);
+  const int flags = SOCK_DGRAM | SOCK_CLOEXEC | (options.nonblocking ? SOCK_NONBLOCK : 0);
+  BoundUdp socket;
+  socket.fd = ::socket(address.family, flags, 0);
+  if (socket.fd < 0) throw std::runtime_error(who + ": socket: " + error_text(errno));
+  if (options.receive_buffer_bytes > 0) {
+    const int bytes = options.receive_buffer_bytes;
+    if (::setsockopt(socket.fd, SOL_SOCKET, SO_RCVBUFFORCE, &bytes, sizeof bytes) != 0) {
+      ::setsockopt(socket.fd, SOL_SOCKET, SO_RCVBUF, &bytes, sizeof bytes);
+    }
+  }
+  sockaddr_storage bound{};
+  socklen_t length = sizeof bound;
+  if (::bind(socket.fd, reinterpret_cast<const sockaddr*>(&address.address), address.length) != 0 ||
+      ::getsockname(socket.fd, reinterpret_cast<sockaddr*>(&bound), &length) != 0) {
+    const int error = errno;
+    ::close(socket.fd);
+    char text[64];
+    format_address(address.address, text, sizeof text);
+    throw std::runtime_error(who + ": cannot bind " + text + ": " + error_text(error));
+  }
+  format_address(bound, socket.text, sizeof socket.text);
+  socket.port = ntohs(bound.ss_family == AF_INET6 ? reinterpret_cast<const sockaddr_in6*>(&bound)->sin6_port
+                                                  : reinterpret_cast<const sockaddr_in*>(&bound)->sin_port);
+  return socket;
 }
 
 }  // namespace kata::net

@@ -11,7 +11,7 @@
 namespace kata::net {
 
 struct HostPort {
-  std::string host;   // name, IPv4 dotted quad or IPv6 literal (without brackets); "" = any
+  std::string host;  // name, IPv4 dotted quad or IPv6 literal (without brackets); "" = any
   std::uint16_t port = 0;
 };
 
@@ -23,11 +23,28 @@ HostPort parse_bind_spec(std::string_view spec);
 struct ResolvedAddress {
   sockaddr_storage address{};
   socklen_t length = 0;
-  int family = 0;        // AF_INET or AF_INET6
+  int family = 0;  // AF_INET or AF_INET6
 };
 
 // Resolves for UDP; an empty host with `passive` is IPv4 any (0.0.0.0).
 ResolvedAddress resolve_udp(const HostPort& endpoint, bool passive);
+
+// A UDP socket bound to an address, as every receiving end opens one (the marker
+// source, the control port, kata display, the bench's loopback receiver).
+struct BoundUdp {
+  int fd = -1;             // the caller's to close
+  std::uint16_t port = 0;  // the bound port (the system's choice for port 0)
+  char text[64] = {};      // the bound address, "127.0.0.1:7000", for logs
+};
+struct UdpBindOptions {
+  bool nonblocking = true;
+  // > 0: raise the receive buffer to this (SO_RCVBUFFORCE where permitted: root or
+  // CAP_NET_ADMIN passes the system's cap; else the capped SO_RCVBUF is what there is).
+  int receive_buffer_bytes = 0;
+};
+// Opens (close-on-exec) and binds; throws std::runtime_error "<what>: socket: ..." or
+// "<what>: cannot bind ADDR: ..." (the socket closed).
+BoundUdp bind_udp(const ResolvedAddress& address, std::string_view what, const UdpBindOptions& options = {});
 
 // "1.2.3.4:5" / "[::1]:5" for logs, into a caller buffer (always terminated).
 void format_address(const sockaddr_storage& address, char* out, std::size_t size) noexcept;

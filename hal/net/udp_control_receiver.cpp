@@ -19,16 +19,6 @@
 namespace kata::net {
 namespace {
 
-std::int64_t clock_ns(clockid_t id) noexcept {
-  timespec now{};
-  ::clock_gettime(id, &now);
-  return static_cast<std::int64_t>(now.tv_sec) * 1'000'000'000 + now.tv_nsec;
-}
-
-void bump(std::atomic<std::uint64_t>& counter) noexcept {
-  counter.store(counter.load(std::memory_order_relaxed) + 1, std::memory_order_relaxed);
-}
-
 bool push_into_queue(void* context, KioskCommand command) noexcept {
   return static_cast<SpscQueue<KioskCommand>*>(context)->push_or_drop_newest(command);
 }
@@ -62,7 +52,8 @@ const char* describe(ControlRejection rejection) noexcept {
     case ControlRejection::kMalformed: return "malformed";
     case ControlRejection::kBadMac: return "bad HMAC (unsigned or forged)";
     case ControlRejection::kUnknownCommand: return "unknown command";
-    case ControlRejection::kReplayed: return "replayed (counter not above the last accepted one, or from before the start)";
+    case ControlRejection::kReplayed:
+      return "replayed (counter not above the last accepted one, or from before the start)";
     case ControlRejection::kStale: return "stale (counter outside the freshness window)";
     case ControlRejection::kDeliveryDropped: return "dropped (command queue full)";
     case ControlRejection::kReceiveError: return "receive error";
@@ -111,8 +102,7 @@ ControlDelivery deliver_to_queue(SpscQueue<KioskCommand>& queue) noexcept {
   return ControlDelivery{push_into_queue, &queue};
 }
 
-UdpControlReceiver::UdpControlReceiver(const ControlReceiverOptions& options, ControlMac& mac,
-                                       ControlDelivery delivery)
+UdpControlReceiver::UdpControlReceiver(const ControlReceiverOptions& options, ControlMac& mac, ControlDelivery delivery)
     : mac_(mac),
       delivery_(delivery),
       freshness_window_ns_(options.freshness_window_ns),
@@ -122,6 +112,9 @@ UdpControlReceiver::UdpControlReceiver(const ControlReceiverOptions& options, Co
       monotonic_clock_(options.monotonic_clock),
       log_(options.log) {
   if (delivery_.deliver == nullptr) throw std::invalid_argument("control receiver: no delivery for accepted commands");
+  if (wall_clock_ == nullptr || monotonic_clock_ == nullptr) {
+    throw std::invalid_argument("control receiver: wall_clock and monotonic_clock are required");
+  }
   if (options.peers.empty()) {
     throw std::invalid_argument("control receiver: no peers configured: no one could send a command");
   }
@@ -135,7 +128,8 @@ UdpControlReceiver::UdpControlReceiver(const ControlReceiverOptions& options, Co
                                   "' is not a numeric IPv4 or IPv6 address (names are not accepted)");
     }
     // An IPv4-mapped IPv6 peer is an IPv4 peer (that is how it arrives on a dual-stack socket).
-    if (resolved.family == AF_INET6 && IN6_IS_ADDR_V4MAPPED(reinterpret_cast<const in6_addr*>(resolved.address.data()))) {
+    if (resolved.family == AF_INET6 &&
+        IN6_IS_ADDR_V4MAPPED(reinterpret_cast<const in6_addr*>(resolved.address.data()))) {
       std::memmove(resolved.address.data(), resolved.address.data() + 12, 4);
       resolved.family = AF_INET;
     }
@@ -144,21 +138,10 @@ UdpControlReceiver::UdpControlReceiver(const ControlReceiverOptions& options, Co
   }
 
   const ResolvedAddress address = resolve_udp(options.bind, true);
-  fd_ = ::socket(address.family, SOCK_DGRAM | SOCK_CLOEXEC | SOCK_NONBLOCK, 0);
-  if (fd_ < 0) throw std::runtime_error(std::string("control receiver: socket: ") + error_text(errno));
-  if (::bind(fd_, reinterpret_cast<const sockaddr*>(&address.address), address.length) != 0) {
-    const int error = errno;
-    ::close(fd_);
-    char text[64];
-    format_address(address.address, text, sizeof text);
-    throw std::runtime_error(std::string("control receiver: cannot bind ") + text + ": " + error_text(error));
-  }
-  sockaddr_storage bound{};
-  socklen_t length = sizeof bound;
-  ::getsockname(fd_, reinterpret_cast<sockaddr*>(&bound), &length);
-  format_address(bound, bound_text_, sizeof bound_text_);
-  bound_port_ = ntohs(bound.ss_family == AF_INET6 ? reinterpret_cast<const sockaddr_in6*>(&bound)->sin6_port
-                                                   : reinterpret_cast<const sockaddr_in*>(&bound)->sin_port);
+  const BoundUdp socket = bind_udp(address, "control receiver");
+  fd_ = socket.fd;
+  bound_port_ = socket.port;
+  std::memcpy(bound_text_, socket.text, sizeof bound_text_);
   // Freshness across restarts: nothing signed before this instant is accepted, so a
   // datagram captured before a restart cannot be replayed after it.
   const std::int64_t start = wall_now();
@@ -170,13 +153,9 @@ UdpControlReceiver::~UdpControlReceiver() {
   if (fd_ >= 0) ::close(fd_);
 }
 
-std::int64_t UdpControlReceiver::wall_now() noexcept {
-  return wall_clock_ != nullptr ? wall_clock_->now_ns() : clock_ns(CLOCK_REALTIME);
-}
+std::int64_t UdpControlReceiver::wall_now() noexcept { return wall_clock_->now_ns(); }
 
-std::int64_t UdpControlReceiver::monotonic_now() noexcept {
-  return monotonic_clock_ != nullptr ? monotonic_clock_->now_ns() : clock_ns(CLOCK_MONOTONIC);
-}
+std::int64_t UdpControlReceiver::monotonic_now() noexcept { return monotonic_clock_->now_ns(); }
 
 std::size_t UdpControlReceiver::poll() noexcept {
   const std::uint64_t accepted_before = accepted_.load(std::memory_order_relaxed);
@@ -282,7 +261,7 @@ void UdpControlReceiver::handle(std::size_t size, const sockaddr_storage& sender
     reject(ControlRejection::kDeliveryDropped, size, sender, command_name(datagram.command));
     return;
   }
-  bump(accepted_);
+  bump_relaxed(accepted_);
   char from[64];
   format_address(sender, from, sizeof from);
   char line[160];
@@ -293,7 +272,7 @@ void UdpControlReceiver::handle(std::size_t size, const sockaddr_storage& sender
 
 void UdpControlReceiver::reject(ControlRejection kind, std::size_t size, const sockaddr_storage& sender,
                                 const char* detail) noexcept {
-  bump(rejected_[static_cast<std::size_t>(kind)]);
+  bump_relaxed(rejected_[static_cast<std::size_t>(kind)]);
   char from[64] = "";
   if (sender.ss_family == AF_INET || sender.ss_family == AF_INET6) format_address(sender, from, sizeof from);
   char line[256];
@@ -337,8 +316,7 @@ void UdpControlReceiver::flush_suppressed() noexcept {
       char line[256];
       std::snprintf(line, sizeof line, "control receiver on %s: %" PRIu64 " more %s in the last %.0f s", bound_text_,
                     suppressed_[slot],
-                    slot == kAcceptedSlot ? "accepted commands"
-                                          : describe(static_cast<ControlRejection>(slot)),
+                    slot == kAcceptedSlot ? "accepted commands" : describe(static_cast<ControlRejection>(slot)),
                     static_cast<double>(now - last_logged_ns_[slot]) * 1e-9);
       log_(line);
     }

@@ -27,7 +27,7 @@
 // likewise, so a flood cannot fill the journal; the counters carry every event.
 //
 // Wiring: hal/ may not include platform/, so the key and its HMAC come in as a
-// ControlMac. tools/kata/control_port.hpp does the whole composition (key file ->
+// ControlMac. tools/run/control_port.hpp does the whole composition (key file ->
 // HmacSha256 -> this receiver) from one options struct; kata run should use that, with
 // a delivery into the kiosk's command queue (deliver_to_queue), and call
 // wait_and_poll() on its housekeeping thread.
@@ -41,10 +41,11 @@
 
 #include <sys/socket.h>
 
-#include "engine/protocol/kiosk_command.hpp"
+#include "engine/loop/counters.hpp"
 #include "engine/loop/spsc_queue.hpp"
 #include "engine/ports/clock.hpp"
 #include "engine/protocol/control_datagram.hpp"
+#include "engine/protocol/kiosk_command.hpp"
 #include "engine/protocol/link_log.hpp"
 #include "hal/net/endpoint.hpp"
 
@@ -75,10 +76,10 @@ struct ControlReceiverOptions {
   std::int64_t log_interval_ns = 10'000'000'000;
   // Datagrams read per poll() at most (the rest wait in the socket buffer).
   std::size_t max_datagrams_per_poll = 64;
-  // The time base of the counters: a Clock whose now_ns() is CLOCK_REALTIME ns.
-  // nullptr = the system's realtime clock; tests inject one. Must outlive the receiver.
+  // The time base of the counters: a Clock whose now_ns() is CLOCK_REALTIME ns
+  // (platform/linux's WallClock; tests inject one). Required; must outlive the receiver.
   Clock* wall_clock = nullptr;
-  // The log's intervals: a monotonic Clock; nullptr = CLOCK_MONOTONIC.
+  // The log's intervals: a monotonic Clock (MonotonicClock). Required, likewise.
   Clock* monotonic_clock = nullptr;
   LinkLogFn log = log_link_to_stderr;
 };
@@ -96,20 +97,20 @@ struct ControlDelivery {
 ControlDelivery deliver_to_queue(SpscQueue<KioskCommand>& queue) noexcept;
 
 enum class ControlRejection : std::uint8_t {
-  kUnknownPeer,       // source address (or port) not among the peers
-  kMalformed,         // not a 48-byte version 1 KCTL datagram (short, long, bad magic or version), or reserved bits set
-  kBadMac,            // tag missing, wrong or made with another key: unsigned or forged
-  kUnknownCommand,    // authentic, but the command byte is no KioskCommand
-  kReplayed,          // counter not above the high-water mark (a repeat, an older datagram, or one from before the start)
-  kStale,             // counter outside the freshness window of the receiver's clock (withheld, or the sender's clock is off)
-  kDeliveryDropped,   // accepted, but the consumer was full
-  kReceiveError,      // recvfrom/ppoll failed
+  kUnknownPeer,     // source address (or port) not among the peers
+  kMalformed,       // not a 48-byte version 1 KCTL datagram (short, long, bad magic or version), or reserved bits set
+  kBadMac,          // tag missing, wrong or made with another key: unsigned or forged
+  kUnknownCommand,  // authentic, but the command byte is no KioskCommand
+  kReplayed,        // counter not above the high-water mark (a repeat, an older datagram, or one from before the start)
+  kStale,  // counter outside the freshness window of the receiver's clock (withheld, or the sender's clock is off)
+  kDeliveryDropped,  // accepted, but the consumer was full
+  kReceiveError,     // recvfrom/ppoll failed
 };
 inline constexpr std::size_t kControlRejectionKinds = 8;
 const char* describe(ControlRejection rejection) noexcept;
 
 struct ControlReceiverCounters {
-  std::uint64_t accepted = 0;  // commands delivered
+  std::uint64_t accepted = 0;                                    // commands delivered
   std::array<std::uint64_t, kControlRejectionKinds> rejected{};  // by ControlRejection
   std::uint64_t high_water = 0;  // counter of the last accepted datagram (the start time before any)
 };
@@ -140,9 +141,9 @@ class UdpControlReceiver {
 
  private:
   struct ResolvedPeer {
-    int family = 0;                       // AF_INET or AF_INET6
+    int family = 0;                          // AF_INET or AF_INET6
     std::array<std::uint8_t, 16> address{};  // 4 bytes used for IPv4
-    std::uint16_t port = 0;               // host order; 0 = any
+    std::uint16_t port = 0;                  // host order; 0 = any
   };
   // One log slot per rejection kind and one for accepted commands.
   static constexpr std::size_t kLogSlots = kControlRejectionKinds + 1;

@@ -14,12 +14,6 @@
 namespace kata::net {
 namespace {
 
-std::int64_t monotonic_ns() noexcept {
-  timespec now{};
-  clock_gettime(CLOCK_MONOTONIC, &now);
-  return static_cast<std::int64_t>(now.tv_sec) * 1'000'000'000 + now.tv_nsec;
-}
-
 MarkerInputFault fault_of(MarkerDecodeError error) noexcept {
   switch (error) {
     case MarkerDecodeError::kShort: return MarkerInputFault::kShort;
@@ -30,10 +24,6 @@ MarkerInputFault fault_of(MarkerDecodeError error) noexcept {
     case MarkerDecodeError::kNone: break;
   }
   return MarkerInputFault::kBadCount;
-}
-
-void bump(std::atomic<std::uint64_t>& counter, std::uint64_t by) noexcept {
-  counter.store(counter.load(std::memory_order_relaxed) + by, std::memory_order_relaxed);
 }
 
 }  // namespace
@@ -59,24 +49,13 @@ UdpMarkerSource::UdpMarkerSource(const HostPort& bind_to, MarkerLayout layout, C
                                 " markers, more than the " + std::to_string(kMaxMarkers) + " a frame holds");
   }
   // No address given: loopback, never every interface (nobody else gets in unless the
-  // configuration says so: issue 8); "0.0.0.0" or "::" asks for every interface.
+  // configuration says so); "0.0.0.0" or "::" asks for every interface.
   const ResolvedAddress address =
       resolve_udp(bind_to.host.empty() ? HostPort{"127.0.0.1", bind_to.port} : bind_to, true);
-  fd_ = ::socket(address.family, SOCK_DGRAM | SOCK_CLOEXEC | SOCK_NONBLOCK, 0);
-  if (fd_ < 0) throw std::runtime_error(std::string("udp marker source: socket: ") + std::strerror(errno));
-  if (::bind(fd_, reinterpret_cast<const sockaddr*>(&address.address), address.length) != 0) {
-    const int error = errno;
-    ::close(fd_);
-    char text[64];
-    format_address(address.address, text, sizeof text);
-    throw std::runtime_error(std::string("udp marker source: cannot bind ") + text + ": " + std::strerror(error));
-  }
-  sockaddr_storage bound{};
-  socklen_t length = sizeof bound;
-  ::getsockname(fd_, reinterpret_cast<sockaddr*>(&bound), &length);
-  format_address(bound, bound_text_, sizeof bound_text_);
-  bound_port_ = ntohs(bound.ss_family == AF_INET6 ? reinterpret_cast<const sockaddr_in6*>(&bound)->sin6_port
-                                                   : reinterpret_cast<const sockaddr_in*>(&bound)->sin_port);
+  const BoundUdp socket = bind_udp(address, "udp marker source");
+  fd_ = socket.fd;
+  bound_port_ = socket.port;
+  std::memcpy(bound_text_, socket.text, sizeof bound_text_);
 }
 
 UdpMarkerSource::~UdpMarkerSource() {
@@ -84,7 +63,7 @@ UdpMarkerSource::~UdpMarkerSource() {
 }
 
 SourceStatus UdpMarkerSource::next_frame(Frame& out, std::int64_t timeout_ns) noexcept {
-  const std::int64_t deadline = monotonic_ns() + (timeout_ns > 0 ? timeout_ns : 0);
+  const std::int64_t deadline = clock_.now_ns() + (timeout_ns > 0 ? timeout_ns : 0);
   for (;;) {
     sockaddr_storage sender{};
     socklen_t sender_length = sizeof sender;
@@ -96,7 +75,7 @@ SourceStatus UdpMarkerSource::next_frame(Frame& out, std::int64_t timeout_ns) no
       if (accept_datagram(static_cast<std::size_t>(received), sender, out)) return SourceStatus::kFrame;
       // A bad datagram: try the next one, but a flood of them must not hold the caller
       // past its timeout.
-      if (monotonic_ns() >= deadline) return SourceStatus::kTimeout;
+      if (clock_.now_ns() >= deadline) return SourceStatus::kTimeout;
       continue;
     }
     if (errno == EINTR) continue;
@@ -105,7 +84,7 @@ SourceStatus UdpMarkerSource::next_frame(Frame& out, std::int64_t timeout_ns) no
       // Errors such as ECONNREFUSED are reported once and cleared; wait out the timeout
       // rather than spin on a persistent one.
     }
-    const std::int64_t remaining = deadline - monotonic_ns();
+    const std::int64_t remaining = deadline - clock_.now_ns();
     if (remaining <= 0) return SourceStatus::kTimeout;
     pollfd wait{fd_, POLLIN, 0};
     const timespec limit{static_cast<time_t>(remaining / 1'000'000'000), static_cast<long>(remaining % 1'000'000'000)};
@@ -114,6 +93,9 @@ SourceStatus UdpMarkerSource::next_frame(Frame& out, std::int64_t timeout_ns) no
       count_fault(MarkerInputFault::kReceiveError, 1, std::strerror(errno));
       return SourceStatus::kTimeout;
     }
+    // The kernel waited out the rest: done, whatever the clock (a simulated one may not
+    // have moved).
+    if (ready == 0) return SourceStatus::kTimeout;
   }
 }
 
@@ -152,24 +134,26 @@ bool UdpMarkerSource::accept_datagram(std::size_t size, const sockaddr_storage& 
     if (!logged_[static_cast<std::size_t>(MarkerInputFault::kImplausibleMarker)]) detail(size);
     count_fault(MarkerInputFault::kImplausibleMarker, info.implausible, where);
   }
-  if (info.occluded > 0) bump(occluded_, info.occluded);
+  if (info.occluded > 0) bump_relaxed(occluded_, info.occluded);
 
   // Widen the 32-bit sequence: the signed step from the last one, so a wrap (or a late
   // datagram) moves the 64-bit sequence by the right amount.
   const std::uint32_t step = info.sequence - static_cast<std::uint32_t>(last_sequence_);
-  last_sequence_ = seen_any_ ? last_sequence_ + static_cast<std::uint64_t>(static_cast<std::int64_t>(static_cast<std::int32_t>(step)))
-                             : info.sequence;
+  last_sequence_ =
+      seen_any_
+          ? last_sequence_ + static_cast<std::uint64_t>(static_cast<std::int64_t>(static_cast<std::int32_t>(step)))
+          : info.sequence;
   seen_any_ = true;
   scratch_.sequence = last_sequence_;
   scratch_.capture_time_ns = arrival_ns;
   out = scratch_;
-  bump(frames_, 1);
+  bump_relaxed(frames_, 1);
   return true;
 }
 
 void UdpMarkerSource::count_fault(MarkerInputFault fault, std::uint64_t occurrences, const char* detail) noexcept {
   const auto kind = static_cast<std::size_t>(fault);
-  bump(faults_[kind], occurrences);
+  bump_relaxed(faults_[kind], occurrences);
   if (log_ == nullptr || logged_[kind]) return;
   logged_[kind] = true;
   char line[384];

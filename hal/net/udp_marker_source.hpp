@@ -14,6 +14,7 @@
 #include <string>
 
 #include "engine/core/frame.hpp"
+#include "engine/loop/counters.hpp"
 #include "engine/ports/clock.hpp"
 #include "engine/ports/mocap_source.hpp"
 #include "engine/protocol/link_log.hpp"
@@ -24,14 +25,14 @@ namespace kata::net {
 
 // What can be wrong with received input, by kind.
 enum class MarkerInputFault : std::uint8_t {
-  kShort,              // datagram shorter than 24 bytes
-  kBadMagic,           // not "KMRK"
-  kBadVersion,         // version byte not 1
-  kBadCount,           // marker count over 64, or not matching the datagram's length (also: longer than 792 bytes)
-  kBadCrc,             // CRC-32 mismatch
-  kLayoutMismatch,     // a valid datagram with a marker count other than the layout's
+  kShort,           // datagram shorter than 24 bytes
+  kBadMagic,        // not "KMRK"
+  kBadVersion,      // version byte not 1
+  kBadCount,        // marker count over 64, or not matching the datagram's length (also: longer than 792 bytes)
+  kBadCrc,          // CRC-32 mismatch
+  kLayoutMismatch,  // a valid datagram with a marker count other than the layout's
   kImplausibleMarker,  // a marker with an infinite or out-of-range coordinate (the marker is invalid; the frame is delivered)
-  kReceiveError,       // recvfrom/ppoll failed
+  kReceiveError,  // recvfrom/ppoll failed
 };
 inline constexpr std::size_t kMarkerInputFaultKinds = 8;
 const char* describe(MarkerInputFault fault) noexcept;

@@ -27,11 +27,11 @@ bool UdpPoseSink::send(std::span<const std::uint8_t> packet) noexcept {
   const ssize_t sent = ::sendto(fd_, packet.data(), packet.size(), MSG_DONTWAIT | MSG_NOSIGNAL,
                                 reinterpret_cast<const sockaddr*>(&destination_.address), destination_.length);
   if (sent >= 0 && static_cast<std::size_t>(sent) == packet.size()) {
-    packets_.store(packets_.load(std::memory_order_relaxed) + 1, std::memory_order_relaxed);
+    counts_.bump(&SinkCounters::packets);
     return true;
   }
   const int error = sent < 0 ? errno : EMSGSIZE;  // a datagram is all or nothing
-  failures_.store(failures_.load(std::memory_order_relaxed) + 1, std::memory_order_relaxed);
+  counts_.bump(&SinkCounters::failures);
   const std::size_t kind = static_cast<std::size_t>(error) < logged_errno_.size() ? static_cast<std::size_t>(error) : 0;
   if (log_ != nullptr && !logged_errno_[kind]) {
     logged_errno_[kind] = true;
@@ -43,12 +43,6 @@ bool UdpPoseSink::send(std::span<const std::uint8_t> packet) noexcept {
   return false;
 }
 
-SinkCounters UdpPoseSink::counters() const noexcept {
-  SinkCounters c;
-  c.packets = packets_.load(std::memory_order_relaxed);
-  c.failures = failures_.load(std::memory_order_relaxed);
-  c.reopens = 0;  // a UDP socket has nothing to reopen
-  return c;
-}
+SinkCounters UdpPoseSink::counters() const noexcept { return counts_.snapshot(); }
 
 }  // namespace kata::net

@@ -9,6 +9,7 @@
 #include <span>
 #include <string>
 
+#include "engine/loop/counters.hpp"
 #include "engine/ports/pose_sink.hpp"
 #include "engine/protocol/link_log.hpp"
 #include "hal/net/endpoint.hpp"
@@ -31,9 +32,8 @@ class UdpPoseSink final : public PoseSink {
   ResolvedAddress destination_;
   char destination_text_[64] = {};
   LinkLogFn log_;
-  std::bitset<256> logged_errno_;   // output thread only
-  std::atomic<std::uint64_t> packets_{0};
-  std::atomic<std::uint64_t> failures_{0};
+  std::bitset<256> logged_errno_;  // output thread only
+  CountsOf<SinkCounters> counts_;  // reopens stay 0: a UDP socket has nothing to reopen
 };
 
 }  // namespace kata::net

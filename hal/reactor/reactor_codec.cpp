@@ -16,9 +16,7 @@ std::uint32_t crc32_of(const std::uint8_t* data, std::size_t size) {
   return static_cast<std::uint32_t>(crc32_z(0UL, reinterpret_cast<const Bytef*>(data), size));
 }
 
-std::uint16_t load_u16(const std::uint8_t* p) {
-  return static_cast<std::uint16_t>(p[0] | (p[1] << 8));
-}
+std::uint16_t load_u16(const std::uint8_t* p) { return static_cast<std::uint16_t>(p[0] | (p[1] << 8)); }
 
 std::uint32_t load_u32(const std::uint8_t* p) {
   return static_cast<std::uint32_t>(p[0]) | (static_cast<std::uint32_t>(p[1]) << 8) |
@@ -37,17 +35,17 @@ void store_u32(std::uint8_t* p, std::uint32_t v) {
 }  // namespace
 
 const std::vector<std::string>& reactor_marker_labels() {
-  static const std::vector<std::string> labels = {
-      "LFHD", "RFHD", "C7",   "CLAV", "LSHO", "LELB", "LFRM", "LWRA", "LWRB", "LFIN",
-      "RSHO", "RELB", "RFRM", "RWRA", "RWRB", "RFIN", "LFWT", "RFWT", "LBWT", "RBWT",
-      "LKNE", "LANK", "LHEE", "LTOE", "LMT5", "RKNE", "RANK", "RHEE", "RTOE", "RMT5"};
+  static const std::vector<std::string> labels = {"LFHD", "RFHD", "C7",   "CLAV", "LSHO", "LELB", "LFRM", "LWRA",
+                                                  "LWRB", "LFIN", "RSHO", "RELB", "RFRM", "RWRA", "RWRB", "RFIN",
+                                                  "LFWT", "RFWT", "LBWT", "RBWT", "LKNE", "LANK", "LHEE", "LTOE",
+                                                  "LMT5", "RKNE", "RANK", "RHEE", "RTOE", "RMT5"};
   return labels;
 }
 
 MarkerLayout reactor_layout() { return MarkerLayout{reactor_marker_labels()}; }
 
-std::size_t encode_packet(const Frame& frame, std::uint32_t sequence, std::uint32_t device_time_us,
-                          std::uint8_t* out, std::size_t out_capacity) noexcept {
+std::size_t encode_packet(const Frame& frame, std::uint32_t sequence, std::uint32_t device_time_us, std::uint8_t* out,
+                          std::size_t out_capacity) noexcept {
   const std::size_t markers = frame.marker_count;
   if (markers > kMaxMarkers || markers > std::numeric_limits<std::uint8_t>::max()) return 0;
   const std::size_t size = packet_bytes(markers);
@@ -76,8 +74,7 @@ std::vector<std::uint8_t> encode_packet(const Frame& frame, std::uint32_t sequen
   return bytes;
 }
 
-ReactorDecoder::ReactorDecoder(std::size_t capacity_bytes)
-    : buffer_(std::max(capacity_bytes, 2 * kMaxPacketBytes)) {}
+ReactorDecoder::ReactorDecoder(std::size_t capacity_bytes) : buffer_(std::max(capacity_bytes, 2 * kMaxPacketBytes)) {}
 
 void ReactorDecoder::compact() noexcept {
   if (begin_ == 0) return;
@@ -130,8 +127,7 @@ void ReactorDecoder::track_sequence(std::uint32_t device_sequence, DecodedPacket
 bool ReactorDecoder::next(DecodedPacket& out) noexcept {
   for (;;) {
     const std::uint8_t* const data = buffer_.data();
-    const std::uint8_t* const found =
-        std::search(data + begin_, data + end_, kSync.begin(), kSync.end());
+    const std::uint8_t* const found = std::search(data + begin_, data + end_, kSync.begin(), kSync.end());
     if (found == data + end_) {
       // No sync word: keep only a tail that may be the start of one.
       const std::size_t keep = std::min<std::size_t>(end_ - begin_, kSync.size() - 1);

@@ -32,9 +32,7 @@ inline constexpr std::size_t kCrcBytes = 4;
 inline constexpr std::size_t kBytesPerMarker = 12;
 inline constexpr std::size_t kReactorMarkers = 30;
 
-constexpr std::size_t packet_bytes(std::size_t markers) {
-  return kHeaderBytes + kBytesPerMarker * markers + kCrcBytes;
-}
+constexpr std::size_t packet_bytes(std::size_t markers) { return kHeaderBytes + kBytesPerMarker * markers + kCrcBytes; }
 inline constexpr std::size_t kMaxPacketBytes = packet_bytes(kMaxMarkers);
 inline constexpr std::size_t kReactorPacketBytes = packet_bytes(kReactorMarkers);
 
@@ -47,11 +45,10 @@ MarkerLayout reactor_layout();
 // markers not valid in `frame` are sent as NaN. `out` must hold
 // packet_bytes(frame.marker_count) bytes; returns the bytes written, or 0 when the
 // frame has more than 255 or kMaxMarkers markers or `out` is too small.
-std::size_t encode_packet(const Frame& frame, std::uint32_t sequence, std::uint32_t device_time_us,
-                          std::uint8_t* out, std::size_t out_capacity) noexcept;
+std::size_t encode_packet(const Frame& frame, std::uint32_t sequence, std::uint32_t device_time_us, std::uint8_t* out,
+                          std::size_t out_capacity) noexcept;
 // Convenience for tests: a fresh vector holding one packet.
-std::vector<std::uint8_t> encode_packet(const Frame& frame, std::uint32_t sequence,
-                                        std::uint32_t device_time_us);
+std::vector<std::uint8_t> encode_packet(const Frame& frame, std::uint32_t sequence, std::uint32_t device_time_us);
 
 // Monotonic counters of everything the decoder rejected or inferred.
 struct DecoderCounters {
@@ -68,8 +65,8 @@ struct DecoderCounters {
 
 // One decoded packet.
 struct DecodedPacket {
-  Frame frame;                    // positions, validity, marker_count; sequence below;
-                                  // capture_time_ns is left 0 (the source stamps it)
+  Frame frame;  // positions, validity, marker_count; sequence below;
+                // capture_time_ns is left 0 (the source stamps it)
   std::uint32_t device_sequence = 0;
   std::uint32_t device_time_us = 0;
 };

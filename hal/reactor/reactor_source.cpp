@@ -65,8 +65,7 @@ SourceStatus ReactorSource::next_frame(Frame& out, std::int64_t timeout_ns) noex
       ++frames_;
       return SourceStatus::kFrame;
     }
-    const auto remaining =
-        std::chrono::duration_cast<std::chrono::nanoseconds>(deadline - SteadyClock::now()).count();
+    const auto remaining = std::chrono::duration_cast<std::chrono::nanoseconds>(deadline - SteadyClock::now()).count();
     if (polled && remaining <= 0) return SourceStatus::kTimeout;
     transport_.poll(std::max<std::int64_t>(remaining, 0), sink_);
     polled = true;

@@ -21,8 +21,8 @@ namespace kata::reactor {
 
 struct ReactorSourceConfig {
   UsbTransportConfig usb;
-  std::size_t frame_queue = 16;   // decoded frames waiting for next_frame(); oldest dropped
-  bool require_device = true;     // true: the constructor throws UsbError when the device is absent
+  std::size_t frame_queue = 16;  // decoded frames waiting for next_frame(); oldest dropped
+  bool require_device = true;    // true: the constructor throws UsbError when the device is absent
 };
 
 // Everything the source counts, for a detailed stats line.

@@ -24,8 +24,7 @@ timeval to_timeval(std::int64_t ns) {
 std::uint16_t parse_hex16(const std::string& part, const std::string& whole) {
   std::string digits = part;
   if (digits.size() > 2 && digits[0] == '0' && (digits[1] == 'x' || digits[1] == 'X')) digits = digits.substr(2);
-  if (digits.empty() || digits.size() > 4 ||
-      !std::all_of(digits.begin(), digits.end(), [](char c) {
+  if (digits.empty() || digits.size() > 4 || !std::all_of(digits.begin(), digits.end(), [](char c) {
         return (c >= '0' && c <= '9') || (c >= 'a' && c <= 'f') || (c >= 'A' && c <= 'F');
       })) {
     throw std::invalid_argument("USB id '" + whole + "': '" + part +
@@ -105,9 +104,7 @@ struct UsbTransport::State {
           s.sink->on_bytes(t->buffer, static_cast<std::size_t>(t->actual_length));
         }
         break;
-      case LIBUSB_TRANSFER_CANCELLED:
-        resubmit = false;
-        break;
+      case LIBUSB_TRANSFER_CANCELLED: resubmit = false; break;
       case LIBUSB_TRANSFER_NO_DEVICE:
         s.mark_lost("the device was unplugged (transfer ended with LIBUSB_TRANSFER_NO_DEVICE)");
         resubmit = false;
@@ -194,7 +191,8 @@ struct UsbTransport::State {
     if (libusb_get_active_config_descriptor(libusb_get_device(opened), &configuration) == 0) {
       for (int i = 0; i < configuration->bNumInterfaces && endpoint == 0; ++i) {
         const libusb_interface& interface = configuration->interface[i];
-        if (interface.num_altsetting < 1 || interface.altsetting[0].bInterfaceNumber != config.interface_number) continue;
+        if (interface.num_altsetting < 1 || interface.altsetting[0].bInterfaceNumber != config.interface_number)
+          continue;
         const libusb_interface_descriptor& setting = interface.altsetting[0];
         for (int e = 0; e < setting.bNumEndpoints; ++e) {
           const libusb_endpoint_descriptor& ep = setting.endpoint[e];
@@ -211,8 +209,7 @@ struct UsbTransport::State {
     if (endpoint == 0 || packet_size == 0) {
       libusb_release_interface(opened, config.interface_number);
       libusb_close(opened);
-      return fail("interface " + std::to_string(config.interface_number) + " of " + where +
-                  " has no bulk-IN endpoint");
+      return fail("interface " + std::to_string(config.interface_number) + " of " + where + " has no bulk-IN endpoint");
     }
     if (packet_size > config.transfer_bytes) {
       libusb_release_interface(opened, config.interface_number);
@@ -320,7 +317,8 @@ void UsbTransport::poll(std::int64_t timeout_ns, UsbByteSink& sink) noexcept {
       // Wait out the rest of the timeout, or until the next look, inside libusb's
       // event handling so that hotplug notifications keep being processed.
       const auto wait_until = std::min(SteadyClock::now() + std::chrono::nanoseconds(timeout_ns), s.next_attempt);
-      const auto wait_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(wait_until - SteadyClock::now()).count();
+      const auto wait_ns =
+          std::chrono::duration_cast<std::chrono::nanoseconds>(wait_until - SteadyClock::now()).count();
       if (wait_ns > 0) {
         timeval tv = to_timeval(wait_ns);
         libusb_handle_events_timeout_completed(s.context, &tv, nullptr);

@@ -38,19 +38,19 @@ struct UsbTransportConfig {
   UsbDeviceId id = kDefaultReactorUsbId;
   int interface_number = 0;
   std::size_t transfers_in_flight = 4;
-  std::size_t transfer_bytes = 16384;                 // per transfer; used in whole endpoint packets
-  std::int64_t reconnect_interval_ns = 50'000'000;   // how often a lost device is looked for
-  int max_consecutive_errors = 8;                     // transfer errors before the device counts as lost
+  std::size_t transfer_bytes = 16384;               // per transfer; used in whole endpoint packets
+  std::int64_t reconnect_interval_ns = 50'000'000;  // how often a lost device is looked for
+  int max_consecutive_errors = 8;                   // transfer errors before the device counts as lost
 };
 
 // Monotonic counters for the stats line.
 struct UsbTransportCounters {
   std::uint64_t transfers_completed = 0;
   std::uint64_t bytes_received = 0;
-  std::uint64_t transfer_errors = 0;      // error, stall, overflow or failed resubmission
-  std::uint64_t disconnects = 0;          // times the device was lost
-  std::uint64_t connects = 0;             // successful opens (the first one included)
-  std::uint64_t open_attempts = 0;        // looks for the device (successful or not)
+  std::uint64_t transfer_errors = 0;  // error, stall, overflow or failed resubmission
+  std::uint64_t disconnects = 0;      // times the device was lost
+  std::uint64_t connects = 0;         // successful opens (the first one included)
+  std::uint64_t open_attempts = 0;    // looks for the device (successful or not)
 };
 
 // Receives the bytes of each completed transfer, in order, from inside

@@ -23,8 +23,8 @@ ReplaySource::ReplaySource(const std::string& path, const std::vector<std::strin
                            const ReplayOptions& options)
     : ReplaySource(read_recording(path, options.read), path, labels, clock, options) {}
 
-ReplaySource::ReplaySource(const Recording& recording, const std::string& name,
-                           const std::vector<std::string>& labels, Clock& clock, const ReplayOptions& options)
+ReplaySource::ReplaySource(const Recording& recording, const std::string& name, const std::vector<std::string>& labels,
+                           Clock& clock, const ReplayOptions& options)
     : options_(options), clock_(clock) {
   const std::string where = "replay " + name + ": ";
   if (recording.frame_count() == 0) throw std::invalid_argument(where + "the recording has no frames");
@@ -41,7 +41,8 @@ ReplaySource::ReplaySource(const Recording& recording, const std::string& name,
   }
   for (const auto& label : labels) {
     if (recording.layout().index_of(label) < 0) {
-      throw std::invalid_argument(where + "marker '" + label + "' (wanted by the tables) is not in the recording; it has " +
+      throw std::invalid_argument(where + "marker '" + label +
+                                  "' (wanted by the tables) is not in the recording; it has " +
                                   std::to_string(recording.marker_count()) + ": " + joined(recording.layout().labels));
     }
   }
@@ -66,7 +67,8 @@ SourceStatus ReplaySource::next_frame(Frame& out, std::int64_t timeout_ns) noexc
       start_ns_ = now;
     }
     // Due times from the index (not by adding periods), so rounding never accumulates.
-    const auto due = start_ns_ + static_cast<std::int64_t>(std::llround(static_cast<double>(next_index_) * 1e9 / rate_hz_));
+    const auto due =
+        start_ns_ + static_cast<std::int64_t>(std::llround(static_cast<double>(next_index_) * 1e9 / rate_hz_));
     const std::int64_t give_up = now + (timeout_ns > 0 ? timeout_ns : 0);
     if (due > give_up) {
       clock_.sleep_until(give_up);

@@ -39,8 +39,8 @@ enum class ReplayPacing {
 struct ReplayOptions {
   std::optional<double> rate_hz;  // resample to this rate (Hz, > 0); unset: the file's rate
   ReplayPacing pacing = ReplayPacing::kOwnRate;
-  bool loop = false;              // start again after the last frame instead of ending
-  ReadOptions read;               // skeleton for AMC, BVH unit, ...
+  bool loop = false;  // start again after the last frame instead of ending
+  ReadOptions read;   // skeleton for AMC, BVH unit, ...
 };
 
 class ReplaySource final : public MocapSource {
@@ -60,7 +60,7 @@ class ReplaySource final : public MocapSource {
   SourceCounters counters() const noexcept override;
 
   std::size_t frame_count() const noexcept { return frames_.size(); }  // one pass
-  double rate_hz() const noexcept { return rate_hz_; }                // after resampling
+  double rate_hz() const noexcept { return rate_hz_; }                 // after resampling
 
  private:
   MarkerLayout layout_;

@@ -27,8 +27,8 @@ std::string supported_bauds_text();
 
 // A device opened by open_raw_serial_line, or why it could not be.
 struct OpenedLine {
-  int fd = -1;               // >= 0 on success; the caller closes it
-  int error = 0;             // errno of the step that failed
+  int fd = -1;                   // >= 0 on success; the caller closes it
+  int error = 0;                 // errno of the step that failed
   const char* failed_step = "";  // what failed, in words ("cannot open", ...)
 };
 

@@ -13,10 +13,6 @@
 namespace kata::serial {
 namespace {
 
-void bump(std::atomic<std::uint64_t>& counter) noexcept {
-  counter.store(counter.load(std::memory_order_relaxed) + 1, std::memory_order_relaxed);
-}
-
 const char* error_text(int error) noexcept {
   const char* text = strerrordesc_np(error);
   return text != nullptr ? text : "unknown error";
@@ -57,26 +53,26 @@ int SerialPoseSink::open_device() noexcept {
 
 bool SerialPoseSink::send(std::span<const std::uint8_t> packet) noexcept {
   if (packet.size() > kMaxPacketBytes) {
-    bump(failures_);
-    bump(other_);
+    counts_.bump(&SinkCounters::failures);
+    faults_.bump(&SerialSinkFaults::other);
     note(Fault::kTooLarge, EMSGSIZE);
     return false;
   }
   if (fd_ < 0) {
     const std::int64_t now = clock_.now_ns();
     if (now < next_reopen_ns_) {
-      bump(failures_);
+      counts_.bump(&SinkCounters::failures);
       return false;
     }
     fd_ = open_device();
     if (fd_ < 0) {
       next_reopen_ns_ = now + options_.reopen_interval_ns;
-      bump(reopen_failures_);
-      bump(failures_);
+      faults_.bump(&SerialSinkFaults::reopen_failures);
+      counts_.bump(&SinkCounters::failures);
       note(Fault::kReopenFailed, error_);
       return false;
     }
-    bump(reopens_);
+    counts_.bump(&SinkCounters::reopens);
     connected_.store(true, std::memory_order_relaxed);
     note(Fault::kReopened, 0);
   }
@@ -93,26 +89,26 @@ bool SerialPoseSink::send(std::span<const std::uint8_t> packet) noexcept {
 
   if (written == static_cast<ssize_t>(size)) {
     resync_needed_ = false;
-    bump(packets_);
+    counts_.bump(&SinkCounters::packets);
     return true;
   }
-  bump(failures_);
+  counts_.bump(&SinkCounters::failures);
   if (written >= 0) {
     // Part of the frame is on the line: the receiver must discard it, which the
     // delimiter at the start of the next frame makes sure of.
     resync_needed_ = true;
-    bump(torn_);
+    faults_.bump(&SerialSinkFaults::torn);
     note(Fault::kTorn, 0);
     return false;
   }
   const int error = errno;
   if (error == EAGAIN || error == EWOULDBLOCK) {
-    bump(busy_);
+    faults_.bump(&SerialSinkFaults::busy);
     note(Fault::kBusy, error);
   } else if (is_vanished(error)) {
     lose_device(error);
   } else {
-    bump(other_);
+    faults_.bump(&SerialSinkFaults::other);
     note(Fault::kOther, error);
   }
   return false;
@@ -126,7 +122,7 @@ void SerialPoseSink::lose_device(int error) noexcept {
   // delimiter costs one byte and guarantees it.
   resync_needed_ = true;
   next_reopen_ns_ = clock_.now_ns() + options_.reopen_interval_ns;
-  bump(vanished_);
+  faults_.bump(&SerialSinkFaults::vanished);
   note(Fault::kVanished, error);
 }
 
@@ -143,8 +139,8 @@ void SerialPoseSink::note(Fault fault, int error) noexcept {
                     device);
       break;
     case Fault::kTorn:
-      std::snprintf(line, sizeof line, "serial sink %s: partial write, packet lost; resynchronising (further ones counted)",
-                    device);
+      std::snprintf(line, sizeof line,
+                    "serial sink %s: partial write, packet lost; resynchronising (further ones counted)", device);
       break;
     case Fault::kVanished:
       std::snprintf(line, sizeof line, "serial sink %s: device vanished (%s); reopening at most every %lld ms", device,
@@ -168,22 +164,8 @@ void SerialPoseSink::note(Fault fault, int error) noexcept {
   log_(line);
 }
 
-SinkCounters SerialPoseSink::counters() const noexcept {
-  SinkCounters c;
-  c.packets = packets_.load(std::memory_order_relaxed);
-  c.failures = failures_.load(std::memory_order_relaxed);
-  c.reopens = reopens_.load(std::memory_order_relaxed);
-  return c;
-}
+SinkCounters SerialPoseSink::counters() const noexcept { return counts_.snapshot(); }
 
-SerialSinkFaults SerialPoseSink::faults() const noexcept {
-  SerialSinkFaults f;
-  f.busy = busy_.load(std::memory_order_relaxed);
-  f.torn = torn_.load(std::memory_order_relaxed);
-  f.vanished = vanished_.load(std::memory_order_relaxed);
-  f.reopen_failures = reopen_failures_.load(std::memory_order_relaxed);
-  f.other = other_.load(std::memory_order_relaxed);
-  return f;
-}
+SerialSinkFaults SerialPoseSink::faults() const noexcept { return faults_.snapshot(); }
 
 }  // namespace kata::serial

@@ -18,6 +18,7 @@
 #include <string>
 #include <string_view>
 
+#include "engine/loop/counters.hpp"
 #include "engine/ports/clock.hpp"
 #include "engine/ports/pose_sink.hpp"
 #include "engine/protocol/cobs.hpp"
@@ -27,7 +28,7 @@
 namespace kata::serial {
 
 struct SerialSinkOptions {
-  std::string device;                          // e.g. /dev/ttyUSB0, /dev/serial/by-id/...
+  std::string device;  // e.g. /dev/ttyUSB0, /dev/serial/by-id/...
   int baud = 115200;
   std::int64_t reopen_interval_ns = 500'000'000;
 };
@@ -70,16 +71,16 @@ class SerialPoseSink final : public PoseSink {
   Clock& clock_;
   LinkLogFn log_;
   int fd_ = -1;
-  int error_ = 0;                      // errno of the last failed open_device step
+  int error_ = 0;  // errno of the last failed open_device step
   const char* failed_step_ = "";
   std::int64_t next_reopen_ns_ = 0;
   bool resync_needed_ = false;
   // A leading resync delimiter + the encoding + the trailing delimiter.
   std::array<std::uint8_t, 1 + cobs_max_encoded_size(kMaxPacketBytes) + 1> frame_{};
-  std::bitset<8> logged_;              // output thread only
+  std::bitset<8> logged_;  // output thread only
   std::atomic<bool> connected_{false};
-  std::atomic<std::uint64_t> packets_{0}, failures_{0}, reopens_{0};
-  std::atomic<std::uint64_t> busy_{0}, torn_{0}, vanished_{0}, reopen_failures_{0}, other_{0};
+  CountsOf<SinkCounters> counts_;
+  CountsOf<SerialSinkFaults> faults_;
 };
 
 }  // namespace kata::serial

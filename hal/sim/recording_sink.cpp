@@ -25,25 +25,22 @@ bool RecordingSink::send(std::span<const std::uint8_t> packet) noexcept {
       failures_pending_.store(pending - 1, std::memory_order_relaxed);
       link_broken_ = true;
     }
-    failures_.fetch_add(1, std::memory_order_relaxed);
+    counts_.bump(&SinkCounters::failures);
     return false;
   }
   if (link_broken_) {
     link_broken_ = false;
-    reopens_.fetch_add(1, std::memory_order_relaxed);
+    counts_.bump(&SinkCounters::reopens);
   }
   std::copy(packet.begin(), packet.end(), bytes_.begin() + static_cast<std::ptrdiff_t>(index * max_packet_bytes_));
   lengths_[index] = static_cast<std::uint32_t>(packet.size());
   send_times_[index] = clock_ != nullptr ? clock_->now_ns() : 0;
   size_.store(index + 1, std::memory_order_release);
-  packets_.fetch_add(1, std::memory_order_relaxed);
+  counts_.bump(&SinkCounters::packets);
   return true;
 }
 
-SinkCounters RecordingSink::counters() const noexcept {
-  return SinkCounters{packets_.load(std::memory_order_relaxed), failures_.load(std::memory_order_relaxed),
-                      reopens_.load(std::memory_order_relaxed)};
-}
+SinkCounters RecordingSink::counters() const noexcept { return counts_.snapshot(); }
 
 std::span<const std::uint8_t> RecordingSink::packet(std::size_t index) const noexcept {
   if (index >= size()) return {};

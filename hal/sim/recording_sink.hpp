@@ -11,6 +11,7 @@
 #include <span>
 #include <vector>
 
+#include "engine/loop/counters.hpp"
 #include "engine/ports/clock.hpp"
 #include "engine/ports/pose_sink.hpp"
 
@@ -31,20 +32,18 @@ class RecordingSink final : public PoseSink {
   std::size_t capacity() const noexcept { return capacity_; }
   std::span<const std::uint8_t> packet(std::size_t index) const noexcept;
   std::int64_t send_time_ns(std::size_t index) const noexcept;  // 0 without a clock
-  void clear() noexcept;  // writer thread only
+  void clear() noexcept;                                        // writer thread only
 
  private:
   std::size_t capacity_;
   std::size_t max_packet_bytes_;
   Clock* clock_;
-  std::vector<std::uint8_t> bytes_;        // capacity_ * max_packet_bytes_
-  std::vector<std::uint32_t> lengths_;     // per packet
-  std::vector<std::int64_t> send_times_;   // per packet
+  std::vector<std::uint8_t> bytes_;       // capacity_ * max_packet_bytes_
+  std::vector<std::uint32_t> lengths_;    // per packet
+  std::vector<std::int64_t> send_times_;  // per packet
   std::atomic<std::size_t> size_{0};
   std::atomic<std::size_t> failures_pending_{0};
-  std::atomic<std::uint64_t> packets_{0};
-  std::atomic<std::uint64_t> failures_{0};
-  std::atomic<std::uint64_t> reopens_{0};
+  CountsOf<SinkCounters> counts_;
   bool link_broken_ = false;
 };
 

@@ -6,17 +6,17 @@
 namespace kata {
 
 namespace {
-constexpr std::int64_t kNsPerSecond = 1'000'000'000;
-}
 
-std::int64_t MonotonicClock::now_ns() noexcept {
+constexpr std::int64_t kNsPerSecond = 1'000'000'000;
+
+std::int64_t read_clock(clockid_t id) noexcept {
   timespec now{};
-  // CLOCK_MONOTONIC cannot fail with a valid pointer; there is nothing to report.
-  clock_gettime(CLOCK_MONOTONIC, &now);
+  // Neither clock can fail with a valid pointer; there is nothing to report.
+  clock_gettime(id, &now);
   return static_cast<std::int64_t>(now.tv_sec) * kNsPerSecond + now.tv_nsec;
 }
 
-void MonotonicClock::sleep_until(std::int64_t deadline_ns) noexcept {
+void sleep_until_on(clockid_t id, std::int64_t deadline_ns) noexcept {
   if (deadline_ns < 0) return;
   timespec deadline{};
   deadline.tv_sec = static_cast<time_t>(deadline_ns / kNsPerSecond);
@@ -25,8 +25,16 @@ void MonotonicClock::sleep_until(std::int64_t deadline_ns) noexcept {
   // deadline a retry after EINTR simply sleeps the remainder.
   int rc = 0;
   do {
-    rc = clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &deadline, nullptr);
+    rc = clock_nanosleep(id, TIMER_ABSTIME, &deadline, nullptr);
   } while (rc == EINTR);
 }
+
+}  // namespace
+
+std::int64_t MonotonicClock::now_ns() noexcept { return read_clock(CLOCK_MONOTONIC); }
+void MonotonicClock::sleep_until(std::int64_t deadline_ns) noexcept { sleep_until_on(CLOCK_MONOTONIC, deadline_ns); }
+
+std::int64_t WallClock::now_ns() noexcept { return read_clock(CLOCK_REALTIME); }
+void WallClock::sleep_until(std::int64_t deadline_ns) noexcept { sleep_until_on(CLOCK_REALTIME, deadline_ns); }
 
 }  // namespace kata

@@ -3,8 +3,8 @@
 #include "engine/core/build_info.hpp"
 
 #include <cerrno>
-#include <cstdlib>
 #include <cstdint>
+#include <cstdlib>
 #include <cstring>
 #include <future>
 #include <memory>
@@ -161,8 +161,9 @@ RealtimeReport lock_and_prefault_memory(std::size_t stack_prefault_bytes, std::s
     report.shortfalls.push_back("memory locking: skipped in a sanitizer build (its shadow memory cannot be locked)");
   } else if (mlockall(MCL_CURRENT | MCL_FUTURE) != 0) {
     const int error = errno;
-    report.shortfalls.push_back("memory locking (mlockall): " + errno_text(error) +
-                                (error == ENOMEM || error == EPERM ? " (needs CAP_IPC_LOCK or a larger RLIMIT_MEMLOCK)" : ""));
+    report.shortfalls.push_back(
+        "memory locking (mlockall): " + errno_text(error) +
+        (error == ENOMEM || error == EPERM ? " (needs CAP_IPC_LOCK or a larger RLIMIT_MEMLOCK)" : ""));
   }
   prefault_heap(heap_prefault_bytes, report);
   prefault_own_stack(stack_prefault_bytes);

@@ -13,9 +13,7 @@ namespace {
 std::atomic<int> g_stop_state{0};
 static_assert(std::atomic<int>::is_always_lock_free, "the signal handler needs a lock-free atomic");
 
-extern "C" void on_stop_signal(int signal_number) {
-  g_stop_state.store(signal_number, std::memory_order_relaxed);
-}
+extern "C" void on_stop_signal(int signal_number) { g_stop_state.store(signal_number, std::memory_order_relaxed); }
 
 void install_one(int signal_number) {
   struct sigaction action {};

@@ -6,7 +6,7 @@
 find_package(benchmark REQUIRED)
 find_package(nanoflann REQUIRED)  # header-only k-d tree (Debian libnanoflann-dev), for the motion-matching peer
 
-# The peers kata is compared with (issue 6): baselines for the benchmarks, not engine code.
+# The peers kata is compared with: baselines for the benchmarks, not engine code.
 add_library(kata_bench_peers STATIC
   motion_matching.cpp
   peer_tables.cpp

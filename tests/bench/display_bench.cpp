@@ -40,7 +40,8 @@ void BM_DisplayRender(benchmark::State& state) {
     benchmark::DoNotOptimize(renderer.render(packet, &overlay, canvas));
     benchmark::ClobberMemory();
   }
-  state.counters["frames_per_s"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["frames_per_s"] =
+      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 
 BENCHMARK(BM_DisplayRender)

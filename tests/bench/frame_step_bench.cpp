@@ -1,4 +1,4 @@
-// The frame step's cost (issue 4: one step for 10 motions x 3 primitives x 100 reference
+// The frame step's cost (one step for 10 motions x 3 primitives x 100 reference
 // frames x 30 markers under 50 us p99). Every step is timed on its own into a buffer
 // sized before the loop, so the p50/p99/max counters are per-step figures, not a mean:
 // p50_us/p99_us/max_us in the thread's CPU time (what the step costs; preemption by
@@ -107,12 +107,12 @@ void BM_FrameStep(benchmark::State& state) {
 
 void frame_step_arguments(benchmark::internal::Benchmark* b) {
   b->ArgNames({"motions", "ref_frames", "markers", "recogniser"});
-  for (int recogniser : {0, 1, 2}) b->Args({10, 100, 30, recogniser});  // the issue's figure
+  for (int recogniser : {0, 1, 2}) b->Args({10, 100, 30, recogniser});  // the target size
   for (int motions : {1, 3, 5, 16}) b->Args({motions, 100, 30, 2});
   for (int frames : {25, 50, 200, 400}) b->Args({10, frames, 30, 2});
   for (int markers : {10, 20, 41, 64}) b->Args({10, 100, markers, 2});
   // The paper's instant matcher against the One Pass DP baseline over the same ranges
-  // (issue 6, "Peers, side by side"; docs/benchmarks.md fits how each grows).
+  // (docs/benchmarks.md, "Peers, side by side", fits how each grows).
   for (int recogniser : {0, 1}) {
     for (int motions : {1, 3, 5, 16}) b->Args({motions, 100, 30, recogniser});
     for (int frames : {25, 50, 200, 400}) b->Args({10, frames, 30, recogniser});
@@ -121,7 +121,7 @@ void frame_step_arguments(benchmark::internal::Benchmark* b) {
 }
 
 // The move detector alone (engine/runtime/move_detector.hpp), per frame, after the frame
-// step of the issue's tables (10 motions x 3 primitives x 100 frames x 30 markers, the
+// step of the target tables (10 motions x 3 primitives x 100 frames x 30 markers, the
 // smoothed recogniser): observe() and next_event() on the step's outputs, precomputed.
 void BM_MoveDetector(benchmark::State& state) {
   StepTablesShape shape;

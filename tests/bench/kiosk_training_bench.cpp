@@ -1,4 +1,4 @@
-// The training time of a kiosk calibration (issue 6): one user imitates each of the
+// The training time of a kiosk calibration: one user imitates each of the
 // motions once, and kata::train (the whole offline pipeline `kata train` runs:
 // segmentation, objective choice, DTW pairing, stepwise selection, every subset fit)
 // turns them into tables while the user waits. Compared with the frame period at 30 Hz
@@ -13,7 +13,7 @@
 // for actor and user alike.
 // Arguments: motions, repetitions per motion, markers.
 //
-// BM_KioskCalibrationTrainer (issue 8): what a kiosk visitor waits for, the way the
+// BM_KioskCalibrationTrainer: what a kiosk visitor waits for, the way the
 // kiosk does it: engine/kiosk's CalibrationTrainer on two motions (right punch and its
 // mirror, `repetitions` punches each: 2 = 3.8 s, 115 frames per motion, plus the
 // 0.6 s lag recorded after) whose recordings the control side filled with a synthetic
@@ -64,7 +64,8 @@ std::vector<TrainingMotion> kiosk_session(int motions, int repetitions, std::siz
     SyntheticUserParams user;
     user.seed = static_cast<std::uint32_t>(m + 1);
     user.segment_scale_jitter = 0.0;  // one body for every motion
-    session.push_back({"motion" + std::to_string(m), select_markers(actor, labels),
+    session.push_back({"motion" + std::to_string(m),
+                       select_markers(actor, labels),
                        {select_markers(synthesize_user(actor, groups, user).user, labels)}});
   }
   return session;
@@ -109,7 +110,8 @@ void BM_KioskCalibrationTrainer(benchmark::State& state) {
   CalibrationTrainer trainer(installation.tables, options, FrameStepParams{});
   // The control side's part, once: the visitor's frames recorded as the kiosk records them.
   for (std::size_t i = 0; i < trainer.session_motions(); ++i) {
-    const SyntheticUser visitor = test::kiosk_visitor(installation, trainer.session_motion(i), 101 + static_cast<std::uint32_t>(i));
+    const SyntheticUser visitor =
+        test::kiosk_visitor(installation, trainer.session_motion(i), 101 + static_cast<std::uint32_t>(i));
     trainer.begin_recording(i);
     for (std::size_t f = 0; f < trainer.recording_capacity(i); ++f) {
       trainer.record(i, f, visitor.user.frame(std::min(f, visitor.user.frame_count() - 1)));

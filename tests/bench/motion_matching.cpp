@@ -36,7 +36,8 @@ std::vector<std::uint16_t> pelvis_root(const Tables& tables) {
 PoseFeatureSpec whole_pose_features(const Tables& tables) {
   PoseFeatureSpec spec;
   spec.root_markers = pelvis_root(tables);
-  for (std::size_t a = 0; a < tables.actor_markers.size(); ++a) spec.feature_markers.push_back(static_cast<std::uint16_t>(a));
+  for (std::size_t a = 0; a < tables.actor_markers.size(); ++a)
+    spec.feature_markers.push_back(static_cast<std::uint16_t>(a));
   return spec;
 }
 
@@ -66,8 +67,8 @@ PoseDatabase::PoseDatabase(const Tables& tables, PoseFeatureSpec spec)
       const float* pose = &motion.actor_positions[std::size_t{f} * actor_markers_ * 3];
       for (std::size_t v = 0; v < actor_markers_ * 3; ++v) {
         if (std::isnan(pose[v])) {
-          throw std::invalid_argument("motion matching: motion " + std::to_string(m) + " '" + motion.name +
-                                      "' frame " + std::to_string(f) + " has an invalid marker");
+          throw std::invalid_argument("motion matching: motion " + std::to_string(m) + " '" + motion.name + "' frame " +
+                                      std::to_string(f) + " has an invalid marker");
         }
       }
       const float* previous = f == 0 ? pose : pose - actor_markers_ * 3;
@@ -120,8 +121,8 @@ PoseMatch nearest_by_brute_force(const PoseDatabase& database, const float* quer
   return best;
 }
 
-using KdTreeIndex =
-    nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Adaptor<float, PoseDatabase, float>, PoseDatabase, -1, std::size_t>;
+using KdTreeIndex = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Adaptor<float, PoseDatabase, float>, PoseDatabase,
+                                                        -1, std::size_t>;
 
 struct PoseKdTree::Index {
   Index(const PoseDatabase& database, std::size_t leaf_size)

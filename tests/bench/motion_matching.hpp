@@ -2,7 +2,7 @@
 // The peer a user of kata would otherwise pick to choose the actor frame to show:
 // motion matching (Chai & Hodgins 2005; Clavet 2016), a nearest-neighbour search of
 // the pose over every actor frame of every motion. It is a baseline for the benchmarks
-// (issue 6, "Peers, side by side"), not part of the engine.
+//, not part of the engine.
 //
 // What is compared, honestly:
 //  - the database is every actor frame of every motion of a Tables (its
@@ -33,7 +33,7 @@ namespace kata::bench {
 struct PoseFeatureSpec {
   std::vector<std::uint16_t> root_markers;     // actor markers whose mean is the root
   std::vector<std::uint16_t> feature_markers;  // actor markers whose root-relative position is a feature
-  bool velocities = false;  // also each feature marker's velocity (mm per actor frame)
+  bool velocities = false;                     // also each feature marker's velocity (mm per actor frame)
 };
 
 // The whole pose: every actor marker of the tables. Root: the actor markers labelled

@@ -1,6 +1,6 @@
 // The motion-matching peer of the benchmarks answers what it claims: the k-d tree finds
 // exactly the row the exhaustive search finds, the features are what the header says,
-// and the peer tables are what the benchmarks assume (issue 6, "Peers, side by side").
+// and the peer tables are what the benchmarks assume.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -33,7 +33,8 @@ TEST(PeerTables, ActorFramesAreSyntheticTakesNotStraightSweeps) {
   // Two performers differ: motion 0 and motion 1 are not the same poses.
   double difference = 0;
   for (std::size_t i = 0; i < t.motions[0].actor_positions.size(); ++i) {
-    difference = std::max(difference, std::abs(double{t.motions[0].actor_positions[i]} - t.motions[1].actor_positions[i]));
+    difference =
+        std::max(difference, std::abs(double{t.motions[0].actor_positions[i]} - t.motions[1].actor_positions[i]));
   }
   EXPECT_GT(difference, 50.0);
   EXPECT_THROW(peer_tables({4, 40, 14}), std::invalid_argument);
@@ -124,8 +125,8 @@ TEST(PoseSearch, KdTreeAgreesWithBruteForceOnTheBenchmarkQueries) {
       database.features(q.positions.data(), q.previous_positions.data(), query.data());
       const PoseMatch brute = nearest_by_brute_force(database, query.data());
       const PoseMatch kd = tree.nearest(query.data());
-      ASSERT_EQ(kd.entry, brute.entry) << "dimensions " << database.dimensions() << ", motion " << q.motion
-                                       << " frame " << q.actor_frame;
+      ASSERT_EQ(kd.entry, brute.entry) << "dimensions " << database.dimensions() << ", motion " << q.motion << " frame "
+                                       << q.actor_frame;
       EXPECT_NEAR(kd.squared_distance, brute.squared_distance, 1e-4 * brute.squared_distance);
       distinct.insert(brute.entry);
     }
@@ -151,7 +152,8 @@ TEST(PoseSearch, WholePoseFindsTheTrueFrameWhereThePoseTellsIt) {
             std::abs(static_cast<int>(database.actor_frame(m.entry)) - static_cast<int>(q.actor_frame)) <= 2;
     const float* truth = database.row(std::size_t{q.motion} * 120 + q.actor_frame);
     float truth_distance = 0;
-    for (std::size_t d = 0; d < database.dimensions(); ++d) truth_distance += (truth[d] - query[d]) * (truth[d] - query[d]);
+    for (std::size_t d = 0; d < database.dimensions(); ++d)
+      truth_distance += (truth[d] - query[d]) * (truth[d] - query[d]);
     EXPECT_LE(m.squared_distance, truth_distance * (1 + 1e-5f));
   }
   EXPECT_GE(near, 140);

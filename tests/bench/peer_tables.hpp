@@ -39,8 +39,8 @@ Tables peer_tables(const PeerShape& shape);
 struct PeerQuery {
   std::uint16_t motion = 0;
   std::uint16_t primitive = 0;
-  std::uint32_t actor_frame = 0;  // the truth: the frame the user is at
-  double objective_mm = 0.0;      // the regression's estimate for it (truth + noise)
+  std::uint32_t actor_frame = 0;          // the truth: the frame the user is at
+  double objective_mm = 0.0;              // the regression's estimate for it (truth + noise)
   std::vector<float> positions;           // the actor's pose at actor_frame plus noise, [marker][axis] mm
   std::vector<float> previous_positions;  // the same at the frame before (the frame itself at 0)
 };

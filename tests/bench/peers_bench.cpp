@@ -1,4 +1,4 @@
-// Peers side by side (issue 6): kata's retrieval by the regression index against the
+// Peers side by side: kata's retrieval by the regression index against the
 // motion-matching search a user would otherwise pick, on the same database (every actor
 // frame of the tables, tests/bench/peer_tables.hpp) and the same walk of queries.
 //  - BM_IndexRetrieval: the retriever (kata's rules, engine/runtime/retriever) given the
@@ -110,7 +110,7 @@ void BM_PoseSearch(benchmark::State& state) {
   state.SetLabel(std::string(feature_name) + (kd_tree ? ", k-d tree" : ", brute force"));
 }
 
-// The issue's size (10 motions x 300 frames x 30 markers), then one size at a time.
+// The target size (10 motions x 300 frames x 30 markers), then one size at a time.
 constexpr int kMotions = 10, kRefFrames = 100, kMarkers = 30;
 
 void sweep(benchmark::internal::Benchmark* b, const std::vector<int>& tail) {

@@ -1,4 +1,4 @@
-// The recognisers' step at the issue's size (issue 4: 10 motions x 3 primitives x 100
+// The recognisers' step at the target size (10 motions x 3 primitives x 100
 // reference frames x 30 markers; the whole frame step must stay under 50 us p99) and
 // how it grows. Run in a Release build (build/release) for figures.
 #include <benchmark/benchmark.h>
@@ -34,9 +34,9 @@ std::vector<std::vector<double>> live_frames(const Tables& tables, std::size_t c
 // Arguments: kind, motions (3 primitives each), reference frames per primitive, markers.
 void BM_Recogniser(benchmark::State& state) {
   const auto kind = static_cast<RecogniserKind>(state.range(0));
-  const Tables tables = test::recognition_tables(static_cast<std::size_t>(state.range(1)), 3,
-                                                 static_cast<std::uint32_t>(state.range(2)),
-                                                 static_cast<std::size_t>(state.range(3)));
+  const Tables tables =
+      test::recognition_tables(static_cast<std::size_t>(state.range(1)), 3, static_cast<std::uint32_t>(state.range(2)),
+                               static_cast<std::size_t>(state.range(3)));
   RecogniserParams params;
   params.kind = kind;
   auto recogniser = make_recogniser(tables, params);
@@ -51,7 +51,7 @@ void BM_Recogniser(benchmark::State& state) {
 void sizes(benchmark::internal::Benchmark* b) {
   b->ArgNames({"kind", "motions", "frames", "markers"});
   for (int kind = 0; kind < 3; ++kind) {
-    b->Args({kind, 10, 100, 30});  // the issue's size
+    b->Args({kind, 10, 100, 30});  // the target size
     b->Args({kind, 5, 100, 30});   // half the motions
     b->Args({kind, 10, 50, 30});   // half the reference frames
     b->Args({kind, 10, 100, 15});  // half the markers

@@ -24,12 +24,12 @@ set(KATA_FUZZ_LIBRARIES_tables ZLIB::ZLIB)
 set(KATA_FUZZ_LIBRARIES_reactor kata_hal_reactor_codec)
 # fuzz_truth: the parser of `kata eval --truth` lives in the tool's library.
 set(KATA_FUZZ_LIBRARIES_truth kata_eval)
-set(KATA_FUZZ_LIBRARIES_control_datagram kata::platform_crypto)
-# fuzz_config: kata run's TOML configuration, applied to CLI11 options (tools/kata).
+set(KATA_FUZZ_LIBRARIES_control_datagram kata::hal_crypto)
+# fuzz_config: kata run's TOML configuration, applied to CLI11 options (tools/run).
 list(APPEND KATA_FUZZ_TARGETS config)
 set(KATA_FUZZ_LIBRARIES_config kata_config)
 set(KATA_FUZZ_LIBRARIES_display_intake kata_display)
-# fuzz_plan: kata train's plan (tools/kata/plan), the marker grouping included.
+# fuzz_plan: kata train's plan (tools/train/plan), the marker grouping included.
 list(APPEND KATA_FUZZ_TARGETS plan)
 set(KATA_FUZZ_LIBRARIES_plan kata_plan)
 

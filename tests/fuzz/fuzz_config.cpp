@@ -1,5 +1,5 @@
 // libFuzzer target: a TOML configuration applied to a command's CLI11 options
-// (tools/kata/config_file, what `kata run --config` runs), with options of every kind
+// (tools/run/config_file, what `kata run --config` runs), with options of every kind
 // it maps (number with a range, integer, unsigned, text from a set, flag, several
 // values, an option in a section). A bad file yields problems, never an exception.
 #include <cstdint>
@@ -10,7 +10,7 @@
 #include <CLI/CLI.hpp>
 
 #include "tests/fuzz/fuzz_target.hpp"
-#include "tools/kata/config_file.hpp"
+#include "tools/run/config_file.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   return kata::fuzz::run_parser(data, size, [](std::string_view text) {

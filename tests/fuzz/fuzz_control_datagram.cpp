@@ -13,7 +13,7 @@
 #include <vector>
 
 #include "engine/protocol/control_datagram.hpp"
-#include "platform/linux/hmac_sha256.hpp"
+#include "hal/crypto/hmac_sha256.hpp"
 #include "tests/fuzz/fuzz_target.hpp"
 
 namespace {

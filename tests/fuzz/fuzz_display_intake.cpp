@@ -54,7 +54,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     std::uint64_t moves = 0;
     const auto show = [&](const kata::MoveEventPacket& event) {
       if (event.motion >= f.tables.motions.size()) std::abort();
-      if (event.primitive != kata::kWholeMotion && event.primitive >= f.tables.motions[event.motion].primitives.size()) {
+      if (event.primitive != kata::kWholeMotion &&
+          event.primitive >= f.tables.motions[event.motion].primitives.size()) {
         std::abort();
       }
       char text[96];
@@ -74,13 +75,14 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     }
     // As datagrams: 48-byte pieces (and the remainder), as sent and with the CRC made right.
     for (std::size_t at = 0; at < bytes.size(); at += kata::kPosePacketBytes) {
-      const std::span<const std::uint8_t> piece = bytes.subspan(at, std::min(kata::kPosePacketBytes, bytes.size() - at));
+      const std::span<const std::uint8_t> piece =
+          bytes.subspan(at, std::min(kata::kPosePacketBytes, bytes.size() - at));
       intake.take_datagram(piece, "fuzz", draw, show);
       if (piece.size() == kata::kPosePacketBytes) {
         std::array<std::uint8_t, kata::kPosePacketBytes> sealed{};
         std::copy(piece.begin(), piece.end(), sealed.begin());
         kata::wire::put_u32(sealed.data() + kata::kPosePacketCrcOffset,
-                         kata::wire::crc32_of(sealed.data(), kata::kPosePacketCrcOffset));
+                            kata::wire::crc32_of(sealed.data(), kata::kPosePacketCrcOffset));
         intake.take_datagram(sealed, nullptr, draw, show);
       }
     }

@@ -24,7 +24,8 @@ void decode_and_check(std::span<const std::uint8_t> bytes) {
   if (kata::decode_marker_datagram(bytes, frame, info) != kata::MarkerDecodeError::kNone) return;
   if (frame.marker_count > kata::kMaxMarkers) std::abort();
   std::array<std::uint8_t, kata::kMarkerDatagramMaxBytes> again{};
-  const std::size_t size = kata::encode_marker_datagram(frame, info.flags, info.sequence, info.sender_capture_time_ns, again);
+  const std::size_t size =
+      kata::encode_marker_datagram(frame, info.flags, info.sequence, info.sender_capture_time_ns, again);
   if (size != bytes.size()) std::abort();
   kata::Frame back;
   kata::MarkerDatagramInfo back_info;

@@ -32,9 +32,8 @@ void decode_and_check(std::span<const std::uint8_t> bytes) {
   kata::encode_move_event_packet(event, again);
   if (!std::equal(again.begin(), again.end(), bytes.begin())) std::abort();
   // What make_move_event_packet builds from the decoded event is the same packet.
-  const kata::MoveEventPacket remade = kata::make_move_event_packet(kata::to_move_event(event), event.sequence,
-                                                                    event.pose_sequence,
-                                                                    static_cast<std::int64_t>(event.send_time_ns));
+  const kata::MoveEventPacket remade = kata::make_move_event_packet(
+      kata::to_move_event(event), event.sequence, event.pose_sequence, static_cast<std::int64_t>(event.send_time_ns));
   if (event.send_time_ns <= static_cast<std::uint64_t>(INT64_MAX) &&
       event.end_capture_ns <= static_cast<std::uint64_t>(INT64_MAX) && !(remade == event)) {
     std::abort();
@@ -65,7 +64,8 @@ void stream_and_check(std::span<const std::uint8_t> bytes) {
   kata::PoseStreamDecoder pose_only;
   kata::PosePacket p;
   const kata::PoseDecodeError error = pose_only.decode_datagram(bytes, p);
-  if (kata::has_move_event_magic(bytes) && (error != kata::PoseDecodeError::kBadMagic || pose_only.counters().rejected_total() != 0)) {
+  if (kata::has_move_event_magic(bytes) &&
+      (error != kata::PoseDecodeError::kBadMagic || pose_only.counters().rejected_total() != 0)) {
     std::abort();
   }
   std::uint64_t yielded = 0;

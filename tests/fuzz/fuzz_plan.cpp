@@ -1,4 +1,4 @@
-// libFuzzer target: a training plan's TOML (tools/kata/plan, what `kata train PLAN`
+// libFuzzer target: a training plan's TOML (tools/train/plan, what `kata train PLAN`
 // reads): the motions, recordings, settings and the user's marker grouping (`groups`, a
 // set's name or a table of parts). A bad plan is refused with std::invalid_argument
 // naming the plan; any other exception, a crash or a sanitizer report is a finding.
@@ -8,7 +8,7 @@
 #include <string>
 
 #include "tests/fuzz/fuzz_target.hpp"
-#include "tools/kata/plan.hpp"
+#include "tools/train/plan.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   return kata::fuzz::run_parser(data, size, [](std::string_view text) {

@@ -3,8 +3,8 @@
 // capacity, decoded frames have a legal marker count and only plausible valid
 // positions, the extended sequence strictly increases, and the input is fed in
 // chunks whose sizes come from the input itself (so that split points are fuzzed too).
-#include <cmath>
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
 
 #include "hal/reactor/reactor_codec.hpp"

@@ -30,7 +30,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   std::string sealed(reinterpret_cast<const char*>(data), size);
   const std::string_view content = std::string_view(sealed).substr(kHeaderBytes);
   put_u32(sealed, 16, static_cast<std::uint32_t>(content.size()));
-  put_u32(sealed, 20, static_cast<std::uint32_t>(crc32_z(0UL, reinterpret_cast<const Bytef*>(content.data()),
-                                                          content.size())));
+  put_u32(sealed, 20,
+          static_cast<std::uint32_t>(crc32_z(0UL, reinterpret_cast<const Bytef*>(content.data()), content.size())));
   return kata::fuzz::run_parser(reinterpret_cast<const std::uint8_t*>(sealed.data()), sealed.size(), parse);
 }

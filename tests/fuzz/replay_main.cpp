@@ -27,10 +27,16 @@ std::string mutate(std::string s, std::mt19937& rng) {
   for (int e = 0; e < edits; ++e) {
     const std::size_t at = s.empty() ? 0 : rng() % s.size();
     switch (kind(rng)) {
-      case 0: if (!s.empty()) s[at] = static_cast<char>(rng()); break;
-      case 1: if (!s.empty()) s[at] = static_cast<char>(s[at] ^ (1 << (rng() % 8))); break;
+      case 0:
+        if (!s.empty()) s[at] = static_cast<char>(rng());
+        break;
+      case 1:
+        if (!s.empty()) s[at] = static_cast<char>(s[at] ^ (1 << (rng() % 8)));
+        break;
       case 2: s.insert(at, 1, static_cast<char>(rng())); break;
-      case 3: if (!s.empty()) s.erase(at, 1 + rng() % 16); break;
+      case 3:
+        if (!s.empty()) s.erase(at, 1 + rng() % 16);
+        break;
       default: {
         if (s.empty()) break;
         const std::size_t from = rng() % s.size();

@@ -6,13 +6,14 @@
 #    stays inside the runtime's folders.
 # 2. Symbols (by name, before any argument list): no kata:: symbol that the archive
 #    uses is left undefined by it, and none
-#    of the offline families (readers, segmentation, regression, alignment, training)
-#    is defined in it.
+#    of the offline families (readers, segmentation, regression, alignment, training,
+#    the file writers) is defined in it.
+# 3. No file is written by it: the archive calls none of open, write, fsync, rename.
 cmake_minimum_required(VERSION 3.25)
 include(${CMAKE_CURRENT_LIST_DIR}/../../cmake/include_closure.cmake)
 set(offline_paths "engine/method/" "engine/synth/" "engine/kinematics/" "engine/kiosk/" "engine/io/c3d" "engine/io/asf_amc"
                   "engine/io/bvh" "engine/io/trc" "engine/io/csv" "engine/io/text_cursor" "engine/io/read_recording"
-                  "engine/core/recording" "engine/core/resample")
+                  "engine/core/recording" "engine/core/resample" "engine/io/atomic_file" "engine/tables/tables_writer")
 kata_include_closure("${SOURCE_ROOT}" FILES ${RUNTIME_SOURCES} OUT seen)
 set(problems "")
 foreach(file IN LISTS seen)
@@ -40,7 +41,7 @@ foreach(line IN LISTS defined_lines)
   if("${line}" MATCHES "^[0-9a-f]+ [A-Za-z] (kata::[^(<]*)")
     set(symbol "${CMAKE_MATCH_1}")
     list(APPEND defined "${symbol}")
-    if("${symbol}" MATCHES "^kata::(read_c3d|read_asf|read_amc|read_bvh|read_trc|read_recording|segment|align_dtw|align_sync|train|train_motions|select_stepwise|Recording::)")
+    if("${symbol}" MATCHES "^kata::(read_c3d|read_asf|read_amc|read_bvh|read_trc|read_recording|segment|align_dtw|align_sync|train|train_motions|select_stepwise|Recording::|write_tables|write_file_atomically)")
       list(APPEND problems "defines ${symbol} (offline)")
     endif()
   endif()
@@ -51,6 +52,11 @@ foreach(line IN LISTS undefined_lines)
     if(NOT symbol IN_LIST defined)
       list(APPEND problems "needs ${symbol}, which it does not define")
     endif()
+  endif()
+endforeach()
+foreach(line IN LISTS undefined_lines)
+  if("${line}" MATCHES "^ *U (open|open64|write|fsync|rename|unlink)$")
+    list(APPEND problems "calls ${CMAKE_MATCH_1} (a file writer)")
   endif()
 endforeach()
 list(LENGTH seen files)

@@ -12,6 +12,7 @@ else()
   set(_consumer_flags "")
 endif()
 list(JOIN CMAKE_CROSSCOMPILING_EMULATOR " " _emulator)
+find_program(KATA_PKG_CONFIG NAMES pkg-config pkgconf)
 add_test(NAME package_install_and_consume
          COMMAND ${CMAKE_COMMAND}
                  -DBUILD_DIR=${CMAKE_BINARY_DIR}
@@ -23,5 +24,6 @@ add_test(NAME package_install_and_consume
                  -DTOOLCHAIN_FILE=${CMAKE_TOOLCHAIN_FILE}
                  "-DEMULATOR=${_emulator}"
                  "-DCONSUMER_FLAGS=${_consumer_flags}"
+                 "-DPKG_CONFIG=${KATA_PKG_CONFIG}"
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/install_and_consume.cmake)
 set_tests_properties(package_install_and_consume PROPERTIES LABELS package TIMEOUT 180)

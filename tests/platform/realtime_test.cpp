@@ -176,9 +176,9 @@ void run_unprivileged_setup_and_exit() {
   const bool malloc_refused = contains(all, "mallopt");
   const std::size_t expected = 2 + (malloc_refused ? 1 : 0);
   std::fprintf(stderr, "%s\n", all.summary().c_str());  // shown when the test fails
-  std::_Exit(ran && memory_said && fifo_said && (kSanitizedBuild || !malloc_refused) && all.shortfalls.size() == expected
-                 ? 0
-                 : 1);
+  std::_Exit(
+      ran && memory_said && fifo_said && (kSanitizedBuild || !malloc_refused) && all.shortfalls.size() == expected ? 0
+                                                                                                                   : 1);
 }
 
 TEST(RealtimeSetupDeathTest, WithoutPrivilegesSaysSoAndCarriesOn) {

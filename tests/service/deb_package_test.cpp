@@ -43,9 +43,13 @@ Shell sh(const std::string& command) {
 
 const char* kMaintainer = "kata maintainers <kata@localhost>";  // tools/service/CMakeLists.txt
 
-bool installed() { return sh("dpkg-query -W -f='${Status}' kata").out.find("install ok installed") != std::string::npos; }
-bool known_to_dpkg() { return sh("dpkg-query -W -f='${Status}' kata").exit_code == 0 &&
-                              sh("dpkg-query -W -f='${Status}' kata").out.find("not-installed") == std::string::npos; }
+bool installed() {
+  return sh("dpkg-query -W -f='${Status}' kata").out.find("install ok installed") != std::string::npos;
+}
+bool known_to_dpkg() {
+  return sh("dpkg-query -W -f='${Status}' kata").exit_code == 0 &&
+         sh("dpkg-query -W -f='${Status}' kata").out.find("not-installed") == std::string::npos;
+}
 
 std::string slurp(const std::string& path) {
   std::ifstream in(path);
@@ -85,7 +89,8 @@ class DebPackage : public ::testing::Test {
 
 TEST_F(DebPackage, BuildsInstallsVerifiesAndRemovesCleanly) {
   // ---- build, from this build tree
-  const Shell built = sh("cd " + work + " && " KATA_CPACK " -G DEB --config " KATA_BUILD_DIR "/CPackConfig.cmake -B " + work);
+  const Shell built =
+      sh("cd " + work + " && " KATA_CPACK " -G DEB --config " KATA_BUILD_DIR "/CPackConfig.cmake -B " + work);
   ASSERT_EQ(built.exit_code, 0) << built.out;
   std::string deb;
   for (const auto& e : fs::directory_iterator(work)) {
@@ -105,9 +110,9 @@ TEST_F(DebPackage, BuildsInstallsVerifiesAndRemovesCleanly) {
   const Shell install = sh("dpkg -i " + deb);
   ASSERT_EQ(install.exit_code, 0) << install.out;
   ASSERT_TRUE(installed());
-  for (const char* file : {"/usr/bin/kata", "/usr/lib/systemd/system/kata.service", "/usr/lib/udev/rules.d/60-kata.rules",
-                           "/usr/lib/sysusers.d/kata.conf", "/etc/kata/kata.toml", "/usr/share/doc/kata/service.md",
-                           "/usr/share/doc/kata/copyright"}) {
+  for (const char* file : {"/usr/bin/kata", "/usr/lib/systemd/system/kata.service",
+                           "/usr/lib/udev/rules.d/60-kata.rules", "/usr/lib/sysusers.d/kata.conf",
+                           "/etc/kata/kata.toml", "/usr/share/doc/kata/service.md", "/usr/share/doc/kata/copyright"}) {
     EXPECT_TRUE(fs::exists(file)) << file;
   }
   const passwd* user = ::getpwnam("kata");
@@ -118,7 +123,7 @@ TEST_F(DebPackage, BuildsInstallsVerifiesAndRemovesCleanly) {
   const group* kata_group = ::getgrnam("kata");
   ASSERT_NE(kata_group, nullptr);
   EXPECT_EQ(user->pw_gid, kata_group->gr_gid);
-  struct stat config{};
+  struct stat config {};
   ASSERT_EQ(::stat("/etc/kata/kata.toml", &config), 0);
   EXPECT_EQ(config.st_mode & 0777, 0640u);
   EXPECT_EQ(config.st_uid, 0u);
@@ -149,9 +154,9 @@ TEST_F(DebPackage, BuildsInstallsVerifiesAndRemovesCleanly) {
   // ---- remove: the files go, the conffile and the user stay
   const Shell remove = sh("dpkg -r kata");
   ASSERT_EQ(remove.exit_code, 0) << remove.out;
-  for (const char* file : {"/usr/bin/kata", "/usr/lib/systemd/system/kata.service", "/usr/lib/udev/rules.d/60-kata.rules",
-                           "/usr/lib/sysusers.d/kata.conf", "/usr/share/doc/kata/service.md",
-                           "/usr/share/doc/kata/copyright"}) {
+  for (const char* file :
+       {"/usr/bin/kata", "/usr/lib/systemd/system/kata.service", "/usr/lib/udev/rules.d/60-kata.rules",
+        "/usr/lib/sysusers.d/kata.conf", "/usr/share/doc/kata/service.md", "/usr/share/doc/kata/copyright"}) {
     EXPECT_FALSE(fs::exists(file)) << file << " left after dpkg -r";
   }
   EXPECT_TRUE(fs::exists("/etc/kata/kata.toml")) << "dpkg -r keeps a conffile";

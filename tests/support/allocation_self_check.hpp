@@ -11,7 +11,7 @@
 #include <cstdlib>
 #include <thread>
 
-#include "platform/linux/allocation_counter.hpp"
+#include "tools/instrument/allocation_counter.hpp"
 
 namespace kata::test {
 

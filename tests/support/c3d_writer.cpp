@@ -105,8 +105,8 @@ class ParameterSectionBuilder {
     return id;
   }
 
-  void int16s(const std::string& group, const std::string& name, const std::vector<std::int16_t>& values,
-              bool scalar, bool locked = false, const std::string& description = "") {
+  void int16s(const std::string& group, const std::string& name, const std::vector<std::int16_t>& values, bool scalar,
+              bool locked = false, const std::string& description = "") {
     ParameterRecord& record = add(group, name, 2, locked, description);
     if (!scalar) record.dimensions.push_back(dimension(values.size()));
     for (const std::int16_t v : values) encoder_.i16(record.data, v);
@@ -121,8 +121,8 @@ class ParameterSectionBuilder {
 
   // One string (dimensions [length]) or several (dimensions [length, count]), padded
   // with spaces to the longest.
-  void texts(const std::string& group, const std::string& name, const std::vector<std::string>& values,
-             bool single, const std::string& description = "") {
+  void texts(const std::string& group, const std::string& name, const std::vector<std::string>& values, bool single,
+             const std::string& description = "") {
     ParameterRecord& record = add(group, name, -1, false, description);
     std::size_t length = 1;
     for (const std::string& v : values) length = std::max(length, v.size());
@@ -304,9 +304,9 @@ C3dFile write_c3d(const C3dContent& content, const C3dWriteOptions& options) {
   encoder.u8(header, 0x50);
   encoder.u16(header, static_cast<std::uint16_t>(points));
   encoder.u16(header, static_cast<std::uint16_t>(analog_values));
-  encoder.u16(header, 1);  // first frame
+  encoder.u16(header, 1);                                                                 // first frame
   encoder.u16(header, static_cast<std::uint16_t>(std::min(frames, kMaxFramesInHeader)));  // last frame
-  encoder.u16(header, 0);  // maximum interpolation gap
+  encoder.u16(header, 0);                                                                 // maximum interpolation gap
   encoder.real(header, scale);
   encoder.u16(header, static_cast<std::uint16_t>(data_start_block));
   encoder.u16(header, static_cast<std::uint16_t>(options.analog_samples_per_channel));

@@ -23,7 +23,7 @@ enum class C3dLongFrameCount { kFloatPointFrames, kPointLongFrames, kTrialFields
 
 // What a C3D file holds, in the terms of a Recording: positions in mm, Z up.
 struct C3dContent {
-  std::vector<std::string> labels;               // one per marker
+  std::vector<std::string> labels;  // one per marker
   double rate_hz = 120.0;
   std::vector<std::vector<Vec3f>> positions_mm;  // [frame][marker]
   std::vector<std::vector<bool>> valid;          // [frame][marker]; false writes residual -1

@@ -4,7 +4,7 @@
 
 #include "engine/core/resample.hpp"
 #include "engine/io/asf_amc.hpp"
-#include "tools/kata/plan.hpp"
+#include "tools/train/plan.hpp"
 
 namespace kata::test {
 
@@ -22,7 +22,8 @@ double fastest_marker_speed_mm_per_s(const Recording& clip, std::size_t frame) {
   double fastest = 0.0;
   for (std::size_t m = 0; m < clip.marker_count(); ++m) {
     if (!clip.valid(frame, m) || !clip.valid(frame - 1, m)) continue;
-    const double speed = static_cast<double>((clip.position(frame, m) - clip.position(frame - 1, m)).norm()) * clip.rate_hz();
+    const double speed =
+        static_cast<double>((clip.position(frame, m) - clip.position(frame - 1, m)).norm()) * clip.rate_hz();
     if (speed > fastest) fastest = speed;
   }
   return fastest;

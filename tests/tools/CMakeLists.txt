@@ -10,9 +10,9 @@ target_compile_definitions(kata_cli_tests PRIVATE KATA_EXECUTABLE="$<TARGET_FILE
 add_dependencies(kata_cli_tests kata)
 gtest_discover_tests(kata_cli_tests PROPERTIES LABELS "cli;realdata" DISCOVERY_TIMEOUT 60)
 
-# The frame step measured through `kata eval`'s own evaluation (tools/kata/eval_run) on
+# The frame step measured through `kata eval`'s own evaluation (tools/eval/eval_run) on
 # real recordings; a binary of its own because kata_eval carries the allocation
-# counter (platform/linux/allocation_counter), which replaces the allocator.
+# counter (tools/instrument/allocation_counter), which replaces the allocator.
 add_executable(kata_eval_realdata_tests eval_realdata_test.cpp)
 target_link_libraries(kata_eval_realdata_tests PRIVATE kata_eval kata_test_support GTest::gtest_main kata_warnings)
 gtest_discover_tests(kata_eval_realdata_tests PROPERTIES LABELS realdata DISCOVERY_TIMEOUT 60)
@@ -32,7 +32,7 @@ gtest_discover_tests(kata_run_tests PROPERTIES LABELS "cli;realdata" DISCOVERY_T
 if(TARGET kata_test_gpio_emulation AND TARGET kata_test_gpio_child_handles AND TARGET kata_test_usb_device_model
    AND TARGET kata_hal_reactor)
   add_executable(kata_run_umockdev_tests kata_run_umockdev_test.cpp)
-  target_link_libraries(kata_run_umockdev_tests PRIVATE kata_test_gpio_emulation kata_test_usb_device_model
+  target_link_libraries(kata_run_umockdev_tests PRIVATE kata::platform kata_test_gpio_emulation kata_test_usb_device_model
                         kata::hal_reactor_codec kata_test_support Threads::Threads GTest::gtest_main kata_warnings)
   target_compile_definitions(kata_run_umockdev_tests PRIVATE KATA_EXECUTABLE="$<TARGET_FILE:kata>"
                              KATA_EMULATOR="${_kata_emulator}"
@@ -66,8 +66,8 @@ add_executable(kata_picture_tests picture/picture_test.cpp)
 target_link_libraries(kata_picture_tests PRIVATE kata_picture kata_test_support GTest::gtest_main kata_warnings)
 gtest_discover_tests(kata_picture_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 
-# The strip of `kata render` (tools/kata/render_strip) on generated data, and on a
-# held-back HDM05 user's real kick (issue 7's second acceptance).
+# The strip of `kata render` (tools/eval/render_strip) on generated data, and on a
+# held-back HDM05 user's real kick (second acceptance).
 add_executable(kata_render_strip_tests render_strip_test.cpp)
 target_link_libraries(kata_render_strip_tests PRIVATE kata_render GTest::gtest_main kata_warnings)
 gtest_discover_tests(kata_render_strip_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
@@ -83,9 +83,9 @@ target_compile_definitions(kata_render_tests PRIVATE KATA_EXECUTABLE="$<TARGET_F
 add_dependencies(kata_render_tests kata)
 gtest_discover_tests(kata_render_tests PROPERTIES LABELS "cli;realdata" DISCOVERY_TIMEOUT 60)
 # `kata control` end to end: the binary signs and sends, the control port kata run wires
-# (tools/kata/control_port) receives in the test.
-add_executable(kata_control_tests kata_control_test.cpp ${KATA_SOURCE_ROOT}/tools/kata/control_port.cpp)
-target_link_libraries(kata_control_tests PRIVATE kata::hal_net kata::platform_crypto GTest::gtest_main kata_warnings)
+# (tools/run/control_port) receives in the test.
+add_executable(kata_control_tests kata_control_test.cpp ${KATA_SOURCE_ROOT}/tools/run/control_port.cpp)
+target_link_libraries(kata_control_tests PRIVATE kata::hal_net kata::hal_crypto kata::platform GTest::gtest_main kata_warnings)
 target_compile_definitions(kata_control_tests PRIVATE KATA_EXECUTABLE="$<TARGET_FILE:kata>"
                                                       KATA_EMULATOR="${_kata_emulator}")
 add_dependencies(kata_control_tests kata)

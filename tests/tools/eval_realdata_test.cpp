@@ -1,6 +1,6 @@
-// The run-time frame step measured as `kata eval` measures it (tools/kata/eval_run):
+// The run-time frame step measured as `kata eval` measures it (tools/eval/eval_run):
 // continuity of the three retrieval rules on a synthetic user with noise and on real
-// HDM05 users' held-out takes, and the held-out accuracy of issue 4 through the step.
+// HDM05 users' held-out takes, and the held-out accuracy goal through the step.
 // The figures are printed for docs/runtime.md ("Continuity").
 #include <algorithm>
 #include <cstdio>
@@ -16,8 +16,8 @@
 #include "engine/method/training.hpp"
 #include "engine/synth/synthetic_user.hpp"
 #include "tests/support/mocap_data.hpp"
-#include "tools/kata/eval_run.hpp"
-#include "tools/kata/person_out.hpp"
+#include "tools/eval/eval_run.hpp"
+#include "tools/eval/person_out.hpp"
 
 namespace kata {
 namespace {
@@ -66,7 +66,7 @@ struct RuleTable {
     row("predicted", predicted);
     std::printf(" (%zu pairs)\n", nearest.pairs);
   }
-  // The Continuity acceptance of issue 4: P/Q has a lower mean jump and no more backward
+  // The continuity goal: P/Q has a lower mean jump and no more backward
   // jumps than nearest-index; the improved (predicted) rule a max jump no larger than
   // nearest-index's, overall. Inside a primitive the predicted rule's max must not
   // exceed nearest's either, except where measured otherwise: bk's kicks since the
@@ -93,7 +93,8 @@ class EvalRealData : public test::RealData {
   Recording load(const char* folder, const char* actor, const std::string& clip) {
     const std::string dir = std::string("asfamc/") + folder + "/";
     const AsfSkeleton skeleton = read_asf(path(dir + "HDM_" + actor + ".asf"));
-    return resample(read_amc(path(dir + "HDM_" + actor + "_" + clip + "_120.amc"), skeleton, kDefaultAmcRateHz), kRateHz);
+    return resample(read_amc(path(dir + "HDM_" + actor + "_" + clip + "_120.amc"), skeleton, kDefaultAmcRateHz),
+                    kRateHz);
   }
   // The actor frame each user frame corresponds to, by the DTW training pairs with
   // (as tests/engine/method/training_realdata_test.cpp makes its truth).
@@ -130,11 +131,13 @@ TEST_F(EvalRealData, ContinuityOnASyntheticUserWithNoise) {
     u.seed = seed;
     u.noise_mm = 15.0;
     const SyntheticUser user = synthesize_user(actor, groups, u);
-    const EvalReport r = evaluate_take(trained.tables, user.user, "synthetic user " + std::to_string(seed), user.actor_frame, params);
+    const EvalReport r =
+        evaluate_take(trained.tables, user.user, "synthetic user " + std::to_string(seed), user.actor_frame, params);
     table.add(r, params);
     const cli::FrameErrorScore& e = *r.selected(params).frame_error;
-    std::printf("  synthetic user seed %u (15 mm noise): frame error median %.2f, p90 %.2f (%zu frames); step p99 %.1f us\n",
-                seed, e.median, e.p90, e.frames, r.selected(params).compute.p99_us);
+    std::printf(
+        "  synthetic user seed %u (15 mm noise): frame error median %.2f, p90 %.2f (%zu frames); step p99 %.1f us\n",
+        seed, e.median, e.p90, e.frames, r.selected(params).compute.p99_us);
   }
   table.print("synthetic kick users, 15 mm noise");
   table.expect_acceptance("synthetic users");
@@ -149,9 +152,15 @@ struct HeldOutCase {
 
 const std::vector<HeldOutCase>& held_out_cases() {
   static const std::vector<HeldOutCase> cases = {
-      {kKick, "front_kick", "bk", {"kickLFront1Reps_007", "kickLFront1Reps_008"},
+      {kKick,
+       "front_kick",
+       "bk",
+       {"kickLFront1Reps_007", "kickLFront1Reps_008"},
        {"kickLFront1Reps_009", "kickLFront1Reps_010", "kickLFront1Reps_011", "kickLFront1Reps_012"}},
-      {kKick, "front_kick", "dg", {"kickLFront1Reps_013", "kickLFront1Reps_014"},
+      {kKick,
+       "front_kick",
+       "dg",
+       {"kickLFront1Reps_013", "kickLFront1Reps_014"},
        {"kickLFront1Reps_015", "kickLFront1Reps_016", "kickLFront1Reps_017", "kickLFront1Reps_018"}},
       // bk's throws 005 and 006 do not align with the actor's throw (training refuses
       // them), so bk's throws cannot give two training takes.
@@ -164,7 +173,8 @@ const std::vector<HeldOutCase>& held_out_cases() {
 TEST_F(EvalRealData, ContinuityOnRealUsersHeldOutTakes) {
   const EvalParams params;
   for (const HeldOutCase& c : held_out_cases()) {
-    const Recording actor = load(c.folder, "bd", std::string(c.folder) == kKick ? "kickLFront1Reps_001" : "throwBasketball_001");
+    const Recording actor =
+        load(c.folder, "bd", std::string(c.folder) == kKick ? "kickLFront1Reps_001" : "throwBasketball_001");
     TrainingMotion m{c.motion, actor, {}};
     for (const std::string& clip : c.train) m.users.push_back(load(c.folder, c.user, clip));
     const TrainingResult trained = train({m}, TrainingParams{});
@@ -173,13 +183,14 @@ TEST_F(EvalRealData, ContinuityOnRealUsersHeldOutTakes) {
       const Recording take = load(c.folder, c.user, clip);
       table.add(evaluate_take(trained.tables, take, clip, {}, params), params);
     }
-    const std::string what = std::string(c.motion) + ", user " + c.user + ", " + std::to_string(c.test.size()) + " held-out";
+    const std::string what =
+        std::string(c.motion) + ", user " + c.user + ", " + std::to_string(c.test.size()) + " held-out";
     table.print(what.c_str());
     table.expect_acceptance(what, std::string(c.user) == "bk" ? 173.9 / 150.0 : 1.0);
   }
 }
 
-// Issue 4's held-out accuracy through the frame step: the actor frame it shows on the
+// The held-out accuracy through the frame step: the actor frame it shows on the
 // user's other takes lies within a median of 2 frames of the aligned actor frame
 // (pooled over the held-out takes' frames, as TrainingRealData pools them).
 TEST_F(EvalRealData, HeldOutTakesRetrieveTheAlignedActorFrameThroughTheStep) {
@@ -197,7 +208,7 @@ TEST_F(EvalRealData, HeldOutTakesRetrieveTheAlignedActorFrameThroughTheStep) {
       const Recording take = load(c.folder, c.user, clip);
       const EvalReport r = evaluate_take(trained.tables, take, clip, aligned_truth(take, actor), params);
       const cli::FrameErrorScore& e = *r.selected(params).frame_error;
-      // The frames whose aligned actor frame lies in a moving primitive (issue 4's
+      // The frames whose aligned actor frame lies in a moving primitive (the goal's
       // measure; the frame error score covers the whole take, rests included), and how
       // many of them show another primitive than the aligned frame's (a rest shown
       // counts as another).
@@ -205,7 +216,8 @@ TEST_F(EvalRealData, HeldOutTakesRetrieveTheAlignedActorFrameThroughTheStep) {
       const auto moving_errors = [&](const std::vector<PoseOutput>& outputs, std::vector<double>& into, bool count) {
         for (std::size_t k = 0; k < outputs.size(); ++k) {
           for (std::size_t p = 0; p < motion.primitives.size(); ++p) {
-            if (!(r.truth[k] >= motion.primitives[p].actor_start && r.truth[k] < motion.primitives[p].actor_end)) continue;
+            if (!(r.truth[k] >= motion.primitives[p].actor_start && r.truth[k] < motion.primitives[p].actor_end))
+              continue;
             into.push_back(std::fabs(static_cast<double>(outputs[k].actor_frame) - r.truth[k]));
             if (!count) continue;
             ++in_primitive;
@@ -225,10 +237,11 @@ TEST_F(EvalRealData, HeldOutTakesRetrieveTheAlignedActorFrameThroughTheStep) {
       EXPECT_EQ(e.no_output_frames, 0u) << clip;
     }
     const double med = median(pooled), med_nearest = median(pooled_nearest);
-    std::printf("; pooled median %.1f (nearest %.1f) over %zu moving frames; %zu of %zu show another primitive than the "
-                "aligned one\n",
-                med, med_nearest, pooled.size(), other_primitive, in_primitive);
-    // Goal (issue 4): a median within 2 frames over the moving frames, against kata's own
+    std::printf(
+        "; pooled median %.1f (nearest %.1f) over %zu moving frames; %zu of %zu show another primitive than the "
+        "aligned one\n",
+        med, med_nearest, pooled.size(), other_primitive, in_primitive);
+    // Goal: a median within 2 frames over the moving frames, against kata's own
     // alignment. SHORTFALL since the course of a motion (engine/runtime/motion_course.hpp):
     // dg 1.0 (0.0 before), bk 3.0 (2.0 before): at the top of the kick the course holds
     // primitive 0's last frame until primitive 1's estimate has risen out of its start,
@@ -239,7 +252,8 @@ TEST_F(EvalRealData, HeldOutTakesRetrieveTheAlignedActorFrameThroughTheStep) {
     // showing a rest or another primitive than the aligned one: bk 56 of 110, dg 54 of
     // 128 (the hold at the top is a rest frame).
     EXPECT_LE(med, std::string(c.user) == "bk" ? 3.0 : 1.0) << c.user;
-    EXPECT_LE(other_primitive, std::string(c.user) == "bk" ? 56u : 54u) << c.user << ": frames showing another primitive";
+    EXPECT_LE(other_primitive, std::string(c.user) == "bk" ? 56u : 54u)
+        << c.user << ": frames showing another primitive";
   }
 }
 
@@ -257,15 +271,16 @@ TEST(EvalTruth, ResamplingTakesTheTablesRateForFramesAndActorFrames) {
   // 30 Hz truth to 45 Hz tables: half frames interpolated, unknown next to -1.
   const std::vector<double> up = cli::resample_truth({-1, 0, 2}, 30.0, 45.0, 4);
   EXPECT_EQ(up[0], -1.0);
-  EXPECT_EQ(up[1], -1.0);  // between -1 and 0
-  EXPECT_DOUBLE_EQ(up[3], 1.5 * 2.0);  // 30 Hz frame 2
+  EXPECT_EQ(up[1], -1.0);                                              // between -1 and 0
+  EXPECT_DOUBLE_EQ(up[3], 1.5 * 2.0);                                  // 30 Hz frame 2
   EXPECT_DOUBLE_EQ(up[2], 1.5 * (2.0 / 3.0 * 0.0 + 1.0 / 3.0 * 2.0));  // 30 Hz frame 1.33
 }
 
 TEST(EvalTruth, TheParserNamesTheLineOfABadRow) {
   EXPECT_EQ(cli::parse_truth("user_frame,actor_frame\n0,-1\n1,2.5\n", "t.csv"), (std::vector<double>{-1, 2.5}));
-  for (const char* bad : {"frame,actor\n0,1\n", "user_frame,actor_frame\n", "user_frame,actor_frame\n1,0\n",
-                          "user_frame,actor_frame\n0,x\n", "user_frame,actor_frame\n0,1,2\n", "user_frame,actor_frame\n0,-5\n"}) {
+  for (const char* bad :
+       {"frame,actor\n0,1\n", "user_frame,actor_frame\n", "user_frame,actor_frame\n1,0\n",
+        "user_frame,actor_frame\n0,x\n", "user_frame,actor_frame\n0,1,2\n", "user_frame,actor_frame\n0,-5\n"}) {
     try {
       cli::parse_truth(bad, "t.csv");
       ADD_FAILURE() << "accepted: " << bad;
@@ -350,16 +365,16 @@ TEST_F(WholeTakeRealData, PersonalAndPooledTablesAgainstTheIndependentTruth) {
       play.motion = 0;
       char truth[64];
       std::snprintf(truth, sizeof truth, "%s_%s%03d_vs_bd001.csv", c.kick ? "kick" : "throw", t.who, t.number);
-      play.truth = cli::resample_truth(cli::read_truth(test::truth_file(truth)), kRateHz, kRateHz,
-                                       play.recording.frame_count());
+      play.truth =
+          cli::resample_truth(cli::read_truth(test::truth_file(truth)), kRateHz, kRateHz, play.recording.frame_count());
       plays.push_back(std::move(play));
     }
     const EvalReport r = cli::evaluate(trained.tables, plays, params);
     const cli::FrameErrorScore& e = *r.selected(params).frame_error;
-    std::printf("  %-28s frames %4.0f / %4.0f   pose %6.1f / %6.1f mm   (%zu frames, %zu of another motion, %zu with "
-                "nothing shown)\n",
-                c.name, e.median, e.p90, e.pose_median_mm, e.pose_p90_mm, e.frames, e.wrong_motion_frames,
-                e.no_output_frames);
+    std::printf(
+        "  %-28s frames %4.0f / %4.0f   pose %6.1f / %6.1f mm   (%zu frames, %zu of another motion, %zu with "
+        "nothing shown)\n",
+        c.name, e.median, e.p90, e.pose_median_mm, e.pose_p90_mm, e.frames, e.wrong_motion_frames, e.no_output_frames);
     EXPECT_EQ(e.wrong_motion_frames + e.no_output_frames, 0u) << c.name;
     // SHORTFALL against the goals (personal: median <= 2 frames and pose p90 <= 60 mm;
     // person left out: median <= 3 and p90 <= 80 mm), pinned as measured, 1 frame and

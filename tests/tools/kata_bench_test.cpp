@@ -86,8 +86,8 @@ class KataBench : public test::RealData {
   }
 
   std::string bench(const std::string& extra) const {
-    return "bench --tables " + tables_path_ + " --source replay:" + path("asfamc/cmu135/135_04.amc") +
-           " --skeleton " + path("asfamc/cmu135/135.asf") + " " + extra;
+    return "bench --tables " + tables_path_ + " --source replay:" + path("asfamc/cmu135/135_04.amc") + " --skeleton " +
+           path("asfamc/cmu135/135.asf") + " " + extra;
   }
 };
 std::string KataBench::tables_path_;
@@ -233,10 +233,12 @@ TEST_F(KataBench, BadCommandLinesGiveOneClearError) {
       {bench("--rate 0"), "--rate '0'"},
       {bench("--rate 20000"), "--rate '20000'"},
       {bench("--rate 30x"), "--rate '30x'"},
-      {bench("--duration 1 --window 2"), "--window 2 s is longer than --duration 1 s"},
+      {bench("--duration-s 1 --window-s 2"), "--window-s 2 is longer than --duration-s 1"},
+      {bench("--duration 1 --window 2"), "--window-s 2 is longer than --duration-s 1"},  // the old names
       {bench("--rate max --a-a"), "--a-a compares two sleeping loops: it needs a --rate in Hz, not max"},
       {bench("--duration 0"), "--duration"},
-      {bench("--plot /no/such/dir/p.svg --duration 1 --window 0.5"), "--plot /no/such/dir/p.svg: no directory /no/such/dir"},
+      {bench("--plot /no/such/dir/p.svg --duration 1 --window 0.5"),
+       "--plot /no/such/dir/p.svg: no directory /no/such/dir"},
       {"bench --source replay:" + input, "--tables is required"},
       {"bench --tables /no/such.tables --source replay:" + input, "/no/such.tables"},
       {"bench --tables " + tables_path_ + " --source udp:5000", "kata bench plays a recording, --source replay:FILE"},

@@ -84,8 +84,8 @@ TEST_F(Cli, InspectTextOutputNamesEveryField) {
 
 TEST_F(Cli, ConvertResamplesAndTakesASubsetToTrcAndCsv) {
   const std::string out = temp_dir() + "/head.trc";
-  const CommandResult run = kata("convert " + path("c3d/cmu_135_02.c3d") +
-                       " --rate 30 --markers male:LFHD,male:RFHD,male:LANK -o " + out);
+  const CommandResult run =
+      kata("convert " + path("c3d/cmu_135_02.c3d") + " --rate 30 --markers male:LFHD,male:RFHD,male:LANK -o " + out);
   ASSERT_EQ(run.exit_code, 0) << run.out;
   const auto j = inspect(out);
   EXPECT_EQ(j["markers"], 3);
@@ -95,7 +95,7 @@ TEST_F(Cli, ConvertResamplesAndTakesASubsetToTrcAndCsv) {
 
   const std::string csv = temp_dir() + "/kick.csv";
   const CommandResult csv_run = kata("convert " + path("asfamc/cmu135/135_04.amc") + " --skeleton " +
-                           path("asfamc/cmu135/135.asf") + " --rate 30 -o " + csv);
+                                     path("asfamc/cmu135/135.asf") + " --rate 30 -o " + csv);
   ASSERT_EQ(csv_run.exit_code, 0) << csv_run.out;
   std::ifstream in(csv);
   std::string header;
@@ -108,9 +108,7 @@ TEST_F(Cli, ConvertResamplesAndTakesASubsetToTrcAndCsv) {
 
 TEST_F(Cli, BadInputGivesOneLineErrorsAndNonZeroExits) {
   const std::string dir = temp_dir();
-  {
-    std::ofstream(dir + "/short.c3d") << "not a c3d";
-  }
+  { std::ofstream(dir + "/short.c3d") << "not a c3d"; }
   const CommandResult truncated = kata("inspect " + dir + "/short.c3d");
   EXPECT_EQ(truncated.exit_code, 1);
   EXPECT_EQ(truncated.out.rfind("kata: error: " + dir + "/short.c3d: byte ", 0), 0u) << truncated.out;
@@ -120,7 +118,8 @@ TEST_F(Cli, BadInputGivesOneLineErrorsAndNonZeroExits) {
   EXPECT_EQ(missing_skeleton.exit_code, 1);
   EXPECT_NE(missing_skeleton.out.find("needs its ASF skeleton (--skeleton FILE.asf)"), std::string::npos);
 
-  const CommandResult unknown_marker = kata("convert " + path("c3d/cmu_135_02.c3d") + " --markers NOPE -o " + dir + "/x.trc");
+  const CommandResult unknown_marker =
+      kata("convert " + path("c3d/cmu_135_02.c3d") + " --markers NOPE -o " + dir + "/x.trc");
   EXPECT_EQ(unknown_marker.exit_code, 1);
   EXPECT_NE(unknown_marker.out.find("no marker 'NOPE'"), std::string::npos) << unknown_marker.out;
 
@@ -165,7 +164,8 @@ TEST_F(Cli, TrainWritesTablesAndTheTableOneReport) {
   const std::string dir = temp_dir();
   const std::string kick = path("asfamc/hdm05_kickLFront");
   test::write_kick_plan(dir, kick);
-  const CommandResult run = kata("train " + dir + "/kick.toml -o " + dir + "/kick.tables --report " + dir + "/kick.json");
+  const CommandResult run =
+      kata("train " + dir + "/kick.toml -o " + dir + "/kick.tables --report " + dir + "/kick.json");
   ASSERT_EQ(run.exit_code, 0) << run.out;
   EXPECT_TRUE(std::filesystem::exists(dir + "/kick.tables"));
   std::ifstream in(dir + "/kick.json");
@@ -208,9 +208,7 @@ TEST_F(Cli, TrainWritesTablesAndTheTableOneReport) {
 
 TEST_F(Cli, TrainRefusesABadPlanNamingTheKeyAndAnUnrelatedUser) {
   const std::string dir = temp_dir();
-  {
-    std::ofstream(dir + "/typo.toml") << "rate_hz = 30\nalgin = \"dtw\"\n";
-  }
+  { std::ofstream(dir + "/typo.toml") << "rate_hz = 30\nalgin = \"dtw\"\n"; }
   const CommandResult typo = kata("train " + dir + "/typo.toml -o " + dir + "/x.tables");
   EXPECT_EQ(typo.exit_code, 1);
   EXPECT_NE(typo.out.find("unknown key 'algin'"), std::string::npos) << typo.out;
@@ -218,9 +216,9 @@ TEST_F(Cli, TrainRefusesABadPlanNamingTheKeyAndAnUnrelatedUser) {
   const std::string kick = path("asfamc/hdm05_kickLFront"), thr = path("asfamc/hdm05_throwBasketball");
   {
     std::ofstream plan(dir + "/mismatch.toml");
-    plan << "[[motion]]\nname = \"kick\"\nactor = { file = \"" << kick << "/HDM_bd_kickLFront1Reps_001_120.amc\", skeleton = \""
-         << kick << "/HDM_bd.asf\" }\nusers = [ { file = \"" << thr << "/HDM_bk_throwBasketball_004_120.amc\", skeleton = \""
-         << thr << "/HDM_bk.asf\" } ]\n";
+    plan << "[[motion]]\nname = \"kick\"\nactor = { file = \"" << kick
+         << "/HDM_bd_kickLFront1Reps_001_120.amc\", skeleton = \"" << kick << "/HDM_bd.asf\" }\nusers = [ { file = \""
+         << thr << "/HDM_bk_throwBasketball_004_120.amc\", skeleton = \"" << thr << "/HDM_bk.asf\" } ]\n";
   }
   const CommandResult mismatch = kata("train " + dir + "/mismatch.toml -o " + dir + "/y.tables");
   EXPECT_EQ(mismatch.exit_code, 1);
@@ -253,8 +251,9 @@ TEST_F(Cli, TrainReadsEverySettingFromThePlanAndRefusesOneOutOfRange) {
     return dir + "/" + name;
   };
   // Paths relative to --data-dir; a setting changes what is trained (3 variables at most).
-  const CommandResult three = kata("train " + plan_with("three.toml", "[regression]\nmax_variables = 3\n") + " --data-dir " +
-                                   kick + " -o " + dir + "/three.tables --report " + dir + "/three.json");
+  const CommandResult three =
+      kata("train " + plan_with("three.toml", "[regression]\nmax_variables = 3\n") + " --data-dir " + kick + " -o " +
+           dir + "/three.tables --report " + dir + "/three.json");
   ASSERT_EQ(three.exit_code, 0) << three.out;
   std::ifstream in(dir + "/three.json");
   const auto j = nlohmann::json::parse(in);
@@ -262,7 +261,8 @@ TEST_F(Cli, TrainReadsEverySettingFromThePlanAndRefusesOneOutOfRange) {
   const CommandResult range = kata("train " + plan_with("range.toml", "[segmentation]\nsmoothing_frames = 4\n") +
                                    " --data-dir " + kick + " -o " + dir + "/x.tables");
   EXPECT_EQ(range.exit_code, 1);
-  EXPECT_NE(range.out.find("segmentation.smoothing_frames: must be an odd number from 1 to 31 frames"), std::string::npos)
+  EXPECT_NE(range.out.find("segmentation.smoothing_frames: must be an odd number from 1 to 31 frames"),
+            std::string::npos)
       << range.out;
   const CommandResult unknown = kata("train " + plan_with("unknown.toml", "[regression]\nmax_variable = 3\n") +
                                      " --data-dir " + kick + " -o " + dir + "/x.tables");
@@ -280,8 +280,9 @@ TEST_F(Cli, TrainMatrixCountsWhatTrainsAndWhatIsRefused) {
 
 TEST_F(Cli, TheKarateTablesOfTheRecognitionTestsTrainFromTheirPlan) {
   const std::string dir = temp_dir();
-  const CommandResult run = kata("train " + std::string(KATA_SOURCE_DIR) + "/tests/plans/cmu135_karate.toml --data-dir " +
-                                 test::mocap_dir() + " -o " + dir + "/karate.tables");
+  const CommandResult run =
+      kata("train " + std::string(KATA_SOURCE_DIR) + "/tests/plans/cmu135_karate.toml --data-dir " + test::mocap_dir() +
+           " -o " + dir + "/karate.tables");
   ASSERT_EQ(run.exit_code, 0) << run.out;
   for (const char* motion : {"front_kick", "oi_zuki", "yoko_geri"}) EXPECT_NE(run.out.find(motion), std::string::npos);
 }
@@ -324,10 +325,11 @@ TEST(CliSynth, SynthesisesAUserOfTheEmbeddedPunchWithItsTruth) {
   const std::string dir = temp_dir() + "/synth-punch";
   std::filesystem::create_directories(dir);
   ASSERT_EQ(kata("synth -o " + dir + "/punch.trc").exit_code, 0);
-  const CommandResult run =
-      kata("synth --from " + dir + "/punch.trc --seed 3 --lag 0.2 -o " + dir + "/user.trc --truth " + dir + "/truth.csv");
+  const CommandResult run = kata("synth --from " + dir + "/punch.trc --seed 3 --lag 0.2 -o " + dir +
+                                 "/user.trc --truth " + dir + "/truth.csv");
   ASSERT_EQ(run.exit_code, 0) << run.out;
-  EXPECT_NE(run.out.find("synthetic user of " + dir + "/punch.trc (groups cmu41, seed 3)"), std::string::npos) << run.out;
+  EXPECT_NE(run.out.find("synthetic user of " + dir + "/punch.trc (groups cmu41, seed 3)"), std::string::npos)
+      << run.out;
   const auto actor = inspect_json(dir + "/punch.trc"), user = inspect_json(dir + "/user.trc");
   EXPECT_EQ(user["markers"], 41);
   EXPECT_EQ(user["rate_hz"], 120.0);
@@ -351,8 +353,9 @@ TEST_F(Cli, SynthesisesAUserOfAnHdm05KickWithItsTruth) {
   std::filesystem::create_directories(dir);
   const std::string kick = path("asfamc/hdm05_kickLFront/HDM_bd_kickLFront1Reps_002_120.amc");
   const std::string skeleton = path("asfamc/hdm05_kickLFront/HDM_bd.asf");
-  const CommandResult run = kata("synth --from " + kick + " --skeleton " + skeleton +
-                                 " --rate 30 --seed 5 --occlusion 0.05 -o " + dir + "/user.trc --truth " + dir + "/truth.csv");
+  const CommandResult run =
+      kata("synth --from " + kick + " --skeleton " + skeleton + " --rate 30 --seed 5 --occlusion 0.05 -o " + dir +
+           "/user.trc --truth " + dir + "/truth.csv");
   ASSERT_EQ(run.exit_code, 0) << run.out;
   EXPECT_NE(run.out.find("(groups asf, seed 5)"), std::string::npos) << run.out;
   const auto user = inspect_json(dir + "/user.trc");
@@ -430,7 +433,8 @@ const EvalFixture& eval_fixture() {
     run("synth --rate 30 -o " + e.dir + "/punch.trc");
     run("synth --from " + e.dir + "/punch.trc --seed 1 -o " + e.dir + "/u1.trc");
     run("synth --from " + e.dir + "/punch.trc --seed 2 -o " + e.dir + "/u2.trc");
-    run("synth --from " + e.dir + "/punch.trc --seed 3 --noise 10 -o " + e.dir + "/u3.trc --truth " + e.dir + "/u3_truth.csv");
+    run("synth --from " + e.dir + "/punch.trc --seed 3 --noise 10 -o " + e.dir + "/u3.trc --truth " + e.dir +
+        "/u3_truth.csv");
     {
       std::ofstream plan(e.dir + "/punch.toml");
       plan << "rate_hz = 30\nalign = \"dtw\"\n[[motion]]\nname = \"punch\"\nactor = { file = \"punch.trc\" }\n"
@@ -449,9 +453,25 @@ const EvalFixture& eval_fixture() {
 TEST(CliEval, HelpSaysWhatIsMeasuredAndTheOptions) {
   const CommandResult run = kata("eval --help");
   ASSERT_EQ(run.exit_code, 0) << run.out;
-  for (const char* text : {"--tables", "--input", "--sequence", "--truth", "--json", "--out", "--noise-mm", "--seed",
-                           "--recogniser", "--retriever", "--motion", "--skeleton", "one_pass_dp", "smoothed", "nearest",
-                           "predicted", "user_frame,actor_frame", "frame,motion (name),primitive", "backward jumps",
+  for (const char* text : {"--tables",
+                           "--input",
+                           "--sequence",
+                           "--truth",
+                           "--json",
+                           "--out",
+                           "--noise-mm",
+                           "--seed",
+                           "--recogniser",
+                           "--retriever",
+                           "--motion",
+                           "--skeleton",
+                           "one_pass_dp",
+                           "smoothed",
+                           "nearest",
+                           "predicted",
+                           "user_frame,actor_frame",
+                           "frame,motion (name),primitive",
+                           "backward jumps",
                            "p50, p99, max"}) {
     EXPECT_NE(run.out.find(text), std::string::npos) << text << "\n" << run.out;
   }
@@ -471,7 +491,8 @@ TEST(CliEval, BadArgumentsAreRefusedWithOneLine) {
   refused("eval --tables " + f.tables + " --input " + f.user + " --recogniser fastest", "--recogniser");
   refused("eval --tables " + f.tables + " --input " + f.user + " --retriever best", "--retriever");
   refused("eval --tables " + f.tables + " --input " + f.user + " --out " + f.dir + "/x.txt", "--out must end in .csv");
-  refused("eval --tables " + f.tables + " --input " + f.user + " --motion kick", "no motion 'kick' in the tables (motions: punch)");
+  refused("eval --tables " + f.tables + " --input " + f.user + " --motion kick",
+          "no motion 'kick' in the tables (motions: punch)");
   // Data errors: exit 1 and one line naming the file.
   const CommandResult not_tables = kata("eval --tables " + f.user + " --input " + f.user);
   EXPECT_EQ(not_tables.exit_code, 1) << not_tables.out;
@@ -481,32 +502,41 @@ TEST(CliEval, BadArgumentsAreRefusedWithOneLine) {
     std::ofstream(f.dir + "/short_truth.csv") << "user_frame,actor_frame\n0,-1\n1,0.5\n";
     std::ofstream(f.dir + "/bad_truth.csv") << "user_frame,actor_frame\n0,-1\n2,0.5\n";
   }
-  const CommandResult short_truth = kata("eval --tables " + f.tables + " --input " + f.user + " --truth " + f.dir + "/short_truth.csv");
+  const CommandResult short_truth =
+      kata("eval --tables " + f.tables + " --input " + f.user + " --truth " + f.dir + "/short_truth.csv");
   EXPECT_EQ(short_truth.exit_code, 1);
-  EXPECT_NE(short_truth.out.find("short_truth.csv: 2 rows, but the recording has " + std::to_string(f.user_frames) + " frames"),
+  EXPECT_NE(short_truth.out.find("short_truth.csv: 2 rows, but the recording has " + std::to_string(f.user_frames) +
+                                 " frames"),
             std::string::npos)
       << short_truth.out;
   EXPECT_NE(short_truth.out.find("--truth-rate HZ"), std::string::npos) << short_truth.out;
-  const CommandResult bad_truth = kata("eval --tables " + f.tables + " --input " + f.user + " --truth " + f.dir + "/bad_truth.csv");
+  const CommandResult bad_truth =
+      kata("eval --tables " + f.tables + " --input " + f.user + " --truth " + f.dir + "/bad_truth.csv");
   EXPECT_EQ(bad_truth.exit_code, 1);
   EXPECT_NE(bad_truth.out.find("bad_truth.csv"), std::string::npos) << bad_truth.out;
   EXPECT_NE(bad_truth.out.find("user_frame 2 where 1 comes next"), std::string::npos) << bad_truth.out;
   {
     std::ofstream(f.dir + "/typo.toml") << "[[play]]\nmotion = \"punch\"\nfiel = \"u3.trc\"\n";
     std::ofstream(f.dir + "/unknown_motion.toml") << "[[play]]\nmotion = \"kick\"\nfile = \"u3.trc\"\n";
-    std::ofstream(f.dir + "/skeleton_trc.toml") << "[[play]]\nmotion = \"punch\"\nfile = \"u3.trc\"\nskeleton = \"a.asf\"\n";
+    std::ofstream(f.dir + "/skeleton_trc.toml")
+        << "[[play]]\nmotion = \"punch\"\nfile = \"u3.trc\"\nskeleton = \"a.asf\"\n";
   }
-  refused("eval --tables " + f.tables + " --sequence " + f.dir + "/typo.toml", "typo.toml: play[0]: unknown key 'fiel'");
+  refused("eval --tables " + f.tables + " --sequence " + f.dir + "/typo.toml",
+          "typo.toml: play[0]: unknown key 'fiel'");
   refused("eval --tables " + f.tables + " --sequence " + f.dir + "/unknown_motion.toml",
           "unknown_motion.toml: play[0].motion: no motion 'kick' in the tables");
   refused("eval --tables " + f.tables + " --sequence " + f.dir + "/skeleton_trc.toml", "belongs to an .amc file only");
   refused("eval --tables " + f.tables + " --input " + f.user + " --truth-rate 30", "--truth-rate requires --truth");
-  refused("eval --tables " + f.tables + " --input " + f.user + " --reset-each-play", "--reset-each-play requires --sequence");
-  refused("eval --tables " + f.tables + " --input " + f.user + " --truth " + f.truth + " --truth-rate 0", "--truth-rate");
+  refused("eval --tables " + f.tables + " --input " + f.user + " --reset-each-play",
+          "--reset-each-play requires --sequence");
+  refused("eval --tables " + f.tables + " --input " + f.user + " --truth " + f.truth + " --truth-rate 0",
+          "--truth-rate");
   {
-    std::ofstream(f.dir + "/truth_frames.toml") << "[[play]]\nmotion = \"punch\"\nfile = \"u3.trc\"\ntruth = \"u3_truth.csv\"\n"
-                                                << "frames = [0, 10]\n";
-    std::ofstream(f.dir + "/rate_alone.toml") << "[[play]]\nmotion = \"punch\"\nfile = \"u3.trc\"\ntruth_rate_hz = 30\n";
+    std::ofstream(f.dir + "/truth_frames.toml")
+        << "[[play]]\nmotion = \"punch\"\nfile = \"u3.trc\"\ntruth = \"u3_truth.csv\"\n"
+        << "frames = [0, 10]\n";
+    std::ofstream(f.dir + "/rate_alone.toml")
+        << "[[play]]\nmotion = \"punch\"\nfile = \"u3.trc\"\ntruth_rate_hz = 30\n";
   }
   refused("eval --tables " + f.tables + " --sequence " + f.dir + "/truth_frames.toml",
           "truth_frames.toml: play[0].truth: cannot be combined with frames");
@@ -525,7 +555,8 @@ TEST(CliEval, AnInputWithoutALabelTheTablesNeedIsRefusedNamingIt) {
   ASSERT_EQ(kata("convert " + f.user + " --markers " + keep + " -o " + cut).exit_code, 0);
   const CommandResult run = kata("eval --tables " + f.tables + " --input " + cut);
   EXPECT_EQ(run.exit_code, 1) << run.out;
-  EXPECT_NE(run.out.find(cut + ": no marker '" + labels[0] + "', which the tables' user markers need"), std::string::npos)
+  EXPECT_NE(run.out.find(cut + ": no marker '" + labels[0] + "', which the tables' user markers need"),
+            std::string::npos)
       << run.out;
   EXPECT_EQ(std::count(run.out.begin(), run.out.end(), '\n'), 1) << run.out;
 }
@@ -533,8 +564,8 @@ TEST(CliEval, AnInputWithoutALabelTheTablesNeedIsRefusedNamingIt) {
 TEST(CliEval, ReportsEveryFigureAsJsonAndWritesTheCsv) {
   const EvalFixture& f = eval_fixture();
   const std::string csv = f.dir + "/outputs.csv";
-  const CommandResult run = kata("eval --tables " + f.tables + " --input " + f.user + " --truth " + f.truth +
-                                 " --json --out " + csv);
+  const CommandResult run =
+      kata("eval --tables " + f.tables + " --input " + f.user + " --truth " + f.truth + " --json --out " + csv);
   ASSERT_EQ(run.exit_code, 0) << run.out;
   const auto j = nlohmann::json::parse(run.out);
   EXPECT_EQ(j["schema"], "kata.eval/1");
@@ -588,14 +619,16 @@ TEST(CliEval, WithoutTruthSaysSoAndPlaysASequence) {
   const CommandResult text = kata("eval --tables " + f.tables + " --input " + f.user);
   ASSERT_EQ(text.exit_code, 0) << text.out;
   EXPECT_NE(text.out.find("frame error: no ground truth given (--truth FILE)"), std::string::npos) << text.out;
-  for (const char* row : {"continuity", "nearest", "pq", "predicted", "recognition", "instant", "one_pass_dp", "smoothed"}) {
+  for (const char* row :
+       {"continuity", "nearest", "pq", "predicted", "recognition", "instant", "one_pass_dp", "smoothed"}) {
     EXPECT_NE(text.out.find(row), std::string::npos) << row << "\n" << text.out;
   }
   {
     std::ofstream(f.dir + "/sequence.toml") << "[[play]]\nmotion = \"punch\"\nfile = \"u3.trc\"\n"
                                             << "[[play]]\nmotion = \"punch\"\nfile = \"u2.trc\"\nframes = [0, 40]\n";
   }
-  const CommandResult seq = kata("eval --tables " + f.tables + " --sequence " + f.dir + "/sequence.toml --json --noise-mm 5 --seed 9");
+  const CommandResult seq =
+      kata("eval --tables " + f.tables + " --sequence " + f.dir + "/sequence.toml --json --noise-mm 5 --seed 9");
   ASSERT_EQ(seq.exit_code, 0) << seq.out;
   const auto j = nlohmann::json::parse(seq.out);
   EXPECT_EQ(j["frames"].get<std::size_t>(), f.user_frames + 40);
@@ -653,10 +686,12 @@ TEST_F(Cli, EvalScoresTheHdm05TruthOfAWholeTakeFramesAndPoses) {
   // The CSV has the truth and each frame's pose error.
   const std::vector<std::string> rows = read_lines(dir + "/one.csv");
   ASSERT_EQ(rows.size() - 1, truth_rows);
-  EXPECT_EQ(rows.front(), "frame,motion,primitive,actor_frame,estimate,score,flags,true_motion,true_actor_frame,pose_error_mm");
+  EXPECT_EQ(rows.front(),
+            "frame,motion,primitive,actor_frame,estimate,score,flags,true_motion,true_actor_frame,pose_error_mm");
   EXPECT_NE(rows[1].find(",kick,0.000,0.0"), std::string::npos) << rows[1];  // at rest, the actor's first frame
   // Two takes, each a new visitor: the same figures pooled.
-  const CommandResult two = kata("eval --tables " + dir + "/kick.tables --sequence " + dir + "/seq.toml --reset-each-play --json");
+  const CommandResult two =
+      kata("eval --tables " + dir + "/kick.tables --sequence " + dir + "/seq.toml --reset-each-play --json");
   ASSERT_EQ(two.exit_code, 0) << two.out;
   const auto j = nlohmann::json::parse(two.out);
   EXPECT_EQ(j["frame_error"]["frames"].get<std::size_t>(),
@@ -671,16 +706,16 @@ TEST_F(Cli, TrainReportsLeaveOnePersonOutWithFrameAndPoseErrors) {
   std::filesystem::create_directories(dir);
   const std::string kick = path("asfamc/hdm05_kickLFront");
   const auto user = [&](const char* who, const char* number) {
-    return "{ file = \"" + kick + "/HDM_" + who + "_kickLFront1Reps_" + number + "_120.amc\", skeleton = \"" + kick + "/HDM_" +
-           who + ".asf\" }";
+    return "{ file = \"" + kick + "/HDM_" + who + "_kickLFront1Reps_" + number + "_120.amc\", skeleton = \"" + kick +
+           "/HDM_" + who + ".asf\" }";
   };
   {
     std::ofstream plan(dir + "/two.toml");
-    plan << "rate_hz = 30\n[[motion]]\nname = \"kick\"\nactor = " << user("bd", "001") << "\nusers = [ " << user("bk", "007")
-         << ", " << user("bk", "008") << ", " << user("dg", "013") << " ]\n";
+    plan << "rate_hz = 30\n[[motion]]\nname = \"kick\"\nactor = " << user("bd", "001") << "\nusers = [ "
+         << user("bk", "007") << ", " << user("bk", "008") << ", " << user("dg", "013") << " ]\n";
     std::ofstream one(dir + "/one.toml");
-    one << "rate_hz = 30\n[[motion]]\nname = \"kick\"\nactor = " << user("bd", "001") << "\nusers = [ " << user("dg", "013")
-        << " ]\n";
+    one << "rate_hz = 30\n[[motion]]\nname = \"kick\"\nactor = " << user("bd", "001") << "\nusers = [ "
+        << user("dg", "013") << " ]\n";
   }
   const CommandResult run = kata("train " + dir + "/two.toml -o " + dir + "/two.tables --report " + dir + "/two.json");
   ASSERT_EQ(run.exit_code, 0) << run.out;
@@ -717,8 +752,8 @@ TEST_F(Cli, EvalPlaysARealSequenceOfTwoMotionsAndScoresTheSwitches) {
   std::filesystem::create_directories(dir);
   const std::string kick = path("asfamc/hdm05_kickLFront"), thr = path("asfamc/hdm05_throwBasketball");
   const auto take = [](const std::string& folder, const std::string& clip, const char* actor) {
-    return "{ file = \"" + folder + "/HDM_" + actor + "_" + clip + "_120.amc\", skeleton = \"" + folder + "/HDM_" + actor +
-           ".asf\" }";
+    return "{ file = \"" + folder + "/HDM_" + actor + "_" + clip + "_120.amc\", skeleton = \"" + folder + "/HDM_" +
+           actor + ".asf\" }";
   };
   {
     std::ofstream plan(dir + "/two.toml");
@@ -730,17 +765,17 @@ TEST_F(Cli, EvalPlaysARealSequenceOfTwoMotionsAndScoresTheSwitches) {
     const std::string rel_kick = std::filesystem::relative(kick, dir).string();
     const std::string rel_thr = std::filesystem::relative(thr, dir).string();
     std::ofstream seq(dir + "/seq.toml");
-    for (const auto& [motion, folder, clip] :
-         {std::tuple{"front_kick", rel_kick, "kickLFront1Reps_015"}, std::tuple{"throw", rel_thr, "throwBasketball_009"},
-          std::tuple{"front_kick", rel_kick, "kickLFront1Reps_016"}}) {
+    for (const auto& [motion, folder, clip] : {std::tuple{"front_kick", rel_kick, "kickLFront1Reps_015"},
+                                               std::tuple{"throw", rel_thr, "throwBasketball_009"},
+                                               std::tuple{"front_kick", rel_kick, "kickLFront1Reps_016"}}) {
       seq << "[[play]]\nmotion = \"" << motion << "\"\nfile = \"" << folder << "/HDM_dg_" << clip
           << "_120.amc\"\nskeleton = \"" << folder << "/HDM_dg.asf\"\n";
     }
   }
   const CommandResult train = kata("train " + dir + "/two.toml -o " + dir + "/two.tables");
   ASSERT_EQ(train.exit_code, 0) << train.out;
-  const CommandResult run = kata("eval --tables " + dir + "/two.tables --sequence " + dir + "/seq.toml --json --out " + dir +
-                                 "/seq.csv");
+  const CommandResult run =
+      kata("eval --tables " + dir + "/two.tables --sequence " + dir + "/seq.toml --json --out " + dir + "/seq.csv");
   ASSERT_EQ(run.exit_code, 0) << run.out;
   const auto j = nlohmann::json::parse(run.out);
   ASSERT_EQ(j["plays"].size(), 3u);
@@ -766,17 +801,21 @@ TEST_F(Cli, EvalPlaysARealSequenceOfTwoMotionsAndScoresTheSwitches) {
 
   // With two motions a truth needs to know which one the input shows.
   const std::string user = dir + "/u.trc";
-  ASSERT_EQ(kata("convert " + kick + "/HDM_dg_kickLFront1Reps_015_120.amc --skeleton " + kick + "/HDM_dg.asf -o " + user).exit_code, 0);
+  ASSERT_EQ(
+      kata("convert " + kick + "/HDM_dg_kickLFront1Reps_015_120.amc --skeleton " + kick + "/HDM_dg.asf -o " + user)
+          .exit_code,
+      0);
   {
     std::ofstream truth(dir + "/t.csv");
     truth << "user_frame,actor_frame\n";
     for (std::size_t k = 0; k < inspect_json(user)["frames"].get<std::size_t>(); ++k) truth << k << ",-1\n";
   }
-  const CommandResult no_motion = kata("eval --tables " + dir + "/two.tables --input " + user + " --truth " + dir + "/t.csv");
+  const CommandResult no_motion =
+      kata("eval --tables " + dir + "/two.tables --input " + user + " --truth " + dir + "/t.csv");
   EXPECT_EQ(no_motion.exit_code, 1);
   EXPECT_NE(no_motion.out.find("say which one the input shows with --motion NAME"), std::string::npos) << no_motion.out;
-  const CommandResult with_motion =
-      kata("eval --tables " + dir + "/two.tables --input " + user + " --truth " + dir + "/t.csv --motion front_kick --json");
+  const CommandResult with_motion = kata("eval --tables " + dir + "/two.tables --input " + user + " --truth " + dir +
+                                         "/t.csv --motion front_kick --json");
   ASSERT_EQ(with_motion.exit_code, 0) << with_motion.out;
   EXPECT_EQ(nlohmann::json::parse(with_motion.out)["frame_error"]["frames"], 0);  // every truth row is -1
 }

@@ -41,27 +41,49 @@ TEST_F(KataConfig, AValidFileStandsInForTheCommandLine) {
   EXPECT_NE(run.out.find("configuration OK"), std::string::npos) << run.out;
 }
 
+// An option renamed to carry its unit keeps its old name, as a key and on the command
+// line: both spellings set the same value.
+TEST_F(KataConfig, AnOptionsOldNameStillWorksBesideTheOneWithItsUnit) {
+  for (const std::string key : {"stats_s", "stats"}) {
+    const std::string path =
+        write(key + ".toml", "tables = \"" + tables + "\"\nsource = \"replay:x.amc\"\nsink = \"udp:127.0.0.1:9001\"\n" +
+                                 key + " = 0.5\n");
+    const CommandResult run = kata("run --config " + path + " --check-config");
+    EXPECT_EQ(run.exit_code, 0) << key << ": " << run.out;
+  }
+  for (const std::string option : {"--stats-s", "--stats"}) {
+    const CommandResult run = kata("run --tables " + tables + " --source replay:x.amc --sink udp:127.0.0.1:9001 " +
+                                   option + " 0.5 --check-config");
+    EXPECT_EQ(run.exit_code, 0) << option << ": " << run.out;
+  }
+  const CommandResult bad = kata("run --tables " + tables +
+                                 " --source replay:x.amc --sink udp:127.0.0.1:9001 "
+                                 "--stats-s -1 --check-config");
+  EXPECT_EQ(bad.exit_code, 2) << bad.out;
+}
+
 TEST_F(KataConfig, EveryBadKeyIsNamedWithItsLine) {
   const std::string path = write("bad.toml",
-                                 "tables = \"" + tables + "\"\n"    // 1
-                                 "source = \"replay:x.amc\"\n"      // 2
-                                 "sink = \"udp:127.0.0.1:9001\"\n"  // 3
-                                 "rat = 60\n"                       // 4 unknown key
-                                 "rate = \"fast\"\n"                // 5 wrong type
-                                 "stats = -1\n"                     // 6 impossible value
-                                 "frames = -3\n"                    // 7 negative count
-                                 "replay_pace = \"loop\"\n"         // 8 belongs in [replay]
-                                 "status = \"syslog\"\n"            // 9 unknown destination
-                                 "[replay]\n"                       // 10
-                                 "pace = \"sometimes\"\n"           // 11 not one of file, loop
-                                 "loop = 1\n");                     // 12 not a boolean
+                                 "tables = \"" + tables +
+                                     "\"\n"                             // 1
+                                     "source = \"replay:x.amc\"\n"      // 2
+                                     "sink = \"udp:127.0.0.1:9001\"\n"  // 3
+                                     "rat = 60\n"                       // 4 unknown key
+                                     "rate = \"fast\"\n"                // 5 wrong type
+                                     "stats = -1\n"                     // 6 impossible value
+                                     "frames = -3\n"                    // 7 negative count
+                                     "replay_pace = \"loop\"\n"         // 8 belongs in [replay]
+                                     "status = \"syslog\"\n"            // 9 unknown destination
+                                     "[replay]\n"                       // 10
+                                     "pace = \"sometimes\"\n"           // 11 not one of file, loop
+                                     "loop = 1\n");                     // 12 not a boolean
   const CommandResult run = kata("run --config " + path + " --check-config");
   EXPECT_EQ(run.exit_code, 1) << run.out;  // like every other bad input
   EXPECT_NE(run.out.find("bad.toml: 8 problems"), std::string::npos) << run.out;
   for (const char* expected : {
            "bad.toml:4:1: key 'rat': unknown key",
            "bad.toml:5:1: key 'rate': must be a number",
-           "bad.toml:6:1: key 'stats': --stats: Value -1 not in range",
+           "bad.toml:6:1: key 'stats': --stats-s: Value -1 not in range",
            "bad.toml:7:1: key 'frames': must be an integer >= 0",
            "bad.toml:8:1: key 'replay_pace': unknown key (did you mean 'replay.pace'?)",
            "bad.toml:9:1: key 'status': --status: 'syslog': expected stderr, journal or udp:HOST:PORT",
@@ -86,7 +108,8 @@ TEST_F(KataConfig, TheCommandLineOverridesTheFile) {
   EXPECT_EQ(run.exit_code, 0) << run.out;
   // A wrong type is refused even when overridden: the file is still wrong.
   const std::string typed = write("typed.toml", "tables = \"" + tables + "\"\nrate = \"x\"\n");
-  const CommandResult wrong = kata("run --config " + typed + " --rate 60 --source replay:x --sink udp:h:1 --check-config");
+  const CommandResult wrong =
+      kata("run --config " + typed + " --rate 60 --source replay:x --sink udp:h:1 --check-config");
   EXPECT_EQ(wrong.exit_code, 1) << wrong.out;
   EXPECT_NE(wrong.out.find("typed.toml:2:1: key 'rate': must be a number"), std::string::npos) << wrong.out;
 }
@@ -146,8 +169,8 @@ TEST_F(KataConfig, HelpTellsAboutTheFile) {
   const CommandResult help = kata("run --help");
   EXPECT_EQ(help.exit_code, 0);
   for (const char* text : {"--config", "--check-config", "TOML file holding any of these options", "[replay]",
-                           "FILE:LINE:COLUMN", "the command line overrides the file", "--status", "--status-bind", "[kiosk]",
-                           "[control]", "--kiosk", "--kiosk-min-r2", "--control-bind", "--control-peer"}) {
+                           "FILE:LINE:COLUMN", "the command line overrides the file", "--status", "--status-bind",
+                           "[kiosk]", "[control]", "--kiosk", "--kiosk-min-r2", "--control-bind", "--control-peer"}) {
     EXPECT_NE(help.out.find(text), std::string::npos) << text;
   }
 }

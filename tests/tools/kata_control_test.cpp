@@ -4,8 +4,8 @@
 #include <sys/stat.h>
 
 #include <filesystem>
-#include <memory>
 #include <fstream>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -15,7 +15,7 @@
 #include "hal/net/udp_control_receiver.hpp"
 #include "tests/hal/net/control_test_support.hpp"
 #include "tests/tools/kata_command.hpp"
-#include "tools/kata/control_port.hpp"
+#include "tools/run/control_port.hpp"
 
 namespace kata {
 namespace {

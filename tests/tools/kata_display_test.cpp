@@ -49,8 +49,8 @@
 #include "engine/runtime/frame_step.hpp"
 #include "engine/tables/tables.hpp"
 #include "tests/support/mocap_data.hpp"
-#include "tests/tools/replayed_poses.hpp"
 #include "tests/tools/kata_command.hpp"
+#include "tests/tools/replayed_poses.hpp"
 #include "tools/display/pose_frame.hpp"
 #include "tools/picture/png.hpp"
 #include "tools/picture/stick_figure.hpp"
@@ -210,7 +210,8 @@ class DirectRendering {
   explicit DirectRendering(const Tables& tables) : tables_(tables), model_(picture::StickModel::for_actor(tables)) {
     for (std::size_t m = 0; m < tables.motions.size(); ++m) {
       std::vector<picture::StickBody> bodies;
-      for (std::size_t f = 0; f < tables.motions[m].actor_frames; ++f) bodies.push_back(picture::actor_pose(tables, model_, m, f));
+      for (std::size_t f = 0; f < tables.motions[m].actor_frames; ++f)
+        bodies.push_back(picture::actor_pose(tables, model_, m, f));
       views_.push_back(picture::fit_view(bodies, picture::widest_azimuth_deg(bodies)));
     }
   }
@@ -286,8 +287,8 @@ std::string KataDisplay::tables_path_;
 TEST_F(KataDisplay, ItDrawsThePoseOfTheActorFrameIndicesKataRunSent) {
   constexpr std::size_t kPackets = 150;  // the kick twice
   const std::string out = fresh_dir("run");
-  DisplayProcess display("--tables " + tables_path_ + " --listen udp:127.0.0.1:0 --headless --out " + out +
-                         " --size " + std::to_string(kWidth) + "x" + std::to_string(kHeight) + " --frames " +
+  DisplayProcess display("--tables " + tables_path_ + " --listen udp:127.0.0.1:0 --headless --out " + out + " --size " +
+                         std::to_string(kWidth) + "x" + std::to_string(kHeight) + " --frames " +
                          std::to_string(kPackets));
   const std::uint16_t port = display.udp_port();
   ASSERT_NE(port, 0) << display.out();
@@ -337,10 +338,11 @@ TEST_F(KataDisplay, ItDrawsThePoseOfTheActorFrameIndicesKataRunSent) {
   // A real comparison: most packets carry a pose, and the pose moves.
   EXPECT_GT(poses, kPackets / 2);
   EXPECT_GT(frames_shown.size(), 15u);
-  std::printf("drawn %zu packets, %zu with a pose, %zu distinct actor frames; latency mean %.3f ms max %.3f ms "
-              "(headless, debug build: includes the wait while PNGs are written)\n",
-              rows.size(), poses, frames_shown.size(), summary_value(log, "latency_mean_ms"),
-              summary_value(log, "latency_max_ms"));
+  std::printf(
+      "drawn %zu packets, %zu with a pose, %zu distinct actor frames; latency mean %.3f ms max %.3f ms "
+      "(headless, debug build: includes the wait while PNGs are written)\n",
+      rows.size(), poses, frames_shown.size(), summary_value(log, "latency_mean_ms"),
+      summary_value(log, "latency_max_ms"));
 }
 
 // The bad-input stream: sequence numbers 0..199, one packet each, then the special
@@ -553,9 +555,9 @@ TEST_F(KataDisplay, ACorruptedAndReorderedUdpStreamDrawsTheGoodPacketsAndCountsT
   to.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
   to.sin_port = htons(port);
   for (std::size_t m = 0; m < plan.messages.size(); ++m) {
-    ASSERT_EQ(::sendto(fd, plan.messages[m].data(), plan.messages[m].size(), 0, reinterpret_cast<sockaddr*>(&to),
-                       sizeof to),
-              static_cast<ssize_t>(plan.messages[m].size()));
+    ASSERT_EQ(
+        ::sendto(fd, plan.messages[m].data(), plan.messages[m].size(), 0, reinterpret_cast<sockaddr*>(&to), sizeof to),
+        static_cast<ssize_t>(plan.messages[m].size()));
     if (m % 25 == 24) {
       ASSERT_TRUE(wait_for_pngs(out, plan.drawn_after[m], display));
     }
@@ -617,9 +619,9 @@ TEST_F(KataDisplay, HelpListsTheOptionsThatExist) {
     EXPECT_NE(help.out.find(option), std::string::npos) << option << "\n" << help.out;
   }
   // And each option listed is accepted: a run with all of them gets as far as the tables.
-  const CommandResult all = kata("display --tables /nonexistent.tables --listen udp:0 --headless --out " +
-                                 fresh_dir("all") + " --frames 1 --size 200x150 --no-overlay --font " +
-                                 picture::kDefaultFontPath);
+  const CommandResult all =
+      kata("display --tables /nonexistent.tables --listen udp:0 --headless --out " + fresh_dir("all") +
+           " --frames 1 --size 200x150 --no-overlay --font " + picture::kDefaultFontPath);
   EXPECT_EQ(all.exit_code, 1) << all.out;
   EXPECT_NE(all.out.find("/nonexistent.tables"), std::string::npos) << all.out;
 }
@@ -680,7 +682,8 @@ TEST_F(KataDisplay, TheWindowShowsEachPacketAndStopsAfterFramesOrOnSigterm) {
     }
   } asan_options;
   if (KATA_SANITIZED_BUILD) {
-    ::setenv("ASAN_OPTIONS", (asan_options.saved + (asan_options.saved.empty() ? "" : ":") + "detect_leaks=0").c_str(), 1);
+    ::setenv("ASAN_OPTIONS", (asan_options.saved + (asan_options.saved.empty() ? "" : ":") + "detect_leaks=0").c_str(),
+             1);
   }
   const auto send_paced = [&](std::uint16_t port, int count) {
     const int fd = ::socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);

@@ -31,8 +31,8 @@ class KataRender : public test::RealData {
     }
   }
   std::string render(const std::string& extra) const {
-    return "render --tables " + dir_ + "/kick.tables --input " + kick_ + "/HDM_bk_kickLFront1Reps_009_120.amc --skeleton " +
-           kick_ + "/HDM_bk.asf " + extra;
+    return "render --tables " + dir_ + "/kick.tables --input " + kick_ +
+           "/HDM_bk_kickLFront1Reps_009_120.amc --skeleton " + kick_ + "/HDM_bk.asf " + extra;
   }
   std::string dir_, kick_;
 };

@@ -38,9 +38,9 @@
 #include "engine/runtime/frame_step.hpp"
 #include "engine/tables/tables.hpp"
 #include "tests/support/mocap_data.hpp"
-#include "tests/tools/replayed_poses.hpp"
 #include "tests/tools/kata_command.hpp"
 #include "tests/tools/pose_receivers.hpp"
+#include "tests/tools/replayed_poses.hpp"
 
 namespace kata {
 namespace {
@@ -218,10 +218,13 @@ TEST_F(KataRun, MalformedDatagramsOnAUdpSourceAreCountedWhileTheLoopKeepsItsRate
     if (i >= 30) {  // kata is certainly listening by now: everything sent counts
       std::vector<std::uint8_t> bad(good.begin(), good.begin() + static_cast<long>(size));
       switch (i % 4) {
-        case 0: bad.resize(10); break;                           // short
-        case 1: bad[0] = 'X'; break;                             // wrong magic
-        case 2: bad[size - 1] ^= 0xFF; break;                    // wrong CRC
-        case 3: bad[6] = 0xFF; bad[7] = 0x7F; break;             // absurd marker count
+        case 0: bad.resize(10); break;         // short
+        case 1: bad[0] = 'X'; break;           // wrong magic
+        case 2: bad[size - 1] ^= 0xFF; break;  // wrong CRC
+        case 3:
+          bad[6] = 0xFF;
+          bad[7] = 0x7F;
+          break;  // absurd marker count
       }
       ::sendto(sender, bad.data(), bad.size(), 0, reinterpret_cast<sockaddr*>(&addr), sizeof addr);
       ++bad_sent;
@@ -248,7 +251,8 @@ TEST_F(KataRun, MalformedDatagramsOnAUdpSourceAreCountedWhileTheLoopKeepsItsRate
   const double span_s = static_cast<double>(packets.back().send_time_ns - packets.front().send_time_ns) * 1e-9;
   const double periods = span_s * 30.0;
   const long long overruns = test::final_stats_figure(run.out, "overruns");
-  EXPECT_NEAR(periods, static_cast<double>(packets.size() - 1 + static_cast<std::size_t>(overruns)), 2.0 + 0.02 * periods)
+  EXPECT_NEAR(periods, static_cast<double>(packets.size() - 1 + static_cast<std::size_t>(overruns)),
+              2.0 + 0.02 * periods)
       << run.out;
   std::printf("%zu packets over %.2f periods of 30 Hz, %lld counted overruns\n", packets.size(), periods, overruns);
   EXPECT_NE(run.out.find("bad"), std::string::npos);  // logged (once per kind) by the source
@@ -263,7 +267,8 @@ TEST_F(KataRun, BadSpecsAndInputsGiveOneLineErrors) {
   const std::string t = "run --tables " + tables_path_;
   const std::vector<Case> cases{
       {t + " --source nope:1 --sink udp:127.0.0.1:9", "--source: 'nope:1': expected replay:FILE"},
-      {t + " --source replay:" + input() + " --skeleton " + skeleton() + " --sink tcp:1", "--sink: 'tcp:1': expected udp:HOST:PORT"},
+      {t + " --source replay:" + input() + " --skeleton " + skeleton() + " --sink tcp:1",
+       "--sink: 'tcp:1': expected udp:HOST:PORT"},
       {t + " --source udp:notaport --sink udp:127.0.0.1:9", "notaport"},
       {t + " --source replay:/nonexistent.c3d --sink udp:127.0.0.1:9", "/nonexistent.c3d"},
       {t + " --source replay:" + path("c3d/cmu_135_02.c3d") + " --sink udp:127.0.0.1:9", "is not in the recording"},
@@ -274,7 +279,8 @@ TEST_F(KataRun, BadSpecsAndInputsGiveOneLineErrors) {
       {t + " --source reactor:zz --sink udp:127.0.0.1:9", "USB id 'zz'"},
       {t + " --source replay:" + input() + " --skeleton " + skeleton() + " --sink udp:127.0.0.1:9 --gpio nonsense",
        "gpio spec 'nonsense'"},
-      {t + " --source replay:" + input() + " --skeleton " + skeleton() + " --sink udp:127.0.0.1:9 --gpio gpiochip99:1,2,3",
+      {t + " --source replay:" + input() + " --skeleton " + skeleton() +
+           " --sink udp:127.0.0.1:9 --gpio gpiochip99:1,2,3",
        "gpiochip99"},
       {t + " --source replay:" + input() + " --skeleton " + skeleton() + " --sink udp:127.0.0.1:9 --rate 0", "--rate"},
   };
@@ -292,8 +298,9 @@ TEST_F(KataRun, WithoutRealTimePermissionItSaysSoOnceAndRuns) {
   if (::geteuid() != 0) GTEST_SKIP() << "needs root to switch to the user nobody";
   UdpReceiver receiver;
   const std::string command = "setpriv --reuid=65534 --regid=65534 --clear-groups --inh-caps=-all " +
-                              std::string(KATA_EXECUTABLE) + " run --tables " + tables_path_ + " --source replay:" +
-                              input() + " --skeleton " + skeleton() + " --replay-pace loop --rate 300 --frames 150" +
+                              std::string(KATA_EXECUTABLE) + " run --tables " + tables_path_ +
+                              " --source replay:" + input() + " --skeleton " + skeleton() +
+                              " --replay-pace loop --rate 300 --frames 150" +
                               " --stats 0 --sink udp:127.0.0.1:" + std::to_string(receiver.port()) + " 2>&1";
   CommandResult run;
   FILE* pipe = ::popen(command.c_str(), "r");
@@ -315,17 +322,17 @@ TEST_F(KataRun, WithoutRealTimePermissionItSaysSoOnceAndRuns) {
 TEST(KataRunHelp, DescribesEverySourceAndSink) {
   const CommandResult run = kata("run --help");
   EXPECT_EQ(run.exit_code, 0);
-  for (const char* part : {"replay:FILE", "udp:[ADDR:]PORT", "reactor[:VID:PID]", "udp:HOST:PORT", "serial:DEVICE[@BAUD]",
-                           "--skeleton", "--rate", "--gpio", "--stats", "--frames", "SIGINT"}) {
+  for (const char* part : {"replay:FILE", "udp:[ADDR:]PORT", "reactor[:VID:PID]", "udp:HOST:PORT",
+                           "serial:DEVICE[@BAUD]", "--skeleton", "--rate", "--gpio", "--stats", "--frames", "SIGINT"}) {
     EXPECT_NE(run.out.find(part), std::string::npos) << part;
   }
 }
 
 TEST_F(KataRun, SigintStopsCleanlyAndPrintsTheFinalStats) {
   UdpReceiver receiver;
-  const std::string command = std::string(KATA_EXECUTABLE) + " run --tables " + tables_path_ + " --source replay:" +
-                              input() + " --skeleton " + skeleton() + " --replay-loop --sink udp:127.0.0.1:" +
-                              std::to_string(receiver.port()) + " --stats 0";
+  const std::string command = std::string(KATA_EXECUTABLE) + " run --tables " + tables_path_ +
+                              " --source replay:" + input() + " --skeleton " + skeleton() +
+                              " --replay-loop --sink udp:127.0.0.1:" + std::to_string(receiver.port()) + " --stats 0";
   const std::string out_path = temp_dir() + "/sigint.out";
   const pid_t pid = ::fork();
   ASSERT_GE(pid, 0);

@@ -29,8 +29,9 @@
 #include "engine/tables/tables.hpp"
 #include "hal/reactor/reactor_codec.hpp"
 #include "hal/reactor/usb_transport.hpp"
-#include "tests/hal/reactor/usb_device_model.hpp"
+#include "platform/linux/atomic_file.hpp"
 #include "tests/engine/runtime/step_tables.hpp"
+#include "tests/hal/reactor/usb_device_model.hpp"
 #include "tests/tools/kata_command.hpp"
 #include "tests/tools/pose_receivers.hpp"
 
@@ -72,7 +73,7 @@ class KataRunGpio : public ::testing::Test {
  protected:
   void SetUp() override {
     ASSERT_TRUE(chip.available());
-    write_tables(test::step_tables(kShape), tables_path());
+    write_file_atomically(tables_path(), encode_tables(test::step_tables(kShape)));
     // The sweep, replayed from a TRC file.
     MarkerLayout layout;
     for (std::size_t u = 0; u < kShape.markers; ++u) layout.labels.push_back("U" + std::to_string(u));
@@ -83,7 +84,7 @@ class KataRunGpio : public ::testing::Test {
       std::vector<bool> valid(kShape.markers, true);
       rec.append_frame(positions, valid);
     }
-    write_trc(rec, recording_path());
+    write_file_atomically(recording_path(), format_trc(rec, recording_path()));
     // The child (and only the program named kata) opens the emulated line handles.
     const char* preload = std::getenv("LD_PRELOAD");
     ASSERT_NE(preload, nullptr) << "run under umockdev-wrapper";
@@ -168,7 +169,7 @@ class KataRunReactor : public ::testing::Test {
     tables_ = test::step_tables(kShape);
     const std::vector<std::string>& labels = reactor::reactor_marker_labels();
     for (std::size_t u = 0; u < kShape.markers; ++u) tables_.user_markers[u] = labels[u];
-    write_tables(tables_, dir_.file("reactor.tables"));
+    write_file_atomically(dir_.file("reactor.tables"), encode_tables(tables_));
   }
 
   // Frame i as the device sends it: all 30 markers.
@@ -177,14 +178,14 @@ class KataRunReactor : public ::testing::Test {
     Frame f;
     f.marker_count = reactor::kReactorMarkers;
     for (std::size_t m = 0; m < reactor::kReactorMarkers; ++m) {
-      f.set_marker(m, m < kShape.markers ? user.position_mm[m]
-                                         : Vec3f(100.0f * static_cast<float>(m), -500.0f, 1200.0f));
+      f.set_marker(m,
+                   m < kShape.markers ? user.position_mm[m] : Vec3f(100.0f * static_cast<float>(m), -500.0f, 1200.0f));
     }
     return f;
   }
 
-  std::unique_ptr<test::UsbDeviceModel> model_ =
-      std::make_unique<test::UsbDeviceModel>(reactor::kDefaultReactorUsbId.vendor, reactor::kDefaultReactorUsbId.product);
+  std::unique_ptr<test::UsbDeviceModel> model_ = std::make_unique<test::UsbDeviceModel>(
+      reactor::kDefaultReactorUsbId.vendor, reactor::kDefaultReactorUsbId.product);
   Tables tables_;
   TempDir dir_{"kata-run-reactor"};
 };
@@ -197,10 +198,11 @@ TEST_F(KataRunReactor, EveryFrameTheDeviceStreamsIsSteppedOnceAndSentAsTheOfflin
   std::atomic<bool> finished{false};
   std::thread runner([&] {
     char id[16];
-    std::snprintf(id, sizeof id, "%04x:%04x", reactor::kDefaultReactorUsbId.vendor, reactor::kDefaultReactorUsbId.product);
-    run = test::kata("run --tables " + dir_.file("reactor.tables") + " --source reactor:" + id +
-                     " --rate 30 --frames " + std::to_string(kSteps) + " --stats 1 --sink udp:127.0.0.1:" +
-                     std::to_string(receiver.port()));
+    std::snprintf(id, sizeof id, "%04x:%04x", reactor::kDefaultReactorUsbId.vendor,
+                  reactor::kDefaultReactorUsbId.product);
+    run =
+        test::kata("run --tables " + dir_.file("reactor.tables") + " --source reactor:" + id + " --rate 30 --frames " +
+                   std::to_string(kSteps) + " --stats 1 --sink udp:127.0.0.1:" + std::to_string(receiver.port()));
     finished.store(true);
   });
   // The device streams once kata has transfers in flight, in lock step with the link:

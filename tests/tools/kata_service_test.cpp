@@ -22,9 +22,9 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
-#include <fstream>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -44,8 +44,8 @@ using Clock = std::chrono::steady_clock;
 
 struct Datagram {
   std::string text;
-  double at_s = 0;  // since the child started
-  std::string from; // UDP: sender address
+  double at_s = 0;   // since the child started
+  std::string from;  // UDP: sender address
 };
 
 // A socket of this test: an AF_UNIX datagram socket at `path`, or UDP on 127.0.0.1.
@@ -108,8 +108,8 @@ class Receiver {
 
 // kata as a child process with extra environment; output to a file. `journal_dir`:
 // bind-mounted over /run/systemd/journal in a mount namespace of the child's own.
-pid_t spawn_kata(const std::string& arguments, const std::vector<std::string>& environment,
-                 const std::string& output, const std::string& journal_dir = "") {
+pid_t spawn_kata(const std::string& arguments, const std::vector<std::string>& environment, const std::string& output,
+                 const std::string& journal_dir = "") {
   const pid_t pid = ::fork();
   if (pid != 0) return pid;
   if (!journal_dir.empty()) {
@@ -179,8 +179,8 @@ class KataService : public test::RealData {
   // CMU 135_04 (front kicks, 11 s) replayed one frame per period.
   std::string replay(int sink_port) const {
     return "run --tables " + tables_ + " --source replay:" + path("asfamc/cmu135/135_04.amc") + " --skeleton " +
-           path("asfamc/cmu135/135.asf") + " --replay-pace loop --rate 30 --sink udp:127.0.0.1:" +
-           std::to_string(sink_port);
+           path("asfamc/cmu135/135.asf") +
+           " --replay-pace loop --rate 30 --sink udp:127.0.0.1:" + std::to_string(sink_port);
   }
 };
 std::string KataService::tables_;
@@ -191,9 +191,9 @@ TEST_F(KataService, NotifiesReadyStatusWatchdogAndStopping) {
   Receiver status = Receiver::udp_loopback();
   // 120 frames at 30 Hz: a 4 s run that ends with the replay's --frames.
   const auto start = Clock::now();
-  const pid_t pid = spawn_kata(replay(sink.port()) + " --frames 120 --status udp:127.0.0.1:" +
-                                   std::to_string(status.port()),
-                               {"NOTIFY_SOCKET=" + dir + "/notify.sock", "WATCHDOG_USEC=1000000"}, dir + "/run1.out");
+  const pid_t pid =
+      spawn_kata(replay(sink.port()) + " --frames 120 --status udp:127.0.0.1:" + std::to_string(status.port()),
+                 {"NOTIFY_SOCKET=" + dir + "/notify.sock", "WATCHDOG_USEC=1000000"}, dir + "/run1.out");
   ChildGuard guard{pid};
   std::vector<Datagram> notes, lines, ignored;
   while (running(pid) && Clock::now() - start < std::chrono::seconds(30)) {
@@ -285,8 +285,10 @@ TEST_F(KataService, NoKeepAliveWhileTheLoopIsFrozen) {
     // control counted the deadlines it skipped; which comes first is the scheduler's.
     if (unhealthy_at < 0 && has(notes[i], "STATUS=unhealthy (")) unhealthy_at = notes[i].at_s;
     if (has(notes[i], "WATCHDOG=1")) {
-      if (unhealthy_at < 0) ++decided_before_freeze;
-      else if (watchdog_after_unhealthy < 0) watchdog_after_unhealthy = notes[i].at_s;
+      if (unhealthy_at < 0)
+        ++decided_before_freeze;
+      else if (watchdog_after_unhealthy < 0)
+        watchdog_after_unhealthy = notes[i].at_s;
     }
   }
   ASSERT_GE(unhealthy_at, 0) << "no unhealthy status after the freeze\n" << out;
@@ -331,7 +333,8 @@ TEST_F(KataService, StatusLinesGoToTheJournal) {
   ASSERT_EQ(exit_code, 0) << out;
   std::size_t lines = 0;
   for (const Datagram& d : entries) {
-    if (d.text.find("MESSAGE=status: mode run | source receiving | sink ok | stats: frames in") == std::string::npos) continue;
+    if (d.text.find("MESSAGE=status: mode run | source receiving | sink ok | stats: frames in") == std::string::npos)
+      continue;
     ++lines;
     EXPECT_NE(d.text.find("\nPRIORITY=6"), std::string::npos) << d.text;
     EXPECT_NE(d.text.find("\nSYSLOG_IDENTIFIER=kata"), std::string::npos) << d.text;
@@ -345,9 +348,9 @@ TEST_F(KataService, TheStatusLineSaysWhenTheSourceIsSilent) {
   Receiver sink = Receiver::udp_loopback();
   Receiver status = Receiver::udp_loopback();
   const auto start = Clock::now();
-  const pid_t pid = spawn_kata("run --tables " + tables_ + " --source udp:127.0.0.1:0 --sink udp:127.0.0.1:" +
-                                   std::to_string(sink.port()) + " --status udp:127.0.0.1:" +
-                                   std::to_string(status.port()),
+  const pid_t pid = spawn_kata("run --tables " + tables_ +
+                                   " --source udp:127.0.0.1:0 --sink udp:127.0.0.1:" + std::to_string(sink.port()) +
+                                   " --status udp:127.0.0.1:" + std::to_string(status.port()),
                                {}, dir + "/silent.out");
   ChildGuard guard{pid};
   std::vector<Datagram> lines, ignored;
@@ -359,7 +362,8 @@ TEST_F(KataService, TheStatusLineSaysWhenTheSourceIsSilent) {
   EXPECT_EQ(wait_exit(pid), 0) << file_text(dir + "/silent.out");
   ASSERT_GE(lines.size(), 2u) << file_text(dir + "/silent.out");
   for (const Datagram& d : lines) {
-    EXPECT_EQ(d.text.rfind("status: mode run | source silent | sink ok | stats: frames in 0 stepped 0", 0), 0u) << d.text;
+    EXPECT_EQ(d.text.rfind("status: mode run | source silent | sink ok | stats: frames in 0 stepped 0", 0), 0u)
+        << d.text;
   }
 }
 
@@ -384,8 +388,9 @@ TEST_F(KataService, TheUnitsTwoCapabilitiesAreAllTheRealTimeSetupNeeds) {
   if (::geteuid() != 0) GTEST_SKIP() << "needs root: setpriv gives another user capabilities";
   Receiver sink = Receiver::udp_loopback();
   const std::string as_nobody = "/usr/bin/setpriv --reuid=65534 --regid=65534 --clear-groups ";
-  const std::string caps = "--inh-caps=-all,+sys_nice,+ipc_lock --ambient-caps=+sys_nice,+ipc_lock "
-                           "--bounding-set=-all,+sys_nice,+ipc_lock ";
+  const std::string caps =
+      "--inh-caps=-all,+sys_nice,+ipc_lock --ambient-caps=+sys_nice,+ipc_lock "
+      "--bounding-set=-all,+sys_nice,+ipc_lock ";
   const std::string run = replay(sink.port()) + " --frames 30 --stats 0";
   ::chmod(dir.c_str(), 0755);
   std::vector<Datagram> ignored;
@@ -450,9 +455,8 @@ class KataKiosk : public KataService {
     // These sessions calibrate first (--kiosk-play-first false): what they check is the
     // calibration's swap; the play-first flow is KioskSession's.
     return spawn_kata(replay(pose_port) + " --replay-loop --kiosk --kiosk-play-first false " + kiosk_options +
-                      " --status udp:127.0.0.1:" +
-                          std::to_string(status_port) + " --control-bind 127.0.0.1:" + std::to_string(control_port) +
-                          " --control-key " + key_path,
+                          " --status udp:127.0.0.1:" + std::to_string(status_port) +
+                          " --control-bind 127.0.0.1:" + std::to_string(control_port) + " --control-key " + key_path,
                       {}, out_file);
   }
   // The first status line at or after `from` that contains `text`, or nullptr.
@@ -472,7 +476,8 @@ void send_unsigned_start(int port) {
   std::uint8_t bytes[48] = {'K', 'C', 'T', 'L', 1, 1, 0, 0};
   timespec now{};
   ::clock_gettime(CLOCK_REALTIME, &now);
-  const std::uint64_t counter = static_cast<std::uint64_t>(now.tv_sec) * 1'000'000'000u + static_cast<std::uint64_t>(now.tv_nsec);
+  const std::uint64_t counter =
+      static_cast<std::uint64_t>(now.tv_sec) * 1'000'000'000u + static_cast<std::uint64_t>(now.tv_nsec);
   for (int i = 0; i < 8; ++i) bytes[8 + i] = static_cast<std::uint8_t>(counter >> (8 * i));
   const int fd = ::socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
   sockaddr_in to{};
@@ -503,7 +508,8 @@ TEST_F(KataKiosk, StartsInAttractRefusesForgedCommandsAndASignedStartCalibrates)
     }
     return nullptr;
   };
-  const Datagram* attract = wait_for("status: mode attract | source receiving | sink ok | control accepted 0 rejected 0 | stats: ", 0);
+  const Datagram* attract =
+      wait_for("status: mode attract | source receiving | sink ok | control accepted 0 rejected 0 | stats: ", 0);
   ASSERT_NE(attract, nullptr) << file_text(dir + "/kiosk.out");
 
   // Forged (another key, by kata control) and unsigned: counted, and nothing changes.
@@ -591,8 +597,8 @@ TEST_F(KataKiosk, AKioskTableInTheConfigurationRunsTheKiosk) {
   Receiver sink = Receiver::udp_loopback();
   const std::string config = dir + "/kiosk.toml";
   std::ofstream(config) << "[kiosk]\nenabled = true\nget_ready_s = 0.5\nmin_r2 = 0.7\nsession_motions = [0]\n";
-  const pid_t pid = spawn_kata(replay(sink.port()) + " --frames 45 --stats 0.5 --config " + config, {},
-                               dir + "/kiosk-config.out");
+  const pid_t pid =
+      spawn_kata(replay(sink.port()) + " --frames 45 --stats 0.5 --config " + config, {}, dir + "/kiosk-config.out");
   ChildGuard guard{pid};
   std::vector<Datagram> ignored;
   const auto start = Clock::now();
@@ -600,18 +606,22 @@ TEST_F(KataKiosk, AKioskTableInTheConfigurationRunsTheKiosk) {
   const int exit_code = wait_exit(pid);
   const std::string out = file_text(dir + "/kiosk-config.out");
   ASSERT_EQ(exit_code, 0) << out;
-  EXPECT_NE(out.find("kata run: status: mode attract | source receiving | sink ok | stats: "), std::string::npos) << out;
+  EXPECT_NE(out.find("kata run: status: mode attract | source receiving | sink ok | stats: "), std::string::npos)
+      << out;
   EXPECT_NE(out.find("final stats: frames in 45 stepped 45"), std::string::npos) << out;
 }
 
 TEST_F(KataKiosk, ABadKioskValueIsRefusedWithItsKeyNamed) {
   const test::CommandResult line = test::kata(replay(9) + " --kiosk --kiosk-min-r2 1.5 --check-config");
   EXPECT_EQ(line.exit_code, 1) << line.out;
-  EXPECT_NE(line.out.find("--kiosk-min-r2 (config kiosk.min_r2): 1.5 is outside [0, 1]"), std::string::npos) << line.out;
+  EXPECT_NE(line.out.find("--kiosk-min-r2 (config kiosk.min_r2): 1.5 is outside [0, 1]"), std::string::npos)
+      << line.out;
   // The same when it runs (not only when checked), and for a motion the tables lack.
   const test::CommandResult motion = test::kata(replay(9) + " --kiosk --kiosk-session-motions 3");
   EXPECT_EQ(motion.exit_code, 1) << motion.out;
-  EXPECT_NE(motion.out.find("--kiosk-session-motions (config kiosk.session_motions) [0]: motion 3 does not exist"), std::string::npos) << motion.out;
+  EXPECT_NE(motion.out.find("--kiosk-session-motions (config kiosk.session_motions) [0]: motion 3 does not exist"),
+            std::string::npos)
+      << motion.out;
   const std::string config = dir + "/bad-kiosk.toml";
   std::ofstream(config) << "[kiosk]\nenabled = true\nplay_absence_s = -1.0\n";
   const test::CommandResult file = test::kata(replay(9) + " --config " + config + " --check-config");

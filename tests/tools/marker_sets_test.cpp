@@ -36,7 +36,7 @@ const std::vector<std::pair<const char*, const char*>> kCmuToPlugInGait = {
 // A six-tracker rig from the ASF skeleton's joints: the head's top, the hands, the root
 // (the waist tracker) and the feet, under the role names VR runtimes give them.
 const std::vector<std::pair<const char*, const char*>> kAsfToSixTrackers = {
-    {"head", "Head"}, {"lhand", "LeftHand"}, {"rhand", "RightHand"},
+    {"head", "Head"},  {"lhand", "LeftHand"}, {"rhand", "RightHand"},
     {"root", "Waist"}, {"lfoot", "LeftFoot"}, {"rfoot", "RightFoot"}};
 
 std::string marker_list(const std::vector<std::pair<const char*, const char*>>& table, const std::string& prefix) {
@@ -74,7 +74,8 @@ class MarkerSets : public test::RealData {
 TEST_F(MarkerSets, PlugInGaitFromTheCmuC3dIsGroupedAndTrainsAsTheCmuLabelsDo) {
   const std::string c3d = path("c3d/cmu_135_02.c3d");
   const std::string pig = dir_ + "/pig.trc";
-  const CommandResult convert = kata("convert " + c3d + " --markers " + marker_list(kCmuToPlugInGait, "male:") + " -o " + pig);
+  const CommandResult convert =
+      kata("convert " + c3d + " --markers " + marker_list(kCmuToPlugInGait, "male:") + " -o " + pig);
   ASSERT_EQ(convert.exit_code, 0) << convert.out;
   const nlohmann::json groups = groups_of(pig);
   EXPECT_EQ(groups["set"], "plug-in-gait");
@@ -86,8 +87,8 @@ TEST_F(MarkerSets, PlugInGaitFromTheCmuC3dIsGroupedAndTrainsAsTheCmuLabelsDo) {
   // The same take as the actor's skeleton (CMU 135_02, Empi), its first 8 s.
   const std::string cmu = path("asfamc/cmu135");
   const auto plan = [&](const std::string& user) {
-    return "rate_hz = 30\n[[motion]]\nname = \"empi\"\nactor = { file = \"" + cmu + "/135_02.amc\", skeleton = \"" + cmu +
-           "/135.asf\", frames = [0, 960] }\nusers = [ { file = \"" + user + "\", frames = [0, 960] } ]\n";
+    return "rate_hz = 30\n[[motion]]\nname = \"empi\"\nactor = { file = \"" + cmu + "/135_02.amc\", skeleton = \"" +
+           cmu + "/135.asf\", frames = [0, 960] }\nusers = [ { file = \"" + user + "\", frames = [0, 960] } ]\n";
   };
   const nlohmann::json as_pig = train(plan(pig), "pig"), as_cmu = train(plan(c3d), "cmu");
   const auto& p = as_pig["motions"][0]["primitives"];
@@ -111,8 +112,8 @@ TEST_F(MarkerSets, SixTrackersTrainAndPlayAKickNearlyAsTheFullSetDoes) {
   const char* numbers[] = {"013", "014", "015", "016", "017", "018"};
   for (const char* n : numbers) {
     ASSERT_EQ(kata("convert " + take("dg", n) + " --rate 30 -o " + dir_ + "/full" + n + ".trc").exit_code, 0);
-    const CommandResult six =
-        kata("convert " + take("dg", n) + " --rate 30 --markers " + marker_list(kAsfToSixTrackers, "") + " -o " + dir_ + "/six" + n + ".trc");
+    const CommandResult six = kata("convert " + take("dg", n) + " --rate 30 --markers " +
+                                   marker_list(kAsfToSixTrackers, "") + " -o " + dir_ + "/six" + n + ".trc");
     ASSERT_EQ(six.exit_code, 0) << six.out;
   }
   const nlohmann::json groups = groups_of(dir_ + "/six015.trc");
@@ -124,9 +125,12 @@ TEST_F(MarkerSets, SixTrackersTrainAndPlayAKickNearlyAsTheFullSetDoes) {
     double median, pose_p90;
   };
   const auto play = [&](const std::string& set) {
-    train("rate_hz = 30\n[[motion]]\nname = \"kick\"\nactor = { file = \"" + kick + "/HDM_bd_kickLFront1Reps_001_120.amc\", "
-          "skeleton = \"" + kick + "/HDM_bd.asf\" }\nusers = [ { file = \"" + dir_ + "/" + set + "013.trc\" }, { file = \"" +
-          dir_ + "/" + set + "014.trc\" } ]\n", set);
+    train("rate_hz = 30\n[[motion]]\nname = \"kick\"\nactor = { file = \"" + kick +
+              "/HDM_bd_kickLFront1Reps_001_120.amc\", "
+              "skeleton = \"" +
+              kick + "/HDM_bd.asf\" }\nusers = [ { file = \"" + dir_ + "/" + set + "013.trc\" }, { file = \"" + dir_ +
+              "/" + set + "014.trc\" } ]\n",
+          set);
     {
       std::ofstream seq(dir_ + "/" + set + "-seq.toml");
       for (const char* n : {"015", "016", "017", "018"}) {
@@ -141,7 +145,7 @@ TEST_F(MarkerSets, SixTrackersTrainAndPlayAKickNearlyAsTheFullSetDoes) {
     return Figures{e["median"].get<double>(), e["pose_p90_mm"].get<double>()};
   };
   const Figures full = play("full"), six = play("six");
-  // The issue's goal for six trackers (docs/method.md, "Fewer markers"): frame error
+  // The goal for six trackers (docs/method.md, "Fewer markers"): frame error
   // median <= 3 and pose p90 at most 1.3 times the full set's, over the whole takes.
   // Measured: full 1 / 76 mm, six 1 / 76 mm.
   EXPECT_LE(six.median, 3.0);
@@ -150,27 +154,36 @@ TEST_F(MarkerSets, SixTrackersTrainAndPlayAKickNearlyAsTheFullSetDoes) {
   // Five (no waist) train too, from the head as origin; kata train warns of the
   // primitive whose fit does not carry to the take left out (measured: 22-36, -0.076).
   for (const char* n : {"013", "014"}) {
-    ASSERT_EQ(kata("convert " + take("dg", n) + " --rate 30 --markers head=Head,lhand=LeftHand,rhand=RightHand,lfoot=LeftFoot,rfoot=RightFoot -o " +
-                   dir_ + "/five" + n + ".trc").exit_code, 0);
+    ASSERT_EQ(kata("convert " + take("dg", n) +
+                   " --rate 30 --markers head=Head,lhand=LeftHand,rhand=RightHand,lfoot=LeftFoot,rfoot=RightFoot -o " +
+                   dir_ + "/five" + n + ".trc")
+                  .exit_code,
+              0);
   }
   {
     std::ofstream plan(dir_ + "/five.toml");
-    plan << "rate_hz = 30\n[[motion]]\nname = \"kick\"\nactor = { file = \"" << kick << "/HDM_bd_kickLFront1Reps_001_120.amc\", "
-         << "skeleton = \"" << kick << "/HDM_bd.asf\" }\nusers = [ { file = \"" << dir_ << "/five013.trc\" }, { file = \"" << dir_
-         << "/five014.trc\" } ]\n";
+    plan << "rate_hz = 30\n[[motion]]\nname = \"kick\"\nactor = { file = \"" << kick
+         << "/HDM_bd_kickLFront1Reps_001_120.amc\", "
+         << "skeleton = \"" << kick << "/HDM_bd.asf\" }\nusers = [ { file = \"" << dir_
+         << "/five013.trc\" }, { file = \"" << dir_ << "/five014.trc\" } ]\n";
   }
   const CommandResult five = kata("train " + dir_ + "/five.toml -o " + dir_ + "/five.tables --no-leave-one-out");
   ASSERT_EQ(five.exit_code, 0) << five.out;
   EXPECT_NE(five.out.find("grouping trackers6 (5 parts"), std::string::npos) << five.out;
   EXPECT_NE(five.out.find("origin: head"), std::string::npos) << five.out;
-  EXPECT_NE(five.out.find("warning: motion 'kick', primitive 22-36: predictive R2 -0.0"), std::string::npos) << five.out;
+  EXPECT_NE(five.out.find("warning: motion 'kick', primitive 22-36: predictive R2 -0.0"), std::string::npos)
+      << five.out;
 
   // Without a foot there is no body to place: refused, naming what is missing.
-  const CommandResult no_foot = kata("convert " + take("dg", "013") + " --rate 30 --markers head=Head,lhand=LeftHand,rhand=RightHand,root=Waist,lfoot=LeftFoot -o " + dir_ + "/five.trc");
+  const CommandResult no_foot =
+      kata("convert " + take("dg", "013") +
+           " --rate 30 --markers head=Head,lhand=LeftHand,rhand=RightHand,root=Waist,lfoot=LeftFoot -o " + dir_ +
+           "/five.trc");
   ASSERT_EQ(no_foot.exit_code, 0);
   const CommandResult refused = kata("inspect --groups " + dir_ + "/five.trc");
   EXPECT_EQ(refused.exit_code, 1) << refused.out;
-  EXPECT_NE(refused.out.find("the closest, trackers6, finds no marker for right_foot"), std::string::npos) << refused.out;
+  EXPECT_NE(refused.out.find("the closest, trackers6, finds no marker for right_foot"), std::string::npos)
+      << refused.out;
 }
 
 // Labels no built-in set knows: kata finds the parts, or the plan names them; a part kata does not know,
@@ -179,20 +192,23 @@ TEST_F(MarkerSets, SixTrackersTrainAndPlayAKickNearlyAsTheFullSetDoes) {
 TEST_F(MarkerSets, APlanNamesThePartsOfLabelsNoBuiltInSetKnows) {
   const std::string kick = path("asfamc/hdm05_kickLFront");
   for (const char* n : {"013", "014"}) {
-    const CommandResult run = kata("convert " + kick + "/HDM_dg_kickLFront1Reps_" + n + "_120.amc --skeleton " + kick +
-                                   "/HDM_dg.asf --rate 30 --markers head=T1,lhand=T2,rhand=T3,root=T4,lfoot=T5,rfoot=T6 -o " +
-                                   dir_ + "/t" + n + ".trc");
+    const CommandResult run =
+        kata("convert " + kick + "/HDM_dg_kickLFront1Reps_" + n + "_120.amc --skeleton " + kick +
+             "/HDM_dg.asf --rate 30 --markers head=T1,lhand=T2,rhand=T3,root=T4,lfoot=T5,rfoot=T6 -o " + dir_ + "/t" +
+             n + ".trc");
     ASSERT_EQ(run.exit_code, 0) << run.out;
   }
   const std::string body = "[[motion]]\nname = \"kick\"\nactor = { file = \"" + kick +
-                           "/HDM_bd_kickLFront1Reps_001_120.amc\", skeleton = \"" + kick + "/HDM_bd.asf\" }\nusers = [ { file = \"" +
-                           dir_ + "/t013.trc\" }, { file = \"" + dir_ + "/t014.trc\" } ]\n";
+                           "/HDM_bd_kickLFront1Reps_001_120.amc\", skeleton = \"" + kick +
+                           "/HDM_bd.asf\" }\nusers = [ { file = \"" + dir_ + "/t013.trc\" }, { file = \"" + dir_ +
+                           "/t014.trc\" } ]\n";
   const auto write = [&](const std::string& name, const std::string& groups) {
     std::ofstream plan(dir_ + "/" + name);
     plan << "rate_hz = 30\n" << groups << "\n" << body;
     return dir_ + "/" + name;
   };
-  const std::string parts = "head = [\"T1\"], left_hand = [\"T2\"], right_hand = [\"T3\"], pelvis = [\"T4\"], left_foot = [\"T5\"]";
+  const std::string parts =
+      "head = [\"T1\"], left_hand = [\"T2\"], right_hand = [\"T3\"], pelvis = [\"T4\"], left_foot = [\"T5\"]";
   // Unnamed, the parts are found from the data (one tracker each: the head highest,
   // the feet lowest, the hands moving most against the head, the waist what is left).
   const CommandResult found = kata("inspect --groups --json " + dir_ + "/t013.trc");
@@ -205,7 +221,8 @@ TEST_F(MarkerSets, APlanNamesThePartsOfLabelsNoBuiltInSetKnows) {
   EXPECT_EQ(groups["parts"]["pelvis"], std::vector<std::string>{"T4"});
   EXPECT_EQ(groups["parts"]["left_foot"], std::vector<std::string>{"T5"});
   EXPECT_EQ(groups["parts"]["right_foot"], std::vector<std::string>{"T6"});
-  const CommandResult unnamed = kata("train " + write("none.toml", "") + " -o " + dir_ + "/x.tables --no-leave-one-out");
+  const CommandResult unnamed =
+      kata("train " + write("none.toml", "") + " -o " + dir_ + "/x.tables --no-leave-one-out");
   EXPECT_EQ(unnamed.exit_code, 0) << unnamed.out;
   const CommandResult named = kata("train " + write("named.toml", "groups = { " + parts + ", right_foot = [\"T6\"] }") +
                                    " -o " + dir_ + "/named.tables --no-leave-one-out");
@@ -215,8 +232,9 @@ TEST_F(MarkerSets, APlanNamesThePartsOfLabelsNoBuiltInSetKnows) {
                                       "/x.tables --no-leave-one-out");
   EXPECT_EQ(footless.exit_code, 1);
   EXPECT_NE(footless.out.find("no marker for right_foot"), std::string::npos) << footless.out;
-  const CommandResult unknown = kata("train " + write("unknown.toml", "groups = { " + parts + ", right_toe = [\"T6\"] }") +
-                                     " -o " + dir_ + "/x.tables --no-leave-one-out");
+  const CommandResult unknown =
+      kata("train " + write("unknown.toml", "groups = { " + parts + ", right_toe = [\"T6\"] }") + " -o " + dir_ +
+           "/x.tables --no-leave-one-out");
   EXPECT_EQ(unknown.exit_code, 1);
   EXPECT_NE(unknown.out.find("groups.right_toe: unknown part"), std::string::npos) << unknown.out;
   const CommandResult twice = kata("convert " + dir_ + "/t013.trc --markers T1=A,T2=A -o " + dir_ + "/x.trc");

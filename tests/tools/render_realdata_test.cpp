@@ -1,4 +1,4 @@
-// Issue 7's second acceptance: the strip of a held-back HDM05 user's front kick shows
+// The strip of a held-back HDM05 user's front kick shows
 // the actor's kick. Tables trained on actor dg's kick 015 and user bk's takes 007 and
 // 008 (as tools/make-figures.sh trains them); user bd, never seen in training, is
 // rendered, and bk's held-out take 009. The numbers are printed for docs/figures.md.
@@ -20,7 +20,7 @@
 #include "engine/io/asf_amc.hpp"
 #include "engine/method/training.hpp"
 #include "tests/support/mocap_data.hpp"
-#include "tools/kata/render_strip.hpp"
+#include "tools/eval/render_strip.hpp"
 #include "tools/picture/png.hpp"
 
 namespace kata {
@@ -58,9 +58,10 @@ class RenderRealData : public test::RealData {
     EXPECT_EQ(read, strip.canvas);
     std::filesystem::remove(png);
     EXPECT_EQ(strip.rising_group, "left_foot");
-    std::printf("  %s: %zu frames at 30 Hz; actor azimuth %.0f, user %.0f (turned by facing: %d); body size %.0f mm, x %.3f\n",
-                name.c_str(), strip.frames, strip.actor_azimuth_deg, strip.user_azimuth_deg,
-                strip.user_turned_by_facing ? 1 : 0, strip.body_size_mm, strip.coordinate_scale);
+    std::printf(
+        "  %s: %zu frames at 30 Hz; actor azimuth %.0f, user %.0f (turned by facing: %d); body size %.0f mm, x %.3f\n",
+        name.c_str(), strip.frames, strip.actor_azimuth_deg, strip.user_azimuth_deg,
+        strip.user_turned_by_facing ? 1 : 0, strip.body_size_mm, strip.coordinate_scale);
     std::size_t valid = 0, highest = 0;
     for (std::size_t i = 0; i < strip.columns.size(); ++i) {
       const StripColumn& c = strip.columns[i];
@@ -75,7 +76,8 @@ class RenderRealData : public test::RealData {
     const StripColumn& c = strip.columns[highest];
     const auto foot = static_cast<std::size_t>(picture::StickModel::for_actor(tables).group_index("left_foot"));
     const picture::ViewTransform t = picture::view_transform(c.actor_view, c.actor_panel);
-    const int x = static_cast<int>(t.x(c.actor.joints[foot])), y = static_cast<int>(t.y_of_height(c.actor.joints[foot][2]));
+    const int x = static_cast<int>(t.x(c.actor.joints[foot])),
+              y = static_cast<int>(t.y_of_height(c.actor.joints[foot][2]));
     EXPECT_EQ(read.at(x, y), picture::colour::kActor) << "actor foot at pixel " << x << "," << y;
     EXPECT_NEAR(t.y_of_height(0.0) - t.y_of_height(c.actor_group_z_mm), c.actor_group_z_mm * strip.pixels_per_mm, 1e-6);
     return strip;
@@ -106,7 +108,6 @@ TEST_F(RenderRealData, AUserWhoKicksLowerGetsTheActorsHigherKick) {
   const Strip strip = render(tables, "bk", "009");
   EXPECT_GT(strip.actor_group_peak_mm, strip.user_group_peak_mm + 200.0);
 }
-
 
 }  // namespace
 }  // namespace kata

@@ -17,7 +17,7 @@
 #include "engine/method/training.hpp"
 #include "engine/synth/minimum_jerk_actor.hpp"
 #include "engine/synth/synthetic_user.hpp"
-#include "tools/kata/render_strip.hpp"
+#include "tools/eval/render_strip.hpp"
 
 namespace kata::cli {
 namespace {
@@ -117,7 +117,8 @@ TEST(StripFrames, AreEvenlySpacedFromTheFirstFrameToTheLast) {
   ASSERT_EQ(eight.size(), 8u);
   EXPECT_EQ(eight.front(), 0u);
   EXPECT_EQ(eight.back(), 99u);
-  for (std::size_t i = 1; i < eight.size(); ++i) EXPECT_NEAR(static_cast<double>(eight[i] - eight[i - 1]), 99.0 / 7.0, 1.0);
+  for (std::size_t i = 1; i < eight.size(); ++i)
+    EXPECT_NEAR(static_cast<double>(eight[i] - eight[i - 1]), 99.0 / 7.0, 1.0);
 }
 
 TEST(RenderStrip, TheUserRowShowsTheUserAndTheActorRowTheActorFrameTheStepOutput) {
@@ -183,8 +184,8 @@ TEST(RenderStrip, BothRowsShareOneHeightScaleWithTheFloorDrawn) {
   }
   // A height in mm is the same number of pixels above the floor in both rows: the
   // transforms differ only by the row's offset.
-  EXPECT_NEAR((user0.y_of_height(0.0) - user0.y_of_height(1000.0)), (actor0.y_of_height(0.0) - actor0.y_of_height(1000.0)),
-              1e-9);
+  EXPECT_NEAR((user0.y_of_height(0.0) - user0.y_of_height(1000.0)),
+              (actor0.y_of_height(0.0) - actor0.y_of_height(1000.0)), 1e-9);
   EXPECT_NEAR(user0.y_of_height(0.0) - user0.y_of_height(1000.0), 1000.0 * strip.pixels_per_mm, 1e-9);
 }
 
@@ -231,8 +232,9 @@ TEST(RenderStrip, FramesWithoutAPoseAreGreyedWhenHeldAndMarkedWhenThereIsNone) {
   EXPECT_FALSE(none.pose_valid);
   EXPECT_FALSE(none.actor_drawn);
   EXPECT_EQ(count_in(strip.canvas, none.actor_panel, colour::kActor), 0u);
-  EXPECT_GT(reddish_in(strip.canvas, none.actor_panel.x, none.actor_panel.y, none.actor_panel.width, none.actor_panel.height),
-            20u)
+  EXPECT_GT(
+      reddish_in(strip.canvas, none.actor_panel.x, none.actor_panel.y, none.actor_panel.width, none.actor_panel.height),
+      20u)
       << "the words 'no pose' in the panel";
   const StripColumn& held = strip.columns[1];
   EXPECT_FALSE(held.pose_valid);
@@ -257,7 +259,8 @@ TEST(RenderStrip, RefusesBadParametersByName) {
       render_strip(g.tables, g.user, "u.trc", params);
       ADD_FAILURE() << "K = " << k << " accepted";
     } catch (const std::invalid_argument& e) {
-      EXPECT_NE(std::string(e.what()).find("--frames " + std::to_string(k) + ": must be 1..32"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("--frames " + std::to_string(k) + ": must be 1..32"), std::string::npos)
+          << e.what();
     }
   }
   // More frames than the recording has.

@@ -17,8 +17,8 @@ void DisplayIntake::log_once(bool& logged, const char* sender, const char* forma
   if (logged || log_ == nullptr) return;
   logged = true;
   char line[320];
-  const int prefix = std::snprintf(line, sizeof line, "kata display: %s%s%s: ", where_, sender != nullptr ? " from " : "",
-                                   sender != nullptr ? sender : "");
+  const int prefix = std::snprintf(line, sizeof line, "kata display: %s%s%s: ", where_,
+                                   sender != nullptr ? " from " : "", sender != nullptr ? sender : "");
   if (prefix > 0 && static_cast<std::size_t>(prefix) < sizeof line) {
     std::va_list arguments;
     va_start(arguments, format);
@@ -137,18 +137,17 @@ void DisplayIntake::format_counts(char* out, std::size_t size) const noexcept {
   const PoseStreamCounters& d = decoder_.counters();
   const auto u = [](std::uint64_t v) { return static_cast<unsigned long long>(v); };
   const auto bad = [&](PoseDecodeError e) { return u(d.rejected_of(e)); };
-  std::snprintf(out, size,
-                "accepted %llu no_pose %llu stale %llu unknown_motion %llu unknown_primitive %llu out_of_range %llu "
-                "short %llu long %llu bad_magic %llu bad_version %llu bad_crc %llu reserved %llu framing %llu gaps %llu "
-                "moves %llu stale_moves %llu rejected_moves %llu bad_moves %llu move_gaps %llu",
-                u(counts_.accepted), u(counts_.no_pose), u(counts_.stale),
-                u(counts_.rejected_of(PacketVerdict::kUnknownMotion)),
-                u(counts_.rejected_of(PacketVerdict::kUnknownPrimitive)),
-                u(counts_.rejected_of(PacketVerdict::kFrameOutOfRange)), bad(PoseDecodeError::kShort),
-                bad(PoseDecodeError::kLong), bad(PoseDecodeError::kBadMagic), bad(PoseDecodeError::kBadVersion),
-                bad(PoseDecodeError::kBadCrc), bad(PoseDecodeError::kReservedNotZero), u(d.framing_errors),
-                u(d.missing), u(counts_.moves), u(counts_.stale_moves), u(counts_.rejected_moves),
-                u(d.rejected_events_total()), u(d.missing_events));
+  std::snprintf(
+      out, size,
+      "accepted %llu no_pose %llu stale %llu unknown_motion %llu unknown_primitive %llu out_of_range %llu "
+      "short %llu long %llu bad_magic %llu bad_version %llu bad_crc %llu reserved %llu framing %llu gaps %llu "
+      "moves %llu stale_moves %llu rejected_moves %llu bad_moves %llu move_gaps %llu",
+      u(counts_.accepted), u(counts_.no_pose), u(counts_.stale), u(counts_.rejected_of(PacketVerdict::kUnknownMotion)),
+      u(counts_.rejected_of(PacketVerdict::kUnknownPrimitive)), u(counts_.rejected_of(PacketVerdict::kFrameOutOfRange)),
+      bad(PoseDecodeError::kShort), bad(PoseDecodeError::kLong), bad(PoseDecodeError::kBadMagic),
+      bad(PoseDecodeError::kBadVersion), bad(PoseDecodeError::kBadCrc), bad(PoseDecodeError::kReservedNotZero),
+      u(d.framing_errors), u(d.missing), u(counts_.moves), u(counts_.stale_moves), u(counts_.rejected_moves),
+      u(d.rejected_events_total()), u(d.missing_events));
 }
 
 }  // namespace kata::display

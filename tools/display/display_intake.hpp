@@ -58,9 +58,7 @@ class DisplayIntake {
       case StreamPacketKind::kMoveEvent:
         if (admit_event(event, before.out_of_order_events, sender)) on_event(event);
         break;
-      case StreamPacketKind::kRejected:
-        note_rejected(before, datagram.size(), sender);
-        break;
+      case StreamPacketKind::kRejected: note_rejected(before, datagram.size(), sender); break;
     }
   }
   // The pose-only form: move events are counted, not passed on.

@@ -38,7 +38,8 @@ PoseFrameRenderer::PoseFrameRenderer(const Tables& tables, const std::string& fo
   for (std::size_t m = 0; m < tables.motions.size(); ++m) {
     std::vector<picture::StickBody> bodies;
     bodies.reserve(tables.motions[m].actor_frames);
-    for (std::size_t f = 0; f < tables.motions[m].actor_frames; ++f) bodies.push_back(picture::actor_pose(tables, model_, m, f));
+    for (std::size_t f = 0; f < tables.motions[m].actor_frames; ++f)
+      bodies.push_back(picture::actor_pose(tables, model_, m, f));
     views_.push_back(picture::fit_view(bodies, picture::widest_azimuth_deg(bodies)));
   }
   // One pose now, so that render() reuses its vectors.
@@ -90,8 +91,7 @@ void PoseFrameRenderer::draw_overlay(const PosePacket& packet, PacketVerdict ver
     std::snprintf(line, sizeof line, "no pose (nothing recognised yet)   seq %u", packet.sequence);
   } else {
     const MotionTable& motion = tables_.motions[packet.motion];
-    const char* primitive =
-        packet.primitive == kNoMotion ? "-" : motion.primitives[packet.primitive].name.c_str();
+    const char* primitive = packet.primitive == kNoMotion ? "-" : motion.primitives[packet.primitive].name.c_str();
     std::snprintf(line, sizeof line, "%s / %s   frame %u of %u   seq %u", motion.name.c_str(), primitive,
                   packet.actor_frame, motion.actor_frames, packet.sequence);
   }
@@ -99,13 +99,12 @@ void PoseFrameRenderer::draw_overlay(const PosePacket& packet, PacketVerdict ver
 
   // 2: the flags, the warnings in red.
   const bool warn = (packet.flags & (kPoseNoInput | kPoseDemo)) != 0 || (packet.flags & kPoseValid) == 0;
-  std::snprintf(line, sizeof line, "%s%s%s%s%s  estimate %.0f mm  score %.3g",
-                (packet.flags & kPoseValid) != 0 ? "valid" : "NOT VALID",
-                (packet.flags & kPoseSwitched) != 0 ? ", switched" : "",
-                (packet.flags & kPoseDegraded) != 0 ? ", degraded" : "",
-                (packet.flags & kPoseNoInput) != 0 ? ", NO INPUT (holding)" : "",
-                (packet.flags & kPoseDemo) != 0 ? ", DEMO" : "", static_cast<double>(packet.estimate),
-                static_cast<double>(packet.score));
+  std::snprintf(
+      line, sizeof line, "%s%s%s%s%s  estimate %.0f mm  score %.3g",
+      (packet.flags & kPoseValid) != 0 ? "valid" : "NOT VALID", (packet.flags & kPoseSwitched) != 0 ? ", switched" : "",
+      (packet.flags & kPoseDegraded) != 0 ? ", degraded" : "",
+      (packet.flags & kPoseNoInput) != 0 ? ", NO INPUT (holding)" : "", (packet.flags & kPoseDemo) != 0 ? ", DEMO" : "",
+      static_cast<double>(packet.estimate), static_cast<double>(packet.score));
   put(line, warn ? picture::colour::kWarning : picture::colour::kInk);
 
   // 3: the link.

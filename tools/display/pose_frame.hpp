@@ -47,13 +47,14 @@ FrameLayout frame_layout(int width, int height);
 
 // The overlay's lines, formatted once per packet into fixed buffers.
 struct OverlayState {
-  double packet_rate_hz = -1.0;   // packets per second over the last ones received; < 0 unknown
-  double latency_ms = 0.0;        // receive time - the packet's send time (CLOCK_MONOTONIC of both ends)
+  double packet_rate_hz = -1.0;  // packets per second over the last ones received; < 0 unknown
+  double latency_ms = 0.0;       // receive time - the packet's send time (CLOCK_MONOTONIC of both ends)
   bool latency_known = false;
-  std::uint64_t gaps = 0;         // packets skipped by the sequence numbers
-  std::uint64_t out_of_order = 0; // stale or repeated sequence numbers (not drawn)
-  std::uint64_t bad = 0;          // packets the decoder rejected (size, magic, version, CRC, reserved) + framing errors
-  std::uint64_t rejected = 0;     // decoded packets rejected against the tables (unknown motion/primitive, frame out of range)
+  std::uint64_t gaps = 0;          // packets skipped by the sequence numbers
+  std::uint64_t out_of_order = 0;  // stale or repeated sequence numbers (not drawn)
+  std::uint64_t bad = 0;  // packets the decoder rejected (size, magic, version, CRC, reserved) + framing errors
+  std::uint64_t rejected =
+      0;  // decoded packets rejected against the tables (unknown motion/primitive, frame out of range)
   // The last move event received (format_last_move); empty shows "last move: -".
   char last_move[96] = "";
 };

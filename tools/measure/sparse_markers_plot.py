@@ -3,7 +3,7 @@
 pose error p90 and frame error median against the number of user markers, one line per
 tables kind (personal solid, pooled dashed), motion (kick blue, throw orange) and person.
 Usage: tools/measure/sparse_markers_plot.py sparse.csv docs/figures/sparse-markers.svg
-Standard library only; the style follows kata's own plots (tools/kata/svg.cpp)."""
+Standard library only; the style follows kata's own plots (tools/eval/svg.cpp)."""
 import csv
 import sys
 

@@ -17,7 +17,7 @@ struct Rgb {
   friend bool operator==(const Rgb&, const Rgb&) = default;
 };
 
-// The colours of kata's pictures, the SVG plots' palette (tools/kata/svg.cpp).
+// The colours of kata's pictures, the SVG plots' palette (tools/eval/svg.cpp).
 namespace colour {
 inline constexpr Rgb kBackground{255, 255, 255};
 inline constexpr Rgb kInk{40, 40, 40};

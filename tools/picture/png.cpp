@@ -9,8 +9,8 @@
 #include <string>
 #include <vector>
 
-#include "engine/io/atomic_file.hpp"
 #include "engine/io/input_error.hpp"
+#include "platform/linux/atomic_file.hpp"
 
 namespace kata::picture {
 

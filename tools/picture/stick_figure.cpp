@@ -51,7 +51,8 @@ std::ptrdiff_t StickModel::group_index(const std::string& name) const {
 }
 
 std::optional<double> StickModel::facing_azimuth_deg(const std::vector<StickBody>& bodies) const {
-  const std::pair<const char*, const char*> pairs[] = {{"left_upper_arm", "right_upper_arm"}, {"left_thigh", "right_thigh"}};
+  const std::pair<const char*, const char*> pairs[] = {{"left_upper_arm", "right_upper_arm"},
+                                                       {"left_thigh", "right_thigh"}};
   double sx = 0, sy = 0;
   bool any = false;
   for (const StickBody& body : bodies) {
@@ -100,8 +101,8 @@ void StickModel::joints_of(StickBody& body) const {
       for (int k = 0; k < 3; ++k) sum[static_cast<std::size_t>(k)] += body.markers[m][static_cast<std::size_t>(k)];
       ++n;
     }
-    body.joints[g] = n == 0 ? std::array<double, 3>{kNaN, kNaN, kNaN}
-                            : std::array<double, 3>{sum[0] / n, sum[1] / n, sum[2] / n};
+    body.joints[g] =
+        n == 0 ? std::array<double, 3>{kNaN, kNaN, kNaN} : std::array<double, 3>{sum[0] / n, sum[1] / n, sum[2] / n};
   }
 }
 
@@ -241,7 +242,9 @@ double view_h(const std::array<double, 3>& p, double azimuth_deg) {
   return p[0] * std::cos(a) + p[1] * std::sin(a);
 }
 
-double ViewTransform::x(const std::array<double, 3>& p) const { return x0 + (view_h(p, azimuth_deg) - h_min) * pixels_per_mm; }
+double ViewTransform::x(const std::array<double, 3>& p) const {
+  return x0 + (view_h(p, azimuth_deg) - h_min) * pixels_per_mm;
+}
 
 double ViewTransform::y_of_height(double z_mm) const { return y0 + (v_max - z_mm) * pixels_per_mm; }
 
@@ -263,7 +266,9 @@ void draw_body(Canvas& canvas, const StickBody& body, const View& view, const Pa
   if (!(t.pixels_per_mm > 0)) return;
   const double scale = t.pixels_per_mm;
   const double hw = view.h_max - view.h_min;
-  const auto to_px = [&](const std::array<double, 3>& p) { return std::pair<double, double>{t.x(p), t.y_of_height(p[2])}; };
+  const auto to_px = [&](const std::array<double, 3>& p) {
+    return std::pair<double, double>{t.x(p), t.y_of_height(p[2])};
+  };
   canvas.clip(panel.x, panel.y, panel.width, panel.height);
   const double bone_width = std::max(2.0, 35.0 * scale);  // about a limb's thickness, 35 mm
   if (view.v_min <= 0.0 && view.v_max >= 0.0) {

@@ -19,10 +19,10 @@ namespace kata::picture {
 
 // One pose. Positions in mm, kata's axes (Z up); a NaN point is invalid (not drawn).
 struct StickBody {
-  std::vector<std::array<double, 3>> joints;                  // group centres
-  std::vector<std::pair<std::size_t, std::size_t>> bones;     // indices into joints
+  std::vector<std::array<double, 3>> joints;               // group centres
+  std::vector<std::pair<std::size_t, std::size_t>> bones;  // indices into joints
   std::vector<std::array<double, 3>> markers;
-  std::ptrdiff_t head = -1;                                   // joint index of "head", or -1
+  std::ptrdiff_t head = -1;  // joint index of "head", or -1
 };
 
 // Which markers make which group, and the bones between groups.

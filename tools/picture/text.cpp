@@ -52,14 +52,14 @@ struct RenderedGlyph {
   bool drawable = false;  // FreeType could load it (else it is skipped, no advance)
   int left = 0, top = 0;  // bitmap offset from the pen position and the baseline
   unsigned width = 0, rows = 0;
-  double advance = 0.0;  // pixels
+  double advance = 0.0;                 // pixels
   std::vector<unsigned char> coverage;  // rows x width, 0..255
 };
 
 struct TextRenderer::Face {
   FT_Library library = nullptr;
   FT_Face face = nullptr;
-  int pixel_size = 0;  // FreeType's current size
+  int pixel_size = 0;                                        // FreeType's current size
   std::map<std::pair<int, char32_t>, RenderedGlyph> glyphs;  // by (pixel size, code point)
   ~Face() {
     if (face != nullptr) FT_Done_Face(face);

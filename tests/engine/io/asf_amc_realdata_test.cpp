@@ -7,8 +7,8 @@
 #include <string>
 #include <vector>
 
-#include <Eigen/Geometry>
 #include <gtest/gtest.h>
+#include <Eigen/Geometry>
 
 #include "engine/io/asf_amc.hpp"
 #include "engine/io/c3d.hpp"
@@ -52,15 +52,24 @@ TEST_F(AsfAmcRealData, CountsAndRatesMatchTheReadme) {
       {"asfamc/hdm05_kickLFront/HDM_dg.asf", "asfamc/hdm05_kickLFront/HDM_dg_kickLFront1Reps_016_120.amc", 238},
       {"asfamc/hdm05_kickLFront/HDM_dg.asf", "asfamc/hdm05_kickLFront/HDM_dg_kickLFront1Reps_017_120.amc", 129},
       {"asfamc/hdm05_kickLFront/HDM_dg.asf", "asfamc/hdm05_kickLFront/HDM_dg_kickLFront1Reps_018_120.amc", 221},
-      {"asfamc/hdm05_throwBasketball/HDM_bd.asf", "asfamc/hdm05_throwBasketball/HDM_bd_throwBasketball_001_120.amc", 281},
-      {"asfamc/hdm05_throwBasketball/HDM_bd.asf", "asfamc/hdm05_throwBasketball/HDM_bd_throwBasketball_002_120.amc", 301},
-      {"asfamc/hdm05_throwBasketball/HDM_bd.asf", "asfamc/hdm05_throwBasketball/HDM_bd_throwBasketball_003_120.amc", 281},
-      {"asfamc/hdm05_throwBasketball/HDM_bk.asf", "asfamc/hdm05_throwBasketball/HDM_bk_throwBasketball_004_120.amc", 481},
-      {"asfamc/hdm05_throwBasketball/HDM_bk.asf", "asfamc/hdm05_throwBasketball/HDM_bk_throwBasketball_005_120.amc", 412},
-      {"asfamc/hdm05_throwBasketball/HDM_bk.asf", "asfamc/hdm05_throwBasketball/HDM_bk_throwBasketball_006_120.amc", 481},
-      {"asfamc/hdm05_throwBasketball/HDM_dg.asf", "asfamc/hdm05_throwBasketball/HDM_dg_throwBasketball_007_120.amc", 321},
-      {"asfamc/hdm05_throwBasketball/HDM_dg.asf", "asfamc/hdm05_throwBasketball/HDM_dg_throwBasketball_008_120.amc", 341},
-      {"asfamc/hdm05_throwBasketball/HDM_dg.asf", "asfamc/hdm05_throwBasketball/HDM_dg_throwBasketball_009_120.amc", 355},
+      {"asfamc/hdm05_throwBasketball/HDM_bd.asf", "asfamc/hdm05_throwBasketball/HDM_bd_throwBasketball_001_120.amc",
+       281},
+      {"asfamc/hdm05_throwBasketball/HDM_bd.asf", "asfamc/hdm05_throwBasketball/HDM_bd_throwBasketball_002_120.amc",
+       301},
+      {"asfamc/hdm05_throwBasketball/HDM_bd.asf", "asfamc/hdm05_throwBasketball/HDM_bd_throwBasketball_003_120.amc",
+       281},
+      {"asfamc/hdm05_throwBasketball/HDM_bk.asf", "asfamc/hdm05_throwBasketball/HDM_bk_throwBasketball_004_120.amc",
+       481},
+      {"asfamc/hdm05_throwBasketball/HDM_bk.asf", "asfamc/hdm05_throwBasketball/HDM_bk_throwBasketball_005_120.amc",
+       412},
+      {"asfamc/hdm05_throwBasketball/HDM_bk.asf", "asfamc/hdm05_throwBasketball/HDM_bk_throwBasketball_006_120.amc",
+       481},
+      {"asfamc/hdm05_throwBasketball/HDM_dg.asf", "asfamc/hdm05_throwBasketball/HDM_dg_throwBasketball_007_120.amc",
+       321},
+      {"asfamc/hdm05_throwBasketball/HDM_dg.asf", "asfamc/hdm05_throwBasketball/HDM_dg_throwBasketball_008_120.amc",
+       341},
+      {"asfamc/hdm05_throwBasketball/HDM_dg.asf", "asfamc/hdm05_throwBasketball/HDM_dg_throwBasketball_009_120.amc",
+       355},
   };
   for (const Case& c : cases) {
     SCOPED_TRACE(c.amc);
@@ -223,8 +232,8 @@ TEST_F(SameTake, JointsTrackTheirMarkerGroupsOverAllFrames) {
     EXPECT_LE(g.median_mm, 100.0);
     EXPECT_LE(g.max_mm, 200.0);
     RecordProperty(g.group + " median mm", std::to_string(g.median_mm));
-    std::printf("  %-12s nearest joint %-10s median %5.1f mm, max %5.1f mm\n", g.group.c_str(),
-                g.nearest_joint.c_str(), g.median_mm, g.max_mm);
+    std::printf("  %-12s nearest joint %-10s median %5.1f mm, max %5.1f mm\n", g.group.c_str(), g.nearest_joint.c_str(),
+                g.median_mm, g.max_mm);
   }
   std::printf("  yaw %.2f deg, translation (%.1f, %.1f, %.1f) mm\n", c.yaw_deg, c.translation_mm.x(),
               c.translation_mm.y(), c.translation_mm.z());

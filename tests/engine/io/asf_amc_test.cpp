@@ -173,7 +173,8 @@ TEST(AsfAmc, MalformedSkeletonsAreRefusedWithFileAndLine) {
       << error_of([&] { parse_asf(bad_number, "n.asf"); });
   std::string unknown_dof = kSkeleton;
   unknown_dof.replace(unknown_dof.find("dof rz"), 6, "dof rw");
-  EXPECT_NE(error_of([&] { parse_asf(unknown_dof, "d.asf"); }).find("unknown degree of freedom 'rw'"), std::string::npos);
+  EXPECT_NE(error_of([&] { parse_asf(unknown_dof, "d.asf"); }).find("unknown degree of freedom 'rw'"),
+            std::string::npos);
   std::string no_end = kSkeleton;
   no_end.replace(no_end.find("  end\n  begin\n     id 2"), 6, "");
   EXPECT_NE(error_of([&] { parse_asf(no_end, "e.asf"); }).find("'begin' inside a bone"), std::string::npos);

@@ -137,12 +137,14 @@ TEST_F(C3dRealData, HdmBd05UnlabelledMarkersDuplicateProtocolMarkers) {
   // A fact of the file, measured: *0, *1 and *2 are copies of LFWT, CLAV and LFHD in
   // every frame, so they add no information.
   const Recording recording = kata::read_c3d(path("c3d/HDM_bd_05-01_01_120.c3d"));
-  const std::pair<const char*, const char*> copies[] = {{"*0", "Bastian:LFWT"}, {"*1", "Bastian:CLAV"}, {"*2", "Bastian:LFHD"}};
+  const std::pair<const char*, const char*> copies[] = {
+      {"*0", "Bastian:LFWT"}, {"*1", "Bastian:CLAV"}, {"*2", "Bastian:LFHD"}};
   for (const auto& [copy, original] : copies) {
     const auto c = static_cast<std::size_t>(recording.layout().index_of(copy));
     const auto o = static_cast<std::size_t>(recording.layout().index_of(original));
     std::size_t equal = 0;
-    for (std::size_t f = 0; f < recording.frame_count(); ++f) equal += recording.position(f, c) == recording.position(f, o);
+    for (std::size_t f = 0; f < recording.frame_count(); ++f)
+      equal += recording.position(f, c) == recording.position(f, o);
     EXPECT_EQ(equal, recording.frame_count()) << copy;
   }
   // First frame of *0, decoded independently from bytes 4608..4619.
@@ -181,7 +183,8 @@ TEST_F(C3dRealData, Cmu135_02SurvivesRewritingInEveryStorageVariant) {
           worst = std::max(worst, (copy.position(f, m) - original.position(f, m)).cwiseAbs().maxCoeff());
         }
       }
-      EXPECT_LE(worst, tolerance) << static_cast<int>(processor) << (storage == C3dStorage::kFloat ? " float" : " int16");
+      EXPECT_LE(worst, tolerance) << static_cast<int>(processor)
+                                  << (storage == C3dStorage::kFloat ? " float" : " int16");
     }
   }
 }

@@ -44,14 +44,17 @@ void put_u16(std::string& bytes, std::size_t at, std::uint16_t value) {
   bytes[at] = static_cast<char>(value & 0xFF);
   bytes[at + 1] = static_cast<char>(value >> 8);
 }
-void put_i16(std::string& bytes, std::size_t at, std::int16_t value) { put_u16(bytes, at, static_cast<std::uint16_t>(value)); }
+void put_i16(std::string& bytes, std::size_t at, std::int16_t value) {
+  put_u16(bytes, at, static_cast<std::uint16_t>(value));
+}
 void put_f32(std::string& bytes, std::size_t at, float value) {
   const auto bits = std::bit_cast<std::uint32_t>(value);
   for (std::size_t i = 0; i < 4; ++i) bytes[at + i] = static_cast<char>((bits >> (8 * i)) & 0xFF);
 }
 float get_f32(const std::string& bytes, std::size_t at) {
   std::uint32_t bits = 0;
-  for (std::size_t i = 0; i < 4; ++i) bits |= static_cast<std::uint32_t>(static_cast<std::uint8_t>(bytes[at + i])) << (8 * i);
+  for (std::size_t i = 0; i < 4; ++i)
+    bits |= static_cast<std::uint32_t>(static_cast<std::uint8_t>(bytes[at + i])) << (8 * i);
   return std::bit_cast<float>(bits);
 }
 
@@ -59,7 +62,8 @@ float get_f32(const std::string& bytes, std::size_t at) {
 // longer finds it under its own name (tests of what happens when it is absent).
 void rename_parameter(C3dFile& file, const std::string& parameter, const std::string& new_name) {
   const std::size_t record = file.parameters.at(parameter).record;
-  const std::size_t length = static_cast<std::size_t>(std::abs(static_cast<int>(static_cast<std::int8_t>(file.bytes[record]))));
+  const std::size_t length =
+      static_cast<std::size_t>(std::abs(static_cast<int>(static_cast<std::int8_t>(file.bytes[record]))));
   ASSERT_EQ(length, new_name.size()) << parameter;
   file.bytes.replace(record + 2, length, new_name);
 }
@@ -197,7 +201,8 @@ TEST(C3dReader, StoredBytesFollowEachProcessorConvention) {
 TEST(C3dReader, DecZeroAndExtremeFloatsConvert) {
   C3dContent content;
   content.labels = {"ZERO", "TINY", "NEG"};
-  content.positions_mm = {{Vec3f(0.0f, 0.0f, 0.0f), Vec3f(1e-20f, -3.0e-30f, 99999.0f), Vec3f(-0.001f, -1234.5f, -7.25f)}};
+  content.positions_mm = {
+      {Vec3f(0.0f, 0.0f, 0.0f), Vec3f(1e-20f, -3.0e-30f, 99999.0f), Vec3f(-0.001f, -1234.5f, -7.25f)}};
   content.valid = {{true, true, true}};
   C3dWriteOptions options;
   options.processor = C3dProcessor::kDec;
@@ -308,8 +313,14 @@ TEST(C3dReader, FloatResidualIsReadAsASignedWord) {
   const struct {
     float residual;
     bool valid;
-  } cases[] = {{0.0f, true}, {32767.0f, true}, {7938.0f, true}, {40000.0f, false}, {-1.0f, false},
-               {-32768.0f, false}, {std::numeric_limits<float>::quiet_NaN(), false}, {1e30f, false}};
+  } cases[] = {{0.0f, true},
+               {32767.0f, true},
+               {7938.0f, true},
+               {40000.0f, false},
+               {-1.0f, false},
+               {-32768.0f, false},
+               {std::numeric_limits<float>::quiet_NaN(), false},
+               {1e30f, false}};
   for (const auto& c : cases) {
     C3dFile file = write_c3d(moving_markers(1, 1));
     put_f32(file.bytes, file.data_offset + 12, c.residual);
@@ -568,8 +579,11 @@ TEST(C3dReader, AbsurdRatesAreRejected) {
   const struct {
     float rate;
     std::string shown;
-  } cases[] = {{0.0f, "0 Hz"}, {-120.0f, "-120 Hz"}, {1e6f, "1000000 Hz"},
-               {std::numeric_limits<float>::infinity(), "inf Hz"}, {std::numeric_limits<float>::quiet_NaN(), "nan Hz"}};
+  } cases[] = {{0.0f, "0 Hz"},
+               {-120.0f, "-120 Hz"},
+               {1e6f, "1000000 Hz"},
+               {std::numeric_limits<float>::infinity(), "inf Hz"},
+               {std::numeric_limits<float>::quiet_NaN(), "nan Hz"}};
   for (const auto& c : cases) {
     C3dFile file = small_fixture();
     const std::size_t rate = file.parameters.at("POINT:RATE").data;
@@ -609,14 +623,13 @@ std::vector<std::pair<std::string, std::string>> fuzz_seeds() {
   labelled.labels = {"LFHD", "", "LFHD"};
   return {
       {"intel_float.c3d", write_c3d(moving_markers(3, 8, 5)).bytes},
-      {"dec_int16.c3d", write_c3d(moving_markers(3, 8, 4), {.processor = C3dProcessor::kDec,
-                                                            .storage = C3dStorage::kInt16,
-                                                            .units = "cm"})
+      {"dec_int16.c3d", write_c3d(moving_markers(3, 8, 4),
+                                  {.processor = C3dProcessor::kDec, .storage = C3dStorage::kInt16, .units = "cm"})
                             .bytes},
-      {"mips_float_analog.c3d", write_c3d(moving_markers(3, 6), {.processor = C3dProcessor::kMips,
-                                                                 .analog_channels = 2,
-                                                                 .analog_samples_per_channel = 2})
-                                    .bytes},
+      {"mips_float_analog.c3d",
+       write_c3d(moving_markers(3, 6),
+                 {.processor = C3dProcessor::kMips, .analog_channels = 2, .analog_samples_per_channel = 2})
+           .bytes},
       {"intel_int16_metres_labels.c3d",
        write_c3d(labelled, {.storage = C3dStorage::kInt16, .units = "m", .labels_written = 2}).bytes},
   };

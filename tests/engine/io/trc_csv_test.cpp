@@ -1,16 +1,17 @@
+#include <unistd.h>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <limits>
 #include <random>
-#include <unistd.h>
 
 #include <gtest/gtest.h>
 
 #include "engine/io/csv.hpp"
 #include "engine/io/input_error.hpp"
 #include "engine/io/trc.hpp"
+#include "platform/linux/atomic_file.hpp"
 
 namespace kata {
 namespace {
@@ -50,7 +51,7 @@ Recording random_recording(std::uint32_t seed) {
 TEST(Trc, WriteThenReadIsTheSameRecordingBitForBit) {
   const Recording original = random_recording(7);
   const std::string path = temp_path("round.trc");
-  write_trc(original, path);
+  write_file_atomically(path, format_trc(original, path));
   const Recording back = read_trc(path);
   ASSERT_EQ(back.frame_count(), original.frame_count());
   ASSERT_EQ(back.layout().labels, original.layout().labels);
@@ -97,7 +98,8 @@ TEST(Trc, MalformedFilesAreRefusedWithTheLine) {
   EXPECT_EQ(error_of("hello\n"), "bad.trc:1: not a TRC file (no PathFileType line)");
   EXPECT_EQ(error_of(head + "0\t1\t1\tmm\n" + labels), "bad.trc:3: DataRate must be a positive rate in Hz");
   EXPECT_EQ(error_of(head + "30\t1\t1\tinch\n" + labels), "bad.trc:3: unknown Units 'inch' (expected mm, cm or m)");
-  EXPECT_EQ(error_of(head + "30\t1\t2\tmm\n" + labels), "bad.trc:4: NumMarkers is 2 but the label line names 1 markers");
+  EXPECT_EQ(error_of(head + "30\t1\t2\tmm\n" + labels),
+            "bad.trc:4: NumMarkers is 2 but the label line names 1 markers");
   EXPECT_EQ(error_of(head + "30\t1\t1\tmm\n" + labels + "1\t0\t1\t2\n"), "bad.trc:6: row has 4 fields, expected 5");
   EXPECT_EQ(error_of(head + "30\t1\t1\tmm\n" + labels + "1\t0\t1\tx\t3\n"),
             "bad.trc:6: expected a number for a coordinate, found 'x'");
@@ -114,7 +116,7 @@ TEST(Csv, HeaderAndRowsWithEmptyFieldsForGaps) {
   r.append_frame({Vec3f(1, 2, 3), Vec3f(4, 5, 6)}, {true, false});
   r.append_frame({Vec3f(0.5f, -1, 0), Vec3f(7, 8, 9)}, {true, true});
   const std::string path = temp_path("out.csv");
-  write_csv(r, path);
+  write_file_atomically(path, format_csv(r));
   EXPECT_EQ(slurp(path), "frame,time_s,A_x,A_y,A_z,B_x,B_y,B_z\n0,0,1,2,3,,,\n1,0.5,0.5,-1,0,7,8,9\n");
 }
 
@@ -122,7 +124,7 @@ TEST(AtomicWrite, UnwritableFolderIsAClearError) {
   MarkerLayout layout;
   layout.labels = {"A"};
   Recording r(layout, 2.0);
-  EXPECT_THROW(write_csv(r, "/nonexistent-folder/x.csv"), InputError);
+  EXPECT_THROW(write_file_atomically("/nonexistent-folder/x.csv", format_csv(r)), InputError);
 }
 
 }  // namespace

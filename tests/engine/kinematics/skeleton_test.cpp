@@ -29,7 +29,7 @@ TEST(ForwardKinematics, ChainOfTwoJoints) {
   std::array<Eigen::Matrix3d, 3> world;
   forward_kinematics(tree, rotation, offset, position, world);
   EXPECT_TRUE(position[0].isApprox(Eigen::Vector3d(1, 1, 1)));
-  EXPECT_TRUE(position[1].isApprox(Eigen::Vector3d(1, 11, 1)));  // root turned x onto y
+  EXPECT_TRUE(position[1].isApprox(Eigen::Vector3d(1, 11, 1)));   // root turned x onto y
   EXPECT_TRUE(position[2].isApprox(Eigen::Vector3d(-4, 11, 1)));  // two quarter turns: x onto -x
 }
 

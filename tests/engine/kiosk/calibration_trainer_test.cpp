@@ -7,6 +7,7 @@
 #include <thread>
 
 #include "engine/kiosk/calibration_trainer.hpp"
+#include "platform/linux/monotonic_clock.hpp"
 #include "tests/engine/kiosk/kiosk_installation.hpp"
 
 namespace kata {
@@ -65,7 +66,8 @@ TEST(CalibrationTrainer, RequestsCanBeWithdrawnUntilTheTrainerPicksThemUp) {
 
 TEST(CalibrationTrainer, SlotsAlternateAndAResultIsTakenOnlyByItsGeneration) {
   CalibrationTrainer trainer(test::kiosk_installation().tables, KioskOptions{}, FrameStepParams{});
-  std::thread worker([&trainer] { trainer.run(200); });
+  MonotonicClock clock;
+  std::thread worker([&trainer, &clock] { trainer.run(clock, 200); });
   record_visitor(trainer, 11);
 
   ASSERT_TRUE(trainer.request_training(1));

@@ -276,7 +276,10 @@ TEST(KioskOptions, DefaultsAreValidAndEveryBadFieldIsNamed) {
   };
   const Case cases[] = {
       {[](KioskOptions& o) { o.session_motions = {2}; }, "session_motions[0]"},
-      {[](KioskOptions& o) { o.session_motions = {1, 1}; }, "session_motions[1]"},
+      {[](KioskOptions& o) {
+         o.session_motions = {1, 1};
+       },
+       "session_motions[1]"},
       {[](KioskOptions& o) { o.get_ready_s = -1; }, "get_ready_s"},
       {[](KioskOptions& o) { o.max_lag_s = std::nan(""); }, "max_lag_s"},
       {[](KioskOptions& o) { o.calibration_absence_s = 0; }, "calibration_absence_s"},

@@ -1,5 +1,4 @@
-// Whole kiosk sessions on the simulated HAL and the simulated clock (issue 8's
-// acceptance): a real ControlLoop whose processor is the KioskProcessor, a synthetic
+// Whole kiosk sessions on the simulated HAL and the simulated clock (docs/kiosk.md): a real ControlLoop whose processor is the KioskProcessor, a synthetic
 // visitor (engine/synth, body 0.8 of the actor's) who follows what the kiosk shows, and
 // the CalibrationTrainer on a real thread of its own. One test thread drives every loop
 // activity period by period; while the trainer works, the test spaces the simulated
@@ -7,7 +6,7 @@
 // polls the hand-over each period and keeps serving).
 //
 // The control thread allocates nothing: the process's allocation counter
-// (platform/linux/allocation_counter: operator new and the malloc family) counts for
+// (tools/instrument/allocation_counter: operator new and the malloc family) counts for
 // the test thread alone (the trainer allocates, by design).
 #include <gtest/gtest.h>
 
@@ -28,9 +27,10 @@
 #include "hal/sim/simulated_clock.hpp"
 #include "hal/sim/simulated_gpio.hpp"
 #include "hal/sim/simulated_source.hpp"
-#include "platform/linux/allocation_counter.hpp"
+#include "platform/linux/monotonic_clock.hpp"
 #include "tests/engine/kiosk/kiosk_installation.hpp"
 #include "tests/support/allocation_self_check.hpp"
+#include "tools/instrument/allocation_counter.hpp"
 
 namespace kata {
 namespace {
@@ -56,9 +56,9 @@ enum class Act { kAway, kStand, kFollowKiosk, kPerform, kHideRoot };
 struct Visitor {
   std::vector<std::vector<Frame>> calibration;  // per session motion
   std::vector<Frame> performance;
-  std::vector<int> truth_motion;      // per performance frame: the installation motion
-  std::vector<int> truth_take;        // per performance frame: which of the four takes
-  std::vector<bool> truth_moving;     // the true actor frame lies inside one of its primitives
+  std::vector<int> truth_motion;   // per performance frame: the installation motion
+  std::vector<int> truth_take;     // per performance frame: which of the four takes
+  std::vector<bool> truth_moving;  // the true actor frame lies inside one of its primitives
   std::size_t markers = 0;
   std::vector<std::uint16_t> root;
 
@@ -94,11 +94,8 @@ struct Visitor {
     const std::int64_t now = clock->now_ns();
     const Frame* f = nullptr;
     switch (act.load(std::memory_order_relaxed)) {
-      case Act::kAway:
-        break;
-      case Act::kStand:
-        f = &calibration[0][0];
-        break;
+      case Act::kAway: break;
+      case Act::kStand: f = &calibration[0][0]; break;
       case Act::kHideRoot:  // imitates, but the pelvis markers are hidden (too few valid frames)
       case Act::kFollowKiosk: {
         const KioskStatus s = kiosk->status();
@@ -112,9 +109,7 @@ struct Visitor {
         }
         break;
       }
-      case Act::kPerform:
-        f = &performance[std::min(frame_index(perform_start_ns, now), performance.size() - 1)];
-        break;
+      case Act::kPerform: f = &performance[std::min(frame_index(perform_start_ns, now), performance.size() - 1)]; break;
     }
     out.marker_count = static_cast<std::uint16_t>(markers);
     if (f == nullptr) {
@@ -136,12 +131,14 @@ struct KioskRig {
       : options(std::move(kiosk_options)),
         trainer(installation.tables, options, FrameStepParams{}),
         kiosk(installation.tables, options, FrameStepParams{}, trainer, clock.now_ns()),
-        source(layout(), kRateHz, [this](std::uint64_t, Frame& out) { return visitor.fill(out); }, clock),
+        source(
+            layout(), kRateHz, [this](std::uint64_t, Frame& out) { return visitor.fill(out); }, clock),
         loop(source, kiosk, sink, clock, &gpio, ControlLoopOptions{}) {
     visitor.kiosk = &kiosk;
     visitor.clock = &clock;
     modes.reserve(kMaxPeriods);
-    if (start_trainer) trainer_thread = std::thread([this] { trainer.run(200); });
+    // The trainer polls in real time: the simulated clock is the loop's alone.
+    if (start_trainer) trainer_thread = std::thread([this] { trainer.run(trainer_clock, 200); });
   }
   ~KioskRig() {
     trainer.request_stop();
@@ -172,7 +169,8 @@ struct KioskRig {
   bool until(Pred pred, std::size_t max_periods) {
     for (std::size_t i = 0; i < max_periods; ++i) {
       if (pred()) return true;
-      if (kiosk.status().phase == CalibrationPhase::kTraining) std::this_thread::sleep_for(std::chrono::milliseconds(2));
+      if (kiosk.status().phase == CalibrationPhase::kTraining)
+        std::this_thread::sleep_for(std::chrono::milliseconds(2));
       if (!period()) return false;
     }
     return pred();
@@ -193,6 +191,7 @@ struct KioskRig {
   const test::KioskInstallation& installation = test::kiosk_installation();
   KioskOptions options;
   SimulatedClock clock{1'000'000'000};
+  MonotonicClock trainer_clock;
   SimulatedGpio gpio;
   RecordingSink sink{kMaxPeriods, 64, &clock};
   Visitor visitor;
@@ -201,7 +200,7 @@ struct KioskRig {
   SimulatedSource source;
   ControlLoop loop;
   std::thread trainer_thread;
-  std::vector<KioskMode> modes;  // per period (per pose packet sent)
+  std::vector<KioskMode> modes;      // per period (per pose packet sent)
   std::size_t training_periods = 0;  // periods served while the trainer worked
 };
 
@@ -266,17 +265,18 @@ TEST_F(KioskSession, AttractButtonCalibrateTwoMotionsPlayThenAttractWithoutAlloc
     EXPECT_TRUE(playing.visitor_tables);
     EXPECT_EQ(playing.outcome, CalibrationOutcome::kVisitorTables) << describe(playing);
     EXPECT_GE(playing.last_min_r2, rig.options.min_r2);
-    EXPECT_EQ(playing.swaps, 1u);
-    EXPECT_EQ(playing.fallbacks, 0u);
+    EXPECT_EQ(playing.counts.swaps, 1u);
+    EXPECT_EQ(playing.counts.fallbacks, 0u);
     // ATTRACT play_absence_s after the visitor's last movement, which is at most that
     // long before they left.
     EXPECT_LE(back_s - away_s, rig.options.play_absence_s + 0.05);
     EXPECT_NEAR(back_s - static_cast<double>(last_moved_ns) * 1e-9, rig.options.play_absence_s, 0.05);
     EXPECT_GT(play_start_s, 0.0);
     EXPECT_GE(rig.training_periods, 1u);
-    std::printf("kiosk session: min R^2 %.3f, %zu periods served while the trainer worked, PLAY at %.1f s, "
-                "ATTRACT again %.1f s after the visitor left\n",
-                static_cast<double>(playing.last_min_r2), rig.training_periods, play_start_s - 1.0, back_s - away_s);
+    std::printf(
+        "kiosk session: min R^2 %.3f, %zu periods served while the trainer worked, PLAY at %.1f s, "
+        "ATTRACT again %.1f s after the visitor left\n",
+        static_cast<double>(playing.last_min_r2), rig.training_periods, play_start_s - 1.0, back_s - away_s);
   }
   const bool counted = malloc_counted();
   if (counted) {
@@ -290,8 +290,8 @@ TEST_F(KioskSession, AttractButtonCalibrateTwoMotionsPlayThenAttractWithoutAlloc
   const KioskStatus end = rig.status();
   EXPECT_EQ(end.mode, KioskMode::kAttract);
   EXPECT_EQ(end.last_attract_reason, AttractReason::kPlayAbsence);
-  EXPECT_EQ(end.absence_timeouts, 1u);
-  EXPECT_EQ(end.sessions, 1u);
+  EXPECT_EQ(end.counts.absence_timeouts, 1u);
+  EXPECT_EQ(end.counts.sessions, 1u);
   EXPECT_FALSE(end.visitor_tables);
 
   // The link, decoded as a receiver does (both packet kinds): demo poses in ATTRACT and
@@ -321,7 +321,8 @@ TEST_F(KioskSession, AttractButtonCalibrateTwoMotionsPlayThenAttractWithoutAlloc
         continue;
       }
       // The visitor's truth at the move's first and last frame: the same take, its motion.
-      const std::size_t first = frame_index(rig.visitor.perform_start_ns, static_cast<std::int64_t>(e.start_capture_ns));
+      const std::size_t first =
+          frame_index(rig.visitor.perform_start_ns, static_cast<std::int64_t>(e.start_capture_ns));
       const std::size_t last = frame_index(rig.visitor.perform_start_ns, static_cast<std::int64_t>(e.end_capture_ns));
       EXPECT_LE(e.start_capture_ns, e.end_capture_ns) << i;
       EXPECT_GE(e.quality, 0.0f);
@@ -379,8 +380,8 @@ TEST_F(KioskSession, AttractButtonCalibrateTwoMotionsPlayThenAttractWithoutAlloc
   EXPECT_EQ(primitive_events, 8u);
   double quality_sum = 0.0;
   for (const MoveEventPacket& w : whole_motions) quality_sum += w.quality;
-  std::printf("move events in PLAY: %zu (%zu primitives, %zu whole motions, mean whole-motion quality %.2f)\n",
-              events, primitive_events, whole_motions.size(), quality_sum / static_cast<double>(whole_motions.size()));
+  std::printf("move events in PLAY: %zu (%zu primitives, %zu whole motions, mean whole-motion quality %.2f)\n", events,
+              primitive_events, whole_motions.size(), quality_sum / static_cast<double>(whole_motions.size()));
   EXPECT_EQ(demo_outside_play, outside_play);
   EXPECT_TRUE(attract_showed[0] && attract_showed[1]);
   ASSERT_GT(right, 20u);
@@ -405,7 +406,7 @@ TEST_F(KioskSession, TheButtonPlaysAtOnceOnTheInstallationsTablesAndAgainCalibra
   ASSERT_EQ(s.mode, KioskMode::kPlay);
   EXPECT_FALSE(s.visitor_tables);
   EXPECT_EQ(s.outcome, CalibrationOutcome::kNone);
-  EXPECT_EQ(s.sessions, 0u);  // no calibration session: nothing recorded or trained
+  EXPECT_EQ(s.counts.sessions, 0u);  // no calibration session: nothing recorded or trained
   // The visitor's poses are stepped on the installation's tables: no demo flag.
   const std::size_t before = rig.sink.size();
   rig.visitor.perform_start_ns = rig.clock.now_ns();
@@ -425,13 +426,13 @@ TEST_F(KioskSession, TheButtonPlaysAtOnceOnTheInstallationsTablesAndAgainCalibra
   rig.visitor.act = Act::kStand;
   rig.press_button();
   EXPECT_EQ(rig.status().mode, KioskMode::kCalibrate);
-  EXPECT_EQ(rig.status().sessions, 1u);
+  EXPECT_EQ(rig.status().counts.sessions, 1u);
   rig.visitor.act = Act::kFollowKiosk;
   ASSERT_TRUE(rig.until([&] { return rig.status().mode == KioskMode::kPlay; }, 20000));
   s = rig.status();
   EXPECT_TRUE(s.visitor_tables) << describe(s);
   EXPECT_EQ(s.outcome, CalibrationOutcome::kVisitorTables);
-  EXPECT_EQ(s.ignored_starts, 0u);
+  EXPECT_EQ(s.counts.ignored_starts, 0u);
   EXPECT_EQ(rig.loop.stats().missed_periods, 0u);
 }
 
@@ -457,7 +458,7 @@ TEST_F(KioskSession, AVisitorWhoLeavesDuringCalibrationTimesOutToAttract) {
   const KioskStatus s = rig.status();
   EXPECT_EQ(s.last_attract_reason, AttractReason::kCalibrationAbsence);
   EXPECT_EQ(s.outcome, CalibrationOutcome::kAbandoned);
-  EXPECT_EQ(s.absence_timeouts, 1u);
+  EXPECT_EQ(s.counts.absence_timeouts, 1u);
   EXPECT_EQ(rig.trainer.trainings(), 0u) << "nothing was handed to training";
   EXPECT_EQ(rig.loop.stats().missed_periods, 0u);
 }
@@ -474,8 +475,8 @@ TEST_F(KioskSession, PoorCalibrationFallsBackToTheDefaultTablesAndSaysWhy) {
   EXPECT_EQ(s.outcome, CalibrationOutcome::kFallbackPoorFit) << describe(s);
   EXPECT_TRUE(is_fallback(s.outcome));
   EXPECT_FALSE(s.visitor_tables);
-  EXPECT_EQ(s.fallbacks, 1u);
-  EXPECT_EQ(s.swaps, 0u);
+  EXPECT_EQ(s.counts.fallbacks, 1u);
+  EXPECT_EQ(s.counts.swaps, 0u);
   EXPECT_LT(s.last_min_r2, 1.0f);
   // PLAY runs on the installation's tables: the visitor's frames are recognised still.
   rig.visitor.perform_start_ns = rig.clock.now_ns();
@@ -533,12 +534,12 @@ TEST_F(KioskSession, WithoutATrainerTheCalibrationTimesOutToTheDefaultTables_Sta
   rig.press_button();
   KioskStatus s = rig.status();
   EXPECT_EQ(s.mode, KioskMode::kPlay);
-  EXPECT_EQ(s.ignored_starts, 2u);
-  EXPECT_EQ(s.sessions, 1u);
+  EXPECT_EQ(s.counts.ignored_starts, 2u);
+  EXPECT_EQ(s.counts.sessions, 1u);
   // A queue entry that is no command is counted and ignored.
   ASSERT_TRUE(rig.kiosk.commands().try_push(static_cast<KioskCommand>(0x7F)));
   rig.periods(2);
-  EXPECT_EQ(rig.status().bad_commands, 1u);
+  EXPECT_EQ(rig.status().counts.bad_commands, 1u);
   EXPECT_EQ(rig.status().mode, KioskMode::kPlay);
   // kAttract: back to ATTRACT now, with the visitor still there.
   ASSERT_TRUE(rig.kiosk.commands().try_push(KioskCommand::kAttract));
@@ -546,7 +547,7 @@ TEST_F(KioskSession, WithoutATrainerTheCalibrationTimesOutToTheDefaultTables_Sta
   s = rig.status();
   EXPECT_EQ(s.mode, KioskMode::kAttract);
   EXPECT_EQ(s.last_attract_reason, AttractReason::kCommand);
-  EXPECT_EQ(s.commands, 3u);
+  EXPECT_EQ(s.counts.commands, 3u);
   // kAttract during CALIBRATE too; then a new session starts cleanly.
   rig.press_button();
   EXPECT_EQ(rig.status().mode, KioskMode::kCalibrate);

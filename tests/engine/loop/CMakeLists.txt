@@ -1,11 +1,11 @@
-# The loop's building blocks: the SPSC queue, the deadline schedule, the latency
-# histogram and the bootstrap of its ratios. Binary loop_tests; the SpscSoak tests are the long variants of the stress
-# tests (labels soak + long: the default test presets leave them out).
+# The loop's building blocks: the SPSC queue, the counters, the deadline schedule and
+# the loop's health. Binary loop_tests; the SpscSoak tests are the long variants of the
+# stress tests (labels soak + long: the default test presets leave them out).
 add_executable(loop_tests
   spsc_queue_test.cpp
+  counters_test.cpp
   deadline_schedule_test.cpp
   loop_health_test.cpp
-  window_bootstrap_test.cpp
 )
 target_link_libraries(loop_tests PRIVATE kata::engine GTest::gtest_main Threads::Threads kata_warnings)
 gtest_discover_tests(loop_tests TEST_FILTER "-SpscSoak.*"
@@ -13,7 +13,7 @@ gtest_discover_tests(loop_tests TEST_FILTER "-SpscSoak.*"
 add_test(NAME SpscSoak COMMAND loop_tests --gtest_filter=SpscSoak.*)
 set_tests_properties(SpscSoak PROPERTIES LABELS "soak;long" TIMEOUT 1800)
 
-# The control loop wired over the simulated backends (issue 5): deterministic, one
+# The control loop wired over the simulated backends: deterministic, one
 # thread driving every activity on simulated time.
 add_executable(control_loop_tests control_loop_test.cpp label_mapped_source_test.cpp)
 # hal_net and hal_serial: the move-event test runs the loop over a real UDP socket and a pty.

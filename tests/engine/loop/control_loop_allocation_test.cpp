@@ -1,6 +1,6 @@
 // Proof that the loop never touches the heap once started: every activity (replay
 // source, queues, frame step, packet encoding, sink, GPIO, stats) over long runs, with
-// the process's allocation counter (platform/linux/allocation_counter, the counter
+// the process's allocation counter (tools/instrument/allocation_counter, the counter
 // kata eval uses: operator new and the malloc family) counting every allocation of
 // every thread. Once on simulated time
 // (ten minutes of 30 Hz frames, deterministic) in both source modes, once on real
@@ -18,11 +18,11 @@
 #include "hal/sim/recording_sink.hpp"
 #include "hal/sim/simulated_clock.hpp"
 #include "hal/sim/simulated_gpio.hpp"
-#include "platform/linux/allocation_counter.hpp"
 #include "platform/linux/monotonic_clock.hpp"
 #include "platform/linux/realtime.hpp"
 #include "tests/engine/runtime/step_tables.hpp"
 #include "tests/support/allocation_self_check.hpp"
+#include "tools/instrument/allocation_counter.hpp"
 
 namespace kata {
 namespace {

@@ -8,25 +8,24 @@
 #include <cstdint>
 #include <cstring>
 #include <memory>
-#include <thread>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "engine/core/recording.hpp"
-#include "engine/loop/bare_periodic_loop.hpp"
 #include "engine/loop/control_loop.hpp"
 #include "engine/protocol/move_event_packet.hpp"
 #include "engine/protocol/pose_packet.hpp"
 #include "engine/protocol/pose_stream.hpp"
 #include "engine/runtime/frame_step.hpp"
+#include "hal/net/udp_pose_sink.hpp"
+#include "hal/serial/serial_pose_sink.hpp"
 #include "hal/sim/recording_sink.hpp"
 #include "hal/sim/simulated_clock.hpp"
 #include "hal/sim/simulated_gpio.hpp"
 #include "hal/sim/simulated_source.hpp"
 #include "platform/linux/monotonic_clock.hpp"
 #include "platform/linux/realtime.hpp"
-#include "hal/net/udp_pose_sink.hpp"
-#include "hal/serial/serial_pose_sink.hpp"
 #include "tests/engine/runtime/step_tables.hpp"
 #include "tests/tools/pose_receivers.hpp"
 
@@ -101,7 +100,9 @@ Decoded decode_all(const RecordingSink& sink) {
     switch (decoder.decode_datagram(sink.packet(i), pose, event)) {
       case StreamPacketKind::kPose: out.poses.push_back(pose); break;
       case StreamPacketKind::kMoveEvent: out.events.push_back({event, i, out.poses.size()}); break;
-      case StreamPacketKind::kRejected: ADD_FAILURE() << "packet " << i << " of " << sink.packet(i).size() << " bytes rejected"; break;
+      case StreamPacketKind::kRejected:
+        ADD_FAILURE() << "packet " << i << " of " << sink.packet(i).size() << " bytes rejected";
+        break;
     }
   }
   out.counters = decoder.counters();
@@ -277,23 +278,6 @@ TEST(ControlLoop, ControlRunsInWindowsAndUnpacedWithoutSleeping) {
   EXPECT_EQ(fast.latency(LoopLatency::kWakeLateness).count(), 0u);
 }
 
-TEST(BarePeriodicLoop, SleepsToEachDeadlineOfTheWindowAndRecordsItsLateness) {
-  SimulatedClock clock(1'000'000'000);
-  BarePeriodicLoop bare(clock, 30.0, 1000);
-  EXPECT_THROW(BarePeriodicLoop(clock, 0.0, 1000), std::invalid_argument);
-  const std::int64_t start = clock.now_ns();
-  EXPECT_EQ(bare.run_until(start + 10 * kPeriodNs + 1), 10u);
-  EXPECT_EQ(clock.now_ns(), start + 10 * kPeriodNs);  // woke exactly at the last deadline
-  EXPECT_EQ(bare.lateness().count(), 10u);
-  EXPECT_EQ(bare.lateness().max_ns(), 0);
-  // One wake-up 1.5 periods late: its lateness is recorded and the passed deadline skipped.
-  clock.oversleep_next(kPeriodNs * 3 / 2);
-  EXPECT_EQ(bare.run_until(clock.now_ns() + 10 * kPeriodNs + 1), 9u);
-  EXPECT_EQ(bare.missed_periods(), 1u);
-  EXPECT_EQ(bare.periods(), 19u);
-  EXPECT_EQ(bare.lateness().max_ns(), kPeriodNs * 3 / 2);
-}
-
 TEST(ControlLoop, LinkFailuresAndAFullPacketQueueAreCounted) {
   Rig rig;
   const Recording rec = sweep_recording(rig.shape, 40);
@@ -449,7 +433,7 @@ void expect_events_after_their_poses(const std::vector<PosePacket>& poses, const
 TEST(ControlLoop, MoveEventsGoOutAfterTheirPosePacketsWithoutAGapInEitherSequence) {
   Rig rig;
   rig.step.set_coordinate_scale(1.0);  // the sweep's user is the tables' size
-  const std::size_t frames = 200;  // 8 sweeps: 8 primitive events, 4 whole motions
+  const std::size_t frames = 200;      // 8 sweeps: 8 primitive events, 4 whole motions
   const Recording rec = sweep_recording(rig.shape, frames);
   // A gap of no input in the middle of the fourth sweep (frames 85..89): the move goes on.
   SimulatedSource source(rec, rig.clock, starting_at_first_deadline(rig.clock, {{85, 5, false}}));

@@ -64,8 +64,7 @@ TEST(DeadlineSchedule, ServedPlusMissedEqualsDeadlinesElapsed) {
   const std::int64_t lateness[] = {0, 10, 999, 1000, 2500, 0, 7, 12'345, 1};
   for (std::int64_t late : lateness) schedule.on_wake(schedule.deadline_ns() + late);
   // The next deadline's index on the grid is the number of deadlines dealt with.
-  EXPECT_EQ(schedule.periods() + schedule.missed_periods(),
-            static_cast<std::uint64_t>(schedule.deadline_ns() / 1000));
+  EXPECT_EQ(schedule.periods() + schedule.missed_periods(), static_cast<std::uint64_t>(schedule.deadline_ns() / 1000));
   EXPECT_EQ(schedule.missed_periods(), 0u + 0 + 0 + 1 + 2 + 0 + 0 + 12 + 0);
 }
 
@@ -77,9 +76,9 @@ TEST(LatencyHistogram, BinsByMicrosecondAndCountsOverflowAndEarly) {
   histogram.record(999);
   histogram.record(1000);
   histogram.record(99'999);
-  histogram.record(100'000);     // overflow
-  histogram.record(5'000'000);   // overflow
-  histogram.record(-3);          // early
+  histogram.record(100'000);    // overflow
+  histogram.record(5'000'000);  // overflow
+  histogram.record(-3);         // early
   EXPECT_EQ(histogram.count(), 7u);
   EXPECT_EQ(histogram.bin(0), 3u);  // 0, 999 and the early one
   EXPECT_EQ(histogram.bin(1), 1u);
@@ -95,7 +94,7 @@ TEST(LatencyHistogram, PercentilesComeFromTheBins) {
   LatencyHistogram histogram(1000);
   for (int i = 0; i < 90; ++i) histogram.record(20'500);  // 20 us
   for (int i = 0; i < 9; ++i) histogram.record(400'000);  // 400 us
-  histogram.record(3'000'000);                              // 3 ms: overflow
+  histogram.record(3'000'000);                            // 3 ms: overflow
   EXPECT_EQ(histogram.percentile_us(0.5), 20);
   EXPECT_EQ(histogram.percentile_us(0.9), 20);
   EXPECT_EQ(histogram.percentile_us(0.95), 400);
@@ -110,8 +109,8 @@ TEST(LatencyHistogram, PercentilesComeFromTheBins) {
 TEST(LatencyHistogram, MeanIsExactAndP999SeesTheRareTail) {
   LatencyHistogram histogram(1000);
   for (int i = 0; i < 998; ++i) histogram.record(10'000);  // 10 us
-  histogram.record(700'000);                                 // 700 us: the 999th sample
-  histogram.record(900'000);                                 // 900 us: the 1000th
+  histogram.record(700'000);                               // 700 us: the 999th sample
+  histogram.record(900'000);                               // 900 us: the 1000th
   const LatencyHistogram::Summary s = histogram.summary();
   EXPECT_EQ(s.count, 1000u);
   EXPECT_EQ(s.overflow, 0u);

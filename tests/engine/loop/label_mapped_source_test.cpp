@@ -19,7 +19,8 @@ TEST(LabelMappedSource, PresentsTheWantedMarkersInTheWantedOrder) {
       device, 30.0,
       [](std::uint64_t index, Frame& out) {
         out.marker_count = 30;
-        for (std::size_t m = 0; m < 30; ++m) out.set_marker(m, Vec3f(static_cast<float>(m), static_cast<float>(index), 0));
+        for (std::size_t m = 0; m < 30; ++m)
+          out.set_marker(m, Vec3f(static_cast<float>(m), static_cast<float>(index), 0));
         if (index == 1) out.valid[7] = false;  // occluded on the device
         return index < 3;
       },
@@ -45,7 +46,8 @@ TEST(LabelMappedSource, PresentsTheWantedMarkersInTheWantedOrder) {
 
 TEST(LabelMappedSource, AMissingLabelNamesItAndTheSource) {
   SimulatedClock clock;
-  SimulatedSource inner(MarkerLayout{{"A", "B"}}, 30.0, [](std::uint64_t, Frame&) { return false; }, clock);
+  SimulatedSource inner(
+      MarkerLayout{{"A", "B"}}, 30.0, [](std::uint64_t, Frame&) { return false; }, clock);
   try {
     LabelMappedSource mapped(inner, {"B", "LFHD"}, "reactor 1209:0001");
     FAIL() << "no error";

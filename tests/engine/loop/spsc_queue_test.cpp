@@ -32,9 +32,7 @@ struct Counted {
   ~Counted() { ++destructions; }
 };
 
-TEST(SpscQueue, RejectsZeroCapacity) {
-  EXPECT_THROW(SpscQueue<int>(0), std::invalid_argument);
-}
+TEST(SpscQueue, RejectsZeroCapacity) { EXPECT_THROW(SpscQueue<int>(0), std::invalid_argument); }
 
 TEST(SpscQueue, HoldsExactlyItsCapacityWhichNeedNotBeAPowerOfTwo) {
   for (std::size_t capacity : {1u, 3u, 5u, 7u, 8u, 100u}) {

@@ -92,7 +92,8 @@ TEST_F(AlignRealData, AKickByBdAlignsWithAKickByBk) {
   expect_monotone_and_complete(pairs, user, actor);
   EXPECT_GE(pairs.evidence.energy_agreement, kMinEnergyAgreement);
   // The top of bd's kick is paired with the top of bk's.
-  EXPECT_LE(std::abs(static_cast<double>(pairs.actor_frame[user.kick_peak]) - static_cast<double>(actor.kick_peak)), 2.0)
+  EXPECT_LE(std::abs(static_cast<double>(pairs.actor_frame[user.kick_peak]) - static_cast<double>(actor.kick_peak)),
+            2.0)
       << "bd peak " << user.kick_peak << " -> " << pairs.actor_frame[user.kick_peak] << ", bk peak " << actor.kick_peak;
 }
 
@@ -141,7 +142,7 @@ TEST_F(AlignRealData, TheMotionCheckSeparatesSameAndOtherMotionsAcrossPeople) {
   for (const Clip& actor : takes) {
     for (const Clip& user : takes) {
       const bool same = actor.name.substr(3, 4) == user.name.substr(3, 4);  // "kick" or "thro"
-      if (same && actor.actor == user.actor) continue;  // genuine pairs are across people
+      if (same && actor.actor == user.actor) continue;                      // genuine pairs are across people
       pairs.push_back({user.actor, actor.actor, same, align_dtw(user.series, actor.series, unchecked()).evidence});
     }
   }
@@ -161,7 +162,8 @@ TEST_F(AlignRealData, TheMotionCheckSeparatesSameAndOtherMotionsAcrossPeople) {
   const auto [other_lo, other_hi] = range(false, agreement);
   const auto [same_path_lo, same_path_hi] = range(true, path);
   const auto [other_path_lo, other_path_hi] = range(false, path);
-  std::printf("energy agreement: same motion %.3f-%.3f, other motion %.3f-%.3f\n", same_lo, same_hi, other_lo, other_hi);
+  std::printf("energy agreement: same motion %.3f-%.3f, other motion %.3f-%.3f\n", same_lo, same_hi, other_lo,
+              other_hi);
   std::printf("path disagreement: same motion %.3f-%.3f, other motion %.3f-%.3f\n", same_path_lo, same_path_hi,
               other_path_lo, other_path_hi);
   // The figures written in alignment.hpp.
@@ -178,8 +180,10 @@ TEST_F(AlignRealData, TheMotionCheckSeparatesSameAndOtherMotionsAcrossPeople) {
     double lowest_same = 1, highest_other = 0;
     for (const CheckedPair& p : pairs) {
       if (p.user_person == left_out || p.actor_person == left_out) continue;
-      if (p.same_motion) lowest_same = std::min(lowest_same, p.evidence.energy_agreement);
-      else highest_other = std::max(highest_other, p.evidence.energy_agreement);
+      if (p.same_motion)
+        lowest_same = std::min(lowest_same, p.evidence.energy_agreement);
+      else
+        highest_other = std::max(highest_other, p.evidence.energy_agreement);
     }
     const double limit = (lowest_same + highest_other) / 2;
     std::size_t right = 0, tried = 0;
@@ -188,7 +192,8 @@ TEST_F(AlignRealData, TheMotionCheckSeparatesSameAndOtherMotionsAcrossPeople) {
       ++tried;
       right += (p.evidence.energy_agreement >= limit) == p.same_motion;
     }
-    std::printf("left out %s: limit %.3f from the others, %zu of %zu of its pairs right\n", left_out, limit, right, tried);
+    std::printf("left out %s: limit %.3f from the others, %zu of %zu of its pairs right\n", left_out, limit, right,
+                tried);
     EXPECT_EQ(right, tried) << left_out;
     EXPECT_GT(limit, 0.60);
     EXPECT_LT(limit, 0.72);
@@ -218,10 +223,11 @@ TEST_F(AlignRealData, ASyntheticUserOfARealKickIsPairedWithItsTrueFrames) {
       err.push_back(std::abs(static_cast<double>(dtw.actor_frame[k]) - user.actor_frame[k]));
       matched_err.push_back(std::abs(static_cast<double>(matched.actor_frame[k]) - user.actor_frame[k]));
     }
-    std::printf("seed %u: dtw error median %.2f p90 %.2f max %.2f frames (cost %.3f); amplitude matched: median %.2f "
-                "p90 %.2f max %.2f (cost %.3f)\n",
-                seed, quantile(err, 0.5), quantile(err, 0.9), quantile(err, 1.0), dtw.mean_cost,
-                quantile(matched_err, 0.5), quantile(matched_err, 0.9), quantile(matched_err, 1.0), matched.mean_cost);
+    std::printf(
+        "seed %u: dtw error median %.2f p90 %.2f max %.2f frames (cost %.3f); amplitude matched: median %.2f "
+        "p90 %.2f max %.2f (cost %.3f)\n",
+        seed, quantile(err, 0.5), quantile(err, 0.9), quantile(err, 1.0), dtw.mean_cost, quantile(matched_err, 0.5),
+        quantile(matched_err, 0.9), quantile(matched_err, 1.0), matched.mean_cost);
     // Measured (seeds 1-3): median 1.0-1.3, 90th percentile 2.0-3.8, max 2.7-3.9 frames.
     EXPECT_LE(quantile(err, 0.5), 1.5);
     EXPECT_LE(quantile(err, 0.9), 4.0);

@@ -8,8 +8,8 @@
 #include <stdexcept>
 #include <vector>
 
-#include <Eigen/Geometry>
 #include <gtest/gtest.h>
+#include <Eigen/Geometry>
 
 #include "engine/core/resample.hpp"
 #include "engine/method/alignment.hpp"
@@ -131,7 +131,8 @@ TEST(AlignDtw, PairsStayInsideTheBand) {
   const double n = static_cast<double>(pairs.size()), m = static_cast<double>(actor.series.frames());
   const double slope = (m - 1) / (n - 1), half_width = std::ceil(params.band_fraction * std::max(n, m));
   for (std::size_t k = 0; k < pairs.size(); ++k) {
-    EXPECT_LE(std::abs(static_cast<double>(pairs.actor_frame[k]) - slope * static_cast<double>(k)), half_width + 1) << k;
+    EXPECT_LE(std::abs(static_cast<double>(pairs.actor_frame[k]) - slope * static_cast<double>(k)), half_width + 1)
+        << k;
   }
 }
 
@@ -392,7 +393,8 @@ TEST(AlignFailure, MissingGroupsThrowAlignmentError) {
   const GroupSeries upper = keep_only({"pelvis", "torso", "head", "left_upper_arm", "right_upper_arm", "left_forearm"});
   EXPECT_NO_THROW(align_dtw(upper, upper));
   // ...while a left side only has no heading.
-  const GroupSeries left = keep_only({"pelvis", "torso", "head", "left_upper_arm", "left_forearm", "left_thigh", "left_shank"});
+  const GroupSeries left =
+      keep_only({"pelvis", "torso", "head", "left_upper_arm", "left_forearm", "left_thigh", "left_shank"});
   EXPECT_THROW(align_dtw(left, left), AlignmentError);
   // Groups of other names share no segment with the standard ones.
   GroupSeries renamed = actor.series;

@@ -59,8 +59,12 @@ TEST(MarkerGroups, VendorPrefixesAreIgnoredWithAColonOrAnUnderscore) {
   // A label that merely ends in a member's name is no match.
   const MarkerLayout glued = layout_of({"XLFHD", "LFHD"});
   const ResolvedGroups head_only = [&] {
-    GroupSet one{"one", {{"head", {"LFHD"}}, {"left_hand", {"LFHD"}}, {"right_hand", {"LFHD"}},
-                         {"left_foot", {"LFHD"}}, {"right_foot", {"LFHD"}}}};
+    GroupSet one{"one",
+                 {{"head", {"LFHD"}},
+                  {"left_hand", {"LFHD"}},
+                  {"right_hand", {"LFHD"}},
+                  {"left_foot", {"LFHD"}},
+                  {"right_foot", {"LFHD"}}}};
     return resolve_groups(one, glued);
   }();
   EXPECT_EQ(head_only.markers[0], std::vector<std::size_t>{1});
@@ -75,7 +79,7 @@ TEST(MarkerGroups, PlugInGaitLabelsArePlugInGaitNotCmu) {
 }
 
 TEST(MarkerGroups, ASetWithPartsMissingResolvesThePartsPresent) {
-  // The eight HDM05 skeleton markers.
+  // Eight HDM05 skeleton markers.
   const MarkerLayout eight = layout_of({"root", "head", "lhand", "rhand", "lfoot", "rfoot", "lowerback", "thorax"});
   const auto set = guess_group_set(eight);
   ASSERT_TRUE(set.has_value());

@@ -448,9 +448,9 @@ TEST(RegressionStepwise, CrossTakeSelectionKeepsOutWhatOnlyOneTakeShows) {
     const double base = 500.0 * (second ? i - per_take : i) / (per_take - 1);
     const double residual = normal(30);
     s.y(i) = base + residual;
-    s.X(i, 0) = -0.8 * base + 100 + normal(2);                  // holds in both takes
-    s.X(i, 1) = normal(60);                                     // noise
-    s.X(i, 2) = second ? normal(30) : residual + normal(3);     // the first take's coincidence
+    s.X(i, 0) = -0.8 * base + 100 + normal(2);               // holds in both takes
+    s.X(i, 1) = normal(60);                                  // noise
+    s.X(i, 2) = second ? normal(30) : residual + normal(3);  // the first take's coincidence
   }
   StepwiseParams p;
   p.min_single_r2 = 0;  // let every candidate reach the selection

@@ -76,7 +76,8 @@ TEST_F(SegmentationRealData, BaseballPitchGivesThreePlusOrMinusOnePrimitivesAtTh
   // Pinned as measured (docs/method.md): the leg-lift cut is on the event; the foot
   // plant is cut where the arm's bell starts, a few frames before the foot is still;
   // the arm's primitive ends when its bell ends, after the release.
-  EXPECT_LE(std::llabs(static_cast<long long>(nearest_split(seg, leg_lift_end)) - static_cast<long long>(leg_lift_end)), 3);
+  EXPECT_LE(std::llabs(static_cast<long long>(nearest_split(seg, leg_lift_end)) - static_cast<long long>(leg_lift_end)),
+            3);
   EXPECT_LE(std::llabs(static_cast<long long>(nearest_split(seg, foot_plant)) - static_cast<long long>(foot_plant)), 6);
   EXPECT_LE(std::llabs(static_cast<long long>(nearest_split(seg, release)) - static_cast<long long>(release)), 8);
   EXPECT_EQ(seg.split_points, (std::vector<std::size_t>{38, 53, 71, 92, 104, 118}));
@@ -100,7 +101,8 @@ TEST_F(SegmentationRealData, OrRuleSegmentsFarLessThanTheAndRuleAsPrinted) {
   std::printf("  moving primitives   135_04 (3 kicks)   124_01 (pitch)\n");
   std::printf("  and, paper only     %8zu           %8zu\n", kicks_and, pitch_and);
   std::printf("  or,  paper only     %8zu           %8zu\n", kicks_or, pitch_or);
-  std::printf("  and, + relative     %8zu           %8zu\n", count(kicks, MdppRule::kAnd, 0.35), count(pitch, MdppRule::kAnd, 0.35));
+  std::printf("  and, + relative     %8zu           %8zu\n", count(kicks, MdppRule::kAnd, 0.35),
+              count(pitch, MdppRule::kAnd, 0.35));
   std::printf("  or,  + relative     %8zu           %8zu   (defaults)\n", count(kicks, MdppRule::kOr, 0.35),
               count(pitch, MdppRule::kOr, 0.35));
   EXPECT_GT(kicks_and, 2 * kicks_or);

@@ -79,7 +79,8 @@ BoundaryScore score(const std::vector<double>& truth, const std::vector<std::siz
     int best = -1;
     for (std::size_t i = 0; i < found.size(); ++i) {
       if (used[i] || std::abs(static_cast<double>(found[i]) - b) > 4.0) continue;
-      if (best < 0 || std::abs(static_cast<double>(found[i]) - b) < std::abs(static_cast<double>(found[static_cast<std::size_t>(best)]) - b)) {
+      if (best < 0 || std::abs(static_cast<double>(found[i]) - b) <
+                          std::abs(static_cast<double>(found[static_cast<std::size_t>(best)]) - b)) {
         best = static_cast<int>(i);
       }
     }

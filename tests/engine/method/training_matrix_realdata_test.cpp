@@ -23,7 +23,9 @@ void print(const TrainingMatrix& m, MatrixPairKind kind) {
   std::vector<double> r2 = s.predictive_r2;
   std::sort(r2.begin(), r2.end());
   std::printf("  %-12s %4zu pairs, %4zu trained", matrix_pair_kind_name(kind), s.pairs, s.trained);
-  if (!r2.empty()) std::printf(", predictive R2 median %.3f (p10 %.3f, p90 %.3f)", r2[r2.size() / 2], r2[r2.size() / 10], r2[9 * r2.size() / 10]);
+  if (!r2.empty())
+    std::printf(", predictive R2 median %.3f (p10 %.3f, p90 %.3f)", r2[r2.size() / 2], r2[r2.size() / 10],
+                r2[9 * r2.size() / 10]);
   for (const auto& [reason, count] : s.refusals) std::printf("; %s %zu", reason.c_str(), count);
   std::printf("\n");
   for (const MatrixPair& p : m.pairs) {
@@ -70,8 +72,8 @@ TEST_F(TrainingMatrixRealData, Hdm05KicksAndThrowsTrainOnAnyoneAndTheOtherMotion
     lowest = std::min(lowest, p.min_r2);
     all_fit += p.min_r2 >= 0.95;
   }
-  std::printf("  pairs across people with every primitive at R2 >= 0.95: %zu of %zu; lowest primitive R2 %.3f\n", all_fit,
-              same.trained, lowest);
+  std::printf("  pairs across people with every primitive at R2 >= 0.95: %zu of %zu; lowest primitive R2 %.3f\n",
+              all_fit, same.trained, lowest);
   EXPECT_GE(all_fit, same.trained * 3 / 4);
   EXPECT_GT(lowest, 0.5);
 }

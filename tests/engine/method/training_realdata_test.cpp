@@ -11,11 +11,12 @@
 #include "engine/core/resample.hpp"
 #include "engine/io/asf_amc.hpp"
 #include "engine/method/alignment.hpp"
+#include "engine/method/body_size_reference.hpp"
 #include "engine/method/evaluation.hpp"
 #include "engine/method/found_groups.hpp"
 #include "engine/method/training.hpp"
-#include "engine/method/body_size_reference.hpp"
 #include "engine/synth/synthetic_user.hpp"
+#include "platform/linux/atomic_file.hpp"
 #include "tests/support/mocap_data.hpp"
 
 namespace kata {
@@ -43,10 +44,12 @@ class TrainingRealData : public test::RealData {
     const FramePairs pairs = align_dtw(group_series(take, gu, params.alignment_window),
                                        group_series(actor, ga, params.alignment_window), params.dtw);
     std::vector<double> truth(take.frame_count(), -1.0);
-    for (std::size_t i = 0; i < pairs.size(); ++i) truth[pairs.user_frame[i]] = static_cast<double>(pairs.actor_frame[i]);
+    for (std::size_t i = 0; i < pairs.size(); ++i)
+      truth[pairs.user_frame[i]] = static_cast<double>(pairs.actor_frame[i]);
     return truth;
   }
-  static std::vector<double> pooled_errors(const TrainingResult& r, const Recording& actor, const std::vector<Recording>& held_out,
+  static std::vector<double> pooled_errors(const TrainingResult& r, const Recording& actor,
+                                           const std::vector<Recording>& held_out,
                                            std::vector<double>* per_take_median = nullptr) {
     std::vector<double> all;
     for (const Recording& take : held_out) {
@@ -119,22 +122,25 @@ TEST_F(TrainingRealData, TableOneWithGroupsFoundFromTheDataMatchesTheBuiltInGrou
     for (std::size_t i = 0; i < a.size(); ++i) {
       EXPECT_EQ(a[i].start, b[i].start);
       EXPECT_GE(b[i].r2, a[i].r2 - 0.01) << user_take.clip << " primitive " << a[i].start;
-      std::printf("  %-22s %3zu-%-3zu R2 built-in %.4f found %.4f\n", user_take.clip, a[i].start, a[i].end, a[i].r2, b[i].r2);
+      std::printf("  %-22s %3zu-%-3zu R2 built-in %.4f found %.4f\n", user_take.clip, a[i].start, a[i].end, a[i].r2,
+                  b[i].r2);
     }
   }
 }
 
 // Several motions in one tables file, written and read back whole.
 TEST_F(TrainingRealData, SeveralMotionsGoIntoOneTablesFile) {
-  const TrainingMotion kick{"front_kick", load({kKick, "bd", "kickLFront1Reps_001"}), {load({kKick, "bk", "kickLFront1Reps_007"})}};
-  const TrainingMotion throw_{"throw", load({kThrow, "bd", "throwBasketball_001"}), {load({kThrow, "bk", "throwBasketball_004"})}};
+  const TrainingMotion kick{
+      "front_kick", load({kKick, "bd", "kickLFront1Reps_001"}), {load({kKick, "bk", "kickLFront1Reps_007"})}};
+  const TrainingMotion throw_{
+      "throw", load({kThrow, "bd", "throwBasketball_001"}), {load({kThrow, "bk", "throwBasketball_004"})}};
   const TrainingResult r = train({kick, throw_}, TrainingParams{});
   ASSERT_EQ(r.tables.motions.size(), 2u);
   EXPECT_EQ(r.tables.motions[0].name, "front_kick");
   EXPECT_EQ(r.tables.motions[1].name, "throw");
   EXPECT_EQ(r.tables.motions[0].actor_frames, kick.actor.frame_count());
   const std::string file = ::testing::TempDir() + "/two_motions.tables";
-  write_tables(r.tables, file);
+  write_file_atomically(file, encode_tables(r.tables));
   const Tables back = read_tables(file);
   ASSERT_EQ(back.motions.size(), 2u);
   EXPECT_EQ(back.motions[1].primitives.size(), r.tables.motions[1].primitives.size());
@@ -158,9 +164,11 @@ TEST_F(TrainingRealData, TwoTakesOfAUserPredictTheirOtherTakes) {
     std::vector<const char*> train, test;
   };
   const std::vector<Case> cases = {
-      {"bk", {"kickLFront1Reps_007", "kickLFront1Reps_008"},
+      {"bk",
+       {"kickLFront1Reps_007", "kickLFront1Reps_008"},
        {"kickLFront1Reps_009", "kickLFront1Reps_010", "kickLFront1Reps_011", "kickLFront1Reps_012"}},
-      {"dg", {"kickLFront1Reps_013", "kickLFront1Reps_014"},
+      {"dg",
+       {"kickLFront1Reps_013", "kickLFront1Reps_014"},
        {"kickLFront1Reps_015", "kickLFront1Reps_016", "kickLFront1Reps_017", "kickLFront1Reps_018"}},
   };
   const Recording actor = load({kKick, "bd", "kickLFront1Reps_001"});
@@ -177,7 +185,7 @@ TEST_F(TrainingRealData, TwoTakesOfAUserPredictTheirOtherTakes) {
     std::printf("); predictive R2 per primitive:");
     for (const PrimitiveReport& p : r.motions[0].primitives) std::printf(" %.3f", p.predictive_r2);
     std::printf("\n");
-    // Goal (issue 3): a median within 2 frames. Measured: bk 2.0 (was 4.0 before the
+    // Goal: a median within 2 frames. Measured: bk 2.0 (was 4.0 before the
     // body-size normalisation and the cross-take selection), dg 0.0.
     EXPECT_LE(med, 2.0) << c.user;
   }
@@ -220,8 +228,9 @@ TEST_F(TrainingRealData, SyntheticUserOfAnotherBodySizeRetrievesTheTrueFrame) {
     }
   }
   const double pooled = median(errors), self = median(self_errors);
-  std::printf("; pooled %.2f frames (%zu frames); on the training users themselves %.2f\n", pooled, errors.size(), self);
-  // Goal (issue 3): a median within 1 frame. Measured 0.68 pooled over the ten pairs
+  std::printf("; pooled %.2f frames (%zu frames); on the training users themselves %.2f\n", pooled, errors.size(),
+              self);
+  // Goal: a median within 1 frame. Measured 0.68 pooled over the ten pairs
   // (per pair 0.40 to 1.45: two of ten pairs are above 1 on their own).
   EXPECT_LE(pooled, 1.0);
   EXPECT_LE(self, 0.5);
@@ -252,11 +261,13 @@ TEST_F(TrainingRealData, BodySizeIsTheSameForEveryTakeOfOnePerson) {
     }
     hidden.append_frame(p, v);
   }
-  EXPECT_NEAR(body_size_mm(hidden, reference.pairs, reference.reference_size_mm) / reference.reference_size_mm, 1.0, 1e-3);
+  EXPECT_NEAR(body_size_mm(hidden, reference.pairs, reference.reference_size_mm) / reference.reference_size_mm, 1.0,
+              1e-3);
   // Everything hidden: the calibration fails (NaN), and coordinate_scale says so.
   Recording dark(first.layout(), first.rate_hz());
   for (std::size_t f = 0; f < first.frame_count(); ++f) {
-    dark.append_frame(std::vector<Vec3f>(first.marker_count(), Vec3f::Zero()), std::vector<bool>(first.marker_count(), false));
+    dark.append_frame(std::vector<Vec3f>(first.marker_count(), Vec3f::Zero()),
+                      std::vector<bool>(first.marker_count(), false));
   }
   EXPECT_TRUE(std::isnan(body_size_mm(dark, reference.pairs, reference.reference_size_mm)));
   Tables t;
@@ -289,8 +300,8 @@ TEST_F(TrainingRealData, PooledTakesWorkAtLeastAsWellAsOne) {
 // same regression predicts nothing.
 TEST_F(TrainingRealData, NullControlCoordinatesOfAnotherMotionFitInSampleButDoNotPredict) {
   const Recording actor = load({kKick, "bd", "kickLFront1Reps_001"});
-  const TrainingResult kick = train({TrainingMotion{"front_kick", actor, {load({kKick, "bk", "kickLFront1Reps_007"})}}},
-                                    TrainingParams{});
+  const TrainingResult kick =
+      train({TrainingMotion{"front_kick", actor, {load({kKick, "bk", "kickLFront1Reps_007"})}}}, TrainingParams{});
   const PrimitiveTable& p = kick.tables.motions[0].primitives[0];
   const auto rows_of = [&](const Recording& throw_take) {
     std::vector<std::size_t> root(kick.tables.user_root_markers.begin(), kick.tables.user_root_markers.end());

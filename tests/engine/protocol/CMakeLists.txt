@@ -11,7 +11,7 @@ add_executable(protocol_tests
 )
 # The control datagram's tests check tags with the real HMAC-SHA256 (platform/linux);
 # no_allocation_test counts with the allocation counter, which replaces the allocator.
-target_link_libraries(protocol_tests PRIVATE kata::engine kata::platform_crypto kata::allocation_counter
+target_link_libraries(protocol_tests PRIVATE kata::engine kata::hal_crypto kata::allocation_counter
                       GTest::gtest_main kata_warnings)
 # The move-event test checks docs/protocol.md's example bytes against the encoder.
 target_compile_definitions(protocol_tests PRIVATE KATA_DOCS_DIR="${KATA_SOURCE_ROOT}/docs")

@@ -10,7 +10,7 @@
 #include <gtest/gtest.h>
 
 #include "engine/protocol/little_endian.hpp"
-#include "platform/linux/hmac_sha256.hpp"
+#include "hal/crypto/hmac_sha256.hpp"
 #include "tests/engine/protocol/counting_mac.hpp"
 
 namespace kata {

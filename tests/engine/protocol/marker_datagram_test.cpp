@@ -8,8 +8,8 @@
 
 #include <gtest/gtest.h>
 
-#include "engine/protocol/little_endian.hpp"
 #include "engine/protocol/crc32.hpp"
+#include "engine/protocol/little_endian.hpp"
 
 namespace kata {
 namespace {

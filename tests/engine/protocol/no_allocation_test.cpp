@@ -12,8 +12,8 @@
 #include "engine/protocol/move_event_packet.hpp"
 #include "engine/protocol/pose_packet.hpp"
 #include "engine/protocol/pose_stream.hpp"
-#include "platform/linux/allocation_counter.hpp"
 #include "tests/support/allocation_self_check.hpp"
+#include "tools/instrument/allocation_counter.hpp"
 
 namespace kata {
 namespace {

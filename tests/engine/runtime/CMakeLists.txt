@@ -1,4 +1,4 @@
-# Run-time suite (issue 4). One line per test file in each list, so that parallel work
+# Run-time suite. One line per test file in each list, so that parallel work
 # on the recognisers and the frame step merges without conflicts.
 add_executable(runtime_tests
   retriever_test.cpp

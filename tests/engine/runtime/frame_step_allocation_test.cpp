@@ -1,5 +1,5 @@
 // Proof that the frame step never touches the heap once built: the process's allocation
-// counter (platform/linux/allocation_counter: every form of global operator new and,
+// counter (tools/instrument/allocation_counter: every form of global operator new and,
 // with glibc outside sanitizers, the malloc family) counts the calls made while a step
 // loop runs, and the test asserts exactly zero. It is a binary of its own because the
 // replacement is process-wide.
@@ -15,9 +15,9 @@
 #include "engine/runtime/frame_step.hpp"
 #include "engine/runtime/move_detector.hpp"
 #include "engine/synth/ordered_draws.hpp"
-#include "platform/linux/allocation_counter.hpp"
 #include "tests/engine/runtime/step_tables.hpp"
 #include "tests/support/allocation_self_check.hpp"
+#include "tools/instrument/allocation_counter.hpp"
 
 namespace kata {
 namespace {
@@ -120,7 +120,7 @@ TEST(FrameStepAllocations, ExactlyZeroOverOneHundredThousandStepsOfEveryRecognis
       params.retriever.kind = retriever;
       FrameStep step(t, params);  // allocates: load time
       step.set_coordinate_scale(1.0);
-      MoveDetector detector(t);   // so does the move detector
+      MoveDetector detector(t);  // so does the move detector
       std::vector<PoseOutput> outputs(kSteps);
       std::size_t events = 0;
       const std::uint64_t allocations = allocations_during([&] {

@@ -1,4 +1,4 @@
-// Continuity of the output animation for each retrieval rule (issue 4), on synthetic
+// Continuity of the output animation for each retrieval rule, on synthetic
 // users imitating the punch the tables were trained on, with sensor noise: the marker
 // jump between consecutive output frames (mean over actor markers of the displacement,
 // mm), its mean and maximum over the take, and the backward jumps (the actor frame going
@@ -85,10 +85,12 @@ TEST(FrameStepContinuity, OnNoisySyntheticUsersPqIsSmootherThanNearestAndPredict
     const Continuity nearest = continuity(trained.tables, users, RetrieverKind::kNearest);
     const Continuity pq = continuity(trained.tables, users, RetrieverKind::kPq);
     const Continuity predicted = continuity(trained.tables, users, RetrieverKind::kPredicted);
-    for (const auto& [name, c] : {std::pair{"nearest", nearest}, std::pair{"pq", pq}, std::pair{"predicted", predicted}}) {
-      std::printf("noise %4.1f mm  %-9s steps %zu  mean jump %6.2f mm  max jump %6.1f mm (in a primitive %6.1f)  "
-                  "backward %d\n",
-                  noise_mm, name, c.steps, c.mean_jump_mm, c.max_jump_mm, c.max_jump_in_primitive_mm, c.backward_jumps);
+    for (const auto& [name, c] :
+         {std::pair{"nearest", nearest}, std::pair{"pq", pq}, std::pair{"predicted", predicted}}) {
+      std::printf(
+          "noise %4.1f mm  %-9s steps %zu  mean jump %6.2f mm  max jump %6.1f mm (in a primitive %6.1f)  "
+          "backward %d\n",
+          noise_mm, name, c.steps, c.mean_jump_mm, c.max_jump_mm, c.max_jump_in_primitive_mm, c.backward_jumps);
     }
     // Measured (8 users, 576 steps, smoothed recogniser, primitive by pose and velocity
     // over 0.25 s): mean jump nearest 3.75 / pq 2.07 / predicted 2.90 mm at 3 mm noise,

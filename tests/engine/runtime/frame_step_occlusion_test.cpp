@@ -1,4 +1,4 @@
-// Occlusion acceptance (issue 4) on synthetic truth: tables trained by kata::train on
+// Occlusion acceptance on synthetic truth: tables trained by kata::train on
 // two synthetic users of the embedded punch actor; eight other users (training did not
 // see them, their true actor frame is known for every frame, pooled for enough frames)
 // are stepped through the frame step once as captured and once with one selected marker

@@ -6,9 +6,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 #include <vector>
-#include <limits>
 
 #include "tests/engine/runtime/step_tables.hpp"
 
@@ -148,12 +148,13 @@ TEST(FrameStep, SwitchedMarksTheFirstFrameOfAnotherMotionOnly) {
   FrameStep step(t, params());
   std::vector<std::uint8_t> flags;
   const auto play = [&](std::size_t m, std::size_t p, std::uint32_t from, std::uint32_t to) {
-    for (std::uint32_t k = from; k < to; ++k) flags.push_back(step.step(test::step_user_frame(shape, m, p, phase(k, shape.frames))).flags);
+    for (std::uint32_t k = from; k < to; ++k)
+      flags.push_back(step.step(test::step_user_frame(shape, m, p, phase(k, shape.frames))).flags);
   };
-  play(0, 0, 5, 10);   // 0-4: first decision, not a switch
-  play(0, 1, 5, 10);   // 5-9: another primitive of the same motion, not a switch
-  play(1, 0, 5, 10);   // 10-14: switch at 10
-  play(0, 1, 5, 10);   // 15-19: switch at 15
+  play(0, 0, 5, 10);  // 0-4: first decision, not a switch
+  play(0, 1, 5, 10);  // 5-9: another primitive of the same motion, not a switch
+  play(1, 0, 5, 10);  // 10-14: switch at 10
+  play(0, 1, 5, 10);  // 15-19: switch at 15
   for (std::size_t i = 0; i < flags.size(); ++i) {
     const std::uint8_t want = (i == 10 || i == 15) ? (kPoseValid | kPoseSwitched) : kPoseValid;
     // Whether the actor is shown at rest or inside the primitive (kPoseRest) is the
@@ -161,7 +162,8 @@ TEST(FrameStep, SwitchedMarksTheFirstFrameOfAnotherMotionOnly) {
     EXPECT_EQ(flags[i] & ~kPoseRest, want) << "frame " << i;
   }
   step.reset();
-  EXPECT_EQ(step.step(test::step_user_frame(shape, 1, 1, 0.5)).flags & ~kPoseRest, kPoseValid);  // no history after reset
+  EXPECT_EQ(step.step(test::step_user_frame(shape, 1, 1, 0.5)).flags & ~kPoseRest,
+            kPoseValid);  // no history after reset
 }
 
 // The step tables with rests: every motion's actor recording becomes `before` rest
@@ -263,7 +265,7 @@ TEST(FrameStep, TheActorRestsBeforeTheMoveMovesWithTheUserAndRestsAfterIt) {
   }
 }
 
-// The kiosk case: a visitor at rest looks like the end of the motion (a kick's
+// The kiosk case: a visitor at rest looks like the end of the motion (a kick's
 // foot back down); the step must not show the end of the kick before it began.
 TEST(FrameStep, AUserAtRestWhomTheRecogniserTakesForTheEndIsShownBeforeTheMove) {
   const StepTablesShape shape;

@@ -48,8 +48,10 @@ TEST_F(MoveEventsRealData, CmuKarateSequenceGivesEventsOfTheMotionPerformed) {
     std::normal_distribution<float> noise(0.0f, static_cast<float>(noise_mm));
     std::size_t frame_index = 0, wrong_motion = 0, primitive_events = 0, whole_events = 0;
     std::size_t segments_total = 0;
-    std::printf("  noise %.0f mm\n  | piece | motion     | frames | moving segments | events (primitive/whole) | of another motion |\n",
-                noise_mm);
+    std::printf(
+        "  noise %.0f mm\n  | piece | motion     | frames | moving segments | events (primitive/whole) | of another "
+        "motion |\n",
+        noise_mm);
     for (const KaratePiece& piece : sequence.pieces(test::ClipEnd::kLastRest)) {
       const Recording& clip = clips[static_cast<std::size_t>(piece.motion)];
       const std::size_t last = std::min(piece.last, clip.frame_count());
@@ -79,20 +81,22 @@ TEST_F(MoveEventsRealData, CmuKarateSequenceGivesEventsOfTheMotionPerformed) {
             ++primitive;
           }
           char text[64];
-          std::snprintf(text, sizeof text, " %d/%d@%zu(q%.2f)", e.motion, e.primitive == kWholeMotion ? -1 : e.primitive,
-                        f - piece.first, static_cast<double>(e.quality));
+          std::snprintf(text, sizeof text, " %d/%d@%zu(q%.2f)", e.motion,
+                        e.primitive == kWholeMotion ? -1 : e.primitive, f - piece.first,
+                        static_cast<double>(e.quality));
           detail += text;
         }
       }
-      std::printf("  | %3zu-%3zu | %-10s | %6zu | %15zu | %14zu / %zu | %17zu |%s\n", piece.first, last, kKarateNames[piece.motion],
-                  last - piece.first, segments, primitive, whole, other, detail.c_str());
+      std::printf("  | %3zu-%3zu | %-10s | %6zu | %15zu | %14zu / %zu | %17zu |%s\n", piece.first, last,
+                  kKarateNames[piece.motion], last - piece.first, segments, primitive, whole, other, detail.c_str());
       wrong_motion += other;
       primitive_events += primitive;
       whole_events += whole;
     }
-    std::printf("  total: %zu primitive and %zu whole-motion events of the motion performed, %zu of another; %zu moving "
-                "segments in the pieces\n",
-                primitive_events, whole_events, wrong_motion, segments_total);
+    std::printf(
+        "  total: %zu primitive and %zu whole-motion events of the motion performed, %zu of another; %zu moving "
+        "segments in the pieces\n",
+        primitive_events, whole_events, wrong_motion, segments_total);
     // Every event names the motion being performed (measured: 0 of another motion at
     // either noise).
     EXPECT_EQ(wrong_motion, 0u) << "noise " << noise_mm;

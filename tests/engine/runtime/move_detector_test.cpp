@@ -88,7 +88,8 @@ void hold(Player& player, const StepTablesShape& shape, std::size_t m, std::size
 // The whole motion m: each primitive swept in turn, then a rest at the last one's end.
 void perform(Player& player, const StepTablesShape& shape, std::size_t m, std::size_t frames_per_primitive = 30,
              double noise_mm = 0.0, std::mt19937* rng = nullptr) {
-  for (std::size_t p = 0; p < shape.primitives; ++p) sweep(player, shape, m, p, 0.0, 1.0, frames_per_primitive, noise_mm, rng);
+  for (std::size_t p = 0; p < shape.primitives; ++p)
+    sweep(player, shape, m, p, 0.0, 1.0, frames_per_primitive, noise_mm, rng);
   hold(player, shape, m, shape.primitives - 1, 1.0, 10);
 }
 
@@ -147,9 +148,10 @@ TEST(MoveDetector, NothingWhenIdleWithoutInputOrWhenNothingIsRecognised) {
   // one frame of memory at such a jump would complete the first one.)
   hold(player, shape, 1, 1, 1.0, 60);  // at an end, never having started
   std::mt19937 rng(5);
-  for (int k = 0; k < 60; ++k) player.play(noisy(test::step_user_frame(shape, 1, 0, 0.9), 20.0, rng));  // jitter near an end
-  hold(player, shape, 0, 0, 0.0, 60);  // at the start
-  hold(player, shape, 0, 0, 0.5, 60);  // half way
+  for (int k = 0; k < 60; ++k)
+    player.play(noisy(test::step_user_frame(shape, 1, 0, 0.9), 20.0, rng));  // jitter near an end
+  hold(player, shape, 0, 0, 0.0, 60);                                        // at the start
+  hold(player, shape, 0, 0, 0.5, 60);                                        // half way
   for (int k = 0; k < 60; ++k) player.play(noisy(test::step_user_frame(shape, 0, 0, 0.5), 20.0, rng));
   hold(player, shape, 0, 0, 0.0, 60);
   Frame none = test::step_user_frame(shape, 0, 0, 0.0);
@@ -160,8 +162,9 @@ TEST(MoveDetector, NothingWhenIdleWithoutInputOrWhenNothingIsRecognised) {
   for (int k = 0; k < 30; ++k) player.play(wrong);
   EXPECT_TRUE(player.seen().empty());
   for (const Seen& s : player.seen()) {
-    std::printf("  unexpected event %d/%d at frame %zu, start %lld end %lld\n", s.event.motion, s.event.primitive, s.frame,
-                static_cast<long long>(s.event.start_capture_ns), static_cast<long long>(s.event.end_capture_ns));
+    std::printf("  unexpected event %d/%d at frame %zu, start %lld end %lld\n", s.event.motion, s.event.primitive,
+                s.frame, static_cast<long long>(s.event.start_capture_ns),
+                static_cast<long long>(s.event.end_capture_ns));
   }
 
   // A detector fed frames the recogniser has not decided (flags 0), and frames without
@@ -343,8 +346,10 @@ TEST(MoveDetector, RefusesParametersOutOfRange) {
     change(p);
     return p;
   };
-  EXPECT_THROW(MoveDetector(tables, with([](MoveDetectorParams& p) { p.start_fraction = 0.9f; })), std::invalid_argument);
-  EXPECT_THROW(MoveDetector(tables, with([](MoveDetectorParams& p) { p.start_fraction = -0.1f; })), std::invalid_argument);
+  EXPECT_THROW(MoveDetector(tables, with([](MoveDetectorParams& p) { p.start_fraction = 0.9f; })),
+               std::invalid_argument);
+  EXPECT_THROW(MoveDetector(tables, with([](MoveDetectorParams& p) { p.start_fraction = -0.1f; })),
+               std::invalid_argument);
   EXPECT_THROW(MoveDetector(tables, with([](MoveDetectorParams& p) { p.end_fraction = 1.5f; })), std::invalid_argument);
   EXPECT_THROW(MoveDetector(tables, with([](MoveDetectorParams& p) { p.quality_half_distance_mm = 0.0f; })),
                std::invalid_argument);
@@ -420,9 +425,10 @@ TEST(MoveDetector, SyntheticUsersOfThePunchGiveItsPrimitivesAndTheWholeMotion) {
     }
     quality_by_noise[n] = count > 0 ? sum / static_cast<double>(count) : 0.0;
   }
-  std::printf("  users with every primitive and the whole motion: %zu of 6 (3 mm), %zu of 6 (30 mm); mean quality "
-              "%.3f (3 mm), %.3f (30 mm)\n",
-              complete_users[0], complete_users[1], quality_by_noise[0], quality_by_noise[1]);
+  std::printf(
+      "  users with every primitive and the whole motion: %zu of 6 (3 mm), %zu of 6 (30 mm); mean quality "
+      "%.3f (3 mm), %.3f (30 mm)\n",
+      complete_users[0], complete_users[1], quality_by_noise[0], quality_by_noise[1]);
   EXPECT_EQ(complete_users[0], 6u);
   // SHORTFALL, pinned as measured: with 30 mm of noise on every coordinate (the
   // recognition tests' stress level) 2 of the 6 users lose one primitive's event (and so

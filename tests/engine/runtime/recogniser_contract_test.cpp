@@ -257,7 +257,8 @@ TEST(SmoothedMatcher, TellsPrimitivesByVelocityInAMotionRecognisedAfterAnother) 
   PrimitiveTable& back = tables.motions[1].primitives[1];
   const std::size_t values = 4 * 3;
   for (std::size_t j = 0; j < 20; ++j) {
-    for (std::size_t k = 0; k < values; ++k) back.reference[j * values + k] = out.reference[(19 - j) * values + k] + 300.0f;
+    for (std::size_t k = 0; k < values; ++k)
+      back.reference[j * values + k] = out.reference[(19 - j) * values + k] + 300.0f;
   }
   // Motion 0 well away from motion 1's poses, so that the motion (decided on pose) is
   // never in doubt and the test is about the primitive.

@@ -29,15 +29,15 @@ TEST(RecognitionTruth, WindowsSpanTheRestAroundEachSwitch) {
 }
 
 TEST(RecognitionScore, DelayAccuracyAndSpuriousSwitches) {
-  const std::vector<int> motion = {0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1,
-                                   2, 2, 2, 2, 2, 2, 2, 2, 2, 2};
+  const std::vector<int> motion = {0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 1, 1, 1, 1,
+                                   1, 1, 1, 1, 1, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2};
   const RecognitionTruth t = recognition_truth(motion, rest_move_rest(3));
   ASSERT_EQ(t.switches.size(), 2u);
   // Switch 1 (onset 13): shown at 15, delay 2. Switch 2 (onset 23): shown during the
   // ambiguous rest already, delay 0. One flicker to motion 2 at frame 4 (two spurious
   // changes: there and back); the change 0 -> 1 at 15 and 1 -> 2 at 19 are expected.
-  const std::vector<int> recognised = {-1, 0, 0, 0, 2, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 1, 1, 1, 2,
-                                       2, 2, 2, 2, 2, 2, 2, 2, 2, 2};
+  const std::vector<int> recognised = {-1, 0, 0, 0, 2, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0,
+                                       1,  1, 1, 1, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2};
   const RecognitionScore s = score_recognition(t, recognised);
   EXPECT_EQ(s.switches, 2u);
   EXPECT_EQ(s.delays, (std::vector<std::size_t>{2, 0}));

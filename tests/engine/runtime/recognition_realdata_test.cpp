@@ -153,7 +153,8 @@ TEST_F(RecognitionSequence, InstantIsFasterThanOnePassDpAndSmoothedIgnoresNoise)
   print("no noise", "smoothed+15", margin_clean);
   print("30 mm noise", "smoothed+15", margin_noisy);
   std::printf("  switches (ambiguous_from-frame-onset):");
-  for (const SwitchWindow& w : truth_of_pieces.switches) std::printf(" %zu-%zu-%zu", w.ambiguous_from, w.frame, w.onset);
+  for (const SwitchWindow& w : truth_of_pieces.switches)
+    std::printf(" %zu-%zu-%zu", w.ambiguous_from, w.frame, w.onset);
   std::printf("\n");
 
   ASSERT_GE(clean.instant.score.switches, 6u);
@@ -221,8 +222,9 @@ TEST_F(RecognitionSequence, TheCutOffStepInAtTheFrontKickClipsEndIsTheOneSwitchN
     if (in_delay) continue;
     ++(f >= step_in_begin && f < step_in_end ? wrong_in_step_in : wrong_elsewhere);
   }
-  std::printf("  smoothed, 30 mm: %zu frames of another motion in the step-in (sequence frames %zu-%zu), %zu elsewhere\n",
-              wrong_in_step_in, step_in_begin, step_in_end, wrong_elsewhere);
+  std::printf(
+      "  smoothed, 30 mm: %zu frames of another motion in the step-in (sequence frames %zu-%zu), %zu elsewhere\n",
+      wrong_in_step_in, step_in_begin, step_in_end, wrong_elsewhere);
   EXPECT_GT(wrong_in_step_in, 0u);
   EXPECT_EQ(wrong_elsewhere, 0u);
 }

@@ -17,8 +17,8 @@
 
 namespace kata::test {
 
-inline Tables recognition_tables(std::size_t motions, std::size_t primitives, std::uint32_t frames,
-                                 std::size_t markers, std::uint32_t seed = 1) {
+inline Tables recognition_tables(std::size_t motions, std::size_t primitives, std::uint32_t frames, std::size_t markers,
+                                 std::uint32_t seed = 1) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<float> uniform(0.0f, 1.0f);
   Tables t;
@@ -70,8 +70,7 @@ inline Tables recognition_tables(std::size_t motions, std::size_t primitives, st
 }
 
 // Reference frame j of candidate (motion, primitive) as a live frame (doubles).
-inline std::vector<double> reference_frame(const Tables& t, std::size_t motion, std::size_t primitive,
-                                           std::size_t j) {
+inline std::vector<double> reference_frame(const Tables& t, std::size_t motion, std::size_t primitive, std::size_t j) {
   const PrimitiveTable& p = t.motions[motion].primitives[primitive];
   const std::size_t values = t.user_markers.size() * 3;
   return std::vector<double>(p.reference.begin() + static_cast<std::ptrdiff_t>(j * values),

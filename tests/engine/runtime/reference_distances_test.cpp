@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <random>
 #include <limits>
+#include <random>
 #include <vector>
 
 #include "engine/runtime/reference_distances.hpp"
@@ -27,9 +27,9 @@ TEST(ReferenceDistances, RmsOverTheMarkersValidInBoth) {
   ASSERT_EQ(distances.total_frames(), 16u);
 
   std::vector<double> live = test::reference_frame(t, 0, 0, 0);
-  live[0] += 30.0;           // marker 0: 30 mm off in x
-  live[3 * 5 + 2] -= 40.0;   // marker 5: 40 mm off in z
-  live[3 * 7] = kNaN;        // marker 7 occluded
+  live[0] += 30.0;          // marker 0: 30 mm off in x
+  live[3 * 5 + 2] -= 40.0;  // marker 5: 40 mm off in z
+  live[3 * 7] = kNaN;       // marker 7 occluded
   ASSERT_TRUE(distances.compute(live));
   // 10 markers compared, squared distances 900 and 1600.
   // Within the documented bound of the int16 reference (the header): (sqrt 3 / 2) step.

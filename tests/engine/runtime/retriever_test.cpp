@@ -157,9 +157,11 @@ TEST(Retriever, OnANoisyEstimatePqIsSmootherThanNearestAndPredictedJumpsNoFurthe
   const Continuity n = continuity(play(*nearest, 399, estimate));
   const Continuity q = continuity(play(*pq, 399, estimate));
   const Continuity k = continuity(play(*predicted, 399, estimate));
-  RecordProperty("nearest", testing::PrintToString(std::vector<double>{n.mean_jump, 1.0 * n.max_jump, 1.0 * n.backward}));
+  RecordProperty("nearest",
+                 testing::PrintToString(std::vector<double>{n.mean_jump, 1.0 * n.max_jump, 1.0 * n.backward}));
   RecordProperty("pq", testing::PrintToString(std::vector<double>{q.mean_jump, 1.0 * q.max_jump, 1.0 * q.backward}));
-  RecordProperty("predicted", testing::PrintToString(std::vector<double>{k.mean_jump, 1.0 * k.max_jump, 1.0 * k.backward}));
+  RecordProperty("predicted",
+                 testing::PrintToString(std::vector<double>{k.mean_jump, 1.0 * k.max_jump, 1.0 * k.backward}));
   EXPECT_LT(q.mean_jump, n.mean_jump);
   EXPECT_LE(q.backward, n.backward);
   EXPECT_LT(k.mean_jump, n.mean_jump);

@@ -26,9 +26,9 @@ namespace kata::test {
 struct StepTablesShape {
   std::size_t motions = 2;
   std::size_t primitives = 2;
-  std::uint32_t frames = 40;   // actor frames = reference frames per primitive
-  std::size_t markers = 8;     // user markers, and actor markers
-  std::size_t variables = 3;   // selected variables per primitive, <= markers - 1
+  std::uint32_t frames = 40;  // actor frames = reference frames per primitive
+  std::size_t markers = 8;    // user markers, and actor markers
+  std::size_t variables = 3;  // selected variables per primitive, <= markers - 1
   double objective_step_mm = 10.0;
 };
 
@@ -73,7 +73,8 @@ inline Tables step_tables(const StepTablesShape& shape) {
       prim.actor_start = static_cast<std::uint32_t>(p) * L;
       prim.actor_end = prim.actor_start + L;
       prim.objective_group = 0;
-      for (std::size_t i = 0; i < shape.variables; ++i) prim.variables.push_back({static_cast<std::uint16_t>(i + 1), 0});
+      for (std::size_t i = 0; i < shape.variables; ++i)
+        prim.variables.push_back({static_cast<std::uint16_t>(i + 1), 0});
       const std::size_t V = shape.variables;
       for (unsigned mask = 1; mask < (1u << V); ++mask) {
         SubsetRegression r;

@@ -42,8 +42,8 @@ TEST(SynthPunch, TheRightFistGoesForwardAndComesBack) {
     reach = std::max(reach, static_cast<double>(r.position(f, fist).y() - r.position(0, fist).y()));
     left_travel = std::max(left_travel, static_cast<double>((r.position(f, left) - r.position(0, left)).norm()));
   }
-  EXPECT_GT(reach, 200);       // it punches forward (+Y)
-  EXPECT_LT(left_travel, reach);  // the guard hand moves less
+  EXPECT_GT(reach, 200);                                                                  // it punches forward (+Y)
+  EXPECT_LT(left_travel, reach);                                                          // the guard hand moves less
   EXPECT_LT((r.position(r.frame_count() - 1, fist) - r.position(0, fist)).norm(), 1e-3);  // back to guard
 }
 

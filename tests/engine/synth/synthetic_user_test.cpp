@@ -6,8 +6,8 @@
 #include <numbers>
 #include <vector>
 
-#include <Eigen/Geometry>
 #include <gtest/gtest.h>
+#include <Eigen/Geometry>
 
 #include "engine/core/resample.hpp"
 #include "engine/method/segmentation.hpp"
@@ -93,7 +93,8 @@ TEST(SynthUser, BoneLengthsAreScaledAsAsked) {
       for (std::size_t f = 0; f < u.frames(); f += 7) {
         const double actor_length = (a.position[child][f] - a.position[parent][f]).norm();
         const double user_length = (u.position[child][f] - u.position[parent][f]).norm();
-        EXPECT_NEAR(user_length, expected * actor_length, 1e-3 * actor_length) << s.parent << "->" << s.child << " " << f;
+        EXPECT_NEAR(user_length, expected * actor_length, 1e-3 * actor_length)
+            << s.parent << "->" << s.child << " " << f;
       }
     }
     EXPECT_EQ(some_jitter, jitter > 0);
@@ -154,7 +155,8 @@ TEST(SynthUser, TheLessRangeTheShorterThePunch) {
     p.range_of_motion = range;
     const GroupSeries u = centres(synthesize_user(actor.recording, actor.groups, p).user, actor.groups);
     double forward = 0;
-    for (std::size_t f = 0; f < u.frames(); ++f) forward = std::max(forward, u.position[hand][f].y() - u.position[hand][0].y());
+    for (std::size_t f = 0; f < u.frames(); ++f)
+      forward = std::max(forward, u.position[hand][f].y() - u.position[hand][0].y());
     return forward;
   };
   const double full = reach(1.0), most = reach(0.6), little = reach(0.3);
@@ -219,8 +221,8 @@ TEST(SynthUser, EachFrameShowsTheActorAtItsTrueFrame) {
     const std::size_t f1 = std::min(actor.recording.frame_count() - 1, f0 + 1);
     const double w = t - static_cast<double>(f0);
     for (std::size_t m = 0; m < user.user.marker_count(); ++m) {
-      const Eigen::Vector3d expected = (1 - w) * actor.recording.position(f0, m).cast<double>() +
-                                       w * actor.recording.position(f1, m).cast<double>();
+      const Eigen::Vector3d expected =
+          (1 - w) * actor.recording.position(f0, m).cast<double>() + w * actor.recording.position(f1, m).cast<double>();
       EXPECT_LT((user.user.position(k, m).cast<double>() - expected).norm(), 1e-2) << k << " " << m;
     }
   }
@@ -286,14 +288,21 @@ TEST(SynthUser, RefusesParametersOutOfRange) {
     change(p);
     return p;
   };
-  EXPECT_THROW(synthesize_user(actor.recording, actor.groups, with([](auto& p) { p.body_scale = 0; })), std::invalid_argument);
-  EXPECT_THROW(synthesize_user(actor.recording, actor.groups, with([](auto& p) { p.range_of_motion = 1.5; })), std::invalid_argument);
-  EXPECT_THROW(synthesize_user(actor.recording, actor.groups, with([](auto& p) { p.time_warp = 1.0; })), std::invalid_argument);
-  EXPECT_THROW(synthesize_user(actor.recording, actor.groups, with([](auto& p) { p.reaction_lag_s = -0.1; })), std::invalid_argument);
-  EXPECT_THROW(synthesize_user(actor.recording, actor.groups, with([](auto& p) { p.noise_mm = -1; })), std::invalid_argument);
-  EXPECT_THROW(synthesize_user(actor.recording, actor.groups, with([](auto& p) { p.occlusion_rate = 0.95; })), std::invalid_argument);
-  EXPECT_THROW(synthesize_user(actor.recording, actor.groups, with([](auto& p) { p.segment_scale_jitter = std::nan(""); })),
+  EXPECT_THROW(synthesize_user(actor.recording, actor.groups, with([](auto& p) { p.body_scale = 0; })),
                std::invalid_argument);
+  EXPECT_THROW(synthesize_user(actor.recording, actor.groups, with([](auto& p) { p.range_of_motion = 1.5; })),
+               std::invalid_argument);
+  EXPECT_THROW(synthesize_user(actor.recording, actor.groups, with([](auto& p) { p.time_warp = 1.0; })),
+               std::invalid_argument);
+  EXPECT_THROW(synthesize_user(actor.recording, actor.groups, with([](auto& p) { p.reaction_lag_s = -0.1; })),
+               std::invalid_argument);
+  EXPECT_THROW(synthesize_user(actor.recording, actor.groups, with([](auto& p) { p.noise_mm = -1; })),
+               std::invalid_argument);
+  EXPECT_THROW(synthesize_user(actor.recording, actor.groups, with([](auto& p) { p.occlusion_rate = 0.95; })),
+               std::invalid_argument);
+  EXPECT_THROW(
+      synthesize_user(actor.recording, actor.groups, with([](auto& p) { p.segment_scale_jitter = std::nan(""); })),
+      std::invalid_argument);
   EXPECT_THROW(synthesize_user(slice_frames(actor.recording, 0, 1), actor.groups, {}), std::invalid_argument);
 }
 

@@ -5,6 +5,8 @@
 // checks at the byte of the field, and the atomic write.
 #include "engine/tables/tables.hpp"
 
+#include <sys/wait.h>
+#include <unistd.h>
 #include <algorithm>
 #include <bit>
 #include <cmath>
@@ -20,8 +22,6 @@
 #include <random>
 #include <stdexcept>
 #include <string>
-#include <sys/wait.h>
-#include <unistd.h>
 #include <utility>
 #include <vector>
 
@@ -29,6 +29,7 @@
 #include <zlib.h>
 
 #include "engine/io/input_error.hpp"
+#include "platform/linux/atomic_file.hpp"
 
 namespace kata {
 namespace {
@@ -73,8 +74,8 @@ Tables generated_tables(const std::vector<std::vector<std::size_t>>& variables, 
       prim.actor_end = prim.actor_start + length;
       prim.objective_group = static_cast<std::uint16_t>((m + p) % t.actor_groups.size());
       for (std::size_t v = 0; v < variables[m][p]; ++v) {
-        prim.variables.push_back({static_cast<std::uint16_t>((v * 5 + p) % t.user_markers.size()),
-                                  static_cast<std::uint8_t>(v % 3)});
+        prim.variables.push_back(
+            {static_cast<std::uint16_t>((v * 5 + p) % t.user_markers.size()), static_cast<std::uint8_t>(v % 3)});
       }
       const std::size_t n = prim.variables.size();
       for (std::size_t mask = 1; mask < (std::size_t{1} << n); ++mask) {
@@ -350,7 +351,8 @@ HandBuilt hand_build(const Shape& s) {
       w.mark("variables");
       w.u16(s.variables);
       for (std::size_t v = 0; v < s.variables; ++v) {
-        prim.variables.push_back({static_cast<std::uint16_t>(v / 3 % s.user_markers), static_cast<std::uint8_t>(v % 3)});
+        prim.variables.push_back(
+            {static_cast<std::uint16_t>(v / 3 % s.user_markers), static_cast<std::uint8_t>(v % 3)});
         w.mark("variable marker" + nth);
         w.u16(prim.variables.back().marker);
         w.mark("variable axis" + nth);
@@ -404,8 +406,7 @@ HandBuilt hand_build(const Shape& s) {
 // Helpers.
 
 std::filesystem::path temp_folder(const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() /
-                   ("kata-tables-test-" + std::to_string(::getpid())) / name;
+  const auto dir = std::filesystem::temp_directory_path() / ("kata-tables-test-" + std::to_string(::getpid())) / name;
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   return dir;
@@ -452,7 +453,7 @@ TEST(Tables, RoundTripThroughTheFileKeepsEveryFieldExactly) {
   ASSERT_EQ(validate_tables(original), "");
   const auto dir = temp_folder("round-trip");
   const std::string path = (dir / "tables.bin").string();
-  write_tables(original, path);
+  write_file_atomically(path, encode_tables(original));
   const Tables back = read_tables(path);
   expect_same(original, back);
   // Encoding what was read gives the same bytes again.
@@ -463,7 +464,7 @@ TEST(Tables, RoundTripThroughTheFileKeepsEveryFieldExactly) {
 TEST(Tables, FileStartsWithTheDocumentedHeader) {
   const auto dir = temp_folder("header");
   const std::string path = (dir / "tables.bin").string();
-  write_tables(rich_tables(), path);
+  write_file_atomically(path, encode_tables(rich_tables()));
   const std::string bytes = slurp(path);
   ASSERT_GE(bytes.size(), 24u);
   EXPECT_EQ(bytes.substr(0, 12), std::string("kata-tables\0", 12));
@@ -474,9 +475,16 @@ TEST(Tables, FileStartsWithTheDocumentedHeader) {
 }
 
 TEST(Tables, HandBuiltFileFromTheDocumentParsesAndIsWhatTheWriterWrites) {
-  for (const Shape& shape : {Shape{}, Shape{.user_markers = 4, .root_markers = 2, .actor_markers = 3, .groups = 2,
-                                            .group_markers = 2, .motions = 3, .primitives = 3, .variables = 4,
-                                            .actor_frames = 12, .reference_frames = 3}}) {
+  for (const Shape& shape : {Shape{}, Shape{.user_markers = 4,
+                                      .root_markers = 2,
+                                      .actor_markers = 3,
+                                      .groups = 2,
+                                      .group_markers = 2,
+                                      .motions = 3,
+                                      .primitives = 3,
+                                      .variables = 4,
+                                      .actor_frames = 12,
+                                      .reference_frames = 3}}) {
     const HandBuilt built = hand_build(shape);
     expect_same(parse_tables(built.bytes, kFile), built.expected);
     EXPECT_EQ(encode_tables(built.expected), built.bytes);
@@ -484,13 +492,13 @@ TEST(Tables, HandBuiltFileFromTheDocumentParsesAndIsWhatTheWriterWrites) {
 }
 
 TEST(Tables, EveryCapacityIsAcceptedWhenReachedExactly) {
-  for (const Shape& shape : {Shape{.user_markers = kMaxMarkers, .root_markers = kMaxMarkers},
-                             Shape{.actor_markers = kMaxMarkers, .group_markers = kMaxMarkers},
-                             Shape{.groups = kMaxGroups}, Shape{.motions = kMaxMotions},
-                             Shape{.primitives = kMaxPrimitivesPerMotion, .actor_frames = 2 * kMaxPrimitivesPerMotion},
-                             Shape{.variables = kMaxVariables}, Shape{.actor_frames = kMaxActorFrames},
-                             Shape{.reference_frames = kMaxReferenceFrames},
-                             Shape{.motion_name_length = kMaxNameLength}}) {
+  for (const Shape& shape :
+       {Shape{.user_markers = kMaxMarkers, .root_markers = kMaxMarkers},
+        Shape{.actor_markers = kMaxMarkers, .group_markers = kMaxMarkers}, Shape{.groups = kMaxGroups},
+        Shape{.motions = kMaxMotions},
+        Shape{.primitives = kMaxPrimitivesPerMotion, .actor_frames = 2 * kMaxPrimitivesPerMotion},
+        Shape{.variables = kMaxVariables}, Shape{.actor_frames = kMaxActorFrames},
+        Shape{.reference_frames = kMaxReferenceFrames}, Shape{.motion_name_length = kMaxNameLength}}) {
     const HandBuilt built = hand_build(shape);
     expect_same(parse_tables(built.bytes, kFile), built.expected);
   }
@@ -621,8 +629,9 @@ TEST(Tables, CountsBeyondTheBytesLeftAreRefusedBeforeAnyAllocation) {
   bytes = built.bytes;
   put_le(bytes, built.offsets.at("actor frames"), kMaxActorFrames, 4);
   reseal(bytes);
-  expect_refused_at(bytes, built.offsets.at("actor positions"),
-                    "motion 0 'mm': actor_positions (actor_frames x actor markers x 3 = 49152 entries) need 196608 bytes");
+  expect_refused_at(
+      bytes, built.offsets.at("actor positions"),
+      "motion 0 'mm': actor_positions (actor_frames x actor markers x 3 = 49152 entries) need 196608 bytes");
 }
 
 // Rules the loader checks on content whose size and CRC are right: each refused at the
@@ -630,12 +639,12 @@ TEST(Tables, CountsBeyondTheBytesLeftAreRefusedBeforeAnyAllocation) {
 TEST(Tables, InconsistentContentIsRefusedAtTheField) {
   const Shape two{.motions = 2, .primitives = 2, .variables = 2, .actor_frames = 8};
   struct Case {
-    std::string field;          // patched: the first byte of this field ...
-    std::size_t extra_offset;   // ... plus this
-    std::uint64_t value;        // with this little-endian value
-    std::size_t size;           // of this many bytes
+    std::string field;         // patched: the first byte of this field ...
+    std::size_t extra_offset;  // ... plus this
+    std::uint64_t value;       // with this little-endian value
+    std::size_t size;          // of this many bytes
     std::string message;
-    std::ptrdiff_t named = 0;   // the byte the refusal names, relative to the patched one
+    std::ptrdiff_t named = 0;  // the byte the refusal names, relative to the patched one
   };
   const std::vector<Case> cases = {
       {"rate_hz", 0, std::bit_cast<std::uint64_t>(-30.0), 8, "rate_hz is -30, not finite and > 0"},
@@ -715,7 +724,8 @@ TEST(Tables, WriterRefusesInconsistentTablesNamingTheRule) {
       {"0 user markers: at least 1 needed", [](Tables& t) { t.user_markers.clear(); }},
       {"65 user markers exceed the compiled capacity of 64",
        [](Tables& t) {
-         for (std::size_t i = t.user_markers.size(); i <= kMaxMarkers; ++i) t.user_markers.push_back("x" + std::to_string(i));
+         for (std::size_t i = t.user_markers.size(); i <= kMaxMarkers; ++i)
+           t.user_markers.push_back("x" + std::to_string(i));
        }},
       {"user marker 2: empty name", [](Tables& t) { t.user_markers[2].clear(); }},
       {"user marker 2: name of 64 bytes exceeds the compiled capacity of 63",
@@ -793,14 +803,18 @@ TEST(Tables, WriterRefusesInconsistentTablesNamingTheRule) {
        [&](Tables& t) { prim(t).objective_group = 3; }},
       {"primitive 2 'stroke 2': 0 variables: at least 1 needed", [&](Tables& t) { prim(t).variables.clear(); }},
       {"motion 0 'motion-0': primitive 0 'stroke 0': 7 variables exceed the compiled capacity of 6",
-       [](Tables& t) { t.motions[0].primitives[0].variables.push_back({6, 2}); }},
+       [](Tables& t) {
+         t.motions[0].primitives[0].variables.push_back({6, 2});
+       }},
       {"primitive 2 'stroke 2': variable 1 marker 7 is not below the 7 user markers",
        [&](Tables& t) { prim(t).variables[1].marker = 7; }},
       {"primitive 2 'stroke 2': variable 1 axis 3 is not 0, 1 or 2", [&](Tables& t) { prim(t).variables[1].axis = 3; }},
       {"primitive 2 'stroke 2': variable 2 repeats variable 0",
        [&](Tables& t) { prim(t).variables[2] = prim(t).variables[0]; }},
-      {"primitive 2 'stroke 2': subsets has 6 entries; 2^variables - 1 = 7", [&](Tables& t) { prim(t).subsets.pop_back(); }},
-      {"primitive 2 'stroke 2': subset 3 (mask 4) coefficient 0 is 1.5, but variable 0 is not in the subset (must be 0)",
+      {"primitive 2 'stroke 2': subsets has 6 entries; 2^variables - 1 = 7",
+       [&](Tables& t) { prim(t).subsets.pop_back(); }},
+      {"primitive 2 'stroke 2': subset 3 (mask 4) coefficient 0 is 1.5, but variable 0 is not in the subset (must be "
+       "0)",
        [&](Tables& t) { prim(t).subsets[3].coefficient[0] = 1.5; }},
       {"primitive 2 'stroke 2': subset 6 (mask 7) coefficient 3 is -2, but variable 3 is not in the subset (must be 0)",
        [&](Tables& t) { prim(t).subsets[6].coefficient[3] = -2.0; }},
@@ -808,15 +822,16 @@ TEST(Tables, WriterRefusesInconsistentTablesNamingTheRule) {
        [&](Tables& t) { prim(t).subsets[1].intercept = kInf; }},
       {"primitive 2 'stroke 2': subset 1 (mask 2) coefficient 1 is nan, not finite",
        [&](Tables& t) { prim(t).subsets[1].coefficient[1] = std::nan(""); }},
-      {"primitive 2 'stroke 2': subset 1 (mask 2) r2 is nan, not finite", [&](Tables& t) { prim(t).subsets[1].r2 = kNaN; }},
+      {"primitive 2 'stroke 2': subset 1 (mask 2) r2 is nan, not finite",
+       [&](Tables& t) { prim(t).subsets[1].r2 = kNaN; }},
       {"primitive 2 'stroke 2': subset 1 (mask 2) residual_sd is -0.5, not finite and >= 0",
        [&](Tables& t) { prim(t).subsets[1].residual_sd = -0.5f; }},
-      {"primitive 2 'stroke 2': objective has " + n(end - start + 1) + " entries; actor_end - actor_start = " +
-           n(end - start),
+      {"primitive 2 'stroke 2': objective has " + n(end - start + 1) +
+           " entries; actor_end - actor_start = " + n(end - start),
        [&](Tables& t) { prim(t).objective.push_back(1.0f); }},
       {"primitive 2 'stroke 2': objective[1] is nan, not finite", [&](Tables& t) { prim(t).objective[1] = kNaN; }},
-      {"primitive 2 'stroke 2': by_objective has " + n(end - start - 1) + " entries; actor_end - actor_start = " +
-           n(end - start),
+      {"primitive 2 'stroke 2': by_objective has " + n(end - start - 1) +
+           " entries; actor_end - actor_start = " + n(end - start),
        [&](Tables& t) { prim(t).by_objective.pop_back(); }},
       {"primitive 2 'stroke 2': by_objective[0] is frame " + n(start - 1) + ", outside the primitive's [" + n(start) +
            ", " + n(end) + ")",
@@ -825,14 +840,17 @@ TEST(Tables, WriterRefusesInconsistentTablesNamingTheRule) {
        [&](Tables& t) { prim(t).by_objective[1] = prim(t).by_objective[0]; }},
       {"primitive 2 'stroke 2': by_objective is not sorted by objective at [1]",
        [&](Tables& t) { std::swap(prim(t).by_objective.front(), prim(t).by_objective.back()); }},
-      {"primitive 2 'stroke 2': 0 reference frames: at least 1 needed", [&](Tables& t) { prim(t).reference_frames = 0; }},
+      {"primitive 2 'stroke 2': 0 reference frames: at least 1 needed",
+       [&](Tables& t) { prim(t).reference_frames = 0; }},
       {"primitive 2 'stroke 2': 2049 reference frames exceed the compiled capacity of 2048",
        [&](Tables& t) { prim(t).reference_frames = kMaxReferenceFrames + 1; }},
       {"primitive 2 'stroke 2': reference has", [&](Tables& t) { prim(t).reference.push_back(0.0f); }},
-      {"primitive 2 'stroke 2': reference[3] is inf, not finite or NaN", [&](Tables& t) { prim(t).reference[3] = kInf; }},
+      {"primitive 2 'stroke 2': reference[3] is inf, not finite or NaN",
+       [&](Tables& t) { prim(t).reference[3] = kInf; }},
       {"primitive 2 'stroke 2': r2 is inf, not finite", [&](Tables& t) { prim(t).r2 = kInf; }},
       {"primitive 2 'stroke 2': adjusted_r2 is nan, not finite", [&](Tables& t) { prim(t).adjusted_r2 = kNaN; }},
-      {"primitive 2 'stroke 2': residual_sd is -1, not finite and >= 0", [&](Tables& t) { prim(t).residual_sd = -1.0f; }},
+      {"primitive 2 'stroke 2': residual_sd is -1, not finite and >= 0",
+       [&](Tables& t) { prim(t).residual_sd = -1.0f; }},
       {"primitive 2 'stroke 2': predictive_r2 is -inf, not finite or NaN",
        [&](Tables& t) { prim(t).predictive_r2 = -kInf; }},
   };
@@ -845,7 +863,7 @@ TEST(Tables, WriterRefusesInconsistentTablesNamingTheRule) {
     const std::string problem = validate_tables(t);
     EXPECT_NE(problem.find(c.message), std::string::npos) << problem;
     try {
-      write_tables(t, path);
+      write_file_atomically(path, encode_tables(t));
       ADD_FAILURE() << "written";
     } catch (const std::invalid_argument& error) {
       EXPECT_EQ(std::string(error.what()), problem);
@@ -860,9 +878,9 @@ TEST(Tables, WriterRefusesInconsistentTablesNamingTheRule) {
 TEST(Tables, AtomicWriteReplacesTheFileAndLeavesNoTemporary) {
   const auto dir = temp_folder("atomic");
   const std::string path = (dir / "tables.bin").string();
-  write_tables(generated_tables({{2}}, 1), path);
+  write_file_atomically(path, encode_tables(generated_tables({{2}}, 1)));
   const Tables second = generated_tables({{3, 1}, {5}}, 2);
-  write_tables(second, path);
+  write_file_atomically(path, encode_tables(second));
   EXPECT_EQ(folder_entries(dir), std::vector<std::string>{"tables.bin"});
   expect_same(read_tables(path), second);
 }
@@ -871,7 +889,7 @@ TEST(Tables, WriteIntoAReadOnlyFolderFailsAndKeepsTheOldFile) {
   const auto dir = temp_folder("read-only");
   const std::string path = (dir / "tables.bin").string();
   const Tables old_tables = generated_tables({{2}}, 3);
-  write_tables(old_tables, path);
+  write_file_atomically(path, encode_tables(old_tables));
   const std::string old_bytes = slurp(path);
   std::filesystem::permissions(dir, std::filesystem::perms::owner_read | std::filesystem::perms::owner_exec |
                                         std::filesystem::perms::group_read | std::filesystem::perms::group_exec |
@@ -883,7 +901,7 @@ TEST(Tables, WriteIntoAReadOnlyFolderFailsAndKeepsTheOldFile) {
   if (child == 0) {
     if (::geteuid() == 0 && (::setgid(65534) != 0 || ::setuid(65534) != 0)) ::_exit(3);
     try {
-      write_tables(rich_tables(), path);
+      write_file_atomically(path, encode_tables(rich_tables()));
     } catch (const InputError& error) {
       ::_exit(std::string(error.what()).find(path) != std::string::npos ? 0 : 4);
     } catch (...) {

@@ -3,9 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
-#include <cstdio>
 #include <cerrno>
 #include <charconv>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <mutex>
@@ -14,8 +14,8 @@
 #include <vector>
 
 #include <fcntl.h>
-#include <sys/stat.h>
 #include <linux/gpio.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <umockdev.h>
@@ -41,9 +41,9 @@ struct EmulatedGpioChip::State {
   };
   struct Handle {
     bool given_out = false;
-    int fd = -1;                 // the program-side descriptor handed back by the request
-    int own_fd = -1;             // this process's descriptor of the node (closed at the end)
-    bool in_child = false;       // fd is a child process's (announced by child_line_handles)
+    int fd = -1;                  // the program-side descriptor handed back by the request
+    int own_fd = -1;              // this process's descriptor of the node (closed at the end)
+    bool in_child = false;        // fd is a child process's (announced by child_line_handles)
     std::vector<unsigned> lines;  // offsets, in request order
     ino_t inode = 0;              // what fd refers to while the program holds it
     dev_t device = 0;
@@ -201,7 +201,8 @@ struct EmulatedGpioChip::State {
       line.requested = true;
       line.output = output;
       line.active_low = (request.flags & GPIOHANDLE_REQUEST_ACTIVE_LOW) != 0;
-      line.consumer = std::string(request.consumer_label, strnlen(request.consumer_label, sizeof(request.consumer_label)));
+      line.consumer =
+          std::string(request.consumer_label, strnlen(request.consumer_label, sizeof(request.consumer_label)));
       if (output) line.physical_high = (request.default_values[i] != 0) != line.active_low;
     }
     request.fd = free_handle->fd;
@@ -282,8 +283,8 @@ EmulatedGpioChip::EmulatedGpioChip(std::string name, std::string label) : state_
   // The chip: a device of subsystem gpio whose `dev` attribute ends in a newline, as the
   // kernel's does (libgpiod compares it with the node's major:minor after dropping the
   // last character), a /sys/bus/gpio/devices entry, and the character device node.
-  const std::string description = "P: /devices/platform/" + s.name + "\nN: " + s.name + "\nE: SUBSYSTEM=gpio\nE: DEVNAME=/dev/" +
-                                  s.name + "\nA: dev=254:0\\n\n";
+  const std::string description = "P: /devices/platform/" + s.name + "\nN: " + s.name +
+                                  "\nE: SUBSYSTEM=gpio\nE: DEVNAME=/dev/" + s.name + "\nA: dev=254:0\\n\n";
   GError* error = nullptr;
   if (!umockdev_testbed_add_from_string(s.testbed, description.c_str(), &error)) {
     ADD_FAILURE() << "umockdev: " << (error != nullptr ? error->message : "add_from_string failed");
@@ -307,8 +308,8 @@ EmulatedGpioChip::EmulatedGpioChip(std::string name, std::string label) : state_
   bool attached = umockdev_testbed_attach_ioctl(s.testbed, ("/dev/" + s.name).c_str(), s.handler, &error);
   for (unsigned slot = 0; attached && slot < kHandleSlots; ++slot) {
     const std::string node = std::string(kHandlePrefix) + std::to_string(slot);
-    const std::string handle_description = "P: /devices/virtual/kata-gpio-handle" + std::to_string(slot) + "\nN: " +
-                                           node.substr(5) + "\nE: SUBSYSTEM=kata-gpio-handle\n\n";
+    const std::string handle_description = "P: /devices/virtual/kata-gpio-handle" + std::to_string(slot) +
+                                           "\nN: " + node.substr(5) + "\nE: SUBSYSTEM=kata-gpio-handle\n\n";
     attached = umockdev_testbed_add_from_string(s.testbed, handle_description.c_str(), &error) &&
                umockdev_testbed_attach_ioctl(s.testbed, node.c_str(), s.handler, &error);
   }

@@ -15,6 +15,6 @@ add_executable(hal_net_control_tests
   udp_control_receiver_test.cpp
   udp_control_receiver_allocation_test.cpp
 )
-target_link_libraries(hal_net_control_tests PRIVATE kata::hal_net kata::platform_crypto kata::allocation_counter
+target_link_libraries(hal_net_control_tests PRIVATE kata::hal_net kata::hal_crypto kata::allocation_counter
                       GTest::gtest_main kata_warnings)
 gtest_discover_tests(hal_net_control_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)

@@ -18,8 +18,8 @@
 
 #include "engine/protocol/control_datagram.hpp"
 #include "engine/protocol/little_endian.hpp"
+#include "hal/crypto/hmac_sha256.hpp"
 #include "hal/net/udp_control_receiver.hpp"
-#include "platform/linux/hmac_sha256.hpp"
 
 namespace kata::test {
 

@@ -29,8 +29,8 @@ TEST(Endpoint, ParsesBindSpecs) {
 }
 
 TEST(Endpoint, RejectsMalformedSpecsNamingThem) {
-  for (const char* bad : {"", "host", "host:", ":9000", "host:0", "host:65536", "host:12x", "::1:9000", "[::1]9000",
-                          "[::1"}) {
+  for (const char* bad :
+       {"", "host", "host:", ":9000", "host:0", "host:65536", "host:12x", "::1:9000", "[::1]9000", "[::1"}) {
     try {
       parse_host_port(bad);
       ADD_FAILURE() << "accepted '" << bad << "'";

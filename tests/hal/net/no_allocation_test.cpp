@@ -15,9 +15,9 @@
 #include "engine/protocol/pose_packet.hpp"
 #include "hal/net/udp_marker_source.hpp"
 #include "hal/net/udp_pose_sink.hpp"
-#include "platform/linux/allocation_counter.hpp"
 #include "tests/hal/net/manual_clock.hpp"
 #include "tests/support/allocation_self_check.hpp"
+#include "tools/instrument/allocation_counter.hpp"
 
 namespace kata::net {
 namespace {

@@ -1,6 +1,6 @@
 // The control port after open: what the receiver itself allocates while it reads,
 // checks, refuses, logs and delivers (the process's allocation counter,
-// platform/linux/allocation_counter, interposes malloc, so OpenSSL's allocations are
+// tools/instrument/allocation_counter, interposes malloc, so OpenSSL's allocations are
 // seen too).
 #include <cstdint>
 #include <string>
@@ -10,10 +10,10 @@
 
 #include "engine/loop/spsc_queue.hpp"
 #include "hal/net/udp_control_receiver.hpp"
-#include "platform/linux/allocation_counter.hpp"
 #include "tests/hal/net/control_test_support.hpp"
 #include "tests/hal/net/manual_clock.hpp"
 #include "tests/support/allocation_self_check.hpp"
+#include "tools/instrument/allocation_counter.hpp"
 
 namespace kata::net {
 namespace {
@@ -33,6 +33,7 @@ class ControlReceiverAllocations : public ::testing::Test {
     options.bind = {"127.0.0.1", 0};
     options.peers = {{"127.0.0.1", 0}};
     options.wall_clock = &wall;
+    options.monotonic_clock = &monotonic;
     options.log = count_line;
   }
 
@@ -46,6 +47,7 @@ class ControlReceiverAllocations : public ::testing::Test {
   }
 
   test::ManualClock wall{kStartWallNs};
+  test::ManualClock monotonic{0};  // the log's intervals: one line per kind in this test
   ControlReceiverOptions options;
   HmacSha256 mac{test::test_key()};
   HmacSha256 sender_mac{test::test_key()};

@@ -16,8 +16,8 @@
 
 #include "engine/loop/spsc_queue.hpp"
 #include "engine/protocol/pose_packet.hpp"
-#include "tests/hal/net/control_test_support.hpp"
 #include "tests/engine/protocol/counting_mac.hpp"
+#include "tests/hal/net/control_test_support.hpp"
 #include "tests/hal/net/manual_clock.hpp"
 
 namespace kata::net {
@@ -92,16 +92,16 @@ TEST_F(ControlReceiverTest, CountsAndIgnoresMalformedDatagrams) {
   LoopbackSender sender;
   const test::ControlBytes good = signed_datagram(sender_mac, kStart, at(1));
   std::vector<std::vector<std::uint8_t>> bad;
-  bad.emplace_back();                                         // empty datagram
-  bad.emplace_back(good.begin(), good.begin() + 47);          // short
-  bad.emplace_back(good.begin(), good.begin() + 16);          // the fields without their tag: unsigned, short
+  bad.emplace_back();                                 // empty datagram
+  bad.emplace_back(good.begin(), good.begin() + 47);  // short
+  bad.emplace_back(good.begin(), good.begin() + 16);  // the fields without their tag: unsigned, short
   std::vector<std::uint8_t> longer(good.begin(), good.end());
   longer.push_back(0);
-  bad.push_back(longer);                                      // long by one
-  bad.emplace_back(2000, 0x55);                               // much longer than the buffer
+  bad.push_back(longer);         // long by one
+  bad.emplace_back(2000, 0x55);  // much longer than the buffer
   std::array<std::uint8_t, kPosePacketBytes> pose{};
   encode_pose_packet(PosePacket{}, pose);
-  bad.emplace_back(pose.begin(), pose.end());                 // a pose packet: 48 bytes, magic KATA
+  bad.emplace_back(pose.begin(), pose.end());  // a pose packet: 48 bytes, magic KATA
   std::vector<std::uint8_t> version(good.begin(), good.end());
   version[4] = 9;
   bad.push_back(version);
@@ -183,18 +183,19 @@ TEST_F(ControlReceiverTest, CountsAndIgnoresCountersOutsideTheFreshnessWindow) {
   const test::ControlBytes withheld = signed_datagram(sender_mac, kStart, at(kSecond));
   wall.advance(32 * kSecond);
   sender.send(withheld, receiver.bound_port());
-  sender.send(signed_datagram(sender_mac, kStart, at(63 * kSecond)), receiver.bound_port());  // 31 s ahead
+  sender.send(signed_datagram(sender_mac, kStart, at(63 * kSecond)), receiver.bound_port());   // 31 s ahead
   sender.send(signed_datagram(sender_mac, kStart, ~std::uint64_t{0}), receiver.bound_port());  // beyond int64
   pump_until(receiver, 3);
   EXPECT_EQ(receiver.rejected(ControlRejection::kStale), 3u);
   EXPECT_EQ(receiver.counters().accepted, 0u);
   // The edges of the window are inside it.
-  sender.send(signed_datagram(sender_mac, kStart, at(2 * kSecond)), receiver.bound_port());   // 30 s old
+  sender.send(signed_datagram(sender_mac, kStart, at(2 * kSecond)), receiver.bound_port());     // 30 s old
   sender.send(signed_datagram(sender_mac, kAttract, at(62 * kSecond)), receiver.bound_port());  // 30 s ahead
   pump_until(receiver, 5);
   EXPECT_EQ(delivered(), (std::vector<KioskCommand>{KioskCommand::kStartSession, KioskCommand::kAttract}));
   bool named = false;
-  for (const std::string& line : g_log) named = named || line.find("-31.000 s from the receiver's clock") != std::string::npos;
+  for (const std::string& line : g_log)
+    named = named || line.find("-31.000 s from the receiver's clock") != std::string::npos;
   EXPECT_TRUE(named) << "the stale line says how far off the counter was";
 }
 
@@ -327,11 +328,13 @@ TEST_F(ControlReceiverTest, MatchesIpv6PeersAndIpv4PeersOnADualStackSocket) {
   EXPECT_EQ(delivered(), (std::vector<KioskCommand>{KioskCommand::kStartSession, KioskCommand::kAttract}));
   EXPECT_EQ(receiver.rejected(ControlRejection::kUnknownPeer), 1u);
   // Only the IPv4 peer: ::1 is then a stranger.
-  UdpControlReceiver v4_only([&] {
-    ControlReceiverOptions v4 = options({{"127.0.0.1", 0}});
-    v4.bind = {"::", 0};
-    return v4;
-  }(), mac, deliver_to_queue(queue));
+  UdpControlReceiver v4_only(
+      [&] {
+        ControlReceiverOptions v4 = options({{"127.0.0.1", 0}});
+        v4.bind = {"::", 0};
+        return v4;
+      }(),
+      mac, deliver_to_queue(queue));
   send_from_ipv6_loopback(signed_datagram(sender_mac, kStart, at(4)), v4_only.bound_port());
   pump_until(v4_only, 1);
   EXPECT_EQ(v4_only.rejected(ControlRejection::kUnknownPeer), 1u);
@@ -365,8 +368,8 @@ TEST(ControlPeerSpec, ParsesAddressesWithAndWithoutPorts) {
   EXPECT_EQ(parse_control_peer("::1").address, "::1");
   EXPECT_EQ(parse_control_peer("[fe80::1]").address, "fe80::1");
   EXPECT_EQ(parse_control_peer("[fe80::1]:9").port, 9);
-  for (const char* bad : {"", "kiosk.local", "10.0.0.5:", "10.0.0.5:0", "10.0.0.5:70000", "[::1", "[::1]x", "[::1]:",
-                          "1.2.3:4"}) {
+  for (const char* bad :
+       {"", "kiosk.local", "10.0.0.5:", "10.0.0.5:0", "10.0.0.5:70000", "[::1", "[::1]x", "[::1]:", "1.2.3:4"}) {
     EXPECT_THROW(parse_control_peer(bad), std::invalid_argument) << bad;
   }
 }

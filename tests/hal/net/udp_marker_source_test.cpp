@@ -132,26 +132,26 @@ TEST(UdpMarkerSource, CountsMalformedDatagramsByKindAndKeepsDelivering) {
   std::vector<std::vector<std::uint8_t>> bad;
   auto d = good(0);
   d.resize(10);
-  bad.push_back(d);                                     // short
+  bad.push_back(d);  // short
   d = good(0);
   d[0] = 'X';
-  bad.push_back(d);                                     // wrong magic
+  bad.push_back(d);  // wrong magic
   d = good(0);
   d[4] = 9;
-  bad.push_back(d);                                     // wrong version
+  bad.push_back(d);  // wrong version
   d = good(0);
   d[30] ^= 0x01;
-  bad.push_back(d);                                     // wrong CRC
+  bad.push_back(d);  // wrong CRC
   d = good(0);
   wire::put_u16(d.data() + 6, 65);
   reseal(d);
-  bad.push_back(d);                                     // absurd count: over 64
+  bad.push_back(d);  // absurd count: over 64
   d = good(0);
   wire::put_u16(d.data() + 6, 40000);
   reseal(d);
-  bad.push_back(d);                                     // absurd count: not the length
-  bad.push_back(std::vector<std::uint8_t>(5000, 0x4B)); // longer than any KMRK datagram
-  bad.push_back(datagram_of(frame_of(2, 1.0f), 1));     // valid, but 2 markers for a 3-marker layout
+  bad.push_back(d);                                      // absurd count: not the length
+  bad.push_back(std::vector<std::uint8_t>(5000, 0x4B));  // longer than any KMRK datagram
+  bad.push_back(datagram_of(frame_of(2, 1.0f), 1));      // valid, but 2 markers for a 3-marker layout
 
   std::uint32_t sequence = 1;
   std::vector<std::uint64_t> delivered;

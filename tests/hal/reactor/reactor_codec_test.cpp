@@ -11,8 +11,8 @@
 #include <random>
 
 #include "hal/reactor/usb_transport.hpp"
-#include "platform/linux/allocation_counter.hpp"
 #include "tests/support/allocation_self_check.hpp"
+#include "tools/instrument/allocation_counter.hpp"
 
 namespace kata::reactor {
 namespace {
@@ -210,9 +210,9 @@ TEST(ReactorCodec, ImpossibleHeadersAreRejected) {
     std::size_t offset;
     std::uint8_t value;
   };
-  for (const Case c : {Case{6, 2},                                      // version
-                       Case{7, 65},                                     // more markers than a frame holds
-                       Case{4, 0x7b}, Case{5, 0x10}}) {                 // length
+  for (const Case c : {Case{6, 2},                       // version
+                       Case{7, 65},                      // more markers than a frame holds
+                       Case{4, 0x7b}, Case{5, 0x10}}) {  // length
     Bytes stream = encode_packet(make_frame(0), 0, 0);
     stream[c.offset] = c.value;
     append(stream, encode_packet(make_frame(1), 1, 0));

@@ -14,9 +14,9 @@
 #include <thread>
 
 #include "hal/reactor/reactor_source.hpp"
-#include "platform/linux/allocation_counter.hpp"
 #include "tests/hal/reactor/usb_device_model.hpp"
 #include "tests/support/allocation_self_check.hpp"
+#include "tools/instrument/allocation_counter.hpp"
 
 namespace kata::reactor {
 namespace {
@@ -211,11 +211,12 @@ TEST_F(ReactorUmockdev, StreamingAllocatesNothingInKataCode) {
   ASSERT_EQ(frames, 300u);
   const ReactorCounters end = source.reactor_counters();
   const std::uint64_t transfers = end.usb.transfers_completed - start.usb.transfers_completed;
-  std::printf("[ measured ] acquisition thread over 300 frames (%llu transfers): %llu operator new, "
-              "%llu malloc family%s\n",
-              static_cast<unsigned long long>(transfers), static_cast<unsigned long long>(allocations.operator_new),
-              static_cast<unsigned long long>(allocations.malloc_family),
-              malloc_counted() ? "" : " (not counted: sanitizer build)");
+  std::printf(
+      "[ measured ] acquisition thread over 300 frames (%llu transfers): %llu operator new, "
+      "%llu malloc family%s\n",
+      static_cast<unsigned long long>(transfers), static_cast<unsigned long long>(allocations.operator_new),
+      static_cast<unsigned long long>(allocations.malloc_family),
+      malloc_counted() ? "" : " (not counted: sanitizer build)");
   EXPECT_EQ(allocations.operator_new, 0u) << "kata's code allocated on the frame path";
   // Shortfall, pinned: libusb 1.0.26 (linux_usbfs submit_bulk_transfer) callocs its
   // URB array in every libusb_submit_transfer, i.e. once per resubmitted transfer.
@@ -261,10 +262,11 @@ TEST_F(ReactorUmockdev, OneMegabyteOfRandomBytesCostsOnlyTheFramesItTouches) {
   }
   const ReactorCounters c = source.reactor_counters();
   const std::uint64_t lost = 300 - c.source.frames - c.dropped_frames;
-  std::printf("[ measured ] 2 MiB of random bytes in a 300-frame stream: %llu frames lost, %zu touched, "
-              "%llu bytes skipped, %llu bad headers, %llu bad CRCs\n",
-              static_cast<unsigned long long>(lost), touched, static_cast<unsigned long long>(c.decoder.skipped_bytes),
-              static_cast<unsigned long long>(c.decoder.bad_header), static_cast<unsigned long long>(c.decoder.bad_crc));
+  std::printf(
+      "[ measured ] 2 MiB of random bytes in a 300-frame stream: %llu frames lost, %zu touched, "
+      "%llu bytes skipped, %llu bad headers, %llu bad CRCs\n",
+      static_cast<unsigned long long>(lost), touched, static_cast<unsigned long long>(c.decoder.skipped_bytes),
+      static_cast<unsigned long long>(c.decoder.bad_header), static_cast<unsigned long long>(c.decoder.bad_crc));
   EXPECT_EQ(c.dropped_frames, 0u);
   EXPECT_EQ(lost, touched);
   EXPECT_EQ(c.decoder.missing_packets, touched);
@@ -331,8 +333,7 @@ TEST_F(ReactorUmockdev, UnplugAndReplugResumeStreamingInTheSameProcess) {
   while (!source.streaming() && SteadyClock::now() < replugged_at + std::chrono::seconds(10)) {
     source.next_frame(frame, 10'000'000);
   }
-  const double reconnect_ms =
-      std::chrono::duration<double, std::milli>(SteadyClock::now() - replugged_at).count();
+  const double reconnect_ms = std::chrono::duration<double, std::milli>(SteadyClock::now() - replugged_at).count();
   ASSERT_TRUE(source.streaming()) << source.last_problem();
   const ReactorCounters after_replug = source.reactor_counters();
   std::printf("[ measured ] reconnect after replug: %.1f ms, %llu looks for the device after the replug\n",

@@ -20,14 +20,49 @@ namespace {
 // bulk-IN endpoint (0x81, 512-byte packets: high speed), as the usbfs "descriptors"
 // sysfs attribute presents them.
 std::vector<std::uint8_t> descriptors(std::uint16_t vendor, std::uint16_t product, bool bulk_in) {
-  return {
-      18, 1, 0x00, 0x02, 0xff, 0, 0, 64,                                  // device: USB 2.0, vendor class, ep0 64
-      static_cast<std::uint8_t>(vendor), static_cast<std::uint8_t>(vendor >> 8),
-      static_cast<std::uint8_t>(product), static_cast<std::uint8_t>(product >> 8),
-      0x00, 0x01, 0, 0, 0, 1,                                             // bcdDevice 1.00, no strings, 1 config
-      9, 2, 25, 0, 1, 1, 0, 0x80, 50,                                     // configuration 1, 1 interface, 100 mA
-      9, 4, 0, 0, 1, 0xff, 0, 0, 0,                                       // interface 0, 1 endpoint, vendor class
-      7, 5, static_cast<std::uint8_t>(bulk_in ? 0x81 : 0x02), 0x02, 0x00, 0x02, 0};  // bulk, 512 bytes
+  return {18,
+          1,
+          0x00,
+          0x02,
+          0xff,
+          0,
+          0,
+          64,  // device: USB 2.0, vendor class, ep0 64
+          static_cast<std::uint8_t>(vendor),
+          static_cast<std::uint8_t>(vendor >> 8),
+          static_cast<std::uint8_t>(product),
+          static_cast<std::uint8_t>(product >> 8),
+          0x00,
+          0x01,
+          0,
+          0,
+          0,
+          1,  // bcdDevice 1.00, no strings, 1 config
+          9,
+          2,
+          25,
+          0,
+          1,
+          1,
+          0,
+          0x80,
+          50,  // configuration 1, 1 interface, 100 mA
+          9,
+          4,
+          0,
+          0,
+          1,
+          0xff,
+          0,
+          0,
+          0,  // interface 0, 1 endpoint, vendor class
+          7,
+          5,
+          static_cast<std::uint8_t>(bulk_in ? 0x81 : 0x02),
+          0x02,
+          0x00,
+          0x02,
+          0};  // bulk, 512 bytes
 }
 
 std::string hex4(std::uint16_t v) {
@@ -70,11 +105,11 @@ std::string UsbDeviceModel::add_sysfs_device(std::uint16_t vendor, std::uint16_t
   const std::string pid = hex4(product);
   // libusb reads these attributes with a trailing newline, as the kernel writes them.
   gchar* path = umockdev_testbed_add_device(
-      testbed_, "usb", name.c_str(), nullptr,
-      "idVendor", (vid + "\n").c_str(), "idProduct", (pid + "\n").c_str(), "busnum", "1\n", "devnum",
-      (devnum + "\n").c_str(), "speed", "480\n", "bConfigurationValue", "1\n", "dev", (dev + "\n").c_str(), nullptr,
-      "BUSNUM", "001", "DEVNUM", (devnum.size() < 3 ? std::string(3 - devnum.size(), '0') + devnum : devnum).c_str(),
-      "DEVNAME", node, "DEVTYPE", "usb_device", "PRODUCT", (vid + "/" + pid + "/100").c_str(), nullptr);
+      testbed_, "usb", name.c_str(), nullptr, "idVendor", (vid + "\n").c_str(), "idProduct", (pid + "\n").c_str(),
+      "busnum", "1\n", "devnum", (devnum + "\n").c_str(), "speed", "480\n", "bConfigurationValue", "1\n", "dev",
+      (dev + "\n").c_str(), nullptr, "BUSNUM", "001", "DEVNUM",
+      (devnum.size() < 3 ? std::string(3 - devnum.size(), '0') + devnum : devnum).c_str(), "DEVNAME", node, "DEVTYPE",
+      "usb_device", "PRODUCT", (vid + "/" + pid + "/100").c_str(), nullptr);
   if (path == nullptr) throw std::runtime_error("umockdev could not add USB device " + name);
   const std::string sysfs = path;
   g_free(path);
@@ -173,8 +208,7 @@ bool UsbDeviceModel::handle(UMockdevIoctlClient* client) {
       *reinterpret_cast<guint32*>(data->data) =
           USBDEVFS_CAP_BULK_CONTINUATION | USBDEVFS_CAP_NO_PACKET_SIZE_LIM | USBDEVFS_CAP_REAP_AFTER_DISCONNECT;
       return done(0, 0);
-    case USBDEVFS_GETDRIVER:
-      return done(-1, connected_ ? ENODATA : ENODEV);  // no kernel driver is bound
+    case USBDEVFS_GETDRIVER: return done(-1, connected_ ? ENODATA : ENODEV);  // no kernel driver is bound
     case USBDEVFS_CLAIMINTERFACE:
     case USBDEVFS_DISCONNECT_CLAIM:
       if (!connected_) return done(-1, ENODEV);
@@ -184,8 +218,7 @@ bool UsbDeviceModel::handle(UMockdevIoctlClient* client) {
     case USBDEVFS_SETCONFIGURATION:
     case USBDEVFS_CLEAR_HALT:
     case USBDEVFS_RESET:
-    case USBDEVFS_RESETEP:
-      return connected_ ? done(0, 0) : done(-1, ENODEV);
+    case USBDEVFS_RESETEP: return connected_ ? done(0, 0) : done(-1, ENODEV);
 
     case USBDEVFS_SUBMITURB: {
       if (!connected_) return done(-1, ENODEV);
@@ -234,8 +267,7 @@ bool UsbDeviceModel::handle(UMockdevIoctlClient* client) {
       } else if (!pending_urbs_.empty()) {
         // poll() on the emulated node is always ready, so libusb asks again at once:
         // holding the answer for up to a millisecond keeps its loop from spinning.
-        data_arrived_.wait_for(lock, std::chrono::milliseconds(1),
-                               [&] { return !outgoing_.empty() || !connected_; });
+        data_arrived_.wait_for(lock, std::chrono::milliseconds(1), [&] { return !outgoing_.empty() || !connected_; });
         if (outgoing_.empty() || !connected_ || pending_urbs_.empty()) return done(-1, EAGAIN);
         urb_data = pending_urbs_.front();
         pending_urbs_.pop_front();
@@ -256,8 +288,7 @@ bool UsbDeviceModel::handle(UMockdevIoctlClient* client) {
       return true;
     }
 
-    default:
-      return done(-1, ENOTTY);
+    default: return done(-1, ENOTTY);
   }
 }
 

@@ -31,7 +31,7 @@ namespace kata::test {
 
 struct UsbModelCounters {
   std::size_t urbs_submitted = 0;
-  std::size_t urbs_completed = 0;   // reaped with data or status
+  std::size_t urbs_completed = 0;    // reaped with data or status
   std::size_t max_urbs_pending = 0;  // most URBs the host had in flight at once
   std::size_t claims = 0;
   std::size_t bytes_sent = 0;

@@ -17,8 +17,8 @@
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
-#include <memory>
 #include <filesystem>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -28,9 +28,9 @@
 #include "engine/protocol/cobs.hpp"
 #include "engine/protocol/pose_packet.hpp"
 #include "engine/protocol/pose_stream.hpp"
-#include "platform/linux/allocation_counter.hpp"
 #include "tests/hal/net/manual_clock.hpp"
 #include "tests/support/allocation_self_check.hpp"
+#include "tools/instrument/allocation_counter.hpp"
 
 namespace kata::serial {
 namespace {
@@ -210,7 +210,8 @@ TEST(SerialPoseSink, AFullBufferDropsPacketsButNeverCorruptsOnes) {
 TEST(SerialPoseSink, AVanishedDeviceIsCountedLoggedOnceAndReopened) {
   g_log.clear();
   // The sink opens a stable name (like /dev/serial/by-id/...) that points at the pty.
-  const std::filesystem::path dir = std::filesystem::temp_directory_path() / ("kata_serial_" + std::to_string(::getpid()));
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("kata_serial_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   const std::filesystem::path link = dir / "display";
   auto pty = std::make_unique<Pty>();

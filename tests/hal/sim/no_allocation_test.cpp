@@ -1,5 +1,5 @@
 // The frame-path pieces of this layer and of engine/loop, run in simulated time under
-// the process's allocation counter (platform/linux/allocation_counter): after
+// the process's allocation counter (tools/instrument/allocation_counter): after
 // construction, pushing, popping, waiting for deadlines, recording latency, reading
 // frames and sending packets must not allocate at all.
 #include <gtest/gtest.h>
@@ -14,8 +14,8 @@
 #include "hal/sim/recording_sink.hpp"
 #include "hal/sim/simulated_clock.hpp"
 #include "hal/sim/simulated_source.hpp"
-#include "platform/linux/allocation_counter.hpp"
 #include "tests/support/allocation_self_check.hpp"
+#include "tools/instrument/allocation_counter.hpp"
 
 namespace kata {
 namespace {

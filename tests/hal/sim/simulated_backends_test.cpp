@@ -70,7 +70,7 @@ TEST(PeriodicTimerOnSimulatedClock, SkipsAndCountsMissedPeriodsInsteadOfBursting
   clock.advance(period * 5 / 2);  // this period's work overran by 2.5 periods
   wake = timer.wait_next();       // deadline 3 passed long ago: served late, at once
   EXPECT_EQ(wake.deadline_ns, 3 * period);
-  EXPECT_EQ(wake.skipped, 1u);    // deadline 4 also passed; skipped, not served
+  EXPECT_EQ(wake.skipped, 1u);  // deadline 4 also passed; skipped, not served
   wake = timer.wait_next();
   EXPECT_EQ(wake.deadline_ns, 5 * period);  // back on the grid, no burst
   EXPECT_EQ(wake.lateness_ns, 0);

@@ -3,7 +3,7 @@
 //
 //   kata_consumer write FILE   builds small tables in memory (one motion, one
 //                              primitive whose objective follows one user marker
-//                              linearly) and writes them with write_tables;
+//                              linearly) and writes encode_tables' bytes;
 //   kata_consumer run FILE     loads FILE with read_tables, steps a sweep of live frames
 //                              through FrameStep::step, then drives the same frames
 //                              through a ControlLoop over the program's own ports
@@ -14,6 +14,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <exception>
+#include <fstream>
 #include <span>
 #include <string>
 #include <string_view>
@@ -94,7 +95,8 @@ std::vector<kata::Frame> sweep() {
     f.marker_count = kUserMarkers;
     f.sequence = k;
     f.capture_time_ns = 1'000'000'000 + std::int64_t{k} * 33'333'333;
-    for (std::size_t u = 0; u < kUserMarkers; ++u) f.set_marker(u, kata::Vec3f(1000.0f, 2000.0f, 0.0f) + user_marker(u, s));
+    for (std::size_t u = 0; u < kUserMarkers; ++u)
+      f.set_marker(u, kata::Vec3f(1000.0f, 2000.0f, 0.0f) + user_marker(u, s));
   }
   return frames;
 }
@@ -131,7 +133,8 @@ class DecodingSink final : public kata::PoseSink {
       return true;
     }
     kata::PosePacket packet;
-    if (kata::decode_pose_packet(bytes, packet) != kata::PoseDecodeError::kNone || packets_.size() == packets_.capacity()) {
+    if (kata::decode_pose_packet(bytes, packet) != kata::PoseDecodeError::kNone ||
+        packets_.size() == packets_.capacity()) {
       ++failures_;
       return false;
     }
@@ -234,7 +237,14 @@ int main(int argc, char** argv) {
   }
   try {
     if (std::string_view(argv[1]) == "write") {
-      kata::write_tables(build_tables(), argv[2]);
+      // The run time writes no file: a program stores the encoded bytes its own way.
+      const std::string bytes = kata::encode_tables(build_tables());
+      std::ofstream file(argv[2], std::ios::binary);
+      file.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+      if (!file.flush()) {
+        std::fprintf(stderr, "kata_consumer: cannot write %s\n", argv[2]);
+        return 2;
+      }
       std::printf("wrote %s\n", argv[2]);
       return 0;
     }

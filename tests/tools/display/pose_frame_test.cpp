@@ -12,11 +12,11 @@
 
 #include "engine/protocol/move_event_packet.hpp"
 #include "engine/protocol/pose_packet.hpp"
-#include "platform/linux/allocation_counter.hpp"
 #include "tests/engine/runtime/step_tables.hpp"
 #include "tests/support/allocation_self_check.hpp"
 #include "tools/display/display_intake.hpp"
 #include "tools/display/pose_frame.hpp"
+#include "tools/instrument/allocation_counter.hpp"
 
 namespace kata::display {
 namespace {
@@ -108,7 +108,8 @@ TEST_F(PoseFrame, TheFigureIsTheDirectRenderingOfTheIndexAndTheOverlayStaysInIts
   // The view fitted over all of motion 1's frames, independently of the display.
   const picture::StickModel model = picture::StickModel::for_actor(tables_);
   std::vector<picture::StickBody> bodies;
-  for (std::size_t f = 0; f < tables_.motions[1].actor_frames; ++f) bodies.push_back(picture::actor_pose(tables_, model, 1, f));
+  for (std::size_t f = 0; f < tables_.motions[1].actor_frames; ++f)
+    bodies.push_back(picture::actor_pose(tables_, model, 1, f));
   const picture::View view = picture::fit_view(bodies, picture::widest_azimuth_deg(bodies));
 
   for (const std::uint32_t frame : {0u, 17u, 79u}) {
@@ -159,12 +160,12 @@ TEST_F(PoseFrame, TheIntakeCountsWhatTheDecoderAndTheTablesRefuseAndPassesTheRes
     intake.take_datagram(b, "127.0.0.1:9", [&](const PosePacket& q) { passed.push_back(q.sequence); });
   };
   take(pose(0, 0, 1, 0));
-  take(pose(0, 0, 2, 2));                     // 1 missing
-  take(pose(0, 0, 3, 1));                     // stale
+  take(pose(0, 0, 2, 2));                                // 1 missing
+  take(pose(0, 0, 3, 1));                                // stale
   take(pose(0, 0, tables_.motions[0].actor_frames, 3));  // out of range
-  take(pose(9, 0, 0, 4));                     // unknown motion
-  take(pose(0, 5, 0, 5));                     // unknown primitive
-  take(pose(kNoMotion, kNoMotion, 0, 6));     // no pose: passed
+  take(pose(9, 0, 0, 4));                                // unknown motion
+  take(pose(0, 5, 0, 5));                                // unknown primitive
+  take(pose(kNoMotion, kNoMotion, 0, 6));                // no pose: passed
   auto bad = bytes_of(pose(0, 0, 1, 7));
   bad[33] ^= 0x40;
   intake.take_datagram(bad, nullptr, [&](const PosePacket&) { ADD_FAILURE() << "a bad CRC passed"; });
@@ -239,7 +240,7 @@ TEST_F(PoseFrame, TheIntakePassesMoveEventsForTheOverlayAndCountsBadOnes) {
   take(event_bytes(9, 0, 2));             // unknown motion
   take(event_bytes(0, 7, 3));             // unknown primitive
   auto corrupted = event_bytes(0, 0, 4);
-  corrupted[20] ^= 0x10;                  // the peak speed's bytes: bad CRC
+  corrupted[20] ^= 0x10;  // the peak speed's bytes: bad CRC
   take(corrupted);
   take(std::span<const std::uint8_t>(corrupted).first(30));  // short, yet "KMOV"
   take(bytes_of(pose(0, 0, 2, 1)));
@@ -268,8 +269,8 @@ TEST_F(PoseFrame, TheIntakePassesMoveEventsForTheOverlayAndCountsBadOnes) {
   // The overlay text of the two shown.
   char text[96];
   format_last_move(tables_, shown[0], text, sizeof text);
-  EXPECT_EQ(std::string(text), tables_.motions[0].name + "/" + tables_.motions[0].primitives[1].name +
-                                   " quality 0.87 peak 2.3 m/s");
+  EXPECT_EQ(std::string(text),
+            tables_.motions[0].name + "/" + tables_.motions[0].primitives[1].name + " quality 0.87 peak 2.3 m/s");
   format_last_move(tables_, shown[1], text, sizeof text);
   EXPECT_EQ(std::string(text), tables_.motions[1].name + " (whole motion) quality 0.87 peak 2.3 m/s");
   char tiny[8];

@@ -155,9 +155,9 @@ TEST(StickFigure, AMotionIsSeenAcrossTheWayItMovesNotTheWayTheBodyIsWide) {
     const float xyz[6] = {-500, y, 1000, 500, y, 1000};
     frames.push_back(model.pose(xyz));
   }
-  EXPECT_NEAR(std::fabs(widest_azimuth_deg(frames)), 0.0, 1e-6);       // the body's width
-  EXPECT_NEAR(std::fabs(*motion_azimuth_deg(frames)), 90.0, 1e-6);     // the motion
-  EXPECT_FALSE(motion_azimuth_deg({frames[0]}).has_value());           // one frame: no motion
+  EXPECT_NEAR(std::fabs(widest_azimuth_deg(frames)), 0.0, 1e-6);         // the body's width
+  EXPECT_NEAR(std::fabs(*motion_azimuth_deg(frames)), 90.0, 1e-6);       // the motion
+  EXPECT_FALSE(motion_azimuth_deg({frames[0]}).has_value());             // one frame: no motion
   EXPECT_FALSE(motion_azimuth_deg({frames[3], frames[3]}).has_value());  // still
 }
 

@@ -1,0 +1,6 @@
+# The process's allocation counter (tools/instrument/allocation_counter): a binary of its
+# own, since linking it replaces the process's allocator.
+add_executable(allocation_counter_tests allocation_counter_test.cpp)
+target_link_libraries(allocation_counter_tests PRIVATE kata::allocation_counter GTest::gtest_main Threads::Threads
+                      kata_warnings)
+gtest_discover_tests(allocation_counter_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)

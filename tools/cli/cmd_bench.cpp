@@ -1,0 +1,451 @@
+// kata bench: the engine measuring itself the way cyclictest measures a kernel. The
+// real loop (tools/run/engine_runtime: the threads and real-time settings of kata run)
+// plays a recording, looped, through the real UDP sink to a receiver on loopback that
+// this command starts; on the control thread, windows of the engine alternate with
+// windows of a bare periodic loop (tools/bench/bare_periodic_loop: the same timer,
+// clock, rate and priority, doing nothing but sleep), A B A B, so the machine's drift
+// hits both alike. Reports the loop's stage histograms, both wake-up lateness
+// distributions and their ratio, misses, drops, throughput and allocations after start.
+#include <algorithm>
+#include <atomic>
+#include <cerrno>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "platform/linux/stop_signals.hpp"
+#include "tools/bench/bare_periodic_loop.hpp"
+#include "tools/bench/loopback_receiver.hpp"
+#include "tools/bench/window_bootstrap.hpp"
+#include "tools/cli/commands.hpp"
+#include "tools/eval/svg.hpp"
+#include "tools/instrument/allocation_counter.hpp"
+#include "tools/run/engine_runtime.hpp"
+
+namespace kata::cli {
+namespace {
+
+struct BenchOptions {
+  EngineSpec engine;
+  std::string rate = "30";
+  double duration_s = 20.0;
+  double window_s = 2.0;
+  bool window_given = false;  // --window on the command line (else clipped to --duration)
+  bool json = false;
+  std::string plot;
+  bool a_a = false;  // the bare loop in the engine's windows too: the ratios' noise floor
+};
+
+// Each loop keeps at most this many wake-ups in order for the ratios' interval (8 bytes
+// each: 32 MB a loop); a longer run quotes the ratios without one.
+constexpr std::size_t kMaxKeptWakeUps = 4'000'000;
+// The interval: 95 %, from this many bootstrap draws at most, fewer for long runs (each
+// draw sorts every kept wake-up of both loops once).
+constexpr double kRatioConfidence = 0.95;
+constexpr std::size_t kMaxResamples = 2000, kMinResamples = 200;
+
+// "max" -> unpaced; otherwise a rate in Hz in the loop's range.
+void apply_rate(const std::string& text, EngineSpec& engine) {
+  if (text == "max") {
+    engine.unpaced = true;
+    engine.rate_hz = 30.0;  // checked by the loop, unused when unpaced
+    return;
+  }
+  char* end = nullptr;
+  errno = 0;
+  const double hz = std::strtod(text.c_str(), &end);
+  if (text.empty() || end != text.c_str() + text.size() || errno != 0 || !(hz > 0.0) || !(hz <= 10000.0)) {
+    throw std::invalid_argument("--rate '" + text + "': expected a rate in Hz in (0, 10000] or 'max'");
+  }
+  engine.rate_hz = hz;
+}
+
+struct WindowTimes {
+  std::int64_t engine_ns = 0;
+  std::int64_t bare_ns = 0;
+  std::uint64_t engine_windows = 0;
+  std::uint64_t bare_windows = 0;
+};
+
+nlohmann::ordered_json summary_json(const LatencyHistogram& h) {
+  const LatencyHistogram::Summary s = h.summary();
+  return {{"count", s.count},
+          {"min", static_cast<double>(s.min_ns) / 1000.0},
+          {"mean", std::round(s.mean_ns / 100.0) / 10.0},
+          {"p50", s.p50_us},
+          {"p99", s.p99_us},
+          {"p999", s.p999_us},
+          {"max", static_cast<double>(s.max_ns) / 1000.0},
+          {"overflow", s.overflow}};
+}
+
+// Percentiles are whole-microsecond bins [u, u + 1): the ratio of their midpoints, so
+// that a platform waking within a microsecond (bin 0) still gives a finite ratio.
+double jitter_ratio(std::int64_t engine_us, std::int64_t bare_us) {
+  return std::round(lateness_ratio(engine_us, bare_us) * 1000.0) / 1000.0;
+}
+
+// The bootstrap interval of one jitter ratio (tools/bench/window_bootstrap.hpp) as
+// [low, high], or null when the run kept too few windows or wake-ups for one.
+nlohmann::ordered_json ratio_interval_json(const WindowedSamples& engine, const WindowedSamples& bare, double p) {
+  const std::size_t samples = engine.samples_ns.size() + bare.samples_ns.size();
+  const std::size_t resamples =
+      std::clamp<std::size_t>(samples > 0 ? 200'000'000 / samples : kMaxResamples, kMinResamples, kMaxResamples);
+  const std::optional<RatioInterval> interval = bootstrap_ratio_interval(engine, bare, p, kRatioConfidence, resamples);
+  if (!interval) return nullptr;
+  return {std::round(interval->low * 1000.0) / 1000.0, std::round(interval->high * 1000.0) / 1000.0};
+}
+
+std::string interval_text(const nlohmann::ordered_json& interval) {
+  if (interval.is_null()) return "no interval";
+  char text[64];
+  std::snprintf(text, sizeof text, "95%% interval %.3f-%.3f", interval[0].get<double>(), interval[1].get<double>());
+  return text;
+}
+
+void write_lateness_plot(const LatencyHistogram& engine, const std::string& engine_name, const LatencyHistogram& bare,
+                         const std::string& title, const std::string& path) {
+  // The x axis covers the bulk of both distributions (twice the larger p99.9, at least
+  // 50 us) so a single stall of tens of milliseconds does not squash it; what lies
+  // beyond is counted in the legend.
+  std::size_t last = 1;
+  for (const LatencyHistogram* h : {&engine, &bare}) {
+    for (std::size_t b = 0; b < h->bin_count(); ++b) {
+      if (h->bin(b) != 0) last = std::max(last, b + 1);
+    }
+  }
+  const auto bulk = static_cast<std::size_t>(
+      std::max<std::int64_t>(50, 2 * std::max(engine.percentile_us(0.999), bare.percentile_us(0.999)) + 2));
+  last = std::min(last, bulk);
+  double top = 1.0;
+  for (const LatencyHistogram* h : {&engine, &bare}) {
+    for (std::size_t b = 0; b < last; ++b) top = std::max(top, static_cast<double>(h->bin(b)));
+  }
+  const double x_max = static_cast<double>(last) * 1.05 + 1.0;
+  SvgFigure fig(1000, 520, title);
+  fig.panel(50, 400, {0, x_max}, {0.5, top * 2.0}, "wake-up lateness (us, 1-us bins)", "periods (log scale)", true);
+  std::vector<std::pair<std::string, std::string>> legend;
+  std::size_t colour = 0;
+  for (const auto& [name, h] : {std::pair<std::string, const LatencyHistogram*>{engine_name, &engine},
+                                std::pair<std::string, const LatencyHistogram*>{"bare loop", &bare}}) {
+    // A step outline of the bins, as cyclictest histograms are drawn; a point only
+    // where the count changes.
+    std::vector<double> x, y;
+    double previous = -1.0;
+    for (std::size_t b = 0; b < last; ++b) {
+      const double c = static_cast<double>(h->bin(b));
+      if (c == previous) continue;
+      if (previous >= 0.0) {
+        x.push_back(static_cast<double>(b));
+        y.push_back(previous);
+      }
+      x.push_back(static_cast<double>(b));
+      y.push_back(c);
+      previous = c;
+    }
+    x.push_back(static_cast<double>(last));
+    y.push_back(previous);
+    fig.line(x, y, SvgFigure::colour(colour), 1.2, 0.85);
+    std::uint64_t beyond = h->overflow();
+    for (std::size_t b = last; b < h->bin_count(); ++b) beyond += h->bin(b);
+    char label[200];
+    std::snprintf(label, sizeof label, "%s: %llu periods, p50 %lld, p99 %lld, max %.0f us; %llu beyond", name.c_str(),
+                  static_cast<unsigned long long>(h->count()), static_cast<long long>(h->percentile_us(0.50)),
+                  static_cast<long long>(h->percentile_us(0.99)), static_cast<double>(h->max_ns()) / 1000.0,
+                  static_cast<unsigned long long>(beyond));
+    legend.emplace_back(label, SvgFigure::colour(colour));
+    ++colour;
+  }
+  fig.legend(legend);
+  fig.write(path);
+}
+
+void print_summary_row(const char* name, const LatencyHistogram& h) {
+  const LatencyHistogram::Summary s = h.summary();
+  std::printf("  %-22s %9llu %8.1f %8.1f %6lld %6lld %6lld %9.1f\n", name, static_cast<unsigned long long>(s.count),
+              static_cast<double>(s.min_ns) / 1000.0, s.mean_ns / 1000.0, static_cast<long long>(s.p50_us),
+              static_cast<long long>(s.p99_us), static_cast<long long>(s.p999_us),
+              static_cast<double>(s.max_ns) / 1000.0);
+}
+
+void bench(BenchOptions o) {
+  apply_rate(o.rate, o.engine);
+  if (o.engine.source.rfind("replay:", 0) != 0) {
+    throw std::invalid_argument("--source '" + o.engine.source +
+                                "': kata bench plays a recording, --source replay:FILE");
+  }
+  if (o.window_s > o.duration_s) {
+    if (o.window_given && !o.engine.unpaced) {
+      char message[160];
+      std::snprintf(message, sizeof message, "--window-s %g is longer than --duration-s %g: no room for a bare window",
+                    o.window_s, o.duration_s);
+      throw std::invalid_argument(message);
+    }
+    o.window_s = o.duration_s / 2.0;  // the default window in a short run: one of each
+  }
+  if (!o.plot.empty()) {
+    const std::filesystem::path dir = std::filesystem::path(o.plot).parent_path();
+    if (!dir.empty() && !std::filesystem::is_directory(dir)) {
+      throw std::invalid_argument("--plot " + o.plot + ": no directory " + dir.string());
+    }
+  }
+  const bool unpaced = o.engine.unpaced;
+  if (unpaced && o.a_a)
+    throw std::invalid_argument("--a-a compares two sleeping loops: it needs a --rate in Hz, not max");
+  // Every window's wake-ups are kept in order, for the ratios' interval: at most one
+  // wake-up per period, plus one per window (each window restarts the grid).
+  const auto windows = static_cast<std::size_t>(std::ceil(o.duration_s / o.window_s)) + 1;
+  const double periods = std::ceil(o.duration_s * o.engine.rate_hz) + static_cast<double>(windows) + 16.0;
+  const std::size_t kept =
+      unpaced || periods > static_cast<double>(kMaxKeptWakeUps) ? 0 : static_cast<std::size_t>(periods);
+  o.engine.wake_samples_kept = o.a_a ? 0 : kept;
+
+  // What the control thread uses is declared before the engine, whose destructor
+  // joins the threads (should anything below throw), so it outlives them.
+  std::unique_ptr<BarePeriodicLoop> bare_loop;
+  std::unique_ptr<BarePeriodicLoop> bare_in_engine_windows;  // --a-a
+  std::vector<SampleWindow> engine_spans, bare_spans;        // the windows over each loop's kept wake-ups
+  engine_spans.reserve(windows + 1);
+  bare_spans.reserve(windows + 1);
+  std::atomic<bool> go{false};
+  WindowTimes times;  // the control thread's; read after join
+  LoopbackReceiver receiver;
+  o.engine.sink = "udp:127.0.0.1:" + std::to_string(receiver.port());
+  // Every frame of the file stepped once, in order, one per period; looped so that any
+  // duration is covered.
+  o.engine.replay_pace = "loop";
+  o.engine.replay_loop = true;
+  // Unpaced, control waits for room in the packet queue (ControlLoopOptions::unpaced):
+  // the queue's default size then bounds how far output lags, not what is dropped.
+  EngineRuntime engine(o.engine);
+  ControlLoop& loop = engine.loop();
+  MonotonicClock& clock = engine.clock();
+  bare_loop = std::make_unique<BarePeriodicLoop>(clock, o.engine.rate_hz, 100'000, kept);
+  BarePeriodicLoop& bare = *bare_loop;
+  if (o.a_a) bare_in_engine_windows = std::make_unique<BarePeriodicLoop>(clock, o.engine.rate_hz, 100'000, kept);
+  // What the engine's windows measure: control's wake-ups, or with --a-a the second bare loop's.
+  const LatencyHistogram& wake = o.a_a ? bare_in_engine_windows->lateness() : loop.latency(LoopLatency::kWakeLateness);
+
+  const auto duration_ns = static_cast<std::int64_t>(std::llround(o.duration_s * 1e9));
+  const auto window_ns = static_cast<std::int64_t>(std::llround(o.window_s * 1e9));
+  auto control_body = [&] {
+    // Waits until allocation counting is on, so that the windows count from the start.
+    while (!go.load(std::memory_order_acquire)) clock.sleep_until(clock.now_ns() + 1'000'000);
+    const std::int64_t t0 = clock.now_ns();
+    const std::int64_t end = t0 + duration_ns;
+    for (std::int64_t k = 0;; ++k) {
+      // Unpaced there is no sleeping loop to compare with: the engine runs throughout.
+      const std::int64_t window_end = unpaced ? end : std::min(t0 + (k + 1) * window_ns, end);
+      const std::int64_t w0 = clock.now_ns();
+      const bool engine_window = unpaced || k % 2 == 0;
+      if (engine_window && o.a_a && stop_requested()) break;  // below: control finishes, output drains, the run ends
+      // The window's wake-ups are the kept samples its loop adds meanwhile.
+      const LatencyHistogram& lateness = engine_window ? wake : bare.lateness();
+      std::vector<SampleWindow>& spans = engine_window ? engine_spans : bare_spans;
+      const std::size_t first = lateness.kept_samples().size();
+      bool going = true;
+      if (!engine_window) {
+        bare.run_until(window_end);
+      } else if (o.a_a) {
+        bare_in_engine_windows->run_until(window_end);
+      } else {
+        going = loop.run_control_until(window_end);
+      }
+      (engine_window ? times.engine_ns : times.bare_ns) += clock.now_ns() - w0;
+      ++(engine_window ? times.engine_windows : times.bare_windows);
+      if (spans.size() < spans.capacity()) spans.push_back({first, lateness.kept_samples().size()});
+      if (!going) return;  // stopped (a signal)
+      if (window_end >= end) break;
+    }
+    loop.request_stop();
+    loop.serve_period();  // control ends (stop requested): output drains, the run is over
+  };
+
+  install_stop_signal_handlers();
+  receiver.start();
+  const RealtimeReport report = engine.start(0.0, nullptr, control_body);
+  std::fprintf(stderr, "kata bench: %s\n", report.summary().c_str());
+  if (unpaced) {
+    std::fprintf(stderr, "kata bench: %.6g s back to back (--rate max: no sleeping, no bare loop)\n", o.duration_s);
+  } else {
+    std::fprintf(stderr, "kata bench: %.6g s at %.6g Hz, %s alternating in %.6g s windows\n", o.duration_s,
+                 o.engine.rate_hz, o.a_a ? "two bare loops (--a-a: no engine)" : "engine and bare loop", o.window_s);
+  }
+  // From here on the process allocates nothing (engine, receiver and this thread).
+  reset_allocation_count();
+  set_allocation_counting(true);
+  go.store(true, std::memory_order_release);
+  while (!loop.finished()) {
+    if (stop_requested()) loop.request_stop();
+    clock.sleep_until(clock.now_ns() + 20'000'000);
+  }
+  set_allocation_counting(false);
+  const std::uint64_t allocations = allocation_count();
+  engine.join();
+  receiver.stop();
+
+  const LoopStats stats = loop.stats();
+  const ReceiverCounts received = receiver.counts();
+  const LatencyHistogram& bare_wake = bare.lateness();
+  const double engine_s = static_cast<double>(times.engine_ns) / 1e9;
+  const double frames_per_s = engine_s > 0 ? static_cast<double>(stats.frames_stepped) / engine_s : 0.0;
+  const std::uint64_t drops = stats.frame_queue_drops + stats.packet_queue_drops + stats.sink_failures;
+  const bool counted = malloc_counted();
+
+  nlohmann::ordered_json j;
+  j["rate_hz"] = unpaced ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(o.engine.rate_hz);
+  j["rate"] = unpaced ? "max" : "periodic";
+  j["duration_s"] = o.duration_s;
+  j["a_a"] = o.a_a;
+  j["window_s"] = unpaced ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(o.window_s);
+  j["engine_s"] = engine_s;
+  j["bare_s"] = static_cast<double>(times.bare_ns) / 1e9;
+  j["frames"] = stats.frames_stepped;
+  j["periods"] = stats.periods;
+  j["frames_per_s"] = std::round(frames_per_s * 10.0) / 10.0;
+  j["stages_us"] = {{"arrival_to_dequeue", summary_json(loop.latency(LoopLatency::kArrivalToDequeue))},
+                    {"dequeue_to_step_end", summary_json(loop.latency(LoopLatency::kDequeueToStepEnd))},
+                    {"step_end_to_written", summary_json(loop.latency(LoopLatency::kStepEndToWritten))}};
+  j["end_to_end_us"] = summary_json(loop.latency(LoopLatency::kArrivalToWritten));
+  if (unpaced) {
+    j["wake_late_us"] = {{"engine", nullptr}, {"bare", nullptr}};
+    j["jitter_ratio_p50"] = nullptr;
+    j["jitter_ratio_p99"] = nullptr;
+    j["jitter_ratio_p50_ci95"] = nullptr;
+    j["jitter_ratio_p99_ci95"] = nullptr;
+  } else {
+    if (o.a_a) {
+      j["wake_late_us"] = {
+          {"engine", nullptr}, {"bare", summary_json(bare_wake)}, {"bare_in_engine_windows", summary_json(wake)}};
+    } else {
+      j["wake_late_us"] = {{"engine", summary_json(wake)}, {"bare", summary_json(bare_wake)}};
+    }
+    j["jitter_ratio_p50"] = jitter_ratio(wake.percentile_us(0.50), bare_wake.percentile_us(0.50));
+    j["jitter_ratio_p99"] = jitter_ratio(wake.percentile_us(0.99), bare_wake.percentile_us(0.99));
+    const WindowedSamples engine_samples{wake.kept_samples(), engine_spans},
+        bare_samples{bare_wake.kept_samples(), bare_spans};
+    j["jitter_ratio_p50_ci95"] = ratio_interval_json(engine_samples, bare_samples, 0.50);
+    j["jitter_ratio_p99_ci95"] = ratio_interval_json(engine_samples, bare_samples, 0.99);
+  }
+  j["deadline_misses"] = stats.missed_periods;
+  j["deadline_misses_bare"] = bare.missed_periods();
+  j["drops"] = {{"total", drops},
+                {"frame_queue", stats.frame_queue_drops},
+                {"packet_queue", stats.packet_queue_drops},
+                {"link", stats.sink_failures}};
+  j["packets"] = {{"sent", stats.packets_out},
+                  {"received", received.packets},
+                  {"bad", received.bad},
+                  {"gaps", received.gaps},
+                  {"out_of_order", received.out_of_order}};
+  j["allocations_after_start"] = counted ? nlohmann::ordered_json(allocations) : nlohmann::ordered_json(nullptr);
+  j["realtime"] = report.summary();
+
+  if (!o.plot.empty()) {
+    char title[160];
+    std::snprintf(title, sizeof title, "kata bench: wake-up lateness at %.6g Hz, %s (%.6g s)", o.engine.rate_hz,
+                  o.a_a ? "bare loop vs bare loop (--a-a)" : "engine vs bare loop", o.duration_s);
+    write_lateness_plot(wake, o.a_a ? "bare loop in the engine's windows" : "engine", bare_wake, title, o.plot);
+  }
+
+  if (o.json) {
+    j["schema"] = json_schema("bench");
+    std::printf("%s\n", j.dump(2).c_str());
+    return;
+  }
+  if (unpaced) {
+    std::printf("kata bench: --rate max, %.3g s back to back: %llu frames, %.1f frames/s sustained\n", engine_s,
+                static_cast<unsigned long long>(stats.frames_stepped), frames_per_s);
+  } else {
+    std::printf("kata bench: %.6g Hz, %llu engine windows (%.3g s) and %llu bare windows (%.3g s): %llu frames\n",
+                o.engine.rate_hz, static_cast<unsigned long long>(times.engine_windows), engine_s,
+                static_cast<unsigned long long>(times.bare_windows), static_cast<double>(times.bare_ns) / 1e9,
+                static_cast<unsigned long long>(stats.frames_stepped));
+  }
+  std::printf("  %-22s %9s %8s %8s %6s %6s %6s %9s   (us)\n", "", "count", "min", "mean", "p50", "p99", "p99.9", "max");
+  print_summary_row("arrival -> dequeue", loop.latency(LoopLatency::kArrivalToDequeue));
+  print_summary_row("dequeue -> step end", loop.latency(LoopLatency::kDequeueToStepEnd));
+  print_summary_row("step end -> written", loop.latency(LoopLatency::kStepEndToWritten));
+  print_summary_row("end to end", loop.latency(LoopLatency::kArrivalToWritten));
+  if (!unpaced) {
+    print_summary_row(o.a_a ? "wake-up late: bare (A)" : "wake-up late: engine", wake);
+    print_summary_row(o.a_a ? "wake-up late: bare (B)" : "wake-up late: bare", bare_wake);
+    std::printf("  jitter ratio %s: p50 %.3f (%s), p99 %.3f (%s; over windows)\n",
+                o.a_a ? "bare A/B (--a-a)" : "engine/bare", j["jitter_ratio_p50"].get<double>(),
+                interval_text(j["jitter_ratio_p50_ci95"]).c_str(), j["jitter_ratio_p99"].get<double>(),
+                interval_text(j["jitter_ratio_p99_ci95"]).c_str());
+  }
+  std::printf(
+      "  deadline misses %llu (bare loop %llu) | drops %llu | packets sent %llu, received %llu (bad %llu, "
+      "gaps %llu) | %.1f frames/s\n",
+      static_cast<unsigned long long>(stats.missed_periods), static_cast<unsigned long long>(bare.missed_periods()),
+      static_cast<unsigned long long>(drops), static_cast<unsigned long long>(stats.packets_out),
+      static_cast<unsigned long long>(received.packets), static_cast<unsigned long long>(received.bad),
+      static_cast<unsigned long long>(received.gaps), frames_per_s);
+  if (counted) {
+    std::printf("  allocations after start: %llu\n", static_cast<unsigned long long>(allocations));
+  } else {
+    std::printf("  allocations after start: not counted (this build cannot: sanitizer or not glibc)\n");
+  }
+}
+
+}  // namespace
+
+void add_bench_command(CLI::App& app) {
+  auto* command = app.add_subcommand(
+      "bench",
+      "Measure the engine's latency as cyclictest measures a kernel: the real loop and threads (kata run's, with its "
+      "real-time settings) play a recording, looped, one frame per control period, through the real UDP sink to a "
+      "receiver on loopback that checks every packet; windows of the engine alternate with windows of a bare loop "
+      "that only sleeps to the same deadlines at the same priority. Reports per stage and end to end latency "
+      "(p50/p99/p99.9/max), both loops' wake-up lateness and their ratio, deadline misses, drops, frames/s and heap "
+      "allocations after start");
+  auto o = std::make_shared<BenchOptions>();
+  add_engine_options(*command, o->engine,
+                     "the recording to play: replay:FILE (any recording kata reads, resampled to the tables' rate, "
+                     "markers matched to the tables' user markers by label)");
+  command
+      ->add_option("--rate", o->rate,
+                   "control periods per second, or 'max': periods back to back without sleeping (the sustained "
+                   "frame rate; no bare loop then)")
+      ->capture_default_str();
+  command
+      ->add_option("--duration-s,--duration", o->duration_s,
+                   "seconds of measurement (engine and bare windows together)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.1, 86400.0));
+  auto* window = command
+                     ->add_option("--window-s,--window", o->window_s,
+                                  "seconds per window of the engine or the bare loop (A B A B ...)")
+                     ->capture_default_str()
+                     ->check(CLI::Range(0.05, 3600.0));
+  command->add_flag(
+      "--json", o->json,
+      "print the report as JSON: schema (kata.bench/1), rate_hz, frames, frames_per_s, stages_us{arrival_to_dequeue, "
+      "dequeue_to_step_end, step_end_to_written}, end_to_end_us and wake_late_us{engine,bare} (each "
+      "{count,min,mean,p50,p99,p999,max,overflow}, us), jitter_ratio_p50/p99 and their 95 % bootstrap "
+      "intervals over the windows jitter_ratio_p50/p99_ci95 ([low, high]; null with fewer than two "
+      "windows of each loop or more than 4000000 periods to keep), a_a, deadline_misses, drops, "
+      "packets, allocations_after_start (null when this build cannot count)");
+  command->add_option("--plot", o->plot, "write both loops' wake-up lateness histograms (log counts) as SVG");
+  command->add_flag("--a-a", o->a_a,
+                    "calibration (an A/A run): the engine's windows run a second bare loop instead of the engine, so "
+                    "the jitter ratios compare the platform with itself and show how far they move on this machine "
+                    "and run length when nothing differs (wake_late_us.engine is then null and "
+                    "wake_late_us.bare_in_engine_windows holds the second loop)");
+  command->callback([o, window]() {
+    o->window_given = window->count() > 0;
+    bench(*o);
+  });
+}
+
+}  // namespace kata::cli

@@ -1,0 +1,74 @@
+// kata convert: a recording to TRC or CSV, in mm, optionally resampled and reduced to
+// a subset of markers.
+#include <cstdio>
+#include <filesystem>
+
+#include "engine/core/resample.hpp"
+#include "engine/io/csv.hpp"
+#include "engine/io/text_cursor.hpp"
+#include "engine/io/trc.hpp"
+#include "tools/cli/commands.hpp"
+#include "tools/cli/recording_options.hpp"
+
+namespace kata::cli {
+
+namespace {
+
+struct ConvertOptions {
+  RecordingInput input;
+  double rate_hz = 0.0;
+  std::string markers;
+  std::string output;
+};
+
+// "LFWT=LASI,LFHD": the markers to keep, each optionally under a new label.
+struct MarkerList {
+  std::vector<std::string> sources, labels;
+};
+
+MarkerList parse_marker_list(const std::string& list) {
+  MarkerList out;
+  for (std::string_view token : split_tokens(list, ", ")) {
+    const std::size_t equals = token.find('=');
+    const std::string_view source = token.substr(0, equals);
+    const std::string_view label = equals == std::string_view::npos ? source : token.substr(equals + 1);
+    if (source.empty() || label.empty() || label.find('=') != std::string_view::npos) {
+      throw std::invalid_argument("--markers: '" + std::string(token) + "' is not LABEL or LABEL=NEW_LABEL");
+    }
+    out.sources.emplace_back(source);
+    out.labels.emplace_back(label);
+  }
+  if (out.sources.empty()) throw std::invalid_argument("--markers: the list is empty");
+  return out;
+}
+
+void run_convert(const ConvertOptions& o) {
+  check_recording_output(o.output);  // before the (possibly long) read
+  Recording recording = o.input.read();
+  if (!o.markers.empty()) {
+    const MarkerList list = parse_marker_list(o.markers);
+    recording = select_markers(recording, list.sources, list.labels);
+  }
+  if (o.rate_hz > 0) recording = resample(recording, o.rate_hz);
+  write_recording(recording, o.output);
+  std::printf("wrote %s: %zu markers, %zu frames at %g Hz, mm, Z up\n", o.output.c_str(), recording.marker_count(),
+              recording.frame_count(), recording.rate_hz());
+}
+
+}  // namespace
+
+void add_convert_command(CLI::App& app) {
+  auto* command =
+      app.add_subcommand("convert", "Write a recording as TRC or CSV (mm, Z up), resampled and/or a marker subset");
+  auto o = std::make_shared<ConvertOptions>();
+  o->input.add_to(*command);
+  command->add_option("--rate", o->rate_hz, "resample to this rate (Hz), e.g. 30 for the paper's setting")
+      ->check(CLI::PositiveNumber);
+  command->add_option("--markers", o->markers,
+                      "keep only these markers, in this order (comma-separated labels; LABEL=NEW writes LABEL's marker "
+                      "under the label NEW, e.g. LFWT=LASI to make another system's marker set)");
+  command->add_option("-o,--output", o->output, "output file, .trc or .csv")->required();
+  command->callback([o]() { run_convert(*o); });
+}
+
+}  // namespace kata::cli

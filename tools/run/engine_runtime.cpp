@@ -1,0 +1,245 @@
+#include "tools/run/engine_runtime.hpp"
+
+#include <cstdio>
+#include <exception>
+#include <map>
+#include <stdexcept>
+#include <utility>
+
+#include "engine/loop/label_mapped_source.hpp"
+#include "hal/net/endpoint.hpp"
+#include "hal/net/udp_marker_source.hpp"
+#include "hal/net/udp_pose_sink.hpp"
+#include "hal/replay/replay_source.hpp"
+#include "hal/serial/serial_pose_sink.hpp"
+#include "tools/run/link_kinds.hpp"
+#if KATA_WITH_REACTOR
+#include "hal/reactor/reactor_source.hpp"
+#endif
+#if KATA_WITH_GPIO
+#include "hal/gpio/libgpiod_gpio.hpp"
+#endif
+
+namespace kata::cli {
+namespace {
+
+const std::map<std::string, RecogniserKind> kRecognisers{{"instant", RecogniserKind::kInstant},
+                                                         {"one_pass_dp", RecogniserKind::kOnePassDp},
+                                                         {"smoothed", RecogniserKind::kSmoothed}};
+const std::map<std::string, RetrieverKind> kRetrievers{
+    {"nearest", RetrieverKind::kNearest}, {"pq", RetrieverKind::kPq}, {"predicted", RetrieverKind::kPredicted}};
+
+// A device source and the label mapping in front of it, owned together.
+template <class Device>
+class MappedSource final : public MocapSource {
+ public:
+  template <class... Args>
+  MappedSource(const std::vector<std::string>& labels, const std::string& name, Args&&... args)
+      : device_(std::forward<Args>(args)...), mapped_(device_, labels, name) {}
+  const MarkerLayout& layout() const noexcept override { return mapped_.layout(); }
+  SourceStatus next_frame(Frame& out, std::int64_t timeout_ns) noexcept override {
+    return mapped_.next_frame(out, timeout_ns);
+  }
+  SourceCounters counters() const noexcept override { return mapped_.counters(); }
+
+ private:
+  Device device_;
+  LabelMappedSource mapped_;
+};
+
+std::unique_ptr<MocapSource> open_source(const EngineSpec& o, const Tables& tables, Clock& clock, bool& pulled) {
+  const auto [kind, rest] = split_kind(o.source);
+  pulled = false;
+  if (kind == "replay") {
+    if (rest.empty()) throw std::invalid_argument("--source replay:FILE: no file given");
+    ReplayOptions options;
+    options.rate_hz = tables.rate_hz;  // the frames the tables were trained at, as kata eval plays them
+    options.loop = o.replay_loop;
+    pulled = o.replay_pace == "loop";
+    options.pacing = pulled ? ReplayPacing::kPulledByLoop : ReplayPacing::kOwnRate;
+    if (!o.skeleton.empty()) options.read.skeleton = o.skeleton;
+    return std::make_unique<ReplaySource>(rest, tables.user_markers, clock, options);
+  }
+  if (o.replay_pace != "file" || o.replay_loop) {
+    throw std::invalid_argument("--replay-pace and --replay-loop apply to --source replay:FILE only");
+  }
+  if (kind == "udp") {
+    if (rest.empty()) throw std::invalid_argument("--source udp:[ADDR:]PORT: no port given");
+    MarkerLayout layout;
+    layout.labels = tables.user_markers;  // KMRK carries no labels: markers in the tables' order
+    return std::make_unique<net::UdpMarkerSource>(net::parse_bind_spec(rest), layout, clock);
+  }
+  if (kind == "reactor") {
+#if KATA_WITH_REACTOR
+    reactor::ReactorSourceConfig config;
+    if (!rest.empty()) config.usb.id = reactor::parse_usb_device_id(rest);
+    // The device's markers, presented by label in the tables' order.
+    return std::make_unique<MappedSource<reactor::ReactorSource>>(tables.user_markers, "--source " + o.source, config,
+                                                                  clock);
+#else
+    throw std::invalid_argument(
+        "--source reactor: this kata was built without the ReActor driver (libusb-1.0 missing)");
+#endif
+  }
+  throw std::invalid_argument("--source '" + o.source + "': expected " + kind_forms(kSourceKinds));
+}
+
+std::unique_ptr<PoseSink> open_sink(const EngineSpec& o, Clock& clock) {
+  const auto [kind, rest] = split_kind(o.sink);
+  if (kind == "udp") {
+    if (rest.empty()) throw std::invalid_argument("--sink udp:HOST:PORT: no destination given");
+    return std::make_unique<net::UdpPoseSink>(net::parse_host_port(rest));
+  }
+  if (kind == "serial") {
+    if (rest.empty()) throw std::invalid_argument("--sink serial:DEVICE[@BAUD]: no device given");
+    const serial::SerialSpec spec = serial::parse_serial_spec(rest);
+    serial::SerialSinkOptions options;
+    options.device = spec.device;
+    options.baud = spec.baud;
+    return std::make_unique<serial::SerialPoseSink>(options, clock);
+  }
+  throw std::invalid_argument("--sink '" + o.sink + "': expected " + kind_forms(kSinkKinds));
+}
+
+std::unique_ptr<Gpio> open_gpio(const EngineSpec& o, Clock& clock) {
+  if (o.gpio.empty()) return nullptr;
+#if KATA_WITH_GPIO
+  return std::make_unique<LibgpiodGpio>(parse_gpio_spec(o.gpio), clock);
+#else
+  (void)clock;
+  throw std::invalid_argument("--gpio: this kata was built without GPIO support (libgpiod v1 missing)");
+#endif
+}
+
+}  // namespace
+
+std::string kiosk_options_problem_for_cli(const KioskOptions& options, const Tables& tables) {
+  const std::string problem = kiosk_options_problem(options, tables);
+  if (problem.empty()) return problem;
+  // The problem starts with the field's name, which is the key's: "min_r2: ...".
+  const auto colon = problem.find(':');
+  if (colon == std::string::npos) return "--kiosk: " + problem;
+  // "session_motions[1]: ..." names an entry: the key is the part before '['.
+  const std::string entry = problem.substr(0, colon);
+  const std::string field = entry.substr(0, entry.find('['));
+  std::string option = field;
+  for (char& c : option) {
+    if (c == '_') c = '-';
+  }
+  const std::string index = entry.substr(field.size());
+  return "--kiosk-" + option + " (config kiosk." + field + ")" + (index.empty() ? "" : " " + index) +
+         problem.substr(colon);
+}
+
+void add_engine_options(CLI::App& command, EngineSpec& spec, const std::string& source_help) {
+  command.add_option("--tables", spec.tables, "tables file written by kata train")
+      ->required()
+      ->check(CLI::ExistingFile);
+  command.add_option("--source", spec.source, source_help)->required();
+  command.add_option("--skeleton", spec.skeleton, "ASF skeleton of a replayed .amc file")->check(CLI::ExistingFile);
+  command.add_option("--recogniser", spec.recogniser, "recogniser: instant, one_pass_dp or smoothed")
+      ->check(CLI::IsMember(kRecognisers))
+      ->capture_default_str();
+  command.add_option("--retriever", spec.retriever, "retrieval rule: nearest, pq or predicted")
+      ->check(CLI::IsMember(kRetrievers))
+      ->capture_default_str();
+}
+
+EngineRuntime::EngineRuntime(const EngineSpec& spec) : tables_(read_tables(spec.tables)) {
+  source_ = open_source(spec, tables_, clock_, pulled_);
+  sink_ = open_sink(spec, clock_);
+  gpio_ = open_gpio(spec, clock_);
+
+  FrameStepParams params;
+  params.recogniser.kind = kRecognisers.at(spec.recogniser);
+  params.retriever.kind = kRetrievers.at(spec.retriever);
+  step_ = std::make_unique<FrameStep>(tables_, params);
+
+  ControlLoopOptions options;
+  options.rate_hz = spec.rate_hz;
+  options.unpaced = spec.unpaced;
+  options.source_paced_by_loop = pulled_;
+  options.max_frames = spec.frames;
+  options.wake_samples_kept = spec.wake_samples_kept;
+  // Half a second of frames and packets may queue between threads (at least 8): a
+  // thread held off by the system that long loses nothing; beyond, drops are counted.
+  const auto half_second = static_cast<std::size_t>(spec.rate_hz / 2.0 + 0.5);
+  options.frame_queue_capacity = spec.queue_capacity != 0 ? spec.queue_capacity : (half_second > 8 ? half_second : 8);
+  options.packet_queue_capacity = options.frame_queue_capacity;
+  if (spec.control && !spec.kiosk) {
+    throw std::invalid_argument("the --control-* options need --kiosk: without the kiosk there is nothing to command");
+  }
+  if (spec.kiosk) {
+    const std::string problem = kiosk_options_problem_for_cli(spec.kiosk_options, tables_);
+    if (!problem.empty()) throw std::invalid_argument(problem);
+    trainer_ = std::make_unique<CalibrationTrainer>(tables_, spec.kiosk_options, params);
+    auto kiosk = std::make_unique<KioskProcessor>(tables_, spec.kiosk_options, params, *trainer_, clock_.now_ns());
+    kiosk_ = kiosk.get();
+    processor_ = std::move(kiosk);
+    if (spec.control)
+      control_port_ = std::make_unique<ControlPort>(spec.control_options, net::deliver_to_queue(kiosk_->commands()));
+  } else {
+    processor_ = std::make_unique<StepProcessor>(*step_);
+  }
+  loop_ = std::make_unique<ControlLoop>(*source_, *processor_, *sink_, clock_, gpio_.get(), options);
+}
+
+EngineRuntime::~EngineRuntime() {
+  // Threads still running (start() succeeded, join() never came: an exception) are
+  // told to stop and joined before what they use goes away.
+  if (!threads_.empty() || !auxiliary_.empty()) {
+    loop_->request_stop();
+    join();
+  }
+}
+
+RealtimeReport EngineRuntime::start(double stats_s, StatsLineFn emit, std::function<void()> control_body) {
+  // Everything is allocated: lock it in and start the threads from the one table.
+  RealtimeReport report = lock_and_prefault_memory(256 * 1024, 8 * 1024 * 1024);
+  ControlLoop& loop = *loop_;
+  if (!control_body) control_body = [&loop] { loop.run_control(); };
+  // Control first and housekeeping last: should a thread fail to start, every one
+  // already running ends once stopped (output ends after control, housekeeping after
+  // both), so the destructor's join cannot hang.
+  threads_.push_back(RealtimeThread::start(thread_spec(ThreadRole::kControl), std::move(control_body)));
+  threads_.push_back(RealtimeThread::start(thread_spec(ThreadRole::kOutput), [&loop] { loop.run_output(); }));
+  if (!pulled_) {
+    threads_.push_back(
+        RealtimeThread::start(thread_spec(ThreadRole::kAcquisition), [&loop] { loop.run_acquisition(); }));
+  }
+  threads_.push_back(RealtimeThread::start(thread_spec(ThreadRole::kHousekeeping),
+                                           [&loop, stats_s, emit] { loop.run_housekeeping(stats_s, emit); }));
+  // Started after the loop's, so a failure here leaves only threads that end with the run.
+  if (trainer_) {
+    CalibrationTrainer& trainer = *trainer_;
+    auxiliary_.push_back(RealtimeThread::start(thread_spec(ThreadRole::kTraining), [this, &trainer] {
+      // Training allocates and may run out of memory: the kiosk then times the
+      // calibration out to the default tables (training_timeout_s); the run goes on.
+      try {
+        trainer.run(clock_);
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "kata run: the kiosk's trainer stopped: %s\n", e.what());
+      }
+    }));
+  }
+  if (control_port_) {
+    net::UdpControlReceiver& receiver = control_port_->receiver();
+    auxiliary_.push_back(RealtimeThread::start(thread_spec(ThreadRole::kControlPort), [&loop, &receiver] {
+      // Wakes on a datagram at once; the timeout only bounds noticing the run's end.
+      while (!loop.finished()) receiver.wait_and_poll(100'000'000);
+    }));
+  }
+  for (const RealtimeThread& t : threads_) report.merge(t.report());
+  for (const RealtimeThread& t : auxiliary_) report.merge(t.report());
+  return report;
+}
+
+void EngineRuntime::join() {
+  for (RealtimeThread& t : threads_) t.join();
+  threads_.clear();
+  if (trainer_) trainer_->request_stop();
+  for (RealtimeThread& t : auxiliary_) t.join();
+  auxiliary_.clear();
+}
+
+}  // namespace kata::cli

@@ -1,0 +1,111 @@
+#pragma once
+// The engine as `kata run` and `kata bench` build it: tables loaded, source, sink and
+// GPIO opened from their command-line specs, the frame step (or the kiosk and its
+// control port) and the control loop constructed, memory locked and the loop's
+// threads started from platform/linux's thread table. One wiring for both commands; each adds only its own options and what
+// it does while the threads run.
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "engine/kiosk/calibration_trainer.hpp"
+#include "engine/kiosk/kiosk_options.hpp"
+#include "engine/kiosk/kiosk_processor.hpp"
+#include "engine/loop/control_loop.hpp"
+#include "engine/ports/gpio.hpp"
+#include "engine/ports/mocap_source.hpp"
+#include "engine/ports/pose_sink.hpp"
+#include "engine/runtime/frame_step.hpp"
+#include "engine/tables/tables.hpp"
+#include "platform/linux/monotonic_clock.hpp"
+#include "platform/linux/realtime.hpp"
+#include "tools/run/control_port.hpp"
+
+namespace kata::cli {
+
+struct EngineSpec {
+  std::string tables;
+  std::string source;  // replay:FILE | udp:[ADDR:]PORT | reactor[:VID:PID]
+  std::string sink;    // udp:HOST:PORT | serial:DEVICE[@BAUD]
+  std::string skeleton;
+  std::string gpio;  // CHIP:BUTTON,LED,PIN or empty
+  double rate_hz = 30.0;
+  bool unpaced = false;  // control periods back to back (rate_hz unused)
+  std::uint64_t frames = 0;
+  std::string replay_pace = "file";  // file | loop
+  bool replay_loop = false;
+  std::string recogniser = "smoothed";
+  std::string retriever = "predicted";
+  std::size_t queue_capacity = 0;     // frame and packet queues; 0: half a second of periods, at least 8
+  std::size_t wake_samples_kept = 0;  // ControlLoopOptions::wake_samples_kept (kata bench)
+  // kata run --kiosk: the kiosk (docs/kiosk.md) instead of the plain frame step, and
+  // with `control`, its control port (docs/control.md) delivering into its queue.
+  bool kiosk = false;
+  KioskOptions kiosk_options;
+  bool control = false;  // requires kiosk
+  ControlPortOptions control_options;
+};
+
+// The kiosk options' problem for these tables with the command-line option and the
+// configuration key named ("--kiosk-min-r2 (config kiosk.min_r2): 1.5 is outside
+// [0, 1]"); "" when they suit the tables.
+std::string kiosk_options_problem_for_cli(const KioskOptions& options, const Tables& tables);
+
+// The options both commands take the same way: --tables, --source (help text given by
+// the caller, which lists what it accepts), --skeleton, --recogniser, --retriever.
+void add_engine_options(CLI::App& command, EngineSpec& spec, const std::string& source_help);
+
+class EngineRuntime {
+ public:
+  // Loads and opens everything, allocating all the loop needs. Throws what the tables'
+  // reader and the adapters throw (std::runtime_error / std::invalid_argument), naming
+  // the file or spec.
+  explicit EngineRuntime(const EngineSpec& spec);
+  ~EngineRuntime();
+  EngineRuntime(const EngineRuntime&) = delete;
+  EngineRuntime& operator=(const EngineRuntime&) = delete;
+
+  // Locks memory, then starts the threads: housekeeping (a stats line every stats_s
+  // seconds to emit, when both are set), output, control and, unless the replay is
+  // pulled by the loop, acquisition; with the kiosk also training (the trainer's run())
+  // and, with control, the control port (waits on its socket, polls, until the loop
+  // has finished), both on the normal scheduler. Control runs control_body when given (it must end
+  // control: ControlLoop::control_done()), run_control() otherwise. Returns what the
+  // system did not grant (the caller says it once and runs anyway).
+  RealtimeReport start(double stats_s, StatsLineFn emit, std::function<void()> control_body = {});
+  // Waits for every thread started: the loop's (which end with the run; the caller
+  // ends it), then tells the trainer to stop and waits for it and the control port.
+  void join();
+
+  ControlLoop& loop() noexcept { return *loop_; }
+  MonotonicClock& clock() noexcept { return clock_; }
+  const Tables& tables() const noexcept { return tables_; }
+  bool source_pulled_by_loop() const noexcept { return pulled_; }
+  // With --kiosk: the kiosk (status() from any thread); else null.
+  const KioskProcessor* kiosk() const noexcept { return kiosk_; }
+  // With control: the control port (its receiver's counters() from any thread); else null.
+  const ControlPort* control_port() const noexcept { return control_port_.get(); }
+
+ private:
+  Tables tables_;
+  MonotonicClock clock_;
+  bool pulled_ = false;
+  std::unique_ptr<MocapSource> source_;
+  std::unique_ptr<PoseSink> sink_;
+  std::unique_ptr<Gpio> gpio_;
+  std::unique_ptr<FrameStep> step_;
+  std::unique_ptr<CalibrationTrainer> trainer_;
+  std::unique_ptr<PeriodProcessor> processor_;
+  KioskProcessor* kiosk_ = nullptr;  // processor_ when it is the kiosk
+  std::unique_ptr<ControlPort> control_port_;
+  std::unique_ptr<ControlLoop> loop_;
+  std::vector<RealtimeThread> threads_;    // the loop's
+  std::vector<RealtimeThread> auxiliary_;  // training, control port: joined after the loop's
+};
+
+}  // namespace kata::cli
