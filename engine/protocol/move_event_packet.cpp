@@ -21,6 +21,13 @@ constexpr std::array<const char*, kMoveEventDecodeErrorKinds> kErrorTexts = {
     "move event field out of range",
 };
 
+// After the link head: bytes 16..51, then the CRC.
+using MoveEventBody =
+    wire::FieldSequence<wire::kLinkHeadBytes, &MoveEventPacket::pose_sequence, &MoveEventPacket::peak_speed_mm_s,
+                        &MoveEventPacket::start_capture_ns, &MoveEventPacket::end_capture_ns,
+                        &MoveEventPacket::send_time_ns, &MoveEventPacket::quality>;
+static_assert(MoveEventBody::kEnd == kMoveEventPacketCrcOffset);
+
 std::uint64_t non_negative(std::int64_t ns) noexcept { return ns < 0 ? 0 : static_cast<std::uint64_t>(ns); }
 
 }  // namespace
@@ -57,12 +64,7 @@ void encode_move_event_packet(const MoveEventPacket& packet,
                               std::span<std::uint8_t, kMoveEventPacketBytes> out) noexcept {
   std::uint8_t* p = out.data();
   wire::put_link_head(p, kOpening, {0, packet.motion, packet.primitive, packet.sequence});
-  wire::put_u32(p + 16, packet.pose_sequence);
-  wire::put_f32(p + 20, packet.peak_speed_mm_s);
-  wire::put_u64(p + 24, packet.start_capture_ns);
-  wire::put_u64(p + 32, packet.end_capture_ns);
-  wire::put_u64(p + 40, packet.send_time_ns);
-  wire::put_f32(p + 48, packet.quality);
+  MoveEventBody::put_all(p, packet);
   wire::seal_crc(p, kMoveEventPacketCrcOffset);
 }
 
@@ -83,12 +85,7 @@ MoveEventDecodeError decode_move_event_packet(std::span<const std::uint8_t> byte
   packet.motion = head.motion;
   packet.primitive = head.primitive;
   packet.sequence = head.sequence;
-  packet.pose_sequence = wire::get_u32(p + 16);
-  packet.peak_speed_mm_s = wire::get_f32(p + 20);
-  packet.start_capture_ns = wire::get_u64(p + 24);
-  packet.end_capture_ns = wire::get_u64(p + 32);
-  packet.send_time_ns = wire::get_u64(p + 40);
-  packet.quality = wire::get_f32(p + 48);
+  MoveEventBody::get_all(p, packet);
   // `!(x >= 0)` and `!(q <= 1)` are true for NaN too.
   const bool fields_ok = packet.motion != kNoMotion && packet.primitive != kNoMotion &&
                          packet.end_capture_ns >= packet.start_capture_ns && std::isfinite(packet.peak_speed_mm_s) &&

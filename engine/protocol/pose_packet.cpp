@@ -16,6 +16,11 @@ constexpr std::array<const char*, kPoseDecodeErrorKinds> kErrorTexts = {
     "reserved field not zero",
 };
 
+// After the link head: bytes 16..43, then the CRC.
+using PoseBody = wire::FieldSequence<wire::kLinkHeadBytes, &PosePacket::capture_time_ns, &PosePacket::send_time_ns,
+                                     &PosePacket::actor_frame, &PosePacket::estimate, &PosePacket::score>;
+static_assert(PoseBody::kEnd == kPosePacketCrcOffset);
+
 }  // namespace
 
 PosePacket make_pose_packet(const PoseOutput& pose, std::uint32_t sequence, std::int64_t send_time_ns) noexcept {
@@ -35,11 +40,7 @@ PosePacket make_pose_packet(const PoseOutput& pose, std::uint32_t sequence, std:
 void encode_pose_packet(const PosePacket& packet, std::span<std::uint8_t, kPosePacketBytes> out) noexcept {
   std::uint8_t* p = out.data();
   wire::put_link_head(p, kOpening, {packet.flags, packet.motion, packet.primitive, packet.sequence});
-  wire::put_u64(p + 16, packet.capture_time_ns);
-  wire::put_u64(p + 24, packet.send_time_ns);
-  wire::put_u32(p + 32, packet.actor_frame);
-  wire::put_f32(p + 36, packet.estimate);
-  wire::put_f32(p + 40, packet.score);
+  PoseBody::put_all(p, packet);
   wire::seal_crc(p, kPosePacketCrcOffset);
 }
 
@@ -56,11 +57,7 @@ PoseDecodeError decode_pose_packet(std::span<const std::uint8_t> bytes, PosePack
   out.motion = head.motion;
   out.primitive = head.primitive;
   out.sequence = head.sequence;
-  out.capture_time_ns = wire::get_u64(p + 16);
-  out.send_time_ns = wire::get_u64(p + 24);
-  out.actor_frame = wire::get_u32(p + 32);
-  out.estimate = wire::get_f32(p + 36);
-  out.score = wire::get_f32(p + 40);
+  PoseBody::get_all(p, out);
   return PoseDecodeError::kNone;
 }
 

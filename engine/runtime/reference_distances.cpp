@@ -52,10 +52,31 @@ struct PortableWiden {
 // quantisation steps; `step` is the step in mm. *largest_finite: the largest finite
 // distance written, or -1. Widen turns 16 stored int16 into Lanes; the variants below
 // inline everything (flatten), so that the body is compiled for each one's instruction set.
+struct DistanceJob {
+  const std::int16_t* reference;
+  const float* weights;
+  const std::uint32_t* block_weight_row;
+  const std::uint16_t* live_markers;
+  const float* live;
+  std::size_t count;
+  std::size_t markers;
+  std::size_t blocks;
+  float step;
+  float* out;
+  float* largest_finite;
+};
+
 template <typename Widen>
-inline void rms_distances(const std::int16_t* reference, const float* weights, const std::uint32_t* block_weight_row,
-                          const std::uint16_t* live_markers, const float* live, std::size_t count, std::size_t markers,
-                          std::size_t blocks, float step, float* out, float* largest_finite) noexcept {
+inline void rms_distances(const DistanceJob job) noexcept {
+  // Locals, so that the writes through `out` cannot be taken to change them.
+  const std::int16_t* const reference = job.reference;
+  const float* const weights = job.weights;
+  const std::uint32_t* const block_weight_row = job.block_weight_row;
+  const std::uint16_t* const live_markers = job.live_markers;
+  const float* const live = job.live;
+  const std::size_t count = job.count, markers = job.markers, blocks = job.blocks;
+  const float step = job.step;
+  float* const out = job.out;
   const Widen widen;
   const std::size_t block_values = markers * 3 * kBlock;
   float largest[kBlock];
@@ -106,7 +127,7 @@ inline void rms_distances(const std::int16_t* reference, const float* weights, c
       largest[l] = shared[l] > 0.0f && o[l] > largest[l] ? o[l] : largest[l];
     }
   }
-  *largest_finite = *std::max_element(largest, largest + kBlock);
+  *job.largest_finite = *std::max_element(largest, largest + kBlock);
 }
 
 // The portable variant. On x86-64 with GCC it is also compiled for AVX2 + FMA, and the
@@ -120,14 +141,8 @@ inline void rms_distances(const std::int16_t* reference, const float* weights, c
 #define KATA_DISTANCE_CLONES
 #endif
 
-KATA_DISTANCE_CLONES [[gnu::flatten]] void rms_distances_portable(const std::int16_t* reference, const float* weights,
-                                                                  const std::uint32_t* block_weight_row,
-                                                                  const std::uint16_t* live_markers, const float* live,
-                                                                  std::size_t count, std::size_t markers,
-                                                                  std::size_t blocks, float step, float* out,
-                                                                  float* largest_finite) noexcept {
-  rms_distances<PortableWiden>(reference, weights, block_weight_row, live_markers, live, count, markers, blocks, step,
-                               out, largest_finite);
+KATA_DISTANCE_CLONES [[gnu::flatten]] void rms_distances_portable(const DistanceJob& job) noexcept {
+  rms_distances<PortableWiden>(job);
 }
 
 #if defined(__x86_64__) && defined(__GNUC__)
@@ -145,14 +160,8 @@ struct Avx512Widen {
   }
 };
 
-[[gnu::target("avx512f"), gnu::flatten]] void rms_distances_avx512(const std::int16_t* reference, const float* weights,
-                                                                   const std::uint32_t* block_weight_row,
-                                                                   const std::uint16_t* live_markers, const float* live,
-                                                                   std::size_t count, std::size_t markers,
-                                                                   std::size_t blocks, float step, float* out,
-                                                                   float* largest_finite) noexcept {
-  rms_distances<Avx512Widen>(reference, weights, block_weight_row, live_markers, live, count, markers, blocks, step,
-                             out, largest_finite);
+[[gnu::target("avx512f"), gnu::flatten]] void rms_distances_avx512(const DistanceJob& job) noexcept {
+  rms_distances<Avx512Widen>(job);
 }
 
 bool cpu_has_avx512() { return __builtin_cpu_supports("avx512f"); }
@@ -241,17 +250,16 @@ bool ReferenceDistances::compute(std::span<const double> coordinates) noexcept {
     ++count;
   }
   if (count == 0) return false;
+  const DistanceJob job{
+      reference_.data(), weights_.data(), block_weight_row_.data(),     live_markers_.data(), live_.data(),    count,
+      markers_,          blocks_,         static_cast<float>(step_mm_), distances_.data(),    &largest_finite_};
 #if KATA_HAVE_AVX512_KERNEL
   if (avx512_) {
-    rms_distances_avx512(reference_.data(), weights_.data(), block_weight_row_.data(), live_markers_.data(),
-                         live_.data(), count, markers_, blocks_, static_cast<float>(step_mm_), distances_.data(),
-                         &largest_finite_);
+    rms_distances_avx512(job);
     return true;
   }
 #endif
-  rms_distances_portable(reference_.data(), weights_.data(), block_weight_row_.data(), live_markers_.data(),
-                         live_.data(), count, markers_, blocks_, static_cast<float>(step_mm_), distances_.data(),
-                         &largest_finite_);
+  rms_distances_portable(job);
   return true;
 }
 

@@ -20,8 +20,7 @@ namespace kata {
 
 // Samples [begin, end) of one loop's kept samples were recorded in one window.
 struct SampleWindow {
-  std::size_t begin = 0;
-  std::size_t end = 0;
+  std::size_t begin = 0, end = 0;
 };
 
 // One loop's kept samples (ns, in order) and its windows over them.

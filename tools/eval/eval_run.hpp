@@ -95,12 +95,8 @@ struct ContinuityScore {
 // counted apart, not scored.
 struct FrameErrorScore {
   std::size_t frames = 0;
-  double median = 0.0;
-  double p90 = 0.0;
-  double max = 0.0;
-  double pose_median_mm = 0.0;
-  double pose_p90_mm = 0.0;
-  double pose_max_mm = 0.0;
+  double median = 0.0, p90 = 0.0, max = 0.0;                          // frame error, frames
+  double pose_median_mm = 0.0, pose_p90_mm = 0.0, pose_max_mm = 0.0;  // pose error
   std::size_t wrong_motion_frames = 0;
   std::size_t no_output_frames = 0;
   std::vector<double> errors;          // per scored frame, in frame order
