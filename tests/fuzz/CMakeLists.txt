@@ -9,6 +9,12 @@ set(KATA_FUZZ_TARGETS c3d asf amc bvh trc tables truth)
 if(TARGET kata_hal_reactor_codec)
   list(APPEND KATA_FUZZ_TARGETS reactor)
 endif()
+# The NatNet decoder (hal/natnet): seeds generated here (corpus/natnet), and a second
+# replay over the real Motive packets of ../shared/data/natnet (label realdata too).
+if(TARGET kata_hal_natnet_codec)
+  list(APPEND KATA_FUZZ_TARGETS natnet)
+  set(KATA_FUZZ_LIBRARIES_natnet kata_hal_natnet_codec)
+endif()
 # The wire formats of the pose link and the marker datagram, and the serial framing.
 list(APPEND KATA_FUZZ_TARGETS pose_packet marker_datagram cobs_stream)
 # The control datagram, checked with the real HMAC-SHA256 (platform/linux, libcrypto).
@@ -49,3 +55,9 @@ foreach(target IN LISTS KATA_FUZZ_TARGETS)
     target_link_options(fuzz_${target} PRIVATE -fsanitize=fuzzer)
   endif()
 endforeach()
+
+if(TARGET fuzz_natnet_replay)
+  get_filename_component(_natnet_dir "${KATA_MOCAP_DIR}/../natnet" ABSOLUTE)
+  add_test(NAME fuzz_natnet_real_packets_replay COMMAND fuzz_natnet_replay ${_natnet_dir})
+  set_tests_properties(fuzz_natnet_real_packets_replay PROPERTIES LABELS "fuzz-smoke;realdata" TIMEOUT 300)
+endif()

@@ -55,6 +55,10 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "usage: %s SEED_FOLDER\n", argv[0]);
     return 2;
   }
+  if (!std::filesystem::is_directory(argv[1])) {
+    std::fprintf(stderr, "%s: seed folder '%s' not found\n", argv[0], argv[1]);
+    return 1;
+  }
   std::vector<std::filesystem::path> seeds;
   for (const auto& entry : std::filesystem::directory_iterator(argv[1])) {
     if (entry.is_regular_file()) seeds.push_back(entry.path());

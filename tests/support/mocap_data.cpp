@@ -22,6 +22,18 @@ std::string truth_file(const std::string& name) {
   return full;
 }
 
+std::string natnet_dir() {
+  if (const char* env = std::getenv("KATA_NATNET_DIR"); env != nullptr && *env != '\0') return env;
+  return (std::filesystem::path(mocap_dir()) / ".." / "natnet").lexically_normal().string();
+}
+
+std::string natnet_file(const std::string& name) {
+  const std::string full = natnet_dir() + "/" + name;
+  EXPECT_TRUE(std::filesystem::exists(full))
+      << "NatNet packet missing: " << full << " (set KATA_NATNET_DIR to the folder of ../shared/data/natnet)";
+  return full;
+}
+
 void RealData::SetUp() {
   if (!std::filesystem::is_directory(mocap_dir())) {
     FAIL() << "real mocap data not found at '" << mocap_dir()

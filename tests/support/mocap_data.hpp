@@ -18,6 +18,13 @@ std::string truth_dir();
 // change it, when it is missing.
 std::string truth_file(const std::string& name);
 
+// The real OptiTrack Motive packets: the environment variable KATA_NATNET_DIR, else the
+// folder `natnet` beside the mocap folder (../shared/data/natnet for the default).
+std::string natnet_dir();
+// Absolute path of one of them; fails the calling test, naming the folder and how to
+// change it, when it is missing.
+std::string natnet_file(const std::string& name);
+
 // Absolute path of a file below the mocap folder; fails the calling test when it is
 // missing.
 std::string mocap_file(const std::string& relative);

@@ -1,0 +1,556 @@
+#include "hal/natnet/natnet_codec.hpp"
+
+#include <algorithm>
+#include <bit>
+#include <cstring>
+
+namespace kata::natnet {
+namespace {
+
+constexpr std::array<const char*, kDecodeErrorKinds> kErrorTexts = {
+    "valid packet",
+    "short packet (fewer than 4 bytes)",
+    "payload size in the header is not the datagram's",
+    "another message than expected",
+    "unsupported NatNet version (this client reads 3.0 to 4.2)",
+    "truncated (a count, string or field runs past the end)",
+    "negative count",
+    "more than the decoder's capacity",
+    "unknown model description type",
+    "a 4.1 section's byte count disagrees with its contents",
+    "bytes after the end of the message",
+};
+
+constexpr std::size_t kSenderNameBytes = 256;
+constexpr std::size_t kSenderBytes = kSenderNameBytes + 8;  // name, application and NatNet versions
+constexpr std::size_t kServerInfoBytes = kSenderBytes + 15;  // + clock, data port, multicast, group
+
+// Bitstream conditions, as the vendor's sample tests them.
+bool has_section_sizes(Version v) noexcept { return v.major > 4 || (v.major == 4 && v.minor >= 1); }
+bool has_named_rigid_body_markers(Version v) noexcept { return v.major >= 4; }
+bool has_rigid_body_orientation_offset(Version v) noexcept { return v.major > 4 || (v.major == 4 && v.minor >= 2); }
+bool has_cameras(Version v) noexcept { return v.major >= 4; }
+
+// A bounds-checked, non-throwing reader over one payload: the first error sticks, and
+// every read after it returns zero, so a decoder checks once per element.
+class Reader {
+ public:
+  explicit Reader(std::span<const std::uint8_t> bytes) noexcept : bytes_(bytes) {}
+
+  DecodeError error() const noexcept { return error_; }
+  bool ok() const noexcept { return error_ == DecodeError::kNone; }
+  std::size_t offset() const noexcept { return at_; }
+  std::size_t remaining() const noexcept { return bytes_.size() - at_; }
+  void fail(DecodeError error) noexcept {
+    if (error_ == DecodeError::kNone) error_ = error;
+  }
+
+  template <class T>
+  T read() noexcept {
+    T value{};
+    if (!ok() || remaining() < sizeof(T)) {
+      fail(DecodeError::kTruncated);
+      return value;
+    }
+    // The wire is little-endian; so is every host kata supports (static_assert below).
+    std::memcpy(&value, bytes_.data() + at_, sizeof(T));
+    at_ += sizeof(T);
+    return value;
+  }
+  std::int32_t i32() noexcept { return read<std::int32_t>(); }
+  std::uint16_t u16() noexcept { return read<std::uint16_t>(); }
+  float f32() noexcept { return read<float>(); }
+  Position position() noexcept {
+    Position p;
+    p.x = f32();
+    p.y = f32();
+    p.z = f32();
+    return p;
+  }
+  // A count: an i32 that must not be negative.
+  std::uint32_t count() noexcept {
+    const std::int32_t n = i32();
+    if (n < 0) fail(DecodeError::kBadCount);
+    return ok() ? static_cast<std::uint32_t>(n) : 0;
+  }
+  // A count that is followed by `elements` of at least `min_bytes` each: refused at
+  // once when the payload cannot hold them (so that a huge count costs nothing).
+  std::uint32_t count_of(std::size_t min_bytes) noexcept {
+    const std::uint32_t n = count();
+    if (ok() && min_bytes > 0 && n > remaining() / min_bytes) fail(DecodeError::kTruncated);
+    return ok() ? n : 0;
+  }
+  // A NUL-terminated string (the NUL is consumed, not returned).
+  std::string_view cstring() noexcept {
+    if (!ok()) return {};
+    const auto* begin = bytes_.data() + at_;
+    const auto* nul = static_cast<const std::uint8_t*>(std::memchr(begin, 0, remaining()));
+    if (nul == nullptr) {
+      fail(DecodeError::kTruncated);
+      return {};
+    }
+    at_ += static_cast<std::size_t>(nul - begin) + 1;
+    return {reinterpret_cast<const char*>(begin), static_cast<std::size_t>(nul - begin)};
+  }
+  void skip(std::size_t n) noexcept {
+    if (!ok() || remaining() < n) {
+      fail(DecodeError::kTruncated);
+      return;
+    }
+    at_ += n;
+  }
+
+ private:
+  std::span<const std::uint8_t> bytes_;
+  std::size_t at_ = 0;
+  DecodeError error_ = DecodeError::kNone;
+};
+static_assert(std::endian::native == std::endian::little, "NatNet decoding assumes a little-endian host");
+
+// A 4.1 section's byte count, read after its element count, and its check once the
+// section is read: the bytes read must be the bytes announced.
+class SectionSize {
+ public:
+  SectionSize(Reader& in, Version version) noexcept : in_(in), present_(has_section_sizes(version)) {
+    if (present_) {
+      const std::int32_t size = in.i32();
+      if (size < 0) in.fail(DecodeError::kBadCount);
+      announced_ = static_cast<std::size_t>(std::max(size, 0));
+    }
+    begin_ = in.offset();
+  }
+  void check() noexcept {
+    if (present_ && in_.ok() && in_.offset() - begin_ != announced_) in_.fail(DecodeError::kSectionSize);
+  }
+
+ private:
+  Reader& in_;
+  bool present_;
+  std::size_t announced_ = 0;
+  std::size_t begin_ = 0;
+};
+
+template <class T>
+bool push_within(std::vector<T>& into, const T& value, Reader& in) noexcept {
+  if (into.size() == into.capacity()) {
+    in.fail(DecodeError::kTooMany);
+    return false;
+  }
+  into.push_back(value);  // within the reserved capacity: no allocation
+  return true;
+}
+
+// The payload of a datagram that must carry message `id`.
+DecodeError payload_of(std::span<const std::uint8_t> datagram, MessageId id, std::span<const std::uint8_t>& out) {
+  PacketHeader header;
+  const DecodeError error = decode_header(datagram, header);
+  if (error != DecodeError::kNone) return error;
+  if (header.id != id) return DecodeError::kUnexpectedMessage;
+  out = datagram.subspan(kHeaderBytes);
+  return DecodeError::kNone;
+}
+
+Version read_version(const std::uint8_t* at) noexcept { return Version{at[0], at[1], at[2], at[3]}; }
+
+void put_header(std::uint8_t* at, MessageId id, std::size_t payload_bytes) noexcept {
+  const auto id_value = static_cast<std::uint16_t>(id);
+  const auto size = static_cast<std::uint16_t>(payload_bytes);
+  std::memcpy(at, &id_value, 2);
+  std::memcpy(at + 2, &size, 2);
+}
+
+// The fixed part of a frame's rigid body (38 bytes in 3.0 and later).
+RigidBodyPose read_rigid_body(Reader& in, std::int32_t skeleton_id) noexcept {
+  RigidBodyPose body;
+  body.id = in.i32();
+  body.skeleton_id = skeleton_id;
+  body.position = in.position();
+  body.qx = in.f32();
+  body.qy = in.f32();
+  body.qz = in.f32();
+  body.qw = in.f32();
+  body.mean_error = in.f32();
+  body.params = in.u16();
+  return body;
+}
+constexpr std::size_t kRigidBodyBytes = 38;
+constexpr std::size_t kLabelledMarkerBytes = 26;
+constexpr std::size_t kPositionBytes = 12;
+
+LabelledMarker read_labelled_marker(Reader& in) noexcept {
+  LabelledMarker marker;
+  marker.id = in.i32();
+  marker.position = in.position();
+  marker.size = in.f32();
+  marker.params = in.u16();
+  marker.residual = in.f32();
+  return marker;
+}
+
+// Force plates and devices: per element an id and channels of float samples.
+std::uint32_t skip_analog_section(Reader& in, Version version) noexcept {
+  const std::uint32_t n = in.count_of(8);
+  SectionSize size(in, version);
+  for (std::uint32_t i = 0; i < n && in.ok(); ++i) {
+    in.i32();  // id
+    const std::uint32_t channels = in.count_of(4);
+    for (std::uint32_t c = 0; c < channels && in.ok(); ++c) in.skip(std::size_t{in.count_of(4)} * 4);
+  }
+  size.check();
+  return n;
+}
+
+}  // namespace
+
+const char* describe(DecodeError error) noexcept {
+  const auto index = static_cast<std::size_t>(error);
+  return index < kDecodeErrorKinds ? kErrorTexts[index] : "unknown error";
+}
+
+bool is_supported(Version version) noexcept {
+  return version.major == 3 || (version.major == 4 && version.minor <= 2);
+}
+
+DecodeError decode_header(std::span<const std::uint8_t> datagram, PacketHeader& out) noexcept {
+  if (datagram.size() < kHeaderBytes) return DecodeError::kShort;
+  std::uint16_t id = 0, size = 0;
+  std::memcpy(&id, datagram.data(), 2);
+  std::memcpy(&size, datagram.data() + 2, 2);
+  if (std::size_t{size} != datagram.size() - kHeaderBytes) return DecodeError::kLengthMismatch;
+  out.id = static_cast<MessageId>(id);
+  out.payload_bytes = size;
+  return DecodeError::kNone;
+}
+
+DecodeError decode_server_info(std::span<const std::uint8_t> datagram, ServerInfo& out) noexcept {
+  std::span<const std::uint8_t> payload;
+  if (const DecodeError e = payload_of(datagram, MessageId::kServerInfo, payload); e != DecodeError::kNone) return e;
+  // Before 3.0 the server sends the sender block alone; 3.0 adds the data channel.
+  // Longer payloads (later servers) carry more that this client does not need.
+  if (payload.size() < kSenderBytes || (payload.size() > kSenderBytes && payload.size() < kServerInfoBytes)) {
+    return DecodeError::kTruncated;
+  }
+  ServerInfo info;
+  const auto* name = reinterpret_cast<const char*>(payload.data());
+  const std::size_t name_size = strnlen(name, kSenderNameBytes);  // the field need not hold a NUL
+  std::copy_n(name, name_size, info.application_name.begin());
+  info.application_version = read_version(payload.data() + kSenderNameBytes);
+  info.natnet_version = read_version(payload.data() + kSenderNameBytes + 4);
+  if (payload.size() >= kServerInfoBytes) {
+    Reader in(payload.subspan(kSenderBytes));
+    info.has_data_channel = true;
+    info.clock_frequency_hz = in.read<std::uint64_t>();
+    info.data_port = in.u16();
+    info.multicast = in.read<std::uint8_t>() != 0;
+    for (auto& b : info.multicast_group) b = in.read<std::uint8_t>();
+  }
+  out = info;
+  return DecodeError::kNone;
+}
+
+ModelDefinitions::ModelDefinitions(ModelCapacity capacity) : description_capacity_(capacity.descriptions) {
+  text_.reserve(capacity.text_bytes);
+  names_.reserve(capacity.names);
+  positions_.reserve(capacity.positions);
+  marker_sets_.reserve(capacity.descriptions);
+  rigid_bodies_.reserve(capacity.descriptions);
+  skeletons_.reserve(capacity.descriptions);
+}
+
+void ModelDefinitions::clear() noexcept {
+  text_.clear();
+  names_.clear();
+  positions_.clear();
+  marker_sets_.clear();
+  rigid_bodies_.clear();
+  skeletons_.clear();
+  other_descriptions_ = 0;
+}
+
+// The decoder of one NAT_MODELDEF into a ModelDefinitions (a friend, so that the
+// definitions' storage stays read-only to everybody else).
+class ModelDecoder {
+ public:
+  ModelDecoder(Reader& in, Version version, ModelDefinitions& out) noexcept : in_(in), v_(version), out_(out) {}
+
+  void run() noexcept {
+    const std::uint32_t n = in_.count_of(4);
+    if (in_.ok() && n > out_.description_capacity_) in_.fail(DecodeError::kTooMany);
+    for (std::uint32_t i = 0; i < n && in_.ok(); ++i) description();
+    if (in_.ok() && in_.remaining() != 0) in_.fail(DecodeError::kTrailingBytes);
+  }
+
+ private:
+  enum Type : std::int32_t { kMarkerSet = 0, kRigidBody = 1, kSkeleton = 2, kForcePlate = 3, kDevice = 4, kCamera = 5 };
+
+  void description() noexcept {
+    const std::int32_t type = in_.i32();
+    const bool sized = has_section_sizes(v_);
+    std::size_t announced = 0;
+    if (sized) {
+      const std::int32_t size = in_.i32();
+      if (size < 0) in_.fail(DecodeError::kBadCount);
+      announced = static_cast<std::size_t>(std::max(size, 0));
+    }
+    const std::size_t begin = in_.offset();
+    switch (type) {
+      case kMarkerSet: marker_set(); break;
+      case kRigidBody: rigid_body(-1); break;
+      case kSkeleton: skeleton(); break;
+      case kForcePlate: force_plate(); break;
+      case kDevice: device(); break;
+      case kCamera:
+        if (!has_cameras(v_)) {
+          in_.fail(DecodeError::kUnknownDescription);
+          return;
+        }
+        in_.cstring();
+        in_.skip(7 * 4);  // position, orientation
+        ++out_.other_descriptions_;
+        break;
+      default:
+        // A later type (4.1's assets and after): skippable only where its size is given.
+        if (!sized) {
+          in_.fail(DecodeError::kUnknownDescription);
+          return;
+        }
+        in_.skip(announced);
+        ++out_.other_descriptions_;
+        return;
+    }
+    if (sized && in_.ok() && in_.offset() - begin != announced) in_.fail(DecodeError::kSectionSize);
+  }
+
+  TextRef text(std::string_view s) noexcept {
+    if (out_.text_.capacity() - out_.text_.size() < s.size()) {
+      in_.fail(DecodeError::kTooMany);
+      return {};
+    }
+    const TextRef ref{static_cast<std::uint32_t>(out_.text_.size()), static_cast<std::uint32_t>(s.size())};
+    out_.text_.insert(out_.text_.end(), s.begin(), s.end());
+    return ref;
+  }
+  void name(std::string_view s) noexcept {
+    const TextRef ref = text(s);
+    if (in_.ok()) push_within(out_.names_, ref, in_);
+  }
+
+  void marker_set() noexcept {
+    MarkerSetDescription set;
+    set.name = text(in_.cstring());
+    set.markers = in_.count_of(1);
+    set.first_marker_name = static_cast<std::uint32_t>(out_.names_.size());
+    for (std::uint32_t k = 0; k < set.markers && in_.ok(); ++k) name(in_.cstring());
+    if (in_.ok()) push_within(out_.marker_sets_, set, in_);
+  }
+
+  void rigid_body(std::int32_t skeleton_id) noexcept {
+    RigidBodyDescription body;
+    body.name = text(in_.cstring());
+    body.id = in_.i32();
+    body.parent_id = in_.i32();
+    body.skeleton_id = skeleton_id;
+    body.offset = in_.position();
+    if (has_rigid_body_orientation_offset(v_)) in_.skip(4 * 4);
+    body.markers = in_.count_of(kPositionBytes + 4);
+    body.first_marker = static_cast<std::uint32_t>(out_.positions_.size());
+    for (std::uint32_t k = 0; k < body.markers && in_.ok(); ++k) {
+      const Position p = in_.position();
+      if (in_.ok()) push_within(out_.positions_, p, in_);
+    }
+    in_.skip(std::size_t{body.markers} * 4);  // required active labels
+    body.named_markers = has_named_rigid_body_markers(v_);
+    if (body.named_markers) {
+      body.first_marker_name = static_cast<std::uint32_t>(out_.names_.size());
+      for (std::uint32_t k = 0; k < body.markers && in_.ok(); ++k) name(in_.cstring());
+    }
+    if (in_.ok()) push_within(out_.rigid_bodies_, body, in_);
+  }
+
+  void skeleton() noexcept {
+    SkeletonDescription skeleton;
+    skeleton.name = text(in_.cstring());
+    skeleton.id = in_.i32();
+    skeleton.bones = in_.count_of(1);
+    skeleton.first_bone = static_cast<std::uint32_t>(out_.rigid_bodies_.size());
+    for (std::uint32_t b = 0; b < skeleton.bones && in_.ok(); ++b) rigid_body(skeleton.id);
+    if (in_.ok()) push_within(out_.skeletons_, skeleton, in_);
+  }
+
+  void channel_names() noexcept {
+    const std::uint32_t channels = in_.count_of(1);
+    for (std::uint32_t c = 0; c < channels && in_.ok(); ++c) in_.cstring();
+  }
+  void force_plate() noexcept {
+    in_.i32();                         // id
+    in_.cstring();                     // serial number
+    in_.skip((2 + 3 + 144 + 12) * 4);  // width, length, origin, calibration matrix, corners
+    in_.skip(2 * 4);                   // plate type, channel data type
+    channel_names();
+    ++out_.other_descriptions_;
+  }
+  void device() noexcept {
+    in_.i32();      // id
+    in_.cstring();  // name
+    in_.cstring();  // serial number
+    in_.skip(2 * 4);
+    channel_names();
+    ++out_.other_descriptions_;
+  }
+
+  Reader& in_;
+  Version v_;
+  ModelDefinitions& out_;
+};
+
+DecodeError decode_model_definitions(std::span<const std::uint8_t> datagram, Version version,
+                                     ModelDefinitions& out) noexcept {
+  out.clear();
+  std::span<const std::uint8_t> payload;
+  if (const DecodeError e = payload_of(datagram, MessageId::kModelDef, payload); e != DecodeError::kNone) return e;
+  if (!is_supported(version)) return DecodeError::kUnsupportedVersion;
+  Reader in(payload);
+  ModelDecoder(in, version, out).run();
+  return in.error();
+}
+
+FrameOfData::FrameOfData(FrameCapacity capacity) {
+  marker_sets.reserve(capacity.marker_sets);
+  positions.reserve(capacity.positions);
+  rigid_bodies.reserve(capacity.rigid_bodies);
+  labelled_markers.reserve(capacity.labelled_markers);
+}
+
+DecodeError decode_frame_of_data(std::span<const std::uint8_t> datagram, Version version, FrameOfData& out) noexcept {
+  out.marker_sets.clear();
+  out.positions.clear();
+  out.rigid_bodies.clear();
+  out.labelled_markers.clear();
+  std::span<const std::uint8_t> payload;
+  if (const DecodeError e = payload_of(datagram, MessageId::kFrameOfData, payload); e != DecodeError::kNone) return e;
+  if (!is_supported(version)) return DecodeError::kUnsupportedVersion;
+  Reader in(payload);
+  out.frame_number = in.i32();
+
+  {  // Marker sets: a name and its markers' positions each.
+    const std::uint32_t n = in.count_of(5);
+    SectionSize size(in, version);
+    for (std::uint32_t i = 0; i < n && in.ok(); ++i) {
+      MarkerSetData set;
+      set.name = in.cstring();
+      set.positions = in.count_of(kPositionBytes);
+      set.first_position = static_cast<std::uint32_t>(out.positions.size());
+      for (std::uint32_t k = 0; k < set.positions && in.ok(); ++k) {
+        const Position p = in.position();
+        if (in.ok()) push_within(out.positions, p, in);
+      }
+      if (in.ok()) push_within(out.marker_sets, set, in);
+    }
+    size.check();
+  }
+  {  // "Other" (legacy unlabelled) markers.
+    out.other_markers = in.count_of(kPositionBytes);
+    SectionSize size(in, version);
+    out.other_first = static_cast<std::uint32_t>(out.positions.size());
+    for (std::uint32_t k = 0; k < out.other_markers && in.ok(); ++k) {
+      const Position p = in.position();
+      if (in.ok()) push_within(out.positions, p, in);
+    }
+    size.check();
+  }
+  {  // Rigid bodies.
+    const std::uint32_t n = in.count_of(kRigidBodyBytes);
+    SectionSize size(in, version);
+    for (std::uint32_t i = 0; i < n && in.ok(); ++i) {
+      const RigidBodyPose body = read_rigid_body(in, -1);
+      if (in.ok()) push_within(out.rigid_bodies, body, in);
+    }
+    size.check();
+  }
+  {  // Skeletons: their bones as rigid bodies.
+    out.skeletons = in.count_of(8);
+    SectionSize size(in, version);
+    for (std::uint32_t s = 0; s < out.skeletons && in.ok(); ++s) {
+      const std::int32_t id = in.i32();
+      const std::uint32_t bones = in.count_of(kRigidBodyBytes);
+      for (std::uint32_t b = 0; b < bones && in.ok(); ++b) {
+        const RigidBodyPose bone = read_rigid_body(in, id);
+        if (in.ok()) push_within(out.rigid_bodies, bone, in);
+      }
+    }
+    size.check();
+  }
+  out.assets = 0;
+  if (has_section_sizes(version)) {  // 4.1: assets (trained marker sets), skipped by their size
+    out.assets = in.count_of(4);
+    const std::int32_t bytes = in.i32();
+    if (bytes < 0) in.fail(DecodeError::kBadCount);
+    in.skip(static_cast<std::size_t>(std::max(bytes, 0)));
+  }
+  {  // Labelled markers.
+    const std::uint32_t n = in.count_of(kLabelledMarkerBytes);
+    SectionSize size(in, version);
+    for (std::uint32_t i = 0; i < n && in.ok(); ++i) {
+      const LabelledMarker marker = read_labelled_marker(in);
+      if (in.ok()) push_within(out.labelled_markers, marker, in);
+    }
+    size.check();
+  }
+  out.force_plates = skip_analog_section(in, version);
+  out.devices = skip_analog_section(in, version);
+  out.timecode = in.read<std::uint32_t>();
+  out.timecode_subframe = in.read<std::uint32_t>();
+  out.timestamp_s = in.read<double>();
+  out.mid_exposure_ticks = in.read<std::uint64_t>();
+  out.data_received_ticks = in.read<std::uint64_t>();
+  out.transmit_ticks = in.read<std::uint64_t>();
+  out.precision_seconds = out.precision_fraction = 0;
+  if (has_section_sizes(version)) {
+    out.precision_seconds = in.read<std::uint32_t>();
+    out.precision_fraction = in.read<std::uint32_t>();
+  }
+  out.params = in.u16();
+  in.i32();  // end-of-data tag
+  if (in.ok() && in.remaining() != 0) in.fail(DecodeError::kTrailingBytes);
+  return in.error();
+}
+
+DecodeError decode_echo_response(std::span<const std::uint8_t> datagram, EchoResponse& out) noexcept {
+  std::span<const std::uint8_t> payload;
+  if (const DecodeError e = payload_of(datagram, MessageId::kEchoResponse, payload); e != DecodeError::kNone) return e;
+  Reader in(payload);
+  EchoResponse response;
+  response.request_stamp = in.read<std::uint64_t>();
+  response.server_ticks = in.read<std::uint64_t>();
+  if (in.ok() && in.remaining() != 0) in.fail(DecodeError::kTrailingBytes);
+  if (in.ok()) out = response;
+  return in.error();
+}
+
+std::size_t encode_connect(std::span<std::uint8_t> out, std::string_view client_name, Version natnet) noexcept {
+  const std::size_t total = kHeaderBytes + kSenderBytes;
+  if (out.size() < total) return 0;
+  std::fill_n(out.begin(), total, std::uint8_t{0});
+  put_header(out.data(), MessageId::kConnect, kSenderBytes);
+  std::uint8_t* payload = out.data() + kHeaderBytes;
+  std::copy_n(client_name.begin(), std::min(client_name.size(), kSenderNameBytes - 1), payload);
+  const std::array<std::uint8_t, 4> version{natnet.major, natnet.minor, natnet.build, natnet.revision};
+  std::copy(version.begin(), version.end(), payload + kSenderNameBytes);      // the client's own version
+  std::copy(version.begin(), version.end(), payload + kSenderNameBytes + 4);  // the NatNet version it speaks
+  return total;
+}
+
+std::size_t encode_empty(std::span<std::uint8_t> out, MessageId id) noexcept {
+  if (out.size() < kHeaderBytes) return 0;
+  put_header(out.data(), id, 0);
+  return kHeaderBytes;
+}
+
+std::size_t encode_echo_request(std::span<std::uint8_t> out, std::uint64_t stamp) noexcept {
+  if (out.size() < kHeaderBytes + 8) return 0;
+  put_header(out.data(), MessageId::kEchoRequest, 8);
+  std::memcpy(out.data() + kHeaderBytes, &stamp, 8);
+  return kHeaderBytes + 8;
+}
+
+}  // namespace kata::natnet
