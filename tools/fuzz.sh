@@ -10,7 +10,7 @@ cd "$(dirname "$0")/.."
 seconds=${1:-600}
 shift || true
 targets=("$@")
-[ ${#targets[@]} -gt 0 ] || targets=(c3d asf amc bvh trc tables truth pose_packet move_event marker_datagram cobs_stream control_datagram reactor config display_intake)
+[ ${#targets[@]} -gt 0 ] || targets=(c3d asf amc bvh trc tables truth pose_packet move_event marker_datagram cobs_stream control_datagram reactor config display_intake natnet)
 
 cmake --preset fuzz >/dev/null
 cmake --build --preset fuzz --target "${targets[@]/#/fuzz_}" >/dev/null
@@ -20,7 +20,11 @@ for t in "${targets[@]}"; do
   corpus=build/fuzz/corpus/$t findings=build/fuzz/findings/$t log=build/fuzz/logs/$t.log
   mkdir -p "$corpus" "$findings" "$(dirname "$log")"
   # -rss_limit_mb and -malloc_limit_mb turn a huge allocation into a finding.
-  if ! "build/fuzz/tests/fuzz/fuzz_$t" "$corpus" "tests/fuzz/corpus/$t" -max_total_time="$seconds" \
+  seeds=("tests/fuzz/corpus/$t")
+  # The real Motive packets seed the NatNet decoder too, where the shared data are.
+  natnet_dir=${KATA_NATNET_DIR:-../shared/data/natnet}
+  if [ "$t" = natnet ] && [ -d "$natnet_dir" ]; then seeds+=("$natnet_dir"); fi
+  if ! "build/fuzz/tests/fuzz/fuzz_$t" "$corpus" "${seeds[@]}" -max_total_time="$seconds" \
       -rss_limit_mb=2048 -malloc_limit_mb=1024 -timeout=10 -artifact_prefix="$findings/" -print_final_stats=1 \
       >"$log" 2>&1; then
     status=1

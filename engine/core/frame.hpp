@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdint>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <Eigen/Core>
@@ -47,12 +48,21 @@ struct Frame {
 
 // Names of the markers (or, for skeletons, the joints acting as virtual markers), in
 // the order of a frame's positions.
+// The part of a label after its last ':' (the whole label when it has none).
+std::string_view without_prefix(std::string_view label);
+
 struct MarkerLayout {
   std::vector<std::string> labels;
 
   std::size_t count() const { return labels.size(); }
   // Index of label, or -1 when absent. Exact match.
   int index_of(const std::string& label) const;
+  // Index of the marker meant by `wanted` (a tables' user marker): its exact label, else
+  // the one label that names the same marker under another subject or asset prefix
+  // (Vicon and Motive write "Bastian:LFHD", "male:LFHD", "RaceQuad:Marker1": the part
+  // after the last ':' must be equal, with or without a prefix on either side). -1
+  // when there is none, or several (two subjects' LFHD: ambiguous, never guessed).
+  int find(const std::string& wanted) const;
 };
 
 }  // namespace kata

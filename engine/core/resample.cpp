@@ -71,11 +71,16 @@ Recording select_markers(const Recording& recording, const std::vector<std::stri
   }
   std::vector<std::size_t> index;
   for (const std::string& label : labels) {
-    const int i = recording.layout().index_of(label);
+    const int i = recording.layout().find(label);
     if (i < 0) {
       std::string known;
       for (const std::string& l : recording.layout().labels) known += (known.empty() ? "" : " ") + l;
       throw std::invalid_argument("no marker '" + label + "' in the recording; its markers are: " + known);
+    }
+    const auto at = std::find(index.begin(), index.end(), static_cast<std::size_t>(i));
+    if (at != index.end()) {
+      throw std::invalid_argument("markers '" + labels[static_cast<std::size_t>(at - index.begin())] + "' and '" +
+                                  label + "' would both be read from '" + recording.layout().labels[i] + "'");
     }
     index.push_back(static_cast<std::size_t>(i));
   }

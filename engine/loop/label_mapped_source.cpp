@@ -13,13 +13,19 @@ LabelMappedSource::LabelMappedSource(MocapSource& inner, const std::vector<std::
   }
   const MarkerLayout& have = inner.layout();
   for (std::size_t i = 0; i < labels.size(); ++i) {
-    const int at = have.index_of(labels[i]);
+    const int at = have.find(labels[i]);
     if (at < 0) {
       std::string list;
       for (const auto& l : have.labels) list += (list.empty() ? "" : ", ") + l;
       throw std::invalid_argument(source_name + ": marker '" + labels[i] +
                                   "' (wanted by the tables) is not among its " + std::to_string(have.count()) +
                                   " markers: " + list);
+    }
+    for (std::size_t earlier = 0; earlier < i; ++earlier) {
+      if (from_[earlier] == at) {
+        throw std::invalid_argument(source_name + ": markers '" + labels[earlier] + "' and '" + labels[i] +
+                                    "' would both be read from '" + have.labels[static_cast<std::size_t>(at)] + "'");
+      }
     }
     from_[i] = static_cast<std::uint16_t>(at);
   }

@@ -148,13 +148,12 @@ GroupSet trackers6() {
 // A label matches a member exactly, or after a prefix that ends in ':' ("Karlie:LFHD",
 // Motive's and Vicon's exports) or in '_' ("Karlie_WaistLFront", Motive's 2.x streams).
 bool label_matches(const std::string& member, const std::string& label) {
-  if (label == member) return true;
-  if (label.size() <= member.size() || label.compare(label.size() - member.size(), member.size(), member) != 0) {
+  if (without_prefix(label) == member) return true;  // the label itself, or after its ':' prefix
+  if (label.find(':') != std::string::npos || label.size() <= member.size() ||
+      label.compare(label.size() - member.size(), member.size(), member) != 0) {
     return false;
   }
-  const char separator = label[label.size() - member.size() - 1];
-  if (separator == ':') return true;
-  return separator == '_' && label.find(':') == std::string::npos;
+  return label[label.size() - member.size() - 1] == '_';
 }
 
 std::vector<std::size_t> indices_of(const MarkerGroup& group, const MarkerLayout& layout) {

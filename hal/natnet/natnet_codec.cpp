@@ -22,7 +22,7 @@ constexpr std::array<const char*, kDecodeErrorKinds> kErrorTexts = {
 };
 
 constexpr std::size_t kSenderNameBytes = 256;
-constexpr std::size_t kSenderBytes = kSenderNameBytes + 8;  // name, application and NatNet versions
+constexpr std::size_t kSenderBytes = kSenderNameBytes + 8;   // name, application and NatNet versions
 constexpr std::size_t kServerInfoBytes = kSenderBytes + 15;  // + clock, data port, multicast, group
 
 // Bitstream conditions, as the vendor's sample tests them.
@@ -207,9 +207,7 @@ const char* describe(DecodeError error) noexcept {
   return index < kDecodeErrorKinds ? kErrorTexts[index] : "unknown error";
 }
 
-bool is_supported(Version version) noexcept {
-  return version.major == 3 || (version.major == 4 && version.minor <= 2);
-}
+bool is_supported(Version version) noexcept { return version.major == 3 || (version.major == 4 && version.minor <= 2); }
 
 DecodeError decode_header(std::span<const std::uint8_t> datagram, PacketHeader& out) noexcept {
   if (datagram.size() < kHeaderBytes) return DecodeError::kShort;

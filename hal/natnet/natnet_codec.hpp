@@ -119,8 +119,8 @@ struct SkeletonDescription {
 };
 struct ModelCapacity {
   std::size_t descriptions = 1024;
-  std::size_t names = 8192;       // marker names and rigid body marker names, together
-  std::size_t positions = 8192;   // rigid bodies' marker positions
+  std::size_t names = 8192;      // marker names and rigid body marker names, together
+  std::size_t positions = 8192;  // rigid bodies' marker positions
   std::size_t text_bytes = 256 * 1024;
 };
 class ModelDefinitions {

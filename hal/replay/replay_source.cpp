@@ -40,7 +40,7 @@ ReplaySource::ReplaySource(const Recording& recording, const std::string& name, 
                                 std::to_string(kMaxMarkers));
   }
   for (const auto& label : labels) {
-    if (recording.layout().index_of(label) < 0) {
+    if (recording.layout().find(label) < 0) {
       throw std::invalid_argument(where + "marker '" + label +
                                   "' (wanted by the tables) is not in the recording; it has " +
                                   std::to_string(recording.marker_count()) + ": " + joined(recording.layout().labels));

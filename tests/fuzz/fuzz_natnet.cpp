@@ -9,10 +9,9 @@
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace kata::natnet;
-  static FrameOfData frame(FrameCapacity{.labelled_markers = 64, .positions = 256, .marker_sets = 16,
-                                         .rigid_bodies = 32});
-  static ModelDefinitions models(ModelCapacity{.descriptions = 32, .names = 256, .positions = 256,
-                                               .text_bytes = 4096});
+  static FrameOfData frame(
+      FrameCapacity{.labelled_markers = 64, .positions = 256, .marker_sets = 16, .rigid_bodies = 32});
+  static ModelDefinitions models(ModelCapacity{.descriptions = 32, .names = 256, .positions = 256, .text_bytes = 4096});
   const std::span<const std::uint8_t> datagram(data, size);
   const auto known = [](DecodeError e) { return static_cast<std::size_t>(e) < kDecodeErrorKinds; };
   for (const Version version : {Version{3, 0, 0, 0}, Version{4, 0, 0, 0}, Version{4, 1, 0, 0}, Version{4, 2, 0, 0}}) {

@@ -104,6 +104,33 @@ TEST_F(MarkerSets, PlugInGaitFromTheCmuC3dIsGroupedAndTrainsAsTheCmuLabelsDo) {
   }
 }
 
+TEST_F(MarkerSets, TablesFromTheCmuC3dRunOnTheHdm05C3dWithoutAMarkerMap) {
+  // CMU labels its markers "male:LFHD", HDM05 "Bastian:LFHD": the same protocol under
+  // two subjects' prefixes.
+  const std::string cmu = path("asfamc/cmu135");
+  const nlohmann::json report = train("rate_hz = 30\n[[motion]]\nname = \"empi\"\nactor = { file = \"" + cmu +
+                                          "/135_02.amc\", skeleton = \"" + cmu +
+                                          "/135.asf\", frames = [0, 960] }\n"
+                                          "users = [ { file = \"" +
+                                          path("c3d/cmu_135_02.c3d") + "\", frames = [0, 960] } ]\n",
+                                      "cmu-c3d");
+  const std::string tables = dir_ + "/cmu-c3d.tables";
+  const CommandResult inspect = kata("inspect --json " + tables);
+  ASSERT_EQ(inspect.exit_code, 0) << inspect.out;
+  const auto markers = nlohmann::json::parse(inspect.out)["user_markers"];
+  ASSERT_FALSE(markers.empty()) << inspect.out;
+  EXPECT_EQ(markers[0].get<std::string>().rfind("male:", 0), 0u) << markers.dump();
+  const std::string hdm05 = path("c3d/HDM_bd_05-01_01_120.c3d");
+  ASSERT_NE(kata("inspect " + hdm05).out.find("Bastian:LFHD"), std::string::npos);
+
+  const CommandResult eval = kata("eval --tables " + tables + " --input " + hdm05);
+  EXPECT_EQ(eval.exit_code, 0) << eval.out;
+  const CommandResult run = kata("run --tables " + tables + " --source replay:" + hdm05 +
+                                 " --replay-pace loop --rate 300 --frames 300 --sink udp:127.0.0.1:9");
+  EXPECT_EQ(run.exit_code, 0) << run.out;
+  EXPECT_NE(run.out.find("frames in 300 stepped 300"), std::string::npos) << run.out;
+}
+
 TEST_F(MarkerSets, SixTrackersTrainAndPlayAKickNearlyAsTheFullSetDoes) {
   const std::string kick = path("asfamc/hdm05_kickLFront");
   const auto take = [&](const char* who, const char* number) {

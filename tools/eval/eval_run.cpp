@@ -228,7 +228,7 @@ const EvalRun& EvalReport::selected(const EvalParams& params) const {
 
 Recording prepare_play(const Tables& tables, const Recording& recording, const std::string& name) {
   for (const std::string& label : tables.user_markers) {
-    if (recording.layout().index_of(label) < 0) {
+    if (recording.layout().find(label) < 0) {
       std::string have;
       for (std::size_t i = 0; i < recording.layout().labels.size() && i < 8; ++i) {
         have += (i ? ", " : "") + recording.layout().labels[i];

@@ -61,5 +61,39 @@ TEST(LabelMappedSource, AMissingLabelNamesItAndTheSource) {
   EXPECT_TRUE(LabelMappedSource(inner, {"A", "B"}, "x").identity());
 }
 
+TEST(LabelMappedSource, SubjectAndAssetPrefixesAreIgnoredWhenTheRestIsUnique) {
+  SimulatedClock clock;
+  SimulatedSource inner(
+      MarkerLayout{{"Bastian:LFHD", "Bastian:RFHD", "RaceQuad:Marker1"}}, 30.0,
+      [](std::uint64_t index, Frame& out) {
+        out.marker_count = 3;
+        for (std::size_t m = 0; m < 3; ++m) out.set_marker(m, Vec3f(static_cast<float>(m), 0, 0));
+        return index < 1;
+      },
+      clock);
+  // Tables trained on another subject ("male:"), or on unprefixed labels.
+  LabelMappedSource mapped(inner, {"male:RFHD", "LFHD", "Marker1"}, "natnet");
+  Frame f;
+  ASSERT_EQ(mapped.next_frame(f, 100'000'000), SourceStatus::kFrame);
+  EXPECT_FLOAT_EQ(f.position_mm[0].x(), 1.0f);
+  EXPECT_FLOAT_EQ(f.position_mm[1].x(), 0.0f);
+  EXPECT_FLOAT_EQ(f.position_mm[2].x(), 2.0f);
+  // Two tables' markers that would read the same source marker are refused.
+  EXPECT_THROW(LabelMappedSource(inner, {"male:LFHD", "female:LFHD"}, "natnet"), std::invalid_argument);
+}
+
+TEST(MarkerLayout, FindMatchesExactlyThenByTheNameAfterThePrefixWhenUnique) {
+  const MarkerLayout two_subjects{{"Bastian:LFHD", "Anna:LFHD", "Bastian:RFHD", "C7"}};
+  EXPECT_EQ(two_subjects.find("Anna:LFHD"), 1);  // exact first
+  EXPECT_EQ(two_subjects.find("male:RFHD"), 2);
+  EXPECT_EQ(two_subjects.find("RFHD"), 2);
+  EXPECT_EQ(two_subjects.find("x:C7"), 3);
+  EXPECT_EQ(two_subjects.find("LFHD"), -1);  // two subjects' LFHD: ambiguous, not guessed
+  EXPECT_EQ(two_subjects.find("male:LFHD"), -1);
+  EXPECT_EQ(two_subjects.find("T10"), -1);
+  EXPECT_EQ(without_prefix("a:b:LFHD"), "LFHD");
+  EXPECT_EQ(without_prefix("LFHD"), "LFHD");
+}
+
 }  // namespace
 }  // namespace kata

@@ -255,7 +255,7 @@ TEST(NatNetRealPackets, EchoResponseAndTheClientsRequests) {
   EXPECT_EQ(header.id, MessageId::kConnect);
   std::array<std::uint8_t, 300> mine{};
   ASSERT_EQ(encode_connect(mine, "NatNetLib", Version{3, 0, 0, 0}), connect.size());
-  EXPECT_TRUE(std::equal(connect.begin(), connect.begin() + 4 + 10, mine.begin()));  // header and name
+  EXPECT_TRUE(std::equal(connect.begin(), connect.begin() + 4 + 10, mine.begin()));           // header and name
   EXPECT_TRUE(std::equal(connect.begin() + 4 + 256, connect.end(), mine.begin() + 4 + 256));  // versions
 }
 
