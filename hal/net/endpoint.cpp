@@ -120,6 +120,12 @@ BoundUdp bind_udp(const ResolvedAddress& address, std::string_view what, const U
       ::setsockopt(socket.fd, SOL_SOCKET, SO_RCVBUF, &bytes, sizeof bytes);
     }
   }
+  const int on = 1;
+  if (options.reuse_address && ::setsockopt(socket.fd, SOL_SOCKET, SO_REUSEADDR, &on, sizeof on) != 0) {
+    const int error = errno;
+    ::close(socket.fd);
+    throw std::runtime_error(who + ": SO_REUSEADDR: " + error_text(error));
+  }
   sockaddr_storage bound{};
   socklen_t length = sizeof bound;
   if (::bind(socket.fd, reinterpret_cast<const sockaddr*>(&address.address), address.length) != 0 ||
@@ -134,6 +140,23 @@ BoundUdp bind_udp(const ResolvedAddress& address, std::string_view what, const U
   socket.port = ntohs(bound.ss_family == AF_INET6 ? reinterpret_cast<const sockaddr_in6*>(&bound)->sin6_port
                                                   : reinterpret_cast<const sockaddr_in*>(&bound)->sin_port);
   return socket;
+}
+
+void join_multicast(int fd, std::string_view group, std::string_view interface_address, std::string_view what) {
+  const std::string group_text(group);
+  const std::string interface_text = interface_address.empty() ? "0.0.0.0" : std::string(interface_address);
+  ip_mreq request{};
+  if (::inet_pton(AF_INET, group_text.c_str(), &request.imr_multiaddr) != 1 ||
+      !IN_MULTICAST(ntohl(request.imr_multiaddr.s_addr))) {
+    throw std::runtime_error(std::string(what) + ": '" + group_text + "' is not an IPv4 multicast group");
+  }
+  if (::inet_pton(AF_INET, interface_text.c_str(), &request.imr_interface) != 1) {
+    throw std::runtime_error(std::string(what) + ": '" + interface_text + "' is not a local IPv4 address");
+  }
+  if (::setsockopt(fd, IPPROTO_IP, IP_ADD_MEMBERSHIP, &request, sizeof request) != 0) {
+    throw std::runtime_error(std::string(what) + ": cannot join " + group_text + " on " + interface_text + ": " +
+                             error_text(errno));
+  }
 }
 
 }  // namespace kata::net

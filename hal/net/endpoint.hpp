@@ -41,10 +41,17 @@ struct UdpBindOptions {
   // > 0: raise the receive buffer to this (SO_RCVBUFFORCE where permitted: root or
   // CAP_NET_ADMIN passes the system's cap; else the capped SO_RCVBUF is what there is).
   int receive_buffer_bytes = 0;
+  // SO_REUSEADDR: several receivers of one multicast port on a host (a NatNet data port).
+  bool reuse_address = false;
 };
 // Opens (close-on-exec) and binds; throws std::runtime_error "<what>: socket: ..." or
 // "<what>: cannot bind ADDR: ..." (the socket closed).
 BoundUdp bind_udp(const ResolvedAddress& address, std::string_view what, const UdpBindOptions& options = {});
+
+// Joins the IPv4 multicast `group` ("239.255.42.99") on the interface of local address
+// `interface_address` ("" or "0.0.0.0": the system's choice); throws std::runtime_error
+// "<what>: cannot join GROUP on INTERFACE: ...".
+void join_multicast(int fd, std::string_view group, std::string_view interface_address, std::string_view what);
 
 // "1.2.3.4:5" / "[::1]:5" for logs, into a caller buffer (always terminated).
 void format_address(const sockaddr_storage& address, char* out, std::size_t size) noexcept;
