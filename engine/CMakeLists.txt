@@ -47,6 +47,7 @@ add_library(kata_offline
   core/resample.cpp
   io/text_cursor.cpp
   io/c3d.cpp
+  io/c3d_writer.cpp
   io/asf_amc.cpp
   io/bvh.cpp
   io/trc.cpp

@@ -2,11 +2,9 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 # Helpers the tests share: where the real recordings are, the real-data switching
-# sequence (CMU 135 karate), and writers of generated
-# fixtures (formats kata only reads, such as C3D, written in every storage variant).
+# sequence (CMU 135 karate).
 add_library(kata_test_support STATIC
   support/mocap_data.cpp
-  support/c3d_writer.cpp
   support/karate_sequence.cpp
 )
 target_link_libraries(kata_test_support PUBLIC kata::engine GTest::gtest PRIVATE kata_plan kata_warnings)

@@ -95,6 +95,7 @@ add_executable(kata
   cli/cmd_train.cpp
   cli/cmd_eval.cpp
   cli/cmd_run.cpp
+  cli/cmd_record.cpp
   cli/cmd_bench.cpp
   cli/cmd_render.cpp
   cli/cmd_control.cpp
@@ -110,7 +111,7 @@ target_link_libraries(kata PRIVATE kata_eval kata_config kata_plan kata_render k
                       kata::engine CLI11::CLI11 nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus kata_warnings)
 # kata run wires the adapters; the optional ones (USB, GPIO) only when their library
 # was found, and the command says so when asked for one that is missing.
-target_link_libraries(kata PRIVATE kata::platform kata::hal_net kata::hal_serial kata::hal_replay)
+target_link_libraries(kata PRIVATE kata::platform kata::hal_net kata::hal_serial kata::hal_replay kata::hal_natnet)
 # kata control signs with libcrypto's HMAC-SHA256; the control port's receiver checks with it.
 target_link_libraries(kata PRIVATE kata::hal_crypto)
 if(TARGET kata_hal_reactor)

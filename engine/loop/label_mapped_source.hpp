@@ -23,6 +23,7 @@ class LabelMappedSource final : public MocapSource {
   const MarkerLayout& layout() const noexcept override { return layout_; }
   SourceStatus next_frame(Frame& out, std::int64_t timeout_ns) noexcept override;
   SourceCounters counters() const noexcept override { return inner_.counters(); }
+  double rate_hz() const noexcept override { return inner_.rate_hz(); }
 
   // True when the mapping is the identity (the inner layout is exactly `labels`).
   bool identity() const noexcept { return identity_; }

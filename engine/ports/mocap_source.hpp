@@ -31,6 +31,9 @@ class MocapSource {
   // No allocation after open.
   virtual SourceStatus next_frame(Frame& out, std::int64_t timeout_ns) noexcept = 0;
   virtual SourceCounters counters() const noexcept = 0;
+  // The frames per second the source delivers when it knows (a file's, a capture
+  // server's); 0 when it does not (a datagram stream). For recording what it delivers.
+  virtual double rate_hz() const noexcept { return 0.0; }
 };
 
 }  // namespace kata

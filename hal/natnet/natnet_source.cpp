@@ -194,15 +194,15 @@ void NatNetSource::build_layout() {
 
 void NatNetSource::map_members() noexcept {
   member_count_ = 0;
-  for_each_named_member(models_, [&](std::int32_t model, std::string_view asset, std::int32_t member,
-                                     std::string_view marker) {
-    for (std::size_t slot = 0; slot < layout_.labels.size() && member_count_ < members_.size(); ++slot) {
-      if (is_label_of(layout_.labels[slot], asset, marker)) {
-        members_[member_count_++] = Member{member_key(model, member), static_cast<std::uint16_t>(slot)};
-        break;
-      }
-    }
-  });
+  for_each_named_member(
+      models_, [&](std::int32_t model, std::string_view asset, std::int32_t member, std::string_view marker) {
+        for (std::size_t slot = 0; slot < layout_.labels.size() && member_count_ < members_.size(); ++slot) {
+          if (is_label_of(layout_.labels[slot], asset, marker)) {
+            members_[member_count_++] = Member{member_key(model, member), static_cast<std::uint16_t>(slot)};
+            break;
+          }
+        }
+      });
 }
 
 void NatNetSource::estimate_rate() {
@@ -327,7 +327,8 @@ void NatNetSource::take_command(std::span<const std::uint8_t> bytes) noexcept {
       if (server_.clock_frequency_hz == 0) return;
       const auto sent = static_cast<double>(echo.request_stamp);
       const auto now = static_cast<double>(clock_.now_ns());
-      const double server_ns = static_cast<double>(echo.server_ticks) * 1e9 / static_cast<double>(server_.clock_frequency_hz);
+      const double server_ns =
+          static_cast<double>(echo.server_ticks) * 1e9 / static_cast<double>(server_.clock_frequency_hz);
       // The server read its clock about half way through the round trip.
       clock_offset_ns_ = (sent + now) / 2.0 - server_ns;
       have_offset_ = true;
@@ -384,9 +385,9 @@ bool NatNetSource::take_frame(std::span<const std::uint8_t> bytes, Frame& out) n
   }
   if (unknown > 0) counts_.bump(&NatNetCounts::unknown_markers, unknown);
   if (have_offset_ && server_.clock_frequency_hz > 0 && frame_.mid_exposure_ticks > 0) {
-    const double exposure_ns = static_cast<double>(frame_.mid_exposure_ticks) * 1e9 /
-                                   static_cast<double>(server_.clock_frequency_hz) +
-                               clock_offset_ns_;
+    const double exposure_ns =
+        static_cast<double>(frame_.mid_exposure_ticks) * 1e9 / static_cast<double>(server_.clock_frequency_hz) +
+        clock_offset_ns_;
     const double latency = static_cast<double>(arrival) - exposure_ns;
     if (latency >= 0.0 && latency < 1e10) counts_.store(&NatNetCounts::latency_ns, static_cast<std::uint64_t>(latency));
   }

@@ -40,12 +40,12 @@
 namespace kata::natnet {
 
 struct NatNetSourceOptions {
-  net::HostPort server;            // the command port (kDefaultCommandPort when 0)
-  std::string local_address;       // the interface that joins the multicast group; "" = any
-  bool force_unicast = false;      // read frames as unicast whatever the server says
-  UpAxis server_up = UpAxis::Y;    // Motive streams Y up unless told otherwise
+  net::HostPort server;                            // the command port (kDefaultCommandPort when 0)
+  std::string local_address;                       // the interface that joins the multicast group; "" = any
+  bool force_unicast = false;                      // read frames as unicast whatever the server says
+  UpAxis server_up = UpAxis::Y;                    // Motive streams Y up unless told otherwise
   std::int64_t answer_timeout_ns = 1'000'000'000;  // per request while opening
-  int attempts = 3;                                 // NAT_CONNECT tries while opening
+  int attempts = 3;                                // NAT_CONNECT tries while opening
   std::int64_t lost_after_ns = 1'000'000'000;
   std::int64_t retry_every_ns = 500'000'000;
   std::int64_t keepalive_every_ns = 1'000'000'000;  // unicast only
@@ -54,15 +54,15 @@ struct NatNetSourceOptions {
 
 // Counts the acquisition thread writes; any thread reads them.
 struct NatNetCounts {
-  std::uint64_t frames = 0;          // frames delivered
-  std::uint64_t bad_packets = 0;     // datagrams refused by the decoder
-  std::uint64_t frame_gaps = 0;      // frames missing by the server's frame numbers
-  std::uint64_t model_changes = 0;   // definitions received again after a change
+  std::uint64_t frames = 0;           // frames delivered
+  std::uint64_t bad_packets = 0;      // datagrams refused by the decoder
+  std::uint64_t frame_gaps = 0;       // frames missing by the server's frame numbers
+  std::uint64_t model_changes = 0;    // definitions received again after a change
   std::uint64_t unknown_markers = 0;  // labelled markers of a model with no layout marker
-  std::uint64_t lost = 0;            // server lost (no frame for lost_after_ns)
-  std::uint64_t reconnects = 0;      // server answered again after being lost
+  std::uint64_t lost = 0;             // server lost (no frame for lost_after_ns)
+  std::uint64_t reconnects = 0;       // server answered again after being lost
   std::uint64_t echo_replies = 0;
-  std::uint64_t latency_ns = 0;      // last estimate: mid-exposure to arrival (0 until known)
+  std::uint64_t latency_ns = 0;  // last estimate: mid-exposure to arrival (0 until known)
 };
 
 class NatNetSource final : public MocapSource {
@@ -84,7 +84,7 @@ class NatNetSource final : public MocapSource {
   const ServerInfo& server_info() const noexcept { return server_; }
   bool unicast() const noexcept { return unicast_; }
   // The server's frame rate, from the timestamps of the frames read while opening.
-  double rate_hz() const noexcept { return rate_hz_; }
+  double rate_hz() const noexcept override { return rate_hz_; }
   std::uint16_t command_port() const noexcept { return command_.port; }
 
  private:

@@ -34,19 +34,21 @@ ReplaySource::ReplaySource(const Recording& recording, const std::string& name, 
   if (options.rate_hz && (!(*options.rate_hz > 0.0) || !std::isfinite(*options.rate_hz))) {
     throw std::invalid_argument(where + "replay rate must be a positive number of Hz");
   }
-  if (labels.empty()) throw std::invalid_argument(where + "no marker labels requested");
-  if (labels.size() > kMaxMarkers) {
-    throw std::invalid_argument(where + std::to_string(labels.size()) + " labels requested; a frame holds at most " +
+  // No labels: every marker of the file, in its order.
+  const std::vector<std::string>& wanted = labels.empty() ? recording.layout().labels : labels;
+  if (wanted.empty()) throw std::invalid_argument(where + "the recording has no markers");
+  if (wanted.size() > kMaxMarkers) {
+    throw std::invalid_argument(where + std::to_string(wanted.size()) + " markers; a frame holds at most " +
                                 std::to_string(kMaxMarkers));
   }
-  for (const auto& label : labels) {
+  for (const auto& label : wanted) {
     if (recording.layout().find(label) < 0) {
       throw std::invalid_argument(where + "marker '" + label +
                                   "' (wanted by the tables) is not in the recording; it has " +
                                   std::to_string(recording.marker_count()) + ": " + joined(recording.layout().labels));
     }
   }
-  const Recording selected = select_markers(recording, labels);
+  const Recording selected = select_markers(recording, wanted);
   // Resampled only when the rate differs, as kata eval does, so both see the same frames.
   const Recording played =
       options.rate_hz && *options.rate_hz != selected.rate_hz() ? resample(selected, *options.rate_hz) : selected;

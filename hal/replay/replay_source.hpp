@@ -48,7 +48,8 @@ class ReplaySource final : public MocapSource {
   // Reads `path`. Throws InputError (std::runtime_error) for a file that does not read,
   // std::invalid_argument naming the file for a recording without frames, a bad rate, a
   // label of `labels` the recording lacks (listing those it has) or more labels than a
-  // Frame holds. `clock` must outlive the source.
+  // Frame holds. Empty `labels`: every marker of the file, in its order. `clock` must
+  // outlive the source.
   ReplaySource(const std::string& path, const std::vector<std::string>& labels, Clock& clock,
                const ReplayOptions& options = {});
   // The same from a recording in memory; `name` stands for the file in messages.
@@ -60,7 +61,7 @@ class ReplaySource final : public MocapSource {
   SourceCounters counters() const noexcept override;
 
   std::size_t frame_count() const noexcept { return frames_.size(); }  // one pass
-  double rate_hz() const noexcept { return rate_hz_; }                 // after resampling
+  double rate_hz() const noexcept override { return rate_hz_; }        // after resampling
 
  private:
   MarkerLayout layout_;

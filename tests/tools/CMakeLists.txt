@@ -122,3 +122,17 @@ target_compile_definitions(kata_display_tests PRIVATE KATA_EXECUTABLE="$<TARGET_
                                                       KATA_EMULATOR="${_kata_emulator}")
 add_dependencies(kata_display_tests kata)
 gtest_discover_tests(kata_display_tests PROPERTIES LABELS "cli;realdata" DISCOVERY_TIMEOUT 60)
+
+# `kata record` and `kata run` on a live NatNet stream: the server made of the real
+# Motive packets (tests/hal/natnet) in this process, kata a child. Motive's data port
+# 1511 is fixed by the real server info: RESOURCE_LOCK natnet_data_port.
+if(TARGET kata_test_natnet_server)
+  add_executable(kata_natnet_tests kata_natnet_test.cpp)
+  target_link_libraries(kata_natnet_tests PRIVATE kata_test_natnet_server kata_test_support GTest::gtest_main
+                        kata_warnings)
+  target_compile_definitions(kata_natnet_tests PRIVATE KATA_EXECUTABLE="$<TARGET_FILE:kata>"
+                                                       KATA_EMULATOR="${_kata_emulator}")
+  add_dependencies(kata_natnet_tests kata)
+  gtest_discover_tests(kata_natnet_tests PROPERTIES LABELS "cli;realdata" RESOURCE_LOCK natnet_data_port
+                       DISCOVERY_TIMEOUT 60)
+endif()

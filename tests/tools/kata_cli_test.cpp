@@ -125,7 +125,7 @@ TEST_F(Cli, BadInputGivesOneLineErrorsAndNonZeroExits) {
 
   const CommandResult bad_extension = kata("convert " + path("c3d/cmu_135_02.c3d") + " -o " + dir + "/x.xyz");
   EXPECT_EQ(bad_extension.exit_code, 1);
-  EXPECT_NE(bad_extension.out.find("must end in .trc or .csv"), std::string::npos);
+  EXPECT_NE(bad_extension.out.find("must end in .trc, .csv or .c3d"), std::string::npos);
 
   const CommandResult unknown_type = kata("inspect " + path("README.md"));
   EXPECT_EQ(unknown_type.exit_code, 1);

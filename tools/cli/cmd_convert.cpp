@@ -67,7 +67,7 @@ void add_convert_command(CLI::App& app) {
   command->add_option("--markers", o->markers,
                       "keep only these markers, in this order (comma-separated labels; LABEL=NEW writes LABEL's marker "
                       "under the label NEW, e.g. LFWT=LASI to make another system's marker set)");
-  command->add_option("-o,--output", o->output, "output file, .trc or .csv")->required();
+  command->add_option("-o,--output", o->output, "output file, .trc, .csv or .c3d")->required();
   command->callback([o]() { run_convert(*o); });
 }
 

@@ -366,9 +366,14 @@ void add_run_command(CLI::App& app) {
   add_engine_options(*command, e,
                      "where frames come from: replay:FILE (any recording kata reads, resampled to the tables' rate, "
                      "markers matched to the tables' user markers by label), udp:[ADDR:]PORT (KMRK datagrams carrying "
-                     "the tables' user markers in order; ADDR defaults to 127.0.0.1, 0.0.0.0 for every interface) or "
+                     "the tables' user markers in order; ADDR defaults to 127.0.0.1, 0.0.0.0 for every interface), "
                      "reactor[:VID:PID] (the ReActor over USB, ids in hex; its "
-                     "markers matched to the tables' user markers by label)");
+                     "markers matched to the tables' user markers by label) or natnet:SERVER[:COMMAND_PORT] (an "
+                     "OptiTrack Motive server, command port 1510 by default; its labelled markers, named "
+                     "Asset:Marker, matched to the tables' user markers by label; docs/sources.md). Labels match "
+                     "exactly, or without a subject/asset prefix ('male:LFHD' finds 'Bastian:LFHD') when that is "
+                     "unique");
+  add_natnet_options(*command, e.natnet);
   // Required, but possibly from the configuration file (check_required).
   const std::string required = " (required, here or in the --config file)";
   for (const char* name : {"--tables", "--source"}) {

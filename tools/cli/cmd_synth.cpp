@@ -123,7 +123,7 @@ void add_synth_command(CLI::App& app) {
   user_option("--occlusion", o->user.occlusion_rate, "fraction of marker samples occluded, in bursts of about 0.2 s")
       ->default_val(defaults.occlusion_rate)
       ->check(CLI::Range(0.0, 0.9));
-  command->add_option("-o,--output", o->output, "output file, .trc or .csv")->required();
+  command->add_option("-o,--output", o->output, "output file, .trc, .csv or .c3d")->required();
   user_option("--truth", o->truth,
               "CSV `user_frame,actor_frame`: for every user frame the actor frame (fractional, at the actor's "
               "rate after --rate) it shows; -1 during the lag");

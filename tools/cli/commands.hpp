@@ -21,8 +21,9 @@ void add_bench_command(CLI::App& app);
 void add_render_command(CLI::App& app);
 void add_control_command(CLI::App& app);
 void add_display_command(CLI::App& app);
+void add_record_command(CLI::App& app);
 
-// Writes a recording as TRC or CSV, chosen by the extension of path; the check alone
+// Writes a recording as TRC, CSV or C3D, chosen by the extension of path; the check alone
 // lets a command refuse a bad output name before doing any work.
 void check_recording_output(const std::string& path);
 // The "schema" every JSON output of a command carries: "kata.<command>/1"; the number

@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "engine/io/asf_amc.hpp"
+#include "engine/io/c3d_writer.hpp"
 #include "engine/io/csv.hpp"
 #include "engine/io/text_cursor.hpp"
 #include "engine/io/trc.hpp"
@@ -64,15 +65,18 @@ std::string output_extension(const std::string& path) {
 
 void check_recording_output(const std::string& path) {
   const std::string extension = output_extension(path);
-  if (extension != ".trc" && extension != ".csv") {
-    throw std::invalid_argument(path + ": the output must end in .trc or .csv");
+  if (extension != ".trc" && extension != ".csv" && extension != ".c3d") {
+    throw std::invalid_argument(path + ": the output must end in .trc, .csv or .c3d");
   }
 }
 
 void write_recording(const Recording& recording, const std::string& path) {
   check_recording_output(path);
-  if (output_extension(path) == ".trc") {
+  const std::string extension = output_extension(path);
+  if (extension == ".trc") {
     write_file_atomically(path, format_trc(recording, path));
+  } else if (extension == ".c3d") {
+    write_file_atomically(path, format_c3d(recording));
   } else {
     write_file_atomically(path, format_csv(recording));
   }

@@ -41,48 +41,70 @@ class MappedSource final : public MocapSource {
     return mapped_.next_frame(out, timeout_ns);
   }
   SourceCounters counters() const noexcept override { return mapped_.counters(); }
+  double rate_hz() const noexcept override { return mapped_.rate_hz(); }
 
  private:
   Device device_;
   LabelMappedSource mapped_;
 };
 
-std::unique_ptr<MocapSource> open_source(const EngineSpec& o, const Tables& tables, Clock& clock, bool& pulled) {
+// A device source, behind the label mapping when markers are wanted by label.
+template <class Device, class... Args>
+std::unique_ptr<MocapSource> device_source(const SourceWants& wants, const std::string& name, Args&&... args) {
+  if (wants.labels.empty()) return std::make_unique<Device>(std::forward<Args>(args)...);
+  return std::make_unique<MappedSource<Device>>(wants.labels, name, std::forward<Args>(args)...);
+}
+
+}  // namespace
+
+std::unique_ptr<MocapSource> open_source(const EngineSpec& o, const SourceWants& wants, Clock& clock, bool& pulled) {
   const auto [kind, rest] = split_kind(o.source);
   pulled = false;
   if (kind == "replay") {
     if (rest.empty()) throw std::invalid_argument("--source replay:FILE: no file given");
     ReplayOptions options;
-    options.rate_hz = tables.rate_hz;  // the frames the tables were trained at, as kata eval plays them
+    // The frames the tables were trained at, as kata eval plays them; else the file's.
+    if (wants.replay_rate_hz > 0.0) options.rate_hz = wants.replay_rate_hz;
     options.loop = o.replay_loop;
     pulled = o.replay_pace == "loop";
     options.pacing = pulled ? ReplayPacing::kPulledByLoop : ReplayPacing::kOwnRate;
     if (!o.skeleton.empty()) options.read.skeleton = o.skeleton;
-    return std::make_unique<ReplaySource>(rest, tables.user_markers, clock, options);
+    return std::make_unique<ReplaySource>(rest, wants.labels, clock, options);
   }
   if (o.replay_pace != "file" || o.replay_loop) {
     throw std::invalid_argument("--replay-pace and --replay-loop apply to --source replay:FILE only");
   }
   if (kind == "udp") {
     if (rest.empty()) throw std::invalid_argument("--source udp:[ADDR:]PORT: no port given");
+    if (wants.labels.empty()) {
+      throw std::invalid_argument(
+          "--source udp: KMRK datagrams carry no labels; give --tables, whose user markers "
+          "name the datagrams' markers in order");
+    }
     MarkerLayout layout;
-    layout.labels = tables.user_markers;  // KMRK carries no labels: markers in the tables' order
+    layout.labels = wants.labels;  // KMRK carries no labels: markers in the tables' order
     return std::make_unique<net::UdpMarkerSource>(net::parse_bind_spec(rest), layout, clock);
   }
+  const std::string name = "--source " + o.source;
   if (kind == "reactor") {
 #if KATA_WITH_REACTOR
     reactor::ReactorSourceConfig config;
     if (!rest.empty()) config.usb.id = reactor::parse_usb_device_id(rest);
-    // The device's markers, presented by label in the tables' order.
-    return std::make_unique<MappedSource<reactor::ReactorSource>>(tables.user_markers, "--source " + o.source, config,
-                                                                  clock);
+    return device_source<reactor::ReactorSource>(wants, name, config, clock);
 #else
     throw std::invalid_argument(
         "--source reactor: this kata was built without the ReActor driver (libusb-1.0 missing)");
 #endif
   }
+  if (kind == "natnet") {
+    if (rest.empty()) throw std::invalid_argument("--source natnet:SERVER[:COMMAND_PORT]: no server given");
+    // The server's markers are named "Asset:Marker".
+    return device_source<natnet::NatNetSource>(wants, name, natnet_source_options(rest, o.natnet), clock);
+  }
   throw std::invalid_argument("--source '" + o.source + "': expected " + kind_forms(kSourceKinds));
 }
+
+namespace {
 
 std::unique_ptr<PoseSink> open_sink(const EngineSpec& o, Clock& clock) {
   const auto [kind, rest] = split_kind(o.sink);
@@ -131,6 +153,30 @@ std::string kiosk_options_problem_for_cli(const KioskOptions& options, const Tab
          problem.substr(colon);
 }
 
+natnet::NatNetSourceOptions natnet_source_options(const std::string& server, const NatNetSpec& spec) {
+  natnet::NatNetSourceOptions options;
+  // "HOST" or "HOST:PORT" ("[IPV6]:PORT" is refused below: NatNet is IPv4).
+  options.server = server.find(':') == std::string::npos ? net::HostPort{server, natnet::kDefaultCommandPort}
+                                                         : net::parse_host_port(server);
+  options.local_address = spec.local;
+  options.force_unicast = spec.unicast;
+  if (spec.up != "y" && spec.up != "z") throw std::invalid_argument("--natnet-up: 'y' or 'z', not '" + spec.up + "'");
+  options.server_up = spec.up == "z" ? UpAxis::Z : UpAxis::Y;
+  return options;
+}
+
+void add_natnet_options(CLI::App& command, NatNetSpec& spec) {
+  command.add_option("--natnet-local", spec.local,
+                     "natnet only: the local interface's IPv4 address, on which the multicast group is joined and "
+                     "from which commands are sent (Motive's 'Local Interface' seen from this host); default: any");
+  command.add_flag("--natnet-unicast", spec.unicast,
+                   "natnet only: read frames as unicast (sent to this client, kept alive by keep-alives) whatever "
+                   "the server's info says");
+  command.add_option("--natnet-up", spec.up, "natnet only: the up axis Motive streams (its 'Up Axis' setting): y or z")
+      ->check(CLI::IsMember({"y", "z"}))
+      ->capture_default_str();
+}
+
 void add_engine_options(CLI::App& command, EngineSpec& spec, const std::string& source_help) {
   command.add_option("--tables", spec.tables, "tables file written by kata train")
       ->required()
@@ -146,7 +192,7 @@ void add_engine_options(CLI::App& command, EngineSpec& spec, const std::string& 
 }
 
 EngineRuntime::EngineRuntime(const EngineSpec& spec) : tables_(read_tables(spec.tables)) {
-  source_ = open_source(spec, tables_, clock_, pulled_);
+  source_ = open_source(spec, SourceWants{tables_.user_markers, tables_.rate_hz}, clock_, pulled_);
   sink_ = open_sink(spec, clock_);
   gpio_ = open_gpio(spec, clock_);
 

@@ -22,16 +22,25 @@
 #include "engine/ports/pose_sink.hpp"
 #include "engine/runtime/frame_step.hpp"
 #include "engine/tables/tables.hpp"
+#include "hal/natnet/natnet_source.hpp"
 #include "platform/linux/monotonic_clock.hpp"
 #include "platform/linux/realtime.hpp"
 #include "tools/run/control_port.hpp"
 
 namespace kata::cli {
 
+// The NatNet source's options (--natnet-*), beside its spec.
+struct NatNetSpec {
+  std::string local;     // the interface that joins the multicast group; "" = any
+  bool unicast = false;  // frames as unicast whatever the server says
+  std::string up = "y";  // the server's up axis: y (Motive's default) or z
+};
+
 struct EngineSpec {
   std::string tables;
-  std::string source;  // replay:FILE | udp:[ADDR:]PORT | reactor[:VID:PID]
-  std::string sink;    // udp:HOST:PORT | serial:DEVICE[@BAUD]
+  std::string source;  // replay:FILE | udp:[ADDR:]PORT | reactor[:VID:PID] | natnet:SERVER[:PORT]
+  NatNetSpec natnet;
+  std::string sink;  // udp:HOST:PORT | serial:DEVICE[@BAUD]
   std::string skeleton;
   std::string gpio;  // CHIP:BUTTON,LED,PIN or empty
   double rate_hz = 30.0;
@@ -59,6 +68,21 @@ std::string kiosk_options_problem_for_cli(const KioskOptions& options, const Tab
 // The options both commands take the same way: --tables, --source (help text given by
 // the caller, which lists what it accepts), --skeleton, --recogniser, --retriever.
 void add_engine_options(CLI::App& command, EngineSpec& spec, const std::string& source_help);
+// --natnet-local, --natnet-unicast and --natnet-up (kata run, bench and record).
+void add_natnet_options(CLI::App& command, NatNetSpec& spec);
+// What a command asks of its source: the markers, by label, in order (empty: the
+// source's own, as it names them), and the rate a replay is resampled to (0: the file's).
+struct SourceWants {
+  std::vector<std::string> labels;
+  double replay_rate_hz = 0.0;
+};
+// Opens o.source (with o.natnet, o.skeleton, o.replay_*): the one factory of the kinds
+// in kSourceKinds. `pulled`: a replay the loop pulls (--replay-pace loop). Throws
+// std::invalid_argument / std::runtime_error naming the spec.
+std::unique_ptr<MocapSource> open_source(const EngineSpec& o, const SourceWants& wants, Clock& clock, bool& pulled);
+
+// The NatNet source's options from "SERVER[:COMMAND_PORT]" and the --natnet-* options.
+natnet::NatNetSourceOptions natnet_source_options(const std::string& server, const NatNetSpec& spec);
 
 class EngineRuntime {
  public:

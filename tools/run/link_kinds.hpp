@@ -20,6 +20,7 @@ inline constexpr std::array kSourceKinds{
     LinkKind{"replay", "replay:FILE"},
     LinkKind{"udp", "udp:[ADDR:]PORT"},
     LinkKind{"reactor", "reactor[:VID:PID]"},
+    LinkKind{"natnet", "natnet:SERVER[:COMMAND_PORT]"},
 };
 inline constexpr std::array kSinkKinds{
     LinkKind{"udp", "udp:HOST:PORT"},

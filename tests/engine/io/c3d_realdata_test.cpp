@@ -9,7 +9,7 @@
 #include <gtest/gtest.h>
 
 #include "engine/io/c3d.hpp"
-#include "tests/support/c3d_writer.hpp"
+#include "engine/io/c3d_writer.hpp"
 #include "tests/support/mocap_data.hpp"
 
 namespace {
@@ -166,12 +166,12 @@ TEST_F(C3dRealData, HdmBd05BodyGeometryIsPlausibleInZUpMillimetres) {
 // integer storage reads back as the same recording.
 TEST_F(C3dRealData, Cmu135_02SurvivesRewritingInEveryStorageVariant) {
   const Recording original = kata::read_c3d(path("c3d/cmu_135_02.c3d"));
-  const kata::test::C3dContent content = kata::test::c3d_content(original);
-  using kata::test::C3dProcessor;
-  using kata::test::C3dStorage;
+  const kata::C3dContent content = kata::c3d_content(original);
+  using kata::C3dProcessor;
+  using kata::C3dStorage;
   for (const C3dProcessor processor : {C3dProcessor::kDec, C3dProcessor::kMips}) {
     for (const C3dStorage storage : {C3dStorage::kFloat, C3dStorage::kInt16}) {
-      const kata::test::C3dFile file = kata::test::write_c3d(content, {.processor = processor, .storage = storage});
+      const kata::C3dFile file = kata::write_c3d(content, {.processor = processor, .storage = storage});
       const Recording copy = kata::parse_c3d(file.bytes, "rewritten.c3d");
       ASSERT_EQ(copy.layout().labels, original.layout().labels);
       ASSERT_EQ(copy.frame_count(), original.frame_count());

@@ -1,4 +1,4 @@
-// C3D reader on fixtures from tests/support/c3d_writer: every processor type and
+// C3D reader on fixtures from engine/io/c3d_writer: every processor type and
 // storage, analog skipping, residuals, units, long label lists and frame counts, and
 // malformed files, each of which must be refused with an InputError naming the byte.
 #include "engine/io/c3d.hpp"
@@ -18,22 +18,45 @@
 
 #include <gtest/gtest.h>
 
+#include "engine/io/c3d_writer.hpp"
 #include "engine/io/input_error.hpp"
-#include "tests/support/c3d_writer.hpp"
 
 namespace {
 
+using kata::C3dContent;
+using kata::C3dFile;
+using kata::C3dLongFrameCount;
+using kata::C3dProcessor;
+using kata::C3dStorage;
+using kata::C3dWriteOptions;
+using kata::Vec3f;
+using kata::write_c3d;
+
+// Deterministic moving markers: marker m in frame f at a distinct position within
+// +-2 m, every `invalid_every`-th sample (counting frame-major) invalid (0: none).
+C3dContent moving_markers(std::size_t markers, std::size_t frames, std::size_t invalid_every = 0) {
+  C3dContent content;
+  for (std::size_t m = 0; m < markers; ++m) content.labels.push_back("MK" + std::to_string(m + 1));
+  for (std::size_t f = 0; f < frames; ++f) {
+    std::vector<Vec3f> positions;
+    std::vector<bool> valid;
+    for (std::size_t m = 0; m < markers; ++m) {
+      const auto fm = static_cast<float>(m % 50);
+      const auto ft = static_cast<float>(f % 1000);
+      positions.emplace_back(-1800.0f + 61.5f * fm + 0.25f * ft,
+                             1200.0f - 47.25f * static_cast<float>(m % 40) - 0.5f * static_cast<float>(f % 200),
+                             50.0f + 23.125f * static_cast<float>(m % 70) + 10.0f * std::sin(0.1f * ft));
+      const std::size_t sample = f * markers + m;
+      valid.push_back(invalid_every == 0 || sample % invalid_every != invalid_every - 1);
+    }
+    content.positions_mm.push_back(std::move(positions));
+    content.valid.push_back(std::move(valid));
+  }
+  return content;
+}
+
 using kata::InputError;
 using kata::Recording;
-using kata::Vec3f;
-using kata::test::C3dContent;
-using kata::test::C3dFile;
-using kata::test::C3dLongFrameCount;
-using kata::test::C3dProcessor;
-using kata::test::C3dStorage;
-using kata::test::C3dWriteOptions;
-using kata::test::moving_markers;
-using kata::test::write_c3d;
 
 const std::string kFile = "fixture.c3d";
 

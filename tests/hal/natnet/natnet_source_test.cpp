@@ -7,8 +7,8 @@
 #include "hal/natnet/natnet_source.hpp"
 
 #include <chrono>
-#include <filesystem>
 #include <cmath>
+#include <filesystem>
 #include <string>
 #include <thread>
 #include <vector>
@@ -71,9 +71,9 @@ TEST_F(NatNetSourceTest, MulticastFramesCarryTheRigidBodysFiveMarkersInMillimetr
   EXPECT_FALSE(source.unicast());
   EXPECT_STREQ(source.server_info().application_name.data(), "Motive");
   EXPECT_EQ(source.server_info().data_port, 1511);
-  EXPECT_EQ(source.layout().labels, (std::vector<std::string>{"RaceQuad:Marker1", "RaceQuad:Marker2",
-                                                              "RaceQuad:Marker3", "RaceQuad:Marker4",
-                                                              "RaceQuad:Marker5"}));
+  EXPECT_EQ(source.layout().labels,
+            (std::vector<std::string>{"RaceQuad:Marker1", "RaceQuad:Marker2", "RaceQuad:Marker3", "RaceQuad:Marker4",
+                                      "RaceQuad:Marker5"}));
   EXPECT_NEAR(source.rate_hz(), 120.0, 0.5);
   Frame last;
   const std::size_t frames = read_for(source, 1.0, last);

@@ -75,7 +75,7 @@ NatNetTestServer::NatNetTestServer(NatNetTestServerOptions options) : options_(s
   bind_to.sin_port = 0;
   inet_pton(AF_INET, options_.interface_address.c_str(), &bind_to.sin_addr);
   socklen_t length = sizeof bind_to;
-  in_addr interface{};
+  in_addr interface {};
   inet_pton(AF_INET, options_.interface_address.c_str(), &interface);
   const unsigned char loop = 1;
   if (command_fd_ < 0 || ::bind(command_fd_, reinterpret_cast<sockaddr*>(&bind_to), sizeof bind_to) != 0 ||
@@ -124,8 +124,8 @@ void NatNetTestServer::answer(const std::uint8_t* bytes, std::size_t size, const
       ++echoes_;
       std::vector<std::uint8_t> response = echo_response_;
       std::memcpy(response.data() + 4, bytes + 4, 8);
-      const auto ticks = static_cast<std::uint64_t>(static_cast<double>(now_ns()) * 1e-9 *
-                                                    static_cast<double>(clock_frequency_hz_));
+      const auto ticks =
+          static_cast<std::uint64_t>(static_cast<double>(now_ns()) * 1e-9 * static_cast<double>(clock_frequency_hz_));
       put(response, 12, ticks);
       reply(response);
       break;
@@ -140,8 +140,8 @@ void NatNetTestServer::send_frame(std::uint64_t index) {
   put(frame, frame.size() - kTimestampFromEnd, first_timestamp_s_ + static_cast<double>(index) / options_.rate_hz);
   // The exposure on this server's clock, 4.6 ms before now, as in the capture; the
   // other two stamps keep their distance from it.
-  const auto exposure = static_cast<std::uint64_t>(
-      (static_cast<double>(now_ns()) * 1e-9 - 0.0046) * static_cast<double>(clock_frequency_hz_));
+  const auto exposure = static_cast<std::uint64_t>((static_cast<double>(now_ns()) * 1e-9 - 0.0046) *
+                                                   static_cast<double>(clock_frequency_hz_));
   for (int i = 0; i < 3; ++i) {
     put(frame, frame.size() - kTicksFromEnd[i], exposure + (first_ticks_[i] - first_ticks_[0]));
   }
@@ -177,7 +177,8 @@ void NatNetTestServer::serve() {
     if (::poll(&p, 1, wait_ms) > 0) {
       sockaddr_in from{};
       socklen_t length = sizeof from;
-      const ssize_t got = ::recvfrom(command_fd_, buffer, sizeof buffer, 0, reinterpret_cast<sockaddr*>(&from), &length);
+      const ssize_t got =
+          ::recvfrom(command_fd_, buffer, sizeof buffer, 0, reinterpret_cast<sockaddr*>(&from), &length);
       if (got > 0 && !paused_.load()) answer(buffer, static_cast<std::size_t>(got), from);
       continue;
     }

@@ -107,7 +107,9 @@ TEST(ReplaySource, AMissingLabelIsAClearErrorNamingItAndTheFile) {
     EXPECT_NE(what.find("M0, M1"), std::string::npos) << what;  // what it has
   }
   EXPECT_THROW(ReplaySource(Recording(MarkerLayout{{"M0"}}, 30.0), "empty.trc", {"M0"}, clock), std::invalid_argument);
-  EXPECT_THROW(ReplaySource(numbered(2, 3, 30.0), "x", {}, clock), std::invalid_argument);
+  // No labels asked: every marker of the file, in its order (what kata record replays).
+  EXPECT_EQ(ReplaySource(numbered(2, 3, 30.0), "x", {}, clock).layout().labels, (std::vector<std::string>{"M0", "M1"}));
+  EXPECT_THROW(ReplaySource(Recording(MarkerLayout{}, 30.0), "x", {}, clock), std::invalid_argument);
   ReplayOptions bad_rate;
   bad_rate.rate_hz = -5.0;
   EXPECT_THROW(ReplaySource(numbered(2, 3, 30.0), "x", {"M0"}, clock, bad_rate), std::invalid_argument);

@@ -1,11 +1,11 @@
-#include "tests/support/c3d_writer.hpp"
+#include "engine/io/c3d_writer.hpp"
 
 #include <algorithm>
 #include <bit>
 #include <cmath>
 #include <stdexcept>
 
-namespace kata::test {
+namespace kata {
 namespace {
 
 constexpr std::size_t kBlockBytes = 512;
@@ -199,16 +199,16 @@ float mm_per_unit(const std::string& units) {
   if (units == "mm") return 1.0f;
   if (units == "cm") return 10.0f;
   if (units == "m") return 1000.0f;
-  throw std::invalid_argument("c3d_writer: unsupported units '" + units + "'");
+  throw std::invalid_argument("C3D writer: unsupported units '" + units + "'");
 }
 
 void check_shape(const C3dContent& content) {
   if (content.valid.size() != content.positions_mm.size()) {
-    throw std::invalid_argument("c3d_writer: positions and validity differ in frame count");
+    throw std::invalid_argument("C3D writer: positions and validity differ in frame count");
   }
   for (std::size_t f = 0; f < content.positions_mm.size(); ++f) {
     if (content.positions_mm[f].size() != content.labels.size() || content.valid[f].size() != content.labels.size()) {
-      throw std::invalid_argument("c3d_writer: frame " + std::to_string(f) + " does not have one sample per label");
+      throw std::invalid_argument("C3D writer: frame " + std::to_string(f) + " does not have one sample per label");
     }
   }
 }
@@ -245,7 +245,7 @@ C3dFile write_c3d(const C3dContent& content, const C3dWriteOptions& options) {
   ParameterSectionBuilder parameters(encoder);
   parameters.group("MANUFACTURER", "Who wrote the file");
   parameters.texts("MANUFACTURER", "COMPANY", {"kata"}, true, "test fixture writer");
-  parameters.texts("MANUFACTURER", "SOFTWARE", {"tests/support/c3d_writer"}, true);
+  parameters.texts("MANUFACTURER", "SOFTWARE", {"kata"}, true);
 
   parameters.group("POINT", "3-D point parameters");
   parameters.int16s("POINT", "USED", {static_cast<std::int16_t>(points)}, true, true, "Number of 3-D points");
@@ -297,7 +297,7 @@ C3dFile write_c3d(const C3dContent& content, const C3dWriteOptions& options) {
   file.parameter_offset = kBlockBytes;
   const std::string section = parameters.build(file.parameter_offset, options.processor, file.parameters);
   const std::size_t data_start_block = 2 + section.size() / kBlockBytes;
-  if (data_start_block > 65535) throw std::invalid_argument("c3d_writer: data start beyond block 65535");
+  if (data_start_block > 65535) throw std::invalid_argument("C3D writer: data start beyond block 65535");
 
   std::string header;
   encoder.u8(header, 2);  // the parameter section's block
@@ -331,7 +331,7 @@ C3dFile write_c3d(const C3dContent& content, const C3dWriteOptions& options) {
       } else {
         for (int axis = 0; axis < 3; ++axis) {
           const long steps = std::lround(p[axis] / scale);
-          if (steps < -32768 || steps > 32767) throw std::invalid_argument("c3d_writer: coordinate beyond int16 scale");
+          if (steps < -32768 || steps > 32767) throw std::invalid_argument("C3D writer: coordinate beyond int16 scale");
           encoder.i16(out, static_cast<std::int16_t>(steps));
         }
         encoder.i16(out, residual);
@@ -370,25 +370,6 @@ C3dContent c3d_content(const Recording& recording) {
   return content;
 }
 
-C3dContent moving_markers(std::size_t markers, std::size_t frames, std::size_t invalid_every) {
-  C3dContent content;
-  for (std::size_t m = 0; m < markers; ++m) content.labels.push_back("MK" + std::to_string(m + 1));
-  for (std::size_t f = 0; f < frames; ++f) {
-    std::vector<Vec3f> positions;
-    std::vector<bool> valid;
-    for (std::size_t m = 0; m < markers; ++m) {
-      const auto fm = static_cast<float>(m % 50);
-      const auto ft = static_cast<float>(f % 1000);
-      positions.emplace_back(-1800.0f + 61.5f * fm + 0.25f * ft,
-                             1200.0f - 47.25f * static_cast<float>(m % 40) - 0.5f * static_cast<float>(f % 200),
-                             50.0f + 23.125f * static_cast<float>(m % 70) + 10.0f * std::sin(0.1f * ft));
-      const std::size_t sample = f * markers + m;
-      valid.push_back(invalid_every == 0 || sample % invalid_every != invalid_every - 1);
-    }
-    content.positions_mm.push_back(std::move(positions));
-    content.valid.push_back(std::move(valid));
-  }
-  return content;
-}
+std::string format_c3d(const Recording& recording) { return write_c3d(c3d_content(recording)).bytes; }
 
-}  // namespace kata::test
+}  // namespace kata

@@ -1,9 +1,11 @@
 #pragma once
-// A C3D writer for generated test fixtures. kata only reads C3D; this writer exists so
-// that the reader can be tested on every storage variant (processor type, float or
-// int16, analog channels, units, more than 255 labels, frame counts above 65535) and so
-// that fuzz seeds can be produced. It writes what the c3d.org user guide describes,
-// with its own encoders, independent of the reader's code.
+// The C3D writer: what `kata record` and `kata convert -o FILE.c3d` write (the
+// defaults: Intel, float storage, mm, no analog channels), and, through its options,
+// every storage variant the reader must read (processor type, float or int16, analog
+// channels, units, more than 255 labels, frame counts above 65535) for the reader's
+// tests and fuzz seeds. It writes what the c3d.org user guide describes, with its own
+// encoders, independent of the reader's code. Offline: returns the bytes (the caller
+// writes the file; the engine writes none).
 #include <cstddef>
 #include <cstdint>
 #include <map>
@@ -12,7 +14,7 @@
 
 #include "engine/core/recording.hpp"
 
-namespace kata::test {
+namespace kata {
 
 enum class C3dProcessor : std::uint8_t { kIntel = 84, kDec = 85, kMips = 86 };
 enum class C3dStorage { kFloat, kInt16 };
@@ -64,8 +66,7 @@ C3dFile write_c3d(const C3dContent& content, const C3dWriteOptions& options = {}
 // The content of a recording, for re-writing it in another storage variant.
 C3dContent c3d_content(const Recording& recording);
 
-// Deterministic moving markers: marker m in frame f at a distinct position within
-// +-2 m, every `invalid_every`-th sample (counting frame-major) invalid (0: none).
-C3dContent moving_markers(std::size_t markers, std::size_t frames, std::size_t invalid_every = 0);
+// The file of a recording in the default variant: its bytes.
+std::string format_c3d(const Recording& recording);
 
-}  // namespace kata::test
+}  // namespace kata

@@ -1,0 +1,102 @@
+// `kata record` (and `kata run`) on a live NatNet stream, as a user runs them (child
+// processes), against the server made of the real Motive 2.1 packets
+// (tests/hal/natnet/natnet_test_server, a thread here): multicast on the loopback
+// interface at the capture's 120 Hz. The data port is Motive's 1511: these tests hold
+// the resource lock natnet_data_port.
+#include <cstdio>
+#include <filesystem>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "engine/io/read_recording.hpp"
+#include "tests/hal/natnet/natnet_test_server.hpp"
+#include "tests/support/mocap_data.hpp"
+#include "tests/tools/kata_command.hpp"
+
+namespace kata {
+namespace {
+
+using test::CommandResult;
+using test::kata;
+
+class KataNatNet : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    if (!std::filesystem::is_directory(test::natnet_dir())) {
+      FAIL() << "the real NatNet packets are not at '" << test::natnet_dir()
+             << "': set KATA_NATNET_DIR to the folder of ../shared/data/natnet";
+    }
+    dir_ = test::process_temp_dir("kata-natnet");
+  }
+  std::string spec(const test::NatNetTestServer& server) const {
+    return "--source natnet:127.0.0.1:" + std::to_string(server.command_port()) + " --natnet-local 127.0.0.1";
+  }
+  std::string dir_;
+};
+
+// The capture's labelled markers 1-5 of the rigid body RaceQuad, metres Y up.
+constexpr float kMarkers[5][3] = {{0.1272162f, 1.5050275f, -0.8858284f},
+                                  {0.2089852f, 1.4832807f, -0.7121866f},
+                                  {-0.0457416f, 1.4310429f, -0.8313022f},
+                                  {0.1813383f, 1.4358338f, -0.6535943f},
+                                  {0.3213989f, 1.4146513f, -0.7529538f}};
+
+void expect_the_capture(const Recording& recording) {
+  ASSERT_EQ(recording.layout().labels, (std::vector<std::string>{"RaceQuad:Marker1", "RaceQuad:Marker2",
+                                                                 "RaceQuad:Marker3", "RaceQuad:Marker4",
+                                                                 "RaceQuad:Marker5"}));
+  for (std::size_t f = 0; f < recording.frame_count(); f += 37) {
+    for (std::size_t m = 0; m < 5; ++m) {
+      ASSERT_TRUE(recording.valid(f, m)) << f << " " << m;
+      // mm, Z up: (x, y, z) in metres Y up is (1000 x, -1000 z, 1000 y).
+      const Vec3f p = recording.position(f, m);
+      EXPECT_NEAR(p.x(), 1000.0 * kMarkers[m][0], 0.01) << f << " " << m;
+      EXPECT_NEAR(p.y(), -1000.0 * kMarkers[m][2], 0.01) << f << " " << m;
+      EXPECT_NEAR(p.z(), 1000.0 * kMarkers[m][1], 0.01) << f << " " << m;
+    }
+  }
+}
+
+TEST_F(KataNatNet, RecordWritesEveryFrameOfSixSecondsWithTheAssetsMarkers) {
+  test::NatNetTestServer server({.packets_dir = test::natnet_dir()});
+  const std::string out = dir_ + "/rec.trc";
+  const CommandResult run = kata("record " + spec(server) + " --duration 6 -o " + out);
+  ASSERT_EQ(run.exit_code, 0) << run.out;
+  EXPECT_NE(run.out.find("bad input 0, disconnects 0"), std::string::npos) << run.out;
+  std::printf("%s", run.out.c_str());  // the figures, for docs/sources.md
+  const Recording recording = read_recording(out);
+  EXPECT_NEAR(recording.rate_hz(), 120.0, 0.01);  // the server's rate, from its timestamps
+  // 6 s at 120 Hz: every frame, but for the edges of the window.
+  EXPECT_NEAR(static_cast<double>(recording.frame_count()), 720.0, 4.0) << run.out;
+  expect_the_capture(recording);
+}
+
+TEST_F(KataNatNet, RecordToC3dReadsBackThroughKatasReader) {
+  test::NatNetTestServer server({.packets_dir = test::natnet_dir(), .unicast = true});
+  const std::string out = dir_ + "/rec.c3d";
+  const CommandResult run = kata("record " + spec(server) + " --frames 240 -o " + out);
+  ASSERT_EQ(run.exit_code, 0) << run.out;
+  const Recording recording = read_recording(out);
+  EXPECT_EQ(recording.frame_count(), 240u);
+  EXPECT_NEAR(recording.rate_hz(), 120.0, 0.01);
+  expect_the_capture(recording);
+}
+
+TEST_F(KataNatNet, RecordSaysWhatIsMissing) {
+  const CommandResult endless = kata("record --source natnet:127.0.0.1 -o " + dir_ + "/x.trc");
+  EXPECT_EQ(endless.exit_code, 1) << endless.out;
+  EXPECT_NE(endless.out.find("give --frames or --duration-s"), std::string::npos) << endless.out;
+  const CommandResult nobody = kata("record --source natnet:127.0.0.1:9 --frames 5 -o " + dir_ + "/x.trc");
+  EXPECT_EQ(nobody.exit_code, 1) << nobody.out;
+  EXPECT_NE(nobody.out.find("no NAT_SERVERINFO answer"), std::string::npos) << nobody.out;
+  const CommandResult kmrk = kata("record --source udp:0 --frames 5 -o " + dir_ + "/x.trc");
+  EXPECT_EQ(kmrk.exit_code, 1) << kmrk.out;
+  EXPECT_NE(kmrk.out.find("KMRK datagrams carry no labels"), std::string::npos) << kmrk.out;
+  const CommandResult bad_kind = kata("record --source tcp:1 --frames 5 -o " + dir_ + "/x.trc");
+  EXPECT_EQ(bad_kind.exit_code, 2) << bad_kind.out;
+  EXPECT_NE(bad_kind.out.find("natnet:SERVER[:COMMAND_PORT]"), std::string::npos) << bad_kind.out;
+}
+
+}  // namespace
+}  // namespace kata
