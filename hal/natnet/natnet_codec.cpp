@@ -200,6 +200,78 @@ std::uint32_t skip_analog_section(Reader& in, Version version) noexcept {
   return n;
 }
 
+// The encoders' bounded writer: every write checks the room left; the first that does
+// not fit fails the whole message (size() is then 0).
+class Writer {
+ public:
+  explicit Writer(std::span<std::uint8_t> out) noexcept : out_(out) {}
+  template <class T>
+  void put(T value) noexcept {
+    bytes(&value, sizeof value);
+  }
+  void bytes(const void* data, std::size_t n) noexcept {
+    if (failed_ || out_.size() - at_ < n) {
+      failed_ = true;
+      return;
+    }
+    std::memcpy(out_.data() + at_, data, n);
+    at_ += n;
+  }
+  void cstring(std::string_view s) noexcept {
+    bytes(s.data(), s.size());
+    put<std::uint8_t>(0);
+  }
+  void position(const Position& p) noexcept {
+    put(p.x);
+    put(p.y);
+    put(p.z);
+  }
+  void count(std::size_t n) noexcept {
+    if (n > 0x7FFFFFFF) failed_ = true;
+    put(static_cast<std::int32_t>(n));
+  }
+  // A 4.1 section's byte count: a place now, the size once the section is written.
+  std::size_t begin_size(bool present) noexcept {
+    const std::size_t at = at_;
+    if (present) put<std::int32_t>(0);
+    return at;
+  }
+  void end_size(bool present, std::size_t at) noexcept {
+    if (!present || failed_) return;
+    const auto size = static_cast<std::int32_t>(at_ - at - 4);
+    std::memcpy(out_.data() + at, &size, 4);
+  }
+  // The header, once the payload is written; the message's size or 0.
+  std::size_t finish(MessageId id) noexcept {
+    if (failed_ || at_ - kHeaderBytes > 0xFFFF) return 0;
+    put_header(out_.data(), id, at_ - kHeaderBytes);
+    return at_;
+  }
+  void skip_header() noexcept {
+    if (out_.size() < kHeaderBytes) {
+      failed_ = true;
+      return;
+    }
+    at_ = kHeaderBytes;
+  }
+
+ private:
+  std::span<std::uint8_t> out_;
+  std::size_t at_ = 0;
+  bool failed_ = false;
+};
+
+void write_rigid_body(Writer& w, const RigidBodyPose& body) noexcept {
+  w.put(body.id);
+  w.position(body.position);
+  w.put(body.qx);
+  w.put(body.qy);
+  w.put(body.qz);
+  w.put(body.qw);
+  w.put(body.mean_error);
+  w.put(body.params);
+}
+
 }  // namespace
 
 const char* describe(DecodeError error) noexcept {
@@ -523,6 +595,143 @@ DecodeError decode_echo_response(std::span<const std::uint8_t> datagram, EchoRes
   if (in.ok() && in.remaining() != 0) in.fail(DecodeError::kTrailingBytes);
   if (in.ok()) out = response;
   return in.error();
+}
+
+std::size_t encode_server_info(std::span<std::uint8_t> out, const ServerInfo& info) noexcept {
+  Writer w(out);
+  w.skip_header();
+  std::array<char, kSenderNameBytes> name{};
+  std::copy_n(info.application_name.begin(), kSenderNameBytes - 1, name.begin());
+  w.bytes(name.data(), name.size());
+  const Version& a = info.application_version;
+  const Version& n = info.natnet_version;
+  for (const std::uint8_t b : {a.major, a.minor, a.build, a.revision, n.major, n.minor, n.build, n.revision}) w.put(b);
+  w.put(info.clock_frequency_hz);
+  w.put(info.data_port);
+  w.put<std::uint8_t>(info.multicast ? 1 : 0);
+  w.bytes(info.multicast_group.data(), info.multicast_group.size());
+  return w.finish(MessageId::kServerInfo);
+}
+
+std::size_t encode_model_definitions(std::span<std::uint8_t> out, Version version,
+                                     std::span<const AssetDescription> assets) noexcept {
+  const bool sized = has_section_sizes(version);
+  const bool named = has_named_rigid_body_markers(version);
+  Writer w(out);
+  w.skip_header();
+  w.count(named ? assets.size() : 2 * assets.size());
+  for (const AssetDescription& asset : assets) {
+    w.put<std::int32_t>(1);  // rigid body
+    const std::size_t size_at = w.begin_size(sized);
+    w.cstring(asset.name);
+    w.put(asset.id);
+    w.put<std::int32_t>(-1);  // no parent
+    w.position(Position{});
+    if (has_rigid_body_orientation_offset(version)) {
+      for (const float q : {0.0f, 0.0f, 0.0f, 1.0f}) w.put(q);
+    }
+    w.count(asset.markers.size());
+    for (std::size_t k = 0; k < asset.markers.size(); ++k) w.position(Position{});
+    for (std::size_t k = 0; k < asset.markers.size(); ++k) w.put<std::int32_t>(0);  // no active labels
+    if (named) {
+      for (const std::string_view marker : asset.markers) w.cstring(marker);
+    }
+    w.end_size(sized, size_at);
+    if (!named) {
+      w.put<std::int32_t>(0);  // marker set
+      w.cstring(asset.name);
+      w.count(asset.markers.size());
+      for (const std::string_view marker : asset.markers) w.cstring(marker);
+    }
+  }
+  return w.finish(MessageId::kModelDef);
+}
+
+std::size_t encode_frame_of_data(std::span<std::uint8_t> out, Version version, const FrameOfData& frame) noexcept {
+  if (!is_supported(version)) return 0;
+  const bool sized = has_section_sizes(version);
+  Writer w(out);
+  w.skip_header();
+  w.put(frame.frame_number);
+  w.count(frame.marker_sets.size());
+  std::size_t size_at = w.begin_size(sized);
+  for (const MarkerSetData& set : frame.marker_sets) {
+    w.cstring(set.name);
+    w.count(set.positions);
+    for (std::uint32_t k = 0; k < set.positions; ++k) w.position(frame.positions[set.first_position + k]);
+  }
+  w.end_size(sized, size_at);
+  w.count(frame.other_markers);
+  size_at = w.begin_size(sized);
+  for (std::uint32_t k = 0; k < frame.other_markers; ++k) w.position(frame.positions[frame.other_first + k]);
+  w.end_size(sized, size_at);
+  std::size_t bodies = 0;
+  for (const RigidBodyPose& body : frame.rigid_bodies) bodies += body.skeleton_id < 0;
+  w.count(bodies);
+  size_at = w.begin_size(sized);
+  for (const RigidBodyPose& body : frame.rigid_bodies) {
+    if (body.skeleton_id < 0) write_rigid_body(w, body);
+  }
+  w.end_size(sized, size_at);
+  // Skeletons: runs of bones that share a skeleton id.
+  std::size_t skeletons = 0;
+  for (std::size_t i = 0; i < frame.rigid_bodies.size(); ++i) {
+    const std::int32_t id = frame.rigid_bodies[i].skeleton_id;
+    skeletons += id >= 0 && (i == 0 || frame.rigid_bodies[i - 1].skeleton_id != id);
+  }
+  w.count(skeletons);
+  size_at = w.begin_size(sized);
+  for (std::size_t i = 0; i < frame.rigid_bodies.size();) {
+    const std::int32_t id = frame.rigid_bodies[i].skeleton_id;
+    std::size_t end = i + 1;
+    while (end < frame.rigid_bodies.size() && frame.rigid_bodies[end].skeleton_id == id) ++end;
+    if (id >= 0) {
+      w.put(id);
+      w.count(end - i);
+      for (std::size_t b = i; b < end; ++b) write_rigid_body(w, frame.rigid_bodies[b]);
+    }
+    i = end;
+  }
+  w.end_size(sized, size_at);
+  if (sized) {  // no assets
+    w.put<std::int32_t>(0);
+    w.put<std::int32_t>(0);
+  }
+  w.count(frame.labelled_markers.size());
+  size_at = w.begin_size(sized);
+  for (const LabelledMarker& marker : frame.labelled_markers) {
+    w.put(marker.id);
+    w.position(marker.position);
+    w.put(marker.size);
+    w.put(marker.params);
+    w.put(marker.residual);
+  }
+  w.end_size(sized, size_at);
+  for (int analog = 0; analog < 2; ++analog) {  // no force plates, no devices
+    w.put<std::int32_t>(0);
+    if (sized) w.put<std::int32_t>(0);
+  }
+  w.put(frame.timecode);
+  w.put(frame.timecode_subframe);
+  w.put(frame.timestamp_s);
+  w.put(frame.mid_exposure_ticks);
+  w.put(frame.data_received_ticks);
+  w.put(frame.transmit_ticks);
+  if (sized) {
+    w.put(frame.precision_seconds);
+    w.put(frame.precision_fraction);
+  }
+  w.put(frame.params);
+  w.put<std::int32_t>(0);  // end of data
+  return w.finish(MessageId::kFrameOfData);
+}
+
+std::size_t encode_echo_response(std::span<std::uint8_t> out, const EchoResponse& echo) noexcept {
+  Writer w(out);
+  w.skip_header();
+  w.put(echo.request_stamp);
+  w.put(echo.server_ticks);
+  return w.finish(MessageId::kEchoResponse);
 }
 
 std::size_t encode_connect(std::span<std::uint8_t> out, std::string_view client_name, Version natnet) noexcept {

@@ -215,6 +215,27 @@ struct EchoResponse {
 };
 DecodeError decode_echo_response(std::span<const std::uint8_t> datagram, EchoResponse& out) noexcept;
 
+// What a server sends (kata send --format natnet), each written into `out` (returns
+// the bytes written, 0 when `out` is too small or a count does not fit the format).
+// The server info of a 3.0 server (the 279-byte payload).
+std::size_t encode_server_info(std::span<std::uint8_t> out, const ServerInfo& info) noexcept;
+// Model definitions naming assets' markers as NatNetSource reads them: per asset a
+// rigid body (id, name, its markers' count; from 4.0 with the markers' names) and, for
+// 3.x, the marker set of the same name listing them.
+struct AssetDescription {
+  std::string_view name;
+  std::int32_t id = 0;
+  std::span<const std::string_view> markers;
+};
+std::size_t encode_model_definitions(std::span<std::uint8_t> out, Version version,
+                                     std::span<const AssetDescription> assets) noexcept;
+// A frame of data in the layout of `version`: marker sets, "other" markers, rigid
+// bodies (a skeleton's bones, consecutive with one skeleton_id, as a skeleton),
+// labelled markers and the suffix; no assets, force plates or devices. The inverse of
+// decode_frame_of_data.
+std::size_t encode_frame_of_data(std::span<std::uint8_t> out, Version version, const FrameOfData& frame) noexcept;
+std::size_t encode_echo_response(std::span<std::uint8_t> out, const EchoResponse& echo) noexcept;
+
 // The messages a client sends (and a test server answers), each written into `out`
 // (returns the bytes written, 0 when `out` is too small).
 std::size_t encode_connect(std::span<std::uint8_t> out, std::string_view client_name, Version natnet) noexcept;

@@ -43,9 +43,9 @@ constexpr float kMarkers[5][3] = {{0.1272162f, 1.5050275f, -0.8858284f},
                                   {0.3213989f, 1.4146513f, -0.7529538f}};
 
 void expect_the_capture(const Recording& recording) {
-  ASSERT_EQ(recording.layout().labels, (std::vector<std::string>{"RaceQuad:Marker1", "RaceQuad:Marker2",
-                                                                 "RaceQuad:Marker3", "RaceQuad:Marker4",
-                                                                 "RaceQuad:Marker5"}));
+  ASSERT_EQ(recording.layout().labels,
+            (std::vector<std::string>{"RaceQuad:Marker1", "RaceQuad:Marker2", "RaceQuad:Marker3", "RaceQuad:Marker4",
+                                      "RaceQuad:Marker5"}));
   for (std::size_t f = 0; f < recording.frame_count(); f += 37) {
     for (std::size_t m = 0; m < 5; ++m) {
       ASSERT_TRUE(recording.valid(f, m)) << f << " " << m;

@@ -99,21 +99,23 @@ void add_record_command(CLI::App& app) {
       ->required()
       ->check(CLI::Validator(
           [](std::string& spec) {
-            return is_kind(kSourceKinds, split_kind(spec).first) ? std::string()
-                                                                  : "'" + spec + "': expected " +
-                                                                        kind_forms(kSourceKinds);
+            return is_kind(kSourceKinds, split_kind(spec).first)
+                       ? std::string()
+                       : "'" + spec + "': expected " + kind_forms(kSourceKinds);
           },
           "SOURCE"));
   command->add_option("-o,--output", o->output, "the recording to write: .trc, .csv or .c3d")->required();
   command->add_option("--frames", o->frames, "stop after this many frames")->check(CLI::PositiveNumber);
   command->add_option("--duration-s,--duration", o->duration_s, "stop after this many seconds")
       ->check(CLI::PositiveNumber);
-  command->add_option("--rate", o->rate_hz,
-                      "the frame rate to write (Hz), where the source does not say it (KMRK, the ReActor)")
+  command
+      ->add_option("--rate", o->rate_hz,
+                   "the frame rate to write (Hz), where the source does not say it (KMRK, the ReActor)")
       ->check(CLI::PositiveNumber);
-  command->add_option("--tables", o->tables,
-                      "tables file whose user markers name and order the markers (needed for KMRK; with another "
-                      "source, records only those markers, matched by label)")
+  command
+      ->add_option("--tables", o->tables,
+                   "tables file whose user markers name and order the markers (needed for KMRK; with another "
+                   "source, records only those markers, matched by label)")
       ->check(CLI::ExistingFile);
   command->add_option("--skeleton", o->source.skeleton, "ASF skeleton of a replayed .amc file")
       ->check(CLI::ExistingFile);

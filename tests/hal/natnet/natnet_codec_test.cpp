@@ -279,6 +279,70 @@ TEST(NatNetRealPackets, EveryTruncationAndWrongMessageIsRefused) {
   EXPECT_NE(decode_frame_of_data(frame, k41, out), DecodeError::kNone);
 }
 
+TEST(NatNetRealPackets, TheEncodersWriteTheRealFrameAndServerInfoByteForByte) {
+  const Bytes real_frame = read_packet("mocapframe_packet_v3.bin");
+  FrameOfData frame;
+  ASSERT_EQ(decode_frame_of_data(real_frame, k30, frame), DecodeError::kNone);
+  Bytes out(2048);
+  const std::size_t size = encode_frame_of_data(out, k30, frame);
+  ASSERT_EQ(size, real_frame.size());
+  EXPECT_TRUE(std::equal(real_frame.begin(), real_frame.end(), out.begin()));
+  const Bytes real_info = read_packet("serverinfo_packet_v3.bin");
+  ServerInfo info;
+  ASSERT_EQ(decode_server_info(real_info, info), DecodeError::kNone);
+  ASSERT_EQ(encode_server_info(out, info), real_info.size());
+  // Motive leaves stack bytes after the name's NUL; kata writes zeros there.
+  EXPECT_TRUE(std::equal(real_info.begin(), real_info.begin() + 4 + 7, out.begin()));  // header, "Motive\0"
+  EXPECT_TRUE(std::equal(real_info.begin() + 4 + 256, real_info.end(), out.begin() + 4 + 256));
+}
+
+TEST(NatNetCodec, FramesAndModelDefinitionsRoundTripInEveryVersion) {
+  FrameOfData frame;
+  ASSERT_EQ(decode_frame_of_data(frame_41(), k41, frame), DecodeError::kNone);
+  Bytes out(4096);
+  out.resize(encode_frame_of_data(out, k41, frame));
+  FrameOfData again;
+  ASSERT_EQ(decode_frame_of_data(out, k41, again), DecodeError::kNone);
+  EXPECT_EQ(again.frame_number, frame.frame_number);
+  ASSERT_EQ(again.marker_sets.size(), 1u);
+  EXPECT_EQ(again.marker_sets[0].name, "Body");
+  EXPECT_EQ(again.positions[again.marker_sets[0].first_position + 1].z, 6.0f);
+  ASSERT_EQ(again.rigid_bodies.size(), 2u);
+  EXPECT_EQ(again.rigid_bodies[1].skeleton_id, 5);
+  ASSERT_EQ(again.labelled_markers.size(), 3u);
+  EXPECT_EQ(again.labelled_markers[1].params, frame.labelled_markers[1].params);
+  EXPECT_EQ(again.force_plates, 0u);  // not written
+  EXPECT_EQ(again.precision_fraction, 5u);
+  EXPECT_EQ(again.params, kFrameModelsChanged);
+  const std::string_view wand[] = {"Tip", "Base"};
+  const std::string_view body[] = {"LFHD", "RFHD", "C7"};
+  const AssetDescription assets[] = {{"Wand", 3, wand}, {"Bastian", 4, body}};
+  for (const Version v : {k30, Version{4, 0, 0, 0}, k41, Version{4, 2, 0, 0}}) {
+    Bytes bytes(4096);
+    bytes.resize(encode_model_definitions(bytes, v, assets));
+    ASSERT_FALSE(bytes.empty());
+    ModelDefinitions models;
+    ASSERT_EQ(decode_model_definitions(bytes, v, models), DecodeError::kNone) << int{v.major} << "." << int{v.minor};
+    ASSERT_EQ(models.rigid_bodies().size(), 2u);
+    const RigidBodyDescription& b = models.rigid_bodies()[1];
+    EXPECT_EQ(models.text(b.name), "Bastian");
+    EXPECT_EQ(b.id, 4);
+    ASSERT_EQ(b.markers, 3u);
+    if (v.major >= 4) {
+      ASSERT_TRUE(b.named_markers);
+      EXPECT_EQ(models.marker_name(b.first_marker_name + 2), "C7");
+    } else {
+      ASSERT_EQ(models.marker_sets().size(), 2u);
+      EXPECT_EQ(models.text(models.marker_sets()[1].name), "Bastian");
+      EXPECT_EQ(models.marker_name(models.marker_sets()[1].first_marker_name + 2), "C7");
+    }
+  }
+  // Too small a buffer writes nothing.
+  Bytes tiny(10);
+  EXPECT_EQ(encode_frame_of_data(tiny, k41, frame), 0u);
+  EXPECT_EQ(encode_model_definitions(tiny, k30, assets), 0u);
+}
+
 TEST(NatNetCodec, A41FrameWithSectionSizes) {
   FrameOfData frame;
   ASSERT_EQ(decode_frame_of_data(frame_41(), k41, frame), DecodeError::kNone);
