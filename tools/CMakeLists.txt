@@ -96,6 +96,8 @@ add_executable(kata
   cli/cmd_eval.cpp
   cli/cmd_run.cpp
   cli/cmd_record.cpp
+  cli/cmd_send.cpp
+  send/natnet_server.cpp
   cli/cmd_bench.cpp
   cli/cmd_render.cpp
   cli/cmd_control.cpp

@@ -133,6 +133,8 @@ if(TARGET kata_test_natnet_server)
   target_compile_definitions(kata_natnet_tests PRIVATE KATA_EXECUTABLE="$<TARGET_FILE:kata>"
                                                        KATA_EMULATOR="${_kata_emulator}")
   add_dependencies(kata_natnet_tests kata)
-  gtest_discover_tests(kata_natnet_tests PROPERTIES LABELS "cli;realdata" RESOURCE_LOCK natnet_data_port
+  # RESOURCE_LOCK before LABELS: gtest_discover_tests flattens the label list, so what
+  # follows "cli;realdata" would be read as a property of its own.
+  gtest_discover_tests(kata_natnet_tests PROPERTIES RESOURCE_LOCK natnet_data_port LABELS "cli;realdata"
                        DISCOVERY_TIMEOUT 60)
 endif()

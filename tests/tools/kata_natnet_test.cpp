@@ -3,16 +3,23 @@
 // (tests/hal/natnet/natnet_test_server, a thread here): multicast on the loopback
 // interface at the capture's 120 Hz. The data port is Motive's 1511: these tests hold
 // the resource lock natnet_data_port.
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
 #include <cstdio>
 #include <filesystem>
 #include <string>
+#include <thread>
 
 #include <gtest/gtest.h>
 
 #include "engine/io/read_recording.hpp"
+#include "engine/protocol/pose_packet.hpp"
 #include "tests/hal/natnet/natnet_test_server.hpp"
 #include "tests/support/mocap_data.hpp"
 #include "tests/tools/kata_command.hpp"
+#include "tests/tools/pose_receivers.hpp"
 
 namespace kata {
 namespace {
@@ -96,6 +103,87 @@ TEST_F(KataNatNet, RecordSaysWhatIsMissing) {
   const CommandResult bad_kind = kata("record --source tcp:1 --frames 5 -o " + dir_ + "/x.trc");
   EXPECT_EQ(bad_kind.exit_code, 2) << bad_kind.out;
   EXPECT_NE(bad_kind.out.find("natnet:SERVER[:COMMAND_PORT]"), std::string::npos) << bad_kind.out;
+}
+
+// A UDP port free at the time of asking (for a child's command port).
+std::uint16_t free_udp_port() {
+  const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  ::bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr);
+  socklen_t length = sizeof addr;
+  ::getsockname(fd, reinterpret_cast<sockaddr*>(&addr), &length);
+  ::close(fd);
+  return ntohs(addr.sin_port);
+}
+
+class KataNatNetRun : public test::RealData {};
+
+// The kick tables (HDM05: actor bd, user bk) played by a third person's take (dg), once
+// from a NatNet stream that `kata send` makes of the file, once from the file itself.
+TEST_F(KataNatNetRun, RunOnAStreamFromKataSendGivesThePacketsOfTheReplayedFile) {
+  const std::string dir = test::process_temp_dir("kata-natnet-run");
+  const std::string kick = path("asfamc/hdm05_kickLFront");
+  ASSERT_EQ(test::train_kick_tables(dir, kick).exit_code, 0);
+  const std::string tables = dir + "/kick.tables";
+  const std::string take = kick + "/HDM_dg_kickLFront1Reps_013_120.amc --skeleton " + kick + "/HDM_dg.asf";
+  constexpr std::size_t kFrames = 300;
+
+  const std::uint16_t command_port = free_udp_port();
+  test::CommandResult sent;
+  std::thread sender([&] {
+    sent = kata("send --from " + take + " --format natnet --to udp:127.0.0.1:" + std::to_string(command_port) +
+                " --rate 30 --loop --natnet-local 127.0.0.1 --wait-for-client --duration-s 15");
+  });
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  test::UdpPoseReceiver live_receiver;
+  const CommandResult live =
+      kata("run --tables " + tables + " --source natnet:127.0.0.1:" + std::to_string(command_port) +
+           " --natnet-local 127.0.0.1 --sink udp:127.0.0.1:" + std::to_string(live_receiver.port()) +
+           " --rate 30 --frames " + std::to_string(kFrames) + " --stats 0");
+  const std::vector<PosePacket> streamed = live_receiver.finish();
+  sender.join();
+  ASSERT_EQ(live.exit_code, 0) << live.out;
+  EXPECT_EQ(sent.exit_code, 0) << sent.out;
+  std::printf("%s", live.out.c_str());
+  EXPECT_NE(live.out.find("allocations after start: 0\n"), std::string::npos) << live.out;
+  EXPECT_NE(live.out.find("bad input 0 disconnects 0"), std::string::npos) << live.out;
+
+  test::UdpPoseReceiver replay_receiver;
+  const CommandResult replay = kata("run --tables " + tables + " --source replay:" + take +
+                                    " --replay-pace loop --replay-loop --rate 300 --frames " + std::to_string(kFrames) +
+                                    " --sink udp:127.0.0.1:" + std::to_string(replay_receiver.port()));
+  ASSERT_EQ(replay.exit_code, 0) << replay.out;
+  const std::vector<PosePacket> replayed = replay_receiver.finish();
+  ASSERT_EQ(replayed.size(), kFrames);
+
+  // A packet every period, in order.
+  ASSERT_GE(streamed.size(), kFrames);
+  for (std::size_t i = 0; i < streamed.size(); ++i) ASSERT_EQ(streamed[i].sequence, i);
+  // The stream joined the file somewhere (the source reads a few frames to learn the
+  // rate): the offset where the decisions agree best, over the second half of both.
+  const std::size_t period = 90;  // the take at 30 Hz
+  std::size_t best = 0, best_offset = 0, compared = 0;
+  for (std::size_t offset = 0; offset < period; ++offset) {
+    std::size_t same = 0, n = 0;
+    for (std::size_t i = kFrames / 2; i < kFrames; ++i) {
+      const PosePacket& a = streamed[i];
+      // The replay's second pass through the file (its state past the first start).
+      const PosePacket& b = replayed[period + (i + offset) % period];
+      ++n;
+      same +=
+          a.flags == b.flags && a.motion == b.motion && a.primitive == b.primitive && a.actor_frame == b.actor_frame;
+    }
+    if (same > best) {
+      best = same;
+      best_offset = offset;
+      compared = n;
+    }
+  }
+  std::printf("stream vs replay: %zu of %zu packets the same at offset %zu\n", best, compared, best_offset);
+  ASSERT_GT(compared, 50u);
+  EXPECT_GE(static_cast<double>(best), 0.9 * static_cast<double>(compared));
 }
 
 }  // namespace

@@ -18,6 +18,7 @@
 #include "platform/linux/service_notifier.hpp"
 #include "platform/linux/stop_signals.hpp"
 #include "tools/cli/commands.hpp"
+#include "tools/instrument/allocation_counter.hpp"
 #include "tools/run/config_file.hpp"
 #include "tools/run/control_port.hpp"
 #include "tools/run/engine_runtime.hpp"
@@ -138,6 +139,14 @@ void run(const RunOptions& o) {
     std::fprintf(stderr, "kata run: status lines to %s from %s\n", o.status.c_str(), reporter.local_address());
   }
 
+  // From here on the frame path allocates nothing; the whole process is counted (but
+  // with the kiosk, whose trainer allocates by design on its own thread).
+  const bool count_allocations = !o.engine.kiosk;
+  if (count_allocations) {
+    reset_allocation_count();
+    set_allocation_counting(true);
+  }
+
   MonotonicClock& clock = engine.clock();
   LoopHealth health(o.engine.unpaced ? 0.0 : o.engine.rate_hz);
   const std::int64_t window_ns = supervision_window_ns(notifier.watchdog_timeout_ns());
@@ -178,6 +187,8 @@ void run(const RunOptions& o) {
     clock.sleep_until(clock.now_ns() + 20'000'000);
   }
   if (!stopping) notifier.stopping("stopping: the run has ended");
+  set_allocation_counting(false);
+  const std::uint64_t allocations = allocation_count();
   engine.join();
   StatusReporter::activate(nullptr);
 
@@ -185,6 +196,14 @@ void run(const RunOptions& o) {
   format_stats_line(loop.stats(), line, sizeof line);
   const int signal = stop_signal();
   std::printf("final %s\n", line);
+  if (!count_allocations) {
+    std::printf("allocations after start: not counted (the kiosk's trainer allocates on its own thread)\n");
+  } else if (malloc_counted()) {
+    std::printf("allocations after start: %llu\n", static_cast<unsigned long long>(allocations));
+  } else {
+    std::printf("allocations after start: %llu operator new (malloc not counted in this build)\n",
+                static_cast<unsigned long long>(allocations));
+  }
   if (signal != 0) std::printf("stopped by signal %d\n", signal);
   std::fflush(stdout);
 }

@@ -22,6 +22,7 @@ void add_render_command(CLI::App& app);
 void add_control_command(CLI::App& app);
 void add_display_command(CLI::App& app);
 void add_record_command(CLI::App& app);
+void add_send_command(CLI::App& app);
 
 // Writes a recording as TRC, CSV or C3D, chosen by the extension of path; the check alone
 // lets a command refuse a bad output name before doing any work.

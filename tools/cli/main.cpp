@@ -50,6 +50,7 @@ int main(int argc, char** argv) {
   kata::cli::add_eval_command(app);
   kata::cli::add_run_command(app);
   kata::cli::add_record_command(app);
+  kata::cli::add_send_command(app);
   kata::cli::add_bench_command(app);
   kata::cli::add_render_command(app);
   kata::cli::add_control_command(app);
