@@ -67,6 +67,11 @@ class Reader {
     p.z = f32();
     return p;
   }
+  template <class T>
+  void field(T& value) noexcept {
+    value = read<T>();
+  }
+  void field(Position& p) noexcept { p = position(); }
   // A count: an i32 that must not be negative.
   std::uint32_t count() noexcept {
     const std::int32_t n = i32();
@@ -159,32 +164,38 @@ void put_header(std::uint8_t* at, MessageId id, std::size_t payload_bytes) noexc
   std::memcpy(at + 2, &size, 2);
 }
 
-// The fixed part of a frame's rigid body (38 bytes in 3.0 and later).
-RigidBodyPose read_rigid_body(Reader& in, std::int32_t skeleton_id) noexcept {
-  RigidBodyPose body;
-  body.id = in.i32();
-  body.skeleton_id = skeleton_id;
-  body.position = in.position();
-  body.qx = in.f32();
-  body.qy = in.f32();
-  body.qz = in.f32();
-  body.qw = in.f32();
-  body.mean_error = in.f32();
-  body.params = in.u16();
-  return body;
+// The fixed fields of a frame's rigid body (38 bytes in 3.0 and later) and labelled
+// marker (26 bytes), in wire order: the one list the decoder reads (Reader::field) and
+// the encoder writes (Writer::field).
+template <class Io, class... Fields>
+void fields(Io& io, Fields&... each) noexcept {
+  (io.field(each), ...);
+}
+template <class Io, class Body>
+void rigid_body_fields(Io& io, Body& b) noexcept {
+  fields(io, b.id, b.position, b.qx, b.qy, b.qz, b.qw, b.mean_error, b.params);
+}
+template <class Io, class Marker>
+void labelled_marker_fields(Io& io, Marker& m) noexcept {
+  fields(io, m.id, m.position, m.size, m.params, m.residual);
+}
+// A frame's suffix before its end-of-data tag; the precision timestamps from 4.1.
+template <class Io, class Data>
+void suffix_fields(Io& io, Data& f, bool precision) noexcept {
+  fields(io, f.timecode, f.timecode_subframe, f.timestamp_s, f.mid_exposure_ticks, f.data_received_ticks,
+         f.transmit_ticks);
+  if (precision) fields(io, f.precision_seconds, f.precision_fraction);
+  io.field(f.params);
 }
 constexpr std::size_t kRigidBodyBytes = 38;
 constexpr std::size_t kLabelledMarkerBytes = 26;
 constexpr std::size_t kPositionBytes = 12;
 
-LabelledMarker read_labelled_marker(Reader& in) noexcept {
-  LabelledMarker marker;
-  marker.id = in.i32();
-  marker.position = in.position();
-  marker.size = in.f32();
-  marker.params = in.u16();
-  marker.residual = in.f32();
-  return marker;
+RigidBodyPose read_rigid_body(Reader& in, std::int32_t skeleton_id) noexcept {
+  RigidBodyPose body;
+  rigid_body_fields(in, body);
+  body.skeleton_id = skeleton_id;
+  return body;
 }
 
 // Force plates and devices: per element an id and channels of float samples.
@@ -217,6 +228,11 @@ class Writer {
     std::memcpy(out_.data() + at_, data, n);
     at_ += n;
   }
+  template <class T>
+  void field(const T& value) noexcept {
+    put(value);
+  }
+  void field(const Position& p) noexcept { position(p); }
   void cstring(std::string_view s) noexcept {
     bytes(s.data(), s.size());
     put<std::uint8_t>(0);
@@ -260,17 +276,6 @@ class Writer {
   std::size_t at_ = 0;
   bool failed_ = false;
 };
-
-void write_rigid_body(Writer& w, const RigidBodyPose& body) noexcept {
-  w.put(body.id);
-  w.position(body.position);
-  w.put(body.qx);
-  w.put(body.qy);
-  w.put(body.qz);
-  w.put(body.qw);
-  w.put(body.mean_error);
-  w.put(body.params);
-}
 
 }  // namespace
 
@@ -561,25 +566,16 @@ DecodeError decode_frame_of_data(std::span<const std::uint8_t> datagram, Version
     const std::uint32_t n = in.count_of(kLabelledMarkerBytes);
     SectionSize size(in, version);
     for (std::uint32_t i = 0; i < n && in.ok(); ++i) {
-      const LabelledMarker marker = read_labelled_marker(in);
+      LabelledMarker marker;
+      labelled_marker_fields(in, marker);
       if (in.ok()) push_within(out.labelled_markers, marker, in);
     }
     size.check();
   }
   out.force_plates = skip_analog_section(in, version);
   out.devices = skip_analog_section(in, version);
-  out.timecode = in.read<std::uint32_t>();
-  out.timecode_subframe = in.read<std::uint32_t>();
-  out.timestamp_s = in.read<double>();
-  out.mid_exposure_ticks = in.read<std::uint64_t>();
-  out.data_received_ticks = in.read<std::uint64_t>();
-  out.transmit_ticks = in.read<std::uint64_t>();
   out.precision_seconds = out.precision_fraction = 0;
-  if (has_section_sizes(version)) {
-    out.precision_seconds = in.read<std::uint32_t>();
-    out.precision_fraction = in.read<std::uint32_t>();
-  }
-  out.params = in.u16();
+  suffix_fields(in, out, has_section_sizes(version));
   in.i32();  // end-of-data tag
   if (in.ok() && in.remaining() != 0) in.fail(DecodeError::kTrailingBytes);
   return in.error();
@@ -670,7 +666,7 @@ std::size_t encode_frame_of_data(std::span<std::uint8_t> out, Version version, c
   w.count(bodies);
   size_at = w.begin_size(sized);
   for (const RigidBodyPose& body : frame.rigid_bodies) {
-    if (body.skeleton_id < 0) write_rigid_body(w, body);
+    if (body.skeleton_id < 0) rigid_body_fields(w, body);
   }
   w.end_size(sized, size_at);
   // Skeletons: runs of bones that share a skeleton id.
@@ -688,7 +684,7 @@ std::size_t encode_frame_of_data(std::span<std::uint8_t> out, Version version, c
     if (id >= 0) {
       w.put(id);
       w.count(end - i);
-      for (std::size_t b = i; b < end; ++b) write_rigid_body(w, frame.rigid_bodies[b]);
+      for (std::size_t b = i; b < end; ++b) rigid_body_fields(w, frame.rigid_bodies[b]);
     }
     i = end;
   }
@@ -700,28 +696,14 @@ std::size_t encode_frame_of_data(std::span<std::uint8_t> out, Version version, c
   w.count(frame.labelled_markers.size());
   size_at = w.begin_size(sized);
   for (const LabelledMarker& marker : frame.labelled_markers) {
-    w.put(marker.id);
-    w.position(marker.position);
-    w.put(marker.size);
-    w.put(marker.params);
-    w.put(marker.residual);
+    labelled_marker_fields(w, marker);
   }
   w.end_size(sized, size_at);
   for (int analog = 0; analog < 2; ++analog) {  // no force plates, no devices
     w.put<std::int32_t>(0);
     if (sized) w.put<std::int32_t>(0);
   }
-  w.put(frame.timecode);
-  w.put(frame.timecode_subframe);
-  w.put(frame.timestamp_s);
-  w.put(frame.mid_exposure_ticks);
-  w.put(frame.data_received_ticks);
-  w.put(frame.transmit_ticks);
-  if (sized) {
-    w.put(frame.precision_seconds);
-    w.put(frame.precision_fraction);
-  }
-  w.put(frame.params);
+  suffix_fields(w, frame, sized);
   w.put<std::int32_t>(0);  // end of data
   return w.finish(MessageId::kFrameOfData);
 }

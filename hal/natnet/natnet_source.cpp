@@ -72,56 +72,46 @@ NatNetSource::NatNetSource(const NatNetSourceOptions& options, Clock& clock, Lin
   server_address_ = net::resolve_udp(options_.server, false);
   if (server_address_.family != AF_INET) throw std::invalid_argument(who + ": NatNet servers are IPv4");
   net::format_address(server_address_.address, server_text_, sizeof server_text_);
-  command_ = net::bind_udp(net::resolve_udp(net::HostPort{options_.local_address, 0}, true), who + " command socket",
-                           {.nonblocking = true, .receive_buffer_bytes = 1 << 20});
-  try {
-    std::size_t size = 0;
-    for (int attempt = 0; attempt < std::max(options_.attempts, 1) && size == 0; ++attempt) {
-      send_connect();
-      size = await_answer(MessageId::kServerInfo, nullptr);
-    }
-    if (size == 0) {
-      throw std::runtime_error(who + ": no NAT_SERVERINFO answer to " + std::to_string(options_.attempts) +
-                               " NAT_CONNECT (is Motive streaming, and the command port right?)");
-    }
-    if (const DecodeError e = decode_server_info({buffer_.data(), size}, server_); e != DecodeError::kNone) {
-      throw std::runtime_error(who + ": bad NAT_SERVERINFO: " + describe(e));
-    }
-    if (!is_supported(server_.natnet_version)) {
-      const Version v = server_.natnet_version;
-      throw std::runtime_error(who + ": the server speaks NatNet " + std::to_string(v.major) + "." +
-                               std::to_string(v.minor) + "; this client reads 3.0 to 4.2");
-    }
-    unicast_ = options_.force_unicast || !server_.has_data_channel || !server_.multicast;
-    open_data_channel();
-    send_request(MessageId::kRequestModelDef);
-    size = await_answer(MessageId::kModelDef, "NAT_MODELDEF");
-    if (const DecodeError e = decode_model_definitions({buffer_.data(), size}, server_.natnet_version, models_);
-        e != DecodeError::kNone) {
-      throw std::runtime_error(who + ": bad NAT_MODELDEF: " + describe(e));
-    }
-    build_layout();
-    map_members();
-    estimate_rate();
-  } catch (...) {
-    ::close(command_.fd);
-    if (data_.fd >= 0) ::close(data_.fd);
-    throw;
+  command_ =
+      net::UdpSocket(net::bind_udp(net::resolve_udp(net::HostPort{options_.local_address, 0}, true),
+                                   who + " command socket", {.nonblocking = true, .receive_buffer_bytes = 1 << 20}));
+  std::size_t size = 0;
+  for (int attempt = 0; attempt < std::max(options_.attempts, 1) && size == 0; ++attempt) {
+    send_connect();
+    size = await_answer(MessageId::kServerInfo, nullptr);
   }
+  if (size == 0) {
+    throw std::runtime_error(who + ": no NAT_SERVERINFO answer to " + std::to_string(options_.attempts) +
+                             " NAT_CONNECT (is Motive streaming, and the command port right?)");
+  }
+  if (const DecodeError e = decode_server_info({buffer_.data(), size}, server_); e != DecodeError::kNone) {
+    throw std::runtime_error(who + ": bad NAT_SERVERINFO: " + describe(e));
+  }
+  if (!is_supported(server_.natnet_version)) {
+    const Version v = server_.natnet_version;
+    throw std::runtime_error(who + ": the server speaks NatNet " + std::to_string(v.major) + "." +
+                             std::to_string(v.minor) + "; this client reads 3.0 to 4.2");
+  }
+  unicast_ = options_.force_unicast || !server_.has_data_channel || !server_.multicast;
+  open_data_channel();
+  send_request(MessageId::kRequestModelDef);
+  size = await_answer(MessageId::kModelDef, "NAT_MODELDEF");
+  if (const DecodeError e = decode_model_definitions({buffer_.data(), size}, server_.natnet_version, models_);
+      e != DecodeError::kNone) {
+    throw std::runtime_error(who + ": bad NAT_MODELDEF: " + describe(e));
+  }
+  build_layout();
+  map_members();
+  estimate_rate();
   const std::int64_t now = clock_.now_ns();
   last_frame_ns_ = now;
   next_keepalive_ns_ = now;
   next_echo_ns_ = now;
 }
 
-NatNetSource::~NatNetSource() {
-  ::close(command_.fd);
-  if (data_.fd >= 0) ::close(data_.fd);
-}
-
 void NatNetSource::send_to_server(std::span<const std::uint8_t> bytes) noexcept {
   // Best effort: a lost request is sent again by the housekeeping.
-  (void)::sendto(command_.fd, bytes.data(), bytes.size(), MSG_DONTWAIT,
+  (void)::sendto(command_.fd(), bytes.data(), bytes.size(), MSG_DONTWAIT,
                  reinterpret_cast<const sockaddr*>(&server_address_.address), server_address_.length);
 }
 
@@ -140,10 +130,10 @@ std::size_t NatNetSource::await_answer(MessageId id, const char* what) {
   for (;;) {
     const std::int64_t left = deadline - clock_.now_ns();
     if (left <= 0) break;
-    pollfd fd{command_.fd, POLLIN, 0};
+    pollfd fd{command_.fd(), POLLIN, 0};
     const timespec wait = to_timespec(left);
     if (::ppoll(&fd, 1, &wait, nullptr) <= 0) continue;
-    const ssize_t got = ::recv(command_.fd, buffer_.data(), buffer_.size(), 0);
+    const ssize_t got = ::recv(command_.fd(), buffer_.data(), buffer_.size(), 0);
     if (got < 0) continue;
     PacketHeader header;
     const auto size = static_cast<std::size_t>(got);
@@ -163,15 +153,9 @@ void NatNetSource::open_data_channel() {
   std::snprintf(group, sizeof group, "%u.%u.%u.%u", server_.multicast_group[0], server_.multicast_group[1],
                 server_.multicast_group[2], server_.multicast_group[3]);
   const std::string who = std::string("natnet:") + server_text_ + " data port";
-  data_ = net::bind_udp(net::resolve_udp(net::HostPort{"", server_.data_port}, true), who,
-                        {.nonblocking = true, .receive_buffer_bytes = 1 << 20, .reuse_address = true});
-  try {
-    net::join_multicast(data_.fd, group, options_.local_address, who);
-  } catch (...) {
-    ::close(data_.fd);
-    data_.fd = -1;
-    throw;
-  }
+  data_ = net::UdpSocket(net::bind_udp(net::resolve_udp(net::HostPort{"", server_.data_port}, true), who,
+                                       {.nonblocking = true, .receive_buffer_bytes = 1 << 20, .reuse_address = true}));
+  net::join_multicast(data_.fd(), group, options_.local_address, who);
 }
 
 void NatNetSource::build_layout() {
@@ -208,7 +192,7 @@ void NatNetSource::map_members() noexcept {
 void NatNetSource::estimate_rate() {
   // The frames' own timestamps (seconds of the server's clock) over a few frames.
   std::vector<double> stamps;
-  const int fd = unicast_ ? command_.fd : data_.fd;
+  const int fd = unicast_ ? command_.fd() : data_.fd();
   const std::int64_t deadline = clock_.now_ns() + options_.answer_timeout_ns;
   while (stamps.size() < kRateFrames) {
     const std::int64_t left = deadline - clock_.now_ns();
@@ -419,9 +403,9 @@ SourceStatus NatNetSource::next_frame(Frame& out, std::int64_t timeout_ns) noexc
     if (lost_) wake = std::min(wake, next_retry_ns_);
     if (unicast_) wake = std::min(wake, next_keepalive_ns_);
     if (!lost_) wake = std::min(wake, last_frame_ns_ + options_.lost_after_ns + 1);
-    pollfd fds[2] = {{command_.fd, POLLIN, 0}, {data_.fd, POLLIN, 0}};
+    pollfd fds[2] = {{command_.fd(), POLLIN, 0}, {data_.fd(), POLLIN, 0}};
     const timespec wait = to_timespec(wake - now);
-    const int ready = ::ppoll(fds, data_.fd >= 0 ? 2 : 1, &wait, nullptr);
+    const int ready = ::ppoll(fds, data_.fd() >= 0 ? 2 : 1, &wait, nullptr);
     if (ready < 0 && errno != EINTR) return SourceStatus::kTimeout;
     for (int i = 0; i < 2 && ready > 0; ++i) {
       if (fds[i].fd < 0 || (fds[i].revents & POLLIN) == 0) continue;

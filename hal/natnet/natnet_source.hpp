@@ -70,10 +70,8 @@ class NatNetSource final : public MocapSource {
   // Throws std::runtime_error naming the server and what did not answer, or
   // std::invalid_argument for a layout kata cannot hold (no named marker, or more than
   // kMaxMarkers). `clock` must outlive the source.
+  // Not copyable (it owns its sockets).
   NatNetSource(const NatNetSourceOptions& options, Clock& clock, LinkLogFn log = log_link_to_stderr);
-  ~NatNetSource() override;
-  NatNetSource(const NatNetSource&) = delete;
-  NatNetSource& operator=(const NatNetSource&) = delete;
 
   const MarkerLayout& layout() const noexcept override { return layout_; }
   SourceStatus next_frame(Frame& out, std::int64_t timeout_ns) noexcept override;
@@ -85,7 +83,7 @@ class NatNetSource final : public MocapSource {
   bool unicast() const noexcept { return unicast_; }
   // The server's frame rate, from the timestamps of the frames read while opening.
   double rate_hz() const noexcept override { return rate_hz_; }
-  std::uint16_t command_port() const noexcept { return command_.port; }
+  std::uint16_t command_port() const noexcept { return command_.port(); }
 
  private:
   struct Member {
@@ -115,8 +113,8 @@ class NatNetSource final : public MocapSource {
   LinkLogFn log_;
   net::ResolvedAddress server_address_;
   char server_text_[64] = {};
-  net::BoundUdp command_;
-  net::BoundUdp data_;  // fd -1 in unicast
+  net::UdpSocket command_;
+  net::UdpSocket data_;  // fd -1 in unicast
   ServerInfo server_;
   bool unicast_ = false;
   MarkerLayout layout_;

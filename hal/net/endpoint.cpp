@@ -142,6 +142,19 @@ BoundUdp bind_udp(const ResolvedAddress& address, std::string_view what, const U
   return socket;
 }
 
+UdpSocket::~UdpSocket() {
+  if (bound_.fd >= 0) ::close(bound_.fd);
+}
+
+UdpSocket& UdpSocket::operator=(UdpSocket&& other) noexcept {
+  if (this != &other) {
+    if (bound_.fd >= 0) ::close(bound_.fd);
+    bound_ = other.bound_;
+    other.bound_.fd = -1;
+  }
+  return *this;
+}
+
 void join_multicast(int fd, std::string_view group, std::string_view interface_address, std::string_view what) {
   const std::string group_text(group);
   const std::string interface_text = interface_address.empty() ? "0.0.0.0" : std::string(interface_address);

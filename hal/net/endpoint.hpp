@@ -48,6 +48,23 @@ struct UdpBindOptions {
 // "<what>: cannot bind ADDR: ..." (the socket closed).
 BoundUdp bind_udp(const ResolvedAddress& address, std::string_view what, const UdpBindOptions& options = {});
 
+// A BoundUdp that closes its socket when it goes (move-only), for an owner that would
+// otherwise close it by hand on every path out of its constructor.
+class UdpSocket {
+ public:
+  UdpSocket() = default;
+  explicit UdpSocket(const BoundUdp& bound) noexcept : bound_(bound) {}
+  ~UdpSocket();
+  UdpSocket(UdpSocket&& other) noexcept : bound_(other.bound_) { other.bound_.fd = -1; }
+  UdpSocket& operator=(UdpSocket&& other) noexcept;
+  int fd() const noexcept { return bound_.fd; }
+  std::uint16_t port() const noexcept { return bound_.port; }
+  const char* text() const noexcept { return bound_.text; }
+
+ private:
+  BoundUdp bound_;
+};
+
 // Joins the IPv4 multicast `group` ("239.255.42.99") on the interface of local address
 // `interface_address` ("" or "0.0.0.0": the system's choice); throws std::runtime_error
 // "<what>: cannot join GROUP on INTERFACE: ...".

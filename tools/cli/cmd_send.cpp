@@ -80,9 +80,8 @@ void run_send(const SendOptions& o) {
   }
   install_stop_signal_handlers();
   const auto period = static_cast<std::int64_t>(1e9 / recording.rate_hz());
-  std::fprintf(stderr, "kata send: %s, %zu markers, %zu frames at %g Hz -> %s%s (Ctrl-C stops)\n",
-               o.input.path.c_str(), recording.marker_count(), frames.size(), recording.rate_hz(), o.to.c_str(),
-               o.loop ? ", looping" : "");
+  std::fprintf(stderr, "kata send: %s, %zu markers, %zu frames at %g Hz -> %s%s (Ctrl-C stops)\n", o.input.path.c_str(),
+               recording.marker_count(), frames.size(), recording.rate_hz(), o.to.c_str(), o.loop ? ", looping" : "");
   if (server && o.wait_for_client) {
     while (server->clients() == 0 && !stop_requested()) server->serve_commands_until(clock.now_ns() + 100'000'000);
   }
@@ -105,8 +104,8 @@ void run_send(const SendOptions& o) {
       server->send_frame(frames[i], static_cast<std::int32_t>(sent), static_cast<double>(sent) / recording.rate_hz(),
                          now);
     } else {
-      const std::size_t size =
-          encode_marker_datagram(frames[i], 0, static_cast<std::uint32_t>(sent), static_cast<std::uint64_t>(now), datagram);
+      const std::size_t size = encode_marker_datagram(frames[i], 0, static_cast<std::uint32_t>(sent),
+                                                      static_cast<std::uint64_t>(now), datagram);
       (void)::sendto(kmrk_fd, datagram.data(), size, 0, reinterpret_cast<const sockaddr*>(&destination.address),
                      destination.length);
     }
@@ -135,9 +134,10 @@ void add_send_command(CLI::App& app) {
   command->add_option("--format", o->format, "kmrk or natnet")
       ->check(CLI::IsMember({"kmrk", "natnet"}))
       ->capture_default_str();
-  command->add_option("--tables", o->tables,
-                      "tables file whose user markers are sent, in order (required for kmrk; with natnet, only "
-                      "those markers)")
+  command
+      ->add_option("--tables", o->tables,
+                   "tables file whose user markers are sent, in order (required for kmrk; with natnet, only "
+                   "those markers)")
       ->check(CLI::ExistingFile);
   command->add_option("--rate", o->rate_hz, "frames per second, the recording resampled to it (default: its own)")
       ->check(CLI::PositiveNumber);
@@ -152,8 +152,9 @@ void add_send_command(CLI::App& app) {
   command->add_option("--natnet-local", o->natnet.interface_address,
                       "natnet: the local interface's IPv4 address the multicast goes out of (default: the system's "
                       "choice)");
-  command->add_option("--natnet-asset", o->natnet.default_asset,
-                      "natnet: the asset of markers whose labels have no 'Asset:' prefix")
+  command
+      ->add_option("--natnet-asset", o->natnet.default_asset,
+                   "natnet: the asset of markers whose labels have no 'Asset:' prefix")
       ->capture_default_str();
   command->add_flag("--wait-for-client", o->wait_for_client,
                     "natnet: start the recording when the first client connects (so that it sees it from its start)");

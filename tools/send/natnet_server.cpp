@@ -33,10 +33,9 @@ natnet::Position to_natnet(const Vec3f& mm) noexcept {
 }  // namespace
 
 NatNetServer::NatNetServer(const NatNetServerOptions& options, const MarkerLayout& layout)
-    : options_(options), frame_(natnet::FrameCapacity{.labelled_markers = kMaxMarkers,
-                                                       .positions = kMaxMarkers,
-                                                       .marker_sets = kMaxMarkers,
-                                                       .rigid_bodies = 1}) {
+    : options_(options),
+      frame_(natnet::FrameCapacity{
+          .labelled_markers = kMaxMarkers, .positions = kMaxMarkers, .marker_sets = kMaxMarkers, .rigid_bodies = 1}) {
   if (layout.count() == 0 || layout.count() > kMaxMarkers) {
     throw std::invalid_argument("kata send: " + std::to_string(layout.count()) + " markers (1.." +
                                 std::to_string(kMaxMarkers) + ")");
@@ -67,7 +66,8 @@ NatNetServer::NatNetServer(const NatNetServerOptions& options, const MarkerLayou
   }
   std::vector<std::vector<std::string_view>> names(asset_names_.size());
   for (std::uint32_t a = 0; a < asset_names_.size(); ++a) {
-    for (std::uint32_t k = 0; k < asset_count_[a]; ++k) names[a].push_back(marker_names[asset_markers_[asset_first_[a] + k]]);
+    for (std::uint32_t k = 0; k < asset_count_[a]; ++k)
+      names[a].push_back(marker_names[asset_markers_[asset_first_[a] + k]]);
   }
   std::vector<natnet::AssetDescription> assets;
   for (std::uint32_t a = 0; a < asset_names_.size(); ++a) {
@@ -75,7 +75,8 @@ NatNetServer::NatNetServer(const NatNetServerOptions& options, const MarkerLayou
   }
   model_definitions_.resize(kPacketBytes);
   model_definitions_.resize(natnet::encode_model_definitions(model_definitions_, kServerVersion, assets));
-  if (model_definitions_.empty()) throw std::invalid_argument("kata send: the marker names do not fit one NAT_MODELDEF");
+  if (model_definitions_.empty())
+    throw std::invalid_argument("kata send: the marker names do not fit one NAT_MODELDEF");
 
   const std::string app = "kata";
   std::copy(app.begin(), app.end(), info_.application_name.begin());
@@ -97,7 +98,7 @@ NatNetServer::NatNetServer(const NatNetServerOptions& options, const MarkerLayou
 
   command_ = net::bind_udp(net::resolve_udp(options_.command, true), "kata send: command port", {.nonblocking = true});
   const unsigned char loop = 1;  // so that clients on this host receive the group too
-  in_addr interface{};
+  in_addr interface {};
   interface.s_addr = htonl(INADDR_ANY);
   if (!options_.interface_address.empty() &&
       ::inet_pton(AF_INET, options_.interface_address.c_str(), &interface) != 1) {
@@ -166,13 +167,15 @@ void NatNetServer::serve_commands_until(std::int64_t deadline_ns) noexcept {
   }
 }
 
-void NatNetServer::send_frame(const Frame& frame, std::int32_t index, double timestamp_s, std::int64_t now_ns) noexcept {
+void NatNetServer::send_frame(const Frame& frame, std::int32_t index, double timestamp_s,
+                              std::int64_t now_ns) noexcept {
   frame_.frame_number = index;
   frame_.marker_sets.clear();
   frame_.positions.clear();
   frame_.labelled_markers.clear();
   for (std::uint32_t a = 0; a < asset_names_.size(); ++a) {
-    frame_.marker_sets.push_back({asset_names_[a], static_cast<std::uint32_t>(frame_.positions.size()), asset_count_[a]});
+    frame_.marker_sets.push_back(
+        {asset_names_[a], static_cast<std::uint32_t>(frame_.positions.size()), asset_count_[a]});
     for (std::uint32_t k = 0; k < asset_count_[a]; ++k) {
       const std::uint32_t m = asset_markers_[asset_first_[a] + k];
       const bool valid = m < frame.marker_count && frame.valid[m];
