@@ -55,7 +55,7 @@ target_link_libraries(kata_plan PUBLIC kata::engine PRIVATE tomlplusplus::tomlpl
 
 # ---- run/: a command's TOML configuration through its own CLI11 options (kata run
 # --config); a library so that the fuzz target parses through the same code.
-add_library(kata_config STATIC run/config_file.cpp)
+add_library(kata_config STATIC run/config_file.cpp run/marker_map.cpp)
 target_include_directories(kata_config PUBLIC $<BUILD_INTERFACE:${KATA_SOURCE_ROOT}>)
 target_link_libraries(kata_config PUBLIC kata::engine CLI11::CLI11 PRIVATE tomlplusplus::tomlplusplus kata_warnings)
 

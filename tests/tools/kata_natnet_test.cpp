@@ -14,8 +14,10 @@
 
 #include <gtest/gtest.h>
 
+#include "engine/core/resample.hpp"
 #include "engine/io/read_recording.hpp"
 #include "engine/protocol/pose_packet.hpp"
+#include "engine/tables/tables.hpp"
 #include "tests/hal/natnet/natnet_test_server.hpp"
 #include "tests/support/mocap_data.hpp"
 #include "tests/tools/kata_command.hpp"
@@ -184,6 +186,43 @@ TEST_F(KataNatNetRun, RunOnAStreamFromKataSendGivesThePacketsOfTheReplayedFile) 
   std::printf("stream vs replay: %zu of %zu packets the same at offset %zu\n", best, compared, best_offset);
   ASSERT_GT(compared, 50u);
   EXPECT_GE(static_cast<double>(best), 0.9 * static_cast<double>(compared));
+}
+
+// The KMRK path of kata send, read back by kata record: the tables' user markers of
+// the file at 30 Hz, frame for frame.
+TEST_F(KataNatNetRun, SendAsKmrkIsRecordedFrameForFrame) {
+  const std::string dir = test::process_temp_dir("kata-kmrk-send");
+  const std::string kick = path("asfamc/hdm05_kickLFront");
+  ASSERT_EQ(test::train_kick_tables(dir, kick).exit_code, 0);
+  const std::string tables = dir + "/kick.tables";
+  const std::string amc = kick + "/HDM_dg_kickLFront1Reps_013_120.amc", asf = kick + "/HDM_dg.asf";
+  const std::uint16_t port = free_udp_port();
+  test::CommandResult recorded;
+  std::thread recorder([&] {
+    recorded = kata("record --source udp:" + std::to_string(port) + " --tables " + tables +
+                    " --rate 30 --frames 90 --duration-s 20 -o " + dir + "/kmrk.trc");
+  });
+  std::this_thread::sleep_for(std::chrono::milliseconds(700));
+  const CommandResult sent = kata("send --from " + amc + " --skeleton " + asf + " --format kmrk --tables " + tables +
+                                  " --rate 30 --to udp:127.0.0.1:" + std::to_string(port));
+  recorder.join();
+  ASSERT_EQ(sent.exit_code, 0) << sent.out;
+  ASSERT_EQ(recorded.exit_code, 0) << recorded.out;
+  const Recording got = read_recording(dir + "/kmrk.trc");
+  ReadOptions read;
+  read.skeleton = asf;
+  const Tables t = read_tables(tables);
+  const Recording want = resample(select_markers(read_recording(amc, read), t.user_markers), 30.0);
+  ASSERT_EQ(got.frame_count(), want.frame_count());
+  ASSERT_EQ(got.layout().labels, t.user_markers);
+  for (std::size_t f = 0; f < want.frame_count(); ++f) {
+    for (std::size_t m = 0; m < want.marker_count(); ++m) {
+      ASSERT_EQ(got.valid(f, m), want.valid(f, m)) << f << " " << m;
+      if (want.valid(f, m)) {
+        EXPECT_LT((got.position(f, m) - want.position(f, m)).norm(), 0.01) << f << " " << m;
+      }
+    }
+  }
 }
 
 }  // namespace

@@ -131,6 +131,58 @@ TEST_F(MarkerSets, TablesFromTheCmuC3dRunOnTheHdm05C3dWithoutAMarkerMap) {
   EXPECT_NE(run.out.find("frames in 300 stepped 300"), std::string::npos) << run.out;
 }
 
+TEST_F(MarkerSets, AMarkerMapCoversNamesThatDifferByMoreThanAPrefix) {
+  // The same tables (CMU C3D, "male:" labels) against HDM05's C3D renamed to Plug-in
+  // Gait's names (LFWT is LASI, RBAC is RBAK, ...), the fifth metatarsals kept.
+  const std::string cmu = path("asfamc/cmu135");
+  train("rate_hz = 30\n[[motion]]\nname = \"empi\"\nactor = { file = \"" + cmu + "/135_02.amc\", skeleton = \"" + cmu +
+            "/135.asf\", frames = [0, 960] }\nusers = [ { file = \"" + path("c3d/cmu_135_02.c3d") +
+            "\", frames = [0, 960] } ]\n",
+        "map");
+  const std::string tables = dir_ + "/map.tables";
+  const std::string pig = dir_ + "/bastian-pig.trc";
+  const CommandResult convert =
+      kata("convert " + path("c3d/HDM_bd_05-01_01_120.c3d") + " --markers " +
+           marker_list(kCmuToPlugInGait, "Bastian:") + ",Bastian:LMT5=LMT5,Bastian:RMT5=RMT5 -o " + pig);
+  ASSERT_EQ(convert.exit_code, 0) << convert.out;
+
+  const CommandResult unmapped = kata("eval --tables " + tables + " --input " + pig);
+  EXPECT_EQ(unmapped.exit_code, 1) << unmapped.out;
+  EXPECT_NE(unmapped.out.find("no marker 'male:RBAC'"), std::string::npos) << unmapped.out;
+
+  const std::string map = dir_ + "/pig.toml";
+  {
+    std::ofstream out(map);
+    for (const auto& [from, to] : kCmuToPlugInGait) {
+      if (std::string(from) != to) out << "\"male:" << from << "\" = \"" << to << "\"\n";
+    }
+  }
+  const CommandResult mapped = kata("eval --tables " + tables + " --input " + pig + " --marker-map " + map);
+  EXPECT_EQ(mapped.exit_code, 0) << mapped.out;
+  const CommandResult run = kata("run --tables " + tables + " --source replay:" + pig + " --marker-map " + map +
+                                 " --replay-pace loop --rate 300 --frames 300 --sink udp:127.0.0.1:9");
+  EXPECT_EQ(run.exit_code, 0) << run.out;
+  EXPECT_NE(run.out.find("frames in 300 stepped 300"), std::string::npos) << run.out;
+
+  {
+    std::ofstream out(dir_ + "/bad.toml");
+    out << "\"male:LFWT\" = \"LASI\"\n\"NOPE\" = \"X\"\n";
+  }
+  const CommandResult unknown =
+      kata("eval --tables " + tables + " --input " + pig + " --marker-map " + dir_ + "/bad.toml");
+  EXPECT_EQ(unknown.exit_code, 1) << unknown.out;
+  EXPECT_NE(unknown.out.find("'NOPE' is not one of the tables' user markers"), std::string::npos) << unknown.out;
+  {
+    std::ofstream out(dir_ + "/number.toml");
+    out << "\"male:LFWT\" = 3\n";
+  }
+  const CommandResult number =
+      kata("eval --tables " + tables + " --input " + pig + " --marker-map " + dir_ + "/number.toml");
+  EXPECT_EQ(number.exit_code, 1) << number.out;
+  EXPECT_NE(number.out.find("number.toml:1:"), std::string::npos) << number.out;
+  EXPECT_NE(number.out.find("must be a string"), std::string::npos) << number.out;
+}
+
 TEST_F(MarkerSets, SixTrackersTrainAndPlayAKickNearlyAsTheFullSetDoes) {
   const std::string kick = path("asfamc/hdm05_kickLFront");
   const auto take = [&](const char* who, const char* number) {

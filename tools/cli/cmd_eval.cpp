@@ -19,6 +19,7 @@
 #include "tools/cli/step_options.hpp"
 #include "tools/eval/eval_run.hpp"
 #include "tools/eval/eval_sequence.hpp"
+#include "tools/run/marker_map.hpp"
 
 namespace kata::cli {
 
@@ -31,6 +32,7 @@ struct EvalCommandOptions {
   std::string truth;
   double truth_rate_hz = 0.0;  // 0: the input's own rate
   std::string motion;
+  std::string marker_map;
   bool json = false;
   std::string out;
   StepChoice step;
@@ -66,6 +68,9 @@ std::vector<double> load_truth(const std::string& path, double truth_rate_hz, co
 
 std::vector<EvalPlay> load_plays(const EvalCommandOptions& o, const Tables& tables) {
   std::vector<EvalPlay> plays;
+  const std::vector<std::string> look_for =
+      o.marker_map.empty() ? std::vector<std::string>{}
+                           : source_names(tables.user_markers, read_marker_map(o.marker_map), o.marker_map);
   if (!o.sequence.empty()) {
     const std::vector<SequencePlay> sequence = read_sequence(o.sequence);
     for (std::size_t i = 0; i < sequence.size(); ++i) {
@@ -78,7 +83,7 @@ std::vector<EvalPlay> load_plays(const EvalCommandOptions& o, const Tables& tabl
       Recording recording = read_recording(s.recording.file, read);
       if (s.recording.frames)
         recording = slice_frames(recording, s.recording.frames->first, s.recording.frames->second);
-      play.recording = prepare_play(tables, recording, play.name);
+      play.recording = prepare_play(tables, recording, play.name, look_for);
       if (!s.truth.empty())
         play.truth = load_truth(s.truth, s.truth_rate_hz, recording, tables, play.recording.frame_count());
       plays.push_back(std::move(play));
@@ -88,7 +93,7 @@ std::vector<EvalPlay> load_plays(const EvalCommandOptions& o, const Tables& tabl
   EvalPlay play;
   play.name = o.input.path;
   const Recording recording = o.input.read();
-  play.recording = prepare_play(tables, recording, play.name);
+  play.recording = prepare_play(tables, recording, play.name, look_for);
   if (!o.motion.empty()) {
     play.motion = motion_index(tables, o.motion, "--motion");
   } else if (tables.motions.size() == 1) {
@@ -385,6 +390,11 @@ void add_eval_command(CLI::App& app) {
                    "the true motion of --input, by its name in the tables (default: the only one, when the tables "
                    "have one); enables recognition scores on a single recording")
       ->needs(input);
+  command
+      ->add_option("--marker-map", o->marker_map,
+                   "TOML file naming the recording's marker for a tables' marker, \"TABLE\" = \"RECORDING\", where "
+                   "the labels differ by more than a subject prefix (docs/sources.md)")
+      ->check(CLI::ExistingFile);
   command->add_flag("--json", o->json,
                     "print the report as JSON: schema (kata.eval/1), frames, compute_us{p50,p99,max} (the selected "
                     "pair), allocations (inside "

@@ -37,7 +37,7 @@ void run_record(const RecordOptions& o) {
     throw std::invalid_argument("kata record: give --frames or --duration-s (a live source does not end)");
   }
   SourceWants wants;
-  if (!o.tables.empty()) wants.labels = read_tables(o.tables).user_markers;
+  if (!o.tables.empty()) wants.labels = source_names_of(o.source, read_tables(o.tables).user_markers);
   MonotonicClock clock;
   bool pulled = false;
   const std::unique_ptr<MocapSource> source = open_source(o.source, wants, clock, pulled);
@@ -120,6 +120,7 @@ void add_record_command(CLI::App& app) {
   command->add_option("--skeleton", o->source.skeleton, "ASF skeleton of a replayed .amc file")
       ->check(CLI::ExistingFile);
   add_natnet_options(*command, o->source.natnet);
+  add_marker_map_option(*command, o->source);
   command->callback([o]() { run_record(*o); });
 }
 

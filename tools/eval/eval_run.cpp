@@ -226,8 +226,10 @@ const EvalRun& EvalReport::selected(const EvalParams& params) const {
   return run(params.selected.recogniser.kind, params.selected.retriever.kind);
 }
 
-Recording prepare_play(const Tables& tables, const Recording& recording, const std::string& name) {
-  for (const std::string& label : tables.user_markers) {
+Recording prepare_play(const Tables& tables, const Recording& recording, const std::string& name,
+                       const std::vector<std::string>& look_for) {
+  const std::vector<std::string>& names = look_for.empty() ? tables.user_markers : look_for;
+  for (const std::string& label : names) {
     if (recording.layout().find(label) < 0) {
       std::string have;
       for (std::size_t i = 0; i < recording.layout().labels.size() && i < 8; ++i) {
@@ -239,7 +241,7 @@ Recording prepare_play(const Tables& tables, const Recording& recording, const s
                                   std::to_string(recording.marker_count()) + ": " + have + ")");
     }
   }
-  Recording selected = select_markers(recording, tables.user_markers);
+  Recording selected = select_markers(recording, names, tables.user_markers);
   if (recording.rate_hz() != tables.rate_hz) selected = resample(selected, tables.rate_hz);
   return selected;
 }

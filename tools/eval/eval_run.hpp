@@ -38,7 +38,10 @@ struct EvalPlay {
 // The recording resampled to the tables' rate and reduced to the tables' user markers,
 // matched by label. Throws std::invalid_argument "<name>: no marker 'L' ..." naming the
 // first user marker of the tables the recording lacks.
-Recording prepare_play(const Tables& tables, const Recording& recording, const std::string& name);
+// `look_for`: the recording's names for the tables' user markers, one each (a
+// --marker-map applied: tools/run/marker_map); empty: the tables' own names.
+Recording prepare_play(const Tables& tables, const Recording& recording, const std::string& name,
+                       const std::vector<std::string>& look_for = {});
 
 // A truth series as `kata synth --truth` writes it (per frame of a user recording at
 // rate_hz, the actor frame at rate_hz too: the synthetic user has the actor's rate),

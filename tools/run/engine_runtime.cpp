@@ -13,6 +13,7 @@
 #include "hal/replay/replay_source.hpp"
 #include "hal/serial/serial_pose_sink.hpp"
 #include "tools/run/link_kinds.hpp"
+#include "tools/run/marker_map.hpp"
 #if KATA_WITH_REACTOR
 #include "hal/reactor/reactor_source.hpp"
 #endif
@@ -165,6 +166,11 @@ natnet::NatNetSourceOptions natnet_source_options(const std::string& server, con
   return options;
 }
 
+std::vector<std::string> source_names_of(const EngineSpec& o, const std::vector<std::string>& labels) {
+  if (o.marker_map.empty()) return labels;
+  return source_names(labels, read_marker_map(o.marker_map), "--marker-map " + o.marker_map);
+}
+
 void add_natnet_options(CLI::App& command, NatNetSpec& spec) {
   command.add_option("--natnet-local", spec.local,
                      "natnet only: the local interface's IPv4 address, on which the multicast group is joined and "
@@ -177,12 +183,21 @@ void add_natnet_options(CLI::App& command, NatNetSpec& spec) {
       ->capture_default_str();
 }
 
+void add_marker_map_option(CLI::App& command, EngineSpec& spec) {
+  command
+      .add_option("--marker-map", spec.marker_map,
+                  "TOML file naming the source's marker for a tables' marker, \"TABLE\" = \"SOURCE\", where the labels "
+                  "differ by more than a subject or asset prefix (docs/sources.md)")
+      ->check(CLI::ExistingFile);
+}
+
 void add_engine_options(CLI::App& command, EngineSpec& spec, const std::string& source_help) {
   command.add_option("--tables", spec.tables, "tables file written by kata train")
       ->required()
       ->check(CLI::ExistingFile);
   command.add_option("--source", spec.source, source_help)->required();
   command.add_option("--skeleton", spec.skeleton, "ASF skeleton of a replayed .amc file")->check(CLI::ExistingFile);
+  add_marker_map_option(command, spec);
   command.add_option("--recogniser", spec.recogniser, "recogniser: instant, one_pass_dp or smoothed")
       ->check(CLI::IsMember(kRecognisers))
       ->capture_default_str();
@@ -192,7 +207,8 @@ void add_engine_options(CLI::App& command, EngineSpec& spec, const std::string& 
 }
 
 EngineRuntime::EngineRuntime(const EngineSpec& spec) : tables_(read_tables(spec.tables)) {
-  source_ = open_source(spec, SourceWants{tables_.user_markers, tables_.rate_hz}, clock_, pulled_);
+  source_ =
+      open_source(spec, SourceWants{source_names_of(spec, tables_.user_markers), tables_.rate_hz}, clock_, pulled_);
   sink_ = open_sink(spec, clock_);
   gpio_ = open_gpio(spec, clock_);
 

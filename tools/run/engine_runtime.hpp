@@ -40,7 +40,8 @@ struct EngineSpec {
   std::string tables;
   std::string source;  // replay:FILE | udp:[ADDR:]PORT | reactor[:VID:PID] | natnet:SERVER[:PORT]
   NatNetSpec natnet;
-  std::string sink;  // udp:HOST:PORT | serial:DEVICE[@BAUD]
+  std::string marker_map;  // --marker-map FILE, or empty
+  std::string sink;        // udp:HOST:PORT | serial:DEVICE[@BAUD]
   std::string skeleton;
   std::string gpio;  // CHIP:BUTTON,LED,PIN or empty
   double rate_hz = 30.0;
@@ -80,6 +81,12 @@ struct SourceWants {
 // in kSourceKinds. `pulled`: a replay the loop pulls (--replay-pace loop). Throws
 // std::invalid_argument / std::runtime_error naming the spec.
 std::unique_ptr<MocapSource> open_source(const EngineSpec& o, const SourceWants& wants, Clock& clock, bool& pulled);
+
+// --marker-map (kata run, bench and record).
+void add_marker_map_option(CLI::App& command, EngineSpec& spec);
+// The names to look for in the source for `labels` (the tables' user markers): with
+// --marker-map, its entries; else `labels`.
+std::vector<std::string> source_names_of(const EngineSpec& o, const std::vector<std::string>& labels);
 
 // The NatNet source's options from "SERVER[:COMMAND_PORT]" and the --natnet-* options.
 natnet::NatNetSourceOptions natnet_source_options(const std::string& server, const NatNetSpec& spec);
