@@ -298,7 +298,8 @@ TEST(NatNetRealPackets, TheEncodersWriteTheRealFrameAndServerInfoByteForByte) {
 
 TEST(NatNetCodec, FramesAndModelDefinitionsRoundTripInEveryVersion) {
   FrameOfData frame;
-  ASSERT_EQ(decode_frame_of_data(frame_41(), k41, frame), DecodeError::kNone);
+  const Bytes bytes_41 = frame_41();  // the marker sets' names point into it
+  ASSERT_EQ(decode_frame_of_data(bytes_41, k41, frame), DecodeError::kNone);
   Bytes out(4096);
   out.resize(encode_frame_of_data(out, k41, frame));
   FrameOfData again;
@@ -345,7 +346,8 @@ TEST(NatNetCodec, FramesAndModelDefinitionsRoundTripInEveryVersion) {
 
 TEST(NatNetCodec, A41FrameWithSectionSizes) {
   FrameOfData frame;
-  ASSERT_EQ(decode_frame_of_data(frame_41(), k41, frame), DecodeError::kNone);
+  const Bytes bytes_41 = frame_41();  // the marker sets' names point into it
+  ASSERT_EQ(decode_frame_of_data(bytes_41, k41, frame), DecodeError::kNone);
   EXPECT_EQ(frame.frame_number, 77);
   ASSERT_EQ(frame.marker_sets.size(), 1u);
   EXPECT_EQ(frame.marker_sets[0].name, "Body");
