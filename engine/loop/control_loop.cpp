@@ -141,7 +141,11 @@ bool ControlLoop::serve_period() noexcept {
     item.event_sequence = next_event_sequence_++;
     control_counts_.bump(&ControlCounts::events);
   }
-  if (!packets_.push_or_drop_newest(item) && item.has_event) control_counts_.bump(&ControlCounts::event_queue_drops);
+  if (options_.send_on_control) {
+    send_one(item);
+  } else if (!packets_.push_or_drop_newest(item) && item.has_event) {
+    control_counts_.bump(&ControlCounts::event_queue_drops);
+  }
   control_counts_.bump(&ControlCounts::periods);
   if (gpio_ != nullptr) gpio_->set_status_led(true);
   return true;
@@ -212,6 +216,9 @@ std::size_t ControlLoop::drain_output() noexcept {
 }
 
 void ControlLoop::run_output() noexcept {
+  // Control sends: nothing ever comes through the queue; wait for the end of the run.
+  constexpr std::int64_t kIdleCheckNs = 10'000'000;
+  while (options_.send_on_control && !control_done()) clock_.sleep_until(clock_.now_ns() + kIdleCheckNs);
   for (;;) {
     // Read the flag before draining: whatever control queued before it finished is
     // then certainly drained by this pass.

@@ -16,6 +16,8 @@
 //                 a COBS frame of its own, after the pose packet it belongs to. With
 //                 nothing queued it polls (output_poll_ns): on this VM a futex wake
 //                 from control measured worse (docs/benchmarks.md, 2026-12-13).
+//                 With send_on_control (a sink that never blocks) control does this
+//                 itself, right after the step, and no packet waits in a queue.
 //   housekeeping  a stats line every N seconds.
 // Instrumentation, always on, in preallocated 1-us histograms (LatencyHistogram): each
 // fresh frame is timed at arrival (the source's capture time), at dequeue by control,
@@ -73,6 +75,11 @@ struct ControlLoopOptions {
   // is still checked but unused. Control waits (20 us sleeps) while the packet queue is
   // full, so the rate sustained is the whole pipeline's, output and sink included.
   bool unpaced = false;
+  // Control sends each period's packets itself, right after the step, instead of
+  // queueing them for output (for a sink that never_blocks(): the hand-off to another
+  // thread costs the packet a wake-up, tens of us). Output then has nothing to do and
+  // run_output() only waits for control to finish.
+  bool send_on_control = false;
 };
 
 // The loop's latency histograms (latency()), microsecond bins.
@@ -159,6 +166,8 @@ class ControlLoop {
   void request_stop() noexcept { stop_.store(true, std::memory_order_relaxed); }
   // True once control has stopped (stop requested, max_frames stepped, or the source
   // ended and its queue drained) and output has sent everything queued.
+  // Whether control sends the packets itself (ControlLoopOptions::send_on_control).
+  bool sends_on_control() const noexcept { return options_.send_on_control; }
   bool finished() const noexcept {
     return control_done_.load(std::memory_order_acquire) && output_done_.load(std::memory_order_acquire);
   }

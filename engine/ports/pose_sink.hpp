@@ -1,6 +1,7 @@
 #pragma once
 // Port: where pose packets go (the external display over UDP or serial, or a test).
-// Written from the output thread only. A failing link is counted, never thrown; the
+// Written from one thread: the output thread, or control itself for a sink that never
+// blocks (ControlLoopOptions::send_on_control). A failing link is counted, never thrown; the
 // sink tries to recover (reopen) on its own schedule without blocking the caller long.
 #include <cstdint>
 #include <span>
@@ -20,6 +21,10 @@ class PoseSink {
   // No allocation after open.
   virtual bool send(std::span<const std::uint8_t> packet) noexcept = 0;
   virtual SinkCounters counters() const noexcept = 0;
+  // True when send() returns at once whatever the link does (a datagram sent with
+  // MSG_DONTWAIT, a write to a line opened O_NONBLOCK: it goes or fails, counted): the
+  // control thread may then call it itself, right after the step, with no hand-off.
+  virtual bool never_blocks() const noexcept { return false; }
 };
 
 }  // namespace kata

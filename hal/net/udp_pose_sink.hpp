@@ -25,6 +25,7 @@ class UdpPoseSink final : public PoseSink {
   UdpPoseSink& operator=(const UdpPoseSink&) = delete;
 
   bool send(std::span<const std::uint8_t> packet) noexcept override;
+  bool never_blocks() const noexcept override { return true; }  // non-blocking send or write
   SinkCounters counters() const noexcept override;
 
  private:

@@ -55,6 +55,7 @@ class SerialPoseSink final : public PoseSink {
   SerialPoseSink& operator=(const SerialPoseSink&) = delete;
 
   bool send(std::span<const std::uint8_t> packet) noexcept override;
+  bool never_blocks() const noexcept override { return true; }  // non-blocking send or write
   SinkCounters counters() const noexcept override;
   SerialSinkFaults faults() const noexcept;
   // True while the device is open (false between a vanish and a successful reopen).

@@ -312,6 +312,7 @@ void bench(BenchOptions o) {
   j["frames"] = stats.frames_stepped;
   j["periods"] = stats.periods;
   j["frames_per_s"] = std::round(frames_per_s * 10.0) / 10.0;
+  j["packets_sent_by"] = loop.sends_on_control() ? "control" : "output thread";
   j["stages_us"] = {{"arrival_to_dequeue", summary_json(loop.latency(LoopLatency::kArrivalToDequeue))},
                     {"dequeue_to_step_end", summary_json(loop.latency(LoopLatency::kDequeueToStepEnd))},
                     {"step_end_to_written", summary_json(loop.latency(LoopLatency::kStepEndToWritten))}};
@@ -371,6 +372,8 @@ void bench(BenchOptions o) {
                 static_cast<unsigned long long>(times.bare_windows), static_cast<double>(times.bare_ns) / 1e9,
                 static_cast<unsigned long long>(stats.frames_stepped));
   }
+  std::printf("  packets sent by the %s\n", loop.sends_on_control() ? "control thread, right after the step"
+                                                                    : "output thread, through the packet queue");
   std::printf("  %-22s %9s %8s %8s %6s %6s %6s %9s   (us)\n", "", "count", "min", "mean", "p50", "p99", "p99.9", "max");
   print_summary_row("arrival -> dequeue", loop.latency(LoopLatency::kArrivalToDequeue));
   print_summary_row("dequeue -> step end", loop.latency(LoopLatency::kDequeueToStepEnd));

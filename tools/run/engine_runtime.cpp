@@ -198,6 +198,9 @@ void add_engine_options(CLI::App& command, EngineSpec& spec, const std::string& 
   command.add_option("--source", spec.source, source_help)->required();
   command.add_option("--skeleton", spec.skeleton, "ASF skeleton of a replayed .amc file")->check(CLI::ExistingFile);
   add_marker_map_option(command, spec);
+  command.add_flag("--output-thread", spec.output_thread,
+                   "send pose packets from the output thread (through a queue) even where the sink never blocks; "
+                   "by default control sends UDP and serial packets itself right after the step (docs/realtime.md)");
   command.add_option("--recogniser", spec.recogniser, "recogniser: instant, one_pass_dp or smoothed")
       ->check(CLI::IsMember(kRecognisers))
       ->capture_default_str();
@@ -221,6 +224,7 @@ EngineRuntime::EngineRuntime(const EngineSpec& spec) : tables_(read_tables(spec.
   options.rate_hz = spec.rate_hz;
   options.unpaced = spec.unpaced;
   options.source_paced_by_loop = pulled_;
+  options.send_on_control = sink_->never_blocks() && !spec.output_thread;
   options.max_frames = spec.frames;
   options.wake_samples_kept = spec.wake_samples_kept;
   // Half a second of frames and packets may queue between threads (at least 8): a

@@ -41,7 +41,10 @@ struct EngineSpec {
   std::string source;  // replay:FILE | udp:[ADDR:]PORT | reactor[:VID:PID] | natnet:SERVER[:PORT]
   NatNetSpec natnet;
   std::string marker_map;  // --marker-map FILE, or empty
-  std::string sink;        // udp:HOST:PORT | serial:DEVICE[@BAUD]
+  // --output-thread: packets through the output thread even for a sink that never
+  // blocks (the design before control sent them itself; kept for the comparison).
+  bool output_thread = false;
+  std::string sink;  // udp:HOST:PORT | serial:DEVICE[@BAUD]
   std::string skeleton;
   std::string gpio;  // CHIP:BUTTON,LED,PIN or empty
   double rate_hz = 30.0;

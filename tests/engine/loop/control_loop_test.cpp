@@ -240,6 +240,44 @@ TEST(ControlLoop, EachStageOfAFreshFrameIsTimedInItsHistogram) {
   EXPECT_EQ(loop.stats().latency_p99_us, 12);  // the stats line's latency is end to end
 }
 
+TEST(ControlLoop, SendingOnControlWritesEachPacketAtTheEndOfItsStep) {
+  Rig rig;
+  const Recording rec = sweep_recording(rig.shape, 30);
+  SimulatedSource source(rec, rig.clock, starting_at_first_deadline(rig.clock, {{10, 2, false}}));
+  ControlLoopOptions options;
+  options.send_on_control = true;
+  ControlLoop loop(source, rig.processor, rig.sink, rig.clock, &rig.gpio, options);
+  std::size_t periods = 0;
+  for (;;) {
+    loop.wait_period();
+    while (loop.acquire_once(0) == SourceStatus::kFrame) {
+    }
+    rig.clock.advance(5'000);
+    const std::size_t before = rig.sink.size();
+    const bool served = loop.serve_period();
+    if (!served) break;
+    ++periods;
+    // Written by serve_period itself (the pose, and a move event when one completed):
+    // nothing waits for output.
+    EXPECT_GT(rig.sink.size(), before);
+    EXPECT_EQ(loop.drain_output(), 0u);
+  }
+  EXPECT_EQ(periods, 30u);
+  const std::vector<PosePacket> packets = decoded(rig.sink);
+  ASSERT_EQ(packets.size(), 30u);
+  for (std::size_t i = 0; i < packets.size(); ++i) EXPECT_EQ(packets[i].sequence, i);
+  const LoopStats stats = loop.stats();
+  EXPECT_EQ(stats.packets_out, 30u);
+  EXPECT_EQ(stats.packet_queue_drops, 0u);
+  // The simulated clock stands still from the step's end to the write: 0 us between.
+  const LatencyHistogram::Summary output = loop.latency(LoopLatency::kStepEndToWritten).summary();
+  EXPECT_EQ(output.count, 28u);
+  EXPECT_EQ(output.max_ns, 0);
+  // Output's thread has nothing to do and ends with control.
+  loop.run_output();
+  EXPECT_TRUE(loop.finished());
+}
+
 TEST(ControlLoop, ControlRunsInWindowsAndUnpacedWithoutSleeping) {
   Rig rig;
   const Recording rec = sweep_recording(rig.shape, 1000);
