@@ -323,9 +323,33 @@ DecodeError decode_server_info(std::span<const std::uint8_t> datagram, ServerInf
   return DecodeError::kNone;
 }
 
-ModelDefinitions::ModelDefinitions(ModelCapacity capacity) : description_capacity_(capacity.descriptions) {
-  text_.reserve(capacity.text_bytes);
-  names_.reserve(capacity.names);
+TextArena::TextArena(std::size_t bytes, std::size_t names) {
+  chars_.reserve(bytes);
+  names_.reserve(names);
+}
+
+std::optional<TextRef> TextArena::keep(std::string_view s) noexcept {
+  if (chars_.capacity() - chars_.size() < s.size()) return std::nullopt;
+  const TextRef ref{static_cast<std::uint32_t>(chars_.size()), static_cast<std::uint32_t>(s.size())};
+  chars_.insert(chars_.end(), s.begin(), s.end());  // within the reserved capacity
+  return ref;
+}
+
+bool TextArena::add_name(std::string_view s) noexcept {
+  if (names_.size() == names_.capacity()) return false;
+  const std::optional<TextRef> ref = keep(s);
+  if (!ref) return false;
+  names_.push_back(*ref);
+  return true;
+}
+
+void TextArena::clear() noexcept {
+  chars_.clear();
+  names_.clear();
+}
+
+ModelDefinitions::ModelDefinitions(ModelCapacity capacity)
+    : description_capacity_(capacity.descriptions), text_(capacity.text_bytes, capacity.names) {
   positions_.reserve(capacity.positions);
   marker_sets_.reserve(capacity.descriptions);
   rigid_bodies_.reserve(capacity.descriptions);
@@ -334,7 +358,6 @@ ModelDefinitions::ModelDefinitions(ModelCapacity capacity) : description_capacit
 
 void ModelDefinitions::clear() noexcept {
   text_.clear();
-  names_.clear();
   positions_.clear();
   marker_sets_.clear();
   rigid_bodies_.clear();
@@ -397,24 +420,19 @@ class ModelDecoder {
   }
 
   TextRef text(std::string_view s) noexcept {
-    if (out_.text_.capacity() - out_.text_.size() < s.size()) {
-      in_.fail(DecodeError::kTooMany);
-      return {};
-    }
-    const TextRef ref{static_cast<std::uint32_t>(out_.text_.size()), static_cast<std::uint32_t>(s.size())};
-    out_.text_.insert(out_.text_.end(), s.begin(), s.end());
-    return ref;
+    const std::optional<TextRef> ref = out_.text_.keep(s);
+    if (!ref) in_.fail(DecodeError::kTooMany);
+    return ref.value_or(TextRef{});
   }
   void name(std::string_view s) noexcept {
-    const TextRef ref = text(s);
-    if (in_.ok()) push_within(out_.names_, ref, in_);
+    if (in_.ok() && !out_.text_.add_name(s)) in_.fail(DecodeError::kTooMany);
   }
 
   void marker_set() noexcept {
     MarkerSetDescription set;
     set.name = text(in_.cstring());
     set.markers = in_.count_of(1);
-    set.first_marker_name = static_cast<std::uint32_t>(out_.names_.size());
+    set.first_marker_name = static_cast<std::uint32_t>(out_.text_.names());
     for (std::uint32_t k = 0; k < set.markers && in_.ok(); ++k) name(in_.cstring());
     if (in_.ok()) push_within(out_.marker_sets_, set, in_);
   }
@@ -436,7 +454,7 @@ class ModelDecoder {
     in_.skip(std::size_t{body.markers} * 4);  // required active labels
     body.named_markers = has_named_rigid_body_markers(v_);
     if (body.named_markers) {
-      body.first_marker_name = static_cast<std::uint32_t>(out_.names_.size());
+      body.first_marker_name = static_cast<std::uint32_t>(out_.text_.names());
       for (std::uint32_t k = 0; k < body.markers && in_.ok(); ++k) name(in_.cstring());
     }
     if (in_.ok()) push_within(out_.rigid_bodies_, body, in_);

@@ -15,6 +15,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <string_view>
 #include <vector>
@@ -98,6 +99,27 @@ struct Position {
 struct TextRef {
   std::uint32_t offset = 0, size = 0;
 };
+// Strings of fixed total capacity: one arena of characters, and a list of the names
+// kept (a name is a TextRef into the arena). Adding past the capacity fails; nothing
+// allocates after construction.
+class TextArena {
+ public:
+  TextArena(std::size_t bytes, std::size_t names);
+  // The text kept, or nullopt when the arena is full.
+  std::optional<TextRef> keep(std::string_view s) noexcept;
+  // keep(s), listed as the next name; false when either is full.
+  bool add_name(std::string_view s) noexcept;
+  std::string_view text(TextRef ref) const noexcept { return {chars_.data() + ref.offset, ref.size}; }
+  std::string_view name(std::uint32_t index) const noexcept { return text(names_[index]); }
+  std::size_t names() const noexcept { return names_.size(); }
+  std::size_t bytes() const noexcept { return chars_.size(); }
+  void clear() noexcept;
+
+ private:
+  std::vector<char> chars_;
+  std::vector<TextRef> names_;
+};
+
 struct MarkerSetDescription {
   TextRef name;
   std::uint32_t first_marker_name = 0, markers = 0;  // into marker_names
@@ -131,19 +153,18 @@ class ModelDefinitions {
   std::span<const RigidBodyDescription> rigid_bodies() const noexcept { return rigid_bodies_; }
   std::span<const SkeletonDescription> skeletons() const noexcept { return skeletons_; }
   std::size_t other_descriptions() const noexcept { return other_descriptions_; }  // force plates, devices, ...
-  std::size_t marker_names() const noexcept { return names_.size(); }
+  std::size_t marker_names() const noexcept { return text_.names(); }
   std::size_t marker_positions() const noexcept { return positions_.size(); }
-  std::size_t text_bytes() const noexcept { return text_.size(); }
-  std::string_view text(TextRef ref) const noexcept { return {text_.data() + ref.offset, ref.size}; }
+  std::size_t text_bytes() const noexcept { return text_.bytes(); }
+  std::string_view text(TextRef ref) const noexcept { return text_.text(ref); }
   void clear() noexcept;  // keeps the capacity
-  std::string_view marker_name(std::uint32_t index) const noexcept { return text(names_[index]); }
+  std::string_view marker_name(std::uint32_t index) const noexcept { return text_.name(index); }
   const Position& marker_position(std::uint32_t index) const noexcept { return positions_[index]; }
 
  private:
   friend class ModelDecoder;
   std::size_t description_capacity_;
-  std::vector<char> text_;
-  std::vector<TextRef> names_;
+  TextArena text_;  // description names, and marker names (the listed ones)
   std::vector<Position> positions_;
   std::vector<MarkerSetDescription> marker_sets_;
   std::vector<RigidBodyDescription> rigid_bodies_;
