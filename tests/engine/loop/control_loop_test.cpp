@@ -373,7 +373,10 @@ TEST(ControlLoop, MaxFramesAndStopEndTheRun) {
 // The four activities on their own threads (the thread table's, the real clock), the
 // source a generator at 1 kHz against a 500 Hz loop: the counters add up and the
 // packets come out in order. Run under the tsan preset, it is the loop's race check.
-TEST(ControlLoop, OnRealThreadsTheCountersAddUpAndPacketsStayInOrder) {
+class ControlLoopOnRealThreads : public ::testing::TestWithParam<bool> {};
+
+// Both ways out: through the output thread, and sent by control itself.
+TEST_P(ControlLoopOnRealThreads, TheCountersAddUpAndPacketsStayInOrder) {
   test::StepTablesShape shape;
   const Tables tables = test::step_tables(shape);
   FrameStep step(tables, FrameStepParams{});
@@ -393,6 +396,7 @@ TEST(ControlLoop, OnRealThreadsTheCountersAddUpAndPacketsStayInOrder) {
   options.rate_hz = 500.0;
   options.frame_queue_capacity = 64;
   options.packet_queue_capacity = 64;
+  options.send_on_control = GetParam();
   StepProcessor processor(step);
   ControlLoop loop(source, processor, sink, clock, &gpio, options);
   std::vector<RealtimeThread> threads;
@@ -467,6 +471,11 @@ void expect_events_after_their_poses(const std::vector<PosePacket>& poses, const
     }
   }
 }
+
+INSTANTIATE_TEST_SUITE_P(OutputThreadOrControl, ControlLoopOnRealThreads, ::testing::Bool(),
+                         [](const ::testing::TestParamInfo<bool>& info) {
+                           return info.param ? "SentByControl" : "SentByOutputThread";
+                         });
 
 TEST(ControlLoop, MoveEventsGoOutAfterTheirPosePacketsWithoutAGapInEitherSequence) {
   Rig rig;
