@@ -128,7 +128,7 @@ gtest_discover_tests(kata_display_tests PROPERTIES LABELS "cli;realdata" DISCOVE
 # 1511 is fixed by the real server info: RESOURCE_LOCK natnet_data_port.
 if(TARGET kata_test_natnet_server)
   add_executable(kata_natnet_tests kata_natnet_test.cpp)
-  target_link_libraries(kata_natnet_tests PRIVATE kata_test_natnet_server kata_test_support GTest::gtest_main
+  target_link_libraries(kata_natnet_tests PRIVATE kata_test_natnet_server kata_test_support kata::platform GTest::gtest_main
                         kata_warnings)
   target_compile_definitions(kata_natnet_tests PRIVATE KATA_EXECUTABLE="$<TARGET_FILE:kata>"
                                                        KATA_EMULATOR="${_kata_emulator}")

@@ -9,6 +9,7 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <string>
 #include <thread>
 
@@ -18,6 +19,8 @@
 #include "engine/io/read_recording.hpp"
 #include "engine/protocol/pose_packet.hpp"
 #include "engine/tables/tables.hpp"
+#include "platform/linux/atomic_file.hpp"
+#include "tests/engine/runtime/step_tables.hpp"
 #include "tests/hal/natnet/natnet_test_server.hpp"
 #include "tests/support/mocap_data.hpp"
 #include "tests/tools/kata_command.hpp"
@@ -90,6 +93,40 @@ TEST_F(KataNatNet, RecordToC3dReadsBackThroughKatasReader) {
   EXPECT_EQ(recording.frame_count(), 240u);
   EXPECT_NEAR(recording.rate_hz(), 120.0, 0.01);
   expect_the_capture(recording);
+}
+
+// kata run on the real packets' stream: tables of five markers (generated, U0..U4)
+// mapped onto the rigid body's markers with --marker-map.
+TEST_F(KataNatNet, RunReadsTheRealStreamThroughAMarkerMap) {
+  test::StepTablesShape shape;
+  shape.markers = 5;
+  shape.variables = 3;
+  const std::string tables = dir_ + "/five.tables";
+  write_file_atomically(tables, encode_tables(test::step_tables(shape)));
+  const std::string map = dir_ + "/racequad.toml";
+  {
+    std::ofstream out(map);
+    for (int m = 0; m < 5; ++m) out << "U" << m << " = \"RaceQuad:Marker" << m + 1 << "\"\n";
+  }
+  test::NatNetTestServer server({.packets_dir = test::natnet_dir()});
+  test::UdpPoseReceiver receiver;
+  const CommandResult run =
+      kata("run --tables " + tables + " " + spec(server) + " --marker-map " + map +
+           " --sink udp:127.0.0.1:" + std::to_string(receiver.port()) + " --rate 30 --frames 60 --stats 0");
+  const std::vector<PosePacket> packets = receiver.finish();
+  ASSERT_EQ(run.exit_code, 0) << run.out;
+  EXPECT_NE(run.out.find("frames in "), std::string::npos) << run.out;
+  EXPECT_NE(run.out.find("stepped 60 | packets out 60 of 60 periods (no input 0)"), std::string::npos) << run.out;
+  EXPECT_NE(run.out.find("bad input 0 disconnects 0"), std::string::npos) << run.out;
+  EXPECT_NE(run.out.find("allocations after start: 0\n"), std::string::npos) << run.out;
+  ASSERT_EQ(packets.size(), 60u);
+  // Without the map the tables' markers are nowhere in the stream: refused, naming them.
+  const CommandResult unmapped =
+      kata("run --tables " + tables + " " + spec(server) + " --sink udp:127.0.0.1:9 --rate 30 --frames 10");
+  EXPECT_EQ(unmapped.exit_code, 1) << unmapped.out;
+  EXPECT_NE(unmapped.out.find("marker 'U0' (wanted by the tables) is not among its 5 markers: RaceQuad:Marker1"),
+            std::string::npos)
+      << unmapped.out;
 }
 
 TEST_F(KataNatNet, RecordSaysWhatIsMissing) {
