@@ -87,7 +87,7 @@ void run_send(const SendOptions& o) {
   }
   std::int64_t next = clock.now_ns();
   const std::int64_t end = o.duration_s > 0.0 ? next + static_cast<std::int64_t>(o.duration_s * 1e9) : INT64_MAX;
-  std::uint64_t sent = 0;
+  std::uint64_t sent = 0, failed = 0;
   std::array<std::uint8_t, kMarkerDatagramMaxBytes> datagram{};
   for (std::size_t i = 0; !stop_requested() && next < end; ++i) {
     if (i == frames.size()) {
@@ -106,15 +106,18 @@ void run_send(const SendOptions& o) {
     } else {
       const std::size_t size = encode_marker_datagram(frames[i], 0, static_cast<std::uint32_t>(sent),
                                                       static_cast<std::uint64_t>(now), datagram);
-      (void)::sendto(kmrk_fd, datagram.data(), size, 0, reinterpret_cast<const sockaddr*>(&destination.address),
-                     destination.length);
+      if (::sendto(kmrk_fd, datagram.data(), size, 0, reinterpret_cast<const sockaddr*>(&destination.address),
+                   destination.length) != static_cast<ssize_t>(size)) {
+        ++failed;  // a receiver not there yet (ICMP port unreachable), a full buffer: counted, not fatal
+      }
     }
     ++sent;
     next += period;
   }
   if (kmrk_fd >= 0) ::close(kmrk_fd);
-  std::printf("sent %llu frames of %s at %g Hz\n", static_cast<unsigned long long>(sent), o.input.path.c_str(),
-              recording.rate_hz());
+  if (server) failed = server->send_failures();
+  std::printf("sent %llu frames of %s at %g Hz (%llu sends failed)\n", static_cast<unsigned long long>(sent),
+              o.input.path.c_str(), recording.rate_hz(), static_cast<unsigned long long>(failed));
 }
 
 }  // namespace

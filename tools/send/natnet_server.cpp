@@ -197,15 +197,20 @@ void NatNetServer::send_frame(const Frame& frame, std::int32_t index, double tim
   const auto ticks = static_cast<std::uint64_t>(now_ns);
   frame_.mid_exposure_ticks = frame_.data_received_ticks = frame_.transmit_ticks = ticks;
   const std::size_t size = natnet::encode_frame_of_data(packet_, kServerVersion, frame_);
-  if (size == 0) return;
-  if (options_.unicast) {
-    for (std::size_t c = 0; c < client_count_; ++c) {
-      (void)::sendto(command_.fd, packet_.data(), size, MSG_DONTWAIT, reinterpret_cast<const sockaddr*>(&client_[c]),
-                     client_length_[c]);
+  if (size == 0) {
+    ++send_failures_;  // cannot happen for 64 markers in 64 KiB; counted all the same
+    return;
+  }
+  const auto send_to = [&](const sockaddr_storage& to, socklen_t length) {
+    if (::sendto(command_.fd, packet_.data(), size, MSG_DONTWAIT, reinterpret_cast<const sockaddr*>(&to), length) !=
+        static_cast<ssize_t>(size)) {
+      ++send_failures_;
     }
+  };
+  if (options_.unicast) {
+    for (std::size_t c = 0; c < client_count_; ++c) send_to(client_[c], client_length_[c]);
   } else {
-    (void)::sendto(command_.fd, packet_.data(), size, MSG_DONTWAIT, reinterpret_cast<const sockaddr*>(&multicast_),
-                   sizeof(sockaddr_in));
+    send_to(multicast_, sizeof(sockaddr_in));
   }
   ++frames_sent_;
 }

@@ -47,6 +47,7 @@ class NatNetServer {
   void send_frame(const Frame& frame, std::int32_t index, double timestamp_s, std::int64_t now_ns) noexcept;
   std::size_t clients() const noexcept { return client_count_; }
   std::uint64_t frames_sent() const noexcept { return frames_sent_; }
+  std::uint64_t send_failures() const noexcept { return send_failures_; }  // datagrams that did not go
 
  private:
   void answer(std::span<const std::uint8_t> request, const sockaddr_storage& from, socklen_t length) noexcept;
@@ -67,6 +68,7 @@ class NatNetServer {
   std::array<socklen_t, 8> client_length_{};
   std::size_t client_count_ = 0;
   std::uint64_t frames_sent_ = 0;
+  std::uint64_t send_failures_ = 0;
 };
 
 }  // namespace kata::cli
