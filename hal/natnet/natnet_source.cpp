@@ -1,6 +1,7 @@
 #include "hal/natnet/natnet_source.hpp"
 
 #include <arpa/inet.h>
+#include <netinet/in.h>
 #include <poll.h>
 #include <sys/socket.h>
 #include <unistd.h>
@@ -156,6 +157,10 @@ void NatNetSource::open_data_channel() {
   data_ = net::UdpSocket(net::bind_udp(net::resolve_udp(net::HostPort{"", server_.data_port}, true), who,
                                        {.nonblocking = true, .receive_buffer_bytes = 1 << 20, .reuse_address = true}));
   net::join_multicast(data_.fd(), group, options_.local_address, who);
+  // Only the group joined here: a socket bound to any address would otherwise also get
+  // the datagrams of groups other sockets of this host joined on the same port.
+  const int only_joined = 0;
+  (void)::setsockopt(data_.fd(), IPPROTO_IP, IP_MULTICAST_ALL, &only_joined, sizeof only_joined);
 }
 
 void NatNetSource::build_layout() {
@@ -336,7 +341,7 @@ bool NatNetSource::take_frame(std::span<const std::uint8_t> bytes, Frame& out) n
     send_connect();
     found_again("streams again");
   }
-  if (have_frame_number_ && frame_.frame_number > last_frame_number_ + 1) {
+  if (have_frame_number_ && std::int64_t{frame_.frame_number} > std::int64_t{last_frame_number_} + 1) {
     counts_.bump(&NatNetCounts::frame_gaps,
                  static_cast<std::uint64_t>(frame_.frame_number) - static_cast<std::uint64_t>(last_frame_number_) - 1);
   }
