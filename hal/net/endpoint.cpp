@@ -55,7 +55,11 @@ HostPort split(std::string_view spec, bool host_required, bool allow_zero) {
 
 HostPort parse_host_port(std::string_view spec) { return split(spec, true, false); }
 
-HostPort parse_bind_spec(std::string_view spec) { return split(spec, false, true); }
+HostPort parse_bind_spec(std::string_view spec, std::string_view bare_port_host) {
+  HostPort endpoint = split(spec, false, true);
+  if (endpoint.host.empty()) endpoint.host = std::string(bare_port_host);
+  return endpoint;
+}
 
 ResolvedAddress resolve_udp(const HostPort& endpoint, bool passive) {
   ResolvedAddress result;

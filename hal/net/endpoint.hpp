@@ -18,7 +18,10 @@ struct HostPort {
 // "HOST:PORT", "[IPV6]:PORT". A port is 1..65535 (the sink needs a real one).
 HostPort parse_host_port(std::string_view spec);
 // "PORT" or "ADDR:PORT" / "[IPV6]:PORT"; port 0 asks the system for a free one (tests).
-HostPort parse_bind_spec(std::string_view spec);
+// A bare PORT binds `bare_port_host`: loopback for what receives (a port is opened to
+// other hosts only when its address says so, "0.0.0.0:PORT"); "" (any) for the local
+// end of something that only sends (kata control --from).
+HostPort parse_bind_spec(std::string_view spec, std::string_view bare_port_host = "127.0.0.1");
 
 struct ResolvedAddress {
   sockaddr_storage address{};

@@ -137,7 +137,16 @@ UdpControlReceiver::UdpControlReceiver(const ControlReceiverOptions& options, Co
     peers_.push_back(resolved);
   }
 
-  const ResolvedAddress address = resolve_udp(options.bind, true);
+  // The control port's own address is numeric like its peers' (a name could resolve to
+  // another interface than the one meant), and empty means loopback, never every interface.
+  int bind_family = 0;
+  std::array<std::uint8_t, 16> bind_bytes{};
+  if (!options.bind.host.empty() && !parse_numeric(options.bind.host, bind_family, bind_bytes)) {
+    throw std::invalid_argument("control receiver: bind address '" + options.bind.host +
+                                "' is not a numeric IPv4 or IPv6 address (names are not accepted)");
+  }
+  const ResolvedAddress address =
+      resolve_udp(options.bind.host.empty() ? HostPort{"127.0.0.1", options.bind.port} : options.bind, true);
   const BoundUdp socket = bind_udp(address, "control receiver");
   fd_ = socket.fd;
   bound_port_ = socket.port;

@@ -28,7 +28,8 @@ std::string read_all(const fs::path& path) {
 
 std::size_t temporaries_in(const fs::path& dir) {
   std::size_t n = 0;
-  for (const auto& entry : fs::directory_iterator(dir)) n += entry.path().filename().string().find(".tmp-") != std::string::npos;
+  for (const auto& entry : fs::directory_iterator(dir))
+    n += entry.path().filename().string().find(".tmp-") != std::string::npos;
   return n;
 }
 

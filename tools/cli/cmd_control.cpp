@@ -56,7 +56,7 @@ void send_command(const ControlOptions& o) {
   socket.fd = ::socket(destination.family, SOCK_DGRAM | SOCK_CLOEXEC, 0);
   if (socket.fd < 0) throw std::runtime_error(std::string("socket: ") + net::error_text(errno));
   if (!o.from.empty()) {
-    const net::ResolvedAddress source = net::resolve_udp(net::parse_bind_spec(o.from), true);
+    const net::ResolvedAddress source = net::resolve_udp(net::parse_bind_spec(o.from, ""), true);
     if (source.family != destination.family) {
       throw std::invalid_argument("--from '" + o.from + "' and --to '" + o.to + "' are not the same address family");
     }

@@ -83,11 +83,10 @@ std::unique_ptr<Link> open_link(const std::string& spec) {
   if (spec.rfind("udp:", 0) == 0) {
     net::HostPort bind_to;
     try {
-      bind_to = net::parse_bind_spec(spec.substr(4));
+      bind_to = net::parse_bind_spec(spec.substr(4));  // a bare port: loopback
     } catch (const std::invalid_argument& e) {
       throw std::invalid_argument(std::string("--listen ") + e.what());
     }
-    if (bind_to.host.empty()) bind_to.host = "127.0.0.1";  // loopback unless told otherwise
     // Room for seconds of packets while a PNG is written (headless) or a frame presented.
     const net::BoundUdp socket = net::bind_udp(net::resolve_udp(bind_to, true), "--listen " + spec,
                                                {.nonblocking = true, .receive_buffer_bytes = 4 * 1024 * 1024});

@@ -20,9 +20,12 @@ TEST(Endpoint, ParsesHostPortSpecs) {
 }
 
 TEST(Endpoint, ParsesBindSpecs) {
+  // A bare port is loopback: a port opens to other hosts only when its address says so.
   HostPort e = parse_bind_spec("9100");
-  EXPECT_EQ(e.host, "");
+  EXPECT_EQ(e.host, "127.0.0.1");
   EXPECT_EQ(e.port, 9100);
+  EXPECT_EQ(parse_bind_spec("0.0.0.0:9100").host, "0.0.0.0");
+  EXPECT_EQ(parse_bind_spec("9100", "").host, "");  // the local end of a sender: any
   e = parse_bind_spec("127.0.0.1:0");
   EXPECT_EQ(e.host, "127.0.0.1");
   EXPECT_EQ(e.port, 0);

@@ -351,6 +351,9 @@ TEST_F(ControlReceiverTest, RefusesBadOptionsSayingWhat) {
   };
   EXPECT_NE(message(options({})).find("no peers configured"), std::string::npos);
   EXPECT_NE(message(options({{"localhost", 0}})).find("'localhost' is not a numeric"), std::string::npos);
+  ControlReceiverOptions named = options();
+  named.bind = {"localhost", 0};  // a name for the port's own address: refused like a peer's
+  EXPECT_NE(message(named).find("bind address 'localhost' is not a numeric"), std::string::npos);
   ControlReceiverOptions o = options();
   o.freshness_window_ns = 0;
   EXPECT_NE(message(o).find("freshness window"), std::string::npos);
