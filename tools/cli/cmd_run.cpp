@@ -323,7 +323,8 @@ void add_kiosk_options(CLI::App& command, EngineSpec& e) {
 void add_control_options(CLI::App& command, RunOptions& o) {
   command
       .add_option("--control-bind", o.control_bind,
-                  "ADDR:PORT the control port binds (e.g. 127.0.0.1:7010): signed control datagrams from kata "
+                  "[ADDR:]PORT the control port binds (a bare port: 127.0.0.1; 0.0.0.0:PORT for every interface): "
+                  "signed control datagrams from kata "
                   "control start/attract reach the kiosk; needs --kiosk and --control-key")
       ->check(bind_spec());
   command
