@@ -427,7 +427,8 @@ void walk_motion(Io& io, T& t, std::size_t index) {
 template <class Io, class T>
 void walk_tables(Io& io, T& t) {
   walk_number(
-      io, t.rate_hz, "rate_hz", [](double v) { return std::isfinite(v) && v > 0.0; }, "finite and > 0");
+      io, t.rate_hz, "rate_hz", [](double v) { return std::isfinite(v) && v > 0.0 && v <= kMaxTablesRateHz; },
+      "finite, > 0 and <= 2000 Hz");
   walk_labels(io, t.user_markers, "user marker");
   walk_indices(io, t.user_root_markers, t.user_markers.size(), "", "user root marker", "user markers");
   walk_number(io, t.user_reference_size_mm, "user_reference_size_mm", plausible_length, kPlausibleLength);

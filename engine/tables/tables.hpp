@@ -33,6 +33,10 @@ inline constexpr std::size_t kMaxReferenceFrames = 2048;  // per primitive
 inline constexpr std::size_t kMaxGroups = 32;
 inline constexpr std::size_t kMaxNameLength = 63;  // bytes, every name and label
 inline constexpr std::size_t kMaxSizePairs = 32;   // the body-size measure's marker pairs
+// The fastest frame rate a tables file may state: the full rate of the fastest optical
+// marker cameras (2 kHz). A larger one is refused before anything is sized by it
+// (kata eval resamples a recording to it: 1 MHz made a 10 s take 2.7 GB).
+inline constexpr double kMaxTablesRateHz = 2000.0;
 
 // A root-relative coordinate of the user: user marker `marker` (index into
 // Tables::user_markers), axis 0 = x, 1 = y, 2 = z.
@@ -100,7 +104,7 @@ struct MotionTable {
 };
 
 struct Tables {
-  double rate_hz = 0.0;  // Hz, finite and > 0: every frame index refers to this rate
+  double rate_hz = 0.0;  // Hz, finite, > 0 and <= kMaxTablesRateHz: every frame index refers to this rate
   // Labels a live frame must carry, in this order (1..kMaxMarkers, distinct): the user
   // marker indices of VariableRef and of the reference patterns.
   std::vector<std::string> user_markers;

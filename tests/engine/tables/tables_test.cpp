@@ -647,7 +647,9 @@ TEST(Tables, InconsistentContentIsRefusedAtTheField) {
     std::ptrdiff_t named = 0;  // the byte the refusal names, relative to the patched one
   };
   const std::vector<Case> cases = {
-      {"rate_hz", 0, std::bit_cast<std::uint64_t>(-30.0), 8, "rate_hz is -30, not finite and > 0"},
+      {"rate_hz", 0, std::bit_cast<std::uint64_t>(-30.0), 8, "rate_hz is -30, not finite, > 0 and <= 2000 Hz"},
+      // A rate that a resampling would size everything by: refused before any allocation.
+      {"rate_hz", 0, std::bit_cast<std::uint64_t>(1e6), 8, "rate_hz is 1000000, not finite, > 0 and <= 2000 Hz"},
       {"user root marker", 0, 3, 2, "user root marker 0 is 3, not below the 3 user markers"},
       {"group marker", 0, 2, 2, "actor group 0 'g0': marker 0 is 2, not below the 2 actor markers"},
       // "m1" becomes "mm": a repeated name is named at its length byte.
@@ -719,8 +721,9 @@ TEST(Tables, WriterRefusesInconsistentTablesNamingTheRule) {
   const std::uint32_t start = base.motions[1].primitives[2].actor_start;
   const std::uint32_t end = base.motions[1].primitives[2].actor_end;
   const std::vector<Case> cases = {
-      {"rate_hz is nan, not finite and > 0", [](Tables& t) { t.rate_hz = std::nan(""); }},
-      {"rate_hz is 0, not finite and > 0", [](Tables& t) { t.rate_hz = 0.0; }},
+      {"rate_hz is nan, not finite, > 0 and <= 2000 Hz", [](Tables& t) { t.rate_hz = std::nan(""); }},
+      {"rate_hz is 0, not finite, > 0 and <= 2000 Hz", [](Tables& t) { t.rate_hz = 0.0; }},
+      {"rate_hz is 1000000, not finite, > 0 and <= 2000 Hz", [](Tables& t) { t.rate_hz = 1e6; }},
       {"0 user markers: at least 1 needed", [](Tables& t) { t.user_markers.clear(); }},
       {"65 user markers exceed the compiled capacity of 64",
        [](Tables& t) {
