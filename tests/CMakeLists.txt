@@ -20,6 +20,7 @@ add_executable(engine_tests
   engine/io/asf_amc_test.cpp
   engine/io/bvh_test.cpp
   engine/io/trc_csv_test.cpp
+  engine/io/read_file_test.cpp
   engine/kinematics/skeleton_test.cpp
   engine/synth/minimum_jerk_actor_test.cpp
   engine/synth/synthetic_user_test.cpp

@@ -2,6 +2,7 @@
 
 #include <cerrno>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 
 namespace kata {
@@ -33,6 +34,23 @@ InputError InputError::at_line(const std::string& file, std::size_t line, const 
 }
 
 std::string read_file_bytes(const std::string& path, std::size_t max_bytes) {
+  // A regular file only, its size judged before it is opened: a FIFO would block the
+  // open (and the command) until someone writes, a directory has no size to read.
+  std::error_code error;
+  const std::filesystem::file_status status = std::filesystem::status(path, error);
+  if (!error && std::filesystem::exists(status) && !std::filesystem::is_regular_file(status)) {
+    const char* what = std::filesystem::is_directory(status) ? "a directory"
+                       : std::filesystem::is_fifo(status)    ? "a FIFO"
+                                                             : "not a regular file";
+    throw InputError(path, std::string("is ") + what + "; kata reads regular files");
+  }
+  if (!error && std::filesystem::exists(status)) {
+    const std::uintmax_t size = std::filesystem::file_size(path, error);
+    if (!error && size > max_bytes) {
+      throw InputError(path,
+                       "file is " + std::to_string(size) + " bytes; kata reads at most " + std::to_string(max_bytes));
+    }
+  }
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path, std::string("cannot open: ") + std::strerror(errno));
   in.seekg(0, std::ios::end);

@@ -1,11 +1,11 @@
 #include "tools/run/marker_map.hpp"
 
 #include <algorithm>
-#include <fstream>
-#include <sstream>
 #include <stdexcept>
 
 #include <toml++/toml.h>
+
+#include "engine/io/input_error.hpp"
 
 namespace kata::cli {
 namespace {
@@ -38,11 +38,12 @@ MarkerMap parse_marker_map(std::string_view text, const std::string& path) {
 }
 
 MarkerMap read_marker_map(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw std::invalid_argument("--marker-map " + path + ": cannot read the file");
-  std::stringstream text;
-  text << in.rdbuf();
-  return parse_marker_map(text.str(), path);
+  constexpr std::size_t kMaxMapBytes = 1 << 20;  // a line per marker: far below a megabyte
+  try {
+    return parse_marker_map(read_file_bytes(path, kMaxMapBytes), path);
+  } catch (const InputError& e) {
+    throw std::invalid_argument(std::string("--marker-map ") + e.what());
+  }
 }
 
 std::vector<std::string> source_names(const std::vector<std::string>& labels, const MarkerMap& map,

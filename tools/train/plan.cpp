@@ -1,5 +1,7 @@
 #include "tools/train/plan.hpp"
 
+#include "engine/io/input_error.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -268,10 +270,16 @@ GroupSet read_groups(const toml::node& node, const std::string& path) {
 
 }  // namespace
 
+// A plan lists takes by path: a few kilobytes; a megabyte is no plan.
+constexpr std::size_t kMaxPlanBytes = 1 << 20;
+
 Plan read_plan(const std::string& path, const std::string& data_dir) {
-  std::ifstream file(path, std::ios::binary);
-  if (!file) throw std::invalid_argument(path + ": cannot open");
-  const std::string text((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
+  std::string text;
+  try {
+    text = read_file_bytes(path, kMaxPlanBytes);
+  } catch (const InputError& e) {
+    throw std::invalid_argument(e.what());
+  }
   return parse_plan(text, path, data_dir);
 }
 
