@@ -3,6 +3,7 @@
 #include <atomic>
 #include <cerrno>
 #include <csignal>
+#include <string>
 #include <system_error>
 
 namespace kata {
@@ -23,16 +24,17 @@ void install_one(int signal_number) {
   // at the flag. SA_RESETHAND: a second signal terminates (see the header).
   action.sa_flags = SA_RESETHAND;
   if (sigaction(signal_number, &action, nullptr) != 0) {
-    throw std::system_error(errno, std::generic_category(),
-                            signal_number == SIGINT ? "sigaction(SIGINT)" : "sigaction(SIGTERM)");
+    throw std::system_error(errno, std::generic_category(), "sigaction(" + std::to_string(signal_number) + ")");
   }
 }
 
 }  // namespace
 
 void install_stop_signal_handlers() {
-  install_one(SIGINT);
-  install_one(SIGTERM);
+  // Every signal whose default would end the process without a word: the run stops
+  // cleanly and says so instead. SIGHUP (a closed terminal, or a reload asked by an
+  // operator: kata re-reads nothing while running) stops like SIGTERM.
+  for (const int signal_number : {SIGINT, SIGTERM, SIGHUP, SIGUSR1, SIGUSR2, SIGALRM}) install_one(signal_number);
 }
 
 bool stop_requested() noexcept { return g_stop_state.load(std::memory_order_relaxed) != 0; }

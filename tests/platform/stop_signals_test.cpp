@@ -22,6 +22,18 @@ TEST(StopSignals, SigintSetsTheStopFlag) {
   EXPECT_FALSE(stop_requested());
 }
 
+TEST(StopSignals, HangupAndTheUserSignalsStopCleanlyToo) {
+  // Their default would end the process without its final stats line.
+  for (const int signal_number : {SIGHUP, SIGUSR1, SIGUSR2, SIGALRM}) {
+    clear_stop_request();
+    install_stop_signal_handlers();
+    ASSERT_EQ(raise(signal_number), 0);
+    EXPECT_TRUE(stop_requested()) << signal_number;
+    EXPECT_EQ(stop_signal(), signal_number);
+  }
+  clear_stop_request();
+}
+
 TEST(StopSignals, SigtermStopsALoopThatPollsTheFlag) {
   clear_stop_request();
   install_stop_signal_handlers();
