@@ -38,6 +38,7 @@ const char* describe(MarkerInputFault fault) noexcept {
     case MarkerInputFault::kLayoutMismatch: return "marker count differs from the layout's";
     case MarkerInputFault::kImplausibleMarker: return "infinite or out-of-range coordinate (marker made invalid)";
     case MarkerInputFault::kReceiveError: return "receive error";
+    case MarkerInputFault::kImplausibleDatagram: return "datagram with implausible coordinates";
   }
   return "unknown fault";
 }
@@ -133,6 +134,9 @@ bool UdpMarkerSource::accept_datagram(std::size_t size, const sockaddr_storage& 
   if (info.implausible > 0) {
     if (!logged_[static_cast<std::size_t>(MarkerInputFault::kImplausibleMarker)]) detail(size);
     count_fault(MarkerInputFault::kImplausibleMarker, info.implausible, where);
+    bump_relaxed(faults_[static_cast<std::size_t>(MarkerInputFault::kImplausibleDatagram)]);
+    // Nothing plausible in it: garbage behind a valid CRC, not a frame.
+    if (scratch_.valid.none()) return false;
   }
   if (info.occluded > 0) bump_relaxed(occluded_, info.occluded);
 

@@ -25,16 +25,20 @@ namespace kata::net {
 
 // What can be wrong with received input, by kind.
 enum class MarkerInputFault : std::uint8_t {
-  kShort,           // datagram shorter than 24 bytes
-  kBadMagic,        // not "KMRK"
-  kBadVersion,      // version byte not 1
-  kBadCount,        // marker count over 64, or not matching the datagram's length (also: longer than 792 bytes)
-  kBadCrc,          // CRC-32 mismatch
-  kLayoutMismatch,  // a valid datagram with a marker count other than the layout's
-  kImplausibleMarker,  // a marker with an infinite or out-of-range coordinate (the marker is invalid; the frame is delivered)
-  kReceiveError,  // recvfrom/ppoll failed
+  kShort,              // datagram shorter than 24 bytes
+  kBadMagic,           // not "KMRK"
+  kBadVersion,         // version byte not 1
+  kBadCount,           // marker count over 64, or not matching the datagram's length (also: longer than 792 bytes)
+  kBadCrc,             // CRC-32 mismatch
+  kLayoutMismatch,     // a valid datagram with a marker count other than the layout's
+  kImplausibleMarker,  // a marker with an infinite or out-of-range coordinate (the marker is invalid)
+  kReceiveError,       // recvfrom/ppoll failed
+  // A datagram with such markers (bad input: a valid CRC over garbage). Delivered with
+  // those markers invalid when some other marker is good; dropped when none is, so that
+  // a flood of garbage cannot displace honest frames.
+  kImplausibleDatagram,
 };
-inline constexpr std::size_t kMarkerInputFaultKinds = 8;
+inline constexpr std::size_t kMarkerInputFaultKinds = 9;
 const char* describe(MarkerInputFault fault) noexcept;
 
 class UdpMarkerSource final : public MocapSource {
@@ -49,7 +53,8 @@ class UdpMarkerSource final : public MocapSource {
 
   const MarkerLayout& layout() const noexcept override { return layout_; }
   SourceStatus next_frame(Frame& out, std::int64_t timeout_ns) noexcept override;
-  // bad_input = datagrams rejected (every fault but kImplausibleMarker and kReceiveError).
+  // bad_input = datagrams rejected or carrying implausible markers (every fault but
+  // kImplausibleMarker, which counts markers, and kReceiveError).
   SourceCounters counters() const noexcept override;
 
   // Occurrences of one kind of fault (kImplausibleMarker counts markers, the rest datagrams).

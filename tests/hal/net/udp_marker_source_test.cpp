@@ -176,8 +176,12 @@ TEST(UdpMarkerSource, CountsMalformedDatagramsByKindAndKeepsDelivering) {
     delivered.push_back(f.sequence);
     if (f.sequence == sequence - 2) with_bad_values_frame = f;
   }
+  // Every good datagram comes out, in order; the one with nothing plausible in it
+  // (implausible and occluded markers only) does not.
   std::vector<std::uint64_t> expected;
-  for (std::uint32_t s = 1; s < sequence; ++s) expected.push_back(s);
+  for (std::uint32_t s = 1; s < sequence; ++s) {
+    if (s != sequence - 2) expected.push_back(s);
+  }
   EXPECT_EQ(delivered, expected) << "every good datagram comes out, in order";
 
   EXPECT_EQ(source.fault_count(MarkerInputFault::kShort), 2u);
@@ -188,18 +192,33 @@ TEST(UdpMarkerSource, CountsMalformedDatagramsByKindAndKeepsDelivering) {
   EXPECT_EQ(source.fault_count(MarkerInputFault::kLayoutMismatch), 2u);
   EXPECT_EQ(source.fault_count(MarkerInputFault::kImplausibleMarker), 2u);
   EXPECT_EQ(source.fault_count(MarkerInputFault::kReceiveError), 0u);
-  EXPECT_EQ(source.counters().bad_input, 16u);
+  EXPECT_EQ(source.fault_count(MarkerInputFault::kImplausibleDatagram), 1u);
+  EXPECT_EQ(source.counters().bad_input, 17u);  // the garbage one is bad input too
   EXPECT_EQ(source.counters().frames, expected.size());
-  EXPECT_EQ(source.occluded_markers(), 1u);
+  EXPECT_EQ(source.occluded_markers(), 0u);  // the one NaN was in the dropped datagram
 
-  EXPECT_EQ(with_bad_values_frame.marker_count, 3);
-  EXPECT_FALSE(with_bad_values_frame.valid[0]);
-  EXPECT_FALSE(with_bad_values_frame.valid[1]);
-  EXPECT_FALSE(with_bad_values_frame.valid[2]);
+  EXPECT_EQ(with_bad_values_frame.marker_count, 0);  // never delivered
 
   // One line per kind: short, magic, version, CRC, count, layout, implausible.
   ASSERT_EQ(g_log.size(), 7u);
   for (const auto& line : g_log) EXPECT_NE(line.find("from 127.0.0.1:"), std::string::npos) << line;
+}
+
+TEST(UdpMarkerSource, ADatagramWithSomeImplausibleMarkersIsDeliveredWithThoseInvalidAndCounted) {
+  test::ManualClock clock;
+  UdpMarkerSource source({"127.0.0.1", 0}, layout_of(3), clock, record_log);
+  Sender sender(source.bound_port());
+  auto partial = datagram_of(frame_of(3, 1.0f), 1);
+  wire::put_f32(partial.data() + 20 + 12, std::numeric_limits<float>::infinity());  // marker 1's x
+  reseal(partial);
+  sender.send(partial);
+  Frame f;
+  ASSERT_EQ(source.next_frame(f, 200'000'000), SourceStatus::kFrame);
+  EXPECT_TRUE(f.valid[0]);
+  EXPECT_FALSE(f.valid[1]);
+  EXPECT_TRUE(f.valid[2]);
+  EXPECT_EQ(source.fault_count(MarkerInputFault::kImplausibleDatagram), 1u);
+  EXPECT_EQ(source.counters().bad_input, 1u);  // shown in the status, not hidden
 }
 
 TEST(UdpMarkerSource, WidensTheSequenceAcrossItsWrap) {
