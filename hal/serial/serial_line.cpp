@@ -1,6 +1,8 @@
 #include "hal/serial/serial_line.hpp"
 
 #include <fcntl.h>
+#include <sys/file.h>
+#include <sys/ioctl.h>
 #include <termios.h>
 #include <unistd.h>
 
@@ -75,6 +77,18 @@ OpenedLine open_raw_serial_line(const char* device, int baud, int access) noexce
     line.failed_step = "not a terminal (tcgetattr)";
     ::close(fd);
     return line;
+  }
+  // One writer per line: an advisory lock that a second kata (or anything that locks
+  // the device the same way) sees before it touches the line's settings, and TIOCEXCL,
+  // which refuses further opens of the terminal to everyone but root.
+  if ((access & O_ACCMODE) != O_RDONLY) {
+    if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+      line.error = errno;
+      line.failed_step = "in use by another process (locked)";
+      ::close(fd);
+      return line;
+    }
+    (void)::ioctl(fd, TIOCEXCL);
   }
   // Raw: no translation of 0x0D/0x0A, no signals on 0x03, no XON/XOFF on 0x11/0x13; the
   // COBS frames pass byte for byte. CLOCAL: a display without modem lines is fine.

@@ -33,7 +33,9 @@ struct OpenedLine {
 };
 
 // Opens `device` (access: O_RDONLY, O_WRONLY or O_RDWR) non-blocking and sets it raw at
-// `baud`; an unsupported baud fails with EINVAL ("unsupported baud rate").
+// `baud`; an unsupported baud fails with EINVAL ("unsupported baud rate"). A writer
+// takes the line exclusively (flock, and TIOCEXCL against other openers but root): a
+// second writer fails with "in use by another process (locked)".
 OpenedLine open_raw_serial_line(const char* device, int baud, int access) noexcept;
 
 }  // namespace kata::serial

@@ -136,6 +136,20 @@ TEST(SerialPoseSink, PutsTheLineInRawModeAtTheRequestedBaud) {
   EXPECT_TRUE(sink.connected());
 }
 
+TEST(SerialPoseSink, ASecondWriterOnTheSameLineIsRefused) {
+  // Two instances on one line would interleave their frames; the second is told why.
+  Pty pty;
+  test::ManualClock clock;
+  SerialPoseSink first({pty.path(), 115200}, clock, record_log);
+  try {
+    SerialPoseSink second({pty.path(), 115200}, clock, record_log);
+    ADD_FAILURE() << "a second sink opened the same line";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("in use by another process"), std::string::npos) << e.what();
+  }
+  EXPECT_TRUE(first.connected());
+}
+
 TEST(SerialPoseSink, ThreeThousandPacketsArriveByteExact) {
   Pty pty;
   test::ManualClock clock;
