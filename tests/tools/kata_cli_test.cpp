@@ -58,6 +58,35 @@ TEST_F(Cli, InspectReportsTheReadmeFactsOfTheC3dFiles) {
   EXPECT_EQ(hdm["rate_hz"], 120.0);
 }
 
+TEST_F(Cli, TrainNeverOverwritesItsInputsAndAFailedReportKeepsTheOldTables) {
+  const std::string dir = test::process_temp_dir("kata-train-outputs");
+  const std::string kick = path("asfamc/hdm05_kickLFront");
+  const std::string plan = test::write_kick_plan(dir, kick);
+  const std::string plan_text = [&] {
+    std::ifstream in(plan);
+    return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }();
+  const CommandResult onto_plan = kata("train " + plan + " -o " + plan + " --no-leave-one-out");
+  EXPECT_EQ(onto_plan.exit_code, 1) << onto_plan.out;
+  EXPECT_NE(onto_plan.out.find("is the plan: not overwritten"), std::string::npos) << onto_plan.out;
+  const std::string recording = kick + "/HDM_bd_kickLFront1Reps_001_120.amc";
+  const CommandResult onto_recording = kata("train " + plan + " -o " + dir + "/x.tables --report " + recording);
+  EXPECT_EQ(onto_recording.exit_code, 1) << onto_recording.out;
+  EXPECT_NE(onto_recording.out.find("is a recording of the plan"), std::string::npos) << onto_recording.out;
+  {
+    std::ifstream in(plan);
+    EXPECT_EQ(std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()), plan_text);
+  }
+  // The report cannot be written: the old tables stay as they were.
+  const std::string tables = dir + "/kick.tables";
+  { std::ofstream(tables) << "old"; }
+  const CommandResult no_report =
+      kata("train " + plan + " -o " + tables + " --no-leave-one-out --report " + dir + "/no/such/folder/r.json");
+  EXPECT_EQ(no_report.exit_code, 1) << no_report.out;
+  std::ifstream in(tables);
+  EXPECT_EQ(std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()), "old");
+}
+
 TEST_F(Cli, InspectReadsAmcWithItsSkeletonAndBvh) {
   const auto amc = inspect(path("asfamc/cmu124/124_01.amc") + " --skeleton " + path("asfamc/cmu124/124.asf"));
   EXPECT_EQ(amc["format"], "asf/amc");

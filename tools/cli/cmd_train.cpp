@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 
@@ -158,15 +159,51 @@ void run_matrix(const TrainOptions& o) {
   }
 }
 
+// The same file, whether or not `written` exists yet (its folder's real path).
+bool same_file(const std::string& written, const std::string& read) {
+  std::error_code error;
+  const auto a = std::filesystem::weakly_canonical(written, error);
+  if (error) return false;
+  const auto b = std::filesystem::weakly_canonical(read, error);
+  return !error && a == b;
+}
+
+// An output that would overwrite the plan, one of its recordings or the other output
+// is refused before anything is trained.
+void refuse_outputs_onto_inputs(const TrainOptions& o, const Plan& plan) {
+  std::vector<std::pair<std::string, std::string>> inputs = {{o.plan, "the plan"}};
+  const auto add = [&](const PlanRecording& r) {
+    inputs.emplace_back(r.file, "a recording of the plan");
+    if (!r.skeleton.empty()) inputs.emplace_back(r.skeleton, "a skeleton of the plan");
+  };
+  for (const PlanMotion& m : plan.motions) {
+    add(m.actor);
+    for (const PlanRecording& u : m.users) add(u);
+  }
+  for (const auto& [flag, output] : {std::pair<std::string, std::string>{"-o", o.output}, {"--report", o.report}}) {
+    if (output.empty()) continue;
+    for (const auto& [input, what] : inputs) {
+      if (same_file(output, input))
+        throw std::invalid_argument(flag + " " + output + " is " + what + ": not overwritten");
+    }
+  }
+  if (!o.report.empty() && same_file(o.report, o.output)) {
+    throw std::invalid_argument("--report " + o.report + " is the tables file -o names");
+  }
+}
+
 void run_train(const TrainOptions& o) {
   if (!o.matrix.empty()) return run_matrix(o);
   if (o.plan.empty()) throw CLI::RequiredError("PLAN (or --matrix DIR...)");
   if (o.output.empty()) throw CLI::RequiredError("--output");
   Plan plan = read_plan(o.plan, o.data_dir);
+  refuse_outputs_onto_inputs(o, plan);
   apply_max_variables(o, plan.params);
   const std::vector<TrainingMotion> motions = load_plan_motions(plan);
   const TrainingResult result = train(motions, plan.params);
-  write_file_atomically(o.output, encode_tables(result.tables));
+  // Encoded now (an inconsistency is found before the long checks), written last, after
+  // the report: a report that cannot be written leaves the old tables in place.
+  const std::string tables = encode_tables(result.tables);
 
   const UserMarkerReport& user = result.user;
   std::string parts;
@@ -198,7 +235,6 @@ void run_train(const TrainOptions& o) {
           m.name.c_str(), p.start, p.end, p.predictive_r2);
     }
   }
-  std::printf("wrote %s\n", o.output.c_str());
 
   std::vector<PersonOut> person_out;
   if (o.leave_one_out) {
@@ -238,6 +274,8 @@ void run_train(const TrainOptions& o) {
     write_file_atomically(o.report, report_json(plan, result, o.leave_one_out ? &person_out : nullptr).dump(2) + "\n");
     std::printf("wrote %s\n", o.report.c_str());
   }
+  write_file_atomically(o.output, tables);
+  std::printf("wrote %s\n", o.output.c_str());
 }
 
 }  // namespace
