@@ -1,5 +1,5 @@
 # Tests of the `kata` command line, run as a user would run it (a child process).
-add_executable(kata_cli_tests kata_cli_test.cpp marker_sets_test.cpp)
+add_executable(kata_cli_tests kata_cli_test.cpp marker_sets_test.cpp power_cut_test.cpp)
 target_link_libraries(kata_cli_tests PRIVATE kata_test_support nlohmann_json::nlohmann_json GTest::gtest_main kata_warnings)
 # A cross build runs the tests under the emulator (toolchain/); the kata the test starts
 # as a child process needs it too.
