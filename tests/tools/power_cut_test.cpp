@@ -81,8 +81,8 @@ TEST_F(PowerCut, AKilledTrainingLeavesTheOldTablesOrTheNewNeverABrokenFile) {
   }
   // A SIGKILL between creating the temporary and renaming it leaves the temporary: it
   // is counted here (the target is never touched by it).
-  std::printf("100 kills: %d left the old tables, %d the new, %zu temporaries left (run %.3f s)\n", old_left,
-              new_left, litter, run_s);
+  std::printf("100 kills: %d left the old tables, %d the new, %zu temporaries left (run %.3f s)\n", old_left, new_left,
+              litter, run_s);
   // The kills must have fallen on both sides of the write, or the test proved nothing.
   EXPECT_GT(old_left, 0);
   EXPECT_GT(new_left, 0);
