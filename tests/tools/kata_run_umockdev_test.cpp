@@ -258,5 +258,51 @@ TEST_F(KataRunReactor, EveryFrameTheDeviceStreamsIsSteppedOnceAndSentAsTheOfflin
   EXPECT_GT(valid, kSteps / 2);  // the comparison is about real decisions
 }
 
+TEST_F(KataRunReactor, AReactorAbsentAtStartIsWaitedForWhileIdlePacketsGoOut) {
+  // A kiosk switched on before its device: kata runs, says it waits, sends no-input
+  // packets at its rate, and takes the device when it appears.
+  constexpr std::size_t kSteps = 10;
+  test::UdpPoseReceiver receiver;
+  test::CommandResult run;
+  std::atomic<bool> finished{false};
+  std::thread runner([&] {
+    char id[16];
+    std::snprintf(id, sizeof id, "%04x:%04x", reactor::kDefaultReactorUsbId.vendor,
+                  reactor::kDefaultReactorUsbId.product);
+    run =
+        test::kata("run --tables " + dir_.file("reactor.tables") + " --source reactor:" + id + " --rate 30 --frames " +
+                   std::to_string(kSteps) + " --stats 0 --sink udp:127.0.0.1:" + std::to_string(receiver.port()));
+    finished.store(true);
+  });
+  const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  // About a second without the device: idle packets only.
+  while (!finished.load() && receiver.pose_packets() < 20 && std::chrono::steady_clock::now() < give_up) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ASSERT_FALSE(finished.load()) << run.out;
+  EXPECT_EQ(receiver.new_frame_packets(), 0u);
+  model_->plug(2);
+  std::size_t sent = 0;
+  while (!finished.load() && model_->counters().urbs_submitted == 0 && std::chrono::steady_clock::now() < give_up) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  while (!finished.load() && std::chrono::steady_clock::now() < give_up) {
+    model_->send(reactor::encode_packet(device_frame(sent), static_cast<std::uint32_t>(sent),
+                                        static_cast<std::uint32_t>(sent * 33'333)));
+    ++sent;
+    while (!finished.load() && receiver.new_frame_packets() < sent && std::chrono::steady_clock::now() < give_up) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+  }
+  runner.join();
+  const std::vector<PosePacket> packets = receiver.finish();
+  ASSERT_EQ(run.exit_code, 0) << run.out;
+  std::printf("%s", run.out.c_str());
+  EXPECT_NE(run.out.find("kata run: waiting for the ReActor (no USB device"), std::string::npos) << run.out;
+  EXPECT_EQ(test::final_stats_figure(run.out, "stepped"), static_cast<long long>(kSteps)) << run.out;
+  EXPECT_GE(packets.size(), 20u + kSteps);  // the idle packets, then the stepped frames
+  for (std::size_t i = 0; i < 20; ++i) EXPECT_NE(packets[i].flags & kPoseNoInput, 0) << "packet " << i;
+}
+
 }  // namespace
 }  // namespace kata

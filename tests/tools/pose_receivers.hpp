@@ -48,6 +48,8 @@ class PoseReceiverThread {
   const PoseStreamCounters& counters() const { return decoder_.counters(); }
   // Packets decoded so far that carry a new frame (flag bit 3 clear). Any thread.
   std::size_t new_frame_packets() const { return new_frame_packets_.load(); }
+  // Pose packets decoded so far, of either kind. Any thread.
+  std::size_t pose_packets() const { return pose_packets_.load(); }
 
  protected:
   enum class Framing { kDatagram, kCobsStream };
@@ -66,6 +68,7 @@ class PoseReceiverThread {
  private:
   void keep(const PosePacket& packet) {
     packets_.push_back(packet);
+    pose_packets_.fetch_add(1);
     if ((packet.flags & kPoseNoInput) == 0) new_frame_packets_.fetch_add(1);
   }
   void keep_event(const MoveEventPacket& event) { events_.push_back({event, packets_.size()}); }
@@ -100,6 +103,7 @@ class PoseReceiverThread {
   }
 
   std::atomic<bool> done_{false};
+  std::atomic<std::size_t> pose_packets_{0};
   std::atomic<std::size_t> new_frame_packets_{0};
   PoseStreamDecoder decoder_;
   std::vector<PosePacket> packets_;

@@ -31,12 +31,10 @@ const std::map<std::string, RetrieverKind> kRetrievers{
     {"nearest", RetrieverKind::kNearest}, {"pq", RetrieverKind::kPq}, {"predicted", RetrieverKind::kPredicted}};
 
 // A device source and the label mapping in front of it, owned together.
-template <class Device>
 class MappedSource final : public MocapSource {
  public:
-  template <class... Args>
-  MappedSource(const std::vector<std::string>& labels, const std::string& name, Args&&... args)
-      : device_(std::forward<Args>(args)...), mapped_(device_, labels, name) {}
+  MappedSource(std::unique_ptr<MocapSource> device, const std::vector<std::string>& labels, const std::string& name)
+      : device_(std::move(device)), mapped_(*device_, labels, name) {}
   const MarkerLayout& layout() const noexcept override { return mapped_.layout(); }
   SourceStatus next_frame(Frame& out, std::int64_t timeout_ns) noexcept override {
     return mapped_.next_frame(out, timeout_ns);
@@ -45,15 +43,15 @@ class MappedSource final : public MocapSource {
   double rate_hz() const noexcept override { return mapped_.rate_hz(); }
 
  private:
-  Device device_;
+  std::unique_ptr<MocapSource> device_;
   LabelMappedSource mapped_;
 };
 
 // A device source, behind the label mapping when markers are wanted by label.
-template <class Device, class... Args>
-std::unique_ptr<MocapSource> device_source(const SourceWants& wants, const std::string& name, Args&&... args) {
-  if (wants.labels.empty()) return std::make_unique<Device>(std::forward<Args>(args)...);
-  return std::make_unique<MappedSource<Device>>(wants.labels, name, std::forward<Args>(args)...);
+std::unique_ptr<MocapSource> mapped_if_wanted(std::unique_ptr<MocapSource> device, const SourceWants& wants,
+                                              const std::string& name) {
+  if (wants.labels.empty()) return device;
+  return std::make_unique<MappedSource>(std::move(device), wants.labels, name);
 }
 
 }  // namespace
@@ -91,7 +89,16 @@ std::unique_ptr<MocapSource> open_source(const EngineSpec& o, const SourceWants&
 #if KATA_WITH_REACTOR
     reactor::ReactorSourceConfig config;
     if (!rest.empty()) config.usb.id = reactor::parse_usb_device_id(rest);
-    return device_source<reactor::ReactorSource>(wants, name, config, clock);
+    // A device not there yet (a kiosk switched on before it, a slow enumeration) is
+    // waited for: the loop runs and sends no-input packets, and the device is taken the
+    // moment it appears, as after an unplug.
+    config.require_device = false;
+    auto device = std::make_unique<reactor::ReactorSource>(config, clock);
+    if (!device->streaming()) {
+      std::fprintf(stderr, "kata run: waiting for the ReActor (%s); it is taken when it appears\n",
+                   device->last_problem().c_str());
+    }
+    return mapped_if_wanted(std::move(device), wants, name);
 #else
     throw std::invalid_argument(
         "--source reactor: this kata was built without the ReActor driver (libusb-1.0 missing)");
@@ -100,7 +107,8 @@ std::unique_ptr<MocapSource> open_source(const EngineSpec& o, const SourceWants&
   if (kind == "natnet") {
     if (rest.empty()) throw std::invalid_argument("--source natnet:SERVER[:COMMAND_PORT]: no server given");
     // The server's markers are named "Asset:Marker".
-    return device_source<natnet::NatNetSource>(wants, name, natnet_source_options(rest, o.natnet), clock);
+    return mapped_if_wanted(std::make_unique<natnet::NatNetSource>(natnet_source_options(rest, o.natnet), clock), wants,
+                            name);
   }
   throw std::invalid_argument("--source '" + o.source + "': expected " + kind_forms(kSourceKinds));
 }
