@@ -22,6 +22,9 @@ bool is_vanished(int error) noexcept {
   return error == EIO || error == ENXIO || error == ENODEV || error == EBADF || error == EPIPE;
 }
 
+// A device that is not there (as opposed to one that is there and refuses).
+bool is_absent(int error) noexcept { return error == ENOENT || error == ENXIO || error == ENODEV; }
+
 }  // namespace
 
 SerialPoseSink::SerialPoseSink(SerialSinkOptions options, Clock& clock, LinkLogFn log)
@@ -34,6 +37,18 @@ SerialPoseSink::SerialPoseSink(SerialSinkOptions options, Clock& clock, LinkLogF
     throw std::invalid_argument("serial sink " + options_.device + ": the reopen interval must be positive");
   }
   fd_ = open_device();
+  if (fd_ < 0 && is_absent(error_)) {
+    // Not there yet (a display switched on after the kiosk, an adapter still being
+    // enumerated): waited for, as after an unplug: send() opens it on its schedule.
+    next_reopen_ns_ = clock_.now_ns();
+    if (log_ != nullptr) {
+      char line[320];
+      std::snprintf(line, sizeof line, "serial sink %s: waiting for the device (%s); opened when it appears",
+                    options_.device.c_str(), error_text(error_));
+      log_(line);
+    }
+    return;
+  }
   if (fd_ < 0) {
     throw std::runtime_error("serial sink " + options_.device + ": " + failed_step_ + ": " + error_text(error_));
   }

@@ -272,8 +272,6 @@ TEST_F(KataRun, BadSpecsAndInputsGiveOneLineErrors) {
       {t + " --source udp:notaport --sink udp:127.0.0.1:9", "notaport"},
       {t + " --source replay:/nonexistent.c3d --sink udp:127.0.0.1:9", "/nonexistent.c3d"},
       {t + " --source replay:" + path("c3d/cmu_135_02.c3d") + " --sink udp:127.0.0.1:9", "is not in the recording"},
-      {t + " --source replay:" + input() + " --skeleton " + skeleton() + " --sink serial:/dev/nonexistent-tty",
-       "/dev/nonexistent-tty"},
       {t + " --source replay:" + input() + " --skeleton " + skeleton() + " --sink serial:/dev/null@1234", "1234"},
       {t + " --source udp:0 --replay-loop --sink udp:127.0.0.1:9", "replay"},
       {t + " --source reactor:zz --sink udp:127.0.0.1:9", "USB id 'zz'"},
@@ -290,6 +288,14 @@ TEST_F(KataRun, BadSpecsAndInputsGiveOneLineErrors) {
     EXPECT_NE(run.out.find(c.says), std::string::npos) << c.arguments << "\n" << run.out;
     EXPECT_EQ(run.out.find("internal error"), std::string::npos) << run.out;
   }
+  // A serial display that is not there (yet) is no bad spec: kata waits for it, and
+  // the packets of the periods without it are counted as lost to the link.
+  const CommandResult absent = kata(t + " --source replay:" + input() + " --skeleton " + skeleton() +
+                                    " --replay-pace loop --rate 300 --frames 30 --sink serial:/dev/nonexistent-tty");
+  EXPECT_EQ(absent.exit_code, 0) << absent.out;
+  EXPECT_NE(absent.out.find("/dev/nonexistent-tty: waiting for the device"), std::string::npos) << absent.out;
+  EXPECT_NE(absent.out.find("packets out 0 of 30 periods"), std::string::npos) << absent.out;
+  EXPECT_NE(absent.out.find("link 30"), std::string::npos) << absent.out;
 }
 
 TEST_F(KataRun, WithoutRealTimePermissionItSaysSoOnceAndRuns) {

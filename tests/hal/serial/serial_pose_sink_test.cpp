@@ -150,6 +150,30 @@ TEST(SerialPoseSink, ASecondWriterOnTheSameLineIsRefused) {
   EXPECT_TRUE(first.connected());
 }
 
+TEST(SerialPoseSink, ADeviceAbsentAtStartIsOpenedWhenItAppears) {
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("kata_serial_late_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const std::filesystem::path link = dir / "display";
+  test::ManualClock clock(0);
+  constexpr std::int64_t kInterval = 250'000'000;
+  SerialPoseSink sink({link.string(), 115200, kInterval}, clock, record_log);
+  EXPECT_FALSE(sink.connected());
+  EXPECT_FALSE(sink.send(bytes_of(awkward_packet(0))));  // nothing there yet: counted, not thrown
+  Pty pty;
+  std::filesystem::create_symlink(pty.path(), link);
+  clock.advance(kInterval);
+  EXPECT_TRUE(sink.send(bytes_of(awkward_packet(1))));
+  EXPECT_TRUE(sink.connected());
+  PoseStreamDecoder decoder;
+  std::vector<std::uint32_t> got;
+  read_packets(pty, decoder, 1, [&](const PosePacket& p) { got.push_back(p.sequence); });
+  EXPECT_EQ(got, (std::vector<std::uint32_t>{1}));
+  EXPECT_EQ(sink.counters().reopens, 1u);
+  std::filesystem::remove_all(dir);
+}
+
 TEST(SerialPoseSink, ThreeThousandPacketsArriveByteExact) {
   Pty pty;
   test::ManualClock clock;
@@ -350,11 +374,12 @@ TEST(SerialPoseSink, RefusesUnsupportedBaudsAndMissingDevicesClearly) {
     EXPECT_NE(std::string(e.what()).find("12345"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("115200"), std::string::npos) << e.what();
   }
-  try {
+  {
+    // A device that is not there is waited for (it may be plugged in later), not refused.
+    g_log.clear();
     SerialPoseSink sink({"/dev/kata-no-such-tty", 115200}, clock, record_log);
-    ADD_FAILURE() << "opened a missing device";
-  } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("/dev/kata-no-such-tty: cannot open"), std::string::npos) << e.what();
+    EXPECT_FALSE(sink.connected());
+    EXPECT_EQ(log_lines_containing("/dev/kata-no-such-tty: waiting for the device"), 1u);
   }
   try {
     SerialPoseSink sink({"/dev/null", 115200}, clock, record_log);
