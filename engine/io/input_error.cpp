@@ -33,7 +33,8 @@ InputError InputError::at_line(const std::string& file, std::size_t line, const 
   return InputError(file, Where::kLine, line, message);
 }
 
-std::string read_file_bytes(const std::string& path, std::size_t max_bytes) {
+std::string read_file_bytes(const std::string& path, std::size_t max_bytes, std::string_view magic,
+                            const char* not_what) {
   // A regular file only, its size judged before it is opened: a FIFO would block the
   // open (and the command) until someone writes, a directory has no size to read.
   std::error_code error;
@@ -53,6 +54,14 @@ std::string read_file_bytes(const std::string& path, std::size_t max_bytes) {
   }
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path, std::string("cannot open: ") + std::strerror(errno));
+  if (!magic.empty()) {
+    std::string head(magic.size(), '\0');
+    in.read(head.data(), static_cast<std::streamsize>(head.size()));
+    if (in.gcount() != static_cast<std::streamsize>(head.size()) || head != magic) {
+      throw InputError::at_byte(path, 0, not_what);
+    }
+    in.clear();
+  }
   in.seekg(0, std::ios::end);
   const std::streamoff size = in.tellg();
   if (size < 0) throw InputError(path, "cannot determine the file size (not a regular file?)");

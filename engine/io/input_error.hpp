@@ -6,6 +6,7 @@
 #include <cstddef>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 
 namespace kata {
 
@@ -29,8 +30,12 @@ class InputError : public std::runtime_error {
 };
 
 // Reads a whole file into memory, refusing files larger than max_bytes (a reader that
-// trusts a hostile size could otherwise be made to allocate without bound).
-std::string read_file_bytes(const std::string& path, std::size_t max_bytes);
+// trusts a hostile size could otherwise be made to allocate without bound), and
+// anything but a regular file. With `magic`, a file that does not start with it is
+// refused (`not_what` says what it is not) after reading only that many bytes: a large
+// file of another kind is never read whole.
+std::string read_file_bytes(const std::string& path, std::size_t max_bytes, std::string_view magic = {},
+                            const char* not_what = "");
 
 // Upper bound of any input file kata reads: 1 GiB.
 inline constexpr std::size_t kMaxInputFileBytes = std::size_t{1} << 30;

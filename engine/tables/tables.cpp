@@ -545,6 +545,11 @@ Tables parse_tables(std::string_view bytes, const std::string& file) {
   return tables;
 }
 
-Tables read_tables(const std::string& path) { return parse_tables(read_file_bytes(path, kMaxInputFileBytes), path); }
+Tables read_tables(const std::string& path) {
+  // The magic first: a large file of another kind is refused without being read.
+  return parse_tables(read_file_bytes(path, kMaxInputFileBytes, kMagic,
+                                      "not a kata tables file (it does not start with the magic \"kata-tables\\0\")"),
+                      path);
+}
 
 }  // namespace kata

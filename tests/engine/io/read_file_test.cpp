@@ -46,5 +46,19 @@ TEST(ReadFile, DirectoriesFifosAndOversizedFilesAreRefusedBeforeReading) {
   fs::remove_all(dir);
 }
 
+TEST(ReadFile, ALargeFileOfAnotherKindIsRefusedByItsFirstBytes) {
+  // 512 MiB (sparse) that is no tables file: refused from its first 12 bytes, not read whole.
+  const fs::path path = fs::temp_directory_path() / ("kata-not-tables-" + std::to_string(::getpid()));
+  { std::ofstream(path) << "PK\x03\x04 a zip"; }
+  fs::resize_file(path, std::uintmax_t{512} << 20);
+  try {
+    read_tables(path.string());
+    ADD_FAILURE() << "accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("byte 0: not a kata tables file"), std::string::npos) << e.what();
+  }
+  fs::remove(path);
+}
+
 }  // namespace
 }  // namespace kata
