@@ -298,7 +298,7 @@ TEST_F(KataRunReactor, AReactorAbsentAtStartIsWaitedForWhileIdlePacketsGoOut) {
   const std::vector<PosePacket> packets = receiver.finish();
   ASSERT_EQ(run.exit_code, 0) << run.out;
   std::printf("%s", run.out.c_str());
-  EXPECT_NE(run.out.find("kata run: waiting for the ReActor (no USB device"), std::string::npos) << run.out;
+  EXPECT_NE(run.out.find("kata: waiting for the ReActor (no USB device"), std::string::npos) << run.out;
   EXPECT_EQ(test::final_stats_figure(run.out, "stepped"), static_cast<long long>(kSteps)) << run.out;
   EXPECT_GE(packets.size(), 20u + kSteps);  // the idle packets, then the stepped frames
   for (std::size_t i = 0; i < 20; ++i) EXPECT_NE(packets[i].flags & kPoseNoInput, 0) << "packet " << i;

@@ -95,7 +95,7 @@ std::unique_ptr<MocapSource> open_source(const EngineSpec& o, const SourceWants&
     config.require_device = false;
     auto device = std::make_unique<reactor::ReactorSource>(config, clock);
     if (!device->streaming()) {
-      std::fprintf(stderr, "kata run: waiting for the ReActor (%s); it is taken when it appears\n",
+      std::fprintf(stderr, "kata: waiting for the ReActor (%s); it is taken when it appears\n",
                    device->last_problem().c_str());
     }
     return mapped_if_wanted(std::move(device), wants, name);
