@@ -20,11 +20,6 @@ namespace {
 constexpr Version kClientVersion{3, 0, 0, 0};
 constexpr std::size_t kRateFrames = 9;  // frames read while opening to measure the rate
 
-timespec to_timespec(std::int64_t ns) noexcept {
-  if (ns < 0) ns = 0;
-  return timespec{static_cast<time_t>(ns / 1'000'000'000), static_cast<long>(ns % 1'000'000'000)};
-}
-
 // label == asset + ':' + marker, without building the string.
 bool is_label_of(std::string_view label, std::string_view asset, std::string_view marker) noexcept {
   return label.size() == asset.size() + 1 + marker.size() && label.substr(0, asset.size()) == asset &&
@@ -132,7 +127,7 @@ std::size_t NatNetSource::await_answer(MessageId id, const char* what) {
     const std::int64_t left = deadline - clock_.now_ns();
     if (left <= 0) break;
     pollfd fd{command_.fd(), POLLIN, 0};
-    const timespec wait = to_timespec(left);
+    const timespec wait = net::wait_timespec(left);
     if (::ppoll(&fd, 1, &wait, nullptr) <= 0) continue;
     const ssize_t got = ::recv(command_.fd(), buffer_.data(), buffer_.size(), 0);
     if (got < 0) continue;
@@ -203,7 +198,7 @@ void NatNetSource::estimate_rate() {
     const std::int64_t left = deadline - clock_.now_ns();
     if (left <= 0) break;
     pollfd p{fd, POLLIN, 0};
-    const timespec wait = to_timespec(left);
+    const timespec wait = net::wait_timespec(left);
     if (::ppoll(&p, 1, &wait, nullptr) <= 0) continue;
     const ssize_t got = ::recv(fd, buffer_.data(), buffer_.size(), 0);
     if (got <= 0) continue;
@@ -409,7 +404,7 @@ SourceStatus NatNetSource::next_frame(Frame& out, std::int64_t timeout_ns) noexc
     if (unicast_) wake = std::min(wake, next_keepalive_ns_);
     if (!lost_) wake = std::min(wake, last_frame_ns_ + options_.lost_after_ns + 1);
     pollfd fds[2] = {{command_.fd(), POLLIN, 0}, {data_.fd(), POLLIN, 0}};
-    const timespec wait = to_timespec(wake - now);
+    const timespec wait = net::wait_timespec(wake - now);
     const int ready = ::ppoll(fds, data_.fd() >= 0 ? 2 : 1, &wait, nullptr);
     if (ready < 0 && errno != EINTR) return SourceStatus::kTimeout;
     for (int i = 0; i < 2 && ready > 0; ++i) {

@@ -89,6 +89,11 @@ ResolvedAddress resolve_udp(const HostPort& endpoint, bool passive) {
   return result;
 }
 
+timespec wait_timespec(std::int64_t ns) noexcept {
+  if (ns < 0) ns = 0;
+  return timespec{static_cast<time_t>(ns / 1'000'000'000), static_cast<long>(ns % 1'000'000'000)};
+}
+
 void format_address(const sockaddr_storage& address, char* out, std::size_t size) noexcept {
   char host[INET6_ADDRSTRLEN] = "?";
   unsigned port = 0;

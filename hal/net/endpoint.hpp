@@ -7,6 +7,7 @@
 #include <string_view>
 
 #include <sys/socket.h>
+#include <time.h>
 
 namespace kata::net {
 
@@ -72,6 +73,9 @@ class UdpSocket {
 // `interface_address` ("" or "0.0.0.0": the system's choice); throws std::runtime_error
 // "<what>: cannot join GROUP on INTERFACE: ...".
 void join_multicast(int fd, std::string_view group, std::string_view interface_address, std::string_view what);
+
+// A wait of `ns` nanoseconds (negative: none) as ppoll takes it.
+timespec wait_timespec(std::int64_t ns) noexcept;
 
 // "1.2.3.4:5" / "[::1]:5" for logs, into a caller buffer (always terminated).
 void format_address(const sockaddr_storage& address, char* out, std::size_t size) noexcept;

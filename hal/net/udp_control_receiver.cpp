@@ -189,9 +189,8 @@ std::size_t UdpControlReceiver::poll() noexcept {
 }
 
 std::size_t UdpControlReceiver::wait_and_poll(std::int64_t timeout_ns) noexcept {
-  if (timeout_ns < 0) timeout_ns = 0;
   pollfd wait{fd_, POLLIN, 0};
-  const timespec limit{static_cast<time_t>(timeout_ns / 1'000'000'000), static_cast<long>(timeout_ns % 1'000'000'000)};
+  const timespec limit = wait_timespec(timeout_ns);
   if (::ppoll(&wait, 1, &limit, nullptr) < 0 && errno != EINTR) {
     sockaddr_storage none{};
     reject(ControlRejection::kReceiveError, 0, none, error_text(errno));

@@ -88,7 +88,7 @@ SourceStatus UdpMarkerSource::next_frame(Frame& out, std::int64_t timeout_ns) no
     const std::int64_t remaining = deadline - clock_.now_ns();
     if (remaining <= 0) return SourceStatus::kTimeout;
     pollfd wait{fd_, POLLIN, 0};
-    const timespec limit{static_cast<time_t>(remaining / 1'000'000'000), static_cast<long>(remaining % 1'000'000'000)};
+    const timespec limit = wait_timespec(remaining);
     const int ready = ::ppoll(&wait, 1, &limit, nullptr);
     if (ready < 0 && errno != EINTR) {
       count_fault(MarkerInputFault::kReceiveError, 1, std::strerror(errno));

@@ -157,7 +157,7 @@ void NatNetServer::serve_commands_until(std::int64_t deadline_ns) noexcept {
     const std::int64_t left = deadline_ns - monotonic_ns();
     if (left <= 0) return;
     pollfd p{command_.fd, POLLIN, 0};
-    const timespec wait{static_cast<time_t>(left / 1'000'000'000), static_cast<long>(left % 1'000'000'000)};
+    const timespec wait = net::wait_timespec(left);
     if (::ppoll(&p, 1, &wait, nullptr) <= 0) continue;
     sockaddr_storage from{};
     socklen_t length = sizeof from;
