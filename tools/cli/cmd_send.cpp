@@ -69,7 +69,7 @@ void run_send(const SendOptions& o) {
   if (o.format == "natnet") {
     NatNetServerOptions options = o.natnet;
     options.command = net::parse_bind_spec(endpoint);
-    server = std::make_unique<NatNetServer>(options, recording.layout());
+    server = std::make_unique<NatNetServer>(options, recording.layout(), clock);
     std::fprintf(stderr, "kata send: NatNet 3.0 server, command port %u, frames %s\n", server->command_port(),
                  options.unicast ? "unicast to the clients that connect"
                                  : (options.multicast_group + ":" + std::to_string(options.data_port)).c_str());

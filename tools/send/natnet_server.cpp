@@ -4,7 +4,6 @@
 #include <netinet/in.h>
 #include <poll.h>
 #include <sys/socket.h>
-#include <time.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -15,15 +14,9 @@ namespace kata::cli {
 namespace {
 
 constexpr natnet::Version kServerVersion{3, 0, 0, 0};
-constexpr std::uint64_t kClockHz = 1'000'000'000;  // the server's clock ticks are our monotonic ns
+constexpr std::uint64_t kClockHz = 1'000'000'000;  // the server's clock ticks are the Clock's ns
 constexpr std::size_t kPacketBytes = 64 * 1024;
 constexpr float kMarkerSizeM = 0.014f;  // a 14 mm marker, as Motive reports a size
-
-std::int64_t monotonic_ns() noexcept {
-  timespec t{};
-  clock_gettime(CLOCK_MONOTONIC, &t);
-  return std::int64_t{t.tv_sec} * 1'000'000'000 + t.tv_nsec;
-}
 
 // kata's mm, Z up -> NatNet's metres, Y up (the inverse of to_internal_axes for Y up).
 natnet::Position to_natnet(const Vec3f& mm) noexcept {
@@ -32,8 +25,9 @@ natnet::Position to_natnet(const Vec3f& mm) noexcept {
 
 }  // namespace
 
-NatNetServer::NatNetServer(const NatNetServerOptions& options, const MarkerLayout& layout)
+NatNetServer::NatNetServer(const NatNetServerOptions& options, const MarkerLayout& layout, Clock& clock)
     : options_(options),
+      clock_(clock),
       frame_(natnet::FrameCapacity{
           .labelled_markers = kMaxMarkers, .positions = kMaxMarkers, .marker_sets = kMaxMarkers, .rigid_bodies = 1}) {
   if (layout.count() == 0 || layout.count() > kMaxMarkers) {
@@ -143,7 +137,7 @@ void NatNetServer::answer(std::span<const std::uint8_t> request, const sockaddr_
       if (request.size() < natnet::kHeaderBytes + 8) return;
       natnet::EchoResponse echo;
       std::memcpy(&echo.request_stamp, request.data() + natnet::kHeaderBytes, 8);
-      echo.server_ticks = static_cast<std::uint64_t>(monotonic_ns());
+      echo.server_ticks = static_cast<std::uint64_t>(clock_.now_ns());
       reply({small.data(), natnet::encode_echo_response(small, echo)});
       break;
     }
@@ -154,7 +148,7 @@ void NatNetServer::answer(std::span<const std::uint8_t> request, const sockaddr_
 void NatNetServer::serve_commands_until(std::int64_t deadline_ns) noexcept {
   std::array<std::uint8_t, 2048> buffer{};
   for (;;) {
-    const std::int64_t left = deadline_ns - monotonic_ns();
+    const std::int64_t left = deadline_ns - clock_.now_ns();
     if (left <= 0) return;
     pollfd p{command_.fd, POLLIN, 0};
     const timespec wait = net::wait_timespec(left);

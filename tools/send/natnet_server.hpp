@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "engine/core/frame.hpp"
+#include "engine/ports/clock.hpp"
 #include "hal/natnet/natnet_codec.hpp"
 #include "hal/net/endpoint.hpp"
 
@@ -35,13 +36,15 @@ struct NatNetServerOptions {
 class NatNetServer {
  public:
   // Binds and prepares the definitions; throws std::runtime_error / std::invalid_argument.
-  NatNetServer(const NatNetServerOptions& options, const MarkerLayout& layout);
+  // `clock` (monotonic, ns) is the server's clock: echo replies and frame stamps; it
+  // must outlive the server.
+  NatNetServer(const NatNetServerOptions& options, const MarkerLayout& layout, Clock& clock);
   ~NatNetServer();
   NatNetServer(const NatNetServer&) = delete;
   NatNetServer& operator=(const NatNetServer&) = delete;
 
   std::uint16_t command_port() const noexcept { return command_.port; }
-  // Answers what arrived on the command port until deadline_ns (CLOCK_MONOTONIC).
+  // Answers what arrived on the command port until deadline_ns (on the clock).
   void serve_commands_until(std::int64_t deadline_ns) noexcept;
   // Sends one frame (positions in mm, Z up; `index` numbers it).
   void send_frame(const Frame& frame, std::int32_t index, double timestamp_s, std::int64_t now_ns) noexcept;
@@ -53,6 +56,7 @@ class NatNetServer {
   void answer(std::span<const std::uint8_t> request, const sockaddr_storage& from, socklen_t length) noexcept;
 
   NatNetServerOptions options_;
+  Clock& clock_;
   net::BoundUdp command_;
   sockaddr_storage multicast_{};
   natnet::ServerInfo info_;
