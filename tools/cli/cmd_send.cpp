@@ -15,14 +15,12 @@
 #include "engine/protocol/marker_datagram.hpp"
 #include "engine/tables/tables.hpp"
 #include "hal/net/endpoint.hpp"
+#include "hal/net/udp_pose_sink.hpp"
 #include "platform/linux/monotonic_clock.hpp"
 #include "platform/linux/stop_signals.hpp"
 #include "tools/cli/commands.hpp"
 #include "tools/cli/recording_options.hpp"
 #include "tools/send/natnet_server.hpp"
-
-#include <sys/socket.h>
-#include <unistd.h>
 
 namespace kata::cli {
 namespace {
@@ -64,8 +62,9 @@ void run_send(const SendOptions& o) {
 
   MonotonicClock clock;
   std::unique_ptr<NatNetServer> server;
-  int kmrk_fd = -1;
-  net::ResolvedAddress destination;
+  // KMRK goes out as the pose link does: a datagram each, sent without blocking, a
+  // failure (no receiver yet, a full buffer) counted and logged once per kind.
+  std::unique_ptr<net::UdpPoseSink> kmrk;
   if (o.format == "natnet") {
     NatNetServerOptions options = o.natnet;
     options.command = net::parse_bind_spec(endpoint);
@@ -74,9 +73,7 @@ void run_send(const SendOptions& o) {
                  options.unicast ? "unicast to the clients that connect"
                                  : (options.multicast_group + ":" + std::to_string(options.data_port)).c_str());
   } else {
-    destination = net::resolve_udp(net::parse_host_port(endpoint), false);
-    kmrk_fd = ::socket(destination.family, SOCK_DGRAM | SOCK_CLOEXEC, 0);
-    if (kmrk_fd < 0) throw std::runtime_error("kata send: socket: " + std::string(net::error_text(errno)));
+    kmrk = std::make_unique<net::UdpPoseSink>(net::parse_host_port(endpoint));
   }
   install_stop_signal_handlers();
   const auto period = static_cast<std::int64_t>(1e9 / recording.rate_hz());
@@ -87,7 +84,7 @@ void run_send(const SendOptions& o) {
   }
   std::int64_t next = clock.now_ns();
   const std::int64_t end = o.duration_s > 0.0 ? next + static_cast<std::int64_t>(o.duration_s * 1e9) : INT64_MAX;
-  std::uint64_t sent = 0, failed = 0;
+  std::uint64_t sent = 0;
   std::array<std::uint8_t, kMarkerDatagramMaxBytes> datagram{};
   for (std::size_t i = 0; !stop_requested() && next < end; ++i) {
     if (i == frames.size()) {
@@ -106,16 +103,12 @@ void run_send(const SendOptions& o) {
     } else {
       const std::size_t size = encode_marker_datagram(frames[i], 0, static_cast<std::uint32_t>(sent),
                                                       static_cast<std::uint64_t>(now), datagram);
-      if (::sendto(kmrk_fd, datagram.data(), size, 0, reinterpret_cast<const sockaddr*>(&destination.address),
-                   destination.length) != static_cast<ssize_t>(size)) {
-        ++failed;  // a receiver not there yet (ICMP port unreachable), a full buffer: counted, not fatal
-      }
+      kmrk->send({datagram.data(), size});
     }
     ++sent;
     next += period;
   }
-  if (kmrk_fd >= 0) ::close(kmrk_fd);
-  if (server) failed = server->send_failures();
+  const std::uint64_t failed = server ? server->send_failures() : kmrk->counters().failures;
   std::printf("sent %llu frames of %s at %g Hz (%llu sends failed)\n", static_cast<unsigned long long>(sent),
               o.input.path.c_str(), recording.rate_hz(), static_cast<unsigned long long>(failed));
 }
