@@ -121,18 +121,22 @@ void NatNetSource::send_connect() noexcept {
   send_to_server({bytes.data(), encode_connect(bytes, "kata", kClientVersion)});
 }
 
-std::size_t NatNetSource::await_answer(MessageId id, const char* what) {
-  const std::int64_t deadline = clock_.now_ns() + options_.answer_timeout_ns;
+std::size_t NatNetSource::receive_before(int fd, std::int64_t deadline) {
   for (;;) {
     const std::int64_t left = deadline - clock_.now_ns();
-    if (left <= 0) break;
-    pollfd fd{command_.fd(), POLLIN, 0};
+    if (left <= 0) return 0;
+    pollfd p{fd, POLLIN, 0};
     const timespec wait = net::wait_timespec(left);
-    if (::ppoll(&fd, 1, &wait, nullptr) <= 0) continue;
-    const ssize_t got = ::recv(command_.fd(), buffer_.data(), buffer_.size(), 0);
-    if (got < 0) continue;
+    if (::ppoll(&p, 1, &wait, nullptr) <= 0) continue;
+    const ssize_t got = ::recv(fd, buffer_.data(), buffer_.size(), 0);
+    if (got > 0) return static_cast<std::size_t>(got);
+  }
+}
+
+std::size_t NatNetSource::await_answer(MessageId id, const char* what) {
+  const std::int64_t deadline = clock_.now_ns() + options_.answer_timeout_ns;
+  while (const std::size_t size = receive_before(command_.fd(), deadline)) {
     PacketHeader header;
-    const auto size = static_cast<std::size_t>(got);
     if (decode_header({buffer_.data(), size}, header) == DecodeError::kNone && header.id == id) return size;
     // Anything else (a unicast frame, a message string) is not the answer: read on.
   }
@@ -195,15 +199,9 @@ void NatNetSource::estimate_rate() {
   const int fd = unicast_ ? command_.fd() : data_.fd();
   const std::int64_t deadline = clock_.now_ns() + options_.answer_timeout_ns;
   while (stamps.size() < kRateFrames) {
-    const std::int64_t left = deadline - clock_.now_ns();
-    if (left <= 0) break;
-    pollfd p{fd, POLLIN, 0};
-    const timespec wait = net::wait_timespec(left);
-    if (::ppoll(&p, 1, &wait, nullptr) <= 0) continue;
-    const ssize_t got = ::recv(fd, buffer_.data(), buffer_.size(), 0);
-    if (got <= 0) continue;
-    if (decode_frame_of_data({buffer_.data(), static_cast<std::size_t>(got)}, server_.natnet_version, frame_) ==
-        DecodeError::kNone) {
+    const std::size_t size = receive_before(fd, deadline);
+    if (size == 0) break;
+    if (decode_frame_of_data({buffer_.data(), size}, server_.natnet_version, frame_) == DecodeError::kNone) {
       stamps.push_back(frame_.timestamp_s);
     }
   }

@@ -94,6 +94,9 @@ class NatNetSource final : public MocapSource {
   void send_to_server(std::span<const std::uint8_t> bytes) noexcept;
   void send_request(MessageId id) noexcept;
   void send_connect() noexcept;
+  // The next datagram on `fd` into buffer_ before `deadline` (the clock's ns), its size,
+  // or 0 at the deadline (opening only).
+  std::size_t receive_before(int fd, std::int64_t deadline);
   // Waits for `id` on the command socket (opening only).
   std::size_t await_answer(MessageId id, const char* what);
   void open_data_channel();
