@@ -69,8 +69,7 @@ std::vector<double> load_truth(const std::string& path, double truth_rate_hz, co
 std::vector<EvalPlay> load_plays(const EvalCommandOptions& o, const Tables& tables) {
   std::vector<EvalPlay> plays;
   const std::vector<std::string> look_for =
-      o.marker_map.empty() ? std::vector<std::string>{}
-                           : source_names(tables.user_markers, read_marker_map(o.marker_map), o.marker_map);
+      o.marker_map.empty() ? std::vector<std::string>{} : source_names_from_file(tables.user_markers, o.marker_map);
   if (!o.sequence.empty()) {
     const std::vector<SequencePlay> sequence = read_sequence(o.sequence);
     for (std::size_t i = 0; i < sequence.size(); ++i) {

@@ -176,7 +176,7 @@ natnet::NatNetSourceOptions natnet_source_options(const std::string& server, con
 
 std::vector<std::string> source_names_of(const EngineSpec& o, const std::vector<std::string>& labels) {
   if (o.marker_map.empty()) return labels;
-  return source_names(labels, read_marker_map(o.marker_map), "--marker-map " + o.marker_map);
+  return source_names_from_file(labels, o.marker_map);
 }
 
 void add_natnet_options(CLI::App& command, NatNetSpec& spec) {

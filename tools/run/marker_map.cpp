@@ -69,4 +69,8 @@ std::vector<std::string> source_names(const std::vector<std::string>& labels, co
   return names;
 }
 
+std::vector<std::string> source_names_from_file(const std::vector<std::string>& labels, const std::string& path) {
+  return source_names(labels, read_marker_map(path), "--marker-map " + path);
+}
+
 }  // namespace kata::cli

@@ -26,4 +26,7 @@ MarkerMap parse_marker_map(std::string_view text, const std::string& path);
 std::vector<std::string> source_names(const std::vector<std::string>& labels, const MarkerMap& map,
                                       const std::string& path);
 
+// source_names(labels, read_marker_map(path)), errors naming "--marker-map PATH".
+std::vector<std::string> source_names_from_file(const std::vector<std::string>& labels, const std::string& path);
+
 }  // namespace kata::cli
