@@ -277,6 +277,17 @@ class Writer {
   bool failed_ = false;
 };
 
+// The sender block of a connect and of the server info: a NUL-padded 256-byte name
+// (cut to 255 bytes), the application's version, the NatNet version.
+void write_sender(Writer& w, std::string_view name, Version application, Version natnet) noexcept {
+  std::array<char, kSenderNameBytes> field{};
+  std::copy_n(name.begin(), std::min(name.size(), kSenderNameBytes - 1), field.begin());
+  w.bytes(field.data(), field.size());
+  for (const Version& v : {application, natnet}) {
+    for (const std::uint8_t b : {v.major, v.minor, v.build, v.revision}) w.put(b);
+  }
+}
+
 }  // namespace
 
 const char* describe(DecodeError error) noexcept {
@@ -614,12 +625,7 @@ DecodeError decode_echo_response(std::span<const std::uint8_t> datagram, EchoRes
 std::size_t encode_server_info(std::span<std::uint8_t> out, const ServerInfo& info) noexcept {
   Writer w(out);
   w.skip_header();
-  std::array<char, kSenderNameBytes> name{};
-  std::copy_n(info.application_name.begin(), kSenderNameBytes - 1, name.begin());
-  w.bytes(name.data(), name.size());
-  const Version& a = info.application_version;
-  const Version& n = info.natnet_version;
-  for (const std::uint8_t b : {a.major, a.minor, a.build, a.revision, n.major, n.minor, n.build, n.revision}) w.put(b);
+  write_sender(w, std::string_view(info.application_name.data()), info.application_version, info.natnet_version);
   w.put(info.clock_frequency_hz);
   w.put(info.data_port);
   w.put<std::uint8_t>(info.multicast ? 1 : 0);
@@ -735,29 +741,23 @@ std::size_t encode_echo_response(std::span<std::uint8_t> out, const EchoResponse
 }
 
 std::size_t encode_connect(std::span<std::uint8_t> out, std::string_view client_name, Version natnet) noexcept {
-  const std::size_t total = kHeaderBytes + kSenderBytes;
-  if (out.size() < total) return 0;
-  std::fill_n(out.begin(), total, std::uint8_t{0});
-  put_header(out.data(), MessageId::kConnect, kSenderBytes);
-  std::uint8_t* payload = out.data() + kHeaderBytes;
-  std::copy_n(client_name.begin(), std::min(client_name.size(), kSenderNameBytes - 1), payload);
-  const std::array<std::uint8_t, 4> version{natnet.major, natnet.minor, natnet.build, natnet.revision};
-  std::copy(version.begin(), version.end(), payload + kSenderNameBytes);      // the client's own version
-  std::copy(version.begin(), version.end(), payload + kSenderNameBytes + 4);  // the NatNet version it speaks
-  return total;
+  Writer w(out);
+  w.skip_header();
+  write_sender(w, client_name, natnet, natnet);  // the client's own version, and the NatNet it speaks
+  return w.finish(MessageId::kConnect);
 }
 
 std::size_t encode_empty(std::span<std::uint8_t> out, MessageId id) noexcept {
-  if (out.size() < kHeaderBytes) return 0;
-  put_header(out.data(), id, 0);
-  return kHeaderBytes;
+  Writer w(out);
+  w.skip_header();
+  return w.finish(id);
 }
 
 std::size_t encode_echo_request(std::span<std::uint8_t> out, std::uint64_t stamp) noexcept {
-  if (out.size() < kHeaderBytes + 8) return 0;
-  put_header(out.data(), MessageId::kEchoRequest, 8);
-  std::memcpy(out.data() + kHeaderBytes, &stamp, 8);
-  return kHeaderBytes + 8;
+  Writer w(out);
+  w.skip_header();
+  w.put(stamp);
+  return w.finish(MessageId::kEchoRequest);
 }
 
 }  // namespace kata::natnet
