@@ -1,10 +1,13 @@
 #pragma once
 // Runs the kata binary under test (through the cross build's emulator when there is
 // one), for the CLI test binaries, which define KATA_EXECUTABLE and KATA_EMULATOR.
+#include <netinet/in.h>
+#include <sys/socket.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <array>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -45,6 +48,20 @@ inline std::string write_kick_plan(const std::string& dir, const std::string& ki
        << "users = [ { file = \"" << kick << "/HDM_bk_kickLFront1Reps_007_120.amc\", skeleton = \"" << kick
        << "/HDM_bk.asf\" } ]\n";
   return plan_path;
+}
+
+// A UDP port on 127.0.0.1 nobody uses now (bound by the system, then closed): for a
+// port a child process binds.
+inline std::uint16_t free_udp_port() {
+  const int fd = ::socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  ::bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr);
+  socklen_t length = sizeof addr;
+  ::getsockname(fd, reinterpret_cast<sockaddr*>(&addr), &length);
+  ::close(fd);
+  return ntohs(addr.sin_port);
 }
 
 // A scratch folder of this test process: <tmp>/<prefix>-<pid>, created if missing.

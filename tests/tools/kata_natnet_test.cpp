@@ -144,19 +144,6 @@ TEST_F(KataNatNet, RecordSaysWhatIsMissing) {
   EXPECT_NE(bad_kind.out.find("natnet:SERVER[:COMMAND_PORT]"), std::string::npos) << bad_kind.out;
 }
 
-// A UDP port free at the time of asking (for a child's command port).
-std::uint16_t free_udp_port() {
-  const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
-  sockaddr_in addr{};
-  addr.sin_family = AF_INET;
-  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  ::bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr);
-  socklen_t length = sizeof addr;
-  ::getsockname(fd, reinterpret_cast<sockaddr*>(&addr), &length);
-  ::close(fd);
-  return ntohs(addr.sin_port);
-}
-
 class KataNatNetRun : public test::RealData {};
 
 // The kick tables (HDM05: actor bd, user bk) played by a third person's take (dg), once
@@ -169,7 +156,7 @@ TEST_F(KataNatNetRun, RunOnAStreamFromKataSendGivesThePacketsOfTheReplayedFile) 
   const std::string take = kick + "/HDM_dg_kickLFront1Reps_013_120.amc --skeleton " + kick + "/HDM_dg.asf";
   constexpr std::size_t kFrames = 300;
 
-  const std::uint16_t command_port = free_udp_port();
+  const std::uint16_t command_port = test::free_udp_port();
   test::CommandResult sent;
   std::thread sender([&] {
     sent = kata("send --from " + take + " --format natnet --to udp:127.0.0.1:" + std::to_string(command_port) +
@@ -233,7 +220,7 @@ TEST_F(KataNatNetRun, SendAsKmrkIsRecordedFrameForFrame) {
   ASSERT_EQ(test::train_kick_tables(dir, kick).exit_code, 0);
   const std::string tables = dir + "/kick.tables";
   const std::string amc = kick + "/HDM_dg_kickLFront1Reps_013_120.amc", asf = kick + "/HDM_dg.asf";
-  const std::uint16_t port = free_udp_port();
+  const std::uint16_t port = test::free_udp_port();
   test::CommandResult recorded;
   std::thread recorder([&] {
     recorded = kata("record --source udp:" + std::to_string(port) + " --tables " + tables +

@@ -184,6 +184,27 @@ class KataRunReactor : public ::testing::Test {
     return f;
   }
 
+  // Once kata has transfers in flight, the device streams device_frame(0, 1, ...) in
+  // lock step with the link: the next packet only after the pose packet for the
+  // previous frame has arrived, until kata has finished (or give_up). Returns how many
+  // packets the device sent.
+  std::size_t stream_in_lock_step(const test::UdpPoseReceiver& receiver, const std::atomic<bool>& finished,
+                                  std::chrono::steady_clock::time_point give_up) {
+    while (!finished.load() && model_->counters().urbs_submitted == 0 && std::chrono::steady_clock::now() < give_up) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    std::size_t sent = 0;
+    while (!finished.load() && std::chrono::steady_clock::now() < give_up) {
+      model_->send(reactor::encode_packet(device_frame(sent), static_cast<std::uint32_t>(sent),
+                                          static_cast<std::uint32_t>(sent * 33'333)));
+      ++sent;
+      while (!finished.load() && receiver.new_frame_packets() < sent && std::chrono::steady_clock::now() < give_up) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(1));
+      }
+    }
+    return sent;
+  }
+
   std::unique_ptr<test::UsbDeviceModel> model_ = std::make_unique<test::UsbDeviceModel>(
       reactor::kDefaultReactorUsbId.vendor, reactor::kDefaultReactorUsbId.product);
   Tables tables_;
@@ -210,18 +231,7 @@ TEST_F(KataRunReactor, EveryFrameTheDeviceStreamsIsSteppedOnceAndSentAsTheOfflin
   // so no frame can be superseded by the next before its period, however late a busy
   // machine wakes the loop, and the packets can be compared frame by frame below.
   const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(60);
-  while (!finished.load() && model_->counters().urbs_submitted == 0 && std::chrono::steady_clock::now() < give_up) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  }
-  std::size_t sent = 0;
-  while (!finished.load() && std::chrono::steady_clock::now() < give_up) {
-    model_->send(reactor::encode_packet(device_frame(sent), static_cast<std::uint32_t>(sent),
-                                        static_cast<std::uint32_t>(sent * 33'333)));
-    ++sent;
-    while (!finished.load() && receiver.new_frame_packets() < sent && std::chrono::steady_clock::now() < give_up) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(1));
-    }
-  }
+  const std::size_t sent = stream_in_lock_step(receiver, finished, give_up);
   runner.join();
   ASSERT_EQ(run.exit_code, 0) << run.out;
   const std::vector<PosePacket> packets = receiver.finish();
@@ -282,18 +292,7 @@ TEST_F(KataRunReactor, AReactorAbsentAtStartIsWaitedForWhileIdlePacketsGoOut) {
   ASSERT_FALSE(finished.load()) << run.out;
   EXPECT_EQ(receiver.new_frame_packets(), 0u);
   model_->plug(2);
-  std::size_t sent = 0;
-  while (!finished.load() && model_->counters().urbs_submitted == 0 && std::chrono::steady_clock::now() < give_up) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  }
-  while (!finished.load() && std::chrono::steady_clock::now() < give_up) {
-    model_->send(reactor::encode_packet(device_frame(sent), static_cast<std::uint32_t>(sent),
-                                        static_cast<std::uint32_t>(sent * 33'333)));
-    ++sent;
-    while (!finished.load() && receiver.new_frame_packets() < sent && std::chrono::steady_clock::now() < give_up) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(1));
-    }
-  }
+  stream_in_lock_step(receiver, finished, give_up);
   runner.join();
   const std::vector<PosePacket> packets = receiver.finish();
   ASSERT_EQ(run.exit_code, 0) << run.out;

@@ -442,11 +442,6 @@ class KataKiosk : public KataService {
     std::ofstream(key_path) << "00112233445566778899aabbccddeeff00112233445566778899aabbccddeeff\n";
     ::chmod(key_path.c_str(), 0600);
   }
-  // A UDP port on 127.0.0.1 nobody uses now (bound by the system, then closed).
-  static int free_udp_port() {
-    Receiver r = Receiver::udp_loopback();
-    return r.port();
-  }
   // kata run --kiosk replaying the kicks in a loop to pose_port, its status lines to
   // status_port, its control port on control_port with the installation's key; the
   // kiosk's own settings in `kiosk_options`; output into `out_file`.
@@ -491,7 +486,7 @@ void send_unsigned_start(int port) {
 TEST_F(KataKiosk, StartsInAttractRefusesForgedCommandsAndASignedStartCalibrates) {
   test::UdpPoseReceiver poses;
   Receiver status = Receiver::udp_loopback();
-  const int control = free_udp_port();
+  const int control = test::free_udp_port();
   const std::string to = " --to udp:127.0.0.1:" + std::to_string(control) + " ";
   const auto start = Clock::now();
   // get-ready 3 s: CALIBRATE lasts long enough to be seen in a status line.
@@ -551,7 +546,7 @@ TEST_F(KataKiosk, StartsInAttractRefusesForgedCommandsAndASignedStartCalibrates)
 TEST_F(KataKiosk, ASignedStartCalibratesOnTheTrainerThreadAndPlays) {
   Receiver sink = Receiver::udp_loopback();
   Receiver status = Receiver::udp_loopback();
-  const int control = free_udp_port();
+  const int control = test::free_udp_port();
   const auto start = Clock::now();
   const pid_t pid =
       spawn_kiosk(sink.port(), status.port(), control, "--kiosk-get-ready-s 0.3 --stats 0.25", dir + "/kiosk-play.out");
