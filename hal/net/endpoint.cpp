@@ -61,6 +61,10 @@ HostPort parse_bind_spec(std::string_view spec, std::string_view bare_port_host)
   return endpoint;
 }
 
+HostPort receiving_address(const HostPort& endpoint) {
+  return endpoint.host.empty() ? HostPort{"127.0.0.1", endpoint.port} : endpoint;
+}
+
 ResolvedAddress resolve_udp(const HostPort& endpoint, bool passive) {
   ResolvedAddress result;
   if (endpoint.host.empty() && passive) {

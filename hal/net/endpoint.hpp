@@ -23,6 +23,9 @@ HostPort parse_host_port(std::string_view spec);
 // other hosts only when its address says so, "0.0.0.0:PORT"); "" (any) for the local
 // end of something that only sends (kata control --from).
 HostPort parse_bind_spec(std::string_view spec, std::string_view bare_port_host = "127.0.0.1");
+// The address a receiving end binds: `endpoint`, its empty host made 127.0.0.1 (the
+// same rule as a bare port, for an endpoint built without parsing a spec).
+HostPort receiving_address(const HostPort& endpoint);
 
 struct ResolvedAddress {
   sockaddr_storage address{};

@@ -145,8 +145,7 @@ UdpControlReceiver::UdpControlReceiver(const ControlReceiverOptions& options, Co
     throw std::invalid_argument("control receiver: bind address '" + options.bind.host +
                                 "' is not a numeric IPv4 or IPv6 address (names are not accepted)");
   }
-  const ResolvedAddress address =
-      resolve_udp(options.bind.host.empty() ? HostPort{"127.0.0.1", options.bind.port} : options.bind, true);
+  const ResolvedAddress address = resolve_udp(receiving_address(options.bind), true);
   const BoundUdp socket = bind_udp(address, "control receiver");
   fd_ = socket.fd;
   bound_port_ = socket.port;

@@ -51,8 +51,7 @@ UdpMarkerSource::UdpMarkerSource(const HostPort& bind_to, MarkerLayout layout, C
   }
   // No address given: loopback, never every interface (nobody else gets in unless the
   // configuration says so); "0.0.0.0" or "::" asks for every interface.
-  const ResolvedAddress address =
-      resolve_udp(bind_to.host.empty() ? HostPort{"127.0.0.1", bind_to.port} : bind_to, true);
+  const ResolvedAddress address = resolve_udp(receiving_address(bind_to), true);
   const BoundUdp socket = bind_udp(address, "udp marker source");
   fd_ = socket.fd;
   bound_port_ = socket.port;
