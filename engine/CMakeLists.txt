@@ -30,6 +30,7 @@ add_library(kata_runtime
   loop/latency_histogram.cpp
   loop/periodic_timer.cpp
   loop/control_loop.cpp
+  loop/sink_fanout.cpp
   loop/period_processor.cpp
   loop/label_mapped_source.cpp
   loop/loop_health.cpp

@@ -53,7 +53,7 @@ gtest_discover_tests(engine_realdata_tests PROPERTIES LABELS realdata DISCOVERY_
 # Suites that keep their own CMakeLists.txt (binaries of their own: the allocation
 # counter that replaces the allocator, a device emulator that wraps the process).
 foreach(_suite engine/runtime engine/protocol engine/loop engine/kiosk hal/sim hal/net hal/serial hal/reactor hal/gpio
-               hal/replay hal/crypto hal/natnet platform tools/instrument tools/bench)
+               hal/replay hal/crypto hal/natnet hal/osc hal/web platform tools/instrument tools/bench)
   if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${_suite}/CMakeLists.txt")
     add_subdirectory(${_suite})
   endif()

@@ -124,6 +124,31 @@ if(TARGET kata_hal_gpio)
   target_link_libraries(kata PRIVATE kata_hal_gpio)
   target_compile_definitions(kata PRIVATE KATA_WITH_GPIO=1)
 endif()
+if(TARGET kata_hal_osc)
+  target_link_libraries(kata PRIVATE kata_hal_osc)
+  target_compile_definitions(kata PRIVATE KATA_WITH_OSC=1)
+endif()
+# The reference web display (docs/display.md): its page compiled in, /actor.json from
+# the tables, served by the WebSocket sink (hal/web).
+include(GNUInstallDirs)
+if(TARGET kata_hal_web)
+  set(_web_files index.html kata-display.js)
+  set(_web_sources ${_web_files})
+  list(TRANSFORM _web_sources PREPEND "${CMAKE_CURRENT_SOURCE_DIR}/web/")
+  add_custom_command(
+    OUTPUT "${CMAKE_CURRENT_BINARY_DIR}/web_assets.cpp"
+    COMMAND ${CMAKE_COMMAND} -DDIR=${CMAKE_CURRENT_SOURCE_DIR}/web -DOUT=${CMAKE_CURRENT_BINARY_DIR}/web_assets.cpp
+            "-DFILES=${_web_files}" -P ${CMAKE_CURRENT_SOURCE_DIR}/web/embed_web_assets.cmake
+    DEPENDS ${_web_sources} web/embed_web_assets.cmake
+    COMMENT "Embedding the web display's files"
+    VERBATIM)
+  add_library(kata_web_display STATIC web/actor_json.cpp "${CMAKE_CURRENT_BINARY_DIR}/web_assets.cpp")
+  target_include_directories(kata_web_display PUBLIC $<BUILD_INTERFACE:${KATA_SOURCE_ROOT}>)
+  target_link_libraries(kata_web_display PUBLIC kata_hal_web kata_picture PRIVATE nlohmann_json::nlohmann_json)
+  target_link_libraries(kata PRIVATE kata_web_display)
+  target_compile_definitions(kata PRIVATE KATA_WITH_WEB=1)
+  install(FILES ${_web_sources} DESTINATION ${CMAKE_INSTALL_DATADIR}/kata/web COMPONENT runtime)
+endif()
 find_package(SDL2 QUIET)
 if(TARGET SDL2::SDL2)
   add_library(kata_display_window STATIC display/display_window.cpp)

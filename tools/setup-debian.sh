@@ -13,6 +13,9 @@ packages=(
   libpng-dev libfreetype-dev libfontconfig-dev fonts-dejavu-core libsdl2-dev
   # the control datagram's HMAC-SHA256 (libcrypto)
   libssl-dev
+  # the OSC sink (liblo) and the web display's server (civetweb); liblo's oscdump and a
+  # headless chromium are the receivers of their tests (docs/display.md)
+  liblo-dev liblo-tools libcivetweb-dev chromium-headless-shell
   # the service: sd_notify and the journal (libsystemd); the .deb and its checks
   libsystemd-dev dpkg-dev systemd
   # tests, benchmarks, fuzzing

@@ -9,9 +9,10 @@
 namespace kata {
 
 struct SinkCounters {
-  std::uint64_t packets = 0;   // packets written whole
-  std::uint64_t failures = 0;  // packets lost to a link error
-  std::uint64_t reopens = 0;   // successful reopenings after a failure
+  std::uint64_t packets = 0;      // packets written whole
+  std::uint64_t failures = 0;     // packets lost to a link error
+  std::uint64_t reopens = 0;      // successful reopenings after a failure
+  std::uint64_t queue_drops = 0;  // packets lost to a full queue before the link (QueuedSink)
 };
 
 class PoseSink {

@@ -10,12 +10,20 @@
 
 namespace kata::net {
 
-UdpPoseSink::UdpPoseSink(const HostPort& destination, LinkLogFn log)
-    : destination_(resolve_udp(destination, false)), log_(log) {
+UdpPoseSink::UdpPoseSink(const HostPort& destination, LinkLogFn log, Refusals refusals, const char* name)
+    : destination_(resolve_udp(destination, false)), name_(name), log_(log) {
   format_address(destination_.address, destination_text_, sizeof destination_text_);
   fd_ = ::socket(destination_.family, SOCK_DGRAM | SOCK_CLOEXEC | SOCK_NONBLOCK, 0);
   if (fd_ < 0) {
-    throw std::runtime_error(std::string("udp sink to ") + destination_text_ + ": socket: " + std::strerror(errno));
+    throw std::runtime_error(std::string(name_) + " to " + destination_text_ + ": socket: " + std::strerror(errno));
+  }
+  if (refusals == Refusals::kCounted) {
+    if (::connect(fd_, reinterpret_cast<const sockaddr*>(&destination_.address), destination_.length) != 0) {
+      const int error = errno;
+      ::close(fd_);
+      throw std::runtime_error(std::string(name_) + " to " + destination_text_ + ": connect: " + std::strerror(error));
+    }
+    connected_ = true;
   }
 }
 
@@ -24,8 +32,10 @@ UdpPoseSink::~UdpPoseSink() {
 }
 
 bool UdpPoseSink::send(std::span<const std::uint8_t> packet) noexcept {
-  const ssize_t sent = ::sendto(fd_, packet.data(), packet.size(), MSG_DONTWAIT | MSG_NOSIGNAL,
-                                reinterpret_cast<const sockaddr*>(&destination_.address), destination_.length);
+  const ssize_t sent = connected_
+                           ? ::send(fd_, packet.data(), packet.size(), MSG_DONTWAIT | MSG_NOSIGNAL)
+                           : ::sendto(fd_, packet.data(), packet.size(), MSG_DONTWAIT | MSG_NOSIGNAL,
+                                      reinterpret_cast<const sockaddr*>(&destination_.address), destination_.length);
   if (sent >= 0 && static_cast<std::size_t>(sent) == packet.size()) {
     counts_.bump(&SinkCounters::packets);
     return true;
@@ -36,7 +46,7 @@ bool UdpPoseSink::send(std::span<const std::uint8_t> packet) noexcept {
   if (log_ != nullptr && !logged_errno_[kind]) {
     logged_errno_[kind] = true;
     char line[192];
-    std::snprintf(line, sizeof line, "udp sink to %s: send of %zu bytes failed: %s (further ones counted, not logged)",
+    std::snprintf(line, sizeof line, "%s to %s: send of %zu bytes failed: %s (further ones counted, not logged)", name_,
                   destination_text_, packet.size(), error_text(error));
     log_(line);
   }

@@ -24,6 +24,7 @@ class RecordingSink final : public PoseSink {
 
   bool send(std::span<const std::uint8_t> packet) noexcept override;
   SinkCounters counters() const noexcept override;
+  bool never_blocks() const noexcept override { return true; }  // a copy into memory
 
   // The next `count` sends fail (a link error); a later good send counts as a reopen.
   void fail_next(std::size_t count) noexcept { failures_pending_.store(count, std::memory_order_relaxed); }

@@ -26,7 +26,15 @@ struct RealtimeReport {
 };
 
 // The engine's threads, in the order of kThreadTable.
-enum class ThreadRole : std::size_t { kAcquisition = 0, kControl, kOutput, kHousekeeping, kTraining, kControlPort };
+enum class ThreadRole : std::size_t {
+  kAcquisition = 0,
+  kControl,
+  kOutput,
+  kHousekeeping,
+  kTraining,
+  kControlPort,
+  kSinkWriter,
+};
 
 struct ThreadSpec {
   const char* name;         // thread name as ps/top show it (at most 15 characters)
@@ -41,16 +49,19 @@ struct ThreadSpec {
 // them. The kiosk adds two threads on the normal scheduler, so neither can hold off
 // the real-time ones: training (a visitor's tables, tens of ms of allocating work per
 // session) and the control port (signed control datagrams; it sleeps in ppoll on its
-// socket, and a flood costs only it). Priorities stay below 99 so kernel threads that run at 99 (watchdogs,
+// socket, and a flood costs only it). A sink that may block (the WebSocket server's
+// writes to browsers, engine/loop/sink_fanout.hpp) has a writer thread of its own, also
+// on the normal scheduler: a stalled browser holds only it. Priorities stay below 99 so kernel threads that run at 99 (watchdogs,
 // migration) keep precedence. No pinning by default: a kiosk with cores to spare pins
 // the three real-time threads off CPU 0, where interrupts tend to land.
-inline constexpr std::array<ThreadSpec, 6> kThreadTable{{
+inline constexpr std::array<ThreadSpec, 7> kThreadTable{{
     {"kata-acquire", 80, 256 * 1024, -1},
     {"kata-control", 70, 512 * 1024, -1},
     {"kata-output", 60, 256 * 1024, -1},
     {"kata-housekeep", 0, 256 * 1024, -1},
     {"kata-train", 0, 2 * 1024 * 1024, -1},
     {"kata-ctlport", 0, 256 * 1024, -1},
+    {"kata-sinkwrite", 0, 256 * 1024, -1},
 }};
 
 inline const ThreadSpec& thread_spec(ThreadRole role) { return kThreadTable[static_cast<std::size_t>(role)]; }

@@ -43,6 +43,7 @@ TEST(RealtimeTable, HasOneRowPerRoleWithSaneValues) {
   // The kiosk's training and control-port threads never compete with the real-time ones.
   EXPECT_EQ(thread_spec(ThreadRole::kTraining).fifo_priority, 0);
   EXPECT_EQ(thread_spec(ThreadRole::kControlPort).fifo_priority, 0);
+  EXPECT_EQ(thread_spec(ThreadRole::kSinkWriter).fifo_priority, 0);
 }
 
 TEST(RealtimeReport, SummarisesInOneLine) {

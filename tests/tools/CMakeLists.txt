@@ -138,3 +138,17 @@ if(TARGET kata_test_natnet_server)
   gtest_discover_tests(kata_natnet_tests PROPERTIES RESOURCE_LOCK natnet_data_port LABELS "cli;realdata"
                        DISCOVERY_TIMEOUT 60)
 endif()
+
+# `kata run` with several sinks at once (docs/display.md): UDP, OSC with liblo's oscdump
+# as the receiver (liblo-tools) and the web display in a real headless chromium
+# (chromium-headless-shell) driven over the DevTools protocol.
+if(TARGET kata_web_display AND TARGET kata_hal_osc)
+  find_package(OpenSSL 3 REQUIRED COMPONENTS Crypto)
+  add_executable(kata_sinks_tests kata_sinks_test.cpp)
+  target_link_libraries(kata_sinks_tests PRIVATE kata_test_support kata_picture OpenSSL::Crypto
+                        nlohmann_json::nlohmann_json Threads::Threads GTest::gtest_main kata_warnings)
+  target_compile_definitions(kata_sinks_tests PRIVATE KATA_EXECUTABLE="$<TARGET_FILE:kata>"
+                                                      KATA_EMULATOR="${_kata_emulator}")
+  add_dependencies(kata_sinks_tests kata)
+  gtest_discover_tests(kata_sinks_tests PROPERTIES LABELS "cli;realdata" DISCOVERY_TIMEOUT 60)
+endif()

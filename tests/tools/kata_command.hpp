@@ -52,8 +52,8 @@ inline std::string write_kick_plan(const std::string& dir, const std::string& ki
 
 // A UDP port on 127.0.0.1 nobody uses now (bound by the system, then closed): for a
 // port a child process binds.
-inline std::uint16_t free_udp_port() {
-  const int fd = ::socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
+inline std::uint16_t free_port(int type) {
+  const int fd = ::socket(AF_INET, type | SOCK_CLOEXEC, 0);
   sockaddr_in addr{};
   addr.sin_family = AF_INET;
   addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
@@ -63,6 +63,9 @@ inline std::uint16_t free_udp_port() {
   ::close(fd);
   return ntohs(addr.sin_port);
 }
+inline std::uint16_t free_udp_port() { return free_port(SOCK_DGRAM); }
+// The same for a TCP port (the web display's).
+inline std::uint16_t free_tcp_port() { return free_port(SOCK_STREAM); }
 
 // A scratch folder of this test process: <tmp>/<prefix>-<pid>, created if missing.
 inline std::string process_temp_dir(const std::string& prefix) {

@@ -36,6 +36,7 @@ namespace {
 
 struct BenchOptions {
   EngineSpec engine;
+  std::vector<std::string> extra_sinks;  // --sink: beside the loopback receiver's UDP sink
   std::string rate = "30";
   double duration_s = 20.0;
   double window_s = 2.0;
@@ -219,7 +220,8 @@ void bench(BenchOptions o) {
   std::atomic<bool> go{false};
   WindowTimes times;  // the control thread's; read after join
   LoopbackReceiver receiver;
-  o.engine.sink = "udp:127.0.0.1:" + std::to_string(receiver.port());
+  o.engine.sinks = {"udp:127.0.0.1:" + std::to_string(receiver.port())};
+  o.engine.sinks.insert(o.engine.sinks.end(), o.extra_sinks.begin(), o.extra_sinks.end());
   // Every frame of the file stepped once, in order, one per period; looped so that any
   // duration is covered.
   o.engine.replay_pace = "loop";
@@ -272,6 +274,11 @@ void bench(BenchOptions o) {
 
   install_stop_signal_handlers();
   receiver.start();
+  // With a sink whose server allocates by design (ws:), the frame path's threads count
+  // their own allocations from their start; otherwise the whole process from here.
+  const bool count_loop_threads = engine.sinks_allocate();
+  reset_allocation_count();
+  if (count_loop_threads) engine.count_loop_thread_allocations();
   const RealtimeReport report = engine.start(0.0, nullptr, control_body);
   std::fprintf(stderr, "kata bench: %s\n", report.summary().c_str());
   if (unpaced) {
@@ -281,8 +288,10 @@ void bench(BenchOptions o) {
                  o.engine.rate_hz, o.a_a ? "two bare loops (--a-a: no engine)" : "engine and bare loop", o.window_s);
   }
   // From here on the process allocates nothing (engine, receiver and this thread).
-  reset_allocation_count();
-  set_allocation_counting(true);
+  if (!count_loop_threads) {
+    reset_allocation_count();
+    set_allocation_counting(true);
+  }
   go.store(true, std::memory_order_release);
   while (!loop.finished()) {
     if (stop_requested()) loop.request_stop();
@@ -349,6 +358,17 @@ void bench(BenchOptions o) {
                   {"gaps", received.gaps},
                   {"out_of_order", received.out_of_order}};
   j["allocations_after_start"] = counted ? nlohmann::ordered_json(allocations) : nlohmann::ordered_json(nullptr);
+  j["allocations_counted"] = count_loop_threads ? "frame path threads" : "process";
+  nlohmann::ordered_json sinks = nlohmann::ordered_json::array();
+  for (std::size_t i = 0; i < engine.sink_count(); ++i) {
+    const SinkCounters c = engine.sink_counters(i);
+    sinks.push_back({{"spec", engine.sink_spec(i)},
+                     {"packets", c.packets},
+                     {"failures", c.failures},
+                     {"queue_drops", c.queue_drops},
+                     {"reopens", c.reopens}});
+  }
+  j["sinks"] = std::move(sinks);
   j["realtime"] = report.summary();
 
   if (!o.plot.empty()) {
@@ -394,8 +414,15 @@ void bench(BenchOptions o) {
       static_cast<unsigned long long>(drops), static_cast<unsigned long long>(stats.packets_out),
       static_cast<unsigned long long>(received.packets), static_cast<unsigned long long>(received.bad),
       static_cast<unsigned long long>(received.gaps), frames_per_s);
+  for (std::size_t i = 0; i < engine.sink_count(); ++i) {
+    const SinkCounters c = engine.sink_counters(i);
+    std::printf("  sink %s: packets %llu failures %llu queue drops %llu\n", engine.sink_spec(i).c_str(),
+                static_cast<unsigned long long>(c.packets), static_cast<unsigned long long>(c.failures),
+                static_cast<unsigned long long>(c.queue_drops));
+  }
   if (counted) {
-    std::printf("  allocations after start: %llu\n", static_cast<unsigned long long>(allocations));
+    std::printf("  allocations after start: %llu%s\n", static_cast<unsigned long long>(allocations),
+                count_loop_threads ? " (the frame path's threads; the web server's allocate by design)" : "");
   } else {
     std::printf("  allocations after start: not counted (this build cannot: sanitizer or not glibc)\n");
   }
@@ -438,7 +465,13 @@ void add_bench_command(CLI::App& app) {
       "{count,min,mean,p50,p99,p999,max,overflow}, us), jitter_ratio_p50/p99 and their 95 % bootstrap "
       "intervals over the windows jitter_ratio_p50/p99_ci95 ([low, high]; null with fewer than two "
       "windows of each loop or more than 4000000 periods to keep), a_a, deadline_misses, drops, "
-      "packets, allocations_after_start (null when this build cannot count)");
+      "packets, allocations_after_start (null when this build cannot count), allocations_counted (process, or "
+      "frame path threads with a ws: sink), sinks [{spec, packets, failures, queue_drops, reopens}]");
+  command
+      ->add_option("--sink", o->extra_sinks,
+                   "more sinks beside the loopback receiver's UDP sink, as kata run's --sink (osc:HOST:PORT, "
+                   "ws:[ADDR:]PORT, udp:, serial:), to measure the UDP sink's latency with them attached")
+      ->take_all();
   command->add_option("--plot", o->plot, "write both loops' wake-up lateness histograms (log counts) as SVG");
   command->add_flag("--a-a", o->a_a,
                     "calibration (an A/A run): the engine's windows run a second bare loop instead of the engine, so "

@@ -24,6 +24,9 @@
 #include "tools/run/engine_runtime.hpp"
 #include "tools/run/link_kinds.hpp"
 #include "tools/run/service_status.hpp"
+#if KATA_WITH_OSC
+#include "hal/osc/osc_sink.hpp"
+#endif
 
 namespace kata::cli {
 namespace {
@@ -113,6 +116,45 @@ ModeSource control_counts_source(const net::UdpControlReceiver& receiver) {
   };
 }
 
+// The status line's sink field with several sinks: "ok", or "failing (SPEC, ...)" naming
+// each sink that lost packets (to its link or its full queue) since the last line.
+// Housekeeping's: formats into a buffer of its own, no allocation per call.
+ModeSource sink_state_source(const EngineRuntime& engine) {
+  struct State {
+    std::vector<std::uint64_t> last_lost;
+    std::array<char, 512> text{};
+  };
+  auto state = std::make_shared<State>();
+  state->last_lost.assign(engine.sink_count(), 0);
+  return [&engine, state]() -> const char* {
+    char* out = state->text.data();
+    std::size_t left = state->text.size();
+    int failing = 0;
+    for (std::size_t i = 0; i < engine.sink_count(); ++i) {
+      const SinkCounters c = engine.sink_counters(i);
+      const std::uint64_t lost = c.failures + c.queue_drops;
+      if (lost != state->last_lost[i]) {
+        const int n =
+            std::snprintf(out, left, "%s%s", failing++ == 0 ? "failing (" : ", ", engine.sink_spec(i).c_str());
+        if (n > 0 && static_cast<std::size_t>(n) < left) {
+          out += n;
+          left -= static_cast<std::size_t>(n);
+        }
+      }
+      state->last_lost[i] = lost;
+    }
+    if (failing == 0) return "ok";
+    std::snprintf(out, left, ")");
+    return state->text.data();
+  };
+}
+
+std::string joined_sinks(const std::vector<std::string>& sinks) {
+  std::string text;
+  for (const std::string& sink : sinks) text += (text.empty() ? "" : " + ") + sink;
+  return text;
+}
+
 void run(const RunOptions& o) {
   ServiceNotifier notifier;
   // Declared before the engine, so it outlives the housekeeping thread that reports
@@ -123,6 +165,7 @@ void run(const RunOptions& o) {
   status = std::make_unique<StatusReporter>(parse_status_destination(o.status), o.status_bind, loop, notifier);
   StatusReporter& reporter = *status;
   if (const KioskProcessor* kiosk = engine.kiosk()) reporter.set_mode_source(kiosk_mode_source(*kiosk));
+  if (engine.sink_count() > 1) reporter.set_sink_source(sink_state_source(engine));
   if (const ControlPort* port = engine.control_port()) {
     reporter.set_extra_source(control_counts_source(port->receiver()));
     std::fprintf(stderr, "kata run: control datagrams on %s:%u\n", o.engine.control_options.receiver.bind.host.c_str(),
@@ -130,19 +173,31 @@ void run(const RunOptions& o) {
   }
   StatusReporter::activate(&reporter);
   install_stop_signal_handlers();
+  const bool count_loop_threads = !o.engine.kiosk && engine.sinks_allocate();
+  if (count_loop_threads) {
+    reset_allocation_count();
+    engine.count_loop_thread_allocations();
+  }
   const RealtimeReport report = engine.start(o.stats_s, &StatusReporter::emit_to_active);
   // Said once; the run goes on with whatever was granted.
   std::fprintf(stderr, "kata run: %s\n", report.summary().c_str());
+  const std::string sinks = joined_sinks(o.engine.sinks);
   std::fprintf(stderr, "kata run: running at %.6g Hz: %s -> %s (Ctrl-C stops)\n", o.engine.rate_hz,
-               o.engine.source.c_str(), o.engine.sink.c_str());
+               o.engine.source.c_str(), sinks.c_str());
+  if (engine.web_port() != 0) {
+    std::fprintf(stderr, "kata run: web display on port %u (http://ADDR:%u/)\n",
+                 static_cast<unsigned>(engine.web_port()), static_cast<unsigned>(engine.web_port()));
+  }
   if (reporter.local_address()[0] != '\0') {
     std::fprintf(stderr, "kata run: status lines to %s from %s\n", o.status.c_str(), reporter.local_address());
   }
 
   // From here on the frame path allocates nothing; the whole process is counted (but
-  // with the kiosk, whose trainer allocates by design on its own thread).
+  // with the kiosk, whose trainer allocates by design on its own thread; and with a
+  // sink whose server allocates by design, where the frame path's threads count their
+  // own, from their start: see before start() above).
   const bool count_allocations = !o.engine.kiosk;
-  if (count_allocations) {
+  if (count_allocations && !count_loop_threads) {
     reset_allocation_count();
     set_allocation_counting(true);
   }
@@ -158,7 +213,7 @@ void run(const RunOptions& o) {
     const std::int64_t now = clock.now_ns();
     if (!ready && loop.stats().periods > 0) {
       std::snprintf(text, sizeof text, "running at %.6g Hz: %s -> %s", o.engine.rate_hz, o.engine.source.c_str(),
-                    o.engine.sink.c_str());
+                    sinks.c_str());
       notifier.ready(text);
       health.start(loop.stats(), now);
       next_check_ns = now + window_ns;
@@ -198,11 +253,17 @@ void run(const RunOptions& o) {
   std::printf("final %s\n", line);
   if (!count_allocations) {
     std::printf("allocations after start: not counted (the kiosk's trainer allocates on its own thread)\n");
-  } else if (malloc_counted()) {
-    std::printf("allocations after start: %llu\n", static_cast<unsigned long long>(allocations));
   } else {
-    std::printf("allocations after start: %llu operator new (malloc not counted in this build)\n",
-                static_cast<unsigned long long>(allocations));
+    // The one line tests read: "allocations after start: N", then what was counted.
+    const char* whose = count_loop_threads ? " (the frame path's threads; the web server's allocate by design)" : "";
+    std::printf("allocations after start: %llu%s%s\n", static_cast<unsigned long long>(allocations),
+                malloc_counted() ? "" : " operator new (malloc not counted in this build)", whose);
+  }
+  for (std::size_t i = 0; i < engine.sink_count(); ++i) {
+    const SinkCounters c = engine.sink_counters(i);
+    std::printf("sink %s: packets %llu failures %llu queue drops %llu reopens %llu\n", engine.sink_spec(i).c_str(),
+                static_cast<unsigned long long>(c.packets), static_cast<unsigned long long>(c.failures),
+                static_cast<unsigned long long>(c.queue_drops), static_cast<unsigned long long>(c.reopens));
   }
   if (signal != 0) std::printf("stopped by signal %d\n", signal);
   std::fflush(stdout);
@@ -235,10 +296,27 @@ CLI::Validator sink_spec() {
   return CLI::Validator(
       [](std::string& spec) {
         const std::string bad = checked_kind(spec, kSinkKinds);
-        if (!bad.empty() || spec.rfind("udp:", 0) != 0) return bad;
-        return parse_problem([](const std::string& s) { net::parse_host_port(s); }, spec.substr(4));
+        if (!bad.empty()) return bad;
+        const auto [kind, rest] = split_kind(spec);
+        if (kind == "udp" || kind == "osc")
+          return parse_problem([](const std::string& s) { net::parse_host_port(s); }, rest);
+        if (kind == "ws") return parse_problem([](const std::string& s) { net::parse_bind_spec(s); }, rest);
+        return bad;
       },
       "SINK");
+}
+
+CLI::Validator osc_prefix_spec() {
+  return CLI::Validator(
+      [](std::string& prefix) {
+#if KATA_WITH_OSC
+        return osc::address_prefix_problem(prefix);
+#else
+        (void)prefix;
+        return std::string();  // no OSC sink to use it: --sink osc: says so
+#endif
+      },
+      "PREFIX");
 }
 
 CLI::Validator status_spec() {
@@ -257,7 +335,7 @@ void check_required(const RunOptions& o) {
   std::string missing;
   if (o.engine.tables.empty()) missing += " --tables (key 'tables')";
   if (o.engine.source.empty()) missing += " --source (key 'source')";
-  if (o.engine.sink.empty()) missing += " --sink (key 'sink')";
+  if (o.engine.sinks.empty()) missing += " --sink (key 'sink')";
   if (!missing.empty()) {
     throw std::invalid_argument("kata run needs" + missing + ", on the command line or in the --config file");
   }
@@ -402,11 +480,22 @@ void add_run_command(CLI::App& app) {
   }
   command->get_option("--source")->check(source_spec());
   command
-      ->add_option("--sink", e.sink,
-                   "where pose packets go: udp:HOST:PORT (one packet per datagram) or serial:DEVICE[@BAUD] (raw "
-                   "termios, COBS frames ended by 0x00; default 115200 baud)" +
+      ->add_option("--sink", e.sinks,
+                   "where pose packets and move events go; give it more than once for several at once, each "
+                   "getting every packet, none able to delay another (docs/display.md): udp:HOST:PORT (one packet "
+                   "per datagram), serial:DEVICE[@BAUD] (raw termios, COBS frames ended by 0x00; default 115200 "
+                   "baud), osc:HOST:PORT (OSC messages PREFIX/pose and PREFIX/move, docs/protocol.md) or "
+                   "ws:[ADDR:]PORT (the web display at http://ADDR:PORT/ and the packets on its WebSocket /pose; "
+                   "ADDR defaults to 127.0.0.1)" +
                        required)
-      ->check(sink_spec());
+      ->check(sink_spec())
+      ->take_all()
+      ->allow_extra_args(false);
+  command
+      ->add_option("--osc-prefix", e.osc_prefix,
+                   "the address prefix of the OSC sink's messages ('' for /pose and /move)")
+      ->capture_default_str()
+      ->check(osc_prefix_spec());
   command->add_option("--rate", e.rate_hz, "control periods (= packets) per second")
       ->capture_default_str()
       ->check(CLI::Range(0.1, 10000.0));

@@ -46,6 +46,12 @@ class StickModel {
   const std::vector<std::string>& group_names() const { return names_; }
   // The joint index of the group called `name`, or -1.
   std::ptrdiff_t group_index(const std::string& name) const;
+  // The markers of each group (indices into the pose's markers), the bones between
+  // groups (indices into group_names) and the head group (-1: none): what a display
+  // needs to draw the same figure itself (the web display's /actor.json).
+  const std::vector<std::vector<std::size_t>>& group_markers() const { return members_; }
+  const std::vector<std::pair<std::size_t, std::size_t>>& bones() const { return bones_; }
+  std::ptrdiff_t head() const { return head_; }
 
   // The ground direction the bodies face (degrees from +X towards +Y): perpendicular to
   // the left-to-right line of the shoulders and of the thighs (the groups named

@@ -12,6 +12,15 @@
 #include "hal/net/udp_pose_sink.hpp"
 #include "hal/replay/replay_source.hpp"
 #include "hal/serial/serial_pose_sink.hpp"
+#if KATA_WITH_OSC
+#include "hal/osc/osc_sink.hpp"
+#endif
+#if KATA_WITH_WEB
+#include "hal/web/web_display_server.hpp"
+#include "tools/web/actor_json.hpp"
+#include "tools/web/web_assets.hpp"
+#endif
+#include "tools/instrument/allocation_counter.hpp"
 #include "tools/run/link_kinds.hpp"
 #include "tools/run/marker_map.hpp"
 #if KATA_WITH_REACTOR
@@ -115,21 +124,50 @@ std::unique_ptr<MocapSource> open_source(const EngineSpec& o, const SourceWants&
 
 namespace {
 
-std::unique_ptr<PoseSink> open_sink(const EngineSpec& o, Clock& clock) {
-  const auto [kind, rest] = split_kind(o.sink);
+// A queued sink's writer polls its queue this often when it is empty: a packet waits at
+// most this long for a browser (a screen refreshes every 7-17 ms).
+constexpr std::int64_t kSinkWriterPollNs = 1'000'000;
+
+// One --sink spec opened; a sink that may block comes back as it is (the caller queues it).
+std::unique_ptr<PoseSink> open_sink(const std::string& spec, const EngineSpec& o, const Tables& tables, Clock& clock) {
+  const auto [kind, rest] = split_kind(spec);
   if (kind == "udp") {
     if (rest.empty()) throw std::invalid_argument("--sink udp:HOST:PORT: no destination given");
     return std::make_unique<net::UdpPoseSink>(net::parse_host_port(rest));
   }
   if (kind == "serial") {
     if (rest.empty()) throw std::invalid_argument("--sink serial:DEVICE[@BAUD]: no device given");
-    const serial::SerialSpec spec = serial::parse_serial_spec(rest);
+    const serial::SerialSpec serial_spec = serial::parse_serial_spec(rest);
     serial::SerialSinkOptions options;
-    options.device = spec.device;
-    options.baud = spec.baud;
+    options.device = serial_spec.device;
+    options.baud = serial_spec.baud;
     return std::make_unique<serial::SerialPoseSink>(options, clock);
   }
-  throw std::invalid_argument("--sink '" + o.sink + "': expected " + kind_forms(kSinkKinds));
+  if (kind == "osc") {
+#if KATA_WITH_OSC
+    if (rest.empty()) throw std::invalid_argument("--sink osc:HOST:PORT: no destination given");
+    return std::make_unique<osc::OscSink>(net::parse_host_port(rest), tables, o.osc_prefix);
+#else
+    throw std::invalid_argument("--sink osc: this kata was built without OSC (liblo-dev missing)");
+#endif
+  }
+  if (kind == "ws") {
+#if KATA_WITH_WEB
+    if (rest.empty()) throw std::invalid_argument("--sink ws:[ADDR:]PORT: no port given");
+    const net::HostPort bind = net::parse_bind_spec(rest);
+    web::WebDisplayOptions options;
+    options.bind = bind.host;
+    options.port = bind.port;
+    options.assets = web::web_assets();
+    options.actor_json = web::actor_json(tables);
+    return std::make_unique<web::WebDisplayServer>(std::move(options));
+#else
+    throw std::invalid_argument("--sink ws: this kata was built without the web display (libcivetweb-dev missing)");
+#endif
+  }
+  (void)o;
+  (void)tables;
+  throw std::invalid_argument("--sink '" + spec + "': expected " + kind_forms(kSinkKinds));
 }
 
 std::unique_ptr<Gpio> open_gpio(const EngineSpec& o, Clock& clock) {
@@ -220,7 +258,33 @@ void add_engine_options(CLI::App& command, EngineSpec& spec, const std::string& 
 EngineRuntime::EngineRuntime(const EngineSpec& spec) : tables_(read_tables(spec.tables)) {
   source_ =
       open_source(spec, SourceWants{source_names_of(spec, tables_.user_markers), tables_.rate_hz}, clock_, pulled_);
-  sink_ = open_sink(spec, clock_);
+  if (spec.sinks.empty()) throw std::invalid_argument("no --sink given");
+  // Half a second of frames and packets may queue between threads (at least 8): a
+  // thread held off by the system that long loses nothing; beyond, drops are counted.
+  const auto half_second = static_cast<std::size_t>(spec.rate_hz / 2.0 + 0.5);
+  const std::size_t queue_capacity =
+      spec.queue_capacity != 0 ? spec.queue_capacity : (half_second > 8 ? half_second : 8);
+  for (const std::string& sink_spec : spec.sinks) {
+    OpenSink open{sink_spec, open_sink(sink_spec, spec, tables_, clock_), nullptr};
+#if KATA_WITH_WEB
+    if (const auto* web = dynamic_cast<const web::WebDisplayServer*>(open.sink.get())) {
+      web_port_ = web->port();
+      sinks_allocate_ = true;
+    }
+#endif
+    // Twice the loop's queue (each period may send a pose and a move event).
+    if (!open.sink->never_blocks())
+      open.queued = std::make_unique<QueuedSink>(*open.sink, 2 * queue_capacity, clock_, kSinkWriterPollNs);
+    sinks_.push_back(std::move(open));
+  }
+  if (sinks_.size() == 1 && !sinks_.front().queued) {
+    loop_sink_ = sinks_.front().sink.get();
+  } else {
+    std::vector<PoseSink*> outer;
+    for (OpenSink& open : sinks_) outer.push_back(&open.outer());
+    fanout_ = std::make_unique<SinkFanout>(std::move(outer));
+    loop_sink_ = fanout_.get();
+  }
   gpio_ = open_gpio(spec, clock_);
 
   FrameStepParams params;
@@ -232,13 +296,10 @@ EngineRuntime::EngineRuntime(const EngineSpec& spec) : tables_(read_tables(spec.
   options.rate_hz = spec.rate_hz;
   options.unpaced = spec.unpaced;
   options.source_paced_by_loop = pulled_;
-  options.send_on_control = sink_->never_blocks() && !spec.output_thread;
+  options.send_on_control = loop_sink_->never_blocks() && !spec.output_thread;
   options.max_frames = spec.frames;
   options.wake_samples_kept = spec.wake_samples_kept;
-  // Half a second of frames and packets may queue between threads (at least 8): a
-  // thread held off by the system that long loses nothing; beyond, drops are counted.
-  const auto half_second = static_cast<std::size_t>(spec.rate_hz / 2.0 + 0.5);
-  options.frame_queue_capacity = spec.queue_capacity != 0 ? spec.queue_capacity : (half_second > 8 ? half_second : 8);
+  options.frame_queue_capacity = queue_capacity;
   options.packet_queue_capacity = options.frame_queue_capacity;
   if (spec.control && !spec.kiosk) {
     throw std::invalid_argument("the --control-* options need --kiosk: without the kiosk there is nothing to command");
@@ -255,13 +316,13 @@ EngineRuntime::EngineRuntime(const EngineSpec& spec) : tables_(read_tables(spec.
   } else {
     processor_ = std::make_unique<StepProcessor>(*step_);
   }
-  loop_ = std::make_unique<ControlLoop>(*source_, *processor_, *sink_, clock_, gpio_.get(), options);
+  loop_ = std::make_unique<ControlLoop>(*source_, *processor_, *loop_sink_, clock_, gpio_.get(), options);
 }
 
 EngineRuntime::~EngineRuntime() {
   // Threads still running (start() succeeded, join() never came: an exception) are
   // told to stop and joined before what they use goes away.
-  if (!threads_.empty() || !auxiliary_.empty()) {
+  if (!threads_.empty() || !auxiliary_.empty() || !writers_.empty()) {
     loop_->request_stop();
     join();
   }
@@ -272,18 +333,33 @@ RealtimeReport EngineRuntime::start(double stats_s, StatsLineFn emit, std::funct
   RealtimeReport report = lock_and_prefault_memory(256 * 1024, 8 * 1024 * 1024);
   ControlLoop& loop = *loop_;
   if (!control_body) control_body = [&loop] { loop.run_control(); };
+  // Each of the loop's threads runs its body through this, which first switches its own
+  // allocation counting on when asked (count_loop_thread_allocations).
+  const bool count = count_loop_threads_;
+  auto counted = [count](std::function<void()> body) {
+    return [count, body = std::move(body)] {
+      if (count) set_thread_allocation_counting(true);
+      body();
+    };
+  };
   // Control first and housekeeping last: should a thread fail to start, every one
   // already running ends once stopped (output ends after control, housekeeping after
   // both), so the destructor's join cannot hang.
-  threads_.push_back(RealtimeThread::start(thread_spec(ThreadRole::kControl), std::move(control_body)));
-  threads_.push_back(RealtimeThread::start(thread_spec(ThreadRole::kOutput), [&loop] { loop.run_output(); }));
+  threads_.push_back(RealtimeThread::start(thread_spec(ThreadRole::kControl), counted(std::move(control_body))));
+  threads_.push_back(RealtimeThread::start(thread_spec(ThreadRole::kOutput), counted([&loop] { loop.run_output(); })));
   if (!pulled_) {
     threads_.push_back(
-        RealtimeThread::start(thread_spec(ThreadRole::kAcquisition), [&loop] { loop.run_acquisition(); }));
+        RealtimeThread::start(thread_spec(ThreadRole::kAcquisition), counted([&loop] { loop.run_acquisition(); })));
   }
   threads_.push_back(RealtimeThread::start(thread_spec(ThreadRole::kHousekeeping),
                                            [&loop, stats_s, emit] { loop.run_housekeeping(stats_s, emit); }));
-  // Started after the loop's, so a failure here leaves only threads that end with the run.
+  // Started after the loop's, so a failure here leaves only threads that end with the run
+  // or that join() stops.
+  for (OpenSink& open : sinks_) {
+    if (!open.queued) continue;
+    QueuedSink& queued = *open.queued;
+    writers_.push_back(RealtimeThread::start(thread_spec(ThreadRole::kSinkWriter), [&queued] { queued.run(); }));
+  }
   if (trainer_) {
     CalibrationTrainer& trainer = *trainer_;
     auxiliary_.push_back(RealtimeThread::start(thread_spec(ThreadRole::kTraining), [this, &trainer] {
@@ -305,6 +381,7 @@ RealtimeReport EngineRuntime::start(double stats_s, StatsLineFn emit, std::funct
   }
   for (const RealtimeThread& t : threads_) report.merge(t.report());
   for (const RealtimeThread& t : auxiliary_) report.merge(t.report());
+  for (const RealtimeThread& t : writers_) report.merge(t.report());
   return report;
 }
 
@@ -314,6 +391,12 @@ void EngineRuntime::join() {
   if (trainer_) trainer_->request_stop();
   for (RealtimeThread& t : auxiliary_) t.join();
   auxiliary_.clear();
+  // The loop has sent its last packet: the writers write what is queued, then end.
+  for (OpenSink& open : sinks_) {
+    if (open.queued) open.queued->stop();
+  }
+  for (RealtimeThread& t : writers_) t.join();
+  writers_.clear();
 }
 
 }  // namespace kata::cli

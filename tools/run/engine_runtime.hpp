@@ -17,6 +17,7 @@
 #include "engine/kiosk/kiosk_options.hpp"
 #include "engine/kiosk/kiosk_processor.hpp"
 #include "engine/loop/control_loop.hpp"
+#include "engine/loop/sink_fanout.hpp"
 #include "engine/ports/gpio.hpp"
 #include "engine/ports/mocap_source.hpp"
 #include "engine/ports/pose_sink.hpp"
@@ -44,7 +45,10 @@ struct EngineSpec {
   // --output-thread: packets through the output thread even for a sink that never
   // blocks (the design before control sent them itself; kept for the comparison).
   bool output_thread = false;
-  std::string sink;  // udp:HOST:PORT | serial:DEVICE[@BAUD]
+  // Where packets go, one or more (docs/display.md): udp:HOST:PORT | serial:DEVICE[@BAUD]
+  // | osc:HOST:PORT | ws:[ADDR:]PORT. Several go through a SinkFanout.
+  std::vector<std::string> sinks;
+  std::string osc_prefix = "/kata";  // the OSC messages' address prefix (--osc-prefix)
   std::string skeleton;
   std::string gpio;  // CHIP:BUTTON,LED,PIN or empty
   double rate_hz = 30.0;
@@ -112,6 +116,11 @@ class EngineRuntime {
   // control: ControlLoop::control_done()), run_control() otherwise. Returns what the
   // system did not grant (the caller says it once and runs anyway).
   RealtimeReport start(double stats_s, StatsLineFn emit, std::function<void()> control_body = {});
+  // Before start(): the frame path's threads (acquisition, control, output)
+  // switch allocation counting on for themselves as they begin
+  // (set_thread_allocation_counting, tools/instrument), so that the count is theirs
+  // alone while other threads (a sink's HTTP server) allocate as they may.
+  void count_loop_thread_allocations() noexcept { count_loop_threads_ = true; }
   // Waits for every thread started: the loop's (which end with the run; the caller
   // ends it), then tells the trainer to stop and waits for it and the control port.
   void join();
@@ -124,13 +133,35 @@ class EngineRuntime {
   const KioskProcessor* kiosk() const noexcept { return kiosk_; }
   // With control: the control port (its receiver's counters() from any thread); else null.
   const ControlPort* control_port() const noexcept { return control_port_.get(); }
+  // The sinks, in the order of EngineSpec::sinks: each one's spec and counters (a
+  // queued one's include its queue's drops), from any thread.
+  std::size_t sink_count() const noexcept { return sinks_.size(); }
+  const std::string& sink_spec(std::size_t i) const noexcept { return sinks_[i].spec; }
+  SinkCounters sink_counters(std::size_t i) const noexcept { return sinks_[i].outer().counters(); }
+  // True when a sink's own threads allocate by design (the WebSocket server's HTTP
+  // side): kata run then counts the loop's threads' allocations, not the process's.
+  bool sinks_allocate() const noexcept { return sinks_allocate_; }
+  // The web display's port (ws: sink), 0 without one.
+  std::uint16_t web_port() const noexcept { return web_port_; }
 
  private:
   Tables tables_;
   MonotonicClock clock_;
   bool pulled_ = false;
   std::unique_ptr<MocapSource> source_;
-  std::unique_ptr<PoseSink> sink_;
+  struct OpenSink {
+    std::string spec;
+    std::unique_ptr<PoseSink> sink;
+    std::unique_ptr<QueuedSink> queued;  // in front of a sink that may block
+    const PoseSink& outer() const noexcept { return queued ? *queued : *sink; }
+    PoseSink& outer() noexcept { return queued ? static_cast<PoseSink&>(*queued) : *sink; }
+  };
+  std::vector<OpenSink> sinks_;
+  std::unique_ptr<SinkFanout> fanout_;  // with more than one sink
+  PoseSink* loop_sink_ = nullptr;       // what the loop sends to: the fanout, or the one sink
+  bool sinks_allocate_ = false;
+  bool count_loop_threads_ = false;
+  std::uint16_t web_port_ = 0;
   std::unique_ptr<Gpio> gpio_;
   std::unique_ptr<FrameStep> step_;
   std::unique_ptr<CalibrationTrainer> trainer_;
@@ -140,6 +171,7 @@ class EngineRuntime {
   std::unique_ptr<ControlLoop> loop_;
   std::vector<RealtimeThread> threads_;    // the loop's
   std::vector<RealtimeThread> auxiliary_;  // training, control port: joined after the loop's
+  std::vector<RealtimeThread> writers_;    // the queued sinks': stopped and joined after the loop's
 };
 
 }  // namespace kata::cli

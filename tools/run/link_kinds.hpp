@@ -25,6 +25,8 @@ inline constexpr std::array kSourceKinds{
 inline constexpr std::array kSinkKinds{
     LinkKind{"udp", "udp:HOST:PORT"},
     LinkKind{"serial", "serial:DEVICE[@BAUD]"},
+    LinkKind{"osc", "osc:HOST:PORT"},
+    LinkKind{"ws", "ws:[ADDR:]PORT"},
 };
 // Where the status line goes (--status); stderr and journal are whole specs.
 inline constexpr std::array kStatusKinds{

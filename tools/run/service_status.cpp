@@ -66,9 +66,10 @@ std::size_t StatusReporter::compose(const char* stats_line, char* out, std::size
   last_sink_failures_ = s.sink_failures;
   const char* mode = mode_ ? text_of(mode_) : "run";
   const char* extra = extra_ ? text_of(extra_) : nullptr;
-  const int n = std::snprintf(out, size, "status: mode %s | source %s | sink %s | %s%s%s", mode,
-                              receiving ? "receiving" : "silent", failing ? "failing" : "ok", extra ? extra : "",
-                              extra ? " | " : "", stats_line);
+  const char* sink = sink_ ? text_of(sink_) : failing ? "failing" : "ok";
+  const int n =
+      std::snprintf(out, size, "status: mode %s | source %s | sink %s | %s%s%s", mode,
+                    receiving ? "receiving" : "silent", sink, extra ? extra : "", extra ? " | " : "", stats_line);
   if (n < 0 || size == 0) return 0;
   return static_cast<std::size_t>(n) < size ? static_cast<std::size_t>(n) : size - 1;
 }

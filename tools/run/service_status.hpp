@@ -13,7 +13,9 @@
 // extra    only when an extra source is set: kata run's control port counts.
 // source   "receiving" when frames arrived since the last line, "silent" otherwise
 //          (a disconnected device, a quiet sender, a replay that ended).
-// sink     "ok", or "failing" when packets were lost to the link since the last line.
+// sink     "ok", or "failing" when packets were lost to the link since the last line;
+//          with a sink source set (kata run with several sinks), what it says instead:
+//          "failing (osc:HOST:PORT)" names the sinks that lost packets.
 // Threads: report() is housekeeping's (one thread); set_mode_source/set_extra_source before start.
 #include <cstdint>
 #include <functional>
@@ -53,6 +55,8 @@ class StatusReporter {
   StatusReporter& operator=(const StatusReporter&) = delete;
 
   void set_mode_source(ModeSource mode) { mode_ = std::move(mode); }
+  // The sink field's text (same contract as the mode source); by default from the loop's counts.
+  void set_sink_source(ModeSource sink) { sink_ = std::move(sink); }
   // A field after sink's (same contract as the mode source); none by default.
   void set_extra_source(ModeSource extra) { extra_ = std::move(extra); }
 
@@ -76,6 +80,7 @@ class StatusReporter {
   std::unique_ptr<net::UdpStatusSender> udp_;
   ModeSource mode_;
   ModeSource extra_;
+  ModeSource sink_;
   std::uint64_t last_frames_in_ = 0;
   std::uint64_t last_sink_failures_ = 0;
 };

@@ -27,3 +27,9 @@ add_executable(control_loop_allocation_tests control_loop_allocation_test.cpp)
 target_link_libraries(control_loop_allocation_tests PRIVATE kata::allocation_counter kata::engine kata::hal_sim kata::hal_replay
                       kata::platform GTest::gtest_main kata_warnings)
 gtest_discover_tests(control_loop_allocation_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+
+# Several sinks at once: the fanout and the queued sink (with the allocation counter).
+add_executable(sink_fanout_tests sink_fanout_test.cpp)
+target_link_libraries(sink_fanout_tests PRIVATE kata::allocation_counter kata::engine kata::hal_sim kata::platform
+                      Threads::Threads GTest::gtest_main kata_warnings)
+gtest_discover_tests(sink_fanout_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)

@@ -1,0 +1,302 @@
+// `kata run` with several sinks at once, as an installation runs it (docs/display.md):
+// UDP (our receiver), OSC (liblo's own oscdump, a child process, as the receiver) and
+// the web display (a real headless chromium loading the page, its DOM, canvas and a
+// screenshot read over the DevTools protocol), replaying a real recording.
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <openssl/evp.h>
+#include <signal.h>
+#include <sys/socket.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <regex>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "engine/tables/tables.hpp"
+#include "tests/support/mocap_data.hpp"
+#include "tests/tools/headless_browser.hpp"
+#include "tests/tools/kata_command.hpp"
+#include "tests/tools/pose_receivers.hpp"
+#include "tools/picture/png.hpp"
+
+namespace kata {
+namespace {
+
+using test::CommandResult;
+using test::kata;
+
+constexpr std::size_t kPeriods = 300;
+
+std::string temp_dir() { return test::process_temp_dir("kata-sinks"); }
+
+// oscdump -L PORT, its output into a file; ended (SIGTERM) by finish().
+class OscDump {
+ public:
+  OscDump(std::uint16_t port, const std::string& out) : out_(out) {
+    pid_ = ::fork();
+    if (pid_ == 0) {
+      const int fd = ::open(out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      ::dup2(fd, 1);
+      ::dup2(fd, 2);
+      const std::string p = std::to_string(port);
+      ::execlp("oscdump", "oscdump", "-L", p.c_str(), static_cast<char*>(nullptr));
+      ::_exit(127);
+    }
+    // Listening once the port can no longer be bound here.
+    for (int i = 0; i < 100 && !bound(port); ++i) ::usleep(50'000);
+  }
+  ~OscDump() { finish(); }
+  std::vector<std::string> finish() {
+    if (pid_ > 0) {
+      ::usleep(300'000);  // the last datagrams
+      ::kill(pid_, SIGTERM);
+      ::waitpid(pid_, nullptr, 0);
+      pid_ = -1;
+    }
+    std::vector<std::string> lines;
+    std::ifstream in(out_);
+    for (std::string line; std::getline(in, line);) lines.push_back(line);
+    return lines;
+  }
+  static bool bound(std::uint16_t port) {
+    const int fd = ::socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
+    sockaddr_in addr{};
+    addr.sin_family = AF_INET;
+    addr.sin_port = htons(port);
+    addr.sin_addr.s_addr = htonl(INADDR_ANY);
+    const bool taken = ::bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0;
+    ::close(fd);
+    return taken;
+  }
+
+ private:
+  std::string out_;
+  pid_t pid_ = -1;
+};
+
+bool tcp_port_answers(std::uint16_t port) {
+  const int fd = ::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_port = htons(port);
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  const bool ok = ::connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) == 0;
+  ::close(fd);
+  return ok;
+}
+
+// The per-sink line of kata run's output: "sink SPEC: packets N failures N queue drops N ...".
+struct SinkLine {
+  long long packets = -1, failures = -1, queue_drops = -1;
+};
+SinkLine sink_line(const std::string& out, const std::string& spec) {
+  SinkLine s;
+  const std::regex line("sink " + std::regex_replace(spec, std::regex(R"([.\[\]])"), R"(\$&)") +
+                        R"(: packets (\d+) failures (\d+) queue drops (\d+))");
+  std::smatch m;
+  if (std::regex_search(out, m, line)) {
+    s.packets = std::stoll(m[1]);
+    s.failures = std::stoll(m[2]);
+    s.queue_drops = std::stoll(m[3]);
+  }
+  return s;
+}
+
+// The pixels of a PNG that differ from its top-left corner's colour (the background).
+std::size_t ink_pixels(const std::string& png_path) {
+  const picture::Canvas canvas = picture::read_png(png_path);
+  const picture::Rgb background = canvas.at(0, canvas.height() - 1);
+  std::size_t ink = 0;
+  for (int y = 0; y < canvas.height(); ++y) {
+    for (int x = 0; x < canvas.width(); ++x) ink += canvas.at(x, y) == background ? 0 : 1;
+  }
+  return ink;
+}
+
+class KataSinks : public test::RealData {
+ protected:
+  static std::string tables_path_;
+  static std::string motion_name_;
+
+  void SetUp() override {
+    test::RealData::SetUp();
+    if (test::headless_browser_path().empty()) {
+      FAIL() << "no chromium-headless-shell (tools/setup-debian.sh installs it): the web display needs a browser";
+    }
+    if (!tables_path_.empty()) return;
+    const std::string dir = temp_dir();
+    const CommandResult run = test::train_kick_tables(dir, path("asfamc/hdm05_kickLFront"));
+    ASSERT_EQ(run.exit_code, 0) << run.out;
+    tables_path_ = dir + "/kick.tables";
+    motion_name_ = read_tables(tables_path_).motions.at(0).name;
+  }
+  // HDM05 dg's front kicks (a user the tables never saw), 300 periods at 30 Hz, looped.
+  std::string run_arguments() const {
+    const std::string kick = path("asfamc/hdm05_kickLFront");
+    return "run --tables " + tables_path_ + " --source replay:" + kick + "/HDM_dg_kickLFront1Reps_013_120.amc" +
+           " --skeleton " + kick + "/HDM_dg.asf --replay-pace loop --replay-loop --frames " +
+           std::to_string(kPeriods) + " --status stderr";
+  }
+};
+std::string KataSinks::tables_path_;
+std::string KataSinks::motion_name_;
+
+TEST_F(KataSinks, UdpOscAndTheWebDisplayAtOnceEachGetEveryPeriod) {
+  test::UdpPoseReceiver udp;
+  const std::uint16_t osc_port = test::free_udp_port();
+  const std::uint16_t web_port = test::free_tcp_port();
+  OscDump dump(osc_port, temp_dir() + "/oscdump.txt");
+  const std::string udp_spec = "udp:127.0.0.1:" + std::to_string(udp.port());
+  const std::string osc_spec = "osc:127.0.0.1:" + std::to_string(osc_port);
+  const std::string ws_spec = "ws:" + std::to_string(web_port);
+  CommandResult run;
+  std::thread kata_run(
+      [&] { run = kata(run_arguments() + " --sink " + udp_spec + " --sink " + osc_spec + " --sink " + ws_spec); });
+  for (int i = 0; i < 200 && !tcp_port_answers(web_port); ++i) ::usleep(50'000);
+
+  try {
+    test::HeadlessBrowser browser("http://127.0.0.1:" + std::to_string(web_port) + "/");
+    EXPECT_TRUE(browser.wait_for("Number(document.getElementById('packets').textContent) > 0 && "
+                                 "document.getElementById('motion').textContent !== '-'",
+                                 std::chrono::seconds(8)));
+    EXPECT_EQ(browser.text_of("motion"), motion_name_);
+    EXPECT_GT(std::stoll(browser.text_of("packets")), 0);
+    EXPECT_EQ(browser.text_of("rejected"), "0");
+    // The figure is drawn: the canvas holds pixels other than its background.
+    const long long canvas_ink = browser
+                                     .evaluate(
+                                         "(() => { const c = document.getElementById('figure');"
+                                         " const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;"
+                                         " let n = 0; for (let i = 0; i < d.length; i += 4)"
+                                         " if (d[i] !== 0x11 || d[i + 1] !== 0x11 || d[i + 2] !== 0x11) n++;"
+                                         " return n; })()")
+                                     .get<long long>();
+    EXPECT_GT(canvas_ink, 500) << "the canvas is blank";
+    // And the screenshot shows it (docs/display.md's picture is this file).
+    const std::string base64 = browser.screenshot_base64();
+    ASSERT_FALSE(base64.empty());
+    std::vector<unsigned char> png(base64.size());
+    const int decoded = EVP_DecodeBlock(png.data(), reinterpret_cast<const unsigned char*>(base64.data()),
+                                        static_cast<int>(base64.size()));
+    ASSERT_GT(decoded, 0);
+    const std::string shot = temp_dir() + "/web-display.png";
+    std::ofstream(shot, std::ios::binary).write(reinterpret_cast<const char*>(png.data()), decoded);
+    EXPECT_GT(ink_pixels(shot), 2000u) << shot;
+    std::printf("screenshot: %s\n", shot.c_str());
+  } catch (const std::exception& e) {
+    ADD_FAILURE() << "the browser: " << e.what();  // kata still runs: joined below
+  }
+  kata_run.join();
+  ASSERT_EQ(run.exit_code, 0) << run.out;
+  std::printf("%s", run.out.c_str());
+
+  // UDP: every period's pose packet.
+  const std::vector<PosePacket> packets = udp.finish();
+  EXPECT_EQ(packets.size(), kPeriods);
+  EXPECT_EQ(test::final_stats_figure(run.out, "drops: frame queue"), 0);
+  EXPECT_NE(run.out.find("allocations after start: 0 "), std::string::npos) << run.out;
+  for (const std::string& spec : {udp_spec, osc_spec, ws_spec}) {
+    const SinkLine s = sink_line(run.out, spec);
+    EXPECT_GE(s.packets, static_cast<long long>(kPeriods)) << spec;
+    EXPECT_EQ(s.failures, 0) << spec;
+    EXPECT_EQ(s.queue_drops, 0) << spec;
+  }
+
+  // OSC: oscdump printed a /kata/pose for (nearly) every period, with the documented
+  // arguments: ,iisisiffi sequence motion_id "motion" primitive_id "primitive"
+  // actor_frame estimate score flags.
+  const std::regex pose_line(
+      R"re(^\S+ /kata/pose iisisiffi (\d+) (-?\d+) "([^"]*)" (-?\d+) "([^"]*)" (\d+) (-?[\d.]+|-?nan|-?inf) (-?[\d.]+) (\d+)$)re");
+  std::size_t poses = 0, named = 0, moves = 0;
+  for (const std::string& line : dump.finish()) {
+    std::smatch m;
+    if (std::regex_match(line, m, pose_line)) {
+      ++poses;
+      if (m[2] == "0") {
+        EXPECT_EQ(m[3], motion_name_) << line;
+        ++named;
+      } else {
+        EXPECT_EQ(m[2], "-1") << line;
+        EXPECT_EQ(m[3], "") << line;
+      }
+    } else if (line.find(" /kata/move iisisfffi ") != std::string::npos) {
+      ++moves;
+    } else {
+      ADD_FAILURE() << "not a documented message: " << line;
+    }
+  }
+  std::printf("oscdump: %zu /kata/pose (%zu naming the motion), %zu /kata/move\n", poses, named, moves);
+  EXPECT_GE(poses, kPeriods - 5);
+  EXPECT_GT(named, kPeriods / 2);
+  EXPECT_GT(moves, 0u);
+}
+
+TEST_F(KataSinks, ReceiversThatAreGoneCostTheOthersNothing) {
+  test::UdpPoseReceiver udp;
+  const std::uint16_t closed_osc_port = test::free_udp_port();  // nobody listens
+  const std::uint16_t web_port = test::free_tcp_port();
+  const std::string udp_spec = "udp:127.0.0.1:" + std::to_string(udp.port());
+  const std::string osc_spec = "osc:127.0.0.1:" + std::to_string(closed_osc_port);
+  const std::string ws_spec = "ws:" + std::to_string(web_port);
+  CommandResult run;
+  std::thread kata_run(
+      [&] { run = kata(run_arguments() + " --sink " + osc_spec + " --sink " + ws_spec + " --sink " + udp_spec); });
+  for (int i = 0; i < 200 && !tcp_port_answers(web_port); ++i) ::usleep(50'000);
+  try {
+    // A browser that goes away mid-stream, killed without closing its connection.
+    test::HeadlessBrowser browser("http://127.0.0.1:" + std::to_string(web_port) + "/");
+    EXPECT_TRUE(browser.wait_for("Number(document.getElementById('packets').textContent) > 10",
+                                 std::chrono::seconds(8)));
+    browser.kill_now();
+  } catch (const std::exception& e) {
+    ADD_FAILURE() << "the browser: " << e.what();
+  }
+  kata_run.join();
+  ASSERT_EQ(run.exit_code, 0) << run.out;
+  std::printf("%s", run.out.c_str());
+  EXPECT_EQ(udp.finish().size(), kPeriods);  // every period, whatever the others did
+  const SinkLine u = sink_line(run.out, udp_spec), o = sink_line(run.out, osc_spec), w = sink_line(run.out, ws_spec);
+  EXPECT_EQ(u.failures, 0);
+  EXPECT_GE(u.packets, static_cast<long long>(kPeriods));
+  // The closed port's refusals are counted for the OSC sink alone (the kernel reports
+  // one on the next send: about every other message).
+  EXPECT_GT(o.failures, static_cast<long long>(kPeriods) / 4) << run.out;
+  EXPECT_GE(o.packets + o.failures, static_cast<long long>(kPeriods));
+  // The web sink went on with nobody (or its dead browser) to write to: its packets
+  // are counted, taken or failed; none was queued beyond its room.
+  EXPECT_GE(w.packets + w.failures + w.queue_drops, static_cast<long long>(kPeriods));
+  EXPECT_EQ(test::final_stats_figure(run.out, "overruns"), 0);
+}
+
+TEST_F(KataSinks, AConfigurationFileGivesSeveralSinksAsAnArray) {
+  test::UdpPoseReceiver first, second;
+  const std::string config = temp_dir() + "/sinks.toml";
+  std::ofstream(config) << "sink = [\"udp:127.0.0.1:" << first.port() << "\", \"udp:127.0.0.1:" << second.port()
+                        << "\"]\n";
+  const CommandResult run = kata(run_arguments() + " --config " + config);
+  ASSERT_EQ(run.exit_code, 0) << run.out;
+  EXPECT_EQ(first.finish().size(), kPeriods);
+  EXPECT_EQ(second.finish().size(), kPeriods);
+}
+
+TEST_F(KataSinks, BadSinkSpecsGiveOneLineErrors) {
+  for (const char* bad : {"--sink osc:", "--sink osc:nohost", "--sink ws:", "--sink ws:localhost:80",
+                                 "--sink tcp:1", "--sink osc:127.0.0.1:9 --osc-prefix kata", "--sink ws:127.0.0.1:99999"}) {
+    const CommandResult run = kata(run_arguments() + " " + std::string(bad));
+    EXPECT_NE(run.exit_code, 0) << bad;
+    EXPECT_EQ(run.out.find("internal error"), std::string::npos) << bad << ": " << run.out;
+    EXPECT_LE(std::count(run.out.begin(), run.out.end(), '\n'), 3) << bad << ": " << run.out;
+  }
+}
+
+}  // namespace
+}  // namespace kata
