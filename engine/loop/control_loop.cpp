@@ -184,6 +184,7 @@ bool ControlLoop::send_one(Outgoing& item) noexcept {
   const std::int64_t now = clock_.now_ns();
   item.packet.send_time_ns = now > 0 ? static_cast<std::uint64_t>(now) : 0;
   encode_pose_packet(item.packet, std::span<std::uint8_t, kPosePacketBytes>(wire_));
+  sink_.mark_step_end(item.fresh ? item.step_end_ns : -1);
   const bool sent = sink_.send(wire_);
   output_counts_.bump(sent ? &OutputCounts::packets_out : &OutputCounts::sink_failures);
   if (sent) {

@@ -7,13 +7,16 @@
 
 namespace kata {
 
-QueuedSink::QueuedSink(PoseSink& inner, std::size_t capacity, Clock& clock, std::int64_t poll_ns)
-    : inner_(inner), clock_(clock), poll_ns_(poll_ns), queue_(capacity) {
+QueuedSink::QueuedSink(PoseSink& inner, std::size_t capacity, Clock& clock, std::int64_t poll_ns,
+                       std::size_t latency_bins_us)
+    : inner_(inner), clock_(clock), poll_ns_(poll_ns), queue_(capacity), latency_(latency_bins_us) {
   if (capacity == 0) throw std::invalid_argument("queued sink: the queue needs room for at least one packet");
   if (poll_ns <= 0) throw std::invalid_argument("queued sink: the writer's poll interval must be positive");
 }
 
 bool QueuedSink::send(std::span<const std::uint8_t> packet) noexcept {
+  const std::int64_t mark = mark_ns_;
+  mark_ns_ = -1;
   if (packet.size() > kLargestPacketBytes) {
     counts_.bump(&QueueCounts::drops);
     return false;
@@ -21,6 +24,7 @@ bool QueuedSink::send(std::span<const std::uint8_t> packet) noexcept {
   Packet copy;
   std::memcpy(copy.bytes.data(), packet.data(), packet.size());
   copy.size = packet.size();
+  copy.step_end_ns = mark;
   if (queue_.try_push(copy)) return true;
   counts_.bump(&QueueCounts::drops);
   return false;
@@ -35,7 +39,8 @@ SinkCounters QueuedSink::counters() const noexcept {
 std::size_t QueuedSink::drain() noexcept {
   std::size_t written = 0;
   while (queue_.try_pop(writing_)) {
-    inner_.send(std::span<const std::uint8_t>(writing_.bytes.data(), writing_.size));
+    const bool sent = inner_.send(std::span<const std::uint8_t>(writing_.bytes.data(), writing_.size));
+    if (sent && writing_.step_end_ns >= 0) latency_.record(clock_.now_ns() - writing_.step_end_ns);
     ++written;
   }
   return written;
@@ -53,18 +58,35 @@ void QueuedSink::run() noexcept {
   }
 }
 
-SinkFanout::SinkFanout(std::vector<PoseSink*> sinks) : sinks_(std::move(sinks)) {
+SinkFanout::SinkFanout(std::vector<PoseSink*> sinks, Clock* clock, std::size_t latency_bins_us)
+    : sinks_(std::move(sinks)), clock_(clock) {
   if (sinks_.empty()) throw std::invalid_argument("sink fanout: no sink given");
   for (PoseSink* sink : sinks_) {
     if (sink == nullptr) throw std::invalid_argument("sink fanout: a sink is missing");
     if (!sink->never_blocks())
       throw std::invalid_argument("sink fanout: a sink that may block must be given behind a QueuedSink");
   }
+  if (clock_ != nullptr) {
+    latencies_.reserve(sinks_.size());
+    for (std::size_t i = 0; i < sinks_.size(); ++i)
+      latencies_.push_back(std::make_unique<LatencyHistogram>(latency_bins_us));
+  }
+}
+
+void SinkFanout::mark_step_end(std::int64_t step_end_ns) noexcept {
+  mark_ns_ = step_end_ns;
+  for (PoseSink* sink : sinks_) sink->mark_step_end(step_end_ns);
 }
 
 bool SinkFanout::send(std::span<const std::uint8_t> packet) noexcept {
+  const std::int64_t mark = mark_ns_;
+  mark_ns_ = -1;
   bool any = false;
-  for (PoseSink* sink : sinks_) any = sink->send(packet) || any;
+  for (std::size_t i = 0; i < sinks_.size(); ++i) {
+    const bool sent = sinks_[i]->send(packet);
+    if (sent && mark >= 0 && clock_ != nullptr) latencies_[i]->record(clock_->now_ns() - mark);
+    any = sent || any;
+  }
   return any;
 }
 

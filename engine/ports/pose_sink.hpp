@@ -26,6 +26,11 @@ class PoseSink {
   // MSG_DONTWAIT, a write to a line opened O_NONBLOCK: it goes or fails, counted): the
   // control thread may then call it itself, right after the step, with no hand-off.
   virtual bool never_blocks() const noexcept { return false; }
+  // The next send() carries the pose of a frame whose step ended at step_end_ns (the
+  // loop's clock; -1: not a fresh frame's, nothing to time). A sink that times its own
+  // writes (SinkFanout per sink, QueuedSink on its writer) measures step end -> written
+  // from it; the rest ignore it. Applies to that one send only.
+  virtual void mark_step_end(std::int64_t step_end_ns) noexcept { (void)step_end_ns; }
 };
 
 }  // namespace kata

@@ -30,17 +30,10 @@ lo_message make_message(const char* types, const std::string& motion, const std:
   for (const char* t = types; *t != '\0'; ++t) {
     int result = 0;
     switch (*t) {
-      case 'i':
-        result = lo_message_add_int32(m, 0);
-        break;
-      case 'f':
-        result = lo_message_add_float(m, 0.0f);
-        break;
-      case 's':
-        result = lo_message_add_string(m, strings++ == 0 ? motion.c_str() : primitive.c_str());
-        break;
-      default:
-        break;
+      case 'i': result = lo_message_add_int32(m, 0); break;
+      case 'f': result = lo_message_add_float(m, 0.0f); break;
+      case 's': result = lo_message_add_string(m, strings++ == 0 ? motion.c_str() : primitive.c_str()); break;
+      default: break;
     }
     if (result != 0) {
       lo_message_free(m);
@@ -67,7 +60,8 @@ std::string address_prefix_problem(const std::string& prefix) {
 }
 
 OscSink::OscSink(const net::HostPort& destination, const Tables& tables, const std::string& prefix, LinkLogFn log)
-    : pose_path_(prefix + "/pose"), move_path_(prefix + "/move"),
+    : pose_path_(prefix + "/pose"),
+      move_path_(prefix + "/move"),
       // A patch that is closed shows as failures (about every other message) rather than not at all.
       datagrams_(destination, log, net::UdpPoseSink::Refusals::kCounted, "osc sink") {
   const std::string problem = address_prefix_problem(prefix);

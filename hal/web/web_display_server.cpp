@@ -74,7 +74,8 @@ WebDisplayServer::WebDisplayServer(WebDisplayOptions options, LinkLogFn log) : o
   context_ = mg_start2(&init, &error);
   if (context_ == nullptr) {
     mg_exit_library();
-    throw std::runtime_error("web display on " + listening + ": " + (error_text[0] != '\0' ? error_text : "cannot start"));
+    throw std::runtime_error("web display on " + listening + ": " +
+                             (error_text[0] != '\0' ? error_text : "cannot start"));
   }
   mg_server_port ports[1]{};
   if (mg_get_server_ports(context_, 1, ports) < 1) {

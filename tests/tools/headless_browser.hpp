@@ -37,8 +37,8 @@ class HeadlessBrowser {
   HeadlessBrowser(const std::string& url, int width = 800, int height = 600) {
     const std::string path = headless_browser_path();
     if (path.empty()) throw std::runtime_error("no chromium-headless-shell or chromium installed");
-    profile_ = (std::filesystem::temp_directory_path() / ("kata-browser-" + std::to_string(::getpid()) + "-" +
-                                                          std::to_string(counter()++)))
+    profile_ = (std::filesystem::temp_directory_path() /
+                ("kata-browser-" + std::to_string(::getpid()) + "-" + std::to_string(counter()++)))
                    .string();
     int to_browser[2], from_browser[2];
     if (::pipe2(to_browser, O_CLOEXEC) != 0 || ::pipe2(from_browser, O_CLOEXEC) != 0)
@@ -78,7 +78,8 @@ class HeadlessBrowser {
     const nlohmann::json targets = call("Target.getTargets", nlohmann::json::object(), false);
     for (const auto& target : targets["targetInfos"]) {
       if (target["type"] == "page") {
-        session_ = call("Target.attachToTarget", {{"targetId", target["targetId"]}, {"flatten", true}}, false)["sessionId"];
+        session_ =
+            call("Target.attachToTarget", {{"targetId", target["targetId"]}, {"flatten", true}}, false)["sessionId"];
         break;
       }
     }
@@ -107,7 +108,8 @@ class HeadlessBrowser {
   // Until the page has loaded, an expression that throws counts as false.
   bool wait_for(const std::string& expression, std::chrono::milliseconds timeout) {
     const auto end = std::chrono::steady_clock::now() + timeout;
-    const std::string guarded = "(() => { try { return (" + expression + ") === true; } catch (e) { return false; } })()";
+    const std::string guarded =
+        "(() => { try { return (" + expression + ") === true; } catch (e) { return false; } })()";
     while (std::chrono::steady_clock::now() < end) {
       if (evaluate(guarded) == true) return true;
       ::usleep(100'000);

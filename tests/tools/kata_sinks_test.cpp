@@ -143,8 +143,8 @@ class KataSinks : public test::RealData {
   std::string run_arguments() const {
     const std::string kick = path("asfamc/hdm05_kickLFront");
     return "run --tables " + tables_path_ + " --source replay:" + kick + "/HDM_dg_kickLFront1Reps_013_120.amc" +
-           " --skeleton " + kick + "/HDM_dg.asf --replay-pace loop --replay-loop --frames " +
-           std::to_string(kPeriods) + " --status stderr";
+           " --skeleton " + kick + "/HDM_dg.asf --replay-pace loop --replay-loop --frames " + std::to_string(kPeriods) +
+           " --status stderr";
   }
 };
 std::string KataSinks::tables_path_;
@@ -165,9 +165,10 @@ TEST_F(KataSinks, UdpOscAndTheWebDisplayAtOnceEachGetEveryPeriod) {
 
   try {
     test::HeadlessBrowser browser("http://127.0.0.1:" + std::to_string(web_port) + "/");
-    EXPECT_TRUE(browser.wait_for("Number(document.getElementById('packets').textContent) > 0 && "
-                                 "document.getElementById('motion').textContent !== '-'",
-                                 std::chrono::seconds(8)));
+    EXPECT_TRUE(
+        browser.wait_for("Number(document.getElementById('packets').textContent) > 0 && "
+                         "document.getElementById('motion').textContent !== '-'",
+                         std::chrono::seconds(8)));
     EXPECT_EQ(browser.text_of("motion"), motion_name_);
     EXPECT_GT(std::stoll(browser.text_of("packets")), 0);
     EXPECT_EQ(browser.text_of("rejected"), "0");
@@ -254,8 +255,8 @@ TEST_F(KataSinks, ReceiversThatAreGoneCostTheOthersNothing) {
   try {
     // A browser that goes away mid-stream, killed without closing its connection.
     test::HeadlessBrowser browser("http://127.0.0.1:" + std::to_string(web_port) + "/");
-    EXPECT_TRUE(browser.wait_for("Number(document.getElementById('packets').textContent) > 10",
-                                 std::chrono::seconds(8)));
+    EXPECT_TRUE(
+        browser.wait_for("Number(document.getElementById('packets').textContent) > 10", std::chrono::seconds(8)));
     browser.kill_now();
   } catch (const std::exception& e) {
     ADD_FAILURE() << "the browser: " << e.what();
@@ -277,6 +278,33 @@ TEST_F(KataSinks, ReceiversThatAreGoneCostTheOthersNothing) {
   EXPECT_EQ(test::final_stats_figure(run.out, "overruns"), 0);
 }
 
+TEST_F(KataSinks, TheWebDisplayReconnectsByItselfWhenKataRestarts) {
+  const std::uint16_t web_port = test::free_tcp_port();
+  const std::string sink = " --sink ws:" + std::to_string(web_port);
+  CommandResult first, second;
+  std::thread first_run([&] { first = kata(run_arguments() + sink); }), second_run;
+  for (int i = 0; i < 200 && !tcp_port_answers(web_port); ++i) ::usleep(50'000);
+  try {
+    test::HeadlessBrowser browser("http://127.0.0.1:" + std::to_string(web_port) + "/");
+    EXPECT_TRUE(
+        browser.wait_for("Number(document.getElementById('packets').textContent) > 0", std::chrono::seconds(8)));
+    first_run.join();
+    EXPECT_EQ(first.exit_code, 0) << first.out;
+    // kata is gone: the page says so, and keeps trying.
+    EXPECT_TRUE(browser.wait_for("document.getElementById('state').textContent !== 'open'", std::chrono::seconds(5)));
+    const long long before = std::stoll(browser.text_of("packets"));
+    second_run = std::thread([&] { second = kata(run_arguments() + sink); });
+    EXPECT_TRUE(browser.wait_for("Number(document.getElementById('packets').textContent) > " + std::to_string(before) +
+                                     " && document.getElementById('state').textContent === 'open'",
+                                 std::chrono::seconds(15)));
+  } catch (const std::exception& e) {
+    ADD_FAILURE() << "the browser: " << e.what();
+  }
+  if (first_run.joinable()) first_run.join();
+  if (second_run.joinable()) second_run.join();
+  EXPECT_EQ(second.exit_code, 0) << second.out;
+}
+
 TEST_F(KataSinks, AConfigurationFileGivesSeveralSinksAsAnArray) {
   test::UdpPoseReceiver first, second;
   const std::string config = temp_dir() + "/sinks.toml";
@@ -289,8 +317,8 @@ TEST_F(KataSinks, AConfigurationFileGivesSeveralSinksAsAnArray) {
 }
 
 TEST_F(KataSinks, BadSinkSpecsGiveOneLineErrors) {
-  for (const char* bad : {"--sink osc:", "--sink osc:nohost", "--sink ws:", "--sink ws:localhost:80",
-                                 "--sink tcp:1", "--sink osc:127.0.0.1:9 --osc-prefix kata", "--sink ws:127.0.0.1:99999"}) {
+  for (const char* bad : {"--sink osc:", "--sink osc:nohost", "--sink ws:", "--sink ws:localhost:80", "--sink tcp:1",
+                          "--sink osc:127.0.0.1:9 --osc-prefix kata", "--sink ws:127.0.0.1:99999"}) {
     const CommandResult run = kata(run_arguments() + " " + std::string(bad));
     EXPECT_NE(run.exit_code, 0) << bad;
     EXPECT_EQ(run.out.find("internal error"), std::string::npos) << bad << ": " << run.out;

@@ -366,7 +366,8 @@ void bench(BenchOptions o) {
                      {"packets", c.packets},
                      {"failures", c.failures},
                      {"queue_drops", c.queue_drops},
-                     {"reopens", c.reopens}});
+                     {"reopens", c.reopens},
+                     {"step_end_to_written_us", summary_json(engine.sink_latency(i))}});
   }
   j["sinks"] = std::move(sinks);
   j["realtime"] = report.summary();
@@ -416,9 +417,12 @@ void bench(BenchOptions o) {
       static_cast<unsigned long long>(received.gaps), frames_per_s);
   for (std::size_t i = 0; i < engine.sink_count(); ++i) {
     const SinkCounters c = engine.sink_counters(i);
-    std::printf("  sink %s: packets %llu failures %llu queue drops %llu\n", engine.sink_spec(i).c_str(),
-                static_cast<unsigned long long>(c.packets), static_cast<unsigned long long>(c.failures),
-                static_cast<unsigned long long>(c.queue_drops));
+    const LatencyHistogram::Summary l = engine.sink_latency(i).summary();
+    std::printf(
+        "  sink %s: packets %llu failures %llu queue drops %llu | step end -> written us p50 %lld p99 %lld max %.0f\n",
+        engine.sink_spec(i).c_str(), static_cast<unsigned long long>(c.packets),
+        static_cast<unsigned long long>(c.failures), static_cast<unsigned long long>(c.queue_drops),
+        static_cast<long long>(l.p50_us), static_cast<long long>(l.p99_us), static_cast<double>(l.max_ns) / 1e3);
   }
   if (counted) {
     std::printf("  allocations after start: %llu%s\n", static_cast<unsigned long long>(allocations),
@@ -466,7 +470,8 @@ void add_bench_command(CLI::App& app) {
       "intervals over the windows jitter_ratio_p50/p99_ci95 ([low, high]; null with fewer than two "
       "windows of each loop or more than 4000000 periods to keep), a_a, deadline_misses, drops, "
       "packets, allocations_after_start (null when this build cannot count), allocations_counted (process, or "
-      "frame path threads with a ws: sink), sinks [{spec, packets, failures, queue_drops, reopens}]");
+      "frame path threads with a ws: sink), sinks [{spec, packets, failures, queue_drops, reopens, "
+      "step_end_to_written_us: that sink's own, for a queued sink written by its writer}]");
   command
       ->add_option("--sink", o->extra_sinks,
                    "more sinks beside the loopback receiver's UDP sink, as kata run's --sink (osc:HOST:PORT, "

@@ -453,7 +453,9 @@ void add_run_command(CLI::App& app) {
   auto* command = app.add_subcommand(
       "run",
       "Run the real-time engine: live marker frames from --source -> the frame step (recogniser + retrieval rule over "
-      "the tables) every control period -> one 48-byte pose packet per period to --sink (docs/protocol.md). Threads "
+      "the tables) every control period -> one 48-byte pose packet per period to each --sink (docs/protocol.md; "
+      "several "
+      "at once: docs/display.md). Threads "
       "for acquisition, control, output and housekeeping get SCHED_FIFO priorities and locked memory when permitted "
       "(without permission kata says so once and runs anyway). Ends when the source ends (a replay without "
       "--replay-loop), after --frames, or on SIGINT/SIGTERM, then prints the final stats line. Every option can also "

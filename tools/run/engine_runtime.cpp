@@ -282,7 +282,7 @@ EngineRuntime::EngineRuntime(const EngineSpec& spec) : tables_(read_tables(spec.
   } else {
     std::vector<PoseSink*> outer;
     for (OpenSink& open : sinks_) outer.push_back(&open.outer());
-    fanout_ = std::make_unique<SinkFanout>(std::move(outer));
+    fanout_ = std::make_unique<SinkFanout>(std::move(outer), &clock_);
     loop_sink_ = fanout_.get();
   }
   gpio_ = open_gpio(spec, clock_);
@@ -317,6 +317,12 @@ EngineRuntime::EngineRuntime(const EngineSpec& spec) : tables_(read_tables(spec.
     processor_ = std::make_unique<StepProcessor>(*step_);
   }
   loop_ = std::make_unique<ControlLoop>(*source_, *processor_, *loop_sink_, clock_, gpio_.get(), options);
+}
+
+const LatencyHistogram& EngineRuntime::sink_latency(std::size_t i) const noexcept {
+  if (sinks_[i].queued) return sinks_[i].queued->latency();
+  if (fanout_) return *fanout_->latency(i);
+  return loop_->latency(LoopLatency::kStepEndToWritten);
 }
 
 EngineRuntime::~EngineRuntime() {

@@ -138,6 +138,9 @@ class EngineRuntime {
   std::size_t sink_count() const noexcept { return sinks_.size(); }
   const std::string& sink_spec(std::size_t i) const noexcept { return sinks_[i].spec; }
   SinkCounters sink_counters(std::size_t i) const noexcept { return sinks_[i].outer().counters(); }
+  // Sink i's own step end -> written (for a queued sink, written by its writer); with
+  // one sink the loop's kStepEndToWritten. From any thread.
+  const LatencyHistogram& sink_latency(std::size_t i) const noexcept;
   // True when a sink's own threads allocate by design (the WebSocket server's HTTP
   // side): kata run then counts the loop's threads' allocations, not the process's.
   bool sinks_allocate() const noexcept { return sinks_allocate_; }

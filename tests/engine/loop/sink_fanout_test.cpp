@@ -132,15 +132,40 @@ TEST(SinkFanout, QueuedPacketsKeepTheirBytesAndSizeAndAreAllWrittenBeforeTheWrit
   EXPECT_EQ(queued.counters().queue_drops, 1u);  // the oversized one
 }
 
+TEST(SinkFanout, EachSinkTimesItsOwnWriteFromTheStepEndOfAFreshFrame) {
+  SimulatedClock clock(1'000'000);
+  RecordingSink direct(16), inner(16);
+  QueuedSink queued(inner, 16, clock, 1000);
+  SinkFanout fanout({&direct, &queued}, &clock);
+  fanout.mark_step_end(1'000'000 - 7'000);  // the step ended 7 us ago
+  fanout.send(packet_numbered(1));
+  fanout.send(packet_numbered(2));  // a move event after it: not timed
+  fanout.mark_step_end(-1);         // a period without a fresh frame: not timed
+  fanout.send(packet_numbered(3));
+  ASSERT_NE(fanout.latency(0), nullptr);
+  EXPECT_EQ(fanout.latency(0)->count(), 1u);
+  EXPECT_EQ(fanout.latency(0)->percentile_us(0.5), 7);
+  clock.advance(3'000);  // the queued sink's writer gets to it 3 us later
+  queued.drain();
+  EXPECT_EQ(queued.latency().count(), 1u);
+  EXPECT_EQ(queued.latency().percentile_us(0.5), 10);
+  EXPECT_EQ(inner.size(), 3u);
+  SinkFanout untimed({&direct});
+  EXPECT_EQ(untimed.latency(0), nullptr);
+}
+
 TEST(SinkFanout, SendingAllocatesNothing) {
   SimulatedClock clock;
   RecordingSink a(300), inner(300);
   QueuedSink queued(inner, 300, clock, 1000);
-  SinkFanout fanout({&a, &queued});
+  SinkFanout fanout({&a, &queued}, &clock);
   const auto p = packet_numbered(3);
   {
     AllocationCountScope scope;
-    for (int i = 0; i < 250; ++i) fanout.send(p);
+    for (int i = 0; i < 250; ++i) {
+      fanout.mark_step_end(i % 2 == 0 ? clock.now_ns() : -1);
+      fanout.send(p);
+    }
     queued.drain();
     (void)fanout.counters();
     EXPECT_EQ(scope.allocations(), 0u);
