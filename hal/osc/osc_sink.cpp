@@ -43,6 +43,11 @@ lo_message make_message(const char* types, const std::string& motion, const std:
   return m;
 }
 
+// An argument's value written in place. OSC packs arguments at 4-byte alignment while
+// liblo's lo_arg union is 8-byte aligned: write the 4 bytes, never through the union.
+void set_int(lo_arg* arg, std::int32_t value) noexcept { std::memcpy(static_cast<void*>(arg), &value, sizeof value); }
+void set_float(lo_arg* arg, float value) noexcept { std::memcpy(static_cast<void*>(arg), &value, sizeof value); }
+
 std::int32_t id_or_minus_one(std::uint16_t id) noexcept { return id == kNoMotion ? -1 : static_cast<std::int32_t>(id); }
 
 }  // namespace
@@ -125,26 +130,27 @@ bool OscSink::send(std::span<const std::uint8_t> packet) noexcept {
     PosePacket pose;
     if (decode_pose_packet(packet, pose) == PoseDecodeError::kNone) {
       const Message& m = pose_messages_[pose_index(pose.motion, pose.primitive)];
-      m.argv[0]->i = static_cast<std::int32_t>(pose.sequence);
-      m.argv[1]->i = id_or_minus_one(pose.motion);
-      m.argv[3]->i = id_or_minus_one(pose.primitive);
-      m.argv[5]->i = static_cast<std::int32_t>(pose.actor_frame);
-      m.argv[6]->f = pose.estimate;
-      m.argv[7]->f = pose.score;
-      m.argv[8]->i = pose.flags;
+      set_int(m.argv[0], static_cast<std::int32_t>(pose.sequence));
+      set_int(m.argv[1], id_or_minus_one(pose.motion));
+      set_int(m.argv[3], id_or_minus_one(pose.primitive));
+      set_int(m.argv[5], static_cast<std::int32_t>(pose.actor_frame));
+      set_float(m.argv[6], pose.estimate);
+      set_float(m.argv[7], pose.score);
+      set_int(m.argv[8], pose.flags);
       return send_message(m, pose_path_);
     }
   } else if (packet.size() == kMoveEventPacketBytes) {
     MoveEventPacket event;
     if (decode_move_event_packet(packet, event) == MoveEventDecodeError::kNone) {
       const Message& m = move_messages_[move_index(event.motion, event.primitive)];
-      m.argv[0]->i = static_cast<std::int32_t>(event.sequence);
-      m.argv[1]->i = id_or_minus_one(event.motion);
-      m.argv[3]->i = event.primitive == kWholeMotion ? -1 : id_or_minus_one(event.primitive);
-      m.argv[5]->f = static_cast<float>(static_cast<double>(event.end_capture_ns - event.start_capture_ns) * 1e-9);
-      m.argv[6]->f = event.peak_speed_mm_s;
-      m.argv[7]->f = event.quality;
-      m.argv[8]->i = static_cast<std::int32_t>(event.pose_sequence);
+      set_int(m.argv[0], static_cast<std::int32_t>(event.sequence));
+      set_int(m.argv[1], id_or_minus_one(event.motion));
+      set_int(m.argv[3], event.primitive == kWholeMotion ? -1 : id_or_minus_one(event.primitive));
+      set_float(m.argv[5],
+                static_cast<float>(static_cast<double>(event.end_capture_ns - event.start_capture_ns) * 1e-9));
+      set_float(m.argv[6], event.peak_speed_mm_s);
+      set_float(m.argv[7], event.quality);
+      set_int(m.argv[8], static_cast<std::int32_t>(event.pose_sequence));
       return send_message(m, move_path_);
     }
   }

@@ -13,7 +13,6 @@
 #include <chrono>
 #include <cstdio>
 #include <fstream>
-#include <regex>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -100,15 +99,39 @@ struct SinkLine {
 };
 SinkLine sink_line(const std::string& out, const std::string& spec) {
   SinkLine s;
-  const std::regex line("sink " + std::regex_replace(spec, std::regex(R"([.\[\]])"), R"(\$&)") +
-                        R"(: packets (\d+) failures (\d+) queue drops (\d+))");
-  std::smatch m;
-  if (std::regex_search(out, m, line)) {
-    s.packets = std::stoll(m[1]);
-    s.failures = std::stoll(m[2]);
-    s.queue_drops = std::stoll(m[3]);
+  const std::string head = "sink " + spec + ": ";
+  const auto at = out.find(head);
+  if (at != std::string::npos &&
+      std::sscanf(out.c_str() + at + head.size(), "packets %lld failures %lld queue drops %lld", &s.packets,
+                  &s.failures, &s.queue_drops) != 3) {
+    s = SinkLine{};
   }
   return s;
+}
+
+// One line of oscdump: "TIMETAG ADDRESS TYPES ARG ...", a string argument in quotes.
+struct OscLine {
+  std::string address, types;
+  std::vector<std::string> args;  // strings without their quotes
+};
+bool parse_osc_line(const std::string& line, OscLine& out) {
+  std::istringstream in(line);
+  std::string timetag;
+  if (!(in >> timetag >> out.address >> out.types)) return false;
+  out.args.clear();
+  in >> std::ws;
+  while (in.peek() != EOF) {
+    std::string arg;
+    if (in.peek() == '"') {
+      in.get();
+      std::getline(in, arg, '"');
+    } else {
+      in >> arg;
+    }
+    out.args.push_back(arg);
+    in >> std::ws;
+  }
+  return true;
 }
 
 // The pixels of a PNG that differ from its top-left corner's colour (the background).
@@ -215,21 +238,25 @@ TEST_F(KataSinks, UdpOscAndTheWebDisplayAtOnceEachGetEveryPeriod) {
   // OSC: oscdump printed a /kata/pose for (nearly) every period, with the documented
   // arguments: ,iisisiffi sequence motion_id "motion" primitive_id "primitive"
   // actor_frame estimate score flags.
-  const std::regex pose_line(
-      R"re(^\S+ /kata/pose iisisiffi (\d+) (-?\d+) "([^"]*)" (-?\d+) "([^"]*)" (\d+) (-?[\d.]+|-?nan|-?inf) (-?[\d.]+) (\d+)$)re");
   std::size_t poses = 0, named = 0, moves = 0;
   for (const std::string& line : dump.finish()) {
-    std::smatch m;
-    if (std::regex_match(line, m, pose_line)) {
+    OscLine m;
+    ASSERT_TRUE(parse_osc_line(line, m)) << line;
+    if (m.address == "/kata/pose") {
+      ASSERT_EQ(m.types, "iisisiffi") << line;
+      ASSERT_EQ(m.args.size(), 9u) << line;
       ++poses;
-      if (m[2] == "0") {
-        EXPECT_EQ(m[3], motion_name_) << line;
+      if (m.args[1] == "0") {
+        EXPECT_EQ(m.args[2], motion_name_) << line;
+        EXPECT_EQ(m.args[4].empty(), m.args[3] == "-1") << line;  // a primitive's name, "" between them
         ++named;
       } else {
-        EXPECT_EQ(m[2], "-1") << line;
-        EXPECT_EQ(m[3], "") << line;
+        EXPECT_EQ(m.args[1], "-1") << line;
+        EXPECT_EQ(m.args[2], "") << line;
       }
-    } else if (line.find(" /kata/move iisisfffi ") != std::string::npos) {
+    } else if (m.address == "/kata/move") {
+      EXPECT_EQ(m.types, "iisisfffi") << line;
+      EXPECT_EQ(m.args.size(), 9u) << line;
       ++moves;
     } else {
       ADD_FAILURE() << "not a documented message: " << line;

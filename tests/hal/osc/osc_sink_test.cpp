@@ -74,9 +74,9 @@ Decoded decode(std::vector<std::uint8_t> bytes) {
   for (std::size_t i = 0; i < d.types.size(); ++i) {
     d.numbers.push_back(lo_arg{});
     if (d.types[i] == 's') {
-      d.strings.emplace_back(&argv[i]->s);
+      d.strings.emplace_back(reinterpret_cast<const char*>(argv[i]));
     } else {
-      std::memcpy(&d.numbers.back(), argv[i], 4);
+      std::memcpy(&d.numbers.back(), static_cast<const void*>(argv[i]), 4);
     }
   }
   lo_message_free(m);
