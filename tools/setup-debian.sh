@@ -18,6 +18,8 @@ packages=(
   liblo-dev liblo-tools libcivetweb-dev chromium-headless-shell
   # the service: sd_notify and the journal (libsystemd); the .deb and its checks
   libsystemd-dev dpkg-dev systemd
+  # the .deb's manual page (from --help) and Debian's checks of the package
+  help2man lintian
   # tests, benchmarks, fuzzing
   googletest libgtest-dev libgmock-dev libbenchmark-dev libnanoflann-dev umockdev libumockdev-dev
   clang libclang-rt-14-dev

@@ -41,7 +41,7 @@ Shell sh(const std::string& command) {
   return r;
 }
 
-const char* kMaintainer = "kata maintainers <kata@localhost>";  // tools/service/CMakeLists.txt
+const char* kMaintainer = KATA_PACKAGE_MAINTAINER;  // tools/service/CMakeLists.txt
 
 bool installed() {
   return sh("dpkg-query -W -f='${Status}' kata").out.find("install ok installed") != std::string::npos;
@@ -110,11 +110,17 @@ TEST_F(DebPackage, BuildsInstallsVerifiesAndRemovesCleanly) {
   const Shell install = sh("dpkg -i " + deb);
   ASSERT_EQ(install.exit_code, 0) << install.out;
   ASSERT_TRUE(installed());
-  for (const char* file : {"/usr/bin/kata", "/usr/lib/systemd/system/kata.service",
-                           "/usr/lib/udev/rules.d/60-kata.rules", "/usr/lib/sysusers.d/kata.conf",
-                           "/etc/kata/kata.toml", "/usr/share/doc/kata/service.md", "/usr/share/doc/kata/copyright"}) {
+  for (const char* file :
+       {"/usr/bin/kata", "/usr/lib/systemd/system/kata.service", "/usr/lib/udev/rules.d/60-kata.rules",
+        "/usr/lib/sysusers.d/kata.conf", "/etc/kata/kata.toml", "/usr/share/doc/kata/service.md",
+        "/usr/share/doc/kata/copyright", "/usr/share/doc/kata/changelog.gz", "/usr/share/man/man1/kata.1.gz"}) {
     EXPECT_TRUE(fs::exists(file)) << file;
   }
+#if KATA_WITH_WEB
+  for (const char* file : {"/usr/share/kata/web/index.html", "/usr/share/kata/web/kata-display.js"}) {
+    EXPECT_TRUE(fs::exists(file)) << file;
+  }
+#endif
   const passwd* user = ::getpwnam("kata");
   ASSERT_NE(user, nullptr) << "no user kata after install";
   EXPECT_GT(user->pw_uid, 0u);
@@ -169,6 +175,30 @@ TEST_F(DebPackage, BuildsInstallsVerifiesAndRemovesCleanly) {
   EXPECT_FALSE(fs::exists("/var/lib/kata"));
   EXPECT_EQ(::getpwnam("kata"), nullptr) << "user kata left after purge";
   EXPECT_EQ(::getgrnam("kata"), nullptr) << "group kata left after purge";
+}
+
+// Debian's own checks of the package: lintian with no error and no warning (its
+// informational tags, such as the hardening flags, are printed, not judged).
+TEST_F(DebPackage, LintianFindsNoErrorAndNoWarning) {
+  if (sh("command -v lintian").exit_code != 0) {
+    GTEST_SKIP() << "lintian is not installed (tools/setup-debian.sh installs it); not run, not passed";
+  }
+  const Shell built =
+      sh("cd " + work + " && " KATA_CPACK " -G DEB --config " KATA_BUILD_DIR "/CPackConfig.cmake -B " + work);
+  ASSERT_EQ(built.exit_code, 0) << built.out;
+  std::string deb;
+  for (const auto& e : fs::directory_iterator(work)) {
+    if (e.path().extension() == ".deb") deb = e.path();
+  }
+  ASSERT_FALSE(deb.empty()) << built.out;
+  const Shell lintian = sh("lintian --tag-display-limit 0 --info " + deb);
+  std::printf("%s", lintian.out.c_str());
+  std::istringstream lines(lintian.out);
+  for (std::string line; std::getline(lines, line);) {
+    EXPECT_NE(line.rfind("E: ", 0), 0u) << line;
+    EXPECT_NE(line.rfind("W: ", 0), 0u) << line;
+  }
+  EXPECT_EQ(lintian.exit_code, 0) << lintian.out;
 }
 
 }  // namespace

@@ -37,14 +37,53 @@ install(FILES ${KATA_SOURCE_ROOT}/docs/service.md DESTINATION ${CMAKE_INSTALL_DO
 # form, where Debian policy wants it: /usr/share/doc/kata/copyright.
 install(FILES copyright DESTINATION ${CMAKE_INSTALL_DOCDIR} COMPONENT runtime)
 
+# ---- What Debian policy wants beside the files (lintian: 0 errors, 0 warnings, checked
+# by tests/service when lintian is installed): a changelog and a manual page, each
+# compressed with gzip -9n; the maintainer is the publisher's.
+set(KATA_PACKAGE_MAINTAINER "kata maintainers <kata@example.org>"
+    CACHE STRING "The .deb's Maintainer field, 'Name <mail>': whoever publishes the package sets their own")
+# The changelog's date: SOURCE_DATE_EPOCH when set (reproducible builds), else now.
+string(TIMESTAMP KATA_CHANGELOG_DATE "%a, %d %b %Y %H:%M:%S +0000" UTC)
+configure_file(debian/changelog.in "${CMAKE_CURRENT_BINARY_DIR}/changelog" @ONLY)
+find_program(KATA_GZIP gzip REQUIRED)
+add_custom_command(OUTPUT "${CMAKE_CURRENT_BINARY_DIR}/changelog.gz"
+                   COMMAND ${KATA_GZIP} -9nkf "${CMAKE_CURRENT_BINARY_DIR}/changelog"
+                   DEPENDS "${CMAKE_CURRENT_BINARY_DIR}/changelog" VERBATIM)
+set(_kata_package_docs "${CMAKE_CURRENT_BINARY_DIR}/changelog.gz")
+install(FILES "${CMAKE_CURRENT_BINARY_DIR}/changelog.gz" DESTINATION ${CMAKE_INSTALL_DOCDIR} COMPONENT runtime)
+# The manual page: kata --help as help2man formats it (Debian help2man); without it, none.
+find_program(KATA_HELP2MAN help2man)
+if(KATA_HELP2MAN)
+  add_custom_command(OUTPUT "${CMAKE_CURRENT_BINARY_DIR}/kata.1.gz"
+                     COMMAND ${KATA_HELP2MAN} --no-info --name "real-time motion engine: shows an expert's version of a move"
+                             --version-string ${PROJECT_VERSION} --output "${CMAKE_CURRENT_BINARY_DIR}/kata.1" $<TARGET_FILE:kata>
+                     COMMAND ${KATA_GZIP} -9nf "${CMAKE_CURRENT_BINARY_DIR}/kata.1"
+                     DEPENDS kata VERBATIM)
+  list(APPEND _kata_package_docs "${CMAKE_CURRENT_BINARY_DIR}/kata.1.gz")
+  install(FILES "${CMAKE_CURRENT_BINARY_DIR}/kata.1.gz" DESTINATION ${CMAKE_INSTALL_MANDIR}/man1 COMPONENT runtime)
+else()
+  message(STATUS "tools/service: help2man not found: the .deb has no manual page (lintian: no-manual-page)")
+endif()
+add_custom_target(kata_package_docs ALL DEPENDS ${_kata_package_docs})
+
 # ---- The .deb: `cpack -G DEB` in the build tree (or `cmake --build . --target package`).
 # One package, kata, holding the runtime component; the library (component development)
 # is not in it. Run-time dependencies come from dpkg-shlibdeps over the binary.
 set(CPACK_GENERATOR "DEB")
 set(CPACK_PACKAGE_NAME "kata")
 set(CPACK_PACKAGE_VENDOR "kata")
-set(CPACK_PACKAGE_CONTACT "kata maintainers <kata@localhost>")
+set(CPACK_PACKAGE_CONTACT "${KATA_PACKAGE_MAINTAINER}")
 set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "${PROJECT_DESCRIPTION}")
+# The extended description (lintian: extended-description-is-empty), after the synopsis.
+# CPack puts the summary first as the synopsis; lines under 80 characters.
+set(CPACK_COMPONENT_RUNTIME_DESCRIPTION
+    "kata recognises a move a person makes in front of a motion-capture system,
+estimates how far through it they are from a few of their markers, and shows
+an expert actor's version of that move at exactly that point, 30 times a
+second, whatever the person's body size. It reads OptiTrack NatNet, KMRK
+datagrams, a ReActor over USB or a recording, and sends pose indices over UDP,
+serial, OSC or a WebSocket to a display. It runs as a systemd service for
+unattended kiosks.")
 set(CPACK_PACKAGING_INSTALL_PREFIX "/usr")
 # With CPACK_SET_DESTDIR, CPack installs with CMAKE_INSTALL_PREFIX = CPACK_INSTALL_PREFIX.
 set(CPACK_INSTALL_PREFIX "/usr")
