@@ -2,11 +2,19 @@
 # Long fuzzing runs of the parsers with libFuzzer (clang). Not part of the README's test
 # command: the ctest label fuzz-smoke replays the seeds instead. See docs/fuzzing.md.
 #   tools/fuzz.sh [SECONDS_PER_TARGET] [TARGET...]     default: 600 s, all targets
+#   tools/fuzz.sh --build-only                         compile every target, run none
+#     (the last step of the README's test command, so a warning or an API change that
+#     breaks a fuzz target is caught by CI; about 1.5 min on 2 cores)
 # Builds the `fuzz` preset, then runs one target at a time, growing a working corpus
 # in build/fuzz/corpus/TARGET from the committed seeds; crash files land in
 # build/fuzz/findings/TARGET. Prints one summary line per target.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+build_only=0
+if [ "${1:-}" = "--build-only" ]; then
+  build_only=1
+  shift
+fi
 seconds=${1:-600}
 shift || true
 targets=("$@")
@@ -14,6 +22,10 @@ targets=("$@")
 
 cmake --preset fuzz >/dev/null
 cmake --build --preset fuzz --target "${targets[@]/#/fuzz_}" >/dev/null
+if [ "$build_only" = 1 ]; then
+  echo "fuzz: ${#targets[@]} targets built (build/fuzz/tests/fuzz), none run"
+  exit 0
+fi
 
 status=0
 for t in "${targets[@]}"; do
