@@ -24,6 +24,7 @@ class LabelMappedSource final : public MocapSource {
   SourceStatus next_frame(Frame& out, std::int64_t timeout_ns) noexcept override;
   SourceCounters counters() const noexcept override { return inner_.counters(); }
   double rate_hz() const noexcept override { return inner_.rate_hz(); }
+  const char* waiting_for() const noexcept override { return inner_.waiting_for(); }
 
   // True when the mapping is the identity (the inner layout is exactly `labels`).
   bool identity() const noexcept { return identity_; }

@@ -34,6 +34,11 @@ class MocapSource {
   // The frames per second the source delivers when it knows (a file's, a capture
   // server's); 0 when it does not (a datagram stream). For recording what it delivers.
   virtual double rate_hz() const noexcept { return 0.0; }
+  // What the source is waiting for while its device or server is absent ("the ReActor
+  // 1209:0001": not yet plugged in, or unplugged), or nullptr while it has it (or has
+  // nothing to wait for). Any thread; the text lives as long as the source. kata run's
+  // status line says "source waiting for ..." with it.
+  virtual const char* waiting_for() const noexcept { return nullptr; }
 };
 
 }  // namespace kata

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <stdexcept>
 #include <string>
 
@@ -14,8 +15,11 @@ ReactorSource::ReactorSource(const ReactorSourceConfig& config, Clock& clock)
                                 std::to_string(config.frame_queue));
   }
   queue_.resize(config.frame_queue);
+  std::snprintf(waiting_text_, sizeof waiting_text_, "the ReActor %04x:%04x", config.usb.id.vendor,
+                config.usb.id.product);
   std::string why;
   if (!transport_.open_now(&why) && config.require_device) throw UsbError("ReActor: " + why);
+  waiting_.store(!transport_.streaming(), std::memory_order_relaxed);
 }
 
 void ReactorSource::Sink::on_bytes(const std::uint8_t* data, std::size_t size) noexcept {
@@ -69,6 +73,7 @@ SourceStatus ReactorSource::next_frame(Frame& out, std::int64_t timeout_ns) noex
     if (polled && remaining <= 0) return SourceStatus::kTimeout;
     transport_.poll(std::max<std::int64_t>(remaining, 0), sink_);
     polled = true;
+    waiting_.store(!transport_.streaming(), std::memory_order_relaxed);
     if (transport_.counters().disconnects != seen_disconnects_) {
       // Bytes of a packet cut by the unplug must not be glued to the new stream.
       seen_disconnects_ = transport_.counters().disconnects;

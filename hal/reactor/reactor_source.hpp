@@ -9,6 +9,7 @@
 // Capture time: the injected clock's now_ns() when the transfer carrying the packet
 // completed. Timeouts are measured on std::chrono::steady_clock, so a simulated clock
 // that does not advance cannot make next_frame() wait forever.
+#include <atomic>
 #include <cstdint>
 #include <vector>
 
@@ -47,6 +48,11 @@ class ReactorSource final : public MocapSource {
 
   ReactorCounters reactor_counters() const noexcept;
   bool streaming() const noexcept { return transport_.streaming(); }
+  // "the ReActor VID:PID" while the device is absent (as of the last next_frame), else
+  // nullptr. Any thread.
+  const char* waiting_for() const noexcept override {
+    return waiting_.load(std::memory_order_relaxed) ? waiting_text_ : nullptr;
+  }
   const std::string& last_problem() const noexcept { return transport_.last_problem(); }
   const std::string& last_disconnect_reason() const noexcept { return transport_.last_disconnect_reason(); }
 
@@ -75,6 +81,8 @@ class ReactorSource final : public MocapSource {
   std::uint64_t frames_ = 0;
   std::uint64_t wrong_marker_count_ = 0;
   std::uint64_t dropped_frames_ = 0;
+  std::atomic<bool> waiting_{false};  // the device absent (the acquisition thread writes it)
+  char waiting_text_[40] = {};        // "the ReActor VID:PID"
   Sink sink_{*this};
 };
 

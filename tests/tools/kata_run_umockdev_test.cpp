@@ -279,9 +279,9 @@ TEST_F(KataRunReactor, AReactorAbsentAtStartIsWaitedForWhileIdlePacketsGoOut) {
     char id[16];
     std::snprintf(id, sizeof id, "%04x:%04x", reactor::kDefaultReactorUsbId.vendor,
                   reactor::kDefaultReactorUsbId.product);
-    run =
-        test::kata("run --tables " + dir_.file("reactor.tables") + " --source reactor:" + id + " --rate 30 --frames " +
-                   std::to_string(kSteps) + " --stats 0 --sink udp:127.0.0.1:" + std::to_string(receiver.port()));
+    run = test::kata("run --tables " + dir_.file("reactor.tables") + " --source reactor:" + id +
+                     " --rate 30 --frames " + std::to_string(kSteps) +
+                     " --stats 0.2 --status stderr --sink udp:127.0.0.1:" + std::to_string(receiver.port()));
     finished.store(true);
   });
   const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(60);
@@ -298,6 +298,14 @@ TEST_F(KataRunReactor, AReactorAbsentAtStartIsWaitedForWhileIdlePacketsGoOut) {
   ASSERT_EQ(run.exit_code, 0) << run.out;
   std::printf("%s", run.out.c_str());
   EXPECT_NE(run.out.find("kata: waiting for the ReActor (no USB device"), std::string::npos) << run.out;
+  // The status line says so while it waits (journal, STATUS=, UDP alike), and that the
+  // source receives once the device is there.
+  char waiting[96];
+  std::snprintf(waiting, sizeof waiting, "| source waiting for the ReActor %04x:%04x |",
+                reactor::kDefaultReactorUsbId.vendor, reactor::kDefaultReactorUsbId.product);
+  const auto first_waiting = run.out.find(waiting);
+  EXPECT_NE(first_waiting, std::string::npos) << run.out;
+  EXPECT_NE(run.out.find("| source receiving |", first_waiting), std::string::npos) << run.out;
   EXPECT_EQ(test::final_stats_figure(run.out, "stepped"), static_cast<long long>(kSteps)) << run.out;
   EXPECT_GE(packets.size(), 20u + kSteps);  // the idle packets, then the stepped frames
   for (std::size_t i = 0; i < 20; ++i) EXPECT_NE(packets[i].flags & kPoseNoInput, 0) << "packet " << i;

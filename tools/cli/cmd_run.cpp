@@ -162,7 +162,8 @@ void run(const RunOptions& o) {
   std::unique_ptr<StatusReporter> status;
   EngineRuntime engine(o.engine);
   ControlLoop& loop = engine.loop();
-  status = std::make_unique<StatusReporter>(parse_status_destination(o.status), o.status_bind, loop, notifier);
+  status = std::make_unique<StatusReporter>(parse_status_destination(o.status), o.status_bind, loop, notifier,
+                                            &engine.source());
   StatusReporter& reporter = *status;
   if (const KioskProcessor* kiosk = engine.kiosk()) reporter.set_mode_source(kiosk_mode_source(*kiosk));
   if (engine.sink_count() > 1) reporter.set_sink_source(sink_state_source(engine));

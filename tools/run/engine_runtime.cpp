@@ -50,6 +50,7 @@ class MappedSource final : public MocapSource {
   }
   SourceCounters counters() const noexcept override { return mapped_.counters(); }
   double rate_hz() const noexcept override { return mapped_.rate_hz(); }
+  const char* waiting_for() const noexcept override { return mapped_.waiting_for(); }
 
  private:
   std::unique_ptr<MocapSource> device_;

@@ -129,6 +129,7 @@ class EngineRuntime {
   MonotonicClock& clock() noexcept { return clock_; }
   const Tables& tables() const noexcept { return tables_; }
   bool source_pulled_by_loop() const noexcept { return pulled_; }
+  const MocapSource& source() const noexcept { return *source_; }
   // With --kiosk: the kiosk (status() from any thread); else null.
   const KioskProcessor* kiosk() const noexcept { return kiosk_; }
   // With control: the control port (its receiver's counters() from any thread); else null.

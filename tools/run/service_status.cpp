@@ -44,8 +44,8 @@ StatusDestination parse_status_destination(const std::string& spec) {
 }
 
 StatusReporter::StatusReporter(const StatusDestination& destination, const std::string& bind_address, ControlLoop& loop,
-                               ServiceNotifier& notifier)
-    : destination_(destination), loop_(loop), notifier_(notifier) {
+                               ServiceNotifier& notifier, const MocapSource* source)
+    : destination_(destination), loop_(loop), notifier_(notifier), source_(source) {
   if (destination.kind == StatusDestination::Kind::kUdp) {
     udp_ = std::make_unique<net::UdpStatusSender>(net::HostPort{destination.host, destination.port}, bind_address);
   }
@@ -67,9 +67,14 @@ std::size_t StatusReporter::compose(const char* stats_line, char* out, std::size
   const char* mode = mode_ ? text_of(mode_) : "run";
   const char* extra = extra_ ? text_of(extra_) : nullptr;
   const char* sink = sink_ ? text_of(sink_) : failing ? "failing" : "ok";
-  const int n =
-      std::snprintf(out, size, "status: mode %s | source %s | sink %s | %s%s%s", mode,
-                    receiving ? "receiving" : "silent", sink, extra ? extra : "", extra ? " | " : "", stats_line);
+  const char* waiting = source_ != nullptr ? source_->waiting_for() : nullptr;
+  const char* source = receiving ? "receiving" : "silent";
+  if (waiting != nullptr) {
+    std::snprintf(source_text_, sizeof source_text_, "waiting for %s", waiting);
+    source = source_text_;
+  }
+  const int n = std::snprintf(out, size, "status: mode %s | source %s | sink %s | %s%s%s", mode, source, sink,
+                              extra ? extra : "", extra ? " | " : "", stats_line);
   if (n < 0 || size == 0) return 0;
   return static_cast<std::size_t>(n) < size ? static_cast<std::size_t>(n) : size - 1;
 }

@@ -11,8 +11,10 @@
 // mode     what the engine is doing: "run" (the plain frame step) until a mode source
 //          is set (kata run --kiosk: attract, calibrate (PHASE motion N), play (OUTCOME)).
 // extra    only when an extra source is set: kata run's control port counts.
-// source   "receiving" when frames arrived since the last line, "silent" otherwise
-//          (a disconnected device, a quiet sender, a replay that ended).
+// source   "waiting for the ReActor 1209:0001" while the source says its device or
+//          server is absent (MocapSource::waiting_for: not yet plugged in at start, or
+//          unplugged), else "receiving" when frames arrived since the last line,
+//          "silent" otherwise (a quiet sender, a replay that ended).
 // sink     "ok", or "failing" when packets were lost to the link since the last line;
 //          with a sink source set (kata run with several sinks), what it says instead:
 //          "failing (osc:HOST:PORT)" names the sinks that lost packets.
@@ -48,8 +50,9 @@ class StatusReporter {
  public:
   // bind_address: the UDP destination's local address ("" = loopback). Opens the UDP
   // socket now (throws as UdpStatusSender does).
+  // `source` (may be null) is asked what it waits for (MocapSource::waiting_for).
   StatusReporter(const StatusDestination& destination, const std::string& bind_address, ControlLoop& loop,
-                 ServiceNotifier& notifier);
+                 ServiceNotifier& notifier, const MocapSource* source = nullptr);
   ~StatusReporter();
   StatusReporter(const StatusReporter&) = delete;
   StatusReporter& operator=(const StatusReporter&) = delete;
@@ -77,6 +80,8 @@ class StatusReporter {
   StatusDestination destination_;
   ControlLoop& loop_;
   ServiceNotifier& notifier_;
+  const MocapSource* source_;
+  char source_text_[96] = {};
   std::unique_ptr<net::UdpStatusSender> udp_;
   ModeSource mode_;
   ModeSource extra_;
