@@ -230,8 +230,10 @@ TEST_F(KataSinks, UdpOscAndTheWebDisplayAtOnceEachGetEveryPeriod) {
   EXPECT_NE(run.out.find("allocations after start: 0 "), std::string::npos) << run.out;
   for (const std::string& spec : {udp_spec, osc_spec, ws_spec}) {
     const SinkLine s = sink_line(run.out, spec);
-    EXPECT_GE(s.packets, static_cast<long long>(kPeriods)) << spec;
-    EXPECT_EQ(s.failures, 0) << spec;
+    EXPECT_GE(s.packets + s.failures, static_cast<long long>(kPeriods)) << spec;
+    // The browser is closed (killed) while kata still runs: a write or two to it may
+    // fail then. None to the others.
+    EXPECT_LE(s.failures, spec == ws_spec ? 2 : 0) << spec;
     EXPECT_EQ(s.queue_drops, 0) << spec;
   }
 

@@ -174,7 +174,10 @@ void run(const RunOptions& o) {
   }
   StatusReporter::activate(&reporter);
   install_stop_signal_handlers();
-  const bool count_loop_threads = !o.engine.kiosk && engine.sinks_allocate();
+  // With the kiosk (whose trainer allocates by design on its own thread) or a sink whose
+  // server does (ws:), the frame path's threads count their own allocations from their
+  // start; otherwise the whole process, from below.
+  const bool count_loop_threads = o.engine.kiosk || engine.sinks_allocate();
   if (count_loop_threads) {
     reset_allocation_count();
     engine.count_loop_thread_allocations();
@@ -193,12 +196,9 @@ void run(const RunOptions& o) {
     std::fprintf(stderr, "kata run: status lines to %s from %s\n", o.status.c_str(), reporter.local_address());
   }
 
-  // From here on the frame path allocates nothing; the whole process is counted (but
-  // with the kiosk, whose trainer allocates by design on its own thread; and with a
-  // sink whose server allocates by design, where the frame path's threads count their
-  // own, from their start: see before start() above).
-  const bool count_allocations = !o.engine.kiosk;
-  if (count_allocations && !count_loop_threads) {
+  // From here on the frame path allocates nothing; the whole process is counted unless
+  // the frame path's threads count their own (above).
+  if (!count_loop_threads) {
     reset_allocation_count();
     set_allocation_counting(true);
   }
@@ -252,13 +252,17 @@ void run(const RunOptions& o) {
   format_stats_line(loop.stats(), line, sizeof line);
   const int signal = stop_signal();
   std::printf("final %s\n", line);
-  if (!count_allocations) {
-    std::printf("allocations after start: not counted (the kiosk's trainer allocates on its own thread)\n");
-  } else {
+  {
     // The one line tests read: "allocations after start: N", then what was counted.
-    const char* whose = count_loop_threads ? " (the frame path's threads; the web server's allocate by design)" : "";
+    const char* whose = !count_loop_threads ? ""
+                        : o.engine.kiosk    ? " (the frame path's threads; the kiosk's trainer allocates by design)"
+                                            : " (the frame path's threads; the web server's allocate by design)";
     std::printf("allocations after start: %llu%s%s\n", static_cast<unsigned long long>(allocations),
                 malloc_counted() ? "" : " operator new (malloc not counted in this build)", whose);
+  }
+  if (const ControlPort* port = engine.control_port()) {
+    // The control port's final counts (the status lines' are up to --stats old).
+    std::printf("%s\n", control_counts_source(port->receiver())());
   }
   for (std::size_t i = 0; i < engine.sink_count(); ++i) {
     const SinkCounters c = engine.sink_counters(i);
