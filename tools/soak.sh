@@ -44,7 +44,7 @@ marker_port=$(free_port) control_port=$(free_port) display_port=$(free_port)
 # The tables: HDM05 front kicks pooled over the actors but dg, whose take is replayed.
 "$kata" train tests/plans/hdm05_kick_pooled_without_dg.toml --data-dir "$data" -o "$work/kick.tables" \
   --no-leave-one-out >"$work/train.log" 2>&1 || { echo "soak: kata train failed ($work/train.log)"; exit 1; }
-markers=$("$kata" inspect "$work/kick.tables" | sed -n 's/.* \([0-9][0-9]*\) user markers.*/\1/p' | head -1)
+markers=$("$kata" inspect "$work/kick.tables" | sed -n 's/^user *\([0-9]*\) markers.*/\1/p' | head -1)
 (umask 077; python3 -c 'import os; print(os.urandom(32).hex())' >"$work/control.key")
 
 python3 tools/soak/pty_drain.py "$work/serial.json" >"$work/pty" &

@@ -25,13 +25,41 @@ std::string temporary_name(const std::string& path) {
   return path + suffix;
 }
 
+bool is_temporary_of(const std::string& name, const std::string& target_name) {
+  const std::string prefix = target_name + ".tmp-";
+  if (name.size() != prefix.size() + 16 || name.compare(0, prefix.size(), prefix) != 0) return false;
+  return name.find_first_not_of("0123456789abcdef", prefix.size()) == std::string::npos;
+}
+
 }  // namespace
+
+void remove_stale_temporaries(const std::string& path, std::chrono::seconds older_than) {
+  namespace fs = std::filesystem;
+  const fs::path target(path);
+  const fs::path folder = target.parent_path().empty() ? fs::path(".") : target.parent_path();
+  const std::string target_name = target.filename().string();
+  const auto now = fs::file_time_type::clock::now();
+  std::error_code error;
+  for (fs::directory_iterator it(folder, error), end; !error && it != end; it.increment(error)) {
+    const std::string name = it->path().filename().string();
+    if (!is_temporary_of(name, target_name)) continue;
+    // A regular file only (never follow or remove a link someone planted), and only
+    // one no writer can still be writing: older than any write takes.
+    std::error_code e;
+    if (!fs::is_regular_file(fs::symlink_status(it->path(), e))) continue;
+    const auto written = fs::last_write_time(it->path(), e);
+    if (e || now - written < older_than) continue;
+    ::unlink(it->path().c_str());
+  }
+}
 
 // POSIX calls rather than iostreams: only they can fsync before the rename, which is
 // what makes "never half a file" hold across a power cut and not just a crash. The
 // temporary is created O_EXCL | O_NOFOLLOW under an unpredictable name, so a link
 // planted in the folder can never redirect the write, and it is removed on every way out.
 void write_file_atomically(const std::string& path, std::string_view contents) {
+  // What a writer killed between creating its temporary and the rename left behind.
+  remove_stale_temporaries(path);
   std::string temporary;
   int fd = -1;
   for (int attempt = 0; attempt < 8 && fd < 0; ++attempt) {

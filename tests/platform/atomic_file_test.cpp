@@ -78,3 +78,33 @@ TEST_F(AtomicFile, ReplacesTheTargetWhole) {
 
 }  // namespace
 }  // namespace kata
+
+namespace kata {
+namespace {
+
+TEST_F(AtomicFile, AStaleTemporaryOfTheTargetIsRemovedByTheNextWriteAndNothingElse) {
+  const fs::path target = dir_ / "kick.tables";
+  const auto make = [&](const std::string& name, std::chrono::minutes age) {
+    std::ofstream(dir_ / name) << "left behind";
+    fs::last_write_time(dir_ / name, fs::file_time_type::clock::now() - age);
+  };
+  make("kick.tables.tmp-0123456789abcdef", std::chrono::minutes(30));   // a killed writer's: stale
+  make("kick.tables.tmp-fedcba9876543210", std::chrono::minutes(1));    // maybe another writer's, at work
+  make("other.tables.tmp-0123456789abcdef", std::chrono::minutes(30));  // another target's
+  make("kick.tables.tmp-notours", std::chrono::minutes(30));            // not our name
+  make("victim", std::chrono::minutes(30));
+  fs::create_symlink(dir_ / "victim", dir_ / "kick.tables.tmp-00000000deadbeef");  // a link is never ours
+  fs::last_write_time(dir_ / "victim", fs::file_time_type::clock::now() - std::chrono::minutes(30));
+
+  write_file_atomically(target.string(), "new");
+  EXPECT_EQ(read_all(target), "new");
+  EXPECT_FALSE(fs::exists(dir_ / "kick.tables.tmp-0123456789abcdef"));
+  EXPECT_TRUE(fs::exists(dir_ / "kick.tables.tmp-fedcba9876543210"));
+  EXPECT_TRUE(fs::exists(dir_ / "other.tables.tmp-0123456789abcdef"));
+  EXPECT_TRUE(fs::exists(dir_ / "kick.tables.tmp-notours"));
+  EXPECT_TRUE(fs::is_symlink(fs::symlink_status(dir_ / "kick.tables.tmp-00000000deadbeef")));
+  EXPECT_EQ(read_all(dir_ / "victim"), "left behind");
+}
+
+}  // namespace
+}  // namespace kata

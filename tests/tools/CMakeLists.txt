@@ -152,3 +152,9 @@ if(TARGET kata_web_display AND TARGET kata_hal_osc)
   add_dependencies(kata_sinks_tests kata)
   gtest_discover_tests(kata_sinks_tests PROPERTIES LABELS "cli;realdata" DISCOVERY_TIMEOUT 60)
 endif()
+
+# An hour of play, shortened: tools/soak.sh 120 on this build's kata (docs/service.md,
+# "Soak"). Outside the test command (labels soak and long, which the presets leave out):
+#   ctest --preset dev -L soak        or the full hour: tools/soak.sh 3600
+add_test(NAME Soak120 COMMAND ${KATA_SOURCE_ROOT}/tools/soak.sh 120 ${CMAKE_BINARY_DIR})
+set_tests_properties(Soak120 PROPERTIES LABELS "soak;long;realdata" TIMEOUT 600 RUN_SERIAL ON)
