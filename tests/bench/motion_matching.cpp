@@ -6,6 +6,7 @@
 #include <string>
 #include <utility>
 
+#include <Eigen/Core>
 #include <nanoflann.hpp>
 
 namespace kata::bench {
@@ -107,15 +108,16 @@ void PoseDatabase::features(const float* positions, const float* previous_positi
 }
 
 PoseMatch nearest_by_brute_force(const PoseDatabase& database, const float* query) {
+  // Each row's distance through Eigen, which vectorises the sum over the dimensions
+  // (packets of 4 or 8 floats, several accumulators): as fair to this peer as kata's
+  // own vectorised distance kernel is to kata. A plain loop stays scalar, since the
+  // compiler may not reorder a float sum.
+  using RowVector = Eigen::Map<const Eigen::Matrix<float, 1, Eigen::Dynamic>>;
   PoseMatch best{0, std::numeric_limits<float>::infinity()};
-  const std::size_t dims = database.dimensions();
+  const auto dims = static_cast<Eigen::Index>(database.dimensions());
+  const RowVector q(query, dims);
   for (std::size_t e = 0; e < database.size(); ++e) {
-    const float* row = database.row(e);
-    float sum = 0.0f;
-    for (std::size_t d = 0; d < dims; ++d) {
-      const float diff = row[d] - query[d];
-      sum += diff * diff;
-    }
+    const float sum = (RowVector(database.row(e), dims) - q).squaredNorm();
     if (sum < best.squared_distance) best = {e, sum};
   }
   return best;
