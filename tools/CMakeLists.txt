@@ -106,6 +106,7 @@ add_executable(kata
   eval/svg.cpp
   eval/eval_sequence.cpp
   run/engine_runtime.cpp
+  run/deferred_source.cpp
   run/service_status.cpp
   run/control_port.cpp
 )

@@ -77,7 +77,7 @@ NatNetSource::NatNetSource(const NatNetSourceOptions& options, Clock& clock, Lin
     size = await_answer(MessageId::kServerInfo, nullptr);
   }
   if (size == 0) {
-    throw std::runtime_error(who + ": no NAT_SERVERINFO answer to " + std::to_string(options_.attempts) +
+    throw NatNetServerAbsent(who + ": no NAT_SERVERINFO answer to " + std::to_string(options_.attempts) +
                              " NAT_CONNECT (is Motive streaming, and the command port right?)");
   }
   if (const DecodeError e = decode_server_info({buffer_.data(), size}, server_); e != DecodeError::kNone) {

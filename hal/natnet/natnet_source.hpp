@@ -26,6 +26,7 @@
 //    so the latency from the camera's mid-exposure to the frame's arrival.
 #include <array>
 #include <cstdint>
+#include <stdexcept>
 #include <string>
 
 #include "engine/core/frame.hpp"
@@ -63,6 +64,12 @@ struct NatNetCounts {
   std::uint64_t reconnects = 0;       // server answered again after being lost
   std::uint64_t echo_replies = 0;
   std::uint64_t latency_ns = 0;  // last estimate: mid-exposure to arrival (0 until known)
+};
+
+// Thrown by the constructor when the server does not answer at all (not running, not
+// streaming, a wrong command port): a caller may wait for it (kata run does).
+struct NatNetServerAbsent : std::runtime_error {
+  using std::runtime_error::runtime_error;
 };
 
 class NatNetSource final : public MocapSource {

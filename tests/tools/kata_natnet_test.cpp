@@ -7,6 +7,7 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -127,6 +128,53 @@ TEST_F(KataNatNet, RunReadsTheRealStreamThroughAMarkerMap) {
   EXPECT_NE(unmapped.out.find("marker 'U0' (wanted by the tables) is not among its 5 markers: RaceQuad:Marker1"),
             std::string::npos)
       << unmapped.out;
+}
+
+TEST_F(KataNatNet, RunWaitsForAServerThatAnswersLateAndThenTakesItsFrames) {
+  // A kiosk switched on before Motive streams: kata runs, says it waits (and the status
+  // line), sends no-input packets at its rate, and takes the server when it answers.
+  test::StepTablesShape shape;
+  shape.markers = 5;
+  shape.variables = 3;
+  const std::string tables = dir_ + "/five-late.tables";
+  write_file_atomically(tables, encode_tables(test::step_tables(shape)));
+  const std::string map = dir_ + "/racequad-late.toml";
+  {
+    std::ofstream out(map);
+    for (int m = 0; m < 5; ++m) out << "U" << m << " = \"RaceQuad:Marker" << m + 1 << "\"\n";
+  }
+  test::NatNetTestServer server({.packets_dir = test::natnet_dir()});
+  server.set_paused(true);  // silent: no answer, no frame
+  test::UdpPoseReceiver receiver;
+  CommandResult run;
+  std::thread runner([&] {
+    run = kata("run --tables " + tables + " " + spec(server) + " --marker-map " + map + " --sink udp:127.0.0.1:" +
+               std::to_string(receiver.port()) + " --rate 30 --frames 60 --stats 0.5 --status stderr");
+  });
+  // Idle packets while the server is silent (the start-up's own handshake takes 3 s).
+  const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  while (receiver.pose_packets() < 30 && std::chrono::steady_clock::now() < give_up) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  EXPECT_GE(receiver.pose_packets(), 30u);
+  EXPECT_EQ(receiver.new_frame_packets(), 0u);
+  server.set_paused(false);
+  runner.join();
+  receiver.finish();
+  ASSERT_EQ(run.exit_code, 0) << run.out;
+  std::printf("%s", run.out.c_str());
+  EXPECT_NE(run.out.find("kata: waiting for the NatNet server (natnet:127.0.0.1:"), std::string::npos) << run.out;
+  EXPECT_NE(
+      run.out.find("| source waiting for the NatNet server 127.0.0.1:" + std::to_string(server.command_port()) + " |"),
+      std::string::npos)
+      << run.out;
+  EXPECT_NE(run.out.find("answered: its frames are taken from now on"), std::string::npos) << run.out;
+  EXPECT_EQ(test::final_stats_figure(run.out, "stepped"), 60) << run.out;
+  // The frame path's threads allocate nothing; the thread that opened the server did.
+  EXPECT_NE(run.out.find("allocations after start: 0 (the frame path's threads; not counted, allocating by design: "
+                         "the thread that waits for the NatNet server)"),
+            std::string::npos)
+      << run.out;
 }
 
 TEST_F(KataNatNet, RecordSaysWhatIsMissing) {

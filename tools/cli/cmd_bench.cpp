@@ -276,7 +276,7 @@ void bench(BenchOptions o) {
   receiver.start();
   // With a sink whose server allocates by design (ws:), the frame path's threads count
   // their own allocations from their start; otherwise the whole process from here.
-  const bool count_loop_threads = engine.sinks_allocate();
+  const bool count_loop_threads = engine.also_allocating() != nullptr;
   reset_allocation_count();
   if (count_loop_threads) engine.count_loop_thread_allocations();
   const RealtimeReport report = engine.start(0.0, nullptr, control_body);
@@ -426,7 +426,7 @@ void bench(BenchOptions o) {
   }
   if (counted) {
     std::printf("  allocations after start: %llu%s\n", static_cast<unsigned long long>(allocations),
-                count_loop_threads ? " (the frame path's threads; the web server's allocate by design)" : "");
+                count_loop_threads ? " (the frame path's threads; others allocate by design)" : "");
   } else {
     std::printf("  allocations after start: not counted (this build cannot: sanitizer or not glibc)\n");
   }

@@ -177,7 +177,7 @@ void run(const RunOptions& o) {
   // With the kiosk (whose trainer allocates by design on its own thread) or a sink whose
   // server does (ws:), the frame path's threads count their own allocations from their
   // start; otherwise the whole process, from below.
-  const bool count_loop_threads = o.engine.kiosk || engine.sinks_allocate();
+  const bool count_loop_threads = o.engine.kiosk || engine.also_allocating() != nullptr;
   if (count_loop_threads) {
     reset_allocation_count();
     engine.count_loop_thread_allocations();
@@ -254,11 +254,11 @@ void run(const RunOptions& o) {
   std::printf("final %s\n", line);
   {
     // The one line tests read: "allocations after start: N", then what was counted.
-    const char* whose = !count_loop_threads ? ""
-                        : o.engine.kiosk    ? " (the frame path's threads; the kiosk's trainer allocates by design)"
-                                            : " (the frame path's threads; the web server's allocate by design)";
-    std::printf("allocations after start: %llu%s%s\n", static_cast<unsigned long long>(allocations),
-                malloc_counted() ? "" : " operator new (malloc not counted in this build)", whose);
+    const char* other = o.engine.kiosk ? "the kiosk's trainer" : engine.also_allocating();
+    std::printf("allocations after start: %llu%s%s%s%s\n", static_cast<unsigned long long>(allocations),
+                malloc_counted() ? "" : " operator new (malloc not counted in this build)",
+                count_loop_threads ? " (the frame path's threads; not counted, allocating by design: " : "",
+                count_loop_threads ? other : "", count_loop_threads ? ")" : "");
   }
   if (const ControlPort* port = engine.control_port()) {
     // The control port's final counts (the status lines' are up to --stats old).

@@ -21,6 +21,7 @@
 #include "tools/web/web_assets.hpp"
 #endif
 #include "tools/instrument/allocation_counter.hpp"
+#include "tools/run/deferred_source.hpp"
 #include "tools/run/link_kinds.hpp"
 #include "tools/run/marker_map.hpp"
 #if KATA_WITH_REACTOR
@@ -117,8 +118,23 @@ std::unique_ptr<MocapSource> open_source(const EngineSpec& o, const SourceWants&
   if (kind == "natnet") {
     if (rest.empty()) throw std::invalid_argument("--source natnet:SERVER[:COMMAND_PORT]: no server given");
     // The server's markers are named "Asset:Marker".
-    return mapped_if_wanted(std::make_unique<natnet::NatNetSource>(natnet_source_options(rest, o.natnet), clock), wants,
-                            name);
+    const natnet::NatNetSourceOptions options = natnet_source_options(rest, o.natnet);
+    auto open = [options, wants, name, &clock] {
+      return mapped_if_wanted(std::make_unique<natnet::NatNetSource>(options, clock), wants, name);
+    };
+    try {
+      return open();
+    } catch (const natnet::NatNetServerAbsent& e) {
+      if (!wants.wait_for_server || wants.labels.empty()) throw;
+      // Not there yet (Motive started after the kiosk): the loop runs, sends no-input
+      // packets and says it waits; the server is taken when it answers.
+      std::fprintf(stderr, "kata: waiting for the NatNet server (%s); it is taken when it answers\n", e.what());
+      char text[96];
+      std::snprintf(
+          text, sizeof text, "the NatNet server %s:%u", options.server.host.c_str(),
+          static_cast<unsigned>(options.server.port == 0 ? natnet::kDefaultCommandPort : options.server.port));
+      return std::make_unique<DeferredSource>(MarkerLayout{wants.labels}, text, open, clock);
+    }
   }
   throw std::invalid_argument("--source '" + o.source + "': expected " + kind_forms(kSourceKinds));
 }
@@ -257,8 +273,10 @@ void add_engine_options(CLI::App& command, EngineSpec& spec, const std::string& 
 }
 
 EngineRuntime::EngineRuntime(const EngineSpec& spec) : tables_(read_tables(spec.tables)) {
-  source_ =
-      open_source(spec, SourceWants{source_names_of(spec, tables_.user_markers), tables_.rate_hz}, clock_, pulled_);
+  source_ = open_source(spec, SourceWants{source_names_of(spec, tables_.user_markers), tables_.rate_hz, true}, clock_,
+                        pulled_);
+  if (dynamic_cast<const DeferredSource*>(source_.get()) != nullptr)
+    also_allocating_ = "the thread that waits for the NatNet server";
   if (spec.sinks.empty()) throw std::invalid_argument("no --sink given");
   // Half a second of frames and packets may queue between threads (at least 8): a
   // thread held off by the system that long loses nothing; beyond, drops are counted.
@@ -270,7 +288,7 @@ EngineRuntime::EngineRuntime(const EngineSpec& spec) : tables_(read_tables(spec.
 #if KATA_WITH_WEB
     if (const auto* web = dynamic_cast<const web::WebDisplayServer*>(open.sink.get())) {
       web_port_ = web->port();
-      sinks_allocate_ = true;
+      also_allocating_ = "the web server's threads";
     }
 #endif
     // Twice the loop's queue (each period may send a pose and a move event).

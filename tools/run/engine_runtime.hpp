@@ -83,6 +83,9 @@ void add_natnet_options(CLI::App& command, NatNetSpec& spec);
 struct SourceWants {
   std::vector<std::string> labels;
   double replay_rate_hz = 0.0;
+  // A NatNet server that does not answer at start is waited for (DeferredSource: the
+  // loop runs meanwhile, the status says so) rather than refused; needs `labels`.
+  bool wait_for_server = false;
 };
 // Opens o.source (with o.natnet, o.skeleton, o.replay_*): the one factory of the kinds
 // in kSourceKinds. `pulled`: a replay the loop pulls (--replay-pace loop). Throws
@@ -142,9 +145,11 @@ class EngineRuntime {
   // Sink i's own step end -> written (for a queued sink, written by its writer); with
   // one sink the loop's kStepEndToWritten. From any thread.
   const LatencyHistogram& sink_latency(std::size_t i) const noexcept;
-  // True when a sink's own threads allocate by design (the WebSocket server's HTTP
-  // side): kata run then counts the loop's threads' allocations, not the process's.
-  bool sinks_allocate() const noexcept { return sinks_allocate_; }
+  // Who else allocates by design after start, off the frame path ("the web server's
+  // threads": a ws: sink's HTTP side; "the thread that waits for the NatNet server": a
+  // DeferredSource opening it), or nullptr: kata run and bench then count the frame
+  // path's threads' allocations (count_loop_thread_allocations), not the process's.
+  const char* also_allocating() const noexcept { return also_allocating_; }
   // The web display's port (ws: sink), 0 without one.
   std::uint16_t web_port() const noexcept { return web_port_; }
 
@@ -163,7 +168,7 @@ class EngineRuntime {
   std::vector<OpenSink> sinks_;
   std::unique_ptr<SinkFanout> fanout_;  // with more than one sink
   PoseSink* loop_sink_ = nullptr;       // what the loop sends to: the fanout, or the one sink
-  bool sinks_allocate_ = false;
+  const char* also_allocating_ = nullptr;
   bool count_loop_threads_ = false;
   std::uint16_t web_port_ = 0;
   std::unique_ptr<Gpio> gpio_;
