@@ -104,9 +104,15 @@ gtest_discover_tests(kata_config_tests PROPERTIES LABELS cli DISCOVERY_TIMEOUT 6
 # WATCHDOG, STOPPING) read from the socket the test binds, the status line over UDP and
 # into a journal socket the test binds.
 add_executable(kata_service_tests kata_service_test.cpp)
-target_link_libraries(kata_service_tests PRIVATE kata_test_support Threads::Threads GTest::gtest_main kata_warnings)
+target_link_libraries(kata_service_tests PRIVATE kata_test_support kata::platform Threads::Threads GTest::gtest_main kata_warnings)
 target_compile_definitions(kata_service_tests PRIVATE KATA_EXECUTABLE="$<TARGET_FILE:kata>"
-                                                      KATA_EMULATOR="${_kata_emulator}")
+                                                      KATA_EMULATOR="${_kata_emulator}"
+                                                      KATA_SOURCE_ROOT="${KATA_SOURCE_ROOT}")
+# A ReActor absent at start under the service protocol: its codec's marker labels.
+if(TARGET kata_hal_reactor)
+  target_link_libraries(kata_service_tests PRIVATE kata_hal_reactor)
+  target_compile_definitions(kata_service_tests PRIVATE KATA_WITH_REACTOR=1)
+endif()
 add_dependencies(kata_service_tests kata)
 gtest_discover_tests(kata_service_tests PROPERTIES LABELS "cli;realdata" DISCOVERY_TIMEOUT 60)
 # kata display: its pictures and packet rules in-process, and end to end (kata run ->

@@ -33,9 +33,15 @@
 
 #include "engine/core/build_info.hpp"
 #include "engine/runtime/pose_output.hpp"
+#include "engine/tables/tables.hpp"
+#include "platform/linux/atomic_file.hpp"
+#include "tests/engine/runtime/step_tables.hpp"
 #include "tests/support/mocap_data.hpp"
 #include "tests/tools/kata_command.hpp"
 #include "tests/tools/pose_receivers.hpp"
+#if KATA_WITH_REACTOR
+#include "hal/reactor/reactor_codec.hpp"
+#endif
 
 namespace kata {
 namespace {
@@ -366,6 +372,56 @@ TEST_F(KataService, TheStatusLineSaysWhenTheSourceIsSilent) {
         << d.text;
   }
 }
+
+#if KATA_WITH_REACTOR
+TEST_F(KataService, WaitingForTheReactorAtStartFeedsTheWatchdogSaysSoAndStopsCleanly) {
+  // A kiosk switched on before its ReActor, as the unit runs it: READY, STATUS "source
+  // waiting for the ReActor", a keep-alive every half watchdog interval (the engine is
+  // healthy: its periods run), and exit 0 on SIGTERM (the unit then does not restart
+  // it; RestartPreventExitStatus=1 2 is for bad configuration only, which this is not).
+  test::StepTablesShape shape;
+  shape.markers = 30;
+  Tables tables = test::step_tables(shape);
+  tables.user_markers = reactor::reactor_marker_labels();
+  write_file_atomically(dir + "/reactor.tables", encode_tables(tables));
+  Receiver notify = Receiver::unix_datagram(dir + "/notify-reactor.sock");
+  Receiver sink = Receiver::udp_loopback();
+  const auto start = Clock::now();
+  // No USB device 1209:ffff exists here (nor under umockdev): it is waited for.
+  const pid_t pid =
+      spawn_kata("run --tables " + dir + "/reactor.tables --source reactor:1209:ffff --rate 30 " +
+                     "--stats 1 --status stderr --sink udp:127.0.0.1:" + std::to_string(sink.port()),
+                 {"NOTIFY_SOCKET=" + dir + "/notify-reactor.sock", "WATCHDOG_USEC=1000000"}, dir + "/reactor.out");
+  ChildGuard guard{pid};
+  std::vector<Datagram> notes, packets;
+  while (running(pid) && Clock::now() - start < std::chrono::seconds(4)) {
+    notify.drain(notes, 50, start);
+    sink.drain(packets, 0, start);
+  }
+  ASSERT_TRUE(running(pid)) << file_text(dir + "/reactor.out");
+  ::kill(pid, SIGTERM);
+  const int exit_code = wait_exit(pid);
+  notify.drain(notes, 200, start);
+  const std::string out = file_text(dir + "/reactor.out");
+  EXPECT_EQ(exit_code, 0) << out;
+  EXPECT_NE(out.find("kata: waiting for the ReActor (no USB device 1209:ffff is connected)"), std::string::npos) << out;
+  std::size_t ready = 0, watchdogs = 0, waiting = 0;
+  for (const Datagram& d : notes) {
+    ready += has(d, "READY=1") ? 1 : 0;
+    watchdogs += has(d, "WATCHDOG=1") ? 1 : 0;
+    waiting += has(d, "STATUS=status: mode run | source waiting for the ReActor 1209:ffff | sink ok") ? 1 : 0;
+  }
+  EXPECT_EQ(ready, 1u) << out;
+  EXPECT_GE(watchdogs, 4u) << out;  // about 4 s at one every 0.5 s, less the start
+  EXPECT_GE(waiting, 2u) << out;
+  EXPECT_GE(packets.size(), 90u);  // no-input packets at the rate meanwhile
+  EXPECT_NE(out.find("stopped by signal 15"), std::string::npos) << out;
+  // The unit restarts on failure only and not for exit codes 1 and 2: a clean 0 is final.
+  const std::string unit = file_text(std::string(KATA_SOURCE_ROOT) + "/tools/service/kata.service");
+  EXPECT_NE(unit.find("Restart=on-failure"), std::string::npos);
+  EXPECT_NE(unit.find("RestartPreventExitStatus=1 2"), std::string::npos);
+}
+#endif
 
 TEST_F(KataService, TheUdpStatusSocketBindsOnlyToTheConfiguredAddress) {
   // 192.0.2.1 (TEST-NET-1) is no address of this host: refused before anything runs.

@@ -53,7 +53,7 @@ class DeferredSource final : public MocapSource {
   Opener open_;
   Clock& clock_;
   std::int64_t retry_every_ns_;
-  std::unique_ptr<MocapSource> opened_;     // written once by the opener thread, before ready_
+  std::unique_ptr<MocapSource> opened_;  // written once by the opener thread, before ready_
   std::atomic<MocapSource*> ready_{nullptr};
   std::mutex mutex_;
   std::condition_variable wake_;
