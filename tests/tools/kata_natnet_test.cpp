@@ -171,8 +171,12 @@ TEST_F(KataNatNet, RunWaitsForAServerThatAnswersLateAndThenTakesItsFrames) {
   EXPECT_NE(run.out.find("answered: its frames are taken from now on"), std::string::npos) << run.out;
   EXPECT_EQ(test::final_stats_figure(run.out, "stepped"), 60) << run.out;
   // The frame path's threads allocate nothing; the thread that opened the server did.
-  EXPECT_NE(run.out.find("allocations after start: 0 (the frame path's threads; not counted, allocating by design: "
-                         "the thread that waits for the NatNet server)"),
+  // (Under a sanitizer the line also says that only operator new is counted.)
+  const auto allocations = run.out.find("allocations after start: 0 ");
+  ASSERT_NE(allocations, std::string::npos) << run.out;
+  EXPECT_NE(run.out.find("(the frame path's threads; not counted, allocating by design: the thread that waits for the "
+                         "NatNet server)",
+                         allocations),
             std::string::npos)
       << run.out;
 }
