@@ -91,8 +91,7 @@ OscSink::OscSink(const net::HostPort& destination, const Tables& tables, const s
       primitive_counts_.push_back(motion.primitives.size());
     }
   } catch (...) {
-    for (Message& m : pose_messages_) lo_message_free(m.message);
-    for (Message& m : move_messages_) lo_message_free(m.message);
+    free_messages();  // the destructor does not run for a constructor that throws
     throw;
   }
   std::size_t largest = 0;
@@ -101,7 +100,9 @@ OscSink::OscSink(const net::HostPort& destination, const Tables& tables, const s
   buffer_.assign(largest, 0);
 }
 
-OscSink::~OscSink() {
+OscSink::~OscSink() { free_messages(); }
+
+void OscSink::free_messages() noexcept {
   for (Message& m : pose_messages_) lo_message_free(m.message);
   for (Message& m : move_messages_) lo_message_free(m.message);
 }

@@ -61,6 +61,7 @@ class OscSink final : public PoseSink {
   std::size_t pose_index(std::uint16_t motion, std::uint16_t primitive) const noexcept;
   std::size_t move_index(std::uint16_t motion, std::uint16_t primitive) const noexcept;
   bool send_message(const Message& message, const std::string& path) noexcept;
+  void free_messages() noexcept;
 
   std::string pose_path_;
   std::string move_path_;

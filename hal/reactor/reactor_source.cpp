@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <chrono>
-#include <cstdio>
 #include <stdexcept>
 #include <string>
 
@@ -15,8 +14,7 @@ ReactorSource::ReactorSource(const ReactorSourceConfig& config, Clock& clock)
                                 std::to_string(config.frame_queue));
   }
   queue_.resize(config.frame_queue);
-  std::snprintf(waiting_text_, sizeof waiting_text_, "the ReActor %04x:%04x", config.usb.id.vendor,
-                config.usb.id.product);
+  waiting_text_ = "the ReActor " + to_string(config.usb.id);
   std::string why;
   if (!transport_.open_now(&why) && config.require_device) throw UsbError("ReActor: " + why);
   waiting_.store(!transport_.streaming(), std::memory_order_relaxed);

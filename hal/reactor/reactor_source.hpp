@@ -11,6 +11,7 @@
 // that does not advance cannot make next_frame() wait forever.
 #include <atomic>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "engine/ports/clock.hpp"
@@ -51,7 +52,7 @@ class ReactorSource final : public MocapSource {
   // "the ReActor VID:PID" while the device is absent (as of the last next_frame), else
   // nullptr. Any thread.
   const char* waiting_for() const noexcept override {
-    return waiting_.load(std::memory_order_relaxed) ? waiting_text_ : nullptr;
+    return waiting_.load(std::memory_order_relaxed) ? waiting_text_.c_str() : nullptr;
   }
   const std::string& last_problem() const noexcept { return transport_.last_problem(); }
   const std::string& last_disconnect_reason() const noexcept { return transport_.last_disconnect_reason(); }
@@ -82,7 +83,7 @@ class ReactorSource final : public MocapSource {
   std::uint64_t wrong_marker_count_ = 0;
   std::uint64_t dropped_frames_ = 0;
   std::atomic<bool> waiting_{false};  // the device absent (the acquisition thread writes it)
-  char waiting_text_[40] = {};        // "the ReActor VID:PID"
+  std::string waiting_text_;          // "the ReActor VID:PID"
   Sink sink_{*this};
 };
 

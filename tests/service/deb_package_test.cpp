@@ -85,18 +85,23 @@ class DebPackage : public ::testing::Test {
   static void purge() {
     if (known_to_dpkg()) sh("dpkg --purge kata");
   }
+
+  // CPack's .deb from this build tree, into `work`: its path in `deb`.
+  void build_deb(std::string& deb) const {
+    const Shell built =
+        sh("cd " + work + " && " KATA_CPACK " -G DEB --config " KATA_BUILD_DIR "/CPackConfig.cmake -B " + work);
+    ASSERT_EQ(built.exit_code, 0) << built.out;
+    for (const auto& e : fs::directory_iterator(work)) {
+      if (e.path().extension() == ".deb") deb = e.path();
+    }
+    ASSERT_FALSE(deb.empty()) << built.out;
+  }
 };
 
 TEST_F(DebPackage, BuildsInstallsVerifiesAndRemovesCleanly) {
   // ---- build, from this build tree
-  const Shell built =
-      sh("cd " + work + " && " KATA_CPACK " -G DEB --config " KATA_BUILD_DIR "/CPackConfig.cmake -B " + work);
-  ASSERT_EQ(built.exit_code, 0) << built.out;
   std::string deb;
-  for (const auto& e : fs::directory_iterator(work)) {
-    if (e.path().extension() == ".deb") deb = e.path();
-  }
-  ASSERT_FALSE(deb.empty()) << built.out;
+  ASSERT_NO_FATAL_FAILURE(build_deb(deb));
   const Shell fields = sh("dpkg-deb -f " + deb + " Package Depends Maintainer");
   EXPECT_NE(fields.out.find("Package: kata"), std::string::npos) << fields.out;
   // dpkg-shlibdeps named the libraries the binary links.
@@ -183,14 +188,8 @@ TEST_F(DebPackage, LintianFindsNoErrorAndNoWarning) {
   if (sh("command -v lintian").exit_code != 0) {
     GTEST_SKIP() << "lintian is not installed (tools/setup-debian.sh installs it); not run, not passed";
   }
-  const Shell built =
-      sh("cd " + work + " && " KATA_CPACK " -G DEB --config " KATA_BUILD_DIR "/CPackConfig.cmake -B " + work);
-  ASSERT_EQ(built.exit_code, 0) << built.out;
   std::string deb;
-  for (const auto& e : fs::directory_iterator(work)) {
-    if (e.path().extension() == ".deb") deb = e.path();
-  }
-  ASSERT_FALSE(deb.empty()) << built.out;
+  ASSERT_NO_FATAL_FAILURE(build_deb(deb));
   const Shell lintian = sh("lintian --tag-display-limit 0 --info " + deb);
   std::printf("%s", lintian.out.c_str());
   std::istringstream lines(lintian.out);

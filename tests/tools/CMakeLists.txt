@@ -33,7 +33,7 @@ if(TARGET kata_test_gpio_emulation AND TARGET kata_test_gpio_child_handles AND T
    AND TARGET kata_hal_reactor)
   add_executable(kata_run_umockdev_tests kata_run_umockdev_test.cpp)
   target_link_libraries(kata_run_umockdev_tests PRIVATE kata::platform kata_test_gpio_emulation kata_test_usb_device_model
-                        kata::hal_reactor_codec kata_test_support Threads::Threads GTest::gtest_main kata_warnings)
+                        kata::hal_reactor kata_test_support Threads::Threads GTest::gtest_main kata_warnings)
   target_compile_definitions(kata_run_umockdev_tests PRIVATE KATA_EXECUTABLE="$<TARGET_FILE:kata>"
                              KATA_EMULATOR="${_kata_emulator}"
                              KATA_GPIO_CHILD_PRELOAD="$<TARGET_FILE:kata_test_gpio_child_handles>")

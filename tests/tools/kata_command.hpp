@@ -14,6 +14,8 @@
 #include <fstream>
 #include <string>
 
+#include "tests/support/loopback_udp.hpp"
+
 namespace kata::test {
 
 struct CommandResult {
@@ -53,15 +55,10 @@ inline std::string write_kick_plan(const std::string& dir, const std::string& ki
 // A UDP port on 127.0.0.1 nobody uses now (bound by the system, then closed): for a
 // port a child process binds.
 inline std::uint16_t free_port(int type) {
-  const int fd = ::socket(AF_INET, type | SOCK_CLOEXEC, 0);
-  sockaddr_in addr{};
-  addr.sin_family = AF_INET;
-  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  ::bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr);
-  socklen_t length = sizeof addr;
-  ::getsockname(fd, reinterpret_cast<sockaddr*>(&addr), &length);
-  ::close(fd);
-  return ntohs(addr.sin_port);
+  std::uint16_t port = 0;
+  const int fd = bind_loopback(type, port);
+  if (fd >= 0) ::close(fd);
+  return port;
 }
 inline std::uint16_t free_udp_port() { return free_port(SOCK_DGRAM); }
 // The same for a TCP port (the web display's).

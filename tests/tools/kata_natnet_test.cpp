@@ -42,6 +42,22 @@ class KataNatNet : public ::testing::Test {
     }
     dir_ = test::process_temp_dir("kata-natnet");
   }
+  // Tables of five user markers U0..U4 (synthetic), and the marker map that names the
+  // capture's RaceQuad:Marker1..5 for them.
+  std::string write_five_marker_tables() const {
+    test::StepTablesShape shape;
+    shape.markers = 5;
+    shape.variables = 3;
+    const std::string tables = dir_ + "/five.tables";
+    write_file_atomically(tables, encode_tables(test::step_tables(shape)));
+    return tables;
+  }
+  std::string write_racequad_map() const {
+    const std::string map = dir_ + "/racequad.toml";
+    std::ofstream out(map);
+    for (int m = 0; m < 5; ++m) out << "U" << m << " = \"RaceQuad:Marker" << m + 1 << "\"\n";
+    return map;
+  }
   std::string spec(const test::NatNetTestServer& server) const {
     return "--source natnet:127.0.0.1:" + std::to_string(server.command_port()) + " --natnet-local 127.0.0.1";
   }
@@ -99,16 +115,8 @@ TEST_F(KataNatNet, RecordToC3dReadsBackThroughKatasReader) {
 // kata run on the real packets' stream: tables of five markers (generated, U0..U4)
 // mapped onto the rigid body's markers with --marker-map.
 TEST_F(KataNatNet, RunReadsTheRealStreamThroughAMarkerMap) {
-  test::StepTablesShape shape;
-  shape.markers = 5;
-  shape.variables = 3;
-  const std::string tables = dir_ + "/five.tables";
-  write_file_atomically(tables, encode_tables(test::step_tables(shape)));
-  const std::string map = dir_ + "/racequad.toml";
-  {
-    std::ofstream out(map);
-    for (int m = 0; m < 5; ++m) out << "U" << m << " = \"RaceQuad:Marker" << m + 1 << "\"\n";
-  }
+  const std::string tables = write_five_marker_tables();
+  const std::string map = write_racequad_map();
   test::NatNetTestServer server({.packets_dir = test::natnet_dir()});
   test::UdpPoseReceiver receiver;
   const CommandResult run =
@@ -133,16 +141,8 @@ TEST_F(KataNatNet, RunReadsTheRealStreamThroughAMarkerMap) {
 TEST_F(KataNatNet, RunWaitsForAServerThatAnswersLateAndThenTakesItsFrames) {
   // A kiosk switched on before Motive streams: kata runs, says it waits (and the status
   // line), sends no-input packets at its rate, and takes the server when it answers.
-  test::StepTablesShape shape;
-  shape.markers = 5;
-  shape.variables = 3;
-  const std::string tables = dir_ + "/five-late.tables";
-  write_file_atomically(tables, encode_tables(test::step_tables(shape)));
-  const std::string map = dir_ + "/racequad-late.toml";
-  {
-    std::ofstream out(map);
-    for (int m = 0; m < 5; ++m) out << "U" << m << " = \"RaceQuad:Marker" << m + 1 << "\"\n";
-  }
+  const std::string tables = write_five_marker_tables();
+  const std::string map = write_racequad_map();
   test::NatNetTestServer server({.packets_dir = test::natnet_dir()});
   server.set_paused(true);  // silent: no answer, no frame
   test::UdpPoseReceiver receiver;

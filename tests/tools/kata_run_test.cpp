@@ -183,15 +183,7 @@ TEST_F(KataRun, MalformedDatagramsOnAUdpSourceAreCountedWhileTheLoopKeepsItsRate
   rec = resample(rec, tables.rate_hz);
 
   // The source's port: one the system has free now (kata binds it a moment later).
-  int probe = ::socket(AF_INET, SOCK_DGRAM, 0);
-  sockaddr_in addr{};
-  addr.sin_family = AF_INET;
-  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  ::bind(probe, reinterpret_cast<sockaddr*>(&addr), sizeof addr);
-  socklen_t len = sizeof addr;
-  ::getsockname(probe, reinterpret_cast<sockaddr*>(&addr), &len);
-  ::close(probe);
-  const int source_port = ntohs(addr.sin_port);
+  const int source_port = test::free_udp_port();
 
   UdpReceiver receiver;
   // 100 good frames are stepped, then the run ends (--frames); at 30 Hz with good
@@ -204,6 +196,10 @@ TEST_F(KataRun, MalformedDatagramsOnAUdpSourceAreCountedWhileTheLoopKeepsItsRate
     exited.store(true);
   });
   int sender = ::socket(AF_INET, SOCK_DGRAM, 0);
+  sockaddr_in addr{};  // kata's source
+  addr.sin_family = AF_INET;
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  addr.sin_port = htons(static_cast<std::uint16_t>(source_port));
   std::array<std::uint8_t, kMarkerDatagramMaxBytes> good{};
   std::size_t bad_sent = 0;
   const auto start = std::chrono::steady_clock::now();

@@ -218,9 +218,7 @@ TEST_F(KataRunReactor, EveryFrameTheDeviceStreamsIsSteppedOnceAndSentAsTheOfflin
   test::CommandResult run;
   std::atomic<bool> finished{false};
   std::thread runner([&] {
-    char id[16];
-    std::snprintf(id, sizeof id, "%04x:%04x", reactor::kDefaultReactorUsbId.vendor,
-                  reactor::kDefaultReactorUsbId.product);
+    const std::string id = reactor::to_string(reactor::kDefaultReactorUsbId);
     run =
         test::kata("run --tables " + dir_.file("reactor.tables") + " --source reactor:" + id + " --rate 30 --frames " +
                    std::to_string(kSteps) + " --stats 1 --sink udp:127.0.0.1:" + std::to_string(receiver.port()));
@@ -276,9 +274,7 @@ TEST_F(KataRunReactor, AReactorAbsentAtStartIsWaitedForWhileIdlePacketsGoOut) {
   test::CommandResult run;
   std::atomic<bool> finished{false};
   std::thread runner([&] {
-    char id[16];
-    std::snprintf(id, sizeof id, "%04x:%04x", reactor::kDefaultReactorUsbId.vendor,
-                  reactor::kDefaultReactorUsbId.product);
+    const std::string id = reactor::to_string(reactor::kDefaultReactorUsbId);
     run = test::kata("run --tables " + dir_.file("reactor.tables") + " --source reactor:" + id +
                      " --rate 30 --frames " + std::to_string(kSteps) +
                      " --stats 0.2 --status stderr --sink udp:127.0.0.1:" + std::to_string(receiver.port()));
@@ -300,9 +296,8 @@ TEST_F(KataRunReactor, AReactorAbsentAtStartIsWaitedForWhileIdlePacketsGoOut) {
   EXPECT_NE(run.out.find("kata: waiting for the ReActor (no USB device"), std::string::npos) << run.out;
   // The status line says so while it waits (journal, STATUS=, UDP alike), and that the
   // source receives once the device is there.
-  char waiting[96];
-  std::snprintf(waiting, sizeof waiting, "| source waiting for the ReActor %04x:%04x |",
-                reactor::kDefaultReactorUsbId.vendor, reactor::kDefaultReactorUsbId.product);
+  const std::string waiting =
+      "| source waiting for the ReActor " + reactor::to_string(reactor::kDefaultReactorUsbId) + " |";
   const auto first_waiting = run.out.find(waiting);
   EXPECT_NE(first_waiting, std::string::npos) << run.out;
   EXPECT_NE(run.out.find("| source receiving |", first_waiting), std::string::npos) << run.out;

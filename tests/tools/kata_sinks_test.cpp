@@ -169,7 +169,17 @@ class KataSinks : public test::RealData {
            " --skeleton " + kick + "/HDM_dg.asf --replay-pace loop --replay-loop --frames " + std::to_string(kPeriods) +
            " --status stderr";
   }
+  // A browser on the web display kata serves on `port`, once the port answers (kata is
+  // starting on another thread).
+  static test::HeadlessBrowser open_web_display(std::uint16_t port) {
+    for (int i = 0; i < 200 && !tcp_port_answers(port); ++i) ::usleep(50'000);
+    return test::HeadlessBrowser("http://127.0.0.1:" + std::to_string(port) + "/");
+  }
 };
+// The page's received-packets counter above n (a JavaScript condition for wait_for).
+std::string packets_above(long long n) {
+  return "Number(document.getElementById('packets').textContent) > " + std::to_string(n);
+}
 std::string KataSinks::tables_path_;
 std::string KataSinks::motion_name_;
 
@@ -184,14 +194,11 @@ TEST_F(KataSinks, UdpOscAndTheWebDisplayAtOnceEachGetEveryPeriod) {
   CommandResult run;
   std::thread kata_run(
       [&] { run = kata(run_arguments() + " --sink " + udp_spec + " --sink " + osc_spec + " --sink " + ws_spec); });
-  for (int i = 0; i < 200 && !tcp_port_answers(web_port); ++i) ::usleep(50'000);
 
   try {
-    test::HeadlessBrowser browser("http://127.0.0.1:" + std::to_string(web_port) + "/");
-    EXPECT_TRUE(
-        browser.wait_for("Number(document.getElementById('packets').textContent) > 0 && "
-                         "document.getElementById('motion').textContent !== '-'",
-                         std::chrono::seconds(8)));
+    test::HeadlessBrowser browser = open_web_display(web_port);
+    EXPECT_TRUE(browser.wait_for(packets_above(0) + " && document.getElementById('motion').textContent !== '-'",
+                                 std::chrono::seconds(8)));
     EXPECT_EQ(browser.text_of("motion"), motion_name_);
     EXPECT_GT(std::stoll(browser.text_of("packets")), 0);
     EXPECT_EQ(browser.text_of("rejected"), "0");
@@ -280,12 +287,10 @@ TEST_F(KataSinks, ReceiversThatAreGoneCostTheOthersNothing) {
   CommandResult run;
   std::thread kata_run(
       [&] { run = kata(run_arguments() + " --sink " + osc_spec + " --sink " + ws_spec + " --sink " + udp_spec); });
-  for (int i = 0; i < 200 && !tcp_port_answers(web_port); ++i) ::usleep(50'000);
   try {
     // A browser that goes away mid-stream, killed without closing its connection.
-    test::HeadlessBrowser browser("http://127.0.0.1:" + std::to_string(web_port) + "/");
-    EXPECT_TRUE(
-        browser.wait_for("Number(document.getElementById('packets').textContent) > 10", std::chrono::seconds(8)));
+    test::HeadlessBrowser browser = open_web_display(web_port);
+    EXPECT_TRUE(browser.wait_for(packets_above(10), std::chrono::seconds(8)));
     browser.kill_now();
   } catch (const std::exception& e) {
     ADD_FAILURE() << "the browser: " << e.what();
@@ -312,19 +317,16 @@ TEST_F(KataSinks, TheWebDisplayReconnectsByItselfWhenKataRestarts) {
   const std::string sink = " --sink ws:" + std::to_string(web_port);
   CommandResult first, second;
   std::thread first_run([&] { first = kata(run_arguments() + sink); }), second_run;
-  for (int i = 0; i < 200 && !tcp_port_answers(web_port); ++i) ::usleep(50'000);
   try {
-    test::HeadlessBrowser browser("http://127.0.0.1:" + std::to_string(web_port) + "/");
-    EXPECT_TRUE(
-        browser.wait_for("Number(document.getElementById('packets').textContent) > 0", std::chrono::seconds(8)));
+    test::HeadlessBrowser browser = open_web_display(web_port);
+    EXPECT_TRUE(browser.wait_for(packets_above(0), std::chrono::seconds(8)));
     first_run.join();
     EXPECT_EQ(first.exit_code, 0) << first.out;
     // kata is gone: the page says so, and keeps trying.
     EXPECT_TRUE(browser.wait_for("document.getElementById('state').textContent !== 'open'", std::chrono::seconds(5)));
     const long long before = std::stoll(browser.text_of("packets"));
     second_run = std::thread([&] { second = kata(run_arguments() + sink); });
-    EXPECT_TRUE(browser.wait_for("Number(document.getElementById('packets').textContent) > " + std::to_string(before) +
-                                     " && document.getElementById('state').textContent === 'open'",
+    EXPECT_TRUE(browser.wait_for(packets_above(before) + " && document.getElementById('state').textContent === 'open'",
                                  std::chrono::seconds(15)));
   } catch (const std::exception& e) {
     ADD_FAILURE() << "the browser: " << e.what();

@@ -22,6 +22,7 @@
 
 #include "engine/protocol/pose_packet.hpp"
 #include "engine/protocol/pose_stream.hpp"
+#include "tests/support/loopback_udp.hpp"
 
 namespace kata::test {
 
@@ -116,16 +117,9 @@ class PoseReceiverThread {
 class UdpPoseReceiver : public PoseReceiverThread {
  public:
   UdpPoseReceiver() {
-    fd_ = ::socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
+    fd_ = bind_loopback(SOCK_DGRAM, port_);
     const int bytes = 8 << 20;
     ::setsockopt(fd_, SOL_SOCKET, SO_RCVBUF, &bytes, sizeof bytes);
-    sockaddr_in addr{};
-    addr.sin_family = AF_INET;
-    addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    ::bind(fd_, reinterpret_cast<sockaddr*>(&addr), sizeof addr);
-    socklen_t len = sizeof addr;
-    ::getsockname(fd_, reinterpret_cast<sockaddr*>(&addr), &len);
-    port_ = ntohs(addr.sin_port);
     start(fd_, Framing::kDatagram);
   }
   ~UdpPoseReceiver() {

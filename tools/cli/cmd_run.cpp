@@ -252,14 +252,13 @@ void run(const RunOptions& o) {
   format_stats_line(loop.stats(), line, sizeof line);
   const int signal = stop_signal();
   std::printf("final %s\n", line);
-  {
-    // The one line tests read: "allocations after start: N", then what was counted.
-    const char* other = o.engine.kiosk ? "the kiosk's trainer" : engine.also_allocating();
-    std::printf("allocations after start: %llu%s%s%s%s\n", static_cast<unsigned long long>(allocations),
-                malloc_counted() ? "" : " operator new (malloc not counted in this build)",
-                count_loop_threads ? " (the frame path's threads; not counted, allocating by design: " : "",
-                count_loop_threads ? other : "", count_loop_threads ? ")" : "");
+  // The one line tests read: "allocations after start: N", then what was counted.
+  std::string counted = malloc_counted() ? "" : " operator new (malloc not counted in this build)";
+  if (count_loop_threads) {
+    counted += std::string(" (the frame path's threads; not counted, allocating by design: ") +
+               (o.engine.kiosk ? "the kiosk's trainer" : engine.also_allocating()) + ")";
   }
+  std::printf("allocations after start: %llu%s\n", static_cast<unsigned long long>(allocations), counted.c_str());
   if (const ControlPort* port = engine.control_port()) {
     // The control port's final counts (the status lines' are up to --stats old).
     std::printf("%s\n", control_counts_source(port->receiver())());

@@ -129,11 +129,10 @@ std::unique_ptr<MocapSource> open_source(const EngineSpec& o, const SourceWants&
       // Not there yet (Motive started after the kiosk): the loop runs, sends no-input
       // packets and says it waits; the server is taken when it answers.
       std::fprintf(stderr, "kata: waiting for the NatNet server (%s); it is taken when it answers\n", e.what());
-      char text[96];
-      std::snprintf(
-          text, sizeof text, "the NatNet server %s:%u", options.server.host.c_str(),
-          static_cast<unsigned>(options.server.port == 0 ? natnet::kDefaultCommandPort : options.server.port));
-      return std::make_unique<DeferredSource>(MarkerLayout{wants.labels}, text, open, clock);
+      const std::uint16_t port = options.server.port == 0 ? natnet::kDefaultCommandPort : options.server.port;
+      return std::make_unique<DeferredSource>(MarkerLayout{wants.labels},
+                                              "the NatNet server " + options.server.host + ":" + std::to_string(port),
+                                              open, clock);
     }
   }
   throw std::invalid_argument("--source '" + o.source + "': expected " + kind_forms(kSourceKinds));

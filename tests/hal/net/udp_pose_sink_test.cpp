@@ -1,6 +1,7 @@
 // UdpPoseSink over real UDP on loopback: a socket in the test receives what the sink
 // sends and the project's decoder (engine/protocol/pose_stream) checks it.
 #include "hal/net/udp_pose_sink.hpp"
+#include "tests/support/loopback_udp.hpp"
 
 #include <arpa/inet.h>
 #include <netinet/in.h>
@@ -24,35 +25,8 @@ namespace {
 std::vector<std::string> g_log;
 void record_log(const char* line) noexcept { g_log.emplace_back(line); }
 
-// A UDP socket bound to 127.0.0.1 on a free port: the display's end.
-class Receiver {
- public:
-  Receiver() {
-    fd_ = ::socket(AF_INET, SOCK_DGRAM, 0);
-    sockaddr_in a{};
-    a.sin_family = AF_INET;
-    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    EXPECT_EQ(::bind(fd_, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
-    socklen_t len = sizeof a;
-    ::getsockname(fd_, reinterpret_cast<sockaddr*>(&a), &len);
-    port_ = ntohs(a.sin_port);
-  }
-  ~Receiver() { ::close(fd_); }
-  std::uint16_t port() const { return port_; }
-  // One datagram, or an empty vector after timeout_ms.
-  std::vector<std::uint8_t> receive(int timeout_ms) {
-    pollfd p{fd_, POLLIN, 0};
-    if (::poll(&p, 1, timeout_ms) != 1) return {};
-    std::vector<std::uint8_t> buffer(2048);
-    const ssize_t n = ::recv(fd_, buffer.data(), buffer.size(), 0);
-    buffer.resize(n > 0 ? static_cast<std::size_t>(n) : 0);
-    return buffer;
-  }
-
- private:
-  int fd_ = -1;
-  std::uint16_t port_ = 0;
-};
+// The display's end.
+using Receiver = test::LoopbackUdpReceiver;
 
 PosePacket packet_for(std::uint32_t sequence) {
   PosePacket p;

@@ -21,38 +21,13 @@
 #include "engine/protocol/pose_packet.hpp"
 #include "tests/engine/runtime/step_tables.hpp"
 #include "tests/support/allocation_self_check.hpp"
+#include "tests/support/loopback_udp.hpp"
 #include "tools/instrument/allocation_counter.hpp"
 
 namespace kata::osc {
 namespace {
 
-class Receiver {
- public:
-  Receiver() {
-    fd_ = ::socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
-    sockaddr_in addr{};
-    addr.sin_family = AF_INET;
-    addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    ::bind(fd_, reinterpret_cast<sockaddr*>(&addr), sizeof addr);
-    socklen_t len = sizeof addr;
-    ::getsockname(fd_, reinterpret_cast<sockaddr*>(&addr), &len);
-    port_ = ntohs(addr.sin_port);
-  }
-  ~Receiver() { ::close(fd_); }
-  std::uint16_t port() const { return port_; }
-  std::vector<std::uint8_t> next() {
-    pollfd p{fd_, POLLIN, 0};
-    if (::poll(&p, 1, 2000) <= 0) return {};
-    std::vector<std::uint8_t> bytes(2048);
-    const ssize_t n = ::recv(fd_, bytes.data(), bytes.size(), 0);
-    bytes.resize(n > 0 ? static_cast<std::size_t>(n) : 0);
-    return bytes;
-  }
-
- private:
-  int fd_ = -1;
-  std::uint16_t port_ = 0;
-};
+using Receiver = test::LoopbackUdpReceiver;
 
 // A datagram as liblo reads it.
 struct Decoded {
@@ -106,7 +81,7 @@ TEST_F(OscSinkTest, APosePacketBecomesKataPoseWithTheNamesAndEveryNumber) {
   p.estimate = -12.5f;
   p.score = 0.25f;
   ASSERT_TRUE(sink_.send(pose_bytes(p)));
-  const Decoded d = decode(receiver_.next());
+  const Decoded d = decode(receiver_.receive(2000));
   EXPECT_EQ(d.path, "/kata/pose");
   EXPECT_EQ(d.types, kPoseTypes);
   ASSERT_EQ(d.strings.size(), 2u);
@@ -124,7 +99,7 @@ TEST_F(OscSinkTest, APosePacketBecomesKataPoseWithTheNamesAndEveryNumber) {
 TEST_F(OscSinkTest, IdleIsMinusOneAndEmptyNamesAndAMotionWithoutPrimitiveNamesOnlyTheMotion) {
   PosePacket idle;  // motion and primitive 0xFFFF, no input
   ASSERT_TRUE(sink_.send(pose_bytes(idle)));
-  Decoded d = decode(receiver_.next());
+  Decoded d = decode(receiver_.receive(2000));
   EXPECT_EQ(d.numbers[1].i, -1);
   EXPECT_EQ(d.numbers[3].i, -1);
   EXPECT_EQ(d.strings, (std::vector<std::string>{"", ""}));
@@ -134,7 +109,7 @@ TEST_F(OscSinkTest, IdleIsMinusOneAndEmptyNamesAndAMotionWithoutPrimitiveNamesOn
   between.motion = 0;
   between.primitive = kNoMotion;
   ASSERT_TRUE(sink_.send(pose_bytes(between)));
-  d = decode(receiver_.next());
+  d = decode(receiver_.receive(2000));
   EXPECT_EQ(d.numbers[1].i, 0);
   EXPECT_EQ(d.numbers[3].i, -1);
   EXPECT_EQ(d.strings, (std::vector<std::string>{"motion0", ""}));
@@ -144,7 +119,7 @@ TEST_F(OscSinkTest, IdleIsMinusOneAndEmptyNamesAndAMotionWithoutPrimitiveNamesOn
   unknown.motion = 9;
   unknown.primitive = 1;
   ASSERT_TRUE(sink_.send(pose_bytes(unknown)));
-  d = decode(receiver_.next());
+  d = decode(receiver_.receive(2000));
   EXPECT_EQ(d.numbers[1].i, 9);
   EXPECT_EQ(d.numbers[3].i, 1);
   EXPECT_EQ(d.strings, (std::vector<std::string>{"", ""}));
@@ -161,7 +136,7 @@ TEST_F(OscSinkTest, AMoveEventBecomesKataMoveWithItsDuration) {
   std::array<std::uint8_t, kMoveEventPacketBytes> bytes{};
   encode_move_event_packet(make_move_event_packet(e, 5, 1234, 2'000'000'000), bytes);
   ASSERT_TRUE(sink_.send(bytes));
-  Decoded d = decode(receiver_.next());
+  Decoded d = decode(receiver_.receive(2000));
   EXPECT_EQ(d.path, "/kata/move");
   EXPECT_EQ(d.types, kMoveTypes);
   EXPECT_EQ(d.strings, (std::vector<std::string>{"motion1", "primitive0"}));
@@ -176,7 +151,7 @@ TEST_F(OscSinkTest, AMoveEventBecomesKataMoveWithItsDuration) {
   e.primitive = kWholeMotion;
   encode_move_event_packet(make_move_event_packet(e, 6, 1235, 2'000'000'000), bytes);
   ASSERT_TRUE(sink_.send(bytes));
-  d = decode(receiver_.next());
+  d = decode(receiver_.receive(2000));
   EXPECT_EQ(d.numbers[3].i, -1);
   EXPECT_EQ(d.strings, (std::vector<std::string>{"motion1", ""}));
 }
@@ -196,10 +171,10 @@ TEST(OscSink, ThePrefixIsConfigurableAndCheckedAsAnOscAddress) {
   Receiver receiver;
   OscSink plain({"127.0.0.1", receiver.port()}, tables, "");
   ASSERT_TRUE(plain.send(pose_bytes(PosePacket{})));
-  EXPECT_EQ(decode(receiver.next()).path, "/pose");
+  EXPECT_EQ(decode(receiver.receive(2000)).path, "/pose");
   OscSink deep({"127.0.0.1", receiver.port()}, tables, "/stage/left");
   ASSERT_TRUE(deep.send(pose_bytes(PosePacket{})));
-  EXPECT_EQ(decode(receiver.next()).path, "/stage/left/pose");
+  EXPECT_EQ(decode(receiver.receive(2000)).path, "/stage/left/pose");
   for (const char* bad : {"kata", "/kata/", "/ka ta", "/ka*", "/k{a}", "/k#"}) {
     EXPECT_NE(address_prefix_problem(bad), "") << bad;
     EXPECT_THROW(OscSink({"127.0.0.1", receiver.port()}, tables, bad), std::invalid_argument) << bad;
