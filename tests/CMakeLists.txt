@@ -1,6 +1,41 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# kata_discover_tests(<target> LABELS <label>... [TIMEOUT <s>] [RESOURCE_LOCK <name>...]
+#                     [TEST_FILTER <filter>] [DISCOVERY_TIMEOUT <s>])
+# gtest_discover_tests for every gtest binary here, because its own PROPERTIES flattens
+# list values (CMake 3.25): `LABELS "cli;realdata" TIMEOUT 120` came out as LABELS cli and
+# a property named realdata, TIMEOUT and RESOURCE_LOCK silently dropped (two .deb tests
+# ran at once and met dpkg's lock). The properties are set instead by a script that
+# ctest runs after the discovered tests are included, one set_tests_properties per test,
+# with the lists whole. The test CTestProperties (tests/ctest_properties.cmake) checks
+# the outcome.
+function(kata_discover_tests target)
+  cmake_parse_arguments(PARSE_ARGV 1 arg "" "TIMEOUT;TEST_FILTER;DISCOVERY_TIMEOUT" "LABELS;RESOURCE_LOCK")
+  if(arg_UNPARSED_ARGUMENTS OR NOT arg_LABELS)
+    message(FATAL_ERROR "kata_discover_tests(${target}): LABELS needed; not understood: ${arg_UNPARSED_ARGUMENTS}")
+  endif()
+  if(NOT arg_DISCOVERY_TIMEOUT)
+    set(arg_DISCOVERY_TIMEOUT 60)
+  endif()
+  set(filter "")
+  if(arg_TEST_FILTER)
+    set(filter TEST_FILTER "${arg_TEST_FILTER}")
+  endif()
+  gtest_discover_tests(${target} ${filter} DISCOVERY_TIMEOUT ${arg_DISCOVERY_TIMEOUT} TEST_LIST ${target}_discovered)
+  set(properties "LABELS [==[${arg_LABELS}]==]")
+  if(arg_TIMEOUT)
+    string(APPEND properties " TIMEOUT ${arg_TIMEOUT}")
+  endif()
+  if(arg_RESOURCE_LOCK)
+    string(APPEND properties " RESOURCE_LOCK [==[${arg_RESOURCE_LOCK}]==]")
+  endif()
+  set(script "${CMAKE_CURRENT_BINARY_DIR}/${target}_properties.cmake")
+  file(WRITE "${script}"
+       "foreach(test IN LISTS ${target}_discovered)\n  set_tests_properties(\"\${test}\" PROPERTIES ${properties})\nendforeach()\n")
+  set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES "${script}")
+endfunction()
+
 # Helpers the tests share: where the real recordings are, the real-data switching
 # sequence (CMU 135 karate).
 add_library(kata_test_support STATIC
@@ -32,7 +67,7 @@ add_executable(engine_tests
   engine/method/marker_groups_test.cpp
 )
 target_link_libraries(engine_tests PRIVATE kata_test_support kata::platform ZLIB::ZLIB GTest::gtest_main kata_warnings)
-gtest_discover_tests(engine_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+kata_discover_tests(engine_tests LABELS unit)
 
 # Tests on the real recordings of ../shared/data/mocap (label: realdata). They fail,
 # saying where they looked, when the data is absent.
@@ -48,7 +83,7 @@ add_executable(engine_realdata_tests
   engine/synth/synthetic_user_realdata_test.cpp
 )
 target_link_libraries(engine_realdata_tests PRIVATE kata_test_support kata::platform GTest::gtest_main kata_warnings)
-gtest_discover_tests(engine_realdata_tests PROPERTIES LABELS realdata DISCOVERY_TIMEOUT 60)
+kata_discover_tests(engine_realdata_tests LABELS realdata)
 
 # Suites that keep their own CMakeLists.txt (binaries of their own: the allocation
 # counter that replaces the allocator, a device emulator that wraps the process).
@@ -78,3 +113,9 @@ add_subdirectory(tools)
 add_subdirectory(package)
 add_subdirectory(service)
 add_subdirectory(docs)
+
+# The properties above as ctest reads them (tests/ctest_properties.cmake): labels,
+# locks and timeouts that a mangled list would lose without a word.
+add_test(NAME CTestProperties COMMAND ${CMAKE_COMMAND} -DCTEST=${CMAKE_CTEST_COMMAND} -DBUILD_DIR=${CMAKE_BINARY_DIR}
+                                      -P ${CMAKE_CURRENT_SOURCE_DIR}/ctest_properties.cmake)
+set_tests_properties(CTestProperties PROPERTIES LABELS unit TIMEOUT 60)

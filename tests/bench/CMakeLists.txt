@@ -35,4 +35,4 @@ set_tests_properties(bench_smoke_peers PROPERTIES LABELS bench-smoke TIMEOUT 300
 # The peers answer what the benchmarks claim (k-d tree = exhaustive search, ...).
 add_executable(bench_peer_tests motion_matching_test.cpp)
 target_link_libraries(bench_peer_tests PRIVATE kata_bench_peers GTest::gtest_main kata_warnings)
-gtest_discover_tests(bench_peer_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+kata_discover_tests(bench_peer_tests LABELS unit)

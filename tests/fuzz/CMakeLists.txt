@@ -39,6 +39,10 @@ set(KATA_FUZZ_LIBRARIES_display_intake kata_display)
 list(APPEND KATA_FUZZ_TARGETS plan)
 set(KATA_FUZZ_LIBRARIES_plan kata_plan)
 
+# The list tools/fuzz.sh runs by default: every target, named in one place (here).
+string(REPLACE ";" "\n" _kata_fuzz_target_lines "${KATA_FUZZ_TARGETS}")
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/fuzz_targets.txt "${_kata_fuzz_target_lines}\n")
+
 foreach(target IN LISTS KATA_FUZZ_TARGETS)
   add_executable(fuzz_${target}_replay fuzz_${target}.cpp replay_main.cpp)
   target_link_libraries(fuzz_${target}_replay PRIVATE kata::engine ${KATA_FUZZ_LIBRARIES_${target}} kata_warnings)

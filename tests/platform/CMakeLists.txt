@@ -9,5 +9,5 @@ add_executable(platform_tests
   atomic_file_test.cpp
 )
 target_link_libraries(platform_tests PRIVATE kata::platform GTest::gtest_main kata_warnings)
-gtest_discover_tests(platform_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+kata_discover_tests(platform_tests LABELS unit)
 

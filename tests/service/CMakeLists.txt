@@ -9,5 +9,4 @@ target_compile_definitions(deb_package_tests PRIVATE KATA_BUILD_DIR="${CMAKE_BIN
                                                      KATA_WITH_WEB=$<BOOL:$<TARGET_EXISTS:kata_web_display>>)
 add_dependencies(deb_package_tests kata)
 # dpkg's lock: one package test at a time.
-gtest_discover_tests(deb_package_tests PROPERTIES LABELS "package;root" RESOURCE_LOCK dpkg TIMEOUT 300
-                     DISCOVERY_TIMEOUT 60)
+kata_discover_tests(deb_package_tests LABELS package root TIMEOUT 300 RESOURCE_LOCK dpkg)

@@ -8,14 +8,14 @@ target_compile_definitions(kata_cli_tests PRIVATE KATA_EXECUTABLE="$<TARGET_FILE
                                                   KATA_EMULATOR="${_kata_emulator}"
                                                   KATA_SOURCE_DIR="${KATA_SOURCE_ROOT}")
 add_dependencies(kata_cli_tests kata)
-gtest_discover_tests(kata_cli_tests PROPERTIES LABELS "cli;realdata" DISCOVERY_TIMEOUT 60)
+kata_discover_tests(kata_cli_tests LABELS cli realdata)
 
 # The frame step measured through `kata eval`'s own evaluation (tools/eval/eval_run) on
 # real recordings; a binary of its own because kata_eval carries the allocation
 # counter (tools/instrument/allocation_counter), which replaces the allocator.
 add_executable(kata_eval_realdata_tests eval_realdata_test.cpp)
 target_link_libraries(kata_eval_realdata_tests PRIVATE kata_eval kata_test_support GTest::gtest_main kata_warnings)
-gtest_discover_tests(kata_eval_realdata_tests PROPERTIES LABELS realdata DISCOVERY_TIMEOUT 60)
+kata_discover_tests(kata_eval_realdata_tests LABELS realdata)
 
 # `kata run` end to end on loopback UDP and a pty pair, with real recordings.
 add_executable(kata_run_tests kata_run_test.cpp)
@@ -23,7 +23,7 @@ target_link_libraries(kata_run_tests PRIVATE kata_test_support Threads::Threads 
 target_compile_definitions(kata_run_tests PRIVATE KATA_EXECUTABLE="$<TARGET_FILE:kata>"
                                                   KATA_EMULATOR="${_kata_emulator}")
 add_dependencies(kata_run_tests kata)
-gtest_discover_tests(kata_run_tests PROPERTIES LABELS "cli;realdata" DISCOVERY_TIMEOUT 60)
+kata_discover_tests(kata_run_tests LABELS cli realdata)
 
 # `kata run` against emulated devices, end to end: the kata binary, a child process,
 # drives the real libgpiod against the GPIO chip (tests/hal/gpio) and the real libusb
@@ -45,7 +45,7 @@ if(TARGET kata_test_gpio_emulation AND TARGET kata_test_gpio_child_handles AND T
                          ENVIRONMENT "ASAN_OPTIONS=verify_asan_link_order=0")
   else()
     set_target_properties(kata_run_umockdev_tests PROPERTIES CROSSCOMPILING_EMULATOR "${UMOCKDEV_WRAPPER}")
-    gtest_discover_tests(kata_run_umockdev_tests PROPERTIES LABELS "cli;umockdev" TIMEOUT 120 DISCOVERY_TIMEOUT 60)
+    kata_discover_tests(kata_run_umockdev_tests LABELS cli umockdev TIMEOUT 120)
   endif()
 else()
   message(STATUS "tests/tools: no GPIO or USB emulation (libgpiod, libusb or umockdev missing, or a cross build): "
@@ -59,21 +59,21 @@ target_link_libraries(kata_bench_tests PRIVATE kata_test_support nlohmann_json::
 target_compile_definitions(kata_bench_tests PRIVATE KATA_EXECUTABLE="$<TARGET_FILE:kata>"
                                                     KATA_EMULATOR="${_kata_emulator}")
 add_dependencies(kata_bench_tests kata)
-gtest_discover_tests(kata_bench_tests PROPERTIES LABELS "cli;realdata" DISCOVERY_TIMEOUT 60)
+kata_discover_tests(kata_bench_tests LABELS cli realdata)
 
 # The picture module (tools/picture): canvas, text, PNG, stick figures.
 add_executable(kata_picture_tests picture/picture_test.cpp)
 target_link_libraries(kata_picture_tests PRIVATE kata_picture kata_test_support GTest::gtest_main kata_warnings)
-gtest_discover_tests(kata_picture_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+kata_discover_tests(kata_picture_tests LABELS unit)
 
 # The strip of `kata render` (tools/eval/render_strip) on generated data, and on a
 # held-back HDM05 user's real kick (second acceptance).
 add_executable(kata_render_strip_tests render_strip_test.cpp)
 target_link_libraries(kata_render_strip_tests PRIVATE kata_render GTest::gtest_main kata_warnings)
-gtest_discover_tests(kata_render_strip_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+kata_discover_tests(kata_render_strip_tests LABELS unit)
 add_executable(kata_render_realdata_tests render_realdata_test.cpp)
 target_link_libraries(kata_render_realdata_tests PRIVATE kata_render kata_test_support GTest::gtest_main kata_warnings)
-gtest_discover_tests(kata_render_realdata_tests PROPERTIES LABELS realdata DISCOVERY_TIMEOUT 60)
+kata_discover_tests(kata_render_realdata_tests LABELS realdata)
 
 # `kata render` as a user runs it: the PNG, the printed table, bad input by name.
 add_executable(kata_render_tests kata_render_test.cpp)
@@ -81,7 +81,7 @@ target_link_libraries(kata_render_tests PRIVATE kata_picture kata_test_support G
 target_compile_definitions(kata_render_tests PRIVATE KATA_EXECUTABLE="$<TARGET_FILE:kata>"
                                                      KATA_EMULATOR="${_kata_emulator}")
 add_dependencies(kata_render_tests kata)
-gtest_discover_tests(kata_render_tests PROPERTIES LABELS "cli;realdata" DISCOVERY_TIMEOUT 60)
+kata_discover_tests(kata_render_tests LABELS cli realdata)
 # `kata control` end to end: the binary signs and sends, the control port kata run wires
 # (tools/run/control_port) receives in the test.
 add_executable(kata_control_tests kata_control_test.cpp ${KATA_SOURCE_ROOT}/tools/run/control_port.cpp)
@@ -89,7 +89,7 @@ target_link_libraries(kata_control_tests PRIVATE kata::hal_net kata::hal_crypto 
 target_compile_definitions(kata_control_tests PRIVATE KATA_EXECUTABLE="$<TARGET_FILE:kata>"
                                                       KATA_EMULATOR="${_kata_emulator}")
 add_dependencies(kata_control_tests kata)
-gtest_discover_tests(kata_control_tests PROPERTIES LABELS cli DISCOVERY_TIMEOUT 60)
+kata_discover_tests(kata_control_tests LABELS cli)
 # `kata run --config`: the TOML configuration through the command line's own options.
 add_executable(kata_config_tests kata_config_test.cpp)
 target_link_libraries(kata_config_tests PRIVATE GTest::gtest_main kata_warnings)
@@ -98,7 +98,7 @@ target_compile_definitions(kata_config_tests PRIVATE KATA_EXECUTABLE="$<TARGET_F
                                                      KATA_EMULATOR="${_kata_emulator}"
                                                      KATA_EXAMPLE_CONFIG="${KATA_SOURCE_ROOT}/tools/service/kata.toml")
 add_dependencies(kata_config_tests kata)
-gtest_discover_tests(kata_config_tests PROPERTIES LABELS cli DISCOVERY_TIMEOUT 60)
+kata_discover_tests(kata_config_tests LABELS cli)
 
 # `kata run` under a service manager: the notification protocol (READY, STATUS,
 # WATCHDOG, STOPPING) read from the socket the test binds, the status line over UDP and
@@ -114,20 +114,20 @@ if(TARGET kata_hal_reactor)
   target_compile_definitions(kata_service_tests PRIVATE KATA_WITH_REACTOR=1)
 endif()
 add_dependencies(kata_service_tests kata)
-gtest_discover_tests(kata_service_tests PROPERTIES LABELS "cli;realdata" DISCOVERY_TIMEOUT 60)
+kata_discover_tests(kata_service_tests LABELS cli realdata)
 # kata display: its pictures and packet rules in-process, and end to end (kata run ->
 # loopback UDP -> kata display --headless; corrupted streams over UDP and a pty).
 add_executable(kata_display_unit_tests display/pose_frame_test.cpp)
 target_link_libraries(kata_display_unit_tests PRIVATE kata_display kata_test_support kata::allocation_counter
                       GTest::gtest_main kata_warnings)
-gtest_discover_tests(kata_display_unit_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+kata_discover_tests(kata_display_unit_tests LABELS unit)
 add_executable(kata_display_tests kata_display_test.cpp)
 target_link_libraries(kata_display_tests PRIVATE kata_display kata_test_support ZLIB::ZLIB Threads::Threads
                       GTest::gtest_main kata_warnings)
 target_compile_definitions(kata_display_tests PRIVATE KATA_EXECUTABLE="$<TARGET_FILE:kata>"
                                                       KATA_EMULATOR="${_kata_emulator}")
 add_dependencies(kata_display_tests kata)
-gtest_discover_tests(kata_display_tests PROPERTIES LABELS "cli;realdata" DISCOVERY_TIMEOUT 60)
+kata_discover_tests(kata_display_tests LABELS cli realdata)
 
 # `kata record` and `kata run` on a live NatNet stream: the server made of the real
 # Motive packets (tests/hal/natnet) in this process, kata a child. Motive's data port
@@ -139,10 +139,7 @@ if(TARGET kata_test_natnet_server)
   target_compile_definitions(kata_natnet_tests PRIVATE KATA_EXECUTABLE="$<TARGET_FILE:kata>"
                                                        KATA_EMULATOR="${_kata_emulator}")
   add_dependencies(kata_natnet_tests kata)
-  # RESOURCE_LOCK before LABELS: gtest_discover_tests flattens the label list, so what
-  # follows "cli;realdata" would be read as a property of its own.
-  gtest_discover_tests(kata_natnet_tests PROPERTIES RESOURCE_LOCK natnet_data_port LABELS "cli;realdata"
-                       DISCOVERY_TIMEOUT 60)
+  kata_discover_tests(kata_natnet_tests LABELS cli realdata RESOURCE_LOCK natnet_data_port)
 endif()
 
 # `kata run` with several sinks at once (docs/display.md): UDP, OSC with liblo's oscdump
@@ -156,7 +153,7 @@ if(TARGET kata_web_display AND TARGET kata_hal_osc)
   target_compile_definitions(kata_sinks_tests PRIVATE KATA_EXECUTABLE="$<TARGET_FILE:kata>"
                                                       KATA_EMULATOR="${_kata_emulator}")
   add_dependencies(kata_sinks_tests kata)
-  gtest_discover_tests(kata_sinks_tests PROPERTIES LABELS "cli;realdata" DISCOVERY_TIMEOUT 60)
+  kata_discover_tests(kata_sinks_tests LABELS cli realdata)
 endif()
 
 # An hour of play, shortened: tools/soak.sh 120 on this build's kata (docs/service.md,

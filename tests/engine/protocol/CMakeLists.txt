@@ -15,4 +15,4 @@ target_link_libraries(protocol_tests PRIVATE kata::engine kata::hal_crypto kata:
                       GTest::gtest_main kata_warnings)
 # The move-event test checks docs/protocol.md's example bytes against the encoder.
 target_compile_definitions(protocol_tests PRIVATE KATA_DOCS_DIR="${KATA_SOURCE_ROOT}/docs")
-gtest_discover_tests(protocol_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+kata_discover_tests(protocol_tests LABELS unit)

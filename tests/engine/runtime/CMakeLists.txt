@@ -11,14 +11,14 @@ add_executable(runtime_tests
   move_detector_test.cpp
 )
 target_link_libraries(runtime_tests PRIVATE kata_test_support GTest::gtest_main kata_warnings)
-gtest_discover_tests(runtime_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+kata_discover_tests(runtime_tests LABELS unit)
 
 # The frame step's zero-allocation proof: the allocation counter replaces the global
 # allocators, so it is a binary of its own.
 add_executable(runtime_allocation_tests frame_step_allocation_test.cpp)
 target_link_libraries(runtime_allocation_tests PRIVATE kata::engine kata::allocation_counter GTest::gtest_main
                       kata_warnings)
-gtest_discover_tests(runtime_allocation_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+kata_discover_tests(runtime_allocation_tests LABELS unit)
 
 # On the real recordings of ../shared/data/mocap (label: realdata).
 add_executable(runtime_realdata_tests
@@ -26,4 +26,4 @@ add_executable(runtime_realdata_tests
   move_detector_realdata_test.cpp
 )
 target_link_libraries(runtime_realdata_tests PRIVATE kata_test_support GTest::gtest_main kata_warnings)
-gtest_discover_tests(runtime_realdata_tests PROPERTIES LABELS realdata DISCOVERY_TIMEOUT 60)
+kata_discover_tests(runtime_realdata_tests LABELS realdata)

@@ -5,4 +5,4 @@ add_executable(hal_crypto_tests
   control_key_test.cpp
 )
 target_link_libraries(hal_crypto_tests PRIVATE kata::hal_crypto GTest::gtest_main kata_warnings)
-gtest_discover_tests(hal_crypto_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+kata_discover_tests(hal_crypto_tests LABELS unit)

@@ -12,7 +12,7 @@ add_executable(hal_gpio_tests
   button_debouncer_test.cpp
 )
 target_link_libraries(hal_gpio_tests PRIVATE kata::hal_gpio kata::hal_sim GTest::gtest_main kata_warnings)
-gtest_discover_tests(hal_gpio_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+kata_discover_tests(hal_gpio_tests LABELS unit)
 
 pkg_check_modules(UMOCKDEV IMPORTED_TARGET umockdev-1.0>=0.17)
 find_program(UMOCKDEV_WRAPPER umockdev-wrapper)
@@ -40,7 +40,7 @@ else()
   # gtest_discover_tests starts the binary (to list and to run each test) through the
   # target's emulator: here the preload wrapper.
   set_target_properties(hal_gpio_umockdev_tests PROPERTIES CROSSCOMPILING_EMULATOR "${UMOCKDEV_WRAPPER}")
-  gtest_discover_tests(hal_gpio_umockdev_tests PROPERTIES LABELS "unit;umockdev" TIMEOUT 60 DISCOVERY_TIMEOUT 60)
+  kata_discover_tests(hal_gpio_umockdev_tests LABELS unit umockdev TIMEOUT 60)
 endif()
 
 # The preload that lets a child process (the kata binary, tests/tools) use the chip

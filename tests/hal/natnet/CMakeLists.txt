@@ -5,8 +5,7 @@
 add_executable(natnet_codec_tests natnet_codec_test.cpp)
 target_link_libraries(natnet_codec_tests PRIVATE kata::hal_natnet_codec kata_test_support kata::allocation_counter
                       GTest::gtest_main kata_warnings)
-gtest_discover_tests(natnet_codec_tests TEST_FILTER "-NatNetRealPackets.*" PROPERTIES LABELS unit
-                     DISCOVERY_TIMEOUT 60)
+kata_discover_tests(natnet_codec_tests LABELS unit TEST_FILTER "-NatNetRealPackets.*")
 add_test(NAME NatNetRealPackets COMMAND natnet_codec_tests --gtest_filter=NatNetRealPackets.*)
 set_tests_properties(NatNetRealPackets PROPERTIES LABELS realdata)
 
@@ -21,5 +20,4 @@ target_include_directories(kata_test_natnet_server PUBLIC ${KATA_SOURCE_ROOT})
 add_executable(natnet_source_tests natnet_source_test.cpp)
 target_link_libraries(natnet_source_tests PRIVATE kata::hal_natnet kata_test_natnet_server kata_test_support
                       kata::platform kata::allocation_counter GTest::gtest_main kata_warnings)
-gtest_discover_tests(natnet_source_tests PROPERTIES LABELS realdata RESOURCE_LOCK natnet_data_port TIMEOUT 120
-                     DISCOVERY_TIMEOUT 60)
+kata_discover_tests(natnet_source_tests LABELS realdata TIMEOUT 120 RESOURCE_LOCK natnet_data_port)

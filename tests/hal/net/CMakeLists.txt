@@ -7,7 +7,7 @@ add_executable(hal_net_tests
 )
 # The allocation counter replaces the allocator of the whole binary (no_allocation_test).
 target_link_libraries(hal_net_tests PRIVATE kata::hal_net kata::allocation_counter GTest::gtest_main kata_warnings)
-gtest_discover_tests(hal_net_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+kata_discover_tests(hal_net_tests LABELS unit)
 
 # The control port over real UDP on loopback with the real HMAC-SHA256 (a binary of its
 # own: the allocation counter replaces the allocator for the allocation test).
@@ -17,4 +17,4 @@ add_executable(hal_net_control_tests
 )
 target_link_libraries(hal_net_control_tests PRIVATE kata::hal_net kata::hal_crypto kata::allocation_counter
                       GTest::gtest_main kata_warnings)
-gtest_discover_tests(hal_net_control_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+kata_discover_tests(hal_net_control_tests LABELS unit)

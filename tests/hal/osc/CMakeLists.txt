@@ -5,5 +5,5 @@ if(TARGET kata_hal_osc)
   target_link_libraries(hal_osc_tests PRIVATE kata::hal_osc kata::allocation_counter PkgConfig::LIBLO_TEST
                         GTest::gtest_main kata_warnings)
   target_include_directories(hal_osc_tests PRIVATE ${KATA_SOURCE_ROOT})
-  gtest_discover_tests(hal_osc_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+  kata_discover_tests(hal_osc_tests LABELS unit)
 endif()

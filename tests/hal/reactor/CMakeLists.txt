@@ -8,7 +8,7 @@
 add_executable(reactor_codec_tests reactor_codec_test.cpp)
 target_link_libraries(reactor_codec_tests PRIVATE kata::hal_reactor kata::allocation_counter GTest::gtest_main
                       kata_warnings)
-gtest_discover_tests(reactor_codec_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+kata_discover_tests(reactor_codec_tests LABELS unit)
 
 if(CMAKE_CROSSCOMPILING)
   # umockdev's preload library would have to be the target's, loaded by the

@@ -1,4 +1,4 @@
 # ReplaySource (hal/replay): unit tests on simulated time and one on a real AMC file.
 add_executable(replay_tests replay_source_test.cpp)
 target_link_libraries(replay_tests PRIVATE kata::hal_replay kata::hal_sim kata_test_support GTest::gtest_main kata_warnings)
-gtest_discover_tests(replay_tests PROPERTIES LABELS "unit;realdata" DISCOVERY_TIMEOUT 60)
+kata_discover_tests(replay_tests LABELS unit realdata)

@@ -5,4 +5,4 @@ add_executable(hal_serial_tests
 # The allocation counter replaces the allocator of the whole binary.
 target_link_libraries(hal_serial_tests PRIVATE kata::hal_serial kata::allocation_counter util GTest::gtest_main
                       kata_warnings)
-gtest_discover_tests(hal_serial_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+kata_discover_tests(hal_serial_tests LABELS unit)

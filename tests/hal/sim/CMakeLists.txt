@@ -6,4 +6,4 @@ add_executable(hal_sim_tests
   no_allocation_test.cpp
 )
 target_link_libraries(hal_sim_tests PRIVATE kata::hal_sim kata::allocation_counter GTest::gtest_main kata_warnings)
-gtest_discover_tests(hal_sim_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+kata_discover_tests(hal_sim_tests LABELS unit)

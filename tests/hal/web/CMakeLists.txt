@@ -6,5 +6,5 @@ if(TARGET kata_hal_web)
   target_link_libraries(hal_web_tests PRIVATE kata::hal_web ${CIVETWEB_LIBRARY} Threads::Threads GTest::gtest_main
                         kata_warnings)
   target_include_directories(hal_web_tests PRIVATE ${KATA_SOURCE_ROOT})
-  gtest_discover_tests(hal_web_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+  kata_discover_tests(hal_web_tests LABELS unit)
 endif()

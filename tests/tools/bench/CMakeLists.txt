@@ -5,4 +5,4 @@ add_executable(bench_machinery_tests
   window_bootstrap_test.cpp
 )
 target_link_libraries(bench_machinery_tests PRIVATE kata_bench kata::hal_sim GTest::gtest_main kata_warnings)
-gtest_discover_tests(bench_machinery_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+kata_discover_tests(bench_machinery_tests LABELS unit)

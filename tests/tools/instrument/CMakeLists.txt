@@ -3,4 +3,4 @@
 add_executable(allocation_counter_tests allocation_counter_test.cpp)
 target_link_libraries(allocation_counter_tests PRIVATE kata::allocation_counter GTest::gtest_main Threads::Threads
                       kata_warnings)
-gtest_discover_tests(allocation_counter_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+kata_discover_tests(allocation_counter_tests LABELS unit)
