@@ -18,9 +18,10 @@ fi
 seconds=${1:-600}
 shift || true
 targets=("$@")
-[ ${#targets[@]} -gt 0 ] || targets=(c3d asf amc bvh trc tables truth pose_packet move_event marker_datagram cobs_stream control_datagram reactor config display_intake natnet)
 
 cmake --preset fuzz >/dev/null
+# Every target by default, as tests/fuzz/CMakeLists.txt lists them.
+[ ${#targets[@]} -gt 0 ] || mapfile -t targets <build/fuzz/tests/fuzz/fuzz_targets.txt
 cmake --build --preset fuzz --target "${targets[@]/#/fuzz_}" >/dev/null
 if [ "$build_only" = 1 ]; then
   echo "fuzz: ${#targets[@]} targets built (build/fuzz/tests/fuzz), none run"
