@@ -1,7 +1,29 @@
 #!/usr/bin/env bash
 # Installs, with apt-get, exactly the Debian 12 packages kata builds and tests with.
 # Idempotent: packages already present are left as they are. Needs root (or sudo).
+#   tools/setup-debian.sh                  the packages of the build and the tests
+#   tools/setup-debian.sh --cross aarch64  also the aarch64 cross compiler, qemu-user and
+#                                          the arm64 libraries the kata target links
+#                                          (dpkg --add-architecture arm64; the README's
+#                                          test command asks for it: tools/cross-check.sh)
 set -euo pipefail
+
+cross=""
+case "${1:-}" in
+  "") ;;
+  --cross)
+    cross=${2:-}
+    [ "$cross" = aarch64 ] || { echo "setup: --cross takes aarch64 (the one cross build checked; docs/cross-builds.md)" >&2; exit 2; }
+    ;;
+  -h | --help)
+    sed -n '2,8p' "$0" | sed 's/^# \{0,1\}//'
+    exit 0
+    ;;
+  *)
+    echo "setup: unknown argument '$1' (see --help)" >&2
+    exit 2
+    ;;
+esac
 
 packages=(
   # build
@@ -26,6 +48,16 @@ packages=(
   # formatting (checked by the tests) and static analysis
   clang-format clang-tidy
 )
+foreign_architecture=""
+if [ -n "$cross" ]; then
+  foreign_architecture=arm64
+  packages+=(
+    g++-aarch64-linux-gnu qemu-user
+    # what the kata target links, for arm64 (the header-only ones are shared)
+    zlib1g-dev:arm64 libtomlplusplus-dev:arm64 libssl-dev:arm64 libsystemd-dev:arm64
+    libusb-1.0-0-dev:arm64 libgpiod-dev:arm64 libpng-dev:arm64 libfreetype-dev:arm64 libfontconfig-dev:arm64
+  )
+fi
 
 missing=()
 for p in "${packages[@]}"; do
@@ -37,6 +69,10 @@ if [ ${#missing[@]} -eq 0 ]; then
 fi
 sudo_cmd=()
 [ "$(id -u)" -eq 0 ] || sudo_cmd=(sudo)
+if [ -n "$foreign_architecture" ] && ! dpkg --print-foreign-architectures | grep -qx "$foreign_architecture"; then
+  echo "setup: dpkg --add-architecture $foreign_architecture"
+  "${sudo_cmd[@]}" dpkg --add-architecture "$foreign_architecture"
+fi
 echo "setup: installing ${missing[*]}"
 "${sudo_cmd[@]}" apt-get update -qq
 DEBIAN_FRONTEND=noninteractive "${sudo_cmd[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}"

@@ -161,3 +161,8 @@ endif()
 #   ctest --preset dev -L soak        or the full hour: tools/soak.sh 3600
 add_test(NAME Soak120 COMMAND ${KATA_SOURCE_ROOT}/tools/soak.sh 120 ${CMAKE_BINARY_DIR})
 set_tests_properties(Soak120 PROPERTIES LABELS "soak;long;realdata" TIMEOUT 600 RUN_SERIAL ON)
+
+# tools/cross/compare_eval.awk, what tools/cross-check.sh judges aarch64's evaluation by:
+# it passes a last-digit rounding step and fails every other difference.
+add_test(NAME CrossCompareEval COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/compare_eval_test.sh ${KATA_SOURCE_ROOT})
+set_tests_properties(CrossCompareEval PROPERTIES LABELS unit TIMEOUT 60)
