@@ -1,20 +1,16 @@
-// The one file that speaks libgpiod's v1 API (1.6).
+// LibgpiodGpio: the checks, the debouncing and the counts, whichever libgpiod API the
+// build has (the calls are in gpiod_lines_v1.cpp or gpiod_lines_v2.cpp).
 #include "hal/gpio/libgpiod_gpio.hpp"
 
 #include <atomic>
-#include <cerrno>
 #include <charconv>
-#include <cstring>
-
-#include <gpiod.h>
 
 #include "hal/gpio/button_debouncer.hpp"
+#include "hal/gpio/gpiod_lines.hpp"
 
 namespace kata {
 
 namespace {
-
-std::string reason(int error) { return std::strerror(error); }
 
 unsigned parse_line_number(std::string_view text, std::string_view what, std::string_view spec) {
   unsigned value = 0;
@@ -48,21 +44,11 @@ GpioConfig parse_gpio_spec(std::string_view spec) {
 }
 
 struct LibgpiodGpio::Lines {
-  Lines(const GpioConfig& config, Clock& clock) : clock(clock), debouncer(config.debounce_ns) {}
-  ~Lines() {
-    // Closing the chip releases the lines it handed out.
-    if (chip != nullptr) gpiod_chip_close(chip);
-  }
+  Lines(const GpioConfig& config, Clock& clock) : clock(clock), debouncer(config.debounce_ns), gpiod(config) {}
 
   Clock& clock;
   ButtonDebouncer debouncer;
-  gpiod_chip* chip = nullptr;
-  gpiod_line* button = nullptr;
-  gpiod_line* led = nullptr;
-  gpiod_line* latency = nullptr;
-  std::string chip_name;
-  std::string chip_label;
-  unsigned line_count = 0;
+  GpiodLines gpiod;
   bool latency_level = false;
   // Two writers: the control thread (button, status LED) and the output thread (the
   // latency pin) both count write failures, so these are read-modify-writes, unlike
@@ -72,66 +58,44 @@ struct LibgpiodGpio::Lines {
   std::atomic<std::uint64_t> write_failures{0};
 };
 
-LibgpiodGpio::LibgpiodGpio(const GpioConfig& config, Clock& clock) : lines_(std::make_unique<Lines>(config, clock)) {
-  const std::string& chip = config.chip;
-  if (chip.empty()) throw GpioError("gpio: no chip given");
+namespace {
+
+// The configuration is checked before the chip is opened: it is refused for what it
+// says, whatever the machine has.
+const GpioConfig& checked(const GpioConfig& config) {
+  if (config.chip.empty()) throw GpioError("gpio: no chip given");
   if (config.button_line == config.led_line || config.button_line == config.latency_line ||
       config.led_line == config.latency_line) {
-    throw GpioError("gpio chip '" + chip + "': button, LED and latency pin need three different lines (got " +
+    throw GpioError("gpio chip '" + config.chip + "': button, LED and latency pin need three different lines (got " +
                     std::to_string(config.button_line) + ", " + std::to_string(config.led_line) + ", " +
                     std::to_string(config.latency_line) + ")");
   }
-  errno = 0;
-  lines_->chip = chip.front() == '/' ? gpiod_chip_open(chip.c_str()) : gpiod_chip_open_by_name(chip.c_str());
-  if (lines_->chip == nullptr) {
-    const int error = errno != 0 ? errno : ENODEV;
-    throw GpioError("gpio chip '" + chip + "': cannot open (" + reason(error) + ")");
-  }
-  lines_->chip_name = gpiod_chip_name(lines_->chip);
-  lines_->chip_label = gpiod_chip_label(lines_->chip);
-  lines_->line_count = gpiod_chip_num_lines(lines_->chip);
+  return config;
+}
 
+}  // namespace
+
+LibgpiodGpio::LibgpiodGpio(const GpioConfig& config, Clock& clock)
+    : lines_(std::make_unique<Lines>(checked(config), clock)) {
   // Every offset is checked before any line is requested, so a wrong configuration
   // leaves the chip untouched.
+  const unsigned line_count = lines_->gpiod.line_count();
   const auto check_offset = [&](unsigned offset, const char* role) {
-    if (offset >= lines_->line_count) {
-      throw GpioError("gpio chip '" + chip + "': " + role + " line " + std::to_string(offset) +
-                      " does not exist (the chip has " + std::to_string(lines_->line_count) + " lines)");
+    if (offset >= line_count) {
+      throw GpioError("gpio chip '" + config.chip + "': " + role + " line " + std::to_string(offset) +
+                      " does not exist (the chip has " + std::to_string(line_count) + " lines)");
     }
   };
   check_offset(config.button_line, "button");
   check_offset(config.led_line, "LED");
   check_offset(config.latency_line, "latency pin");
-  const auto get_line = [&](unsigned offset, const char* role) {
-    gpiod_line* line = gpiod_chip_get_line(lines_->chip, offset);
-    if (line == nullptr) {
-      throw GpioError("gpio chip '" + chip + "': " + role + " line " + std::to_string(offset) + " (" + reason(errno) +
-                      ")");
-    }
-    return line;
-  };
-  const auto refuse = [&](unsigned offset, const char* role) {
-    throw GpioError("gpio chip '" + chip + "': cannot request " + role + " line " + std::to_string(offset) + " (" +
-                    reason(errno) + ")");
-  };
-
-  lines_->button = get_line(config.button_line, "button");
-  const int input_flags = config.button_active_low ? GPIOD_LINE_REQUEST_FLAG_ACTIVE_LOW : 0;
-  if (gpiod_line_request_input_flags(lines_->button, config.consumer.c_str(), input_flags) != 0) {
-    refuse(config.button_line, "button");
-  }
-  lines_->led = get_line(config.led_line, "LED");
-  if (gpiod_line_request_output(lines_->led, config.consumer.c_str(), 0) != 0) refuse(config.led_line, "LED");
-  lines_->latency = get_line(config.latency_line, "latency pin");
-  if (gpiod_line_request_output(lines_->latency, config.consumer.c_str(), 0) != 0) {
-    refuse(config.latency_line, "latency pin");
-  }
+  lines_->gpiod.request_lines(config);
 }
 
 LibgpiodGpio::~LibgpiodGpio() = default;
 
 bool LibgpiodGpio::button_pressed() noexcept {
-  const int level = gpiod_line_get_value(lines_->button);  // active-low already applied
+  const int level = lines_->gpiod.read_button();  // active-low already applied
   if (level < 0) {
     lines_->read_failures.fetch_add(1, std::memory_order_relaxed);
     return lines_->debouncer.state();
@@ -140,13 +104,12 @@ bool LibgpiodGpio::button_pressed() noexcept {
 }
 
 void LibgpiodGpio::set_status_led(bool on) noexcept {
-  if (gpiod_line_set_value(lines_->led, on ? 1 : 0) != 0)
-    lines_->write_failures.fetch_add(1, std::memory_order_relaxed);
+  if (!lines_->gpiod.write_led(on)) lines_->write_failures.fetch_add(1, std::memory_order_relaxed);
 }
 
 void LibgpiodGpio::toggle_latency_pin() noexcept {
   const bool next = !lines_->latency_level;
-  if (gpiod_line_set_value(lines_->latency, next ? 1 : 0) != 0) {
+  if (!lines_->gpiod.write_latency(next)) {
     lines_->write_failures.fetch_add(1, std::memory_order_relaxed);
     return;
   }
@@ -158,8 +121,9 @@ GpioCounters LibgpiodGpio::counters() const noexcept {
                       lines_->write_failures.load(std::memory_order_relaxed), lines_->debouncer.changes()};
 }
 
-const std::string& LibgpiodGpio::chip_name() const noexcept { return lines_->chip_name; }
-const std::string& LibgpiodGpio::chip_label() const noexcept { return lines_->chip_label; }
-unsigned LibgpiodGpio::chip_line_count() const noexcept { return lines_->line_count; }
+const std::string& LibgpiodGpio::chip_name() const noexcept { return lines_->gpiod.chip_name(); }
+const std::string& LibgpiodGpio::chip_label() const noexcept { return lines_->gpiod.chip_label(); }
+unsigned LibgpiodGpio::chip_line_count() const noexcept { return lines_->gpiod.line_count(); }
+std::string LibgpiodGpio::api() { return GpiodLines::api(); }
 
 }  // namespace kata

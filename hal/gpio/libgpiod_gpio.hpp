@@ -1,6 +1,7 @@
 #pragma once
-// kata::Gpio on a Linux GPIO character device through libgpiod (the v1 API, 1.6;
-// every libgpiod call is inside libgpiod_gpio.cpp, so a move to v2 touches one file):
+// kata::Gpio on a Linux GPIO character device through libgpiod, v1 (1.6) or v2 (2.x),
+// whichever the build found (every libgpiod call is in gpiod_lines_v1.cpp or
+// gpiod_lines_v2.cpp, behind gpiod_lines.hpp):
 // the start/mode button (input, debounced in software with ButtonDebouncer on the
 // injected clock), the status LED and the latency pin (outputs, both low at start).
 // Opened at start-up (errors are thrown there, naming the chip and line); afterwards no
@@ -61,6 +62,8 @@ class LibgpiodGpio final : public Gpio {
   const std::string& chip_name() const noexcept;   // the kernel's name, e.g. "gpiochip0"
   const std::string& chip_label() const noexcept;  // the driver's label
   unsigned chip_line_count() const noexcept;
+  // The library loaded and the API this build speaks, e.g. "libgpiod 2.2.1 (v2 API)".
+  static std::string api();
 
  private:
   struct Lines;

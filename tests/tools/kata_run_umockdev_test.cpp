@@ -1,7 +1,7 @@
 // `kata run` against devices umockdev emulates in this process, end to end: the real
 // kata binary (a child process, inheriting umockdev-wrapper's preload) sends pose
 // packets over UDP on loopback to a receiver here, and
-//  - with --gpio CHIP:BUTTON,LED,PIN drives the real libgpiod (v1) against the GPIO
+//  - with --gpio CHIP:BUTTON,LED,PIN drives the real libgpiod (v1 or v2) against the GPIO
 //    chip of tests/hal/gpio: the lines it requests, the latency pin toggled exactly
 //    once per packet sent, the status LED on while periods run and off at the end,
 //    the button read by the running loop (the preload is extended by

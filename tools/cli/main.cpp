@@ -7,6 +7,9 @@
 #include <CLI/CLI.hpp>
 
 #include "tools/cli/commands.hpp"
+#if KATA_WITH_GPIO
+#include "hal/gpio/libgpiod_gpio.hpp"
+#endif
 
 namespace kata::cli {
 
@@ -40,7 +43,14 @@ int main(int argc, char** argv) {
       "kata: shows an expert actor's version of a user's motion, recognised from a few live markers.\n"
       "Run `kata demo` to see the main job on data kata generates itself; `kata COMMAND --help` for each command."};
   app.require_subcommand(1);
-  app.set_version_flag("--version", "kata 0.1.0");
+  // The first line is the version (help2man reads it); then the optional adapters'
+  // libraries as loaded, which an installer on another distribution needs to know.
+#if KATA_WITH_GPIO
+  const std::string gpio = kata::LibgpiodGpio::api();
+#else
+  const std::string gpio = "not built (no libgpiod)";
+#endif
+  app.set_version_flag("--version", "kata 0.1.0\n--gpio: " + gpio);
   kata::cli::add_demo_command(app);
   kata::cli::add_inspect_command(app);
   kata::cli::add_convert_command(app);

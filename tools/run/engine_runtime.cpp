@@ -192,7 +192,7 @@ std::unique_ptr<Gpio> open_gpio(const EngineSpec& o, Clock& clock) {
   return std::make_unique<LibgpiodGpio>(parse_gpio_spec(o.gpio), clock);
 #else
   (void)clock;
-  throw std::invalid_argument("--gpio: this kata was built without GPIO support (libgpiod v1 missing)");
+  throw std::invalid_argument("--gpio: this kata was built without GPIO support (libgpiod-dev missing)");
 #endif
 }
 

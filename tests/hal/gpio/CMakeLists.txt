@@ -1,5 +1,5 @@
 # hal/gpio. hal_gpio_tests: the debouncer on simulated time and the --gpio spec (pure).
-# hal_gpio_umockdev_tests: the real libgpiod v1 against a GPIO character device that
+# hal_gpio_umockdev_tests: the real libgpiod (v1 or v2) against a GPIO character device that
 # umockdev emulates in the test process (emulated_gpio_chip.cpp), run under
 # umockdev-wrapper (its preload library); not on cross builds, where the host's
 # preload cannot enter an emulated binary.
@@ -29,6 +29,10 @@ add_executable(hal_gpio_umockdev_tests
 )
 target_link_libraries(hal_gpio_umockdev_tests PRIVATE kata::hal_gpio kata::hal_sim kata_test_gpio_emulation
                       GTest::gtest_main kata_warnings)
+# The libgpiod version pkg-config finds here, as hal/gpio found it: the test checks the
+# library loaded at run time is that one.
+pkg_check_modules(LIBGPIOD_FOUND_FOR_TESTS REQUIRED libgpiod>=1.6)
+target_compile_definitions(hal_gpio_umockdev_tests PRIVATE KATA_LIBGPIOD_VERSION="${LIBGPIOD_FOUND_FOR_TESTS_VERSION}")
 if(KATA_SANITIZE MATCHES "address")
   # The wrapper's LD_PRELOAD puts umockdev's library before the ASan runtime, which ASan
   # refuses unless told (as for the ReActor test): one test for the whole binary, with

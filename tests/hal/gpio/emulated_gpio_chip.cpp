@@ -45,6 +45,7 @@ struct EmulatedGpioChip::State {
     int own_fd = -1;              // this process's descriptor of the node (closed at the end)
     bool in_child = false;        // fd is a child process's (announced by child_line_handles)
     std::vector<unsigned> lines;  // offsets, in request order
+    bool v2 = false;              // granted by GPIO_V2_GET_LINE_IOCTL: values are bit masks
     ino_t inode = 0;              // what fd refers to while the program holds it
     dev_t device = 0;
   };
@@ -85,6 +86,19 @@ struct EmulatedGpioChip::State {
   static void write_back(UMockdevIoctlData* data, const T& value) {
     umockdev_ioctl_data_update(data, 0, reinterpret_cast<guint8*>(const_cast<T*>(&value)), sizeof(T));
     g_object_unref(data);
+  }
+  // Completes an ioctl whose argument read_arg read into `value`: with `error`, or with
+  // `value` written back to the caller.
+  template <typename T>
+  static bool answer(UMockdevIoctlClient* client, UMockdevIoctlData* data, int error, const T& value) {
+    if (error != 0) {
+      g_object_unref(data);
+      umockdev_ioctl_client_complete(client, -1, error);
+      return true;
+    }
+    write_back(data, value);
+    umockdev_ioctl_client_complete(client, 0, 0);
+    return true;
   }
 
   // A closed line-handle descriptor releases its lines, as closing it does in the
@@ -156,21 +170,26 @@ struct EmulatedGpioChip::State {
       case GPIO_GET_LINEHANDLE_IOCTL: {
         gpiohandle_request handle_request{};
         if (!read_arg(client, data, handle_request)) return true;
-        const int error = grant(handle_request);
-        if (error != 0) {
-          g_object_unref(data);
-          umockdev_ioctl_client_complete(client, -1, error);
-          return true;
-        }
-        write_back(data, handle_request);
-        umockdev_ioctl_client_complete(client, 0, 0);
-        return true;
+        return answer(client, data, grant(handle_request), handle_request);
+      }
+      case GPIO_V2_GET_LINE_IOCTL: {
+        gpio_v2_line_request line_request{};
+        if (!read_arg(client, data, line_request)) return true;
+        return answer(client, data, grant_v2(line_request), line_request);
       }
       default:
         unknown.fetch_add(1);
         umockdev_ioctl_client_complete(client, -1, ENOTTY);
         return true;
     }
+  }
+
+  // The next free pre-opened descriptor, or nullptr. Caller holds mutex.
+  Handle* free_handle() {
+    for (Handle& handle : handles) {
+      if (!handle.given_out) return &handle;
+    }
+    return nullptr;
   }
 
   // A line-handle request as the kernel checks it: lines exist and are free, input or
@@ -186,16 +205,11 @@ struct EmulatedGpioChip::State {
       if (request.lineoffsets[i] >= kLines) return EINVAL;
       if (lines[request.lineoffsets[i]].requested) return EBUSY;
     }
-    Handle* free_handle = nullptr;
-    for (Handle& handle : handles) {
-      if (!handle.given_out) {
-        free_handle = &handle;
-        break;
-      }
-    }
-    if (free_handle == nullptr) return ENOMEM;
-    free_handle->given_out = true;
-    free_handle->lines.assign(request.lineoffsets, request.lineoffsets + request.lines);
+    Handle* handle = free_handle();
+    if (handle == nullptr) return ENOMEM;
+    handle->given_out = true;
+    handle->v2 = false;
+    handle->lines.assign(request.lineoffsets, request.lineoffsets + request.lines);
     for (unsigned i = 0; i < request.lines; ++i) {
       Line& line = lines[request.lineoffsets[i]];
       line.requested = true;
@@ -205,7 +219,62 @@ struct EmulatedGpioChip::State {
           std::string(request.consumer_label, strnlen(request.consumer_label, sizeof(request.consumer_label)));
       if (output) line.physical_high = (request.default_values[i] != 0) != line.active_low;
     }
-    request.fd = free_handle->fd;
+    request.fd = handle->fd;
+    return 0;
+  }
+
+  // A v2 line request (libgpiod 2.x) as the kernel checks it: lines exist and are
+  // free; each line's flags are the request's, or those of the last flags attribute
+  // whose mask names it; input or output, not both; output values from the
+  // output-values attribute. The handle gets the next pre-opened descriptor.
+  int grant_v2(gpio_v2_line_request& request) {
+    std::lock_guard lock(mutex);
+    reap_closed_handles();
+    if (request.num_lines == 0 || request.num_lines > GPIO_V2_LINES_MAX) return EINVAL;
+    if (request.config.num_attrs > GPIO_V2_LINE_NUM_ATTRS_MAX) return EINVAL;
+    for (unsigned i = 0; i < request.num_lines; ++i) {
+      if (request.offsets[i] >= kLines) return EINVAL;
+      if (lines[request.offsets[i]].requested) return EBUSY;
+    }
+    const auto flags_of = [&](unsigned i) {
+      std::uint64_t flags = request.config.flags;
+      for (unsigned a = 0; a < request.config.num_attrs; ++a) {
+        const gpio_v2_line_config_attribute& attribute = request.config.attrs[a];
+        if (attribute.attr.id == GPIO_V2_LINE_ATTR_ID_FLAGS && (attribute.mask >> i & 1u) != 0) {
+          flags = attribute.attr.flags;
+        }
+      }
+      return flags;
+    };
+    const auto output_value_of = [&](unsigned i) {
+      bool value = false;
+      for (unsigned a = 0; a < request.config.num_attrs; ++a) {
+        const gpio_v2_line_config_attribute& attribute = request.config.attrs[a];
+        if (attribute.attr.id == GPIO_V2_LINE_ATTR_ID_OUTPUT_VALUES && (attribute.mask >> i & 1u) != 0) {
+          value = (attribute.attr.values >> i & 1u) != 0;
+        }
+      }
+      return value;
+    };
+    for (unsigned i = 0; i < request.num_lines; ++i) {
+      const std::uint64_t flags = flags_of(i);
+      if (((flags & GPIO_V2_LINE_FLAG_INPUT) != 0) == ((flags & GPIO_V2_LINE_FLAG_OUTPUT) != 0)) return EINVAL;
+    }
+    Handle* handle = free_handle();
+    if (handle == nullptr) return ENOMEM;
+    handle->given_out = true;
+    handle->v2 = true;
+    handle->lines.assign(request.offsets, request.offsets + request.num_lines);
+    for (unsigned i = 0; i < request.num_lines; ++i) {
+      const std::uint64_t flags = flags_of(i);
+      Line& line = lines[request.offsets[i]];
+      line.requested = true;
+      line.output = (flags & GPIO_V2_LINE_FLAG_OUTPUT) != 0;
+      line.active_low = (flags & GPIO_V2_LINE_FLAG_ACTIVE_LOW) != 0;
+      line.consumer = std::string(request.consumer, strnlen(request.consumer, sizeof(request.consumer)));
+      if (line.output) line.physical_high = output_value_of(i) != line.active_low;
+    }
+    request.fd = handle->fd;
     return 0;
   }
 
@@ -224,6 +293,9 @@ struct EmulatedGpioChip::State {
       handles[slot].in_child = true;
       umockdev_ioctl_client_complete(client, 0, 0);
       return true;
+    }
+    if (request == GPIO_V2_LINE_GET_VALUES_IOCTL || request == GPIO_V2_LINE_SET_VALUES_IOCTL) {
+      return handle_line_values_v2(client, slot, request);
     }
     if (request != GPIOHANDLE_GET_LINE_VALUES_IOCTL && request != GPIOHANDLE_SET_LINE_VALUES_IOCTL) {
       unknown.fetch_add(1);
@@ -255,14 +327,40 @@ struct EmulatedGpioChip::State {
         }
       }
     }
-    if (error != 0) {
-      g_object_unref(data);
-      umockdev_ioctl_client_complete(client, -1, error);
-      return true;
+    return answer(client, data, error, values);
+  }
+  // The v2 values ioctls: bit i of mask names the handle's i-th line; logical levels
+  // (active-low applied), as the kernel does.
+  bool handle_line_values_v2(UMockdevIoctlClient* client, unsigned slot, gulong request) {
+    UMockdevIoctlData* data = nullptr;
+    gpio_v2_line_values values{};
+    if (!read_arg(client, data, values)) return true;
+    int error = 0;
+    {
+      std::lock_guard lock(mutex);
+      if (slot >= kHandleSlots || !handles[slot].given_out || !handles[slot].v2) {
+        error = EBADF;
+      } else if (fail_values) {
+        error = EIO;
+      } else {
+        const Handle& handle = handles[slot];
+        if (request == GPIO_V2_LINE_GET_VALUES_IOCTL) values.bits = 0;
+        for (std::size_t i = 0; i < handle.lines.size(); ++i) {
+          if ((values.mask >> i & 1u) == 0) continue;
+          Line& line = lines[handle.lines[i]];
+          if (request == GPIO_V2_LINE_GET_VALUES_IOCTL) {
+            if (line.physical_high != line.active_low) values.bits |= std::uint64_t{1} << i;
+            ++line.reads;
+          } else if (!line.output) {
+            error = EPERM;  // the kernel refuses to set an input
+          } else {
+            line.physical_high = (values.bits >> i & 1u) != line.active_low;
+            ++line.writes;
+          }
+        }
+      }
     }
-    write_back(data, values);
-    umockdev_ioctl_client_complete(client, 0, 0);
-    return true;
+    return answer(client, data, error, values);
   }
 };
 

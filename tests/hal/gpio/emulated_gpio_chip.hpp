@@ -1,8 +1,9 @@
 #pragma once
-// A GPIO chip for tests, served to the real libgpiod (v1) through umockdev: the
+// A GPIO chip for tests, served to the real libgpiod (v1 or v2) through umockdev: the
 // character device /dev/<name> with its sysfs entries, and an ioctl handler that
-// answers the v1 uAPI as the kernel would (chip info, line info, line-handle requests,
-// get/set values, active-low). A line request returns a second file descriptor; those
+// answers the uAPI as the kernel would: chip info; v1 line info, line-handle requests
+// and get/set values; v2 line requests (each line's flags and output value from the
+// request's attributes) and get/set values; active-low on both. A line request returns a second file descriptor; those
 // are pre-opened emulated nodes (/dev/kata-gpio-handleN) whose ioctls the same handler
 // serves; closing one releases its lines. The process must run under umockdev-wrapper
 // (the preload library).

@@ -1,5 +1,5 @@
-// The real libgpiod (v1) against an emulated GPIO character device (umockdev). Runs
-// under umockdev-wrapper (see CMakeLists.txt).
+// The real libgpiod (v1 or v2, whichever the build found) against an emulated GPIO
+// character device (umockdev). Runs under umockdev-wrapper (see CMakeLists.txt).
 #include "hal/gpio/libgpiod_gpio.hpp"
 
 #include <gtest/gtest.h>
@@ -163,6 +163,17 @@ TEST_F(LibgpiodGpioTest, OpeningErrorsSayWhichChipAndLine) {
   LibgpiodGpio owner(config(), clock);
   const std::string busy = open_error(config(0, 1, 5), clock);
   EXPECT_NE(busy.find("cannot request latency pin line 5 (Device or resource busy)"), std::string::npos) << busy;
+  // What the failed open had requested before the busy line is released again.
+  EXPECT_FALSE(chip.requested(0));
+  EXPECT_FALSE(chip.requested(1));
+}
+
+// The library loaded is the one pkg-config found at configure time, spoken through its
+// own API's file (v1: Debian 12's 1.6; v2: 2.x, docs/gpio.md).
+TEST_F(LibgpiodGpioTest, SpeaksTheApiOfTheLibraryItWasBuiltWith) {
+  const std::string expected = std::string("libgpiod ") + KATA_LIBGPIOD_VERSION + " (v" +
+                               std::string(KATA_LIBGPIOD_VERSION).substr(0, 1) + " API)";
+  EXPECT_EQ(LibgpiodGpio::api(), expected);
 }
 
 }  // namespace
