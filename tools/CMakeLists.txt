@@ -6,7 +6,8 @@
 #   train/       kata train's plan
 #   run/         kata run's composition root: sources, sinks, threads, the control port,
 #                the service status and the TOML configuration
-#   bench/       kata bench's machinery: the bare loop, the bootstrap, the loopback receiver
+#   bench/       kata bench's machinery: the bare loop, the bootstrap, the loopback receiver,
+#                the run record (date, machine, build, command)
 #   display/     kata display's pose frames, intake and window
 #   cli/         the command line: main and one file per command
 #   service/     the systemd unit, udev rule, sysusers file and the .deb
@@ -67,9 +68,13 @@ add_library(kata_bench STATIC
   bench/bare_periodic_loop.cpp
   bench/window_bootstrap.cpp
   bench/loopback_receiver.cpp
+  bench/run_record.cpp
 )
 target_include_directories(kata_bench PUBLIC $<BUILD_INTERFACE:${KATA_SOURCE_ROOT}>)
-target_link_libraries(kata_bench PUBLIC kata::engine kata::hal_net Threads::Threads PRIVATE kata_warnings)
+target_link_libraries(kata_bench PUBLIC kata::engine kata::hal_net Threads::Threads nlohmann_json::nlohmann_json
+                      PRIVATE kata_warnings)
+# The build a run record names (tools/bench/run_record.cpp).
+target_compile_definitions(kata_bench PRIVATE KATA_BUILD_TYPE="$<IF:$<BOOL:${CMAKE_BUILD_TYPE}>,${CMAKE_BUILD_TYPE},unspecified>")
 
 # ---- display/: kata display (docs/display.md): the pose frames and the packet intake
 # (no SDL: the headless PNG path and the tests use them alone), and the SDL2 window,

@@ -79,8 +79,8 @@ void GpiodLines::request_lines(const GpioConfig& config) {
     Settings settings;
     if (settings.line == nullptr || settings.lines == nullptr || settings.request == nullptr) refuse();
     errno = 0;
-    if (gpiod_line_settings_set_direction(settings.line, output ? GPIOD_LINE_DIRECTION_OUTPUT
-                                                                : GPIOD_LINE_DIRECTION_INPUT) != 0) {
+    if (gpiod_line_settings_set_direction(settings.line,
+                                          output ? GPIOD_LINE_DIRECTION_OUTPUT : GPIOD_LINE_DIRECTION_INPUT) != 0) {
       refuse();
     }
     gpiod_line_settings_set_active_low(settings.line, active_low);

@@ -6,6 +6,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 
@@ -101,6 +102,17 @@ TEST_F(KataBench, ThreeSecondsAt30HzReportEveryFieldConsistently) {
   ASSERT_TRUE(j.is_object());
 
   EXPECT_EQ(j["schema"], "kata.bench/1");
+  // The run record: what a figure needs beside it to be trusted and repeated.
+  const nlohmann::json& record = j["run"];
+  EXPECT_EQ(record["date_utc"].get<std::string>().substr(0, 2), "20") << record;
+  EXPECT_GT(record["machine"]["cpus_online"].get<int>(), 0);
+  EXPECT_FALSE(record["machine"]["processor"].get<std::string>().empty());
+  EXPECT_NE(record["machine"]["kernel"].get<std::string>().find("Linux"), std::string::npos);
+  const std::string load = record["load_average_end"].get<std::string>();
+  EXPECT_EQ(std::count(load.begin(), load.end(), ' '), 2) << "three load averages: " << record;
+  EXPECT_EQ(record["build"].get<std::string>().rfind("kata 0.1.0, ", 0), 0u) << record;
+  EXPECT_NE(record["command"].get<std::string>().find(" bench --tables "), std::string::npos) << record;
+  EXPECT_NE(record["command"].get<std::string>().find("--window 0.5 --json"), std::string::npos) << record;
   EXPECT_EQ(j["rate_hz"], 30.0);
   const long long frames = j["frames"].get<long long>();
   EXPECT_GT(frames, 0);
@@ -146,6 +158,43 @@ TEST_F(KataBench, ThreeSecondsAt30HzReportEveryFieldConsistently) {
   EXPECT_NE(svg.str().find("bare loop"), std::string::npos);
   EXPECT_NE(svg.str().find("engine"), std::string::npos);
   EXPECT_NE(svg.str().find("log scale"), std::string::npos);
+}
+
+// --markdown: the block docs/benchmarks.md quotes, one per run, with the same figures as
+// the JSON (it is printed from it).
+TEST_F(KataBench, AMarkdownReportHeadsItsTableWithTheRunAndNamesEveryFigure) {
+  const CommandResult run = kata(bench("--rate 30 --duration 2 --window 0.5 --markdown"));
+  ASSERT_EQ(run.exit_code, 0) << run.out;
+  for (const char* expected : {"| kata bench | |\n|---|---|\n",
+                               "| date | 20",
+                               "CPUs online, Linux ",
+                               "| load average (1, 5, 15 min) | ",
+                               " at the end |",
+                               "| build | kata 0.1.0, ",
+                               "| command | `",
+                               " --markdown` |",
+                               "| rate | 30 Hz, 2 s, ",
+                               "| settings | real-time: ",
+                               "| us | count | min | mean | p50 | p99 | p99.9 | max |",
+                               "| arrival -> dequeue | ",
+                               "| dequeue -> step end | ",
+                               "| step end -> written | ",
+                               "| **end to end** | ",
+                               "| wake-up late, engine | ",
+                               "| wake-up late, bare | ",
+                               ": step end -> written | ",
+                               "Jitter ratio engine/bare: p50 **",
+                               "Drops 0; packets ",
+                               " 0 bad, 0 gaps; allocations after start "}) {
+    EXPECT_NE(run.out.find(expected), std::string::npos) << "'" << expected << "' missing in:\n" << run.out;
+  }
+  // A Markdown table row has the header's eight columns.
+  const std::size_t row = run.out.find("| **end to end** | ");
+  ASSERT_NE(row, std::string::npos);
+  const std::string line = run.out.substr(row, run.out.find('\n', row) - row);
+  EXPECT_EQ(std::count(line.begin(), line.end(), '|'), 9) << line;
+  const CommandResult both = kata(bench("--duration 1 --json --markdown"));
+  EXPECT_EQ(both.exit_code, 2) << both.out;
 }
 
 TEST_F(KataBench, RateMaxRunsBackToBackAndStatesTheSustainedFrameRate) {

@@ -25,6 +25,7 @@
 #include "platform/linux/stop_signals.hpp"
 #include "tools/bench/bare_periodic_loop.hpp"
 #include "tools/bench/loopback_receiver.hpp"
+#include "tools/bench/run_record.hpp"
 #include "tools/bench/window_bootstrap.hpp"
 #include "tools/cli/commands.hpp"
 #include "tools/eval/svg.hpp"
@@ -42,6 +43,7 @@ struct BenchOptions {
   double window_s = 2.0;
   bool window_given = false;  // --window on the command line (else clipped to --duration)
   bool json = false;
+  bool markdown = false;
   std::string plot;
   bool a_a = false;  // the bare loop in the engine's windows too: the ratios' noise floor
 };
@@ -178,7 +180,61 @@ void print_summary_row(const char* name, const LatencyHistogram& h) {
               static_cast<double>(s.max_ns) / 1000.0);
 }
 
+// One run as a Markdown block for docs/benchmarks.md: the run record, then one table of
+// every distribution (us; p50/p99/p99.9 are 1 us bins), then the counts, all from the
+// report's JSON so that the two can never say different things.
+void print_markdown(const nlohmann::ordered_json& j, const RunRecord& run, bool unpaced, bool a_a) {
+  std::printf("%s", run.markdown_rows().c_str());
+  if (unpaced) {
+    std::printf("| rate | --rate max: %.3g s back to back, %s frames, %.1f frames/s sustained |\n",
+                j["engine_s"].get<double>(), j["frames"].dump().c_str(), j["frames_per_s"].get<double>());
+  } else {
+    const std::string sender = j["packets_sent_by"].get<std::string>();
+    std::printf("| rate | %.6g Hz, %.6g s, %s in %.6g s windows; packets sent by the %s |\n",
+                j["rate_hz"].get<double>(), j["duration_s"].get<double>(),
+                a_a ? "two bare loops (A/A)" : "engine and bare loop alternating", j["window_s"].get<double>(),
+                sender == "control" ? "control thread" : sender.c_str());
+  }
+  std::printf("| settings | %s |\n\n", j["realtime"].get<std::string>().c_str());
+  std::printf("| us | count | min | mean | p50 | p99 | p99.9 | max |\n|---|---|---|---|---|---|---|---|\n");
+  const auto row = [](const char* name, const nlohmann::ordered_json& d) {
+    if (d.is_null()) return;
+    std::printf("| %s | %s | %.1f | %.1f | %s | %s | %s | %.1f |\n", name, d["count"].dump().c_str(),
+                d["min"].get<double>(), d["mean"].get<double>(), d["p50"].dump().c_str(), d["p99"].dump().c_str(),
+                d["p999"].dump().c_str(), d["max"].get<double>());
+  };
+  const nlohmann::ordered_json& stages = j["stages_us"];
+  row("arrival -> dequeue", stages["arrival_to_dequeue"]);
+  row("dequeue -> step end", stages["dequeue_to_step_end"]);
+  row("step end -> written", stages["step_end_to_written"]);
+  row("**end to end**", j["end_to_end_us"]);
+  if (!unpaced) {
+    const nlohmann::ordered_json& wake = j["wake_late_us"];
+    row(a_a ? "wake-up late, bare (A)" : "wake-up late, engine", a_a ? wake["bare_in_engine_windows"] : wake["engine"]);
+    row(a_a ? "wake-up late, bare (B)" : "wake-up late, bare", wake["bare"]);
+  }
+  for (const auto& sink : j["sinks"]) {
+    const std::string name = "sink " + sink["spec"].get<std::string>() + ": step end -> written";
+    row(name.c_str(), sink["step_end_to_written_us"]);
+  }
+  std::printf("\n");
+  if (!unpaced) {
+    std::printf("Jitter ratio %s: p50 **%.3f** (%s), p99 **%.3f** (%s). ", a_a ? "A/B (A/A run)" : "engine/bare",
+                j["jitter_ratio_p50"].get<double>(), interval_text(j["jitter_ratio_p50_ci95"]).c_str(),
+                j["jitter_ratio_p99"].get<double>(), interval_text(j["jitter_ratio_p99_ci95"]).c_str());
+    std::printf("Deadline misses %s (bare %s). ", j["deadline_misses"].dump().c_str(),
+                j["deadline_misses_bare"].dump().c_str());
+  }
+  const nlohmann::ordered_json& packets = j["packets"];
+  std::printf("Drops %s; packets %s sent, %s received, %s bad, %s gaps; allocations after start %s (%s).\n",
+              j["drops"]["total"].dump().c_str(), packets["sent"].dump().c_str(), packets["received"].dump().c_str(),
+              packets["bad"].dump().c_str(), packets["gaps"].dump().c_str(),
+              j["allocations_after_start"].is_null() ? "not counted" : j["allocations_after_start"].dump().c_str(),
+              j["allocations_counted"].get<std::string>().c_str());
+}
+
 void bench(BenchOptions o) {
+  RunRecord run = RunRecord::start(command_line());
   apply_rate(o.rate, o.engine);
   if (o.engine.source.rfind("replay:", 0) != 0) {
     throw std::invalid_argument("--source '" + o.engine.source +
@@ -301,6 +357,7 @@ void bench(BenchOptions o) {
   const std::uint64_t allocations = allocation_count();
   engine.join();
   receiver.stop();
+  run.finish();
 
   const LoopStats stats = loop.stats();
   const ReceiverCounts received = receiver.counts();
@@ -311,6 +368,7 @@ void bench(BenchOptions o) {
   const bool counted = malloc_counted();
 
   nlohmann::ordered_json j;
+  j["run"] = run.to_json();
   j["rate_hz"] = unpaced ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(o.engine.rate_hz);
   j["rate"] = unpaced ? "max" : "periodic";
   j["duration_s"] = o.duration_s;
@@ -382,6 +440,10 @@ void bench(BenchOptions o) {
   if (o.json) {
     j["schema"] = json_schema("bench");
     std::printf("%s\n", j.dump(2).c_str());
+    return;
+  }
+  if (o.markdown) {
+    print_markdown(j, run, unpaced, o.a_a);
     return;
   }
   if (unpaced) {
@@ -464,7 +526,9 @@ void add_bench_command(CLI::App& app) {
                      ->check(CLI::Range(0.05, 3600.0));
   command->add_flag(
       "--json", o->json,
-      "print the report as JSON: schema (kata.bench/1), rate_hz, frames, frames_per_s, stages_us{arrival_to_dequeue, "
+      "print the report as JSON: schema (kata.bench/1), run{date_utc, machine{processor, cpus_online, kernel, "
+      "clocksource}, load_average_start, load_average_end, build, command}, rate_hz, frames, frames_per_s, "
+      "stages_us{arrival_to_dequeue, "
       "dequeue_to_step_end, step_end_to_written}, end_to_end_us and wake_late_us{engine,bare} (each "
       "{count,min,mean,p50,p99,p999,max,overflow}, us), jitter_ratio_p50/p99 and their 95 % bootstrap "
       "intervals over the windows jitter_ratio_p50/p99_ci95 ([low, high]; null with fewer than two "
@@ -477,6 +541,13 @@ void add_bench_command(CLI::App& app) {
                    "more sinks beside the loopback receiver's UDP sink, as kata run's --sink (osc:HOST:PORT, "
                    "ws:[ADDR:]PORT, udp:, serial:), to measure the UDP sink's latency with them attached")
       ->take_all();
+  command
+      ->add_flag("--markdown", o->markdown,
+                 "print the report as a Markdown block for a results page: the run (date, machine, load average at "
+                 "the start and the end, build, this command line, rate, real-time settings), a table of every "
+                 "distribution and a line of the ratios and counts; the same figures as --json, which also carries "
+                 "the run record under \"run\"")
+      ->excludes("--json");
   command->add_option("--plot", o->plot, "write both loops' wake-up lateness histograms (log counts) as SVG");
   command->add_flag("--a-a", o->a_a,
                     "calibration (an A/A run): the engine's windows run a second bare loop instead of the engine, so "

@@ -24,6 +24,11 @@ void add_display_command(CLI::App& app);
 void add_record_command(CLI::App& app);
 void add_send_command(CLI::App& app);
 
+// The command line kata was started with, as a shell would read it back (main sets it;
+// kata bench records it beside its figures).
+void set_command_line(std::string line);
+const std::string& command_line();
+
 // Writes a recording as TRC, CSV or C3D, chosen by the extension of path; the check alone
 // lets a command refuse a bad output name before doing any work.
 void check_recording_output(const std::string& path);

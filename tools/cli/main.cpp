@@ -6,12 +6,23 @@
 
 #include <CLI/CLI.hpp>
 
+#include "tools/bench/run_record.hpp"
 #include "tools/cli/commands.hpp"
 #if KATA_WITH_GPIO
 #include "hal/gpio/libgpiod_gpio.hpp"
 #endif
 
 namespace kata::cli {
+
+namespace {
+std::string& started_command_line() {
+  static std::string line;
+  return line;
+}
+}  // namespace
+
+void set_command_line(std::string line) { started_command_line() = std::move(line); }
+const std::string& command_line() { return started_command_line(); }
 
 // The first word that is not an option, when no command has that name: `kata nosuch`.
 int usage_error(const CLI::App& app, int argc, char** argv, const std::string& what) {
@@ -39,6 +50,7 @@ int usage_error(const CLI::App& app, int argc, char** argv, const std::string& w
 }  // namespace kata::cli
 
 int main(int argc, char** argv) {
+  kata::cli::set_command_line(kata::shell_command_line(argc, argv));
   CLI::App app{
       "kata: shows an expert actor's version of a user's motion, recognised from a few live markers.\n"
       "Run `kata demo` to see the main job on data kata generates itself; `kata COMMAND --help` for each command."};
