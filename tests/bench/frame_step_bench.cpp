@@ -112,7 +112,7 @@ void frame_step_arguments(benchmark::internal::Benchmark* b) {
   for (int frames : {25, 50, 200, 400}) b->Args({10, frames, 30, 2});
   for (int markers : {10, 20, 41, 64}) b->Args({10, 100, markers, 2});
   // The paper's instant matcher against the One Pass DP baseline over the same ranges
-  // (docs/benchmarks.md, "Peers, side by side", fits how each grows).
+  // (docs/benchmarks.md, "Peers side by side", fits how each grows).
   for (int recogniser : {0, 1}) {
     for (int motions : {1, 3, 5, 16}) b->Args({motions, 100, 30, recogniser});
     for (int frames : {25, 50, 200, 400}) b->Args({10, frames, 30, recogniser});

@@ -198,7 +198,8 @@ void print_markdown(const nlohmann::ordered_json& j, const RunRecord& run, bool 
   std::printf("| settings | %s |\n\n", j["realtime"].get<std::string>().c_str());
   std::printf("| us | count | min | mean | p50 | p99 | p99.9 | max |\n|---|---|---|---|---|---|---|---|\n");
   const auto row = [](const char* name, const nlohmann::ordered_json& d) {
-    if (d.is_null()) return;
+    // An A/A run steps no frame: its stages have no sample, and no row.
+    if (d.is_null() || d["count"].get<std::uint64_t>() == 0) return;
     std::printf("| %s | %s | %.1f | %.1f | %s | %s | %s | %.1f |\n", name, d["count"].dump().c_str(),
                 d["min"].get<double>(), d["mean"].get<double>(), d["p50"].dump().c_str(), d["p99"].dump().c_str(),
                 d["p999"].dump().c_str(), d["max"].get<double>());
@@ -231,6 +232,10 @@ void print_markdown(const nlohmann::ordered_json& j, const RunRecord& run, bool 
               packets["bad"].dump().c_str(), packets["gaps"].dump().c_str(),
               j["allocations_after_start"].is_null() ? "not counted" : j["allocations_after_start"].dump().c_str(),
               j["allocations_counted"].get<std::string>().c_str());
+  for (const auto& sink : j["sinks"]) {
+    std::printf("Sink %s: %s packets, %s failures, %s queue drops.\n", sink["spec"].get<std::string>().c_str(),
+                sink["packets"].dump().c_str(), sink["failures"].dump().c_str(), sink["queue_drops"].dump().c_str());
+  }
 }
 
 void bench(BenchOptions o) {

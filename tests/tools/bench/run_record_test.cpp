@@ -12,9 +12,9 @@ namespace kata {
 namespace {
 
 TEST(ShellCommandLine, QuotesOnlyWhatAShellWouldReadDifferently) {
-  const std::array<const char*, 7> argv{"build/release/tools/kata", "bench", "--rate",  "30",
-                                        "--sink",                   "osc:127.0.0.1:9000",
-                                        "it's a file name with spaces"};
+  const std::array<const char*, 7> argv{
+      "build/release/tools/kata",    "bench", "--rate", "30", "--sink", "osc:127.0.0.1:9000",
+      "it's a file name with spaces"};
   EXPECT_EQ(shell_command_line(static_cast<int>(argv.size()), argv.data()),
             "build/release/tools/kata bench --rate 30 --sink osc:127.0.0.1:9000 'it'\\''s a file name with spaces'");
   const std::array<const char*, 3> special{"kata", "", "a|b;c$d"};
