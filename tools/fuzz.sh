@@ -5,26 +5,56 @@
 #   tools/fuzz.sh --build-only                         compile every target, run none
 #     (the last step of the README's test command, so a warning or an API change that
 #     breaks a fuzz target is caught by CI; about 1.5 min on 2 cores)
+#   tools/fuzz.sh --merge [TARGET...]                  keep what the runs found
+#     (minimises build/fuzz/corpus/TARGET into tests/fuzz/grown/TARGET with libFuzzer's
+#     -merge=1: only inputs that add coverage; not natnet, whose corpus grows from the
+#     real Motive packets of the data folder, which stay out of the repository)
 # Builds the `fuzz` preset, then runs one target at a time, growing a working corpus
-# in build/fuzz/corpus/TARGET from the committed seeds; crash files land in
-# build/fuzz/findings/TARGET. Prints one summary line per target.
+# in build/fuzz/corpus/TARGET from the committed seeds and the grown corpus; crash files
+# land in build/fuzz/findings/TARGET. Prints one summary line per target, with the
+# seconds it really ran (a finding or a timeout stops a target early). Do not stop a
+# run with SIGSTOP: the stopped time counts as the input's, and libFuzzer reports slow
+# units and timeouts that are not the parser's.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-build_only=0
-if [ "${1:-}" = "--build-only" ]; then
-  build_only=1
+mode=run
+case "${1:-}" in
+  --build-only) mode=build; shift ;;
+  --merge) mode=merge; shift ;;
+esac
+seconds=600
+if [ "$mode" = run ] && [ $# -gt 0 ]; then
+  seconds=$1
   shift
 fi
-seconds=${1:-600}
-shift || true
 targets=("$@")
 
 cmake --preset fuzz >/dev/null
 # Every target by default, as tests/fuzz/CMakeLists.txt lists them.
 [ ${#targets[@]} -gt 0 ] || mapfile -t targets <build/fuzz/tests/fuzz/fuzz_targets.txt
 cmake --build --preset fuzz --target "${targets[@]/#/fuzz_}" >/dev/null
-if [ "$build_only" = 1 ]; then
+if [ "$mode" = build ]; then
   echo "fuzz: ${#targets[@]} targets built (build/fuzz/tests/fuzz), none run"
+  exit 0
+fi
+
+if [ "$mode" = merge ]; then
+  for t in "${targets[@]}"; do
+    if [ "$t" = natnet ]; then
+      echo "fuzz_natnet: not merged (its corpus grows from the real Motive packets, which stay out of the repository)"
+      continue
+    fi
+    corpus=build/fuzz/corpus/$t grown=tests/fuzz/grown/$t
+    if [ ! -d "$corpus" ]; then
+      echo "fuzz_$t: no working corpus in $corpus (run it first)"
+      continue
+    fi
+    mkdir -p "$grown"
+    before=$(find "$grown" -type f | wc -l)
+    "build/fuzz/tests/fuzz/fuzz_$t" -merge=1 "$grown" "$corpus" -rss_limit_mb=2048 -malloc_limit_mb=1024 \
+      -timeout=10 >"build/fuzz/logs/$t.merge.log" 2>&1 || { echo "fuzz_$t: merge failed (build/fuzz/logs/$t.merge.log)"; exit 1; }
+    echo "fuzz_$t: tests/fuzz/grown/$t $before -> $(find "$grown" -type f | wc -l) files, $(du -sk --apparent-size "$grown" | cut -f1) KB"
+  done
   exit 0
 fi
 
@@ -34,16 +64,20 @@ for t in "${targets[@]}"; do
   mkdir -p "$corpus" "$findings" "$(dirname "$log")"
   # -rss_limit_mb and -malloc_limit_mb turn a huge allocation into a finding.
   seeds=("tests/fuzz/corpus/$t")
+  [ -d "tests/fuzz/grown/$t" ] && seeds+=("tests/fuzz/grown/$t")
   # The real Motive packets seed the NatNet decoder too, where the shared data are.
   natnet_dir=${KATA_NATNET_DIR:-../shared/data/natnet}
   if [ "$t" = natnet ] && [ -d "$natnet_dir" ]; then seeds+=("$natnet_dir"); fi
+  started=$(date +%s)
   if ! "build/fuzz/tests/fuzz/fuzz_$t" "$corpus" "${seeds[@]}" -max_total_time="$seconds" \
       -rss_limit_mb=2048 -malloc_limit_mb=1024 -timeout=10 -artifact_prefix="$findings/" -print_final_stats=1 \
       >"$log" 2>&1; then
     status=1
   fi
+  ran=$(($(date +%s) - started))
   runs=$(grep -E '^stat::number_of_executed_units' "$log" | awk '{print $2}')
+  edges=$(grep -E '(DONE|pulse|NEW|REDUCE) +cov:' "$log" | tail -1 | sed -E 's/.*cov: ([0-9]+).*/\1/')
   crashes=$(find "$findings" -type f | wc -l)
-  echo "fuzz_$t: ${seconds} s, ${runs:-?} executions, corpus $(find "$corpus" -type f | wc -l) files, findings $crashes ($log)"
+  echo "fuzz_$t: ran ${ran} s of ${seconds}, ${runs:-?} executions, ${edges:-?} edges, corpus $(find "$corpus" -type f | wc -l) files, findings $crashes ($log)"
 done
 exit $status

@@ -1,7 +1,8 @@
 # Every parser has a fuzz target: fuzz_<parser>.cpp defines LLVMFuzzerTestOneInput.
 #  - Always built as fuzz_<parser>_replay: runs the target over its seed corpus and
 #    deterministic mutations of it (truncations, byte flips) in ctest, with any
-#    compiler. Label: fuzz-smoke (part of the README's test command).
+#    compiler, and over grown/<parser> (the long runs' minimised corpus) once each.
+#    Label: fuzz-smoke (part of the README's test command).
 #  - With -DKATA_FUZZ=ON and clang (preset `fuzz`): fuzz_<parser>, a libFuzzer binary
 #    for long runs (tools/fuzz.sh; see docs/fuzzing.md). Not part of the test command.
 set(KATA_FUZZ_TARGETS c3d asf amc bvh trc tables truth)
@@ -46,8 +47,14 @@ file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/fuzz_targets.txt "${_kata_fuzz_target_lin
 foreach(target IN LISTS KATA_FUZZ_TARGETS)
   add_executable(fuzz_${target}_replay fuzz_${target}.cpp replay_main.cpp)
   target_link_libraries(fuzz_${target}_replay PRIVATE kata::engine ${KATA_FUZZ_LIBRARIES_${target}} kata_warnings)
+  # The minimised corpus of the long runs (tools/fuzz.sh --merge), where there is one:
+  # each input once, beside the seeds and their mutations.
+  set(_grown "")
+  if(IS_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/grown/${target})
+    set(_grown ${CMAKE_CURRENT_SOURCE_DIR}/grown/${target})
+  endif()
   add_test(NAME fuzz_${target}_replay
-           COMMAND fuzz_${target}_replay ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${target})
+           COMMAND fuzz_${target}_replay ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${target} ${_grown})
   set_tests_properties(fuzz_${target}_replay PROPERTIES LABELS fuzz-smoke TIMEOUT 300)
 
   if(KATA_FUZZ)
