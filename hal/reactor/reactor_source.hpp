@@ -4,8 +4,9 @@
 //
 // Threads: construct, call next_frame() and destroy on the acquisition thread only.
 // next_frame() does not allocate while the device streams; while the device is lost
-// it looks for it again (every reconnect interval, libusb's device list allocates)
-// and returns kTimeout meanwhile, so the loop keeps its rate.
+// it looks for it again (on libusb's hotplug notice and every reconnect interval; a
+// look allocates libusb's device list) and returns kTimeout meanwhile, so the loop
+// keeps its rate.
 // Capture time: the injected clock's now_ns() when the transfer carrying the packet
 // completed. Timeouts are measured on std::chrono::steady_clock, so a simulated clock
 // that does not advance cannot make next_frame() wait forever.
@@ -49,6 +50,7 @@ class ReactorSource final : public MocapSource {
 
   ReactorCounters reactor_counters() const noexcept;
   bool streaming() const noexcept { return transport_.streaming(); }
+  bool hotplug() const noexcept { return transport_.hotplug(); }
   // "the ReActor VID:PID" while the device is absent (as of the last next_frame), else
   // nullptr. Any thread.
   const char* waiting_for() const noexcept override {

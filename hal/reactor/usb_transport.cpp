@@ -66,6 +66,20 @@ struct UsbTransport::State {
   std::string last_problem;
   std::string last_disconnect_reason;
   SteadyClock::time_point next_attempt{};
+  bool hotplug = false;  // libusb announces arrivals of config.id
+  bool arrived = false;  // an arrival announced since the last look
+  libusb_hotplug_callback_handle hotplug_handle = 0;
+
+  // From inside libusb's event handling (this thread): only noted; the look happens
+  // after libusb returns, outside its callback.
+  static int LIBUSB_CALL on_arrival(libusb_context*, libusb_device*, libusb_hotplug_event, void* self) {
+    State& s = *static_cast<State*>(self);
+    ++s.counters.hotplug_arrivals;
+    s.arrived = true;
+    return 0;  // stay registered
+  }
+
+  std::int64_t look_interval_ns() const { return hotplug ? config.hotplug_interval_ns : config.reconnect_interval_ns; }
 
   std::size_t index_of(const libusb_transfer* t) const {
     return static_cast<std::size_t>(std::find(transfers.begin(), transfers.end(), t) - transfers.begin());
@@ -138,7 +152,8 @@ struct UsbTransport::State {
 
   bool open_device(std::string* why) {
     ++counters.open_attempts;
-    next_attempt = SteadyClock::now() + std::chrono::nanoseconds(config.reconnect_interval_ns);
+    arrived = false;
+    next_attempt = SteadyClock::now() + std::chrono::nanoseconds(look_interval_ns());
     const std::string id = to_string(config.id);
     auto fail = [&](const std::string& reason) {
       last_problem = reason;
@@ -250,7 +265,9 @@ UsbTransport::UsbTransport(const UsbTransportConfig& config) : state_(std::make_
     throw std::invalid_argument("USB transport: transfer size must be 64 bytes to 1 MiB, not " +
                                 std::to_string(config.transfer_bytes));
   }
-  if (config.reconnect_interval_ns <= 0) throw std::invalid_argument("USB transport: reconnect interval must be > 0");
+  if (config.reconnect_interval_ns <= 0 || config.hotplug_interval_ns <= 0) {
+    throw std::invalid_argument("USB transport: reconnect and hotplug intervals must be > 0");
+  }
   State& s = *state_;
   s.config = config;
   const int r = libusb_init(&s.context);
@@ -266,6 +283,13 @@ UsbTransport::UsbTransport(const UsbTransportConfig& config) : state_(std::make_
     }
     s.transfers.push_back(t);
   }
+  // Arrivals of this id announced by libusb (udev on Linux). Without it, or when the
+  // registration fails, the transport looks every reconnect interval instead.
+  if (libusb_has_capability(LIBUSB_CAP_HAS_HOTPLUG) != 0) {
+    s.hotplug = libusb_hotplug_register_callback(s.context, LIBUSB_HOTPLUG_EVENT_DEVICE_ARRIVED, 0, config.id.vendor,
+                                                 config.id.product, LIBUSB_HOTPLUG_MATCH_ANY, &State::on_arrival, &s,
+                                                 &s.hotplug_handle) == LIBUSB_SUCCESS;
+  }
 }
 
 UsbTransport::~UsbTransport() {
@@ -276,6 +300,7 @@ UsbTransport::~UsbTransport() {
   for (std::size_t i = 0; i < s.transfers.size(); ++i) {
     if (!s.active[i]) libusb_free_transfer(s.transfers[i]);
   }
+  if (s.hotplug) libusb_hotplug_deregister_callback(s.context, s.hotplug_handle);
   libusb_exit(s.context);
 }
 
@@ -305,17 +330,18 @@ void UsbTransport::poll(std::int64_t timeout_ns, UsbByteSink& sink) noexcept {
       s.next_attempt = SteadyClock::now();
     }
   } else {
-    const auto now = SteadyClock::now();
-    if (now >= s.next_attempt) {
+    const auto look = [&s] {
       try {
         s.open_device(nullptr);
       } catch (...) {
         // Only std::bad_alloc can come out of building a message; stay disconnected.
       }
-    }
+    };
+    if (s.arrived || SteadyClock::now() >= s.next_attempt) look();
     if (s.handle == nullptr) {
       // Wait out the rest of the timeout, or until the next look, inside libusb's
-      // event handling so that hotplug notifications keep being processed.
+      // event handling, which delivers the hotplug notice of an arrival; then look at
+      // once.
       const auto wait_until = std::min(SteadyClock::now() + std::chrono::nanoseconds(timeout_ns), s.next_attempt);
       const auto wait_ns =
           std::chrono::duration_cast<std::chrono::nanoseconds>(wait_until - SteadyClock::now()).count();
@@ -323,12 +349,14 @@ void UsbTransport::poll(std::int64_t timeout_ns, UsbByteSink& sink) noexcept {
         timeval tv = to_timeval(wait_ns);
         libusb_handle_events_timeout_completed(s.context, &tv, nullptr);
       }
+      if (s.arrived) look();
     }
   }
   s.sink = nullptr;
 }
 
 bool UsbTransport::streaming() const noexcept { return state_->streaming; }
+bool UsbTransport::hotplug() const noexcept { return state_->hotplug; }
 
 const UsbTransportCounters& UsbTransport::counters() const noexcept { return state_->counters; }
 

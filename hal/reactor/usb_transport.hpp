@@ -4,8 +4,10 @@
 // flight and hands every received byte to a sink. It knows nothing of the packet
 // format (that is reactor_codec). When the device goes away (a transfer ends with
 // LIBUSB_TRANSFER_NO_DEVICE, or errors persist) it closes the handle and looks for the
-// device again every reconnect interval, so a replug resumes streaming in the same
-// process.
+// device again, so a replug resumes streaming in the same process: at once on libusb's
+// hotplug notice of its arrival (udev, where libusb has hotplug support: Linux), and
+// every reconnect interval besides (every hotplug interval when notices come, in case
+// one is missed).
 //
 // Threads: one. Construct, poll() and destroy on the acquisition thread; the sink is
 // called from inside poll() on that thread. poll() does not allocate while streaming
@@ -40,17 +42,20 @@ struct UsbTransportConfig {
   std::size_t transfers_in_flight = 4;
   std::size_t transfer_bytes = 16384;               // per transfer; used in whole endpoint packets
   std::int64_t reconnect_interval_ns = 50'000'000;  // how often a lost device is looked for
-  int max_consecutive_errors = 8;                   // transfer errors before the device counts as lost
+  // ... when libusb announces arrivals (hotplug): the look is then a fallback.
+  std::int64_t hotplug_interval_ns = 1'000'000'000;
+  int max_consecutive_errors = 8;  // transfer errors before the device counts as lost
 };
 
 // Monotonic counters for the stats line.
 struct UsbTransportCounters {
   std::uint64_t transfers_completed = 0;
   std::uint64_t bytes_received = 0;
-  std::uint64_t transfer_errors = 0;  // error, stall, overflow or failed resubmission
-  std::uint64_t disconnects = 0;      // times the device was lost
-  std::uint64_t connects = 0;         // successful opens (the first one included)
-  std::uint64_t open_attempts = 0;    // looks for the device (successful or not)
+  std::uint64_t transfer_errors = 0;   // error, stall, overflow or failed resubmission
+  std::uint64_t disconnects = 0;       // times the device was lost
+  std::uint64_t connects = 0;          // successful opens (the first one included)
+  std::uint64_t open_attempts = 0;     // looks for the device (successful or not)
+  std::uint64_t hotplug_arrivals = 0;  // libusb's notices that a device of this id arrived
 };
 
 // Receives the bytes of each completed transfer, in order, from inside
@@ -86,6 +91,8 @@ class UsbTransport {
   void poll(std::int64_t timeout_ns, UsbByteSink& sink) noexcept;
 
   bool streaming() const noexcept;
+  // Whether libusb announces arrivals here (then a replug is taken on its notice).
+  bool hotplug() const noexcept;
   const UsbTransportCounters& counters() const noexcept;
   // The last reason the device could not be opened or was lost ("" when streaming).
   const std::string& last_problem() const noexcept;

@@ -338,9 +338,9 @@ TEST_F(ReactorUmockdev, UnplugAndReplugResumeStreamingInTheSameProcess) {
   const ReactorCounters after_replug = source.reactor_counters();
   std::printf("[ measured ] reconnect after replug: %.1f ms, %llu looks for the device after the replug\n",
               reconnect_ms, static_cast<unsigned long long>(after_replug.usb.open_attempts - attempts_before));
-  // Reconnecting within a second is by construction: the source looks every 50 ms and
-  // finds the device at the first look after it reappeared. Counted, not timed (a
-  // loaded machine stretches wall time; see platform notes).
+  // Reconnecting at once is by construction: libusb's hotplug notice of the arrival
+  // makes the source look (without hotplug support it would look every 50 ms). Counted,
+  // not timed (a loaded machine stretches wall time; see platform notes).
   EXPECT_LE(after_replug.usb.open_attempts - attempts_before, 2u);
   EXPECT_EQ(after_replug.usb.connects, 2u);
 
@@ -368,6 +368,34 @@ TEST_F(ReactorUmockdev, StartsWithoutTheDeviceWhenAskedAndPicksItUpLater) {
   Frame frame;
   EXPECT_EQ(source.next_frame(frame, 20'000'000), SourceStatus::kTimeout);
   model_->plug(4);
+  for (std::uint32_t i = 0; i < 3; ++i) model_->send(device_packet(i, i));
+  const auto frames = read_frames(source, 3, std::chrono::seconds(10));
+  ASSERT_EQ(frames.size(), 3u);
+  EXPECT_TRUE(same_markers(device_frame(2), frames[2]));
+}
+
+// A kiosk switched on before its device: the device is taken on libusb's hotplug notice
+// (udev, here umockdev's uevent), not at the next periodic look, which is set an hour
+// away so that only the notice can explain the open.
+TEST_F(ReactorUmockdev, ADevicePluggedAfterTheStartIsTakenOnItsHotplugNotice) {
+  ReactorSourceConfig config = burst_config();
+  config.require_device = false;
+  config.usb.reconnect_interval_ns = 3'600'000'000'000;
+  config.usb.hotplug_interval_ns = 3'600'000'000'000;
+  ReactorSource source(config, clock_);
+  ASSERT_TRUE(source.hotplug()) << "libusb announces no arrivals here (no udev hotplug support)";
+  EXPECT_FALSE(source.streaming());
+  Frame frame;
+  EXPECT_EQ(source.next_frame(frame, 20'000'000), SourceStatus::kTimeout);
+  const std::uint64_t looks_before = source.reactor_counters().usb.open_attempts;
+  model_->plug(5);
+  const auto give_up = SteadyClock::now() + std::chrono::seconds(10);
+  while (!source.streaming() && SteadyClock::now() < give_up) source.next_frame(frame, 10'000'000);
+  ASSERT_TRUE(source.streaming()) << source.last_problem();
+  const ReactorCounters c = source.reactor_counters();
+  EXPECT_GE(c.usb.hotplug_arrivals, 1u);
+  EXPECT_GE(c.usb.open_attempts - looks_before, 1u);
+  EXPECT_LE(c.usb.open_attempts - looks_before, c.usb.hotplug_arrivals) << "every look came from a notice";
   for (std::uint32_t i = 0; i < 3; ++i) model_->send(device_packet(i, i));
   const auto frames = read_frames(source, 3, std::chrono::seconds(10));
   ASSERT_EQ(frames.size(), 3u);
