@@ -193,26 +193,8 @@ TEST_F(KataBench, AMarkdownReportHeadsItsTableWithTheRunAndNamesEveryFigure) {
   ASSERT_NE(row, std::string::npos);
   const std::string line = run.out.substr(row, run.out.find('\n', row) - row);
   EXPECT_EQ(std::count(line.begin(), line.end(), '|'), 9) << line;
-  EXPECT_NE(run.out.find("| receiver | on loopback, waiting on its socket (each send wakes it) |"), std::string::npos)
-      << run.out;
   const CommandResult both = kata(bench("--duration 1 --json --markdown"));
   EXPECT_EQ(both.exit_code, 2) << both.out;
-}
-
-// --receiver-check-us: the receiver looks instead of waiting on its socket, and still
-// gets every packet.
-TEST_F(KataBench, AReceiverThatLooksInsteadOfWaitingStillGetsEveryPacket) {
-  const CommandResult run = kata(bench("--rate 30 --duration 2 --window 0.5 --receiver-check-us 500 --json"));
-  ASSERT_EQ(run.exit_code, 0) << run.out;
-  const nlohmann::json j = report(run);
-  EXPECT_EQ(j["receiver_check_us"], 500);
-  EXPECT_GT(j["frames"].get<long long>(), 0);
-  EXPECT_EQ(j["packets"]["received"], j["packets"]["sent"]);
-  EXPECT_EQ(j["packets"]["gaps"], 0);
-  const CommandResult markdown = kata(bench("--rate 30 --duration 1 --receiver-check-us 500 --markdown"));
-  EXPECT_NE(markdown.out.find("| receiver | on loopback, looking every 500 us (a send wakes nobody) |"),
-            std::string::npos)
-      << markdown.out;
 }
 
 TEST_F(KataBench, RateMaxRunsBackToBackAndStatesTheSustainedFrameRate) {

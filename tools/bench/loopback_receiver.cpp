@@ -6,8 +6,6 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
-#include <ctime>
-
 #include <array>
 #include <cerrno>
 #include <cstring>
@@ -20,7 +18,7 @@
 
 namespace kata::cli {
 
-LoopbackReceiver::LoopbackReceiver(unsigned check_interval_us) : check_interval_us_(check_interval_us) {
+LoopbackReceiver::LoopbackReceiver() {
   // Room for seconds of packets at any rate, so a receiver held off by the scheduler
   // does not lose what the engine sent (the sink is what is measured, not this end).
   const net::BoundUdp socket = net::bind_udp(net::resolve_udp({"127.0.0.1", 0}, true), "bench receiver",
@@ -55,15 +53,10 @@ void LoopbackReceiver::run() noexcept {
   for (;;) {
     const bool stopping = stop_.load(std::memory_order_relaxed);
     pollfd p{fd_, POLLIN, 0};
-    // After stop, only what is already queued is read (timeout 0). Checking, the
-    // thread never waits on the socket: it looks, and sleeps on its own timer.
-    const int ready = ::poll(&p, 1, stopping || check_interval_us_ > 0 ? 0 : 20);
+    // After stop, only what is already queued is read (timeout 0).
+    const int ready = ::poll(&p, 1, stopping ? 0 : 20);
     if (ready <= 0) {
       if (stopping) return;
-      if (check_interval_us_ > 0) {
-        const timespec pause{0, static_cast<long>(check_interval_us_) * 1000};
-        ::nanosleep(&pause, nullptr);
-      }
       continue;
     }
     for (;;) {

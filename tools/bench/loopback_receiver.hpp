@@ -23,12 +23,8 @@ struct ReceiverCounts {
 
 class LoopbackReceiver {
  public:
-  // Binds; throws std::runtime_error naming what failed. check_interval_us 0: the
-  // thread waits on the socket, as a display's receiver does, so each datagram's
-  // sendto also wakes it (on loopback, inside the sender's call); > 0: it never waits on
-  // the socket but looks every check_interval_us (kata bench --receiver-check-us), so
-  // the sender's figure is the send alone, as towards another machine.
-  explicit LoopbackReceiver(unsigned check_interval_us = 0);
+  // Binds; throws std::runtime_error naming what failed.
+  LoopbackReceiver();
   ~LoopbackReceiver();  // stops
   LoopbackReceiver(const LoopbackReceiver&) = delete;
   LoopbackReceiver& operator=(const LoopbackReceiver&) = delete;
@@ -46,7 +42,6 @@ class LoopbackReceiver {
 
   int fd_ = -1;
   std::uint16_t port_ = 0;
-  unsigned check_interval_us_ = 0;
   std::thread thread_;
   std::atomic<bool> stop_{false};
   // Receiving thread only until stop().

@@ -45,8 +45,7 @@ struct BenchOptions {
   bool json = false;
   bool markdown = false;
   std::string plot;
-  bool a_a = false;                // the bare loop in the engine's windows too: the ratios' noise floor
-  unsigned receiver_check_us = 0;  // 0: the receiver waits on its socket
+  bool a_a = false;  // the bare loop in the engine's windows too: the ratios' noise floor
 };
 
 // Each loop keeps at most this many wake-ups in order for the ratios' interval (8 bytes
@@ -196,10 +195,6 @@ void print_markdown(const nlohmann::ordered_json& j, const RunRecord& run, bool 
                 a_a ? "two bare loops (A/A)" : "engine and bare loop alternating", j["window_s"].get<double>(),
                 sender == "control" ? "control thread" : sender.c_str());
   }
-  const unsigned check_us = j["receiver_check_us"].get<unsigned>();
-  std::printf("| receiver | on loopback, %s |\n",
-              check_us == 0 ? "waiting on its socket (each send wakes it)"
-                            : ("looking every " + std::to_string(check_us) + " us (a send wakes nobody)").c_str());
   std::printf("| settings | %s |\n\n", j["realtime"].get<std::string>().c_str());
   std::printf("| us | count | min | mean | p50 | p99 | p99.9 | max |\n|---|---|---|---|---|---|---|---|\n");
   const auto row = [](const char* name, const nlohmann::ordered_json& d) {
@@ -285,7 +280,7 @@ void bench(BenchOptions o) {
   bare_spans.reserve(windows + 1);
   std::atomic<bool> go{false};
   WindowTimes times;  // the control thread's; read after join
-  LoopbackReceiver receiver(o.receiver_check_us);
+  LoopbackReceiver receiver;
   o.engine.sinks = {"udp:127.0.0.1:" + std::to_string(receiver.port())};
   o.engine.sinks.insert(o.engine.sinks.end(), o.extra_sinks.begin(), o.extra_sinks.end());
   // Every frame of the file stepped once, in order, one per period; looped so that any
@@ -390,7 +385,6 @@ void bench(BenchOptions o) {
   j["periods"] = stats.periods;
   j["frames_per_s"] = std::round(frames_per_s * 10.0) / 10.0;
   j["packets_sent_by"] = loop.sends_on_control() ? "control" : "output thread";
-  j["receiver_check_us"] = o.receiver_check_us;
   j["stages_us"] = {{"arrival_to_dequeue", summary_json(loop.latency(LoopLatency::kArrivalToDequeue))},
                     {"dequeue_to_step_end", summary_json(loop.latency(LoopLatency::kDequeueToStepEnd))},
                     {"step_end_to_written", summary_json(loop.latency(LoopLatency::kStepEndToWritten))}};
@@ -559,14 +553,6 @@ void add_bench_command(CLI::App& app) {
                  "distribution and a line of the ratios and counts; the same figures as --json, which also carries "
                  "the run record under \"run\"")
       ->excludes("--json");
-  command
-      ->add_option("--receiver-check-us", o->receiver_check_us,
-                   "the loopback receiver never waits on its socket but looks every this many microseconds, so a "
-                   "datagram's send does not also wake it (on loopback the sender's call does that wake-up): the "
-                   "UDP sink's figure is then the send alone, as towards a display on another machine. 0: it waits "
-                   "on the socket, as a display's receiver on this machine would")
-      ->capture_default_str()
-      ->check(CLI::Range(0u, 100000u));
   command->add_option("--plot", o->plot, "write both loops' wake-up lateness histograms (log counts) as SVG");
   command->add_flag("--a-a", o->a_a,
                     "calibration (an A/A run): the engine's windows run a second bare loop instead of the engine, so "
