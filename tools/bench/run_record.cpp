@@ -88,10 +88,10 @@ std::string RunRecord::markdown_rows() const {
     rows.append("| ").append(field).append(" | ").append(value).append(" |\n");
   };
   row("date", date_utc);
-  row("machine", processor + ", " + std::to_string(cpus_online) + " CPUs online, " + kernel + ", clock source " +
-                     clocksource);
-  row("load average (1, 5, 15 min)", load_start + " at the start, " + (load_end.empty() ? "?" : load_end) +
-                                         " at the end");
+  row("machine",
+      processor + ", " + std::to_string(cpus_online) + " CPUs online, " + kernel + ", clock source " + clocksource);
+  row("load average (1, 5, 15 min)",
+      load_start + " at the start, " + (load_end.empty() ? "?" : load_end) + " at the end");
   row("build", build);
   // A | inside the command would end the cell.
   std::string quoted = command;
@@ -106,8 +106,9 @@ std::string shell_command_line(int argc, const char* const* argv) {
   for (int i = 0; i < argc; ++i) {
     const std::string_view arg = argv[i];
     if (i > 0) line += ' ';
-    const bool plain = !arg.empty() && arg.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
-                                                             "0123456789-_./=:,+@%") == std::string_view::npos;
+    const bool plain = !arg.empty() && arg.find_first_not_of(
+                                           "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
+                                           "0123456789-_./=:,+@%") == std::string_view::npos;
     if (plain) {
       line += arg;
       continue;
