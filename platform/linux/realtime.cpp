@@ -11,6 +11,7 @@
 #include <system_error>
 #include <utility>
 
+#include <fcntl.h>
 #include <malloc.h>
 #include <sched.h>
 #include <sys/mman.h>
@@ -153,6 +154,37 @@ std::string RealtimeReport::summary() const {
     line += shortfalls[i];
   }
   return line;
+}
+
+CpuLatencyRequest::CpuLatencyRequest(int max_latency_us, RealtimeReport& report) {
+  const char* path = "/dev/cpu_dma_latency";
+  fd_ = ::open(path, O_WRONLY | O_CLOEXEC);
+  if (fd_ < 0) {
+    report.shortfalls.push_back("CPU latency request (" + std::string(path) + ": " + std::strerror(errno) + ")");
+    return;
+  }
+  // The kernel takes the 32-bit value as binary.
+  const std::int32_t value = max_latency_us;
+  if (::write(fd_, &value, sizeof value) != static_cast<ssize_t>(sizeof value)) {
+    report.shortfalls.push_back("CPU latency request (writing " + std::string(path) + ": " + std::strerror(errno) +
+                                ")");
+    ::close(fd_);
+    fd_ = -1;
+  }
+}
+
+CpuLatencyRequest::~CpuLatencyRequest() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
+CpuLatencyRequest::CpuLatencyRequest(CpuLatencyRequest&& other) noexcept : fd_(std::exchange(other.fd_, -1)) {}
+
+CpuLatencyRequest& CpuLatencyRequest::operator=(CpuLatencyRequest&& other) noexcept {
+  if (this != &other) {
+    if (fd_ >= 0) ::close(fd_);
+    fd_ = std::exchange(other.fd_, -1);
+  }
+  return *this;
 }
 
 RealtimeReport lock_and_prefault_memory(std::size_t stack_prefault_bytes, std::size_t heap_prefault_bytes) {

@@ -79,6 +79,28 @@ RealtimeReport lock_and_prefault_memory(std::size_t stack_prefault_bytes, std::s
 // MCL_CURRENT). Call after lock_and_prefault_memory; not from the frame path.
 void prefault_buffer(void* data, std::size_t bytes) noexcept;
 
+// A PM QoS request, held while the object lives: no CPU enters an idle state that takes
+// longer than max_latency_us to leave (/dev/cpu_dma_latency, written once and kept
+// open; closing it withdraws the request). What cyclictest does by default, with 0:
+// a thread woken by its timer then finds its CPU awake, at the price of the power the
+// deeper idle states save. Start-up only.
+class CpuLatencyRequest {
+ public:
+  CpuLatencyRequest() = default;
+  // A refusal (no such device, no permission: it needs root) goes into *report.
+  CpuLatencyRequest(int max_latency_us, RealtimeReport& report);
+  ~CpuLatencyRequest();
+  CpuLatencyRequest(CpuLatencyRequest&& other) noexcept;
+  CpuLatencyRequest& operator=(CpuLatencyRequest&& other) noexcept;
+  CpuLatencyRequest(const CpuLatencyRequest&) = delete;
+  CpuLatencyRequest& operator=(const CpuLatencyRequest&) = delete;
+
+  bool held() const noexcept { return fd_ >= 0; }
+
+ private:
+  int fd_ = -1;
+};
+
 // Applies spec's scheduling (SCHED_FIFO priority or the normal scheduler), CPU affinity
 // and name to the calling thread, and prefaults stack_prefault_bytes of its stack (at
 // most what the thread's stack has left, less 32 KiB).

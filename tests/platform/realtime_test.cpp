@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include <fcntl.h>
 #include <pthread.h>
 #include <sched.h>
 #include <sys/mman.h>
@@ -185,6 +186,50 @@ void run_unprivileged_setup_and_exit() {
 TEST(RealtimeSetupDeathTest, WithoutPrivilegesSaysSoAndCarriesOn) {
   GTEST_FLAG_SET(death_test_style, "threadsafe");
   EXPECT_EXIT(run_unprivileged_setup_and_exit(), ::testing::ExitedWithCode(0), "");
+}
+
+// The aggregated PM QoS target the kernel applies now (reading /dev/cpu_dma_latency
+// gives it as a 32-bit binary value), or -1 when it cannot be read.
+long current_cpu_latency_target() {
+  const int fd = ::open("/dev/cpu_dma_latency", O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return -1;
+  std::int32_t value = -1;
+  const bool read_all = ::read(fd, &value, sizeof value) == static_cast<ssize_t>(sizeof value);
+  ::close(fd);
+  return read_all ? value : -1;
+}
+
+TEST(CpuLatencyRequest, HoldsTheTargetWhileItLivesAndWithdrawsIt) {
+  if (geteuid() != 0 || current_cpu_latency_target() < 0) {
+    GTEST_SKIP() << "needs root and /dev/cpu_dma_latency; not run, not passed";
+  }
+  const long before = current_cpu_latency_target();
+  {
+    RealtimeReport report;
+    CpuLatencyRequest request(7, report);
+    EXPECT_TRUE(report.fully_granted()) << report.summary();
+    EXPECT_TRUE(request.held());
+    EXPECT_LE(current_cpu_latency_target(), 7) << "the kernel takes the lowest request";
+    CpuLatencyRequest moved = std::move(request);
+    EXPECT_FALSE(request.held());
+    EXPECT_TRUE(moved.held());
+    EXPECT_LE(current_cpu_latency_target(), 7) << "moving keeps the request";
+  }
+  EXPECT_EQ(current_cpu_latency_target(), before) << "closing withdraws it";
+}
+
+void request_unprivileged_and_exit() {
+  if (geteuid() == 0 && setuid(65534) != 0) std::_Exit(10);
+  RealtimeReport report;
+  const CpuLatencyRequest request(0, report);
+  std::fprintf(stderr, "%s\n", report.summary().c_str());
+  std::_Exit(!request.held() && contains(report, "CPU latency request (/dev/cpu_dma_latency: ") ? 0 : 1);
+}
+
+TEST(CpuLatencyRequestDeathTest, WithoutPermissionItIsAShortfallNotAnError) {
+  if (geteuid() != 0) GTEST_SKIP() << "needs root to switch to the user nobody";
+  GTEST_FLAG_SET(death_test_style, "threadsafe");
+  EXPECT_EXIT(request_unprivileged_and_exit(), ::testing::ExitedWithCode(0), "");
 }
 
 }  // namespace

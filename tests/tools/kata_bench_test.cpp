@@ -197,6 +197,24 @@ TEST_F(KataBench, AMarkdownReportHeadsItsTableWithTheRunAndNamesEveryFigure) {
   EXPECT_EQ(both.exit_code, 2) << both.out;
 }
 
+// --cpu-latency-us: the PM QoS request is held for the run (as root; refused and said,
+// not fatal, otherwise); a value out of range is a usage error.
+TEST_F(KataBench, ACpuLatencyRequestIsHeldForTheRunOrSaidToBeRefused) {
+  const CommandResult run = kata(bench("--rate 30 --duration 1 --cpu-latency-us 0 --json"));
+  ASSERT_EQ(run.exit_code, 0) << run.out;
+  const nlohmann::json j = report(run);
+  if (::geteuid() == 0) {
+    EXPECT_EQ(j["realtime"].get<std::string>().find("CPU latency request"), std::string::npos) << j["realtime"];
+  } else {
+    EXPECT_NE(j["realtime"].get<std::string>().find("CPU latency request"), std::string::npos) << j["realtime"];
+  }
+  EXPECT_EQ(j["packets"]["received"], j["packets"]["sent"]);
+  EXPECT_NE(j["run"]["command"].get<std::string>().find("--cpu-latency-us 0"), std::string::npos);
+  const CommandResult bad = kata(bench("--duration 1 --cpu-latency-us -5"));
+  EXPECT_EQ(bad.exit_code, 2) << bad.out;
+  EXPECT_NE(bad.out.find("--cpu-latency-us"), std::string::npos) << bad.out;
+}
+
 TEST_F(KataBench, RateMaxRunsBackToBackAndStatesTheSustainedFrameRate) {
   const CommandResult run = kata(bench("--rate max --duration 1 --json"));
   ASSERT_EQ(run.exit_code, 0) << run.out;

@@ -263,6 +263,13 @@ void add_engine_options(CLI::App& command, EngineSpec& spec, const std::string& 
   command.add_flag("--output-thread", spec.output_thread,
                    "send pose packets from the output thread (through a queue) even where the sink never blocks; "
                    "by default control sends UDP and serial packets itself right after the step (docs/realtime.md)");
+  command
+      .add_option("--cpu-latency-us", spec.cpu_latency_us,
+                  "while running, keep every CPU out of idle states that take longer than this to leave (a PM QoS "
+                  "request on /dev/cpu_dma_latency, as cyclictest makes with 0): a thread woken by its timer finds "
+                  "its CPU awake, for the power deeper idle saves; needs root (said, not fatal, when refused). "
+                  "Default: no request")
+      ->check(CLI::Range(0, 100000));
   command.add_option("--recogniser", spec.recogniser, "recogniser: instant, one_pass_dp or smoothed")
       ->check(CLI::IsMember(kRecognisers))
       ->capture_default_str();
@@ -271,7 +278,8 @@ void add_engine_options(CLI::App& command, EngineSpec& spec, const std::string& 
       ->capture_default_str();
 }
 
-EngineRuntime::EngineRuntime(const EngineSpec& spec) : tables_(read_tables(spec.tables)) {
+EngineRuntime::EngineRuntime(const EngineSpec& spec)
+    : tables_(read_tables(spec.tables)), cpu_latency_us_(spec.cpu_latency_us) {
   source_ = open_source(spec, SourceWants{source_names_of(spec, tables_.user_markers), tables_.rate_hz, true}, clock_,
                         pulled_);
   if (dynamic_cast<const DeferredSource*>(source_.get()) != nullptr)
@@ -355,6 +363,7 @@ EngineRuntime::~EngineRuntime() {
 RealtimeReport EngineRuntime::start(double stats_s, StatsLineFn emit, std::function<void()> control_body) {
   // Everything is allocated: lock it in and start the threads from the one table.
   RealtimeReport report = lock_and_prefault_memory(256 * 1024, 8 * 1024 * 1024);
+  if (cpu_latency_us_ >= 0) cpu_latency_ = CpuLatencyRequest(cpu_latency_us_, report);
   ControlLoop& loop = *loop_;
   if (!control_body) control_body = [&loop] { loop.run_control(); };
   // Each of the loop's threads runs its body through this, which first switches its own

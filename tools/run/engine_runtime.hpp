@@ -60,6 +60,9 @@ struct EngineSpec {
   std::string retriever = "predicted";
   std::size_t queue_capacity = 0;     // frame and packet queues; 0: half a second of periods, at least 8
   std::size_t wake_samples_kept = 0;  // ControlLoopOptions::wake_samples_kept (kata bench)
+  // --cpu-latency-us: a PM QoS request held while the engine runs (CpuLatencyRequest);
+  // -1: none.
+  int cpu_latency_us = -1;
   // kata run --kiosk: the kiosk (docs/kiosk.md) instead of the plain frame step, and
   // with `control`, its control port (docs/control.md) delivering into its queue.
   bool kiosk = false;
@@ -157,6 +160,7 @@ class EngineRuntime {
   Tables tables_;
   MonotonicClock clock_;
   bool pulled_ = false;
+  int cpu_latency_us_ = -1;  // EngineSpec::cpu_latency_us
   std::unique_ptr<MocapSource> source_;
   struct OpenSink {
     std::string spec;
@@ -178,6 +182,7 @@ class EngineRuntime {
   KioskProcessor* kiosk_ = nullptr;  // processor_ when it is the kiosk
   std::unique_ptr<ControlPort> control_port_;
   std::unique_ptr<ControlLoop> loop_;
+  CpuLatencyRequest cpu_latency_;          // held from start() on, when asked for
   std::vector<RealtimeThread> threads_;    // the loop's
   std::vector<RealtimeThread> auxiliary_;  // training, control port: joined after the loop's
   std::vector<RealtimeThread> writers_;    // the queued sinks': stopped and joined after the loop's
