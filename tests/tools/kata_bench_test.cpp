@@ -108,6 +108,9 @@ TEST_F(KataBench, ThreeSecondsAt30HzReportEveryFieldConsistently) {
   EXPECT_GT(record["machine"]["cpus_online"].get<int>(), 0);
   EXPECT_FALSE(record["machine"]["processor"].get<std::string>().empty());
   EXPECT_NE(record["machine"]["kernel"].get<std::string>().find("Linux"), std::string::npos);
+  for (const char* key : {"clocksource", "cpuidle", "governor", "isolated_cpus"}) {
+    EXPECT_FALSE(record["machine"][key].get<std::string>().empty()) << key << ": " << record;
+  }
   const std::string load = record["load_average_end"].get<std::string>();
   EXPECT_EQ(std::count(load.begin(), load.end(), ' '), 2) << "three load averages: " << record;
   EXPECT_EQ(record["build"].get<std::string>().rfind("kata 0.1.0, ", 0), 0u) << record;
@@ -168,6 +171,8 @@ TEST_F(KataBench, AMarkdownReportHeadsItsTableWithTheRunAndNamesEveryFigure) {
   for (const char* expected : {"| kata bench | |\n|---|---|\n",
                                "| date | 20",
                                "CPUs online, Linux ",
+                               ", cpuidle ",
+                               ", isolated CPUs ",
                                "| load average (1, 5, 15 min) | ",
                                " at the end |",
                                "| build | kata 0.1.0, ",

@@ -64,6 +64,11 @@ RunRecord RunRecord::start(std::string command) {
   utsname name{};
   r.kernel = ::uname(&name) == 0 ? std::string(name.sysname) + " " + name.release + " " + name.version : "unknown";
   r.clocksource = first_line("/sys/devices/system/clocksource/clocksource0/current_clocksource");
+  r.cpuidle = first_line("/sys/devices/system/cpu/cpuidle/current_driver");
+  r.governor = first_line("/sys/devices/system/cpu/cpu0/cpufreq/scaling_governor");
+  if (r.governor == "unknown") r.governor = "none";
+  r.isolated_cpus = first_line("/sys/devices/system/cpu/isolated");
+  if (r.isolated_cpus.empty() || r.isolated_cpus == "unknown") r.isolated_cpus = "none";
   r.load_start = load_average();
   r.build = std::string("kata 0.1.0, ") + KATA_BUILD_TYPE + ", " + compiler();
   r.command = std::move(command);
@@ -75,7 +80,13 @@ void RunRecord::finish() { load_end = load_average(); }
 nlohmann::ordered_json RunRecord::to_json() const {
   return {{"date_utc", date_utc},
           {"machine",
-           {{"processor", processor}, {"cpus_online", cpus_online}, {"kernel", kernel}, {"clocksource", clocksource}}},
+           {{"processor", processor},
+            {"cpus_online", cpus_online},
+            {"kernel", kernel},
+            {"clocksource", clocksource},
+            {"cpuidle", cpuidle},
+            {"governor", governor},
+            {"isolated_cpus", isolated_cpus}}},
           {"load_average_start", load_start},
           {"load_average_end", load_end},
           {"build", build},
@@ -88,8 +99,9 @@ std::string RunRecord::markdown_rows() const {
     rows.append("| ").append(field).append(" | ").append(value).append(" |\n");
   };
   row("date", date_utc);
-  row("machine",
-      processor + ", " + std::to_string(cpus_online) + " CPUs online, " + kernel + ", clock source " + clocksource);
+  row("machine", processor + ", " + std::to_string(cpus_online) + " CPUs online, " + kernel + ", clock source " +
+                     clocksource + ", cpuidle " + cpuidle + ", cpufreq governor " + governor + ", isolated CPUs " +
+                     isolated_cpus);
   row("load average (1, 5, 15 min)",
       load_start + " at the start, " + (load_end.empty() ? "?" : load_end) + " at the end");
   row("build", build);

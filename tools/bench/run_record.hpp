@@ -16,10 +16,16 @@ struct RunRecord {
   int cpus_online = 0;      // sysconf(_SC_NPROCESSORS_ONLN)
   std::string kernel;       // uname: release and version
   std::string clocksource;  // /sys/devices/system/clocksource/clocksource0/current_clocksource
-  std::string load_start;   // /proc/loadavg's three averages, at the start
-  std::string load_end;     // the same at the end (finish())
-  std::string build;        // "kata 0.1.0, Release, GCC 12.2.0"
-  std::string command;      // the command line as given, each argument quoted as a shell would need
+  // What decides how fast an idle CPU wakes and whether the loop's CPUs are shared:
+  // the cpuidle driver (/sys/devices/system/cpu/cpuidle/current_driver), the cpufreq
+  // governor of CPU 0 ("none" without cpufreq), the isolated CPUs ("none").
+  std::string cpuidle;
+  std::string governor;
+  std::string isolated_cpus;
+  std::string load_start;  // /proc/loadavg's three averages, at the start
+  std::string load_end;    // the same at the end (finish())
+  std::string build;       // "kata 0.1.0, Release, GCC 12.2.0"
+  std::string command;     // the command line as given, each argument quoted as a shell would need
 
   // Everything but load_end, now. `command` is the command line to record.
   static RunRecord start(std::string command);

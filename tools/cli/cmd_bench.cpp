@@ -532,7 +532,8 @@ void add_bench_command(CLI::App& app) {
   command->add_flag(
       "--json", o->json,
       "print the report as JSON: schema (kata.bench/1), run{date_utc, machine{processor, cpus_online, kernel, "
-      "clocksource}, load_average_start, load_average_end, build, command}, rate_hz, frames, frames_per_s, "
+      "clocksource, cpuidle, governor, isolated_cpus}, load_average_start, load_average_end, build, command}, rate_hz, "
+      "frames, frames_per_s, "
       "stages_us{arrival_to_dequeue, "
       "dequeue_to_step_end, step_end_to_written}, end_to_end_us and wake_late_us{engine,bare} (each "
       "{count,min,mean,p50,p99,p999,max,overflow}, us), jitter_ratio_p50/p99 and their 95 % bootstrap "
