@@ -202,13 +202,14 @@ TEST_F(KataBench, AMarkdownReportHeadsItsTableWithTheRunAndNamesEveryFigure) {
   EXPECT_EQ(both.exit_code, 2) << both.out;
 }
 
-// --cpu-latency-us: the PM QoS request is held for the run (as root; refused and said,
-// not fatal, otherwise); a value out of range is a usage error.
+// --cpu-latency-us: the PM QoS request is held for the run where the device may be
+// written (refused and said, not fatal, otherwise); a value out of range is a usage error.
 TEST_F(KataBench, ACpuLatencyRequestIsHeldForTheRunOrSaidToBeRefused) {
   const CommandResult run = kata(bench("--rate 30 --duration 1 --cpu-latency-us 0 --json"));
   ASSERT_EQ(run.exit_code, 0) << run.out;
   const nlohmann::json j = report(run);
-  if (::geteuid() == 0) {
+  // Granted where this process may write the device (root, on a kernel that has it).
+  if (::access("/dev/cpu_dma_latency", W_OK) == 0) {
     EXPECT_EQ(j["realtime"].get<std::string>().find("CPU latency request"), std::string::npos) << j["realtime"];
   } else {
     EXPECT_NE(j["realtime"].get<std::string>().find("CPU latency request"), std::string::npos) << j["realtime"];
