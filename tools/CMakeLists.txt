@@ -73,8 +73,10 @@ add_library(kata_bench STATIC
 target_include_directories(kata_bench PUBLIC $<BUILD_INTERFACE:${KATA_SOURCE_ROOT}>)
 target_link_libraries(kata_bench PUBLIC kata::engine kata::hal_net Threads::Threads nlohmann_json::nlohmann_json
                       PRIVATE kata_warnings)
-# The build a run record names (tools/bench/run_record.cpp).
-target_compile_definitions(kata_bench PRIVATE KATA_BUILD_TYPE="$<IF:$<BOOL:${CMAKE_BUILD_TYPE}>,${CMAKE_BUILD_TYPE},unspecified>")
+# The build a run record names (tools/bench/run_record.cpp); the version is project()'s,
+# as `kata --version` says it.
+target_compile_definitions(kata_bench PRIVATE KATA_VERSION="${PROJECT_VERSION}"
+                           KATA_BUILD_TYPE="$<IF:$<BOOL:${CMAKE_BUILD_TYPE}>,${CMAKE_BUILD_TYPE},unspecified>")
 
 # ---- display/: kata display (docs/display.md): the pose frames and the packet intake
 # (no SDL: the headless PNG path and the tests use them alone), and the SDL2 window,
@@ -115,6 +117,8 @@ add_executable(kata
   run/service_status.cpp
   run/control_port.cpp
 )
+# `kata --version`: project()'s version, the one place it is written.
+target_compile_definitions(kata PRIVATE KATA_VERSION="${PROJECT_VERSION}")
 target_link_libraries(kata PRIVATE kata_eval kata_config kata_plan kata_render kata_picture kata_bench kata_display
                       kata::engine CLI11::CLI11 nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus kata_warnings)
 # kata run wires the adapters; the optional ones (USB, GPIO) only when their library

@@ -70,7 +70,7 @@ RunRecord RunRecord::start(std::string command) {
   r.isolated_cpus = first_line("/sys/devices/system/cpu/isolated");
   if (r.isolated_cpus.empty() || r.isolated_cpus == "unknown") r.isolated_cpus = "none";
   r.load_start = load_average();
-  r.build = std::string("kata 0.1.0, ") + KATA_BUILD_TYPE + ", " + compiler();
+  r.build = std::string("kata ") + KATA_VERSION + ", " + KATA_BUILD_TYPE + ", " + compiler();
   r.command = std::move(command);
   return r;
 }

@@ -62,7 +62,7 @@ int main(int argc, char** argv) {
 #else
   const std::string gpio = "not built (no libgpiod)";
 #endif
-  app.set_version_flag("--version", "kata 0.1.0\n--gpio: " + gpio);
+  app.set_version_flag("--version", std::string("kata ") + KATA_VERSION + "\n--gpio: " + gpio);
   kata::cli::add_demo_command(app);
   kata::cli::add_inspect_command(app);
   kata::cli::add_convert_command(app);
