@@ -14,6 +14,13 @@ namespace kata {
 
 struct GpioConfig;
 
+// The refusals both implementations throw (GpioError), worded once here
+// (libgpiod_gpio.cpp): users and the tests read them the same on v1 and v2.
+// `error` is errno after the failed call; opening takes 0 as ENODEV.
+[[noreturn]] void throw_chip_cannot_open(const GpioConfig& config, int error);
+[[noreturn]] void throw_line_cannot_be_requested(const GpioConfig& config, unsigned offset, const char* role,
+                                                 int error);
+
 class GpiodLines {
  public:
   // Opens config.chip (a path, or a name under /dev) and reads its name, label and

@@ -1,7 +1,6 @@
 // GpiodLines on libgpiod's v1 API (1.6, Debian 12): a chip handle and one line handle
 // per role.
 #include <cerrno>
-#include <cstring>
 
 #include <gpiod.h>
 
@@ -28,10 +27,7 @@ GpiodLines::GpiodLines(const GpioConfig& config) : handles_(std::make_unique<Han
   const std::string& chip = config.chip;
   errno = 0;
   handles_->chip = chip.front() == '/' ? gpiod_chip_open(chip.c_str()) : gpiod_chip_open_by_name(chip.c_str());
-  if (handles_->chip == nullptr) {
-    const int error = errno != 0 ? errno : ENODEV;
-    throw GpioError("gpio chip '" + chip + "': cannot open (" + std::strerror(error) + ")");
-  }
+  if (handles_->chip == nullptr) throw_chip_cannot_open(config, errno);
   handles_->name = gpiod_chip_name(handles_->chip);
   handles_->label = gpiod_chip_label(handles_->chip);
   handles_->line_count = gpiod_chip_num_lines(handles_->chip);
@@ -41,8 +37,7 @@ GpiodLines::~GpiodLines() = default;
 
 void GpiodLines::request_lines(const GpioConfig& config) {
   const auto refuse = [&](unsigned offset, const char* role) {
-    throw GpioError("gpio chip '" + config.chip + "': cannot request " + role + " line " + std::to_string(offset) +
-                    " (" + std::strerror(errno) + ")");
+    throw_line_cannot_be_requested(config, offset, role, errno);
   };
   const auto get_line = [&](unsigned offset, const char* role) {
     gpiod_line* line = gpiod_chip_get_line(handles_->chip, offset);

@@ -54,10 +54,7 @@ GpiodLines::GpiodLines(const GpioConfig& config) : handles_(std::make_unique<Han
   const std::string path = chip.front() == '/' ? chip : "/dev/" + chip;
   errno = 0;
   handles_->chip = gpiod_chip_open(path.c_str());
-  if (handles_->chip == nullptr) {
-    const int error = errno != 0 ? errno : ENODEV;
-    throw GpioError("gpio chip '" + chip + "': cannot open (" + std::strerror(error) + ")");
-  }
+  if (handles_->chip == nullptr) throw_chip_cannot_open(config, errno);
   gpiod_chip_info* info = gpiod_chip_get_info(handles_->chip);
   if (info == nullptr) {
     throw GpioError("gpio chip '" + chip + "': cannot read its information (" + std::strerror(errno) + ")");
@@ -72,10 +69,7 @@ GpiodLines::~GpiodLines() = default;
 
 void GpiodLines::request_lines(const GpioConfig& config) {
   const auto request_line = [&](unsigned offset, const char* role, bool output, bool active_low) {
-    const auto refuse = [&] {
-      throw GpioError("gpio chip '" + config.chip + "': cannot request " + role + " line " + std::to_string(offset) +
-                      " (" + std::strerror(errno != 0 ? errno : EINVAL) + ")");
-    };
+    const auto refuse = [&] { throw_line_cannot_be_requested(config, offset, role, errno != 0 ? errno : EINVAL); };
     Settings settings;
     if (settings.line == nullptr || settings.lines == nullptr || settings.request == nullptr) refuse();
     errno = 0;

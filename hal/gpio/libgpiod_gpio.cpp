@@ -3,7 +3,9 @@
 #include "hal/gpio/libgpiod_gpio.hpp"
 
 #include <atomic>
+#include <cerrno>
 #include <charconv>
+#include <cstring>
 
 #include "hal/gpio/button_debouncer.hpp"
 #include "hal/gpio/gpiod_lines.hpp"
@@ -23,6 +25,15 @@ unsigned parse_line_number(std::string_view text, std::string_view what, std::st
 }
 
 }  // namespace
+
+void throw_chip_cannot_open(const GpioConfig& config, int error) {
+  throw GpioError("gpio chip '" + config.chip + "': cannot open (" + std::strerror(error != 0 ? error : ENODEV) + ")");
+}
+
+void throw_line_cannot_be_requested(const GpioConfig& config, unsigned offset, const char* role, int error) {
+  throw GpioError("gpio chip '" + config.chip + "': cannot request " + role + " line " + std::to_string(offset) + " (" +
+                  std::strerror(error) + ")");
+}
 
 GpioConfig parse_gpio_spec(std::string_view spec) {
   const std::size_t colon = spec.rfind(':');
