@@ -47,6 +47,13 @@ echo "cross-check: $cross_build/tools/kata built for aarch64 in $((built - start
 
 out=$cross_build/cross-check
 rm -rf $out
+# evaluate TABLES OUT_STEM KATA...: dg's take 013 against its truth, per frame to OUT_STEM.csv.
+evaluate() {
+  local tables=$1 stem=$2
+  shift 2
+  "$@" eval --tables "$tables" --input "$hdm05/HDM_dg_kickLFront1Reps_013_120.amc" --skeleton "$hdm05/HDM_dg.asf" \
+    --truth "$truth" --truth-rate 30 --out "$stem.csv" >"$stem.txt" 2>&1
+}
 # jobs NAME RUNNER...: the same commands for each machine, outputs in $out/NAME.
 jobs() {
   local name=$1 dir=$out/$1
@@ -55,17 +62,14 @@ jobs() {
   "$@" demo --out "$dir/demo" >"$dir/demo.txt" 2>&1 || fail "$name: kata demo failed ($dir/demo.txt)"
   "$@" train $plan --data-dir "$mocap" -o "$dir/kick.tables" --no-leave-one-out >"$dir/train.txt" 2>&1 ||
     fail "$name: kata train failed ($dir/train.txt)"
-  "$@" eval --tables "$dir/kick.tables" --input "$hdm05/HDM_dg_kickLFront1Reps_013_120.amc" \
-    --skeleton "$hdm05/HDM_dg.asf" --truth "$truth" --truth-rate 30 --out "$dir/eval.csv" >"$dir/eval.txt" 2>&1 ||
-    fail "$name: kata eval failed ($dir/eval.txt)"
+  evaluate "$dir/kick.tables" "$dir/eval" "$@" || fail "$name: kata eval failed ($dir/eval.txt)"
 }
 jobs host "$host_kata"
 jobs aarch64 qemu-aarch64 -L /usr/$triple $cross_build/tools/kata
 ran=$(date +%s)
 # This machine's kata on the tables aarch64 wrote.
-"$host_kata" eval --tables $out/aarch64/kick.tables --input "$hdm05/HDM_dg_kickLFront1Reps_013_120.amc" \
-  --skeleton "$hdm05/HDM_dg.asf" --truth "$truth" --truth-rate 30 --out $out/host-on-aarch64-tables.csv \
-  >$out/host-on-aarch64-tables.txt 2>&1 || fail "host kata eval on the aarch64 tables failed"
+evaluate $out/aarch64/kick.tables $out/host-on-aarch64-tables "$host_kata" ||
+  fail "host kata eval on the aarch64 tables failed ($out/host-on-aarch64-tables.txt)"
 
 differences=0
 differ() {

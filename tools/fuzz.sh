@@ -28,6 +28,9 @@ if [ "$mode" = run ] && [ $# -gt 0 ]; then
   shift
 fi
 targets=("$@")
+# The same limits for runs and merges: -rss_limit_mb and -malloc_limit_mb turn a huge
+# allocation into a finding, -timeout a hang.
+limits=(-rss_limit_mb=2048 -malloc_limit_mb=1024 -timeout=10)
 
 cmake --preset fuzz >/dev/null
 # Every target by default, as tests/fuzz/CMakeLists.txt lists them.
@@ -51,8 +54,7 @@ if [ "$mode" = merge ]; then
     fi
     mkdir -p "$grown"
     before=$(find "$grown" -type f | wc -l)
-    "build/fuzz/tests/fuzz/fuzz_$t" -merge=1 "$grown" "$corpus" -rss_limit_mb=2048 -malloc_limit_mb=1024 \
-      -timeout=10 >"build/fuzz/logs/$t.merge.log" 2>&1 || { echo "fuzz_$t: merge failed (build/fuzz/logs/$t.merge.log)"; exit 1; }
+    "build/fuzz/tests/fuzz/fuzz_$t" -merge=1 "$grown" "$corpus" "${limits[@]}" >"build/fuzz/logs/$t.merge.log" 2>&1 || { echo "fuzz_$t: merge failed (build/fuzz/logs/$t.merge.log)"; exit 1; }
     echo "fuzz_$t: tests/fuzz/grown/$t $before -> $(find "$grown" -type f | wc -l) files, $(du -sk --apparent-size "$grown" | cut -f1) KB"
   done
   exit 0
@@ -62,7 +64,6 @@ status=0
 for t in "${targets[@]}"; do
   corpus=build/fuzz/corpus/$t findings=build/fuzz/findings/$t log=build/fuzz/logs/$t.log
   mkdir -p "$corpus" "$findings" "$(dirname "$log")"
-  # -rss_limit_mb and -malloc_limit_mb turn a huge allocation into a finding.
   seeds=("tests/fuzz/corpus/$t")
   [ -d "tests/fuzz/grown/$t" ] && seeds+=("tests/fuzz/grown/$t")
   # The real Motive packets seed the NatNet decoder too, where the shared data are.
@@ -70,7 +71,7 @@ for t in "${targets[@]}"; do
   if [ "$t" = natnet ] && [ -d "$natnet_dir" ]; then seeds+=("$natnet_dir"); fi
   started=$(date +%s)
   if ! "build/fuzz/tests/fuzz/fuzz_$t" "$corpus" "${seeds[@]}" -max_total_time="$seconds" \
-      -rss_limit_mb=2048 -malloc_limit_mb=1024 -timeout=10 -artifact_prefix="$findings/" -print_final_stats=1 \
+      "${limits[@]}" -artifact_prefix="$findings/" -print_final_stats=1 \
       >"$log" 2>&1; then
     status=1
   fi
