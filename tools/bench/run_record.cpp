@@ -11,10 +11,11 @@ namespace kata {
 
 namespace {
 
-std::string first_line(const char* path) {
+// The file's first line; `absent` when the file cannot be read, or the line is empty.
+std::string first_line(const char* path, const char* absent = "unknown") {
   std::ifstream in(path);
   std::string line;
-  if (!in || !std::getline(in, line)) return "unknown";
+  if (!in || !std::getline(in, line) || line.empty()) return absent;
   return line;
 }
 
@@ -65,10 +66,8 @@ RunRecord RunRecord::start(std::string command) {
   r.kernel = ::uname(&name) == 0 ? std::string(name.sysname) + " " + name.release + " " + name.version : "unknown";
   r.clocksource = first_line("/sys/devices/system/clocksource/clocksource0/current_clocksource");
   r.cpuidle = first_line("/sys/devices/system/cpu/cpuidle/current_driver");
-  r.governor = first_line("/sys/devices/system/cpu/cpu0/cpufreq/scaling_governor");
-  if (r.governor == "unknown") r.governor = "none";
-  r.isolated_cpus = first_line("/sys/devices/system/cpu/isolated");
-  if (r.isolated_cpus.empty() || r.isolated_cpus == "unknown") r.isolated_cpus = "none";
+  r.governor = first_line("/sys/devices/system/cpu/cpu0/cpufreq/scaling_governor", "none");
+  r.isolated_cpus = first_line("/sys/devices/system/cpu/isolated", "none");
   r.load_start = load_average();
   r.build = std::string("kata ") + KATA_VERSION + ", " + KATA_BUILD_TYPE + ", " + compiler();
   r.command = std::move(command);
