@@ -3,6 +3,7 @@
 # command: the ctest label fuzz-smoke replays the seeds instead. See docs/fuzzing.md.
 #   tools/fuzz.sh [SECONDS_PER_TARGET] [TARGET...]     default: 600 s, all targets
 #   tools/fuzz.sh --build-only                         compile every target, run none
+#   tools/fuzz.sh --help                               this text
 #     (the last step of the README's test command, so a warning or an API change that
 #     breaks a fuzz target is caught by CI; about 1.5 min on 2 cores)
 #   tools/fuzz.sh --merge [TARGET...]                  keep what the runs found
@@ -17,13 +18,22 @@
 # units and timeouts that are not the parser's.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+usage() { sed -n '4,12s/^# \{0,1\}//p' "$0"; }
 mode=run
 case "${1:-}" in
+  -h | --help) usage; exit 0 ;;
   --build-only) mode=build; shift ;;
   --merge) mode=merge; shift ;;
+  -*) echo "fuzz.sh: unknown option '$1'" >&2; usage >&2; exit 2 ;;
 esac
 seconds=600
 if [ "$mode" = run ] && [ $# -gt 0 ]; then
+  # libFuzzer reads a time that is not a number as 0, which means no limit at all.
+  if ! [[ $1 =~ ^[1-9][0-9]*$ ]]; then
+    echo "fuzz.sh: SECONDS_PER_TARGET must be a positive whole number, not '$1'" >&2
+    usage >&2
+    exit 2
+  fi
   seconds=$1
   shift
 fi
