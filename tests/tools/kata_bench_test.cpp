@@ -142,6 +142,7 @@ TEST_F(KataBench, ThreeSecondsAt30HzReportEveryFieldConsistently) {
   expect_interval(j["jitter_ratio_p50_ci95"], "jitter_ratio_p50_ci95");
   expect_interval(j["jitter_ratio_p99_ci95"], "jitter_ratio_p99_ci95");
   EXPECT_EQ(j["a_a"], false);
+  EXPECT_EQ(j["link"], "udp");
   EXPECT_TRUE(j["deadline_misses"].is_number_unsigned());
   EXPECT_TRUE(j["deadline_misses_bare"].is_number_unsigned());
 
@@ -179,6 +180,7 @@ TEST_F(KataBench, AMarkdownReportHeadsItsTableWithTheRunAndNamesEveryFigure) {
                                "| command | `",
                                " --markdown` |",
                                "| rate | 30 Hz, 2 s, ",
+                               "| link | the UDP sink on loopback",
                                "| settings | real-time: ",
                                "| us | count | min | mean | p50 | p99 | p99.9 | max |",
                                "| arrival -> dequeue | ",
@@ -200,6 +202,36 @@ TEST_F(KataBench, AMarkdownReportHeadsItsTableWithTheRunAndNamesEveryFigure) {
   EXPECT_EQ(std::count(line.begin(), line.end(), '|'), 9) << line;
   const CommandResult both = kata(bench("--duration 1 --json --markdown"));
   EXPECT_EQ(both.exit_code, 2) << both.out;
+}
+
+// --link serial: the measured sink is the real serial sink on a pseudo-terminal that the
+// bench opens; its receiver decodes every COBS frame, so the counts are as strict as UDP's.
+TEST_F(KataBench, TheSerialLinkOnAPtyIsMeasuredAsTheUdpOneIs) {
+  const CommandResult run = kata(bench("--rate 30 --duration 2 --window 0.5 --link serial --json"));
+  ASSERT_EQ(run.exit_code, 0) << run.out;
+  const nlohmann::json j = report(run);
+  ASSERT_TRUE(j.is_object());
+  EXPECT_EQ(j["link"], "serial");
+  ASSERT_EQ(j["sinks"].size(), 1u) << j["sinks"];
+  const nlohmann::json& sink = j["sinks"][0];
+  EXPECT_EQ(sink["spec"].get<std::string>().rfind("serial:/dev/pts/", 0), 0u) << sink;
+  const long long frames = j["frames"].get<long long>();
+  EXPECT_GT(frames, 0);
+  EXPECT_EQ(j["packets"]["sent"], frames);
+  EXPECT_EQ(j["packets"]["received"], frames) << "the pty receiver got every pose packet";
+  EXPECT_EQ(j["packets"]["bad"], 0) << "every COBS frame decoded, CRC included";
+  EXPECT_EQ(j["packets"]["gaps"], 0);
+  EXPECT_EQ(j["drops"]["total"], 0) << j["drops"];
+  expect_distribution(sink["step_end_to_written_us"], "the serial sink's step end -> written");
+  EXPECT_EQ(sink["step_end_to_written_us"]["count"], frames);
+  test::expect_no_allocations(j["allocations_after_start"]);
+
+  const CommandResult markdown = kata(bench("--rate 30 --duration 1 --link serial --markdown"));
+  ASSERT_EQ(markdown.exit_code, 0) << markdown.out;
+  EXPECT_NE(markdown.out.find("| link | the serial sink on a pseudo-terminal"), std::string::npos) << markdown.out;
+  const CommandResult bad = kata(bench("--duration 1 --link carrier-pigeon"));
+  EXPECT_EQ(bad.exit_code, 2) << bad.out;
+  EXPECT_NE(bad.out.find("--link"), std::string::npos) << bad.out;
 }
 
 // --cpu-latency-us: the PM QoS request is held for the run where the device may be

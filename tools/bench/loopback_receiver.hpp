@@ -1,21 +1,28 @@
 #pragma once
-// The far end of `kata bench`'s UDP sink: a socket on 127.0.0.1 (a port the system
-// picks) and a thread that decodes every datagram with the project's pose-stream
-// decoder (CRC checked, sequence gaps and reordering counted, as a display counts them).
+// The far end of the sink `kata bench` measures, on this machine: either a UDP socket on
+// 127.0.0.1 (a port the system picks) for a udp: sink, or a pseudo-terminal pair for a
+// serial: sink (kata writes to the slave, as to a serial line; this end reads the
+// master). A thread decodes every packet with the project's pose-stream decoder (CRC
+// checked, sequence gaps and reordering counted, as a display counts them): whole
+// datagrams on UDP, COBS frames on the pty.
 //
 // Its thread runs on the normal scheduler and never allocates once started (a fixed
 // receive buffer, the decoder's fixed counters), so the bench's allocation count covers it.
 #include <atomic>
 #include <cstdint>
+#include <string>
 #include <thread>
 
 #include "engine/protocol/pose_stream.hpp"
 
 namespace kata::cli {
 
+// Which sink the receiver is the far end of.
+enum class ReceiverLink : std::uint8_t { kUdp, kSerialPty };
+
 struct ReceiverCounts {
-  std::uint64_t packets = 0;       // datagrams that decoded as pose packets
-  std::uint64_t bad = 0;           // datagrams that did not (size, magic, CRC, ...)
+  std::uint64_t packets = 0;       // pose packets that decoded
+  std::uint64_t bad = 0;           // datagrams or frames that did not (size, magic, CRC, COBS, ...)
   std::uint64_t gaps = 0;          // sequence numbers skipped (packets lost on the way),
                                    // counted from 0 (the engine numbers its packets from 0)
   std::uint64_t out_of_order = 0;  // packets whose sequence was below the one expected
@@ -23,25 +30,29 @@ struct ReceiverCounts {
 
 class LoopbackReceiver {
  public:
-  // Binds; throws std::runtime_error naming what failed.
-  LoopbackReceiver();
+  // Binds the socket or opens the pty pair (raw); throws std::runtime_error naming what failed.
+  explicit LoopbackReceiver(ReceiverLink link = ReceiverLink::kUdp);
   ~LoopbackReceiver();  // stops
   LoopbackReceiver(const LoopbackReceiver&) = delete;
   LoopbackReceiver& operator=(const LoopbackReceiver&) = delete;
 
-  std::uint16_t port() const noexcept { return port_; }
+  // The sink to give the engine, as kata run's --sink: udp:127.0.0.1:PORT or serial:/dev/pts/N.
+  const std::string& sink_spec() const noexcept { return sink_spec_; }
   void start();  // the receiving thread
-  // Reads what is still queued on the socket, then ends the thread.
+  // Reads what is still queued on the socket or the pty, then ends the thread.
   void stop();
   // After stop() (the decoder's counters belong to the receiving thread until then).
   ReceiverCounts counts() const noexcept;
 
  private:
   void run() noexcept;
-  void take(const std::uint8_t* data, std::size_t size) noexcept;
+  void read_ready() noexcept;  // everything readable now, without waiting
+  void take(const PosePacket& packet) noexcept;
 
-  int fd_ = -1;
-  std::uint16_t port_ = 0;
+  ReceiverLink link_;
+  int fd_ = -1;         // the socket, or the pty's master
+  int pty_slave_ = -1;  // held open so that the master never reads a hang-up while kata has the slave closed
+  std::string sink_spec_;
   std::thread thread_;
   std::atomic<bool> stop_{false};
   // Receiving thread only until stop().

@@ -1,7 +1,8 @@
 // kata bench: the engine measuring itself the way cyclictest measures a kernel. The
 // real loop (tools/run/engine_runtime: the threads and real-time settings of kata run)
-// plays a recording, looped, through the real UDP sink to a receiver on loopback that
-// this command starts; on the control thread, windows of the engine alternate with
+// plays a recording, looped, through the real UDP sink (or with --link serial the real
+// serial sink on a pseudo-terminal) to a receiver on this machine that this command
+// starts; on the control thread, windows of the engine alternate with
 // windows of a bare periodic loop (tools/bench/bare_periodic_loop: the same timer,
 // clock, rate and priority, doing nothing but sleep), A B A B, so the machine's drift
 // hits both alike. Reports the loop's stage histograms, both wake-up lateness
@@ -37,7 +38,8 @@ namespace {
 
 struct BenchOptions {
   EngineSpec engine;
-  std::vector<std::string> extra_sinks;  // --sink: beside the loopback receiver's UDP sink
+  std::string link = "udp";              // --link: the sink measured, whose far end the bench's receiver is
+  std::vector<std::string> extra_sinks;  // --sink: beside the measured sink
   std::string rate = "30";
   double duration_s = 20.0;
   double window_s = 2.0;
@@ -195,6 +197,11 @@ void print_markdown(const nlohmann::ordered_json& j, const RunRecord& run, bool 
                 a_a ? "two bare loops (A/A)" : "engine and bare loop alternating", j["window_s"].get<double>(),
                 sender == "control" ? "control thread" : sender.c_str());
   }
+  if (j["link"] == "serial") {
+    std::printf("| link | the serial sink on a pseudo-terminal, read back by the bench's receiver |\n");
+  } else {
+    std::printf("| link | the UDP sink on loopback, read back by the bench's receiver |\n");
+  }
   std::printf("| settings | %s |\n\n", j["realtime"].get<std::string>().c_str());
   std::printf("| us | count | min | mean | p50 | p99 | p99.9 | max |\n|---|---|---|---|---|---|---|---|\n");
   const auto row = [](const char* name, const nlohmann::ordered_json& d) {
@@ -280,8 +287,8 @@ void bench(BenchOptions o) {
   bare_spans.reserve(windows + 1);
   std::atomic<bool> go{false};
   WindowTimes times;  // the control thread's; read after join
-  LoopbackReceiver receiver;
-  o.engine.sinks = {"udp:127.0.0.1:" + std::to_string(receiver.port())};
+  LoopbackReceiver receiver(o.link == "serial" ? ReceiverLink::kSerialPty : ReceiverLink::kUdp);
+  o.engine.sinks = {receiver.sink_spec()};
   o.engine.sinks.insert(o.engine.sinks.end(), o.extra_sinks.begin(), o.extra_sinks.end());
   // Every frame of the file stepped once, in order, one per period; looped so that any
   // duration is covered.
@@ -384,6 +391,7 @@ void bench(BenchOptions o) {
   j["frames"] = stats.frames_stepped;
   j["periods"] = stats.periods;
   j["frames_per_s"] = std::round(frames_per_s * 10.0) / 10.0;
+  j["link"] = o.link;
   j["packets_sent_by"] = loop.sends_on_control() ? "control" : "output thread";
   j["stages_us"] = {{"arrival_to_dequeue", summary_json(loop.latency(LoopLatency::kArrivalToDequeue))},
                     {"dequeue_to_step_end", summary_json(loop.latency(LoopLatency::kDequeueToStepEnd))},
@@ -506,7 +514,8 @@ void add_bench_command(CLI::App& app) {
       "bench",
       "Measure the engine's latency as cyclictest measures a kernel: the real loop and threads (kata run's, with its "
       "real-time settings) play a recording, looped, one frame per control period, through the real UDP sink to a "
-      "receiver on loopback that checks every packet; windows of the engine alternate with windows of a bare loop "
+      "receiver on this machine that checks every packet (--link serial: the real serial sink on a pseudo-terminal "
+      "instead); windows of the engine alternate with windows of a bare loop "
       "that only sleeps to the same deadlines at the same priority. Reports per stage and end to end latency "
       "(p50/p99/p99.9/max), both loops' wake-up lateness and their ratio, deadline misses, drops, frames/s and heap "
       "allocations after start");
@@ -533,7 +542,7 @@ void add_bench_command(CLI::App& app) {
       "--json", o->json,
       "print the report as JSON: schema (kata.bench/1), run{date_utc, machine{processor, cpus_online, kernel, "
       "clocksource, cpuidle, governor, isolated_cpus}, load_average_start, load_average_end, build, command}, rate_hz, "
-      "frames, frames_per_s, "
+      "frames, frames_per_s, link (udp or serial), "
       "stages_us{arrival_to_dequeue, "
       "dequeue_to_step_end, step_end_to_written}, end_to_end_us and wake_late_us{engine,bare} (each "
       "{count,min,mean,p50,p99,p999,max,overflow}, us), jitter_ratio_p50/p99 and their 95 % bootstrap "
@@ -543,9 +552,16 @@ void add_bench_command(CLI::App& app) {
       "frame path threads with a ws: sink), sinks [{spec, packets, failures, queue_drops, reopens, "
       "step_end_to_written_us: that sink's own, for a queued sink written by its writer}]");
   command
+      ->add_option("--link", o->link,
+                   "the sink measured, whose far end is the bench's receiver: udp (a socket on 127.0.0.1) or serial "
+                   "(a pseudo-terminal this command opens in raw mode: the serial sink writes to its slave, the "
+                   "receiver decodes the COBS frames from its master)")
+      ->check(CLI::IsMember({"udp", "serial"}))
+      ->capture_default_str();
+  command
       ->add_option("--sink", o->extra_sinks,
-                   "more sinks beside the loopback receiver's UDP sink, as kata run's --sink (osc:HOST:PORT, "
-                   "ws:[ADDR:]PORT, udp:, serial:), to measure the UDP sink's latency with them attached")
+                   "more sinks after the measured one, as kata run's --sink (osc:HOST:PORT, ws:[ADDR:]PORT, udp:, "
+                   "serial:), to measure its latency with them attached (the sinks are written in this order)")
       ->take_all();
   command
       ->add_flag("--markdown", o->markdown,
