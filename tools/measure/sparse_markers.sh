@@ -8,11 +8,14 @@
 #   tables,motion,person,markers,frame_median,frame_p90,pose_median_mm,pose_p90_mm
 # Usage: tools/measure/sparse_markers.sh [KATA]   (KATA: the kata binary, default build/dev/tools/kata)
 # Data: KATA_MOCAP_DIR (default ../shared/data/mocap), KATA_TRUTH_DIR (default ../shared/data/truth).
+# KATA_MARKER_SETS: which of the sets to measure (default "31 12 8 6 5"; "31" alone: the full set).
 set -euo pipefail
 KATA=${1:-build/dev/tools/kata}
 MOCAP=${KATA_MOCAP_DIR:-../shared/data/mocap}
 TRUTH=${KATA_TRUTH_DIR:-../shared/data/truth}
 for d in "$MOCAP/asfamc" "$TRUTH"; do [ -d "$d" ] || { echo "sparse_markers: no folder $d (set KATA_MOCAP_DIR / KATA_TRUTH_DIR)" >&2; exit 1; }; done
+# The plans are written in a temporary folder, and a plan's relative paths are its folder's.
+MOCAP=$(realpath "$MOCAP") TRUTH=$(realpath "$TRUTH") KATA=$(realpath "$KATA")
 WORK=$(mktemp -d)
 trap 'rm -rf "$WORK"' EXIT
 
@@ -54,6 +57,7 @@ measure() {  # kind motion person markers "users..." "played..."
       echo "truth = \"$TRUTH/${motion}_${person}${n}_vs_bd001.csv\""; echo "truth_rate_hz = 30"; } >> "$seq"
   done
   if ! "$KATA" train "$plan" -o "$WORK/t.tables" --no-leave-one-out > "$WORK/train.txt" 2>&1; then
+    echo "sparse_markers: $kind $motion $person $markers: $(tail -1 "$WORK/train.txt")" >&2
     echo "$kind,$motion,$person,$markers,refused,,,"; return
   fi
   "$KATA" eval --tables "$WORK/t.tables" --sequence "$seq" --reset-each-play --json > "$WORK/eval.json"
@@ -69,7 +73,7 @@ for motion in kick throw; do
     else personal_users="$person:${own[0]}"; personal_played="${own[*]:1}"; fi
     pooled_users=""; for n in $(takes_of "$motion" bd); do pooled_users+="bd:$n "; done
     for n in $(takes_of "$motion" "$other"); do pooled_users+="$other:$n "; done
-    for markers in 31 12 8 6 5; do
+    for markers in ${KATA_MARKER_SETS:-31 12 8 6 5}; do
       measure personal "$motion" "$person" "$markers" "$personal_users" "$personal_played"
       measure pooled "$motion" "$person" "$markers" "$pooled_users" "${own[*]}"
     done
