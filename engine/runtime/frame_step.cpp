@@ -17,6 +17,7 @@ struct FrameStep::State {
   const Tables& tables;
   std::unique_ptr<Recogniser> recogniser;
   std::unique_ptr<Retriever> retriever;
+  bool pattern_floor = true;  // FrameStepParams::pattern_floor
   double scale = 1.0;
   bool scale_fixed = false;  // set_coordinate_scale was called: no calibration
   bool calibrated = false;
@@ -42,6 +43,7 @@ struct FrameStep::State {
       : tables(t),
         recogniser(make_recogniser(t, params.recogniser)),
         retriever(make_retriever(t, params.retriever)),
+        pattern_floor(params.pattern_floor),
         calibration(t, static_cast<std::size_t>(std::max(1.0, std::round(t.rate_hz * kCalibrationSeconds)))),
         course(t) {}
 
@@ -213,6 +215,23 @@ PoseOutput FrameStep::step(const Frame& frame) noexcept {
   }
   const Retrieval retrieval = s.retriever->retrieve(motion, primitive_index, y);
   out.actor_frame = retrieval.actor_frame;
+  if (s.pattern_floor && recognition.primitive.primitive == primitive_index) {
+    // The recogniser's own evidence of how far the user is: the frame of the
+    // primitive's reference pattern their pose matches, as the same fraction of the
+    // actor's frames. A regression that does not carry to this take or person flattens
+    // (its estimate stops rising while the user goes on); the actor is then shown no
+    // earlier than the pattern says. The floor moves the actor on by at most one frame
+    // per step beyond what it would show anyway (the retrieved frame, or the one shown
+    // before in this primitive): a pose that resembles a later reference frame must
+    // not make the animation jump.
+    const double span = static_cast<double>(primitive.actor_end - primitive.actor_start - 1);
+    const auto pattern_frame =
+        primitive.actor_start + static_cast<std::uint32_t>(std::lround(std::clamp(matched, 0.0, 1.0) * span));
+    const bool shown_here =
+        s.last.motion == motion && s.last.primitive == primitive_index && (s.last.flags & kPoseRest) == 0;
+    const std::uint32_t reached = shown_here ? std::max(s.last.actor_frame, out.actor_frame) : out.actor_frame;
+    out.actor_frame = std::max(out.actor_frame, std::min(pattern_frame, reached + 1));
+  }
   out.estimate = static_cast<float>(y);
   out.score = retrieval.score;
   out.flags = static_cast<std::uint8_t>(flags | kPoseValid);

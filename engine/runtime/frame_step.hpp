@@ -16,6 +16,11 @@ namespace kata {
 struct FrameStepParams {
   RecogniserParams recogniser;
   RetrieverParams retriever;
+  // Inside a primitive that the recogniser names, never show an actor frame earlier
+  // than the one its matched reference frame stands for (docs/method.md section 8, "The
+  // pattern as a floor"; kata's, the paper retrieves by the regression alone). Off: the
+  // paper's retrieval, for comparing the two.
+  bool pattern_floor = true;
 };
 
 class FrameStep {
@@ -68,7 +73,8 @@ class FrameStep {
   // motion (engine/runtime/motion_course.hpp, docs/method.md section 7): the user goes
   // through the actor's rests and primitives in order, so a user at rest before a move
   // sees the actor's rest before it, never the end of the move that looks alike. Inside
-  // a primitive the actor frame is retrieved from its estimate; in a rest the output
+  // a primitive the actor frame is retrieved from its estimate (with the recogniser's
+  // matched pattern frame as a floor, FrameStepParams::pattern_floor); in a rest the output
   // carries kPoseRest (with kPoseValid when the next primitive's estimate exists), the
   // actor frame of the rest, and the primitive that comes next with its estimate.
   PoseOutput step(const Frame& frame) noexcept;

@@ -62,7 +62,9 @@ std::vector<kata::Frame> inputs(const StepTablesShape& shape) {
   return frames;
 }
 
-void BM_FrameStep(benchmark::State& state) {
+// One step per iteration on tables of the given shape; pattern_floor as
+// FrameStepParams::pattern_floor (BM_FrameStepWithoutPatternFloor: the A/B of it).
+void frame_step_benchmark(benchmark::State& state, bool pattern_floor) {
   StepTablesShape shape;
   shape.motions = static_cast<std::size_t>(state.range(0));
   shape.primitives = kPrimitives;
@@ -72,6 +74,7 @@ void BM_FrameStep(benchmark::State& state) {
   const kata::Tables tables = kata::test::step_tables(shape);
   kata::FrameStepParams params;
   params.recogniser.kind = static_cast<kata::RecogniserKind>(state.range(3));
+  params.pattern_floor = pattern_floor;
   kata::FrameStep step(tables, params);
   const std::vector<kata::Frame> frames = inputs(shape);
   for (std::size_t i = 0; i < 200; ++i) benchmark::DoNotOptimize(step.step(frames[i]));  // warm caches
@@ -104,6 +107,9 @@ void BM_FrameStep(benchmark::State& state) {
   state.counters["p99_wall_us"] = quantile(wall_us, 0.99);
   state.SetLabel(std::string(kata::to_string(params.recogniser.kind)));
 }
+
+void BM_FrameStep(benchmark::State& state) { frame_step_benchmark(state, true); }
+void BM_FrameStepWithoutPatternFloor(benchmark::State& state) { frame_step_benchmark(state, false); }
 
 void frame_step_arguments(benchmark::internal::Benchmark* b) {
   b->ArgNames({"motions", "ref_frames", "markers", "recogniser"});
@@ -182,5 +188,12 @@ void BM_Retrieve(benchmark::State& state) {
 BENCHMARK(BM_Retrieve)->ArgName("retriever")->DenseRange(0, 2)->Unit(benchmark::kNanosecond);
 
 BENCHMARK(BM_FrameStep)->Apply(frame_step_arguments)->Unit(benchmark::kMicrosecond);
+// The paper's retrieval alone, at the target size only: what the pattern floor costs.
+BENCHMARK(BM_FrameStepWithoutPatternFloor)
+    ->ArgNames({"motions", "ref_frames", "markers", "recogniser"})
+    ->Args({10, 100, 30, 0})
+    ->Args({10, 100, 30, 1})
+    ->Args({10, 100, 30, 2})
+    ->Unit(benchmark::kMicrosecond);
 
 }  // namespace

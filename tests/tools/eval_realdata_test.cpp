@@ -170,23 +170,33 @@ const std::vector<HeldOutCase>& held_out_cases() {
 }
 
 // Tables trained on two takes of a real user, the step run on the user's other takes.
+// The retrieval rules are the paper's and compared as such: without kata's pattern
+// floor (FrameStepParams::pattern_floor), which sets the actor frame in their place
+// whenever the recogniser's matched pattern frame is later, and so hides how the rules
+// differ. The engine's default (the floor on) is printed beside them; the floor only
+// moves the actor on, so it adds no backward jump.
 TEST_F(EvalRealData, ContinuityOnRealUsersHeldOutTakes) {
-  const EvalParams params;
+  EvalParams paper;
+  paper.selected.pattern_floor = false;
+  const EvalParams engine;
   for (const HeldOutCase& c : held_out_cases()) {
     const Recording actor =
         load(c.folder, "bd", std::string(c.folder) == kKick ? "kickLFront1Reps_001" : "throwBasketball_001");
     TrainingMotion m{c.motion, actor, {}};
     for (const std::string& clip : c.train) m.users.push_back(load(c.folder, c.user, clip));
     const TrainingResult trained = train({m}, TrainingParams{});
-    RuleTable table;
+    RuleTable table, with_floor;
     for (const std::string& clip : c.test) {
       const Recording take = load(c.folder, c.user, clip);
-      table.add(evaluate_take(trained.tables, take, clip, {}, params), params);
+      table.add(evaluate_take(trained.tables, take, clip, {}, paper), paper);
+      with_floor.add(evaluate_take(trained.tables, take, clip, {}, engine), engine);
     }
     const std::string what =
         std::string(c.motion) + ", user " + c.user + ", " + std::to_string(c.test.size()) + " held-out";
     table.print(what.c_str());
+    with_floor.print((what + ", pattern floor").c_str());
     table.expect_acceptance(what, std::string(c.user) == "bk" ? 173.9 / 150.0 : 1.0);
+    EXPECT_LE(with_floor.predicted.backward, table.predicted.backward) << what << ": the floor jumped back";
   }
 }
 

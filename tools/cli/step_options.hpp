@@ -18,7 +18,7 @@ struct StepChoice {
 };
 
 // Registers --recogniser, --retriever, --candidates, --dp-lag, --smoothed-memory,
-// --smoothed-margin, --smoothed-velocity-horizon and --scale; recogniser_use and
+// --smoothed-margin, --smoothed-velocity-horizon, --no-pattern-floor and --scale; recogniser_use and
 // retriever_use say what the choice is for in this command ("of the --out rows").
 void add_step_options(CLI::App& command, StepChoice& choice, EvalParams& params, const std::string& recogniser_use,
                       const std::string& retriever_use);

@@ -9,6 +9,7 @@
 # Usage: tools/measure/sparse_markers.sh [KATA]   (KATA: the kata binary, default build/dev/tools/kata)
 # Data: KATA_MOCAP_DIR (default ../shared/data/mocap), KATA_TRUTH_DIR (default ../shared/data/truth).
 # KATA_MARKER_SETS: which of the sets to measure (default "31 12 8 6 5"; "31" alone: the full set).
+# KATA_EVAL_ARGS: more options for every kata eval (e.g. --no-pattern-floor).
 set -euo pipefail
 KATA=${1:-build/dev/tools/kata}
 MOCAP=${KATA_MOCAP_DIR:-../shared/data/mocap}
@@ -60,7 +61,8 @@ measure() {  # kind motion person markers "users..." "played..."
     echo "sparse_markers: $kind $motion $person $markers: $(tail -1 "$WORK/train.txt")" >&2
     echo "$kind,$motion,$person,$markers,refused,,,"; return
   fi
-  "$KATA" eval --tables "$WORK/t.tables" --sequence "$seq" --reset-each-play --json > "$WORK/eval.json"
+  # shellcheck disable=SC2086  # KATA_EVAL_ARGS: words, as typed
+  "$KATA" eval --tables "$WORK/t.tables" --sequence "$seq" --reset-each-play --json ${KATA_EVAL_ARGS:-} > "$WORK/eval.json"
   python3 -c "import json,sys; e=json.load(open(sys.argv[1]))['frame_error']; print(','.join(['$kind','$motion','$person','$markers', '%g' % e['median'], '%g' % e['p90'], '%.0f' % e['pose_median_mm'], '%.0f' % e['pose_p90_mm']]))" "$WORK/eval.json"
 }
 
