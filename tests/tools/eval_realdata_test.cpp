@@ -124,16 +124,20 @@ TEST_F(EvalRealData, ContinuityOnASyntheticUserWithNoise) {
     motion.users.push_back(synthesize_user(actor, groups, u).user);
   }
   const TrainingResult trained = train({motion}, TrainingParams{});
+  // The rules compared as the paper has them, without the pattern floor (as in
+  // ContinuityOnRealUsersHeldOutTakes); the frame error with the engine's defaults.
   RuleTable table;
   const EvalParams params;
+  EvalParams paper;
+  paper.selected.pattern_floor = false;
   for (std::uint32_t seed : {3u, 4u, 5u}) {
     SyntheticUserParams u;
     u.seed = seed;
     u.noise_mm = 15.0;
     const SyntheticUser user = synthesize_user(actor, groups, u);
-    const EvalReport r =
-        evaluate_take(trained.tables, user.user, "synthetic user " + std::to_string(seed), user.actor_frame, params);
-    table.add(r, params);
+    const std::string what = "synthetic user " + std::to_string(seed);
+    const EvalReport r = evaluate_take(trained.tables, user.user, what, user.actor_frame, params);
+    table.add(evaluate_take(trained.tables, user.user, what, user.actor_frame, paper), paper);
     const cli::FrameErrorScore& e = *r.selected(params).frame_error;
     std::printf(
         "  synthetic user seed %u (15 mm noise): frame error median %.2f, p90 %.2f (%zu frames); step p99 %.1f us\n",
