@@ -17,7 +17,7 @@ struct FrameStepParams {
   RecogniserParams recogniser;
   RetrieverParams retriever;
   // Inside a primitive that the recogniser names, never show an actor frame earlier
-  // than the one its matched reference frame stands for (docs/method.md section 8, "The
+  // than the one its matched reference frame stands for (docs/method.md section 7, "The
   // pattern as a floor"; kata's, the paper retrieves by the regression alone). Off: the
   // paper's retrieval, for comparing the two.
   bool pattern_floor = true;

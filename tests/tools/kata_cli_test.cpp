@@ -718,6 +718,13 @@ TEST_F(Cli, EvalScoresTheHdm05TruthOfAWholeTakeFramesAndPoses) {
   EXPECT_EQ(rows.front(),
             "frame,motion,primitive,actor_frame,estimate,score,flags,true_motion,true_actor_frame,pose_error_mm");
   EXPECT_NE(rows[1].find(",kick,0.000,0.0"), std::string::npos) << rows[1];  // at rest, the actor's first frame
+  // --no-pattern-floor: the paper's retrieval alone; on this take it shows other frames.
+  const CommandResult paper = kata("eval --tables " + dir + "/kick.tables " + input + " --truth " + truth +
+                                   " --truth-rate 30 --no-pattern-floor --out " + dir + "/paper.csv");
+  ASSERT_EQ(paper.exit_code, 0) << paper.out;
+  const std::vector<std::string> paper_rows = read_lines(dir + "/paper.csv");
+  ASSERT_EQ(paper_rows.size(), rows.size());
+  EXPECT_NE(paper_rows, rows) << "--no-pattern-floor changed nothing";
   // Two takes, each a new visitor: the same figures pooled.
   const CommandResult two =
       kata("eval --tables " + dir + "/kick.tables --sequence " + dir + "/seq.toml --reset-each-play --json");

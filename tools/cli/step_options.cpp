@@ -62,10 +62,11 @@ void add_step_options(CLI::App& command, StepChoice& choice, EvalParams& params,
                   "seconds (0: pose only)")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 10.0));
-  command.add_flag(
-      "!--no-pattern-floor", params.selected.pattern_floor,
+  command.add_flag_callback(
+      "--no-pattern-floor", [&params] { params.selected.pattern_floor = false; },
       "retrieve inside a primitive by the regression alone, as the paper does: without the recogniser's matched "
-      "pattern frame as a floor under the actor frame (kata's, on by default; docs/method.md section 8)");
+      "pattern frame as a floor under the actor frame (kata's, on by default; docs/method.md section 7, 'The pattern "
+      "as a floor')");
   command
       .add_option("--scale", params.coordinate_scale,
                   "body-size factor applied to the root-relative coordinates (the tables' body size / the user's); "
