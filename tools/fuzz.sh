@@ -3,13 +3,13 @@
 # command: the ctest label fuzz-smoke replays the seeds instead. See docs/fuzzing.md.
 #   tools/fuzz.sh [SECONDS_PER_TARGET] [TARGET...]     default: 600 s, all targets
 #   tools/fuzz.sh --build-only                         compile every target, run none
-#   tools/fuzz.sh --help                               this text
 #     (the last step of the README's test command, so a warning or an API change that
 #     breaks a fuzz target is caught by CI; about 1.5 min on 2 cores)
 #   tools/fuzz.sh --merge [TARGET...]                  keep what the runs found
 #     (minimises build/fuzz/corpus/TARGET into tests/fuzz/grown/TARGET with libFuzzer's
 #     -merge=1: only inputs that add coverage; not natnet, whose corpus grows from the
 #     real Motive packets of the data folder, which stay out of the repository)
+#   tools/fuzz.sh --help                               this text
 # Builds the `fuzz` preset, then runs one target at a time, growing a working corpus
 # in build/fuzz/corpus/TARGET from the committed seeds and the grown corpus; crash files
 # land in build/fuzz/findings/TARGET. Prints one summary line per target, with the

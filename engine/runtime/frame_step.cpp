@@ -194,10 +194,13 @@ PoseOutput FrameStep::step(const Frame& frame) noexcept {
   if (mask != all) flags |= kPoseDegraded;
 
   out.primitive = primitive_index;
+  // The output before showed a frame of this primitive (not a rest of its motion).
+  const bool shown_here =
+      s.last.motion == motion && s.last.primitive == primitive_index && (s.last.flags & kPoseRest) == 0;
   if (mask == 0) {
     // No selected variable visible: no estimate. Hold the frame shown before when it
     // belongs to this primitive, else show the primitive's first frame; not valid.
-    if (s.last.motion != motion || s.last.primitive != primitive_index || (s.last.flags & kPoseRest) != 0) {
+    if (!shown_here) {
       out.actor_frame = primitive.actor_start;
       out.estimate = primitive.objective.front();
       out.score = 0.0f;
@@ -227,8 +230,6 @@ PoseOutput FrameStep::step(const Frame& frame) noexcept {
     const double span = static_cast<double>(primitive.actor_end - primitive.actor_start - 1);
     const auto pattern_frame =
         primitive.actor_start + static_cast<std::uint32_t>(std::lround(std::clamp(matched, 0.0, 1.0) * span));
-    const bool shown_here =
-        s.last.motion == motion && s.last.primitive == primitive_index && (s.last.flags & kPoseRest) == 0;
     const std::uint32_t reached = shown_here ? std::max(s.last.actor_frame, out.actor_frame) : out.actor_frame;
     out.actor_frame = std::max(out.actor_frame, std::min(pattern_frame, reached + 1));
   }
