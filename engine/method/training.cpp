@@ -38,6 +38,7 @@ struct Samples {
   Eigen::VectorXd y;
   std::vector<int> take;
   std::vector<std::size_t> user_frame;
+  std::vector<std::size_t> actor_frame;  // the actor frame each sample is paired with, inside the primitive
 };
 
 // The pairs of every take whose actor frame falls into the primitive widened by
@@ -50,13 +51,15 @@ Samples primitive_samples(const std::vector<Eigen::MatrixXd>& rows, const std::v
                           std::size_t widen = 0) {
   std::vector<std::pair<int, std::size_t>> picked;  // (take, user frame) -> actor frame
   std::vector<double> target;
+  std::vector<std::size_t> paired;
   const std::size_t lo = p.start > widen ? p.start - widen : 0, hi = p.end + widen;
   for (std::size_t k = 0; k < pairs.size(); ++k) {
     for (std::size_t i = 0; i < pairs[k].size(); ++i) {
       const std::size_t a = pairs[k].actor_frame[i];
       if (a < lo || a >= hi) continue;
       picked.emplace_back(static_cast<int>(k), pairs[k].user_frame[i]);
-      target.push_back(objective.values[std::clamp(a, p.start, p.end - 1) - p.start]);
+      paired.push_back(std::clamp(a, p.start, p.end - 1));
+      target.push_back(objective.values[paired.back() - p.start]);
     }
   }
   const auto n = static_cast<Eigen::Index>(picked.size());
@@ -90,6 +93,7 @@ Samples primitive_samples(const std::vector<Eigen::MatrixXd>& rows, const std::v
     s.y[static_cast<Eigen::Index>(r)] = target[static_cast<std::size_t>(keep[r])];
     s.take.push_back(picked[static_cast<std::size_t>(keep[r])].first);
     s.user_frame.push_back(picked[static_cast<std::size_t>(keep[r])].second);
+    s.actor_frame.push_back(paired[static_cast<std::size_t>(keep[r])]);
   }
   return s;
 }
@@ -395,14 +399,29 @@ TrainingResult train_motions(const std::vector<TrainingMotion>& motions, const T
       // take that has any (a take may not reach every primitive; an empty pattern
       // would be refused by validate_tables with no hint of why).
       const int reference_take = *std::min_element(s.take.begin(), s.take.end());
-      std::vector<std::size_t> reference;
+      std::vector<std::pair<std::size_t, std::size_t>> reference_pairs;  // (user frame, actor frame)
       for (std::size_t i = 0; i < s.user_frame.size(); ++i) {
-        if (s.take[i] == reference_take) reference.push_back(s.user_frame[i]);
+        if (s.take[i] == reference_take) reference_pairs.emplace_back(s.user_frame[i], s.actor_frame[i]);
       }
-      std::sort(reference.begin(), reference.end());
-      reference.erase(std::unique(reference.begin(), reference.end()), reference.end());
-      if (reference.size() > kMaxReferenceFrames) reference.resize(kMaxReferenceFrames);
+      std::sort(reference_pairs.begin(), reference_pairs.end());
+      // Each reference frame stands for the median of the actor frames it was paired
+      // with (DTW pairs one user frame with several where the user is faster), so that
+      // the matched reference frame names the actor's place, not a uniform stretch of it.
+      std::vector<std::size_t> reference;
+      for (std::size_t i = 0; i < reference_pairs.size() && reference.size() < kMaxReferenceFrames;) {
+        std::size_t j = i;
+        while (j < reference_pairs.size() && reference_pairs[j].first == reference_pairs[i].first) ++j;
+        const auto median = static_cast<std::uint32_t>(reference_pairs[i + (j - i - 1) / 2].second);
+        // Pairs are monotone (a DTW path or a lag), so the medians do not decrease; the
+        // running maximum only keeps the loader's rule should a pairing ever not be.
+        pt.reference_actor_frames.push_back(
+            pt.reference_actor_frames.empty() ? median : std::max(median, pt.reference_actor_frames.back()));
+        reference.push_back(reference_pairs[i].first);
+        i = j;
+      }
       pt.reference_frames = static_cast<std::uint32_t>(reference.size());
+      pr.reference_take = static_cast<std::size_t>(reference_take);
+      pr.reference_user_frames = reference;
       const Eigen::MatrixXd& reference_rows = rows[static_cast<std::size_t>(reference_take)];
       for (std::size_t u : reference) {
         for (Eigen::Index j = 0; j < reference_rows.cols(); ++j) {

@@ -95,6 +95,11 @@ struct PrimitiveReport {
   // Frames of the neighbours on each side whose pairs were added because the user
   // frames paired with the primitive itself were too few to fit on (0: none needed).
   std::size_t widened_by = 0;
+  // The recognition pattern: user frames reference_user_frames of user take
+  // reference_take, in order (PrimitiveTable::reference holds their coordinates and
+  // reference_actor_frames the actor frames they were paired with).
+  std::size_t reference_take = 0;
+  std::vector<std::size_t> reference_user_frames;
   std::vector<std::string> steps;
 };
 

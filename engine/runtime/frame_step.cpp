@@ -161,8 +161,14 @@ PoseOutput FrameStep::step(const Frame& frame) noexcept {
     s.progress[p] = progress_of(primitives[p], s.estimates[p]);
   }
   const std::uint32_t last_shown = s.last.motion == motion ? s.last.actor_frame : MotionCourse::kNoFrame;
-  const std::uint32_t references = primitives[primitive_index].reference_frames;
-  const double matched = references > 1 ? static_cast<double>(recognition.reference_frame) / (references - 1) : 0.0;
+  // The actor frame the recogniser's matched reference frame was paired with at
+  // training, and its place in the primitive (0 at its first frame, 1 at its last).
+  const PrimitiveTable& recognised = primitives[primitive_index];
+  const std::uint32_t pattern_frame = recognised.reference_actor_frames[std::min<std::size_t>(
+      recognition.reference_frame, recognised.reference_actor_frames.size() - 1)];
+  const std::uint32_t recognised_span = recognised.actor_end - recognised.actor_start - 1;
+  const double matched =
+      recognised_span > 0 ? static_cast<double>(pattern_frame - recognised.actor_start) / recognised_span : 0.0;
   const CoursePlace place = s.course.step(
       motion, primitive_index, std::span<const double>(s.progress.data(), primitives.size()), matched, last_shown);
 
@@ -219,17 +225,13 @@ PoseOutput FrameStep::step(const Frame& frame) noexcept {
   const Retrieval retrieval = s.retriever->retrieve(motion, primitive_index, y);
   out.actor_frame = retrieval.actor_frame;
   if (s.pattern_floor && recognition.primitive.primitive == primitive_index) {
-    // The recogniser's own evidence of how far the user is: the frame of the
-    // primitive's reference pattern their pose matches, as the same fraction of the
-    // actor's frames. A regression that does not carry to this take or person flattens
+    // The recogniser's own evidence of how far the user is: the actor frame paired
+    // with the reference frame their pose matches. A regression that does not carry to this take or person flattens
     // (its estimate stops rising while the user goes on); the actor is then shown no
     // earlier than the pattern says. The floor moves the actor on by at most one frame
     // per step beyond what it would show anyway (the retrieved frame, or the one shown
     // before in this primitive): a pose that resembles a later reference frame must
     // not make the animation jump.
-    const double span = static_cast<double>(primitive.actor_end - primitive.actor_start - 1);
-    const auto pattern_frame =
-        primitive.actor_start + static_cast<std::uint32_t>(std::lround(std::clamp(matched, 0.0, 1.0) * span));
     const std::uint32_t reached = shown_here ? std::max(s.last.actor_frame, out.actor_frame) : out.actor_frame;
     out.actor_frame = std::max(out.actor_frame, std::min(pattern_frame, reached + 1));
   }

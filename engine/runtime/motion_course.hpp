@@ -10,7 +10,8 @@
 // after the last), 2i + 1 primitive i itself. Per frame the course is given the
 // recognised motion and primitive, every primitive's progress at this frame
 // (progress_of: 0 at the primitive's first actor frame's objective, 1 at its last) and
-// the recognised primitive's matched reference frame as a progress, and decides:
+// the place of the actor frame paired with the recognised primitive's matched reference
+// frame (PrimitiveTable::reference_actor_frames), as a progress, and decides:
 //  - a new recognised motion: the user stands before its first primitive (the
 //    recogniser's primitive alone is no evidence of a place further on: at rest a
 //    primitive's start or end looks like the user); the rules below move them on;
@@ -117,7 +118,7 @@ class MotionCourse {
   Rise next_rise_;
   Rise again_rise_;
   Rise skip_rise_;     // the one after the next
-  Rise matched_rise_;  // the recognised primitive's matched reference frame, as a progress
+  Rise matched_rise_;  // the actor frame paired with the matched reference frame, as a progress
   // The recogniser naming a primitive that the course does not expect.
   std::uint16_t other_ = kNoMotion;
   std::uint32_t other_frames_ = 0;

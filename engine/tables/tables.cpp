@@ -339,6 +339,23 @@ void walk_by_objective(Io& io, Primitive& p, const std::string& where) {
   }
 }
 
+template <class Io, class Primitive>
+void walk_reference_actor_frames(Io& io, Primitive& p, const std::string& where) {
+  io.sized(p.reference_actor_frames, p.reference_frames, 4, where + ": reference_actor_frames", "reference_frames");
+  for (std::size_t j = 0; j < p.reference_frames; ++j) {
+    io.u32(p.reference_actor_frames[j]);
+    const std::uint32_t frame = p.reference_actor_frames[j];
+    io.require(frame >= p.actor_start && frame < p.actor_end, [&] {
+      return where + ": reference_actor_frames[" + str(j) + "] is frame " + str(frame) + ", outside the primitive's [" +
+             str(p.actor_start) + ", " + str(p.actor_end) + ")";
+    });
+    io.require(j == 0 || frame >= p.reference_actor_frames[j - 1], [&] {
+      return where + ": reference_actor_frames[" + str(j) + "] is frame " + str(frame) + ", before the frame " +
+             str(p.reference_actor_frames[j - 1]) + " of the reference frame before it";
+    });
+  }
+}
+
 template <class Io, class T, class Motion>
 void walk_primitive(Io& io, T& t, Motion& motion, std::size_t index, const std::string& motion_where) {
   auto& p = motion.primitives[index];
@@ -395,6 +412,7 @@ void walk_primitive(Io& io, T& t, Motion& motion, std::size_t index, const std::
   io.require(problem.empty(), [&] { return where + ": " + problem; });
   walk_floats(io, p.reference, std::size_t{p.reference_frames} * t.user_markers.size() * 3, where + ": reference",
               "reference_frames x user markers x 3", finite_or_nan, "finite or NaN");
+  walk_reference_actor_frames(io, p, where);
 
   walk_number(io, p.r2, where + ": r2", finite, "finite");
   walk_number(io, p.adjusted_r2, where + ": adjusted_r2", finite, "finite");

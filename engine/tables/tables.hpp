@@ -21,7 +21,7 @@ namespace kata {
 
 // The layout version this kata writes and the only one it reads. A file of a newer
 // version is refused, never guessed at.
-inline constexpr std::uint32_t kTablesVersion = 2;
+inline constexpr std::uint32_t kTablesVersion = 3;
 
 // Compile-time capacities: the loader refuses a file beyond any of them, so the engine
 // can size its buffers once at start. Marker counts are bounded by kMaxMarkers.
@@ -83,6 +83,11 @@ struct PrimitiveTable {
   // reference_frames x user_markers x 3 values, root-relative mm at the reference
   // body size (Tables::user_reference_size_mm), NaN = invalid.
   std::vector<float> reference;
+  // The actor frame training paired with each reference frame (the median of the DTW
+  // or sync pairs of that user frame): reference_frames entries, each in [actor_start,
+  // actor_end), never decreasing. The recogniser's matched reference frame stands for
+  // this actor frame (a user's take is not a uniformly stretched copy of the actor's).
+  std::vector<std::uint32_t> reference_actor_frames;
   // Training report of the full-subset regression: r2 and adjusted_r2 (unitless),
   // residual_sd (mm, >= 0), predictive_r2 (on held-out takes; NaN when not measured).
   float r2 = 0.0f;

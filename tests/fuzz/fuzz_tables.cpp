@@ -1,8 +1,9 @@
 // libFuzzer target of the tables loader: any input must parse or be refused with an
 // InputError, without a crash, a sanitizer report, a hang or a huge allocation.
 // A mutated file almost never keeps a valid CRC, which would stop every input at the
-// header; so each input is also parsed a second time with its header's content size
-// and CRC made right, which sends the mutations into the content's checks.
+// header; so each input is also parsed a second time with its header's version, content
+// size and CRC made right, which sends the mutations into the content's checks (and keeps
+// a corpus grown on an older layout useful after the version changes).
 #include <cstddef>
 #include <cstdint>
 #include <string>
@@ -29,6 +30,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   if (size < kHeaderBytes) return 0;
   std::string sealed(reinterpret_cast<const char*>(data), size);
   const std::string_view content = std::string_view(sealed).substr(kHeaderBytes);
+  put_u32(sealed, 12, kata::kTablesVersion);
   put_u32(sealed, 16, static_cast<std::uint32_t>(content.size()));
   put_u32(sealed, 20,
           static_cast<std::uint32_t>(crc32_z(0UL, reinterpret_cast<const Bytef*>(content.data()), content.size())));

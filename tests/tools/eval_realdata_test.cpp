@@ -125,8 +125,9 @@ TEST_F(EvalRealData, ContinuityOnASyntheticUserWithNoise) {
   }
   const TrainingResult trained = train({motion}, TrainingParams{});
   // The rules compared as the paper has them, without the pattern floor (as in
-  // ContinuityOnRealUsersHeldOutTakes); the frame error with the engine's defaults.
-  RuleTable table;
+  // ContinuityOnRealUsersHeldOutTakes), and beside them with the engine's defaults,
+  // which also give the frame error.
+  RuleTable table, with_floor;
   const EvalParams params;
   EvalParams paper;
   paper.selected.pattern_floor = false;
@@ -138,13 +139,16 @@ TEST_F(EvalRealData, ContinuityOnASyntheticUserWithNoise) {
     const std::string what = "synthetic user " + std::to_string(seed);
     const EvalReport r = evaluate_take(trained.tables, user.user, what, user.actor_frame, params);
     table.add(evaluate_take(trained.tables, user.user, what, user.actor_frame, paper), paper);
+    with_floor.add(r, params);
     const cli::FrameErrorScore& e = *r.selected(params).frame_error;
     std::printf(
         "  synthetic user seed %u (15 mm noise): frame error median %.2f, p90 %.2f (%zu frames); step p99 %.1f us\n",
         seed, e.median, e.p90, e.frames, r.selected(params).compute.p99_us);
   }
   table.print("synthetic kick users, 15 mm noise");
+  with_floor.print("synthetic kick users, 15 mm noise, pattern floor");
   table.expect_acceptance("synthetic users");
+  EXPECT_LE(with_floor.predicted.backward, table.predicted.backward) << "synthetic users: the floor jumped back";
 }
 
 struct HeldOutCase {

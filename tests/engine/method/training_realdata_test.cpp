@@ -236,6 +236,56 @@ TEST_F(TrainingRealData, SyntheticUserOfAnotherBodySizeRetrievesTheTrueFrame) {
   EXPECT_LE(self, 0.5);
 }
 
+// The recognition pattern's reference frames name the actor frames training paired them
+// with, not a uniform stretch of the primitive: a user whose tempo changes within a move
+// (time warp 0.5: the actor's clock runs at 0.5 to 1.5 times the user's) is at another
+// place of the actor's primitive than the same fraction of their own frames says.
+TEST_F(TrainingRealData, TheReferencePatternNamesTheActorFramesItWasPairedWith) {
+  const Recording actor = load({kKick, "bd", "kickLFront1Reps_001"});
+  const ResolvedGroups groups = resolve_groups(*guess_group_set(actor.layout()), actor.layout());
+  std::vector<double> paired_errors, stretch_errors;
+  for (std::uint32_t seed = 1; seed <= 5; ++seed) {
+    SyntheticUserParams params;
+    params.seed = seed;
+    params.time_warp = 0.5;
+    const SyntheticUser user = synthesize_user(actor, groups, params);
+    const TrainingResult r = train({TrainingMotion{"front_kick", actor, {user.user}}}, TrainingParams{});
+    const std::vector<PrimitiveTable>& primitives = r.tables.motions[0].primitives;
+    ASSERT_EQ(primitives.size(), r.motions[0].primitives.size());
+    for (std::size_t p = 0; p < primitives.size(); ++p) {
+      const PrimitiveTable& table = primitives[p];
+      const PrimitiveReport& report = r.motions[0].primitives[p];
+      ASSERT_EQ(report.reference_user_frames.size(), table.reference_frames);
+      ASSERT_EQ(table.reference_actor_frames.size(), table.reference_frames);
+      const std::size_t frames = table.reference_frames;
+      for (std::size_t j = 0; j < frames; ++j) {
+        const double truth = user.actor_frame[report.reference_user_frames[j]];
+        if (truth < table.actor_start || truth > table.actor_end - 1) continue;  // the lag, or a neighbour's frame
+        const double stretch =
+            table.actor_start + std::round(static_cast<double>(j) / std::max<std::size_t>(1, frames - 1) *
+                                           (table.actor_end - table.actor_start - 1));
+        paired_errors.push_back(std::fabs(table.reference_actor_frames[j] - truth));
+        stretch_errors.push_back(std::fabs(stretch - truth));
+      }
+    }
+  }
+  const double paired = median(paired_errors), stretched = median(stretch_errors);
+  double paired_mean = 0, stretched_mean = 0;
+  for (std::size_t i = 0; i < paired_errors.size(); ++i) {
+    paired_mean += paired_errors[i] / static_cast<double>(paired_errors.size());
+    stretched_mean += stretch_errors[i] / static_cast<double>(stretch_errors.size());
+  }
+  std::printf(
+      "  reference frames' actor frame against the synthetic truth (%zu frames): paired median %.2f mean %.2f, "
+      "uniform stretch median %.2f mean %.2f\n",
+      paired_errors.size(), paired, paired_mean, stretched, stretched_mean);
+  ASSERT_GT(paired_errors.size(), 50u);
+  // Measured: 125 frames, paired median 0.45 and mean 0.49 frames, the stretch 0.75 and
+  // 0.84 (what the recogniser's matched frame stood for before tables version 3).
+  EXPECT_LE(paired, 1.0);
+  EXPECT_LT(paired_mean, 0.75 * stretched_mean);
+}
+
 // The body-size measure does not depend on the pose: on a skeleton (bone lengths fixed)
 // every take of one person gives the same size whatever the first second shows, and a
 // person with longer bones a larger one.

@@ -186,6 +186,7 @@ Tables with_rests(Tables t, std::uint32_t before, std::uint32_t between, std::ui
       const std::uint32_t start = static_cast<std::uint32_t>(positions.size() / width);
       for (std::uint32_t f = prim.actor_start; f < prim.actor_end; ++f) append(f, 1);
       for (std::uint32_t& f : prim.by_objective) f = f - prim.actor_start + start;
+      for (std::uint32_t& f : prim.reference_actor_frames) f = f - prim.actor_start + start;
       const std::uint32_t last = prim.actor_end - 1;
       prim.actor_end = start + (prim.actor_end - prim.actor_start);
       prim.actor_start = start;

@@ -50,6 +50,7 @@ inline Tables recognition_tables(std::size_t motions, std::size_t primitives, st
       prim.by_objective.resize(frames);
       std::iota(prim.by_objective.begin(), prim.by_objective.end(), prim.actor_start);
       prim.reference_frames = frames;
+      prim.reference_actor_frames = prim.by_objective;  // reference frame j stands for actor frame start + j
       std::vector<float> phase(markers * 3), amplitude(markers * 3), speed(markers * 3);
       for (std::size_t i = 0; i < markers * 3; ++i) {
         phase[i] = uniform(rng) * 6.2832f;

@@ -101,6 +101,7 @@ inline Tables step_tables(const StepTablesShape& shape) {
           pos[2] = static_cast<float>(15.0 * static_cast<double>(a));
         }
         for (double v : step_user_pose(shape, m, p, s)) prim.reference.push_back(static_cast<float>(v));
+        prim.reference_actor_frames.push_back(prim.actor_start + k);
       }
       prim.reference_frames = L;
       prim.r2 = prim.adjusted_r2 = 1.0f;

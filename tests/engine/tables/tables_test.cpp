@@ -102,6 +102,12 @@ Tables generated_tables(const std::vector<std::vector<std::size_t>>& variables, 
       for (std::size_t i = 0; i < std::size_t{prim.reference_frames} * t.user_markers.size() * 3; ++i) {
         prim.reference.push_back(sometimes_nan(coordinate(rng), 10));
       }
+      // Never decreasing, with repeats and skips, as a DTW pairing gives them.
+      std::uint32_t paired = prim.actor_start;
+      for (std::uint32_t j = 0; j < prim.reference_frames; ++j) {
+        paired = std::min(prim.actor_end - 1, paired + static_cast<std::uint32_t>(rng() % 3));
+        prim.reference_actor_frames.push_back(paired);
+      }
       prim.r2 = 0.97f;
       prim.adjusted_r2 = 0.96f;
       prim.residual_sd = 12.5f;
@@ -184,6 +190,7 @@ void expect_same(const Tables& a, const Tables& b) {
       EXPECT_EQ(pa.by_objective, pb.by_objective) << at;
       EXPECT_EQ(pa.reference_frames, pb.reference_frames) << at;
       expect_same_floats(pa.reference, pb.reference, at + " reference");
+      EXPECT_EQ(pa.reference_actor_frames, pb.reference_actor_frames) << at;
       EXPECT_EQ(bits(pa.r2), bits(pb.r2)) << at;
       EXPECT_EQ(bits(pa.adjusted_r2), bits(pb.adjusted_r2)) << at;
       EXPECT_EQ(bits(pa.residual_sd), bits(pb.residual_sd)) << at;
@@ -246,7 +253,7 @@ class HandBuilder {
   }
   void finish() {
     out_.bytes = std::string("kata-tables\0", 12) + std::string(12, '\0') + content_;
-    put_le(out_.bytes, 12, 2, 4);  // the documented version
+    put_le(out_.bytes, 12, 3, 4);  // the documented version
     reseal(out_.bytes);
   }
 
@@ -390,6 +397,11 @@ HandBuilt hand_build(const Shape& s) {
         prim.reference.push_back(i % 5 == 1 ? kNaN : 100.0f - static_cast<float>(i));
         w.f32(prim.reference.back());
       }
+      w.mark("reference_actor_frames" + nth);
+      for (std::size_t j = 0; j < s.reference_frames; ++j) {
+        prim.reference_actor_frames.push_back(prim.actor_start + static_cast<std::uint32_t>(std::min(j, length - 1)));
+        w.u32(prim.reference_actor_frames.back());
+      }
       prim.r2 = 0.95f;
       prim.adjusted_r2 = 0.94f;
       prim.residual_sd = 3.5f;
@@ -468,7 +480,7 @@ TEST(Tables, FileStartsWithTheDocumentedHeader) {
   const std::string bytes = slurp(path);
   ASSERT_GE(bytes.size(), 24u);
   EXPECT_EQ(bytes.substr(0, 12), std::string("kata-tables\0", 12));
-  EXPECT_EQ(get_le(bytes, 12, 4), 2u);
+  EXPECT_EQ(get_le(bytes, 12, 4), 3u);
   EXPECT_EQ(get_le(bytes, 16, 4), bytes.size() - 24);
   EXPECT_EQ(get_le(bytes, 20, 4), zlib_crc(std::string_view(bytes).substr(24)));
   EXPECT_EQ(std::bit_cast<double>(get_le(bytes, 24, 8)), 30.0);  // the content starts with rate_hz
@@ -555,9 +567,11 @@ TEST(Tables, NewerVersionIsRefusedNeverGuessed) {
   std::string bytes = hand_build(Shape{}).bytes;
   put_le(bytes, 12, kTablesVersion + 1, 4);
   const InputError error = refusal(bytes);
-  EXPECT_STREQ(error.what(), "tables.bin: byte 12: version 3 is newer than this kata (reads version 2)");
+  EXPECT_STREQ(error.what(), "tables.bin: byte 12: version 4 is newer than this kata (reads version 3)");
   put_le(bytes, 12, 1, 4);  // the layout before the body-size fields
-  expect_refused_at(bytes, 12, "version 1 is not a tables version (this kata reads version 2)");
+  expect_refused_at(bytes, 12, "version 1 is not a tables version (this kata reads version 3)");
+  put_le(bytes, 12, 2, 4);  // the layout before the reference frames' paired actor frames
+  expect_refused_at(bytes, 12, "version 2 is not a tables version (this kata reads version 3)");
 }
 
 TEST(Tables, WrongMagicAndExtraBytesAreRefused) {
@@ -679,6 +693,12 @@ TEST(Tables, InconsistentContentIsRefusedAtTheField) {
       {"by_objective 1", 0, 1, 4, "primitive 1 'p1': by_objective[0] is frame 1, outside the primitive's [4, 8)"},
       {"reference frames", 0, 0, 4, "primitive 0 'p0': 0 reference frames: at least 1 needed"},
       {"reference 0", 0, std::bit_cast<std::uint32_t>(-kInf), 4, "primitive 0 'p0': reference[0] is -inf"},
+      {"reference_actor_frames 1", 0, 3, 4,
+       "primitive 1 'p1': reference_actor_frames[0] is frame 3, outside the primitive's [4, 8)"},
+      // Paired frames 0, 1 made 2, 1: named at the second, which goes back.
+      {"reference_actor_frames 0", 0, 2, 4,
+       "primitive 0 'p0': reference_actor_frames[1] is frame 1, before the frame 2 of the reference frame before it",
+       4},
       {"r2 0", 12, std::bit_cast<std::uint32_t>(kInf), 4, "primitive 0 'p0': predictive_r2 is inf, not finite or NaN"},
       {"r2 0", 0, std::bit_cast<std::uint32_t>(kNaN), 4, "primitive 0 'p0': r2 is nan, not finite"},
       {"motions", 0, 0, 2, "0 motions: at least 1 needed"},
@@ -850,6 +870,17 @@ TEST(Tables, WriterRefusesInconsistentTablesNamingTheRule) {
       {"primitive 2 'stroke 2': reference has", [&](Tables& t) { prim(t).reference.push_back(0.0f); }},
       {"primitive 2 'stroke 2': reference[3] is inf, not finite or NaN",
        [&](Tables& t) { prim(t).reference[3] = kInf; }},
+      {"primitive 2 'stroke 2': reference_actor_frames has",
+       [&](Tables& t) { prim(t).reference_actor_frames.pop_back(); }},
+      {"primitive 2 'stroke 2': reference_actor_frames[0] is frame " + n(end) + ", outside the primitive's [" +
+           n(start) + ", " + n(end) + ")",
+       [&](Tables& t) { prim(t).reference_actor_frames[0] = prim(t).actor_end; }},
+      {"primitive 2 'stroke 2': reference_actor_frames[1] is frame " + n(start) + ", before the frame " + n(start + 1) +
+           " of the reference frame before it",
+       [&](Tables& t) {
+         prim(t).reference_actor_frames[0] = prim(t).actor_start + 1;
+         prim(t).reference_actor_frames[1] = prim(t).actor_start;
+       }},
       {"primitive 2 'stroke 2': r2 is inf, not finite", [&](Tables& t) { prim(t).r2 = kInf; }},
       {"primitive 2 'stroke 2': adjusted_r2 is nan, not finite", [&](Tables& t) { prim(t).adjusted_r2 = kNaN; }},
       {"primitive 2 'stroke 2': residual_sd is -1, not finite and >= 0",

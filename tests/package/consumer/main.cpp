@@ -76,6 +76,7 @@ kata::Tables build_tables() {
     for (std::size_t u = 0; u < kUserMarkers; ++u) {
       const kata::Vec3f p = user_marker(u, s);
       primitive.reference.insert(primitive.reference.end(), {p.x(), p.y(), p.z()});
+      primitive.reference_actor_frames.push_back(k);
     }
   }
   primitive.reference_frames = kActorFrames;
