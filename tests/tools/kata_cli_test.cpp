@@ -227,6 +227,16 @@ TEST_F(Cli, TrainWritesTablesAndTheTableOneReport) {
     EXPECT_EQ(primitives[i]["actor_start"], j["motions"][0]["primitives"][i]["start"]);
     EXPECT_EQ(primitives[i]["variables"], j["motions"][0]["primitives"][i]["variables"]);
     EXPECT_EQ(primitives[i]["objective_group"], j["motions"][0]["primitives"][i]["objective_group"]);
+    // One paired actor frame per reference frame, inside the primitive, never decreasing.
+    const auto& paired = primitives[i]["reference_actor_frames"];
+    ASSERT_EQ(paired.size(), primitives[i]["reference_frames"].get<std::size_t>());
+    for (std::size_t k = 0; k < paired.size(); ++k) {
+      EXPECT_GE(paired[k], primitives[i]["actor_start"]);
+      EXPECT_LT(paired[k], primitives[i]["actor_end"]);
+      if (k > 0) {
+        EXPECT_GE(paired[k], paired[k - 1]);
+      }
+    }
   }
   const CommandResult text = kata("inspect " + dir + "/kick.tables");
   EXPECT_EQ(text.exit_code, 0);

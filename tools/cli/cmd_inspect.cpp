@@ -130,7 +130,10 @@ nlohmann::json describe_tables(const std::string& path, const Tables& t) {
            {"residual_sd_mm", primitive.residual_sd},
            {"predictive_r2",
             std::isfinite(primitive.predictive_r2) ? nlohmann::json(primitive.predictive_r2) : nlohmann::json(nullptr)},
-           {"reference_frames", primitive.reference_frames}});
+           {"reference_frames", primitive.reference_frames},
+           // The actor frame each reference frame was paired with at training (tables
+           // version 3): where a user whose pose matches that frame is in the actor's move.
+           {"reference_actor_frames", primitive.reference_actor_frames}});
     }
     motions.push_back(
         {{"id", m}, {"name", motion.name}, {"actor_frames", motion.actor_frames}, {"primitives", primitives}});
