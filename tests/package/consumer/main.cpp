@@ -76,8 +76,8 @@ kata::Tables build_tables() {
     for (std::size_t u = 0; u < kUserMarkers; ++u) {
       const kata::Vec3f p = user_marker(u, s);
       primitive.reference.insert(primitive.reference.end(), {p.x(), p.y(), p.z()});
-      primitive.reference_actor_frames.push_back(k);
     }
+    primitive.reference_actor_frames.push_back(k);  // reference frame k stands for actor frame k
   }
   primitive.reference_frames = kActorFrames;
   primitive.r2 = primitive.adjusted_r2 = 1.0f;
