@@ -134,10 +134,14 @@ TEST_F(NatNetSourceTest, AServerLostFor2sIsReconnectedWithoutARestart) {
   ASSERT_GE(read_for(source, 0.5, last), 40u);
   const std::uint64_t connects = server.connects();
   server.set_paused(true);
+  // Frames the server sent before it paused may still wait in the socket's buffer (on a
+  // loaded machine the test reads them late): they are real frames, read them first.
+  Frame f;
+  int buffered = 0;
+  while (source.next_frame(f, 33'000'000) == SourceStatus::kFrame) ASSERT_LT(++buffered, 200);
   // The loop goes on calling next_frame with its own timeout: each call returns within it.
   const std::int64_t begin = clock_.now_ns();
   std::int64_t longest_call = 0;
-  Frame f;
   while (clock_.now_ns() - begin < 2'000'000'000) {
     const std::int64_t before = clock_.now_ns();
     EXPECT_EQ(source.next_frame(f, 33'000'000), SourceStatus::kTimeout);
