@@ -313,18 +313,26 @@ void walk_subset(Io& io, Subset& subset, std::size_t index, const std::string& w
   walk_number(io, subset.residual_sd, what + " residual_sd", finite_non_negative, "finite and >= 0");
 }
 
+// One u32 of a list of the primitive's own actor frames (`list`[index]), which must lie
+// in [actor_start, actor_end).
+template <class Io, class Primitive>
+std::uint32_t walk_frame_of_primitive(Io& io, const Primitive& p, auto& frame, const std::string& list,
+                                      std::size_t index, const std::string& where) {
+  io.u32(frame);
+  io.require(frame >= p.actor_start && frame < p.actor_end, [&] {
+    return where + ": " + list + "[" + str(index) + "] is frame " + str(frame) + ", outside the primitive's [" +
+           str(p.actor_start) + ", " + str(p.actor_end) + ")";
+  });
+  return frame;
+}
+
 template <class Io, class Primitive>
 void walk_by_objective(Io& io, Primitive& p, const std::string& where) {
   const std::size_t frames = p.actor_end - p.actor_start;
   io.sized(p.by_objective, frames, 4, where + ": by_objective", "actor_end - actor_start");
   std::vector<bool> seen(frames, false);
   for (std::size_t k = 0; k < frames; ++k) {
-    io.u32(p.by_objective[k]);
-    const std::uint32_t frame = p.by_objective[k];
-    io.require(frame >= p.actor_start && frame < p.actor_end, [&] {
-      return where + ": by_objective[" + str(k) + "] is frame " + str(frame) + ", outside the primitive's [" +
-             str(p.actor_start) + ", " + str(p.actor_end) + ")";
-    });
+    const std::uint32_t frame = walk_frame_of_primitive(io, p, p.by_objective[k], "by_objective", k, where);
     io.require(!seen[frame - p.actor_start],
                [&] { return where + ": by_objective[" + str(k) + "] repeats frame " + str(frame); });
     seen[frame - p.actor_start] = true;
@@ -343,12 +351,8 @@ template <class Io, class Primitive>
 void walk_reference_actor_frames(Io& io, Primitive& p, const std::string& where) {
   io.sized(p.reference_actor_frames, p.reference_frames, 4, where + ": reference_actor_frames", "reference_frames");
   for (std::size_t j = 0; j < p.reference_frames; ++j) {
-    io.u32(p.reference_actor_frames[j]);
-    const std::uint32_t frame = p.reference_actor_frames[j];
-    io.require(frame >= p.actor_start && frame < p.actor_end, [&] {
-      return where + ": reference_actor_frames[" + str(j) + "] is frame " + str(frame) + ", outside the primitive's [" +
-             str(p.actor_start) + ", " + str(p.actor_end) + ")";
-    });
+    const std::uint32_t frame =
+        walk_frame_of_primitive(io, p, p.reference_actor_frames[j], "reference_actor_frames", j, where);
     io.require(j == 0 || frame >= p.reference_actor_frames[j - 1], [&] {
       return where + ": reference_actor_frames[" + str(j) + "] is frame " + str(frame) + ", before the frame " +
              str(p.reference_actor_frames[j - 1]) + " of the reference frame before it";
