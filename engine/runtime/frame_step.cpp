@@ -228,11 +228,12 @@ PoseOutput FrameStep::step(const Frame& frame) noexcept {
     // The recogniser's own evidence of how far the user is: the actor frame paired
     // with the reference frame their pose matches. A regression that does not carry
     // to this take or person flattens (its estimate stops rising while the user goes
-    // on); the actor is then shown no earlier than the pattern says, at once. A limit
-    // of a frame per step beyond the frame shown kept the actor behind a user the
-    // pattern had already found, and lifting it added no jump on the real takes
-    // measured (docs/method.md section 7, "The pattern as a floor").
-    out.actor_frame = std::max(out.actor_frame, pattern_frame);
+    // on); the actor is then shown no earlier than the pattern says. The floor moves
+    // the actor on by at most one frame per step beyond what it would show anyway (the
+    // retrieved frame, or the one shown before in this primitive): a pose that
+    // resembles a later reference frame must not make the animation jump.
+    const std::uint32_t reached = shown_here ? std::max(s.last.actor_frame, out.actor_frame) : out.actor_frame;
+    out.actor_frame = std::max(out.actor_frame, std::min(pattern_frame, reached + 1));
   }
   out.estimate = static_cast<float>(y);
   out.score = retrieval.score;

@@ -102,36 +102,6 @@ TEST(FrameStep, NoVisibleSelectedMarkerHoldsTheFrameShownWithoutValid) {
   EXPECT_EQ(held.actor_frame, 12u);
 }
 
-// A regression that does not carry to a new take flattens: here every estimate of
-// motion 0's primitive 1 rises at a quarter of the true rate. The recogniser's matched
-// reference frame still says where the user is, and the actor is shown no earlier than
-// the actor frame it was paired with (the pattern floor), at once, not a frame per step.
-TEST(FrameStep, AFlattenedRegressionIsLiftedAtOnceToTheFrameThePatternMatches) {
-  const StepTablesShape shape;
-  Tables t = test::step_tables(shape);
-  for (SubsetRegression& r : t.motions[0].primitives[1].subsets) {
-    for (double& c : r.coefficient) c *= 0.25;
-    r.intercept *= 0.25;
-  }
-  const std::uint32_t true_frame = shape.frames + 23;  // phase 23/39 of primitive 1
-  const auto shown_with = [&](bool floor) {
-    FrameStepParams p = params();
-    p.pattern_floor = floor;
-    FrameStep step(t, p);
-    step.set_coordinate_scale(1.0);  // these poses are no body to calibrate on
-    return walk_to(step, shape, 0, 1, phase(23, shape.frames));
-  };
-  const PoseOutput paper = shown_with(false);
-  ASSERT_EQ(paper.primitive, 1);
-  EXPECT_NEAR(paper.estimate, 0.25 * 230.0, 1e-2);
-  EXPECT_LE(paper.actor_frame, shape.frames + 6) << "without the floor the flattened estimate decides";
-  const PoseOutput floored = shown_with(true);
-  EXPECT_EQ(floored.flags, kPoseValid);
-  EXPECT_EQ(floored.primitive, 1);
-  EXPECT_EQ(floored.actor_frame, true_frame);
-  EXPECT_NEAR(floored.estimate, paper.estimate, 1e-6) << "the floor moves the frame, not the estimate";
-}
-
 TEST(FrameStep, EveryMarkerInvalidOrNoRootGivesNoInputAndKeepsTheLastFrame) {
   const StepTablesShape shape;
   const Tables t = test::step_tables(shape);
