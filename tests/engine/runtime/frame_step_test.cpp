@@ -102,6 +102,44 @@ TEST(FrameStep, NoVisibleSelectedMarkerHoldsTheFrameShownWithoutValid) {
   EXPECT_EQ(held.actor_frame, 12u);
 }
 
+// A regression that does not carry to a new take flattens: here every estimate of
+// motion 0's primitive 1 rises at a quarter of the true rate. The recogniser's matched
+// reference frame still says where the user is, and the actor is shown no earlier than
+// the actor frame it was paired with (the pattern floor), reached at a frame per step
+// beyond the frame shown, so that a pose like a later reference frame cannot make the
+// animation jump (docs/method.md section 7).
+TEST(FrameStep, AFlattenedRegressionIsLiftedTowardsThePatternAFramePerStep) {
+  const StepTablesShape shape;
+  Tables t = test::step_tables(shape);
+  for (SubsetRegression& r : t.motions[0].primitives[1].subsets) {
+    for (double& c : r.coefficient) c *= 0.25;
+    r.intercept *= 0.25;
+  }
+  const std::uint32_t true_frame = shape.frames + 23;  // phase 23/39 of primitive 1
+  FrameStepParams paper_params = params();
+  paper_params.pattern_floor = false;
+  FrameStep paper(t, paper_params), floored(t, params());
+  for (FrameStep* step : {&paper, &floored}) step->set_coordinate_scale(1.0);  // no body to calibrate on
+  const PoseOutput by_regression = walk_to(paper, shape, 0, 1, phase(23, shape.frames));
+  ASSERT_EQ(by_regression.primitive, 1);
+  EXPECT_NEAR(by_regression.estimate, 0.25 * 230.0, 1e-2);
+  EXPECT_LE(by_regression.actor_frame, shape.frames + 6) << "without the floor the flattened estimate decides";
+  PoseOutput out = walk_to(floored, shape, 0, 1, phase(23, shape.frames));
+  EXPECT_EQ(out.primitive, 1);
+  EXPECT_GT(out.actor_frame, by_regression.actor_frame + 2) << "the floor lifts the actor";
+  EXPECT_LT(out.actor_frame, true_frame) << "a frame per step: 11 steps into the primitive, not yet at the pattern";
+  EXPECT_NEAR(out.estimate, by_regression.estimate, 1e-6) << "the floor moves the frame, not the estimate";
+  // The user holds still: the actor goes on a frame per step up to the pattern's frame,
+  // and stays there.
+  const Frame still = test::step_user_frame(shape, 0, 1, phase(23, shape.frames));
+  for (int k = 0; k < 20; ++k) {
+    const std::uint32_t before = out.actor_frame;
+    out = floored.step(still);
+    EXPECT_EQ(out.flags, kPoseValid);
+    EXPECT_EQ(out.actor_frame, std::min(before + 1, true_frame)) << "step " << k;
+  }
+}
+
 TEST(FrameStep, EveryMarkerInvalidOrNoRootGivesNoInputAndKeepsTheLastFrame) {
   const StepTablesShape shape;
   const Tables t = test::step_tables(shape);
