@@ -208,6 +208,64 @@ TEST_F(EvalRealData, ContinuityOnRealUsersHeldOutTakes) {
   }
 }
 
+// The largest step forward of the actor frame between two consecutive valid outputs of
+// the same motion and primitive (a rest carries the primitive that comes next).
+std::uint32_t largest_step_forward(const std::vector<PoseOutput>& outputs) {
+  std::uint32_t largest = 0;
+  for (std::size_t k = 1; k < outputs.size(); ++k) {
+    const PoseOutput &a = outputs[k - 1], &b = outputs[k];
+    if ((a.flags & kPoseValid) == 0 || (b.flags & kPoseValid) == 0) continue;
+    if (a.motion != b.motion || a.primitive != b.primitive || b.actor_frame <= a.actor_frame) continue;
+    largest = std::max(largest, b.actor_frame - a.actor_frame);
+  }
+  return largest;
+}
+
+// Pooled tables, as a kiosk plays them first: bd's and bk's kicks, played by dg, whom
+// no training take has (docs/runtime.md, "Continuity"), with the full marker set and
+// with 8 markers (the set of docs/benchmarks.md, "Fewer markers"), where the
+// recogniser's match of a person unlike the reference take is least sure. The pattern
+// floor moves the actor at most a frame per step beyond the frame it would show, so its
+// largest step forward is at most one frame more than the rules' own. (Taken at once
+// instead, it entered dg 018's way back at actor frame 33 from the rest at 21, the
+// truth at 23, with 8 markers: a step of 12 frames, where the rules' largest anywhere
+// is 8, and this test fails.) It jumps back no more often either.
+TEST_F(EvalRealData, ContinuityOnPooledTablesOfAPersonLeftOut) {
+  EvalParams paper;
+  paper.selected.pattern_floor = false;
+  const EvalParams engine;
+  const std::vector<std::string> eight = {"root", "head", "lhand", "rhand", "lfoot", "rfoot", "lowerback", "thorax"};
+  for (const bool all_markers : {true, false}) {
+    const auto cut = [&](const Recording& r) { return all_markers ? r : select_markers(r, eight); };
+    TrainingMotion m{"front_kick", load(kKick, "bd", "kickLFront1Reps_001"), {}};
+    for (const char* clip : {"002", "003", "004", "005", "006"})
+      m.users.push_back(cut(load(kKick, "bd", std::string("kickLFront1Reps_") + clip)));
+    for (const char* clip : {"007", "008", "009", "010", "011", "012"})
+      m.users.push_back(cut(load(kKick, "bk", std::string("kickLFront1Reps_") + clip)));
+    const TrainingResult trained = train({m}, TrainingParams{});
+    RuleTable table, with_floor;
+    std::uint32_t step_paper = 0, step_floor = 0;
+    for (const char* clip : {"013", "014", "015", "016", "017", "018"}) {
+      const std::string name = std::string("kickLFront1Reps_") + clip;
+      const Recording take = cut(load(kKick, "dg", name));
+      const EvalReport by_rules = evaluate_take(trained.tables, take, name, {}, paper);
+      const EvalReport floored = evaluate_take(trained.tables, take, name, {}, engine);
+      table.add(by_rules, paper);
+      with_floor.add(floored, engine);
+      step_paper = std::max(step_paper, largest_step_forward(by_rules.outputs));
+      step_floor = std::max(step_floor, largest_step_forward(floored.outputs));
+    }
+    const std::string what = std::string("pooled kick, dg left out, ") + (all_markers ? "31" : "8") + " markers";
+    table.print(what.c_str());
+    with_floor.print((what + ", pattern floor").c_str());
+    std::printf("  %s: largest step forward %u actor frames, %u with the floor\n", what.c_str(), step_paper,
+                step_floor);
+    EXPECT_GT(table.predicted.pairs, 100u) << what;
+    EXPECT_LE(with_floor.predicted.backward, table.predicted.backward) << what << ": the floor jumped back";
+    EXPECT_LE(step_floor, step_paper + 1) << what << ": the floor made a jump";
+  }
+}
+
 // The held-out accuracy through the frame step: the actor frame it shows on the
 // user's other takes lies within a median of 2 frames of the aligned actor frame
 // (pooled over the held-out takes' frames, as TrainingRealData pools them).
