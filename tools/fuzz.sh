@@ -2,6 +2,9 @@
 # Long fuzzing runs of the parsers with libFuzzer (clang). Not part of the README's test
 # command: the ctest label fuzz-smoke replays the seeds instead. See docs/fuzzing.md.
 #   tools/fuzz.sh [SECONDS_PER_TARGET] [TARGET...]     default: 600 s, all targets
+#   tools/fuzz.sh --cpu-seconds N [TARGET...]          each target until its fuzzer has
+#     used N CPU seconds (utime + stime, read every second; then SIGINT, an ordinary end),
+#     so a run slowed by other work still gets its time; the summary gives both
 #   tools/fuzz.sh --build-only                         compile every target, run none
 #     (the last step of the README's test command, so a warning or an API change that
 #     breaks a fuzz target is caught by CI; about 1.5 min on 2 cores)
@@ -18,19 +21,25 @@
 # units and timeouts that are not the parser's.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-usage() { sed -n '4,12s/^# \{0,1\}//p' "$0"; }
+usage() { sed -n '4,15s/^# \{0,1\}//p' "$0"; }
 mode=run
 case "${1:-}" in
   -h | --help) usage; exit 0 ;;
   --build-only) mode=build; shift ;;
+  --cpu-seconds) mode=cpu; shift ;;
   --merge) mode=merge; shift ;;
   -*) echo "fuzz.sh: unknown option '$1'" >&2; usage >&2; exit 2 ;;
 esac
 seconds=600
-if [ "$mode" = run ] && [ $# -gt 0 ]; then
+if [ "$mode" = cpu ] && [ $# -eq 0 ]; then
+  echo "fuzz.sh: --cpu-seconds needs a number of seconds" >&2
+  usage >&2
+  exit 2
+fi
+if { [ "$mode" = run ] || [ "$mode" = cpu ]; } && [ $# -gt 0 ]; then
   # libFuzzer reads a time that is not a number as 0, which means no limit at all.
   if ! [[ $1 =~ ^[1-9][0-9]*$ ]]; then
-    echo "fuzz.sh: SECONDS_PER_TARGET must be a positive whole number, not '$1'" >&2
+    echo "fuzz.sh: the seconds must be a positive whole number, not '$1'" >&2
     usage >&2
     exit 2
   fi
@@ -71,6 +80,7 @@ if [ "$mode" = merge ]; then
 fi
 
 status=0
+ticks=$(getconf CLK_TCK)
 for t in "${targets[@]}"; do
   corpus=build/fuzz/corpus/$t findings=build/fuzz/findings/$t log=build/fuzz/logs/$t.log
   mkdir -p "$corpus" "$findings" "$(dirname "$log")"
@@ -80,15 +90,34 @@ for t in "${targets[@]}"; do
   natnet_dir=${KATA_NATNET_DIR:-../shared/data/natnet}
   if [ "$t" = natnet ] && [ -d "$natnet_dir" ]; then seeds+=("$natnet_dir"); fi
   started=$(date +%s)
-  if ! "build/fuzz/tests/fuzz/fuzz_$t" "$corpus" "${seeds[@]}" -max_total_time="$seconds" \
-      "${limits[@]}" -artifact_prefix="$findings/" -print_final_stats=1 \
-      >"$log" 2>&1; then
-    status=1
-  fi
+  # With --cpu-seconds the wall-clock limit is a day, and the watch below stops it.
+  wall_limit=$seconds
+  [ "$mode" = cpu ] && wall_limit=86400
+  "build/fuzz/tests/fuzz/fuzz_$t" "$corpus" "${seeds[@]}" -max_total_time="$wall_limit" \
+    "${limits[@]}" -artifact_prefix="$findings/" -print_final_stats=1 >"$log" 2>&1 &
+  fuzzer=$!
+  # The fuzzer's own CPU time (utime + stime, fields 14 and 15 of /proc/PID/stat; the
+  # command name before them is in parentheses and has no spaces here).
+  cpu=0 interrupted=0
+  while kill -0 "$fuzzer" 2>/dev/null; do
+    if read -r -a stat <"/proc/$fuzzer/stat" 2>/dev/null; then
+      cpu=$(((stat[13] + stat[14]) / ticks))
+      if [ "$mode" = cpu ] && [ "$cpu" -ge "$seconds" ] && [ $interrupted -eq 0 ]; then
+        kill -INT "$fuzzer"
+        interrupted=1
+      fi
+    fi
+    sleep 1
+  done
+  # libFuzzer ends on SIGINT as on its time limit; anything else that is not 0 is a
+  # finding or a failure.
+  if ! wait "$fuzzer" && [ $interrupted -eq 0 ]; then status=1; fi
   ran=$(($(date +%s) - started))
   runs=$(grep -E '^stat::number_of_executed_units' "$log" | awk '{print $2}')
   edges=$(grep -E '(DONE|pulse|NEW|REDUCE) +cov:' "$log" | tail -1 | sed -E 's/.*cov: ([0-9]+).*/\1/')
   crashes=$(find "$findings" -type f | wc -l)
-  echo "fuzz_$t: ran ${ran} s of ${seconds}, ${runs:-?} executions, ${edges:-?} edges, corpus $(find "$corpus" -type f | wc -l) files, findings $crashes ($log)"
+  limit_word="${seconds} s"
+  [ "$mode" = cpu ] && limit_word="${seconds} CPU s"
+  echo "fuzz_$t: ran ${ran} s (CPU ${cpu} s) of ${limit_word}, ${runs:-?} executions, ${edges:-?} edges, corpus $(find "$corpus" -type f | wc -l) files, findings $crashes ($log)"
 done
 exit $status
