@@ -24,9 +24,19 @@ void on_close(const mg_connection* connection, void* server) {
   static_cast<WebDisplayServer*>(server)->browser_closed(connection);
 }
 
-// civetweb's messages (a port in use, ...) go to our log rather than its own stderr lines.
-int on_log(const mg_connection*, const char* message) {
-  std::fprintf(stderr, "kata web: %s\n", message);
+// civetweb's messages (a port in use, ...) go to the server's log rather than civetweb's
+// own stderr lines, so a test or the service's journal sees them like any link's faults.
+int on_log(const mg_connection* connection, const char* message) {
+  const mg_context* context = connection != nullptr ? mg_get_context(connection) : nullptr;
+  auto* server = context != nullptr ? static_cast<WebDisplayServer*>(mg_get_user_data(context)) : nullptr;
+  char line[512];
+  std::snprintf(line, sizeof line, "web display: %s", message != nullptr ? message : "");
+  line[std::strcspn(line, "\r\n")] = '\0';  // civetweb's lines may end in a newline; ours never do
+  if (server != nullptr) {
+    server->log(line);
+  } else {
+    log_link_to_stderr(line);
+  }
   return 1;
 }
 

@@ -69,6 +69,7 @@ class WebDisplayServer final : public PoseSink {
   int serve(mg_connection* connection) noexcept;
   void browser_ready(mg_connection* connection) noexcept;
   void browser_closed(const mg_connection* connection) noexcept;
+  void log(const char* line) const noexcept { log_(line); }
 
  private:
   WebDisplayOptions options_;

@@ -74,6 +74,14 @@ TEST(WebDisplayServer, UnknownPathsAre404AndOtherMethods405) {
   EXPECT_EQ(post.rfind("HTTP/1.1 405", 0), 0u) << post;
 }
 
+// The log given to the server, written from civetweb's threads as well as ours.
+std::mutex logged_mutex;
+std::vector<std::string> logged;
+void record_line(const char* line) noexcept {
+  const std::lock_guard lock(logged_mutex);
+  logged.emplace_back(line);
+}
+
 TEST(WebDisplayServer, RefusesANameAsListenAddressAndAPortInUse) {
   WebDisplayOptions named = options();
   named.bind = "localhost";
@@ -81,7 +89,15 @@ TEST(WebDisplayServer, RefusesANameAsListenAddressAndAPortInUse) {
   WebDisplayServer first(options());
   WebDisplayOptions same = options();
   same.port = first.port();
-  EXPECT_THROW(WebDisplayServer{same}, std::runtime_error);
+  logged.clear();
+  EXPECT_THROW((WebDisplayServer{same, record_line}), std::runtime_error);
+  // civetweb's own words about the port go to the log the server was given, one line
+  // each, not to stderr behind its back.
+  const std::lock_guard lock(logged_mutex);
+  ASSERT_FALSE(logged.empty());
+  EXPECT_EQ(logged.front().rfind("web display: ", 0), 0u) << logged.front();
+  EXPECT_NE(logged.front().find(std::to_string(first.port())), std::string::npos) << logged.front();
+  for (const std::string& line : logged) EXPECT_EQ(line.find('\n'), std::string::npos) << line;
 }
 
 struct Received {
