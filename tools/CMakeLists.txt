@@ -94,6 +94,7 @@ add_executable(kata
   cli/main.cpp
   cli/recording_options.cpp
   cli/step_options.cpp
+  cli/option_checks.cpp
   cli/cmd_inspect.cpp
   cli/cmd_convert.cpp
   cli/cmd_synth.cpp

@@ -2,6 +2,7 @@
 #include <algorithm>
 
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 
 namespace kata {
@@ -31,6 +32,20 @@ Recording resample(const Recording& recording, double target_hz) {
   const std::size_t frames = recording.frame_count();
   if (frames == 0) return out;
   const std::size_t markers = recording.marker_count();
+  // Counted in double first: a huge rate would overflow the frame count itself.
+  const double wanted = std::floor(static_cast<double>(frames - 1) / recording.rate_hz() * target_hz) + 1.0;
+  // No more than the file readers accept of a recording (1 GiB): a rate typed with a
+  // few zeros too many is refused, not a machine's memory taken.
+  constexpr double kMaxResampledBytes = double(std::size_t{1} << 30);
+  const double bytes = wanted * double(markers) * double(sizeof(Vec3f) + 1);
+  if (bytes > kMaxResampledBytes) {
+    char what[200];
+    std::snprintf(what, sizeof what,
+                  "resample: %zu frames at %g Hz to %g Hz would be %.3g frames of %zu markers (%.3g GiB), more than "
+                  "the 1 GiB kata holds of a recording",
+                  frames, recording.rate_hz(), target_hz, wanted, markers, bytes / kMaxResampledBytes);
+    throw std::invalid_argument(what);
+  }
   const std::size_t count = resampled_frame_count(frames, recording.rate_hz(), target_hz);
   out.reserve_frames(count);
   std::vector<Vec3f> positions(markers);

@@ -67,11 +67,11 @@ TEST_F(Cli, TrainNeverOverwritesItsInputsAndAFailedReportKeepsTheOldTables) {
     return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
   }();
   const CommandResult onto_plan = kata("train " + plan + " -o " + plan + " --no-leave-one-out");
-  EXPECT_EQ(onto_plan.exit_code, 1) << onto_plan.out;
+  EXPECT_EQ(onto_plan.exit_code, 2) << onto_plan.out;  // a usage error: the option's value
   EXPECT_NE(onto_plan.out.find("is the plan: not overwritten"), std::string::npos) << onto_plan.out;
   const std::string recording = kick + "/HDM_bd_kickLFront1Reps_001_120.amc";
   const CommandResult onto_recording = kata("train " + plan + " -o " + dir + "/x.tables --report " + recording);
-  EXPECT_EQ(onto_recording.exit_code, 1) << onto_recording.out;
+  EXPECT_EQ(onto_recording.exit_code, 2) << onto_recording.out;
   EXPECT_NE(onto_recording.out.find("is a recording of the plan"), std::string::npos) << onto_recording.out;
   {
     std::ifstream in(plan);
@@ -153,7 +153,7 @@ TEST_F(Cli, BadInputGivesOneLineErrorsAndNonZeroExits) {
   EXPECT_NE(unknown_marker.out.find("no marker 'NOPE'"), std::string::npos) << unknown_marker.out;
 
   const CommandResult bad_extension = kata("convert " + path("c3d/cmu_135_02.c3d") + " -o " + dir + "/x.xyz");
-  EXPECT_EQ(bad_extension.exit_code, 1);
+  EXPECT_EQ(bad_extension.exit_code, 2);  // a usage error: the option's value
   EXPECT_NE(bad_extension.out.find("must end in .trc, .csv or .c3d"), std::string::npos);
 
   const CommandResult unknown_type = kata("inspect " + path("README.md"));
@@ -895,6 +895,62 @@ TEST(CliExit, UsageErrorsExitTwoAndSayWhereToLookDataErrorsOne) {
   const CommandResult data = kata("inspect /no/such.c3d");
   EXPECT_EQ(data.exit_code, 1);
   EXPECT_EQ(data.out.rfind("kata: error: ", 0), 0u) << data.out;
+}
+
+// What the command judges after parsing (a value no range states, options that do not
+// go together, an output with nowhere to go) is a usage error as much as an unknown
+// option: exit 2, one line naming the option, and nothing written.
+TEST(CliExit, ValuesAndCombinationsACommandRefusesAreUsageErrorsToo) {
+  const std::string dir = temp_dir() + "/usage";
+  std::filesystem::create_directories(dir);
+  const std::string take = dir + "/punch.trc";
+  ASSERT_EQ(kata("synth -o " + take).exit_code, 0);
+  struct Case {
+    std::string arguments;
+    std::string says;
+  };
+  const std::vector<Case> cases{
+      // "nan" passes a plain range check (every comparison with NaN is false).
+      {"synth -o " + dir + "/n.trc --rate nan", "--rate: 'nan' is not a number in [1, 10000]"},
+      {"convert " + take + " -o " + dir + "/n.trc --rate nan", "--rate: 'nan' is not a number in (0, 10000]"},
+      {"convert " + take + " -o " + dir + "/n.trc --rate 1e7", "--rate: '1e7' is not a number in (0, 10000]"},
+      {"inspect " + take + " --amc-rate 0", "--amc-rate: '0' is not a number in (0, 10000]"},
+      {"segment " + take + " --window 4", "--window-frames: '4' is not odd"},
+      {"segment " + take + " --min-duration -1", "--min-duration-s: '-1' is not a number in [0, 60]"},
+      {"convert " + take + " -o " + dir + "/n.trc --markers ''", "--markers: the list is empty"},
+      {"convert " + take + " -o " + dir + "/n.trc --markers 'LFHD=,X'", "is not LABEL or LABEL=NEW_LABEL"},
+      {"segment " + take + " --groups nosuch", "--groups: unknown grouping 'nosuch'"},
+      // A replayed file says its rate: another one written over its frames would play
+      // the take faster or slower than it was performed.
+      {"record --source replay:" + take + " -o " + dir + "/r.trc --rate 30", "says its own rate, 120 Hz"},
+      {"record --source replay:" + take + " -o " + dir + "/r.trc --frames 100000000000",
+       "--frames: '100000000000' is not a number in [1, 1e+09]"},
+      {"train " + dir + "/plan.toml -o " + dir + "/t.tables --first-s 2", "--first-s is for kata train --matrix"},
+      {"train --matrix " + dir + " -o " + dir + "/t.tables", "--output is for training a plan"},
+      // Both outputs are checked before any work: a bad second one leaves no first.
+      {"synth --from " + take + " -o " + dir + "/u.trc --truth /no/such/dir/t.csv",
+       "--truth /no/such/dir/t.csv: no directory /no/such/dir"},
+      {"convert " + take + " -o /no/such/dir/n.trc", "/no/such/dir/n.trc: no directory /no/such/dir"},
+  };
+  std::ofstream(dir + "/plan.toml") << "rate_hz = 30\n";
+  for (const Case& c : cases) {
+    const CommandResult run = kata(c.arguments);
+    EXPECT_EQ(run.exit_code, 2) << c.arguments << "\n" << run.out;
+    EXPECT_EQ(run.out.rfind("kata: error: ", 0), 0u) << c.arguments << "\n" << run.out;
+    EXPECT_NE(run.out.find(c.says), std::string::npos) << c.arguments << "\n" << run.out;
+    EXPECT_NE(run.out.find("--help' for usage."), std::string::npos) << c.arguments << "\n" << run.out;
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir + "/u.trc"));
+  EXPECT_FALSE(std::filesystem::exists(dir + "/n.trc"));
+  EXPECT_FALSE(std::filesystem::exists(dir + "/r.trc"));
+  // A resampling that would not fit what kata holds of a recording is refused whatever
+  // asked for it (here within --rate's range: 10 kHz of a long take).
+  const std::string long_take = dir + "/long.trc";
+  ASSERT_EQ(kata("synth -o " + long_take + " --repetitions 1000 --rate 1").exit_code, 0);  // 1601 s
+  const CommandResult huge = kata("convert " + long_take + " -o " + dir + "/h.trc --rate 10000");
+  EXPECT_EQ(huge.exit_code, 1) << huge.out;
+  EXPECT_NE(huge.out.find("more than the 1 GiB kata holds of a recording"), std::string::npos) << huge.out;
+  EXPECT_FALSE(std::filesystem::exists(dir + "/h.trc"));
 }
 
 }  // namespace

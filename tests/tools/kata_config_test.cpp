@@ -83,7 +83,7 @@ TEST_F(KataConfig, EveryBadKeyIsNamedWithItsLine) {
   for (const char* expected : {
            "bad.toml:4:1: key 'rat': unknown key",
            "bad.toml:5:1: key 'rate': must be a number",
-           "bad.toml:6:1: key 'stats': --stats-s: Value -1 not in range",
+           "bad.toml:6:1: key 'stats': --stats-s: '-1' is not a number in [0, 86400]",
            "bad.toml:7:1: key 'frames': must be an integer >= 0",
            "bad.toml:8:1: key 'replay_pace': unknown key (did you mean 'replay.pace'?)",
            "bad.toml:9:1: key 'status': --status: 'syslog': expected stderr, journal or udp:HOST:PORT",

@@ -127,7 +127,7 @@ TEST_F(KataControl, RefusesBadArgumentsAndExplainsItself) {
   EXPECT_NE(jump.exit_code, 0);
   EXPECT_NE(jump.out.find("jump"), std::string::npos) << jump.out;
   const test::CommandResult bad_to = test::kata("control --key " + key_path_ + " --to 127.0.0.1:5 start");
-  EXPECT_EQ(bad_to.exit_code, 1);
+  EXPECT_EQ(bad_to.exit_code, 2) << bad_to.out;  // a usage error
   EXPECT_NE(bad_to.out.find("--to '127.0.0.1:5': expected udp:HOST:PORT"), std::string::npos) << bad_to.out;
   const test::CommandResult no_key = test::kata("control" + to_ + "start");
   EXPECT_NE(no_key.exit_code, 0);

@@ -626,7 +626,8 @@ TEST_F(KataDisplay, HelpListsTheOptionsThatExist) {
   EXPECT_NE(all.out.find("/nonexistent.tables"), std::string::npos) << all.out;
 }
 
-// One line each: "kata: error: ..." naming what is wrong and where.
+// One line each: "kata: error: ..." naming what is wrong and where; a mistake on the
+// command line (exit 2) adds the line that says where to look for usage.
 TEST_F(KataDisplay, BadListenTablesOrOutGiveOneLineErrors) {
   const auto one_line_error = [](const CommandResult& r, const std::string& must_say) {
     EXPECT_EQ(r.exit_code, 1) << r.out;
@@ -634,13 +635,20 @@ TEST_F(KataDisplay, BadListenTablesOrOutGiveOneLineErrors) {
     EXPECT_EQ(r.out.rfind("kata: error: ", 0), 0u) << r.out;
     EXPECT_NE(r.out.find(must_say), std::string::npos) << r.out;
   };
+  const auto usage_error = [](const CommandResult& r, const std::string& must_say) {
+    EXPECT_EQ(r.exit_code, 2) << r.out;
+    EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 2) << r.out;
+    EXPECT_EQ(r.out.rfind("kata: error: ", 0), 0u) << r.out;
+    EXPECT_NE(r.out.find(must_say), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("Run 'kata display --help' for usage."), std::string::npos) << r.out;
+  };
   const std::string ok_out = " --headless --out " + fresh_dir("errors");
-  one_line_error(kata("display --tables " + tables_path_ + " --listen tcp:9000" + ok_out), "--listen 'tcp:9000'");
-  one_line_error(kata("display --tables " + tables_path_ + " --listen udp:70000" + ok_out), "port '70000'");
+  usage_error(kata("display --tables " + tables_path_ + " --listen tcp:9000" + ok_out), "--listen 'tcp:9000'");
+  usage_error(kata("display --tables " + tables_path_ + " --listen udp:70000" + ok_out), "port '70000'");
   one_line_error(kata("display --tables " + tables_path_ + " --listen serial:/dev/nonexistent-tty" + ok_out),
                  "/dev/nonexistent-tty: cannot open");
-  one_line_error(kata("display --tables " + tables_path_ + " --listen serial:/dev/null@1234" + ok_out),
-                 "baud rate 1234 is not supported");
+  usage_error(kata("display --tables " + tables_path_ + " --listen serial:/dev/null@1234" + ok_out),
+              "baud rate 1234 is not supported");
   one_line_error(kata("display --tables " + tables_path_ + " --listen serial:/dev/null" + ok_out), "not a terminal");
   one_line_error(kata("display --tables /nonexistent.tables --listen udp:0" + ok_out), "/nonexistent.tables");
   const std::string not_tables = fresh_dir("errors-tables");
@@ -650,9 +658,9 @@ TEST_F(KataDisplay, BadListenTablesOrOutGiveOneLineErrors) {
   // --out under a regular file cannot be made (root can write anywhere else).
   one_line_error(kata("display --tables " + tables_path_ + " --listen udp:0 --headless --out " + tables_path_ + "/x"),
                  "--out " + tables_path_ + "/x");
-  one_line_error(kata("display --tables " + tables_path_ + " --listen udp:0 --headless"), "--headless needs --out");
-  one_line_error(kata("display --tables " + tables_path_ + " --listen udp:0" + ok_out + " --size 10x10"),
-                 "--size '10x10'");
+  usage_error(kata("display --tables " + tables_path_ + " --listen udp:0 --headless"), "--headless needs --out");
+  usage_error(kata("display --tables " + tables_path_ + " --listen udp:0" + ok_out + " --size 10x10"),
+              "--size '10x10'");
 }
 
 // The window (SDL2) without a display server: SDL's offscreen video driver. Packets

@@ -183,7 +183,7 @@ TEST_F(KataNatNet, RunWaitsForAServerThatAnswersLateAndThenTakesItsFrames) {
 
 TEST_F(KataNatNet, RecordSaysWhatIsMissing) {
   const CommandResult endless = kata("record --source natnet:127.0.0.1 -o " + dir_ + "/x.trc");
-  EXPECT_EQ(endless.exit_code, 1) << endless.out;
+  EXPECT_EQ(endless.exit_code, 2) << endless.out;  // a usage error
   EXPECT_NE(endless.out.find("give --frames or --duration-s"), std::string::npos) << endless.out;
   const CommandResult nobody = kata("record --source natnet:127.0.0.1:9 --frames 5 -o " + dir_ + "/x.trc");
   EXPECT_EQ(nobody.exit_code, 1) << nobody.out;

@@ -259,30 +259,41 @@ TEST_F(KataRun, BadSpecsAndInputsGiveOneLineErrors) {
   struct Case {
     std::string arguments;
     std::string says;
+    // Found in the spec itself, so `--check-config` (which opens nothing) refuses it
+    // too, with the same words: what the check passes, the run opens.
+    bool in_the_spec = true;
   };
   const std::string t = "run --tables " + tables_path_;
+  const std::string replay = " --source replay:" + input() + " --skeleton " + skeleton();
   const std::vector<Case> cases{
       {t + " --source nope:1 --sink udp:127.0.0.1:9", "--source: 'nope:1': expected replay:FILE"},
-      {t + " --source replay:" + input() + " --skeleton " + skeleton() + " --sink tcp:1",
-       "--sink: 'tcp:1': expected udp:HOST:PORT"},
+      {t + replay + " --sink tcp:1", "--sink: 'tcp:1': expected udp:HOST:PORT"},
       {t + " --source udp:notaport --sink udp:127.0.0.1:9", "notaport"},
-      {t + " --source replay:/nonexistent.c3d --sink udp:127.0.0.1:9", "/nonexistent.c3d"},
-      {t + " --source replay:" + path("c3d/cmu_135_02.c3d") + " --sink udp:127.0.0.1:9", "is not in the recording"},
-      {t + " --source replay:" + input() + " --skeleton " + skeleton() + " --sink serial:/dev/null@1234", "1234"},
-      {t + " --source udp:0 --replay-loop --sink udp:127.0.0.1:9", "replay"},
+      {t + " --source replay:/nonexistent.c3d --sink udp:127.0.0.1:9", "/nonexistent.c3d", false},
+      {t + " --source replay:" + path("c3d/cmu_135_02.c3d") + " --sink udp:127.0.0.1:9", "is not in the recording",
+       false},
+      {t + replay + " --sink serial:/dev/null@1234", "baud rate 1234 is not supported"},
+      {t + replay + " --sink serial:", "serial:DEVICE[@BAUD]: no device given"},
+      {t + " --source udp:0 --replay-loop --sink udp:127.0.0.1:9", "apply to --source replay:FILE only"},
       {t + " --source reactor:zz --sink udp:127.0.0.1:9", "USB id 'zz'"},
-      {t + " --source replay:" + input() + " --skeleton " + skeleton() + " --sink udp:127.0.0.1:9 --gpio nonsense",
-       "gpio spec 'nonsense'"},
-      {t + " --source replay:" + input() + " --skeleton " + skeleton() +
-           " --sink udp:127.0.0.1:9 --gpio gpiochip99:1,2,3",
-       "gpiochip99"},
-      {t + " --source replay:" + input() + " --skeleton " + skeleton() + " --sink udp:127.0.0.1:9 --rate 0", "--rate"},
+      {t + " --source natnet: --sink udp:127.0.0.1:9", "natnet:SERVER[:COMMAND_PORT]: no server given"},
+      {t + replay + " --sink udp:127.0.0.1:9 --gpio nonsense", "gpio spec 'nonsense'"},
+      {t + replay + " --sink udp:127.0.0.1:9 --gpio gpiochip99:1,2,3", "gpiochip99", false},
+      {t + replay + " --sink udp:127.0.0.1:9 --rate 0", "--rate: '0' is not a number in [0.1, 10000]"},
+      {t + replay + " --sink udp:127.0.0.1:9 --rate nan", "--rate: 'nan' is not a number in [0.1, 10000]"},
+      {t + replay + " --sink udp:127.0.0.1:9 --stats-s nan", "--stats-s: 'nan' is not a number"},
   };
   for (const Case& c : cases) {
     const CommandResult run = kata(c.arguments);
     EXPECT_NE(run.exit_code, 0) << c.arguments;
     EXPECT_NE(run.out.find(c.says), std::string::npos) << c.arguments << "\n" << run.out;
     EXPECT_EQ(run.out.find("internal error"), std::string::npos) << run.out;
+    if (!c.in_the_spec) continue;
+    // A mistake on the command line: a usage error (README, "Exit status").
+    EXPECT_EQ(run.exit_code, 2) << c.arguments << "\n" << run.out;
+    const CommandResult checked = kata(c.arguments + " --check-config");
+    EXPECT_EQ(checked.exit_code, 2) << c.arguments << " --check-config\n" << checked.out;
+    EXPECT_NE(checked.out.find(c.says), std::string::npos) << c.arguments << " --check-config\n" << checked.out;
   }
   // A serial display that is not there (yet) is no bad spec: kata waits for it, and
   // the packets of the periods without it are counted as lost to the link.

@@ -683,18 +683,18 @@ TEST_F(KataKiosk, ABadKioskValueIsRefusedWithItsKeyNamed) {
 TEST_F(KataKiosk, ControlOptionsWithoutTheKioskAreRefused) {
   const test::CommandResult line =
       test::kata(replay(9) + " --control-bind 127.0.0.1:7010 --control-key " + key_path + " --check-config");
-  EXPECT_EQ(line.exit_code, 1) << line.out;
+  EXPECT_EQ(line.exit_code, 2) << line.out;  // the command line's mistake: a usage error
   EXPECT_NE(line.out.find("need --kiosk ([kiosk] enabled = true): without the kiosk there is nothing to command"),
             std::string::npos)
       << line.out;
   const std::string config = dir + "/control-only.toml";
   std::ofstream(config) << "[control]\nbind = \"127.0.0.1:7010\"\nkey = \"" << key_path << "\"\n";
   const test::CommandResult file = test::kata(replay(9) + " --config " + config);
-  EXPECT_EQ(file.exit_code, 1) << file.out;
+  EXPECT_EQ(file.exit_code, 1) << file.out;  // the configuration's: refused as bad configuration
   EXPECT_NE(file.out.find("without the kiosk there is nothing to command"), std::string::npos) << file.out;
   // With the kiosk, a bind without a key is refused too.
   const test::CommandResult no_key = test::kata(replay(9) + " --kiosk --control-bind 127.0.0.1:7010 --check-config");
-  EXPECT_EQ(no_key.exit_code, 1) << no_key.out;
+  EXPECT_EQ(no_key.exit_code, 2) << no_key.out;
   EXPECT_NE(no_key.out.find("needs both --control-bind (key control.bind) and --control-key"), std::string::npos)
       << no_key.out;
 }

@@ -14,7 +14,6 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
-#include <filesystem>
 #include <memory>
 #include <optional>
 #include <stdexcept>
@@ -29,6 +28,7 @@
 #include "tools/bench/run_record.hpp"
 #include "tools/bench/window_bootstrap.hpp"
 #include "tools/cli/commands.hpp"
+#include "tools/cli/option_checks.hpp"
 #include "tools/eval/svg.hpp"
 #include "tools/instrument/allocation_counter.hpp"
 #include "tools/run/engine_runtime.hpp"
@@ -68,8 +68,8 @@ void apply_rate(const std::string& text, EngineSpec& engine) {
   char* end = nullptr;
   errno = 0;
   const double hz = std::strtod(text.c_str(), &end);
-  if (text.empty() || end != text.c_str() + text.size() || errno != 0 || !(hz > 0.0) || !(hz <= 10000.0)) {
-    throw std::invalid_argument("--rate '" + text + "': expected a rate in Hz in (0, 10000] or 'max'");
+  if (text.empty() || end != text.c_str() + text.size() || errno != 0 || !(hz >= 0.1) || !(hz <= 10000.0)) {
+    throw usage_error("--rate '" + text + "': expected a rate in Hz in [0.1, 10000] (as kata run) or 'max'");
   }
   engine.rate_hz = hz;
 }
@@ -249,27 +249,30 @@ void bench(BenchOptions o) {
   RunRecord run = RunRecord::start(command_line());
   apply_rate(o.rate, o.engine);
   if (o.engine.source.rfind("replay:", 0) != 0) {
-    throw std::invalid_argument("--source '" + o.engine.source +
-                                "': kata bench plays a recording, --source replay:FILE");
+    throw usage_error("--source '" + o.engine.source + "': kata bench plays a recording, --source replay:FILE");
   }
   if (o.window_s > o.duration_s) {
     if (o.window_given && !o.engine.unpaced) {
       char message[160];
       std::snprintf(message, sizeof message, "--window-s %g is longer than --duration-s %g: no room for a bare window",
                     o.window_s, o.duration_s);
-      throw std::invalid_argument(message);
+      throw usage_error(message);
     }
     o.window_s = o.duration_s / 2.0;  // the default window in a short run: one of each
   }
-  if (!o.plot.empty()) {
-    const std::filesystem::path dir = std::filesystem::path(o.plot).parent_path();
-    if (!dir.empty() && !std::filesystem::is_directory(dir)) {
-      throw std::invalid_argument("--plot " + o.plot + ": no directory " + dir.string());
-    }
+  // A window shorter than a period measures nothing: its report would be figures of no
+  // period at all.
+  if (!o.engine.unpaced && o.window_s * o.engine.rate_hz < 1.0) {
+    char message[200];
+    std::snprintf(message, sizeof message,
+                  "a window of %g s at %g Hz holds no whole period: nothing to measure (a longer --duration-s / "
+                  "--window-s, or a higher --rate)",
+                  o.window_s, o.engine.rate_hz);
+    throw usage_error(message);
   }
+  if (!o.plot.empty()) check_output_folder("--plot", o.plot);
   const bool unpaced = o.engine.unpaced;
-  if (unpaced && o.a_a)
-    throw std::invalid_argument("--a-a compares two sleeping loops: it needs a --rate in Hz, not max");
+  if (unpaced && o.a_a) throw usage_error("--a-a compares two sleeping loops: it needs a --rate in Hz, not max");
   // Every window's wake-ups are kept in order, for the ratios' interval: at most one
   // wake-up per period, plus one per window (each window restarts the grid).
   const auto windows = static_cast<std::size_t>(std::ceil(o.duration_s / o.window_s)) + 1;
@@ -532,12 +535,12 @@ void add_bench_command(CLI::App& app) {
       ->add_option("--duration-s,--duration", o->duration_s,
                    "seconds of measurement (engine and bare windows together)")
       ->capture_default_str()
-      ->check(CLI::Range(0.1, 86400.0));
+      ->check(number_in(0.1, 86400.0));
   auto* window = command
                      ->add_option("--window-s,--window", o->window_s,
                                   "seconds per window of the engine or the bare loop (A B A B ...)")
                      ->capture_default_str()
-                     ->check(CLI::Range(0.05, 3600.0));
+                     ->check(number_in(0.05, 3600.0));
   command->add_flag(
       "--json", o->json,
       "print the report as JSON: schema (kata.bench/1), run{date_utc, machine{processor, cpus_online, kernel, "

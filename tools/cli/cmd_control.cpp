@@ -18,6 +18,7 @@
 #include "hal/net/endpoint.hpp"
 #include "platform/linux/monotonic_clock.hpp"
 #include "tools/cli/commands.hpp"
+#include "tools/cli/option_checks.hpp"
 
 namespace kata::cli {
 namespace {
@@ -44,7 +45,7 @@ struct Socket {
 
 void send_command(const ControlOptions& o) {
   const std::string prefix = "udp:";
-  if (o.to.rfind(prefix, 0) != 0) throw std::invalid_argument("--to '" + o.to + "': expected udp:HOST:PORT");
+  if (o.to.rfind(prefix, 0) != 0) throw usage_error("--to '" + o.to + "': expected udp:HOST:PORT");
   const net::ResolvedAddress destination = net::resolve_udp(net::parse_host_port(o.to.substr(prefix.size())), false);
   char destination_text[64];
   net::format_address(destination.address, destination_text, sizeof destination_text);
@@ -58,7 +59,7 @@ void send_command(const ControlOptions& o) {
   if (!o.from.empty()) {
     const net::ResolvedAddress source = net::resolve_udp(net::parse_bind_spec(o.from, ""), true);
     if (source.family != destination.family) {
-      throw std::invalid_argument("--from '" + o.from + "' and --to '" + o.to + "' are not the same address family");
+      throw usage_error("--from '" + o.from + "' and --to '" + o.to + "' are not the same address family");
     }
     if (::bind(socket.fd, reinterpret_cast<const sockaddr*>(&source.address), source.length) != 0) {
       throw std::runtime_error("--from '" + o.from + "': cannot bind: " + net::error_text(errno));

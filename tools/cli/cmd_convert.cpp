@@ -8,6 +8,7 @@
 #include "engine/io/text_cursor.hpp"
 #include "engine/io/trc.hpp"
 #include "tools/cli/commands.hpp"
+#include "tools/cli/option_checks.hpp"
 #include "tools/cli/recording_options.hpp"
 
 namespace kata::cli {
@@ -18,6 +19,8 @@ struct ConvertOptions {
   RecordingInput input;
   double rate_hz = 0.0;
   std::string markers;
+  CLI::Option* markers_given_by = nullptr;
+  bool markers_given = false;
   std::string output;
 };
 
@@ -33,19 +36,19 @@ MarkerList parse_marker_list(const std::string& list) {
     const std::string_view source = token.substr(0, equals);
     const std::string_view label = equals == std::string_view::npos ? source : token.substr(equals + 1);
     if (source.empty() || label.empty() || label.find('=') != std::string_view::npos) {
-      throw std::invalid_argument("--markers: '" + std::string(token) + "' is not LABEL or LABEL=NEW_LABEL");
+      throw usage_error("--markers: '" + std::string(token) + "' is not LABEL or LABEL=NEW_LABEL");
     }
     out.sources.emplace_back(source);
     out.labels.emplace_back(label);
   }
-  if (out.sources.empty()) throw std::invalid_argument("--markers: the list is empty");
+  if (out.sources.empty()) throw usage_error("--markers: the list is empty");
   return out;
 }
 
 void run_convert(const ConvertOptions& o) {
   check_recording_output(o.output);  // before the (possibly long) read
   Recording recording = o.input.read();
-  if (!o.markers.empty()) {
+  if (o.markers_given) {
     const MarkerList list = parse_marker_list(o.markers);
     recording = select_markers(recording, list.sources, list.labels);
   }
@@ -58,17 +61,21 @@ void run_convert(const ConvertOptions& o) {
 }  // namespace
 
 void add_convert_command(CLI::App& app) {
-  auto* command =
-      app.add_subcommand("convert", "Write a recording as TRC or CSV (mm, Z up), resampled and/or a marker subset");
+  auto* command = app.add_subcommand(
+      "convert", "Write a recording as TRC, CSV or C3D (mm, Z up), resampled and/or a marker subset");
   auto o = std::make_shared<ConvertOptions>();
   o->input.add_to(*command);
   command->add_option("--rate", o->rate_hz, "resample to this rate (Hz), e.g. 30 for the paper's setting")
-      ->check(CLI::PositiveNumber);
-  command->add_option("--markers", o->markers,
-                      "keep only these markers, in this order (comma-separated labels; LABEL=NEW writes LABEL's marker "
-                      "under the label NEW, e.g. LFWT=LASI to make another system's marker set)");
+      ->check(number_above(0.0, 10000.0));
+  o->markers_given_by = command->add_option(
+      "--markers", o->markers,
+      "keep only these markers, in this order (comma-separated labels; LABEL=NEW writes LABEL's marker "
+      "under the label NEW, e.g. LFWT=LASI to make another system's marker set)");
   command->add_option("-o,--output", o->output, "output file, .trc, .csv or .c3d")->required();
-  command->callback([o]() { run_convert(*o); });
+  command->callback([o]() {
+    o->markers_given = o->markers_given_by->count() > 0;  // --markers '' is an empty list, refused
+    run_convert(*o);
+  });
 }
 
 }  // namespace kata::cli

@@ -29,6 +29,7 @@
 #include "platform/linux/monotonic_clock.hpp"
 #include "platform/linux/stop_signals.hpp"
 #include "tools/cli/commands.hpp"
+#include "tools/cli/option_checks.hpp"
 #include "tools/display/display_intake.hpp"
 #include "tools/display/pose_frame.hpp"
 #include "tools/picture/png.hpp"
@@ -56,12 +57,12 @@ std::pair<int, int> parse_size(const std::string& text) {
   int w = 0, h = 0;
   char x = 0, extra = 0;
   if (std::sscanf(text.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || (x != 'x' && x != 'X')) {
-    throw std::invalid_argument("--size '" + text + "': expected WIDTHxHEIGHT, e.g. 960x720");
+    throw usage_error("--size '" + text + "': expected WIDTHxHEIGHT, e.g. 960x720");
   }
   try {
     (void)display::frame_layout(w, h);
   } catch (const std::invalid_argument& e) {
-    throw std::invalid_argument("--size '" + text + "': " + e.what());
+    throw usage_error("--size '" + text + "': " + e.what());
   }
   return {w, h};
 }
@@ -85,7 +86,7 @@ std::unique_ptr<Link> open_link(const std::string& spec) {
     try {
       bind_to = net::parse_bind_spec(spec.substr(4));  // a bare port: loopback
     } catch (const std::invalid_argument& e) {
-      throw std::invalid_argument(std::string("--listen ") + e.what());
+      throw usage_error(std::string("--listen ") + e.what());
     }
     // Room for seconds of packets while a PNG is written (headless) or a frame presented.
     const net::BoundUdp socket = net::bind_udp(net::resolve_udp(bind_to, true), "--listen " + spec,
@@ -99,7 +100,7 @@ std::unique_ptr<Link> open_link(const std::string& spec) {
     try {
       serial_spec = serial::parse_serial_spec(spec.substr(7));
     } catch (const std::invalid_argument& e) {
-      throw std::invalid_argument(std::string("--listen ") + e.what());
+      throw usage_error(std::string("--listen ") + e.what());
     }
     const serial::OpenedLine line =
         serial::open_raw_serial_line(serial_spec.device.c_str(), serial_spec.baud, O_RDONLY);
@@ -113,7 +114,7 @@ std::unique_ptr<Link> open_link(const std::string& spec) {
     link->where = "serial " + serial_spec.device + "@" + std::to_string(serial_spec.baud);
     return link;
   }
-  throw std::invalid_argument("--listen '" + spec + "': expected udp:[ADDR:]PORT or serial:DEVICE[@BAUD]");
+  throw usage_error("--listen '" + spec + "': expected udp:[ADDR:]PORT or serial:DEVICE[@BAUD]");
 }
 
 // Packets per second over the last kWindow packets received.
@@ -396,12 +397,11 @@ class Display {
 };
 
 void run_display(const DisplayOptions& o) {
-  if (o.headless && o.out.empty()) throw std::invalid_argument("--headless needs --out DIR (where the PNG frames go)");
-  if (!o.headless && !o.out.empty()) throw std::invalid_argument("--out is for --headless runs (PNG frames)");
-  if (o.headless && o.fullscreen) throw std::invalid_argument("--fullscreen is for the window, not --headless");
+  if (o.headless && o.out.empty()) throw usage_error("--headless needs --out DIR (where the PNG frames go)");
+  if (!o.headless && !o.out.empty()) throw usage_error("--out is for --headless runs (PNG frames)");
+  if (o.headless && o.fullscreen) throw usage_error("--fullscreen is for the window, not --headless");
 #if !KATA_WITH_SDL2
-  if (!o.headless)
-    throw std::invalid_argument("this kata was built without SDL2 (libsdl2-dev): only --headless --out DIR");
+  if (!o.headless) throw usage_error("this kata was built without SDL2 (libsdl2-dev): only --headless --out DIR");
 #endif
   (void)parse_size(o.size);
   // The link first: a bad --listen is said before the tables are read.

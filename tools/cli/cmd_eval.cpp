@@ -15,6 +15,7 @@
 #include "engine/tables/actor_pose.hpp"
 #include "platform/linux/atomic_file.hpp"
 #include "tools/cli/commands.hpp"
+#include "tools/cli/option_checks.hpp"
 #include "tools/cli/recording_options.hpp"
 #include "tools/cli/step_options.hpp"
 #include "tools/eval/eval_run.hpp"
@@ -320,7 +321,7 @@ void write_outputs_csv(const Tables& tables, const EvalReport& r, const std::str
 
 void run_eval(const EvalCommandOptions& o) {
   if (!o.out.empty() && to_lower(std::filesystem::path(o.out).extension().string()) != ".csv") {
-    throw std::invalid_argument(o.out + ": --out must end in .csv");
+    throw usage_error(o.out + ": --out must end in .csv");
   }
   const Tables tables = read_tables(o.tables);
   const std::vector<EvalPlay> plays = load_plays(o, tables);
@@ -382,7 +383,7 @@ void add_eval_command(CLI::App& app) {
       ->add_option("--truth-rate", o->truth_rate_hz,
                    "rate of the truth's frames, user and actor, Hz (default: the input's own rate; 30 for the HDM05 "
                    "truth files, which are at 30 Hz for 120 Hz takes)")
-      ->check(CLI::Range(1.0, 10000.0))
+      ->check(number_in(1.0, 10000.0))
       ->needs(truth);
   command
       ->add_option("--motion", o->motion,
@@ -413,7 +414,7 @@ void add_eval_command(CLI::App& app) {
                    "Gaussian noise added to every valid input coordinate before the step (sd, mm); the same noise "
                    "for every run")
       ->capture_default_str()
-      ->check(CLI::Range(0.0, 1000.0));
+      ->check(number_in(0.0, 1000.0));
   command->add_option("--seed", o->params.seed, "seed of the --noise-mm noise")->capture_default_str();
   command
       ->add_flag("--reset-each-play", o->params.reset_each_play,

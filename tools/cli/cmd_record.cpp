@@ -5,6 +5,7 @@
 // KMRK stream, which carries none), at its own rate (a file's, the NatNet server's) or
 // --rate. Frames are kept as they arrive; the file is written once, at the end (after
 // --frames, --duration-s, the source's end, or SIGINT/SIGTERM).
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <memory>
@@ -16,6 +17,7 @@
 #include "platform/linux/monotonic_clock.hpp"
 #include "platform/linux/stop_signals.hpp"
 #include "tools/cli/commands.hpp"
+#include "tools/cli/option_checks.hpp"
 #include "tools/run/engine_runtime.hpp"
 #include "tools/run/link_kinds.hpp"
 
@@ -34,13 +36,21 @@ struct RecordOptions {
 void run_record(const RecordOptions& o) {
   check_recording_output(o.output);
   if (o.frames == 0 && o.duration_s <= 0.0 && split_kind(o.source.source).first != "replay") {
-    throw std::invalid_argument("kata record: give --frames or --duration-s (a live source does not end)");
+    throw usage_error("kata record: give --frames or --duration-s (a live source does not end)");
   }
   SourceWants wants;
   if (!o.tables.empty()) wants.labels = source_names_of(o.source, read_tables(o.tables).user_markers);
   MonotonicClock clock;
   bool pulled = false;
   const std::unique_ptr<MocapSource> source = open_source(o.source, wants, clock, pulled);
+  if (o.rate_hz > 0.0 && source->rate_hz() > 0.0 && o.rate_hz != source->rate_hz()) {
+    // Writing another rate over the frames as they came would play the take faster or
+    // slower than it was performed.
+    throw usage_error("--rate " + number_text(o.rate_hz) + ": " + o.source.source + " says its own rate, " +
+                      number_text(source->rate_hz()) +
+                      " Hz; --rate is for a source that does not (KMRK, the ReActor). To resample a recording, "
+                      "kata convert --rate");
+  }
   const double rate = o.rate_hz > 0.0 ? o.rate_hz : source->rate_hz();
   if (!(rate > 0.0)) {
     throw std::invalid_argument("kata record: " + o.source.source +
@@ -48,7 +58,9 @@ void run_record(const RecordOptions& o) {
   }
   const MarkerLayout layout = source->layout();
   Recording recording(layout, rate);
-  if (o.frames > 0) recording.reserve_frames(o.frames);
+  // Room for the frames asked for, up to ten minutes at the rate: a longer take grows
+  // as its frames come, so a large --frames is no request for memory at once.
+  if (o.frames > 0) recording.reserve_frames(static_cast<std::size_t>(std::min<double>(o.frames, 600.0 * rate)));
 
   install_stop_signal_handlers();
   std::fprintf(stderr, "kata record: %zu markers at %g Hz from %s -> %s (Ctrl-C stops)\n", layout.count(), rate,
@@ -97,21 +109,15 @@ void add_record_command(CLI::App& app) {
                    "Asset:Marker, the server's frame rate), udp:[ADDR:]PORT (KMRK: needs --tables to name the "
                    "markers, and --rate), reactor[:VID:PID] or replay:FILE (the file's markers and rate)")
       ->required()
-      ->check(CLI::Validator(
-          [](std::string& spec) {
-            return is_kind(kSourceKinds, split_kind(spec).first)
-                       ? std::string()
-                       : "'" + spec + "': expected " + kind_forms(kSourceKinds);
-          },
-          "SOURCE"));
+      ->check(CLI::Validator([](std::string& spec) { return source_spec_problem(spec); }, "SOURCE"));
   command->add_option("-o,--output", o->output, "the recording to write: .trc, .csv or .c3d")->required();
-  command->add_option("--frames", o->frames, "stop after this many frames")->check(CLI::PositiveNumber);
+  command->add_option("--frames", o->frames, "stop after this many frames")->check(number_in(1, 1e9));
   command->add_option("--duration-s,--duration", o->duration_s, "stop after this many seconds")
-      ->check(CLI::PositiveNumber);
+      ->check(number_above(0.0, 1e7));
   command
       ->add_option("--rate", o->rate_hz,
                    "the frame rate to write (Hz), where the source does not say it (KMRK, the ReActor)")
-      ->check(CLI::PositiveNumber);
+      ->check(number_above(0.0, 10000.0));
   command
       ->add_option("--tables", o->tables,
                    "tables file whose user markers name and order the markers (needed for KMRK; with another "

@@ -9,6 +9,7 @@
 
 #include "engine/io/text_cursor.hpp"
 #include "tools/cli/commands.hpp"
+#include "tools/cli/option_checks.hpp"
 #include "tools/cli/recording_options.hpp"
 #include "tools/cli/step_options.hpp"
 #include "tools/eval/render_strip.hpp"
@@ -29,11 +30,9 @@ struct RenderOptions {
 // Refuses an output that cannot be a PNG file before any work is done.
 void check_png_output(const std::string& path) {
   if (to_lower(std::filesystem::path(path).extension().string()) != ".png") {
-    throw std::invalid_argument("--strip " + path + ": the output must end in .png");
+    throw usage_error("--strip " + path + ": the output must end in .png");
   }
-  const std::filesystem::path dir = std::filesystem::absolute(path).parent_path();
-  if (!std::filesystem::is_directory(dir))
-    throw std::invalid_argument("--strip " + path + ": no directory " + dir.string());
+  check_output_folder("--strip", path);
 }
 
 std::string mm(double v) {

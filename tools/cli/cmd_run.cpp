@@ -18,6 +18,7 @@
 #include "platform/linux/service_notifier.hpp"
 #include "platform/linux/stop_signals.hpp"
 #include "tools/cli/commands.hpp"
+#include "tools/cli/option_checks.hpp"
 #include "tools/instrument/allocation_counter.hpp"
 #include "tools/run/config_file.hpp"
 #include "tools/run/control_port.hpp"
@@ -275,39 +276,16 @@ void run(const RunOptions& o) {
 
 // Spec checks as CLI11 validators, so a bad spec is refused the same way from the
 // command line and from the configuration file (there with the key's file:line).
-std::string checked_kind(const std::string& spec, std::span<const LinkKind> kinds) {
-  if (is_kind(kinds, split_kind(spec).first)) return {};
-  return "'" + spec + "': expected " + kind_forms(kinds);
-}
-
-// What a spec parser (net::parse_*, which throws std::invalid_argument naming the
-// problem) says is wrong with `text`; "" when it parses.
-template <typename Parse>
-std::string parse_problem(Parse parse, const std::string& text) {
-  try {
-    parse(text);
-  } catch (const std::invalid_argument& e) {
-    return e.what();
-  }
-  return {};
-}
-
 CLI::Validator source_spec() {
-  return CLI::Validator([](std::string& spec) { return checked_kind(spec, kSourceKinds); }, "SOURCE");
+  return CLI::Validator([](std::string& spec) { return source_spec_problem(spec); }, "SOURCE");
 }
 
 CLI::Validator sink_spec() {
-  return CLI::Validator(
-      [](std::string& spec) {
-        const std::string bad = checked_kind(spec, kSinkKinds);
-        if (!bad.empty()) return bad;
-        const auto [kind, rest] = split_kind(spec);
-        if (kind == "udp" || kind == "osc")
-          return parse_problem([](const std::string& s) { net::parse_host_port(s); }, rest);
-        if (kind == "ws") return parse_problem([](const std::string& s) { net::parse_bind_spec(s); }, rest);
-        return bad;
-      },
-      "SINK");
+  return CLI::Validator([](std::string& spec) { return sink_spec_problem(spec); }, "SINK");
+}
+
+CLI::Validator gpio_spec() {
+  return CLI::Validator([](std::string& spec) { return gpio_spec_problem(spec); }, "CHIP:BUTTON,LED,PIN");
 }
 
 CLI::Validator osc_prefix_spec() {
@@ -328,9 +306,18 @@ CLI::Validator status_spec() {
       [](std::string& spec) {
         if (spec == "stderr" || spec == "journal") return std::string();
         if (spec.rfind("udp:", 0) != 0) return "'" + spec + "': expected " + kind_forms(kStatusKinds);
-        return parse_problem([](const std::string& s) { net::parse_host_port(s); }, spec.substr(4));
+        return parse_problem(spec.substr(4), [](const std::string& s) { net::parse_host_port(s); });
       },
       "DEST");
+}
+
+// Options that do not go together, found once the command line and the configuration
+// file were both read: with a file, the configuration is refused (exit 1, as for its
+// other problems, which the unit does not restart); without one, the command line (a
+// usage error, 2).
+[[noreturn]] void refuse_options(const RunOptions& o, const std::string& what) {
+  if (!o.config.empty()) throw std::invalid_argument(what);
+  throw usage_error(what);
 }
 
 // --tables, --source and --sink may come from the configuration: checked once both
@@ -340,20 +327,18 @@ void check_required(const RunOptions& o) {
   if (o.engine.tables.empty()) missing += " --tables (key 'tables')";
   if (o.engine.source.empty()) missing += " --source (key 'source')";
   if (o.engine.sinks.empty()) missing += " --sink (key 'sink')";
-  if (!missing.empty()) {
-    throw std::invalid_argument("kata run needs" + missing + ", on the command line or in the --config file");
-  }
+  if (!missing.empty()) refuse_options(o, "kata run needs" + missing + ", on the command line or in the --config file");
 }
 
 CLI::Validator bind_spec() {
   return CLI::Validator(
-      [](std::string& spec) { return parse_problem([](const std::string& s) { net::parse_bind_spec(s); }, spec); },
+      [](std::string& spec) { return parse_problem(spec, [](const std::string& s) { net::parse_bind_spec(s); }); },
       "ADDR:PORT");
 }
 
 CLI::Validator peer_spec() {
   return CLI::Validator(
-      [](std::string& spec) { return parse_problem([](const std::string& s) { net::parse_control_peer(s); }, spec); },
+      [](std::string& spec) { return parse_problem(spec, [](const std::string& s) { net::parse_control_peer(s); }); },
       "ADDR[:PORT]");
 }
 
@@ -419,7 +404,7 @@ void add_control_options(CLI::App& command, RunOptions& o) {
       .add_option("--control-window-s", o.control_window_s,
                   "freshness window (s): a datagram signed further from this host's clock is refused")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(number_above(0.0, 3600.0));
 }
 
 // The control port from its options once both the command line and the file were
@@ -431,14 +416,14 @@ void resolve_control(CLI::App& command, RunOptions& o) {
   }
   if (!given) return;
   if (!o.engine.kiosk) {
-    throw std::invalid_argument(
-        "--control-bind/--control-peer/--control-key/--control-window-s (the [control] table) need --kiosk "
-        "([kiosk] enabled = true): without the kiosk there is nothing to command");
+    refuse_options(o,
+                   "--control-bind/--control-peer/--control-key/--control-window-s (the [control] table) need --kiosk "
+                   "([kiosk] enabled = true): without the kiosk there is nothing to command");
   }
   if (o.control_bind.empty() || o.control_key.empty()) {
-    throw std::invalid_argument(
-        "the control port needs both --control-bind (key control.bind) and --control-key "
-        "(key control.key)");
+    refuse_options(o,
+                   "the control port needs both --control-bind (key control.bind) and --control-key "
+                   "(key control.key)");
   }
   ControlPortOptions& c = o.engine.control_options;
   c.receiver.bind = net::parse_bind_spec(o.control_bind);
@@ -504,16 +489,18 @@ void add_run_command(CLI::App& app) {
       ->check(osc_prefix_spec());
   command->add_option("--rate", e.rate_hz, "control periods (= packets) per second")
       ->capture_default_str()
-      ->check(CLI::Range(0.1, 10000.0));
-  command->add_option("--gpio", e.gpio,
-                      "GPIO lines CHIP:BUTTON,LED,PIN (e.g. gpiochip0:17,27,22): the start/mode button (a press "
-                      "resets the recognition for a new user), the status LED (on while periods run) and the latency "
-                      "pin (toggled each time a packet is sent)");
+      ->check(number_in(0.1, 10000.0));
+  command
+      ->add_option("--gpio", e.gpio,
+                   "GPIO lines CHIP:BUTTON,LED,PIN (e.g. gpiochip0:17,27,22): the start/mode button (a press "
+                   "resets the recognition for a new user), the status LED (on while periods run) and the latency "
+                   "pin (toggled each time a packet is sent)")
+      ->check(gpio_spec());
   auto* stats = command
                     ->add_option("--stats-s,--stats", o->stats_s,
                                  "seconds between status lines (0: only the final stats line); default 5 with "
                                  "--status stderr, 1 with journal or udp")
-                    ->check(CLI::Range(0.0, 86400.0));
+                    ->check(number_in(0.0, 86400.0));
   command
       ->add_option("--status", o->status,
                    "where the status line goes (mode, source/sink state, the stats line): stderr, journal (the "
@@ -525,7 +512,7 @@ void add_run_command(CLI::App& app) {
                       "host unless configured otherwise)");
   command->add_option("--frames", e.frames, "stop after stepping this many frames (0: no limit)")
       ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+      ->check(number_in(0, 1e15));
   command
       ->add_option("--replay-pace", e.replay_pace,
                    "replay only: 'file' plays frames at the tables' rate on the clock; 'loop' hands one frame to "
@@ -549,6 +536,7 @@ void add_run_command(CLI::App& app) {
   command->callback([o, command, stats]() {
     if (!o->config.empty()) throw_if_problems(o->config, apply_config_file(*command, o->config, kConfigSections));
     check_required(*o);
+    if (const std::string problem = replay_options_problem(o->engine); !problem.empty()) refuse_options(*o, problem);
     resolve_control(*command, *o);
     if (stats->count() == 0 && o->status != "stderr") o->stats_s = 1.0;
     if (o->check_config) {

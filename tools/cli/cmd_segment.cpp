@@ -1,5 +1,6 @@
 // kata segment: the simple motions a recording is cut into (method sections 2-4).
 #include <cstdio>
+#include <cstdlib>
 #include <iostream>
 
 #include <nlohmann/json.hpp>
@@ -7,6 +8,7 @@
 #include "engine/core/resample.hpp"
 #include "engine/method/segmentation.hpp"
 #include "tools/cli/commands.hpp"
+#include "tools/cli/option_checks.hpp"
 #include "tools/cli/recording_options.hpp"
 #include "tools/eval/segment_plot.hpp"
 
@@ -90,28 +92,37 @@ void add_segment_command(CLI::App& app) {
   o->input.add_to(*command);
   command->add_option("--rate", o->rate_hz, "analysis rate (Hz); the recording is resampled to it")
       ->capture_default_str()
-      ->check(CLI::Range(1.0, 1000.0));
+      ->check(number_in(1.0, 1000.0));
   command->add_option("--groups", o->groups,
                       "marker grouping: " + builtin_group_set_list() + " (default: the one that fits)");
   command->add_option("--window-frames,--window", o->params.smoothing_window, "moving-average window (frames, odd)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(number_in(1, 999) & CLI::Validator(
+                                      [](std::string& text) {
+                                        return std::atoi(text.c_str()) % 2 == 1 ? std::string()
+                                                                                : "'" + text + "' is not odd";
+                                      },
+                                      "odd"));
   command->add_option("--min-duration-s,--min-duration", o->params.min_duration_s, "MDPP D: shortest waveform kept (s)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(number_in(0.0, 60.0));
   command->add_option("--min-peak-mm-s,--min-peak", o->params.min_peak_speed, "MDPP P: slowest peak kept (mm/s)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(number_in(0.0, 100000.0));
   command
       ->add_option("--rule", o->rule,
                    "MDPP rule: 'or' discards short or slow waveforms, 'and' (as printed) only short and slow ones")
       ->capture_default_str()
       ->check(CLI::IsMember({"and", "or"}));
   command->add_option("--merge-s,--merge", o->params.merge_distance_s, "merge split points closer than this (s)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(number_in(0.0, 60.0));
   command
       ->add_option(
           "--min-relative-peak", o->params.min_relative_peak,
           "inside a primitive's neighbourhood, split off only waveforms at least this fraction of its peak (0 = off)")
       ->capture_default_str()
-      ->check(CLI::Range(0.0, 1.0));
+      ->check(number_in(0.0, 1.0));
   command->add_flag("--no-compensation", o->no_compensation, "do not undo the widening of bells by smoothing");
   command->add_flag("--json", o->json,
                     "print JSON (schema (kata.segment/1), rate_hz, frames, split_points, "

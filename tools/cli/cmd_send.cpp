@@ -19,6 +19,7 @@
 #include "platform/linux/monotonic_clock.hpp"
 #include "platform/linux/stop_signals.hpp"
 #include "tools/cli/commands.hpp"
+#include "tools/cli/option_checks.hpp"
 #include "tools/cli/recording_options.hpp"
 #include "tools/send/natnet_server.hpp"
 
@@ -38,12 +39,12 @@ struct SendOptions {
 };
 
 void run_send(const SendOptions& o) {
-  if (o.to.rfind("udp:", 0) != 0) throw std::invalid_argument("--to '" + o.to + "': expected udp:HOST:PORT");
+  if (o.to.rfind("udp:", 0) != 0) throw usage_error("--to '" + o.to + "': expected udp:HOST:PORT");
   const std::string endpoint = o.to.substr(4);
   Recording recording = o.input.read();
   if (o.format == "kmrk") {
     if (o.tables.empty()) {
-      throw std::invalid_argument("--format kmrk: give --tables, whose user markers the datagrams carry, in order");
+      throw usage_error("--format kmrk: give --tables, whose user markers the datagrams carry, in order");
     }
     recording = select_markers(recording, read_tables(o.tables).user_markers);
   } else if (!o.tables.empty()) {
@@ -136,10 +137,10 @@ void add_send_command(CLI::App& app) {
                    "those markers)")
       ->check(CLI::ExistingFile);
   command->add_option("--rate", o->rate_hz, "frames per second, the recording resampled to it (default: its own)")
-      ->check(CLI::PositiveNumber);
+      ->check(number_above(0.0, 10000.0));
   command->add_flag("--loop", o->loop, "start again after the last frame (frame numbers go on)");
   command->add_option("--duration-s", o->duration_s, "stop after this many seconds of frames")
-      ->check(CLI::PositiveNumber);
+      ->check(number_above(0.0, 1e7));
   command->add_option("--natnet-group", o->natnet.multicast_group, "natnet: the multicast group")
       ->capture_default_str();
   command->add_option("--natnet-data-port", o->natnet.data_port, "natnet: the data port")->capture_default_str();

@@ -13,6 +13,7 @@
 #include "engine/synth/synthetic_user.hpp"
 #include "platform/linux/atomic_file.hpp"
 #include "tools/cli/commands.hpp"
+#include "tools/cli/option_checks.hpp"
 #include "tools/cli/recording_options.hpp"
 
 namespace kata::cli {
@@ -48,6 +49,8 @@ void write_truth(const SyntheticUser& user, const std::string& path) {
 }
 
 void run_synth(const SynthCommandOptions& o) {
+  check_recording_output(o.output);  // both outputs before any work, so a bad one leaves nothing half written
+  if (!o.truth.empty()) check_output_folder("--truth", o.truth);
   if (o.from.path.empty()) {
     SynthActorOptions options = o.actor;
     if (o.rate_hz > 0) options.rate_hz = o.rate_hz;
@@ -89,10 +92,10 @@ void add_synth_command(CLI::App& app) {
       ->add_option("--rate", o->rate_hz,
                    "frame rate (Hz): of the embedded actor (default 120), or with --from the rate the actor is "
                    "resampled to first (default: its own); the user has the actor's rate")
-      ->check(CLI::Range(1.0, 10000.0));
+      ->check(number_in(1.0, 10000.0));
   command->add_option("--repetitions", o->actor.repetitions, "punches of the embedded actor, with rest between")
       ->capture_default_str()
-      ->check(CLI::Range(1, 1000))
+      ->check(number_in(1, 1000))
       ->excludes(from);
   const auto user_option = [&](const char* name, auto& value, const std::string& help) {
     return command->add_option(name, value, help)->needs(from);
@@ -102,27 +105,27 @@ void add_synth_command(CLI::App& app) {
   user_option("--seed", o->user.seed, "random seed; the same seed gives the same user")->default_val(defaults.seed);
   user_option("--body-scale", o->user.body_scale, "scale of every body segment")
       ->default_val(defaults.body_scale)
-      ->check(CLI::Range(0.1, 10.0));
+      ->check(number_in(0.1, 10.0));
   user_option("--jitter", o->user.segment_scale_jitter,
               "each segment's scale varies by up to this fraction around --body-scale")
       ->default_val(defaults.segment_scale_jitter)
-      ->check(CLI::Range(0.0, 0.9));
+      ->check(number_in(0.0, 0.9));
   user_option("--range", o->user.range_of_motion,
               "range of motion: fraction of each segment's turn from its first-frame direction the user makes")
       ->default_val(defaults.range_of_motion)
-      ->check(CLI::Range(0.0, 1.0));
+      ->check(number_in(0.0, 1.0));
   user_option("--warp", o->user.time_warp, "tempo change: the actor's clock runs at 1 +- this times the user's")
       ->default_val(defaults.time_warp)
-      ->check(CLI::Range(0.0, 0.9));
+      ->check(number_in(0.0, 0.9));
   user_option("--lag-s,--lag", o->user.reaction_lag_s, "reaction lag: the user starts this late (s)")
       ->default_val(defaults.reaction_lag_s)
-      ->check(CLI::Range(0.0, 60.0));
+      ->check(number_in(0.0, 60.0));
   user_option("--noise-mm,--noise", o->user.noise_mm, "sensor noise, standard deviation per coordinate (mm)")
       ->default_val(defaults.noise_mm)
-      ->check(CLI::Range(0.0, 1000.0));
+      ->check(number_in(0.0, 1000.0));
   user_option("--occlusion", o->user.occlusion_rate, "fraction of marker samples occluded, in bursts of about 0.2 s")
       ->default_val(defaults.occlusion_rate)
-      ->check(CLI::Range(0.0, 0.9));
+      ->check(number_in(0.0, 0.9));
   command->add_option("-o,--output", o->output, "output file, .trc, .csv or .c3d")->required();
   user_option("--truth", o->truth,
               "CSV `user_frame,actor_frame`: for every user frame the actor frame (fractional, at the actor's "

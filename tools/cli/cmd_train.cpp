@@ -13,6 +13,7 @@
 #include "engine/method/training_matrix.hpp"
 #include "platform/linux/atomic_file.hpp"
 #include "tools/cli/commands.hpp"
+#include "tools/cli/option_checks.hpp"
 #include "tools/eval/person_out.hpp"
 #include "tools/train/plan.hpp"
 
@@ -112,9 +113,9 @@ void apply_max_variables(const TrainOptions& o, TrainingParams& params) {
   if (o.max_variables == 0) return;
   params.stepwise.max_variables = o.max_variables;
   if (params.stepwise.min_variables > params.stepwise.max_variables) {
-    throw std::invalid_argument("--max-variables " + std::to_string(o.max_variables) +
-                                " is below the plan's regression.min_variables (" +
-                                std::to_string(params.stepwise.min_variables) + ")");
+    throw usage_error("--max-variables " + std::to_string(o.max_variables) +
+                      " is below the plan's regression.min_variables (" +
+                      std::to_string(params.stepwise.min_variables) + ")");
   }
 }
 
@@ -183,12 +184,11 @@ void refuse_outputs_onto_inputs(const TrainOptions& o, const Plan& plan) {
   for (const auto& [flag, output] : {std::pair<std::string, std::string>{"-o", o.output}, {"--report", o.report}}) {
     if (output.empty()) continue;
     for (const auto& [input, what] : inputs) {
-      if (same_file(output, input))
-        throw std::invalid_argument(flag + " " + output + " is " + what + ": not overwritten");
+      if (same_file(output, input)) throw usage_error(flag + " " + output + " is " + what + ": not overwritten");
     }
   }
   if (!o.report.empty() && same_file(o.report, o.output)) {
-    throw std::invalid_argument("--report " + o.report + " is the tables file -o names");
+    throw usage_error("--report " + o.report + " is the tables file -o names");
   }
 }
 
@@ -300,14 +300,14 @@ void add_train_command(CLI::App& app) {
                    "folders of takes, a folder per motion (AMC takes find their .asf in the folder; a take's person "
                    "is its skeleton, else its folder): train every take against itself (sync), every pair of one "
                    "motion by different people (dtw), every pair across motions (must be refused), and print "
-                   "what trained and why the rest did not")
+                   "what trained and why the rest did not (it takes every word after it: a PLAN goes before it)")
       ->expected(1, -1)
       ->check(CLI::ExistingDirectory);
   command->add_option("--matrix-rate", o->matrix_rate_hz, "--matrix: the rate every take is resampled to, Hz")
       ->capture_default_str()
-      ->check(CLI::Range(1.0, 1000.0));
+      ->check(number_in(1.0, 1000.0));
   command->add_option("--first-s", o->first_s, "--matrix: use only the first S seconds of every take (0: whole takes)")
-      ->check(CLI::Range(0.0, 3600.0));
+      ->check(number_in(0.0, 3600.0));
   command->add_flag("--same-motion-only", o->same_motion_only, "--matrix: leave out the pairs across motions");
   command->footer("Plan settings (TOML tables in the plan, each optional):\n" + plan_settings_help());
   command->add_option("--report", o->report,
@@ -325,8 +325,22 @@ void add_train_command(CLI::App& app) {
       ->add_option("--max-variables", o->max_variables,
                    "most variables per primitive (2-6; the paper advises 2-4); overrides the plan's "
                    "regression.max_variables (default 4)")
-      ->check(CLI::Range(2, 6));
-  command->callback([o]() { run_train(*o); });
+      ->check(number_in(2, 6));
+  command->callback([o, command]() {
+    // Options of the other mode are refused rather than ignored.
+    const bool matrix = !o->matrix.empty();
+    for (const char* name : {"--matrix-rate", "--first-s", "--same-motion-only"}) {
+      if (!matrix && command->get_option(name)->count() > 0)
+        throw usage_error(std::string(name) + " is for kata train --matrix");
+    }
+    for (const char* name : {"--output", "--report", "--no-leave-one-out"}) {
+      if (matrix && command->get_option(name)->count() > 0)
+        throw usage_error(std::string(name) +
+                          " is for training a plan: kata train --matrix prints what trains and "
+                          "writes nothing");
+    }
+    run_train(*o);
+  });
 }
 
 }  // namespace kata::cli

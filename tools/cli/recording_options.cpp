@@ -10,6 +10,7 @@
 #include "engine/io/trc.hpp"
 #include "platform/linux/atomic_file.hpp"
 #include "tools/cli/commands.hpp"
+#include "tools/cli/option_checks.hpp"
 
 namespace kata::cli {
 
@@ -30,10 +31,10 @@ void RecordingInput::add_reader_options(CLI::App& command, CLI::Option* file) {
       command.add_option("--skeleton", skeleton, "ASF skeleton of an AMC recording")->check(CLI::ExistingFile),
       command.add_option("--amc-rate", amc_rate_hz, "frame rate of an AMC file, which states none (Hz)")
           ->default_str(std::to_string(static_cast<int>(kDefaultAmcRateHz)))
-          ->check(CLI::PositiveNumber),
+          ->check(number_above(0.0, 10000.0)),
       command.add_option("--bvh-unit-mm", bvh_mm_per_unit, "millimetres per BVH unit")
           ->default_str("10 (centimetres)")
-          ->check(CLI::PositiveNumber)};
+          ->check(number_above(0.0, 1e6))};
   if (!file->get_required()) {
     for (CLI::Option* option : options) option->needs(file);
   }
@@ -50,8 +51,7 @@ Recording RecordingInput::read() const {
 GroupSet choose_group_set(const std::string& name, const MarkerLayout& layout) {
   if (!name.empty()) {
     if (auto set = builtin_group_set(name)) return *set;
-    throw std::invalid_argument("--groups: unknown grouping '" + name + "' (built-in: " + builtin_group_set_list() +
-                                ")");
+    throw usage_error("--groups: unknown grouping '" + name + "' (built-in: " + builtin_group_set_list() + ")");
   }
   if (auto set = guess_group_set(layout)) return *set;
   throw std::invalid_argument("no built-in marker grouping fits this recording's labels; pass --groups");
@@ -66,8 +66,9 @@ std::string output_extension(const std::string& path) {
 void check_recording_output(const std::string& path) {
   const std::string extension = output_extension(path);
   if (extension != ".trc" && extension != ".csv" && extension != ".c3d") {
-    throw std::invalid_argument(path + ": the output must end in .trc, .csv or .c3d");
+    throw usage_error(path + ": the output must end in .trc, .csv or .c3d");
   }
+  check_output_folder("", path);
 }
 
 void write_recording(const Recording& recording, const std::string& path) {

@@ -1,4 +1,5 @@
 #include "tools/cli/step_options.hpp"
+#include "tools/cli/option_checks.hpp"
 
 #include <map>
 
@@ -37,23 +38,23 @@ void add_step_options(CLI::App& command, StepChoice& choice, EvalParams& params,
       .add_option("--candidates", params.selected.retriever.candidates,
                   "n, the nearest frames by index the pq and predicted rules weigh")
       ->capture_default_str()
-      ->check(CLI::Range(1, 32));  // the retrievers' kMaxCandidates
+      ->check(number_in(1, 32));  // the retrievers' kMaxCandidates
   command
       .add_option("--dp-lag-frames,--dp-lag", params.selected.recogniser.one_pass_dp_lag,
                   "frames between the input and One Pass DP's trace-back decision")
       ->capture_default_str()
-      ->check(CLI::Range(0, 60));
+      ->check(number_in(0, 60));
   command
       .add_option("--smoothed-memory", params.selected.recogniser.smoothed_memory,
                   "smoothed recogniser: the weight in [0, 1) of the past in each primitive's cost")
       ->capture_default_str()
-      ->check(CLI::Range(0.0, 0.999));
+      ->check(number_in(0.0, 0.999));
   command
       .add_option("--smoothed-margin-mm,--smoothed-margin", params.selected.recogniser.smoothed_switch_margin_mm,
                   "smoothed recogniser: how far (mm) another motion's cost must undercut the current one's "
                   "before the recognised motion changes")
       ->capture_default_str()
-      ->check(CLI::Range(0.0, 1000.0));
+      ->check(number_in(0.0, 1000.0));
   command
       .add_option("--smoothed-velocity-horizon-s,--smoothed-velocity-horizon",
                   params.selected.recogniser.smoothed_velocity_horizon_s,
@@ -61,7 +62,7 @@ void add_step_options(CLI::App& command, StepChoice& choice, EvalParams& params,
                   "velocity, the velocity difference counted as the pose difference it makes over this many "
                   "seconds (0: pose only)")
       ->capture_default_str()
-      ->check(CLI::Range(0.0, 10.0));
+      ->check(number_in(0.0, 10.0));
   command.add_flag_callback(
       "--no-pattern-floor", [&params] { params.selected.pattern_floor = false; },
       "retrieve inside a primitive by the regression alone, as the paper does: without the recogniser's matched "
@@ -71,7 +72,7 @@ void add_step_options(CLI::App& command, StepChoice& choice, EvalParams& params,
       .add_option("--scale", params.coordinate_scale,
                   "body-size factor applied to the root-relative coordinates (the tables' body size / the user's); "
                   "by default the engine's calibration measures it on the first second of the input")
-      ->check(CLI::Range(0.1, 10.0));
+      ->check(number_in(0.1, 10.0));
 }
 
 }  // namespace kata::cli

@@ -20,6 +20,7 @@
 #include "tools/web/actor_json.hpp"
 #include "tools/web/web_assets.hpp"
 #endif
+#include "tools/cli/option_checks.hpp"
 #include "tools/instrument/allocation_counter.hpp"
 #include "tools/run/deferred_source.hpp"
 #include "tools/run/link_kinds.hpp"
@@ -67,11 +68,70 @@ std::unique_ptr<MocapSource> mapped_if_wanted(std::unique_ptr<MocapSource> devic
 
 }  // namespace
 
+std::string source_spec_problem(const std::string& spec) {
+  const auto [kind, rest] = split_kind(spec);
+  if (!is_kind(kSourceKinds, kind)) return "'" + spec + "': expected " + kind_forms(kSourceKinds);
+  if (kind == "replay") return rest.empty() ? "replay:FILE: no file given" : "";
+  if (kind == "udp") {
+    if (rest.empty()) return "udp:[ADDR:]PORT: no port given";
+    return parse_problem(rest, [](const std::string& s) { net::parse_bind_spec(s); });
+  }
+  if (kind == "reactor") {
+#if KATA_WITH_REACTOR
+    return parse_problem(rest, [](const std::string& s) {
+      if (!s.empty()) reactor::parse_usb_device_id(s);
+    });
+#else
+    return "reactor: this kata was built without the ReActor driver (libusb-1.0 missing)";
+#endif
+  }
+  if (rest.empty()) return "natnet:SERVER[:COMMAND_PORT]: no server given";
+  return parse_problem(rest, [](const std::string& s) { natnet_source_options(s, NatNetSpec{}); });
+}
+
+std::string sink_spec_problem(const std::string& spec) {
+  const auto [kind, rest] = split_kind(spec);
+  if (!is_kind(kSinkKinds, kind)) return "'" + spec + "': expected " + kind_forms(kSinkKinds);
+  if (kind == "udp" || kind == "osc") {
+#if !KATA_WITH_OSC
+    if (kind == "osc") return "osc: this kata was built without OSC (liblo-dev missing)";
+#endif
+    if (rest.empty()) return kind + ":HOST:PORT: no destination given";
+    return parse_problem(rest, [](const std::string& s) { net::parse_host_port(s); });
+  }
+  if (kind == "serial") {
+    if (rest.empty()) return "serial:DEVICE[@BAUD]: no device given";
+    return parse_problem(rest, [](const std::string& s) { serial::parse_serial_spec(s); });
+  }
+#if !KATA_WITH_WEB
+  return "ws: this kata was built without the web display (libcivetweb-dev missing)";
+#else
+  if (rest.empty()) return "ws:[ADDR:]PORT: no port given";
+  return parse_problem(rest, [](const std::string& s) { net::parse_bind_spec(s); });
+#endif
+}
+
+std::string gpio_spec_problem(const std::string& spec) {
+#if KATA_WITH_GPIO
+  return parse_problem(spec, [](const std::string& s) { parse_gpio_spec(s); });
+#else
+  (void)spec;
+  return "this kata was built without GPIO support (libgpiod-dev missing)";
+#endif
+}
+
+std::string replay_options_problem(const EngineSpec& o) {
+  if (split_kind(o.source).first == "replay" || (o.replay_pace == "file" && !o.replay_loop)) return {};
+  return "--replay-pace and --replay-loop apply to --source replay:FILE only";
+}
+
 std::unique_ptr<MocapSource> open_source(const EngineSpec& o, const SourceWants& wants, Clock& clock, bool& pulled) {
+  if (const std::string problem = source_spec_problem(o.source); !problem.empty())
+    throw std::invalid_argument("--source " + problem);
+  if (const std::string problem = replay_options_problem(o); !problem.empty()) throw std::invalid_argument(problem);
   const auto [kind, rest] = split_kind(o.source);
   pulled = false;
   if (kind == "replay") {
-    if (rest.empty()) throw std::invalid_argument("--source replay:FILE: no file given");
     ReplayOptions options;
     // The frames the tables were trained at, as kata eval plays them; else the file's.
     if (wants.replay_rate_hz > 0.0) options.rate_hz = wants.replay_rate_hz;
@@ -81,11 +141,7 @@ std::unique_ptr<MocapSource> open_source(const EngineSpec& o, const SourceWants&
     if (!o.skeleton.empty()) options.read.skeleton = o.skeleton;
     return std::make_unique<ReplaySource>(rest, wants.labels, clock, options);
   }
-  if (o.replay_pace != "file" || o.replay_loop) {
-    throw std::invalid_argument("--replay-pace and --replay-loop apply to --source replay:FILE only");
-  }
   if (kind == "udp") {
-    if (rest.empty()) throw std::invalid_argument("--source udp:[ADDR:]PORT: no port given");
     if (wants.labels.empty()) {
       throw std::invalid_argument(
           "--source udp: KMRK datagrams carry no labels; give --tables, whose user markers "
@@ -110,13 +166,9 @@ std::unique_ptr<MocapSource> open_source(const EngineSpec& o, const SourceWants&
                    device->last_problem().c_str());
     }
     return mapped_if_wanted(std::move(device), wants, name);
-#else
-    throw std::invalid_argument(
-        "--source reactor: this kata was built without the ReActor driver (libusb-1.0 missing)");
 #endif
   }
   if (kind == "natnet") {
-    if (rest.empty()) throw std::invalid_argument("--source natnet:SERVER[:COMMAND_PORT]: no server given");
     // The server's markers are named "Asset:Marker".
     const natnet::NatNetSourceOptions options = natnet_source_options(rest, o.natnet);
     auto open = [options, wants, name, &clock] {
@@ -146,13 +198,13 @@ constexpr std::int64_t kSinkWriterPollNs = 1'000'000;
 
 // One --sink spec opened; a sink that may block comes back as it is (the caller queues it).
 std::unique_ptr<PoseSink> open_sink(const std::string& spec, const EngineSpec& o, const Tables& tables, Clock& clock) {
+  if (const std::string problem = sink_spec_problem(spec); !problem.empty())
+    throw std::invalid_argument("--sink " + problem);
   const auto [kind, rest] = split_kind(spec);
   if (kind == "udp") {
-    if (rest.empty()) throw std::invalid_argument("--sink udp:HOST:PORT: no destination given");
     return std::make_unique<net::UdpPoseSink>(net::parse_host_port(rest));
   }
   if (kind == "serial") {
-    if (rest.empty()) throw std::invalid_argument("--sink serial:DEVICE[@BAUD]: no device given");
     const serial::SerialSpec serial_spec = serial::parse_serial_spec(rest);
     serial::SerialSinkOptions options;
     options.device = serial_spec.device;
@@ -161,15 +213,11 @@ std::unique_ptr<PoseSink> open_sink(const std::string& spec, const EngineSpec& o
   }
   if (kind == "osc") {
 #if KATA_WITH_OSC
-    if (rest.empty()) throw std::invalid_argument("--sink osc:HOST:PORT: no destination given");
     return std::make_unique<osc::OscSink>(net::parse_host_port(rest), tables, o.osc_prefix);
-#else
-    throw std::invalid_argument("--sink osc: this kata was built without OSC (liblo-dev missing)");
 #endif
   }
   if (kind == "ws") {
 #if KATA_WITH_WEB
-    if (rest.empty()) throw std::invalid_argument("--sink ws:[ADDR:]PORT: no port given");
     const net::HostPort bind = net::parse_bind_spec(rest);
     web::WebDisplayOptions options;
     options.bind = bind.host;
@@ -177,8 +225,6 @@ std::unique_ptr<PoseSink> open_sink(const std::string& spec, const EngineSpec& o
     options.assets = web::web_assets();
     options.actor_json = web::actor_json(tables);
     return std::make_unique<web::WebDisplayServer>(std::move(options));
-#else
-    throw std::invalid_argument("--sink ws: this kata was built without the web display (libcivetweb-dev missing)");
 #endif
   }
   (void)o;
@@ -188,11 +234,13 @@ std::unique_ptr<PoseSink> open_sink(const std::string& spec, const EngineSpec& o
 
 std::unique_ptr<Gpio> open_gpio(const EngineSpec& o, Clock& clock) {
   if (o.gpio.empty()) return nullptr;
+  if (const std::string problem = gpio_spec_problem(o.gpio); !problem.empty())
+    throw std::invalid_argument("--gpio: " + problem);
 #if KATA_WITH_GPIO
   return std::make_unique<LibgpiodGpio>(parse_gpio_spec(o.gpio), clock);
 #else
   (void)clock;
-  throw std::invalid_argument("--gpio: this kata was built without GPIO support (libgpiod-dev missing)");
+  return nullptr;  // refused above
 #endif
 }
 
@@ -269,7 +317,7 @@ void add_engine_options(CLI::App& command, EngineSpec& spec, const std::string& 
                   "request on /dev/cpu_dma_latency, as cyclictest makes with 0): a thread woken by its timer finds "
                   "its CPU awake, for the power deeper idle saves; needs root (said, not fatal, when refused). "
                   "Default: no request")
-      ->check(CLI::Range(0, 100000));
+      ->check(number_in(0, 100000));
   command.add_option("--recogniser", spec.recogniser, "recogniser: instant, one_pass_dp or smoothed")
       ->check(CLI::IsMember(kRecognisers))
       ->capture_default_str();

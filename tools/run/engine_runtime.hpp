@@ -90,6 +90,17 @@ struct SourceWants {
   // loop runs meanwhile, the status says so) rather than refused; needs `labels`.
   bool wait_for_server = false;
 };
+// What open_source, open_sink (a --sink spec) and the GPIO adapter would refuse in a
+// spec before they open anything: an unknown kind, a missing or malformed part (a port,
+// a USB id, a baud rate, the GPIO lines), or a kind this build lacks; "" when none. The
+// factories call them first, and the command line's validators call the same, so that
+// `kata run --check-config` passes exactly what a run would open.
+std::string source_spec_problem(const std::string& spec);
+std::string sink_spec_problem(const std::string& spec);
+std::string gpio_spec_problem(const std::string& spec);
+// --replay-pace / --replay-loop given with a source that is not a replay; "" when fine.
+std::string replay_options_problem(const EngineSpec& o);
+
 // Opens o.source (with o.natnet, o.skeleton, o.replay_*): the one factory of the kinds
 // in kSourceKinds. `pulled`: a replay the loop pulls (--replay-pace loop). Throws
 // std::invalid_argument / std::runtime_error naming the spec.

@@ -4,6 +4,7 @@
 // (tools/run/engine_runtime) both read, so a kind accepted by one is opened by the
 // other and both describe the same forms in their errors.
 #include <array>
+#include <exception>
 #include <span>
 #include <string>
 #include <string_view>
@@ -50,6 +51,19 @@ inline std::string kind_forms(std::span<const LinkKind> kinds) {
     text += kinds[i].form;
   }
   return text;
+}
+
+// What a parser of a spec's part says is wrong with `text` (net::parse_* throw
+// std::invalid_argument, parse_gpio_spec GpioError, each naming the problem; none opens
+// anything); "" when it parses.
+template <typename Parse>
+std::string parse_problem(const std::string& text, Parse parse) {
+  try {
+    parse(text);
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  return {};
 }
 
 inline bool is_kind(std::span<const LinkKind> kinds, std::string_view name) {
