@@ -33,9 +33,15 @@ ResolvedAddress loopback_of(int family) {
 UdpStatusSender::UdpStatusSender(const HostPort& destination, const std::string& bind_address)
     : destination_(resolve_udp(destination, false)) {
   // Port 0: the system picks the local port; only the address is the installation's.
-  const ResolvedAddress local =
-      bind_address.empty() ? loopback_of(destination_.family) : resolve_udp(HostPort{bind_address, 0}, true);
   const std::string what = "status udp:" + destination.host + ":" + std::to_string(destination.port);
+  const ResolvedAddress local = [&] {
+    if (bind_address.empty()) return loopback_of(destination_.family);
+    try {
+      return resolve_udp(HostPort{bind_address, 0}, true);
+    } catch (const std::exception& e) {
+      throw std::invalid_argument(what + ": bind address: " + e.what());
+    }
+  }();
   if (local.family != destination_.family) {
     throw std::invalid_argument(what + ": bind address '" + bind_address + "' is not of the destination's family");
   }

@@ -931,6 +931,8 @@ TEST(CliExit, ValuesAndCombinationsACommandRefusesAreUsageErrorsToo) {
       {"synth --from " + take + " -o " + dir + "/u.trc --truth /no/such/dir/t.csv",
        "--truth /no/such/dir/t.csv: no directory /no/such/dir"},
       {"convert " + take + " -o /no/such/dir/n.trc", "/no/such/dir/n.trc: no directory /no/such/dir"},
+      {"demo --out " + take, "--out " + take + ": not a folder"},
+      {"inspect " + take + " --groups --find-groups", "--groups excludes --find-groups"},
   };
   std::ofstream(dir + "/plan.toml") << "rate_hz = 30\n";
   for (const Case& c : cases) {

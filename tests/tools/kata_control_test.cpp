@@ -129,6 +129,9 @@ TEST_F(KataControl, RefusesBadArgumentsAndExplainsItself) {
   const test::CommandResult bad_to = test::kata("control --key " + key_path_ + " --to 127.0.0.1:5 start");
   EXPECT_EQ(bad_to.exit_code, 2) << bad_to.out;  // a usage error
   EXPECT_NE(bad_to.out.find("--to '127.0.0.1:5': expected udp:HOST:PORT"), std::string::npos) << bad_to.out;
+  const test::CommandResult bad_from = test::kata("control --key " + key_path_ + to_ + "--from 70000 start");
+  EXPECT_EQ(bad_from.exit_code, 2) << bad_from.out;
+  EXPECT_NE(bad_from.out.find("--from: '70000': port '70000' is not 0..65535"), std::string::npos) << bad_from.out;
   const test::CommandResult no_key = test::kata("control" + to_ + "start");
   EXPECT_NE(no_key.exit_code, 0);
   EXPECT_NE(no_key.out.find("--key"), std::string::npos) << no_key.out;

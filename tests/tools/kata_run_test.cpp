@@ -282,6 +282,8 @@ TEST_F(KataRun, BadSpecsAndInputsGiveOneLineErrors) {
       {t + replay + " --sink udp:127.0.0.1:9 --rate 0", "--rate: '0' is not a number in [0.1, 10000]"},
       {t + replay + " --sink udp:127.0.0.1:9 --rate nan", "--rate: 'nan' is not a number in [0.1, 10000]"},
       {t + replay + " --sink udp:127.0.0.1:9 --stats-s nan", "--stats-s: 'nan' is not a number"},
+      // The kiosk's values without the kiosk would be ignored, so they are refused.
+      {t + replay + " --sink udp:127.0.0.1:9 --kiosk-min-r2 0.5", "--kiosk-min-r2 (the [kiosk] table) needs --kiosk"},
   };
   for (const Case& c : cases) {
     const CommandResult run = kata(c.arguments);

@@ -46,7 +46,9 @@ struct Socket {
 void send_command(const ControlOptions& o) {
   const std::string prefix = "udp:";
   if (o.to.rfind(prefix, 0) != 0) throw usage_error("--to '" + o.to + "': expected udp:HOST:PORT");
-  const net::ResolvedAddress destination = net::resolve_udp(net::parse_host_port(o.to.substr(prefix.size())), false);
+  const net::ResolvedAddress destination = net::resolve_udp(
+      named_spec("--to", o.to.substr(prefix.size()), [](const std::string& s) { return net::parse_host_port(s); }),
+      false);
   char destination_text[64];
   net::format_address(destination.address, destination_text, sizeof destination_text);
 
@@ -57,7 +59,8 @@ void send_command(const ControlOptions& o) {
   socket.fd = ::socket(destination.family, SOCK_DGRAM | SOCK_CLOEXEC, 0);
   if (socket.fd < 0) throw std::runtime_error(std::string("socket: ") + net::error_text(errno));
   if (!o.from.empty()) {
-    const net::ResolvedAddress source = net::resolve_udp(net::parse_bind_spec(o.from, ""), true);
+    const net::ResolvedAddress source = net::resolve_udp(
+        named_spec("--from", o.from, [](const std::string& s) { return net::parse_bind_spec(s, ""); }), true);
     if (source.family != destination.family) {
       throw usage_error("--from '" + o.from + "' and --to '" + o.to + "' are not the same address family");
     }

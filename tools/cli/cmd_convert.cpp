@@ -50,7 +50,11 @@ void run_convert(const ConvertOptions& o) {
   Recording recording = o.input.read();
   if (o.markers_given) {
     const MarkerList list = parse_marker_list(o.markers);
-    recording = select_markers(recording, list.sources, list.labels);
+    try {
+      recording = select_markers(recording, list.sources, list.labels);
+    } catch (const std::exception& e) {
+      throw std::invalid_argument(std::string("--markers: ") + e.what());
+    }
   }
   if (o.rate_hz > 0) recording = resample(recording, o.rate_hz);
   write_recording(recording, o.output);

@@ -15,6 +15,7 @@
 #include "engine/synth/synthetic_user.hpp"
 #include "platform/linux/atomic_file.hpp"
 #include "tools/cli/commands.hpp"
+#include "tools/cli/option_checks.hpp"
 #include "tools/eval/eval_run.hpp"
 #include "tools/eval/render_strip.hpp"
 #include "tools/eval/segment_plot.hpp"
@@ -32,6 +33,9 @@ const std::vector<std::string> kPaperThirtyMarkers = {"LFHD", "RFHD", "C7",   "C
                                                       "LMT5", "RKNE", "RANK", "RHEE", "RTOE", "RMT5"};
 
 void run_demo(const std::string& folder) {
+  std::error_code error;
+  if (std::filesystem::exists(folder, error) && !std::filesystem::is_directory(folder, error))
+    throw usage_error("--out " + folder + ": not a folder");
   std::filesystem::create_directories(folder);
   const std::string actor_path = folder + "/actor_punch_120hz.trc";
   const std::string paper_path = folder + "/actor_punch_30hz_30markers.trc";

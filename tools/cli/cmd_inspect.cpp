@@ -11,6 +11,7 @@
 #include "engine/method/marker_groups.hpp"
 #include "engine/tables/tables.hpp"
 #include "tools/cli/commands.hpp"
+#include "tools/cli/option_checks.hpp"
 #include "tools/cli/recording_options.hpp"
 
 namespace kata::cli {
@@ -215,10 +216,12 @@ void add_inspect_command(CLI::App& app) {
                         "; else parts found from the data), the "
                         "parts missing and the markers in none; "
                         "a recording without a head, both hands and both feet is refused");
-  command->add_flag("--find-groups", *from_data,
-                    "as --groups, but the parts found from the recording itself even where a built-in set fits (to "
-                    "check what kata finds: markers that keep their distances, named by where they stand in the "
-                    "first second and how the body's chains join; docs/method.md)");
+  CLI::Option* find_groups =
+      command->add_flag("--find-groups", *from_data,
+                        "as --groups, but the parts found from the recording itself even where a built-in set fits (to "
+                        "check what kata finds: markers that keep their distances, named by where they stand in the "
+                        "first second and how the body's chains join; docs/method.md)");
+  find_groups->excludes("--groups");
   command->callback([input, json, groups, from_data]() {
     if (is_tables_file(input->path)) {
       if (*groups || *from_data)

@@ -407,6 +407,20 @@ void add_control_options(CLI::App& command, RunOptions& o) {
       ->check(number_above(0.0, 3600.0));
 }
 
+// The kiosk's values without the kiosk are refused, as the control port's are: they
+// would be ignored, and a typo'd `enabled` would go unnoticed.
+void refuse_kiosk_values_without_kiosk(CLI::App& command, const RunOptions& o) {
+  if (o.engine.kiosk) return;
+  for (const CLI::Option* option : command.get_options()) {
+    const std::string& name = option->get_name();
+    if (name.rfind("--kiosk-", 0) == 0 && name != "--kiosk-enabled" && option->count() > 0) {
+      refuse_options(o, name +
+                            " (the [kiosk] table) needs --kiosk ([kiosk] enabled = true): without the kiosk it "
+                            "would be ignored");
+    }
+  }
+}
+
 // The control port from its options once both the command line and the file were
 // read; refused without the kiosk (nothing to command) or without a bind or key.
 void resolve_control(CLI::App& command, RunOptions& o) {
@@ -537,6 +551,7 @@ void add_run_command(CLI::App& app) {
     if (!o->config.empty()) throw_if_problems(o->config, apply_config_file(*command, o->config, kConfigSections));
     check_required(*o);
     if (const std::string problem = replay_options_problem(o->engine); !problem.empty()) refuse_options(*o, problem);
+    refuse_kiosk_values_without_kiosk(*command, *o);
     resolve_control(*command, *o);
     if (stats->count() == 0 && o->status != "stderr") o->stats_s = 1.0;
     if (o->check_config) {

@@ -3,6 +3,7 @@
 // that parses but does not make sense. One mechanism, so that every option refuses the
 // same things the same way: CLI11's own Range lets "nan" through (every comparison with
 // NaN is false) and words its limits with 300 digits.
+#include <stdexcept>
 #include <string>
 
 #include <CLI/CLI.hpp>
@@ -21,6 +22,18 @@ std::string number_text(double value);
 // value that only the command can judge. Reported as CLI11's own errors are: exit 2
 // (README, "Exit status"), with where to look for usage.
 inline CLI::ValidationError usage_error(const std::string& what) { return CLI::ValidationError(what); }
+
+// What `parse` makes of an option's spec, or a usage error that names the option
+// ("--to: '127.0.0.1': expected HOST:PORT"); the spec parsers (net::parse_*) throw
+// std::invalid_argument naming the value alone.
+template <typename Parse>
+auto named_spec(const std::string& option, const std::string& spec, Parse parse) -> decltype(parse(spec)) {
+  try {
+    return parse(spec);
+  } catch (const std::invalid_argument& e) {
+    throw usage_error(option + ": " + e.what());
+  }
+}
 
 // Refuses an output whose folder does not exist, before any work is done and before
 // any other output is written: "--truth out/t.csv: no directory out" (a usage error).
