@@ -1,4 +1,5 @@
 #include "engine/loop/control_loop.hpp"
+#include "engine/protocol/link_log.hpp"
 
 #include <cinttypes>
 #include <cmath>
@@ -250,6 +251,7 @@ void ControlLoop::run_housekeeping(double period_s, StatsLineFn emit) noexcept {
       next_ns += period_ns;
       if (next_ns <= now) next_ns = now + period_ns;
     }
+    drain_link_log();  // the adapters' fault lines, queued on their threads (link_log.hpp)
     std::int64_t wake = now + kSliceNs;
     if (period_ns > 0 && next_ns < wake) wake = next_ns;
     clock_.sleep_until(wake);

@@ -7,6 +7,7 @@
 #include <utility>
 
 #include "engine/loop/label_mapped_source.hpp"
+#include "engine/protocol/link_log.hpp"
 #include "hal/net/endpoint.hpp"
 #include "hal/net/udp_marker_source.hpp"
 #include "hal/net/udp_pose_sink.hpp"
@@ -406,12 +407,16 @@ EngineRuntime::~EngineRuntime() {
     loop_->request_stop();
     join();
   }
+  defer_link_log(false);  // also when start() failed before its first thread
 }
 
 RealtimeReport EngineRuntime::start(double stats_s, StatsLineFn emit, std::function<void()> control_body) {
   // Everything is allocated: lock it in and start the threads from the one table.
   RealtimeReport report = lock_and_prefault_memory(256 * 1024, 8 * 1024 * 1024);
   if (cpu_latency_us_ >= 0) cpu_latency_ = CpuLatencyRequest(cpu_latency_us_, report);
+  // From here the adapters' fault lines are queued, not written from their threads
+  // (link_log.hpp); housekeeping writes them, and join() the rest.
+  defer_link_log(true);
   ControlLoop& loop = *loop_;
   if (!control_body) control_body = [&loop] { loop.run_control(); };
   // Each of the loop's threads runs its body through this, which first switches its own
@@ -478,6 +483,7 @@ void EngineRuntime::join() {
   }
   for (RealtimeThread& t : writers_) t.join();
   writers_.clear();
+  defer_link_log(false);  // writes what is still queued
 }
 
 }  // namespace kata::cli

@@ -8,6 +8,7 @@ add_executable(protocol_tests
   pose_stream_test.cpp
   control_datagram_test.cpp
   no_allocation_test.cpp
+  link_log_test.cpp
 )
 # The control datagram's tests check tags with the real HMAC-SHA256 (platform/linux);
 # no_allocation_test counts with the allocation counter, which replaces the allocator.
