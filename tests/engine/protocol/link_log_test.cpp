@@ -3,8 +3,8 @@
 // drainer in order, with the lines a full ring lost counted and said.
 #include "engine/protocol/link_log.hpp"
 
-#include <cstdio>
 #include <atomic>
+#include <cstdio>
 #include <set>
 #include <sstream>
 #include <string>
