@@ -14,14 +14,19 @@ Recording empty_like(const Recording& recording, MarkerLayout layout, double rat
   out.source = recording.source;
   return out;
 }
+
+// resampled_frame_count() in double, which a huge rate cannot overflow; frames > 0.
+double resampled_frames(std::size_t frames, double rate_hz, double target_hz) {
+  const double duration = static_cast<double>(frames - 1) / rate_hz;
+  // A tolerance keeps k / target that equals the last frame's time from being lost to
+  // rounding (e.g. 120 -> 30 Hz).
+  return std::floor(duration * target_hz + 1e-9) + 1.0;
+}
 }  // namespace
 
 std::size_t resampled_frame_count(std::size_t frames, double rate_hz, double target_hz) {
   if (frames == 0) return 0;
-  const double duration = static_cast<double>(frames - 1) / rate_hz;
-  // A tolerance keeps k / target that equals the last frame's time from being lost to
-  // rounding (e.g. 120 -> 30 Hz).
-  return static_cast<std::size_t>(std::floor(duration * target_hz + 1e-9)) + 1;
+  return static_cast<std::size_t>(resampled_frames(frames, rate_hz, target_hz));
 }
 
 Recording resample(const Recording& recording, double target_hz) {
@@ -32,8 +37,7 @@ Recording resample(const Recording& recording, double target_hz) {
   const std::size_t frames = recording.frame_count();
   if (frames == 0) return out;
   const std::size_t markers = recording.marker_count();
-  // Counted in double first: a huge rate would overflow the frame count itself.
-  const double wanted = std::floor(static_cast<double>(frames - 1) / recording.rate_hz() * target_hz) + 1.0;
+  const double wanted = resampled_frames(frames, recording.rate_hz(), target_hz);
   // No more than the file readers accept of a recording (1 GiB): a rate typed with a
   // few zeros too many is refused, not a machine's memory taken.
   constexpr double kMaxResampledBytes = double(std::size_t{1} << 30);
@@ -46,7 +50,7 @@ Recording resample(const Recording& recording, double target_hz) {
                   frames, recording.rate_hz(), target_hz, wanted, markers, bytes / kMaxResampledBytes);
     throw std::invalid_argument(what);
   }
-  const std::size_t count = resampled_frame_count(frames, recording.rate_hz(), target_hz);
+  const auto count = static_cast<std::size_t>(wanted);
   out.reserve_frames(count);
   std::vector<Vec3f> positions(markers);
   std::vector<bool> valid(markers);

@@ -69,10 +69,8 @@ void log_link_to_stderr(const char* line) noexcept {
 }
 
 void defer_link_log(bool deferred) noexcept {
-  Ring& r = ring();
-  if (!deferred) drain_link_log();
-  r.deferred.store(deferred, std::memory_order_release);
-  if (!deferred) drain_link_log();  // what came in between
+  ring().deferred.store(deferred, std::memory_order_release);
+  if (!deferred) drain_link_log();  // what waits; new lines are written at once from now
 }
 
 void drain_link_log() noexcept {

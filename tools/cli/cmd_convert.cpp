@@ -19,8 +19,7 @@ struct ConvertOptions {
   RecordingInput input;
   double rate_hz = 0.0;
   std::string markers;
-  CLI::Option* markers_given_by = nullptr;
-  bool markers_given = false;
+  CLI::Option* markers_option = nullptr;  // given at all: --markers '' is an empty list, refused
   std::string output;
 };
 
@@ -48,7 +47,7 @@ MarkerList parse_marker_list(const std::string& list) {
 void run_convert(const ConvertOptions& o) {
   check_recording_output(o.output);  // before the (possibly long) read
   Recording recording = o.input.read();
-  if (o.markers_given) {
+  if (o.markers_option->count() > 0) {
     const MarkerList list = parse_marker_list(o.markers);
     try {
       recording = select_markers(recording, list.sources, list.labels);
@@ -71,15 +70,12 @@ void add_convert_command(CLI::App& app) {
   o->input.add_to(*command);
   command->add_option("--rate", o->rate_hz, "resample to this rate (Hz), e.g. 30 for the paper's setting")
       ->check(number_above(0.0, 10000.0));
-  o->markers_given_by = command->add_option(
+  o->markers_option = command->add_option(
       "--markers", o->markers,
       "keep only these markers, in this order (comma-separated labels; LABEL=NEW writes LABEL's marker "
       "under the label NEW, e.g. LFWT=LASI to make another system's marker set)");
   command->add_option("-o,--output", o->output, "output file, .trc, .csv or .c3d")->required();
-  command->callback([o]() {
-    o->markers_given = o->markers_given_by->count() > 0;  // --markers '' is an empty list, refused
-    run_convert(*o);
-  });
+  command->callback([o]() { run_convert(*o); });
 }
 
 }  // namespace kata::cli
