@@ -1,6 +1,7 @@
 #include "hal/serial/serial_pose_sink.hpp"
 
 #include <fcntl.h>
+#include <pthread.h>
 #include <termios.h>
 #include <unistd.h>
 
@@ -36,34 +37,93 @@ SerialPoseSink::SerialPoseSink(SerialSinkOptions options, Clock& clock, LinkLogF
   if (options_.reopen_interval_ns <= 0) {
     throw std::invalid_argument("serial sink " + options_.device + ": the reopen interval must be positive");
   }
-  fd_ = open_device();
-  if (fd_ < 0 && is_absent(error_)) {
-    // Not there yet (a display switched on after the kiosk, an adapter still being
-    // enumerated): waited for, as after an unplug: send() opens it on its schedule.
-    next_reopen_ns_ = clock_.now_ns();
-    if (log_ != nullptr) {
-      char line[320];
-      std::snprintf(line, sizeof line, "serial sink %s: waiting for the device (%s); opened when it appears",
-                    options_.device.c_str(), error_text(error_));
-      log_(line);
-    }
-    return;
-  }
-  if (fd_ < 0) {
+  // The first open is made here, at start, where waiting is allowed.
+  const OpenedLine line = open_device();
+  fd_ = line.fd;
+  error_ = line.error;
+  failed_step_ = line.failed_step;
+  if (fd_ < 0 && !is_absent(error_)) {
     throw std::runtime_error("serial sink " + options_.device + ": " + failed_step_ + ": " + error_text(error_));
   }
-  connected_.store(true, std::memory_order_relaxed);
+  if (fd_ < 0) {
+    // Not there yet (a display switched on after the kiosk, an adapter still being
+    // enumerated): waited for, as after an unplug: send() has it opened on its schedule.
+    next_reopen_ns_ = clock_.now_ns();
+    if (log_ != nullptr) {
+      char text[320];
+      std::snprintf(text, sizeof text, "serial sink %s: waiting for the device (%s); opened when it appears",
+                    options_.device.c_str(), error_text(error_));
+      log_(text);
+    }
+  } else {
+    connected_.store(true, std::memory_order_relaxed);
+  }
+  reopener_ = std::thread([this] { run_reopener(); });
 }
 
 SerialPoseSink::~SerialPoseSink() {
+  slot_.store(kStop, std::memory_order_release);
+  slot_.notify_one();
+  reopener_.join();
+  // Whatever the reopener left: a descriptor it was to close, one it opened that send()
+  // never picked up.
+  if (close_fd_ >= 0) ::close(close_fd_);
+  if (opened_.fd >= 0) ::close(opened_.fd);
   if (fd_ >= 0) ::close(fd_);
 }
 
-int SerialPoseSink::open_device() noexcept {
-  const OpenedLine line = open_raw_serial_line(options_.device.c_str(), options_.baud, O_WRONLY);
-  error_ = line.error;
-  failed_step_ = line.failed_step;
-  return line.fd;
+OpenedLine SerialPoseSink::open_device() const noexcept {
+  return open_raw_serial_line(options_.device.c_str(), options_.baud, O_WRONLY);
+}
+
+void SerialPoseSink::run_reopener() noexcept {
+  (void)pthread_setname_np(pthread_self(), "kata-reopen");  // as ps -L shows it
+  for (;;) {
+    std::uint32_t slot = slot_.load(std::memory_order_acquire);
+    while (slot == kIdle || slot == kDone) {
+      slot_.wait(slot, std::memory_order_acquire);
+      slot = slot_.load(std::memory_order_acquire);
+    }
+    if (slot == kStop) return;
+    if (close_fd_ >= 0) {
+      ::close(close_fd_);
+      close_fd_ = -1;
+    }
+    if (open_wanted_) opened_ = open_device();
+    std::uint32_t requested = kRequested;
+    if (!slot_.compare_exchange_strong(requested, kDone, std::memory_order_acq_rel)) return;  // kStop meanwhile
+  }
+}
+
+void SerialPoseSink::reopen_when_due() noexcept {
+  const std::uint32_t slot = slot_.load(std::memory_order_acquire);
+  if (slot == kRequested) return;  // the reopener is at it
+  if (slot == kDone) {
+    const bool attempted = open_wanted_;
+    const OpenedLine line = opened_;
+    open_wanted_ = false;
+    opened_ = OpenedLine{};
+    slot_.store(kIdle, std::memory_order_relaxed);
+    if (attempted && line.fd >= 0) {
+      fd_ = line.fd;
+      counts_.bump(&SinkCounters::reopens);
+      connected_.store(true, std::memory_order_relaxed);
+      note(Fault::kReopened, 0);
+      return;
+    }
+    if (attempted) {
+      error_ = line.error;
+      failed_step_ = line.failed_step;
+      faults_.bump(&SerialSinkFaults::reopen_failures);
+      note(Fault::kReopenFailed, error_);
+    }
+  }
+  const std::int64_t now = clock_.now_ns();
+  if (now < next_reopen_ns_) return;
+  next_reopen_ns_ = now + options_.reopen_interval_ns;
+  open_wanted_ = true;
+  slot_.store(kRequested, std::memory_order_release);
+  slot_.notify_one();
 }
 
 bool SerialPoseSink::send(std::span<const std::uint8_t> packet) noexcept {
@@ -74,22 +134,11 @@ bool SerialPoseSink::send(std::span<const std::uint8_t> packet) noexcept {
     return false;
   }
   if (fd_ < 0) {
-    const std::int64_t now = clock_.now_ns();
-    if (now < next_reopen_ns_) {
-      counts_.bump(&SinkCounters::failures);
-      return false;
-    }
-    fd_ = open_device();
+    reopen_when_due();
     if (fd_ < 0) {
-      next_reopen_ns_ = now + options_.reopen_interval_ns;
-      faults_.bump(&SerialSinkFaults::reopen_failures);
       counts_.bump(&SinkCounters::failures);
-      note(Fault::kReopenFailed, error_);
       return false;
     }
-    counts_.bump(&SinkCounters::reopens);
-    connected_.store(true, std::memory_order_relaxed);
-    note(Fault::kReopened, 0);
   }
 
   std::size_t size = 0;
@@ -130,7 +179,12 @@ bool SerialPoseSink::send(std::span<const std::uint8_t> packet) noexcept {
 }
 
 void SerialPoseSink::lose_device(int error) noexcept {
-  ::close(fd_);
+  // The reopener closes it (a tty's close may wait for its output to drain). The slot
+  // is idle: a device in use means the last attempt was picked up.
+  close_fd_ = fd_;
+  open_wanted_ = false;
+  slot_.store(kRequested, std::memory_order_release);
+  slot_.notify_one();
   fd_ = -1;
   connected_.store(false, std::memory_order_relaxed);
   // Whatever the old device had half-received, the new one starts clean; a leading

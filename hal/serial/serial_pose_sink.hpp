@@ -7,8 +7,15 @@
 //  - a write went out partly: the packet is lost and the next frame starts with an
 //    extra 0x00, so the receiver discards the torn frame and stays in sync;
 //  - the device vanished (EIO, ENXIO, ENODEV, EBADF, EPIPE: unplugged, hung up): the
-//    sink closes it and tries to reopen it at most every reopen_interval_ns (of the
-//    injected clock), from send(), with a non-blocking open: the caller never waits.
+//    sink stops writing to it and tries to reopen it at most every reopen_interval_ns
+//    (of the injected clock).
+// send() runs on the control thread (the sink never blocks, so the loop sends from
+// there), and open(), termios set-up and close() of a tty are system calls that can
+// wait: a USB adapter's driver talks to the device in them, and close() may drain the
+// output. So the sink's own reopener thread (normal scheduler, asleep on a futex while
+// nothing is wanted) makes them. send() only decides when an
+// attempt is due (by the injected clock), hands it over through one atomic slot with a
+// futex wake, and picks up the result at a later call; it never waits for it.
 // counters() and faults() may be read from any thread.
 #include <array>
 #include <atomic>
@@ -17,6 +24,7 @@
 #include <span>
 #include <string>
 #include <string_view>
+#include <thread>
 
 #include "engine/loop/counters.hpp"
 #include "engine/ports/clock.hpp"
@@ -60,21 +68,39 @@ class SerialPoseSink final : public PoseSink {
   SerialSinkFaults faults() const noexcept;
   // True while the device is open (false between a vanish and a successful reopen).
   bool connected() const noexcept { return connected_.load(std::memory_order_relaxed); }
+  // True while the reopener thread is making an attempt (or closing a vanished device);
+  // its result waits for the next send().
+  bool reopen_in_flight() const noexcept { return slot_.load(std::memory_order_acquire) == kRequested; }
 
  private:
   enum class Fault : std::uint8_t { kBusy, kTorn, kVanished, kReopenFailed, kReopened, kOther, kTooLarge };
-  // Opens and configures; returns -1 (and sets error_) on failure. No exceptions.
-  int open_device() noexcept;
+  // The hand-over slot between send() and the reopener thread: send() moves it from
+  // kIdle to kRequested, the reopener from kRequested to kDone, send() from kDone back
+  // to kIdle; the destructor sets kStop. The request and result fields below belong to
+  // whoever the slot says holds it, and the release/acquire on the slot hands them over.
+  static constexpr std::uint32_t kIdle = 0, kRequested = 1, kDone = 2, kStop = 3;
+
+  // Opens and configures; on failure returns a line with fd -1. No exceptions.
+  OpenedLine open_device() const noexcept;
   void lose_device(int error) noexcept;
+  // While the device is gone: picks up a finished attempt, requests a due one.
+  void reopen_when_due() noexcept;
+  void run_reopener() noexcept;  // the reopener thread
   void note(Fault fault, int error) noexcept;
 
   SerialSinkOptions options_;
   Clock& clock_;
   LinkLogFn log_;
-  int fd_ = -1;
+  int fd_ = -1;    // send()'s; -1 while the device is gone
   int error_ = 0;  // errno of the last failed open_device step
   const char* failed_step_ = "";
   std::int64_t next_reopen_ns_ = 0;
+  // The request (send() writes it before kRequested) and the result (the reopener
+  // writes it before kDone).
+  int close_fd_ = -1;         // a vanished device's descriptor, to close first
+  bool open_wanted_ = false;  // then try to open the device
+  OpenedLine opened_;
+  std::atomic<std::uint32_t> slot_{kIdle};
   bool resync_needed_ = false;
   // A leading resync delimiter + the encoding + the trailing delimiter.
   std::array<std::uint8_t, 1 + cobs_max_encoded_size(kMaxPacketBytes) + 1> frame_{};
@@ -82,6 +108,7 @@ class SerialPoseSink final : public PoseSink {
   std::atomic<bool> connected_{false};
   CountsOf<SinkCounters> counts_;
   CountsOf<SerialSinkFaults> faults_;
+  std::thread reopener_;  // last: started once everything it reads exists
 };
 
 }  // namespace kata::serial

@@ -19,6 +19,7 @@
 #include <cstring>
 #include <filesystem>
 #include <memory>
+#include <span>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -97,6 +98,22 @@ void read_packets(Pty& pty, PoseStreamDecoder& decoder, std::uint64_t count, OnP
   }
 }
 
+// The sink opens and closes on its reopener thread; send() picks the result up at its
+// next call. These wait for the thread in real time (at most 2 s), the injected clock
+// standing still, so that the counts stay those of the clock's schedule.
+void wait_for_reopener(const SerialPoseSink& sink) {
+  for (int i = 0; i < 2000 && sink.reopen_in_flight(); ++i) ::usleep(1000);
+}
+
+// Sends `packet` until it goes out (the first try may only request the reopening).
+bool send_once_reopened(SerialPoseSink& sink, std::span<const std::uint8_t> packet) {
+  for (int i = 0; i < 2000; ++i) {
+    if (sink.send(packet)) return true;
+    wait_for_reopener(sink);
+  }
+  return false;
+}
+
 // Packets whose bytes include the ones a cooked tty would eat or rewrite.
 PosePacket awkward_packet(std::uint32_t s) {
   PosePacket p;
@@ -164,7 +181,7 @@ TEST(SerialPoseSink, ADeviceAbsentAtStartIsOpenedWhenItAppears) {
   Pty pty;
   std::filesystem::create_symlink(pty.path(), link);
   clock.advance(kInterval);
-  EXPECT_TRUE(sink.send(bytes_of(awkward_packet(1))));
+  EXPECT_TRUE(send_once_reopened(sink, bytes_of(awkward_packet(1))));
   EXPECT_TRUE(sink.connected());
   PoseStreamDecoder decoder;
   std::vector<std::uint32_t> got;
@@ -272,6 +289,7 @@ TEST(SerialPoseSink, AVanishedDeviceIsCountedLoggedOnceAndReopened) {
   for (int i = 0; i < 300; ++i, ++s) {
     clock.advance(10'000'000);  // 3 s of 10 ms periods
     failed += sink.send(bytes_of(awkward_packet(s))) ? 0 : 1;
+    wait_for_reopener(sink);
   }
   EXPECT_EQ(failed, 300u);
   EXPECT_FALSE(sink.connected());
@@ -291,7 +309,8 @@ TEST(SerialPoseSink, AVanishedDeviceIsCountedLoggedOnceAndReopened) {
   PoseStreamDecoder after;
   std::vector<std::uint32_t> seen;
   for (int i = 0; i < 50; ++i, ++s) {
-    ASSERT_TRUE(sink.send(bytes_of(awkward_packet(s)))) << i;
+    ASSERT_TRUE(i == 0 ? send_once_reopened(sink, bytes_of(awkward_packet(s))) : sink.send(bytes_of(awkward_packet(s))))
+        << i;
     read_packets(*replugged, after, 1, [&](const PosePacket& p) {
       if (p == awkward_packet(p.sequence)) seen.push_back(p.sequence);
     });
@@ -320,9 +339,14 @@ TEST(SerialPoseSink, AHangupIsAVanishAndTheSameDeviceReopens) {
   ASSERT_EQ(::ioctl(pty.slave(), TIOCVHANGUP), 0) << "TIOCVHANGUP refused: " << std::strerror(errno);
   EXPECT_FALSE(sink.send(bytes_of(awkward_packet(1))));
   EXPECT_EQ(sink.faults().vanished, 1u);
+  wait_for_reopener(sink);  // the vanished descriptor closed
   EXPECT_FALSE(sink.send(bytes_of(awkward_packet(2)))) << "no reopen before the interval";
+  EXPECT_FALSE(sink.reopen_in_flight());
   clock.advance(100'000'000);
-  ASSERT_TRUE(sink.send(bytes_of(awkward_packet(3))));
+  // The send that finds the attempt due only hands it to the reopener thread: the
+  // open() and the termios set-up are not made on the sender's (the control) thread.
+  EXPECT_FALSE(sink.send(bytes_of(awkward_packet(3))));
+  ASSERT_TRUE(send_once_reopened(sink, bytes_of(awkward_packet(3))));
   EXPECT_EQ(sink.counters().reopens, 1u);
   read_packets(pty, decoder, 1, collect);
   EXPECT_EQ(seen, (std::vector<std::uint32_t>{0, 3}));
@@ -351,12 +375,15 @@ TEST(SerialPoseSink, SendingNeverAllocatesNotEvenWhileTheDeviceIsGone) {
     ASSERT_TRUE(sent);
     read_packets(*pty, decoder, 1, [](const PosePacket&) {});
   }
-  pty->close();  // vanish, failed reopens, logging: all inside send()
+  pty->close();  // vanish, failed reopens (on the reopener thread, which the count sees too), logging
   for (std::uint32_t s = 500; s < 1000; ++s) {
     clock.advance(10'000'000);
-    const AllocationCountScope counting;
-    sink.send(packets[s]);
-    allocations += counting.allocations();
+    {
+      const AllocationCountScope counting;
+      sink.send(packets[s]);
+      allocations += counting.allocations();
+    }
+    wait_for_reopener(sink);
   }
   EXPECT_EQ(allocations, 0u);
   EXPECT_EQ(sink.counters().packets, 500u);
