@@ -405,17 +405,23 @@ SourceStatus NatNetSource::next_frame(Frame& out, std::int64_t timeout_ns) noexc
     const timespec wait = net::wait_timespec(wake - now);
     const int ready = ::ppoll(fds, data_.fd() >= 0 ? 2 : 1, &wait, nullptr);
     if (ready < 0 && errno != EINTR) return SourceStatus::kTimeout;
+    // The kernel waited out the rest of the timeout: done, whatever the clock (a
+    // simulated one may not have moved), as the UDP marker source does.
+    if (ready == 0 && wake == deadline) return SourceStatus::kTimeout;
     for (int i = 0; i < 2 && ready > 0; ++i) {
       if (fds[i].fd < 0 || (fds[i].revents & POLLIN) == 0) continue;
       // Drain what is there; deliver the first frame, leave the rest for the next call.
       for (;;) {
         const ssize_t got = ::recv(fds[i].fd, buffer_.data(), buffer_.size(), MSG_DONTWAIT);
         if (got < 0) break;
-        if (static_cast<std::size_t>(got) > kMaxPacketBytes) {
+        if (static_cast<std::size_t>(got) <= kMaxPacketBytes) {
+          if (take_datagram(static_cast<std::size_t>(got), out)) return SourceStatus::kFrame;
+        } else {
           refuse(DecodeError::kTooMany, "datagram over 100000 bytes");
-          continue;
         }
-        if (take_datagram(static_cast<std::size_t>(got), out)) return SourceStatus::kFrame;
+        // Not a frame (refused, or a command's answer): read on, but a flood of them
+        // must not hold the caller past its timeout.
+        if (clock_.now_ns() >= deadline) return SourceStatus::kTimeout;
       }
     }
     if (clock_.now_ns() >= deadline) return SourceStatus::kTimeout;

@@ -80,7 +80,7 @@ SourceStatus UdpMarkerSource::next_frame(Frame& out, std::int64_t timeout_ns) no
     }
     if (errno == EINTR) continue;
     if (errno != EAGAIN && errno != EWOULDBLOCK) {
-      count_fault(MarkerInputFault::kReceiveError, 1, std::strerror(errno));
+      count_fault(MarkerInputFault::kReceiveError, 1, error_text(errno));
       // Errors such as ECONNREFUSED are reported once and cleared; wait out the timeout
       // rather than spin on a persistent one.
     }
@@ -90,7 +90,7 @@ SourceStatus UdpMarkerSource::next_frame(Frame& out, std::int64_t timeout_ns) no
     const timespec limit = wait_timespec(remaining);
     const int ready = ::ppoll(&wait, 1, &limit, nullptr);
     if (ready < 0 && errno != EINTR) {
-      count_fault(MarkerInputFault::kReceiveError, 1, std::strerror(errno));
+      count_fault(MarkerInputFault::kReceiveError, 1, error_text(errno));
       return SourceStatus::kTimeout;
     }
     // The kernel waited out the rest: done, whatever the clock (a simulated one may not

@@ -6,6 +6,12 @@
 // these tests hold the resource lock natnet_data_port (ctest runs them one at a time).
 #include "hal/natnet/natnet_source.hpp"
 
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -157,6 +163,58 @@ TEST_F(NatNetSourceTest, AServerLostFor2sIsReconnectedWithoutARestart) {
   EXPECT_GT(server.connects(), connects);  // it said NAT_CONNECT again
   EXPECT_GE(counts.frame_gaps, 200u);      // the frames the paused server numbered but never sent
   EXPECT_TRUE(last.valid[0]);
+}
+
+// A clock that moves 1 us each time it is read, so that a deadline is a count of
+// readings: whether a burst of bad datagrams holds next_frame past its timeout does not
+// depend on how fast this machine reads them.
+class TickingClock final : public Clock {
+ public:
+  std::int64_t now_ns() noexcept override { return now_.fetch_add(1000); }
+  void sleep_until(std::int64_t deadline_ns) noexcept override {
+    std::int64_t now = now_.load();
+    while (now < deadline_ns && !now_.compare_exchange_weak(now, deadline_ns)) {
+    }
+  }
+
+ private:
+  std::atomic<std::int64_t> now_{1'000'000'000};
+};
+
+TEST_F(NatNetSourceTest, ABurstOfBadDatagramsDoesNotHoldTheCallerPastItsTimeout) {
+  test::NatNetTestServer server(server_options());
+  TickingClock clock;
+  NatNetSource source(options_for(server), clock, quiet);
+  Frame f;
+  std::size_t frames = 0;
+  for (int i = 0; i < 2000 && frames == 0; ++i) frames += source.next_frame(f, 10'000'000) == SourceStatus::kFrame;
+  ASSERT_GT(frames, 0u) << "no frame from the test server";
+  server.set_paused(true);
+  int buffered = 0;
+  while (source.next_frame(f, 30'000'000) == SourceStatus::kFrame) ASSERT_LT(++buffered, 200);
+  // 200 datagrams of no message, all waiting in the data socket before the call.
+  const int sender = ::socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
+  ASSERT_GE(sender, 0);
+  sockaddr_in to{};
+  to.sin_family = AF_INET;
+  to.sin_port = htons(1511);  // the data port the real server info names
+  to.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  constexpr std::uint64_t kBurst = 200;
+  const std::uint8_t junk[4] = {0xde, 0xad, 0xbe, 0xef};
+  for (std::uint64_t i = 0; i < kBurst; ++i) {
+    ASSERT_EQ(::sendto(sender, junk, sizeof junk, 0, reinterpret_cast<const sockaddr*>(&to), sizeof to),
+              static_cast<ssize_t>(sizeof junk));
+  }
+  ::close(sender);
+  const std::uint64_t before = source.counts().bad_packets;
+  // 50 us: some 50 readings of the clock.
+  EXPECT_EQ(source.next_frame(f, 50'000), SourceStatus::kTimeout);
+  const std::uint64_t first_call = source.counts().bad_packets - before;
+  EXPECT_GT(first_call, 0u);
+  EXPECT_LT(first_call, kBurst) << "one call read the whole burst: the drain ignored its deadline";
+  // The next calls read the rest.
+  for (int i = 0; i < 100 && source.counts().bad_packets - before < kBurst; ++i) source.next_frame(f, 50'000);
+  EXPECT_EQ(source.counts().bad_packets - before, kBurst);
 }
 
 TEST_F(NatNetSourceTest, ReadingFramesAllocatesNothing) {
