@@ -3,7 +3,8 @@
 // the process's allocation counter (tools/instrument/allocation_counter, the counter
 // kata eval uses: operator new and the malloc family) counting every allocation of
 // every thread. Once on simulated time
-// (ten minutes of 30 Hz frames, deterministic) in both source modes, once on real
+// (ten minutes of 30 Hz frames, deterministic) in both source modes, with the packets
+// queued or sent by control and the body size fixed or calibrated, once on real
 // threads with the monotonic clock and the real-time thread table.
 #include <gtest/gtest.h>
 
@@ -61,19 +62,36 @@ class LoopAllocations : public ::testing::Test {
   Recording recording = sweep(shape, 500);
 };
 
+// The modes: the source queued by acquisition or pulled by the loop; the packet queued
+// for the output thread or sent by control itself (kata run's default for a sink that
+// never blocks); the body size fixed or calibrated on each new user's first second
+// (kata run's default).
+struct LoopMode {
+  bool pulled, send_on_control, calibrated;
+  std::string name() const {
+    return std::string(pulled ? "pulled" : "queued") + (send_on_control ? ", sent on control" : "") +
+           (calibrated ? ", calibrated" : "");
+  }
+};
+
 TEST_F(LoopAllocations, NoneOverTenMinutesOfSimulatedFramesInEitherSourceMode) {
-  for (const bool pulled : {false, true}) {
+  for (const LoopMode mode : {LoopMode{false, false, false}, LoopMode{true, false, false}, LoopMode{false, true, true},
+                              LoopMode{true, true, true}}) {
+    const bool pulled = mode.pulled;
     SimulatedClock clock(1'000'000'000);
     ReplayOptions replay;
     replay.loop = true;
     replay.pacing = pulled ? ReplayPacing::kPulledByLoop : ReplayPacing::kOwnRate;
     ReplaySource source(recording, "sweep", tables.user_markers, clock, replay);
     FrameStep step(tables, FrameStepParams{});
-    step.set_coordinate_scale(1.0);  // the sweep's user is the tables' size: moves are detected
+    // The sweep's user is the tables' size: moves are detected with the scale fixed at
+    // 1 or calibrated.
+    if (!mode.calibrated) step.set_coordinate_scale(1.0);
     RecordingSink sink(64, 64, &clock);
     SimulatedGpio gpio;
     ControlLoopOptions options;
     options.source_paced_by_loop = pulled;
+    options.send_on_control = mode.send_on_control;
     StepProcessor processor(step);
     ControlLoop loop(source, processor, sink, clock, &gpio, options);
     char line[512];
@@ -96,13 +114,19 @@ TEST_F(LoopAllocations, NoneOverTenMinutesOfSimulatedFramesInEitherSourceMode) {
     }
     set_allocation_counting(false);
 
-    EXPECT_EQ(allocation_count(), 0u) << (pulled ? "pulled" : "queued");
+    EXPECT_EQ(allocation_count(), 0u) << mode.name();
+    if (mode.calibrated) {
+      EXPECT_TRUE(step.calibrated()) << mode.name();
+    }
     const LoopStats s = loop.stats();
     EXPECT_EQ(s.periods, kPeriods);
     EXPECT_GE(s.frames_stepped, kPeriods - 1);
     EXPECT_EQ(s.packets_out, kPeriods);
-    // Move events on (every sweep of a primitive completes one): 3 per 40 frames.
-    EXPECT_GT(s.events, kPeriods / 20) << (pulled ? "pulled" : "queued");
+    // Move events on (every sweep of a primitive completes one at scale 1): 3 per 40 frames.
+    // The fixture's size pair is no rigid part (its user measures about 445 mm, not
+    // 500), so calibrated the scale is 2.2 and fewer sweeps complete a move; the
+    // calibrated modes are here for their allocations.
+    EXPECT_GT(s.events, mode.calibrated ? kPeriods / 40 : kPeriods / 20) << mode.name();
     EXPECT_EQ(s.events_out, s.events);
   }
 }

@@ -154,5 +154,40 @@ TEST(FrameStepAllocations, ExactlyZeroOverOneHundredThousandStepsOfEveryRecognis
   EXPECT_EQ(combinations, 9u);
 }
 
+// The engine's default: the step calibrates the body size on each new user's first
+// second (the loop above fixes the scale, so it never does). A new user every 100
+// frames, so the calibration runs two hundred times.
+TEST(FrameStepAllocations, ZeroWhileTheBodySizeIsCalibratedForEachNewUser) {
+  StepTablesShape shape;
+  shape.motions = 2;
+  shape.primitives = 2;
+  shape.frames = 10;
+  shape.markers = 6;
+  shape.variables = 3;
+  const Tables t = test::step_tables(shape);
+  ASSERT_EQ(validate_tables(t), "");
+  constexpr std::size_t kSteps = 20000, kUserFrames = 100;
+  const std::vector<Frame> frames = step_inputs(shape, kSteps);
+  FrameStep step(t, FrameStepParams{});
+  std::size_t calibrated_users = 0, valid = 0;
+  const std::uint64_t allocations = allocations_during([&] {
+    bool counted = false;
+    for (std::size_t i = 0; i < kSteps; ++i) {
+      if (i % kUserFrames == 0) {
+        step.reset();
+        counted = false;
+      }
+      valid += (step.step(frames[i]).flags & kPoseValid) != 0;
+      if (!counted && step.calibrated()) {
+        ++calibrated_users;
+        counted = true;
+      }
+    }
+  });
+  EXPECT_EQ(allocations, 0u);
+  EXPECT_GT(calibrated_users, kSteps / kUserFrames / 2) << "the calibration did not run";
+  EXPECT_GT(valid, kSteps / 2);
+}
+
 }  // namespace
 }  // namespace kata
