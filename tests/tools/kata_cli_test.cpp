@@ -263,6 +263,20 @@ TEST_F(Cli, TrainRefusesABadPlanNamingTheKeyAndAnUnrelatedUser) {
   EXPECT_EQ(mismatch.exit_code, 1);
   EXPECT_NE(mismatch.out.find("motion 'kick', user take"), std::string::npos) << mismatch.out;
   EXPECT_FALSE(std::filesystem::exists(dir + "/y.tables"));
+
+  {
+    std::ofstream plan(dir + "/past_end.toml");
+    plan << "[[motion]]\nname = \"kick\"\nactor = { file = \"" << kick
+         << "/HDM_bd_kickLFront1Reps_001_120.amc\", skeleton = \"" << kick
+         << "/HDM_bd.asf\", frames = [0, 1000000] }\nusers = [ { file = \"" << kick
+         << "/HDM_bk_kickLFront1Reps_007_120.amc\", skeleton = \"" << kick << "/HDM_bk.asf\" } ]\n";
+  }
+  const CommandResult past_end = kata("train " + dir + "/past_end.toml -o " + dir + "/z.tables");
+  EXPECT_EQ(past_end.exit_code, 1);
+  EXPECT_NE(past_end.out.find("HDM_bd_kickLFront1Reps_001_120.amc: frames = [0, 1000000] reach past its end: it has "),
+            std::string::npos)
+      << past_end.out;
+  EXPECT_FALSE(std::filesystem::exists(dir + "/z.tables"));
 }
 
 TEST_F(Cli, TrainReadsEverySettingFromThePlanAndRefusesOneOutOfRange) {
@@ -581,6 +595,13 @@ TEST(CliEval, BadArgumentsAreRefusedWithOneLine) {
           "truth_frames.toml: play[0].truth: cannot be combined with frames");
   refused("eval --tables " + f.tables + " --sequence " + f.dir + "/rate_alone.toml",
           "rate_alone.toml: play[0].truth_rate_hz: belongs to a truth");
+  // A range past the file's end was once cut short in silence.
+  {
+    std::ofstream(f.dir + "/past_end.toml")
+        << "[[play]]\nmotion = \"punch\"\nfile = \"u3.trc\"\nframes = [0, 100000]\n";
+  }
+  refused("eval --tables " + f.tables + " --sequence " + f.dir + "/past_end.toml",
+          "u3.trc: frames = [0, 100000] reach past its end: it has ");
 }
 
 TEST(CliEval, AnInputWithoutALabelTheTablesNeedIsRefusedNamingIt) {

@@ -299,6 +299,14 @@ TEST_F(KataNatNetRun, SendAsKmrkIsRecordedFrameForFrame) {
       }
     }
   }
+  // The NatNet server's options mean nothing to a KMRK stream: refused, not ignored.
+  for (const char* natnet_only : {"--wait-for-client", "--natnet-unicast", "--natnet-group 239.1.2.3"}) {
+    const CommandResult refused = kata("send --from " + amc + " --skeleton " + asf + " --format kmrk --tables " +
+                                       tables + " --to udp:127.0.0.1:" + std::to_string(port) + " " + natnet_only);
+    EXPECT_EQ(refused.exit_code, 2) << natnet_only << "\n" << refused.out;
+    const std::string option = std::string(natnet_only).substr(0, std::string(natnet_only).find(' '));
+    EXPECT_NE(refused.out.find(option + " belongs to --format natnet"), std::string::npos) << refused.out;
+  }
 }
 
 }  // namespace

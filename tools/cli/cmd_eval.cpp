@@ -10,7 +10,6 @@
 #include <nlohmann/json.hpp>
 
 #include "engine/core/resample.hpp"
-#include "engine/io/read_recording.hpp"
 #include "engine/io/text_cursor.hpp"
 #include "engine/tables/actor_pose.hpp"
 #include "platform/linux/atomic_file.hpp"
@@ -78,11 +77,7 @@ std::vector<EvalPlay> load_plays(const EvalCommandOptions& o, const Tables& tabl
       EvalPlay play;
       play.name = s.recording.file;
       play.motion = motion_index(tables, s.motion, o.sequence + ": play[" + std::to_string(i) + "].motion");
-      ReadOptions read;
-      if (!s.recording.skeleton.empty()) read.skeleton = s.recording.skeleton;
-      Recording recording = read_recording(s.recording.file, read);
-      if (s.recording.frames)
-        recording = slice_frames(recording, s.recording.frames->first, s.recording.frames->second);
+      const Recording recording = read_plan_recording(s.recording);
       play.recording = prepare_play(tables, recording, play.name, look_for);
       if (!s.truth.empty())
         play.truth = load_truth(s.truth, s.truth_rate_hz, recording, tables, play.recording.frame_count());
@@ -360,12 +355,12 @@ void add_eval_command(CLI::App& app) {
       "rate, markers matched to the tables' user markers by label");
   CLI::Option* sequence =
       command
-          ->add_option(
-              "--sequence", o->sequence,
-              "TOML of recordings to play one after another: [[play]] motion = NAME (the true motion, by its "
-              "name in the tables), file = PATH, skeleton = ASF (AMC only), frames = [first, last] (optional, "
-              "at the file's rate), truth = CSV and truth_rate_hz = HZ (optional, as --truth and --truth-rate); "
-              "paths relative to the file's folder")
+          ->add_option("--sequence", o->sequence,
+                       "TOML of recordings to play one after another: [[play]] motion = NAME (the true motion, by its "
+                       "name in the tables), file = PATH, skeleton = ASF (AMC only), frames = [first, last] (optional, "
+                       "at the file's rate: first up to, not including, last; inside the file), truth = CSV and "
+                       "truth_rate_hz = HZ (optional, as --truth and --truth-rate); "
+                       "paths relative to the file's folder")
           ->check(CLI::ExistingFile)
           ->excludes(input);
   input->excludes(sequence);

@@ -141,21 +141,36 @@ void add_send_command(CLI::App& app) {
   command->add_flag("--loop", o->loop, "start again after the last frame (frame numbers go on)");
   command->add_option("--duration-s", o->duration_s, "stop after this many seconds of frames")
       ->check(number_above(0.0, 1e7));
-  command->add_option("--natnet-group", o->natnet.multicast_group, "natnet: the multicast group")
-      ->capture_default_str();
-  command->add_option("--natnet-data-port", o->natnet.data_port, "natnet: the data port")->capture_default_str();
-  command->add_flag("--natnet-unicast", o->natnet.unicast,
-                    "natnet: frames to each client that connected (at most 8), not to the group");
-  command->add_option("--natnet-local", o->natnet.interface_address,
-                      "natnet: the local interface's IPv4 address the multicast goes out of (default: the system's "
-                      "choice)");
-  command
-      ->add_option("--natnet-asset", o->natnet.default_asset,
-                   "natnet: the asset of markers whose labels have no 'Asset:' prefix")
-      ->capture_default_str();
-  command->add_flag("--wait-for-client", o->wait_for_client,
-                    "natnet: start the recording when the first client connects (so that it sees it from its start)");
-  command->callback([o]() { run_send(*o); });
+  // The NatNet server's options: with --format kmrk they would be ignored, so they are refused.
+  std::vector<CLI::Option*> natnet_only;
+  natnet_only.push_back(command->add_option("--natnet-group", o->natnet.multicast_group, "natnet: the multicast group")
+                            ->capture_default_str());
+  natnet_only.push_back(
+      command->add_option("--natnet-data-port", o->natnet.data_port, "natnet: the data port")->capture_default_str());
+  natnet_only.push_back(
+      command->add_flag("--natnet-unicast", o->natnet.unicast,
+                        "natnet: frames to each client that connected (at most 8), not to the group"));
+  natnet_only.push_back(command->add_option(
+      "--natnet-local", o->natnet.interface_address,
+      "natnet: the local interface's IPv4 address the multicast goes out of (default: the system's choice)"));
+  natnet_only.push_back(command
+                            ->add_option("--natnet-asset", o->natnet.default_asset,
+                                         "natnet: the asset of markers whose labels have no 'Asset:' prefix")
+                            ->capture_default_str());
+  natnet_only.push_back(command->add_flag(
+      "--wait-for-client", o->wait_for_client,
+      "natnet: start the recording when the first client connects (so that it sees it from its start)"));
+  command->callback([o, natnet_only]() {
+    if (o->format != "natnet") {
+      for (const CLI::Option* option : natnet_only) {
+        if (option->count() > 0) {
+          throw usage_error(option->get_name() + " belongs to --format natnet (the " + o->format +
+                            " stream has no NatNet server)");
+        }
+      }
+    }
+    run_send(*o);
+  });
 }
 
 }  // namespace kata::cli

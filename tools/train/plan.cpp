@@ -108,15 +108,23 @@ void read_settings(const toml::table& root, const std::string& plan, TrainingPar
   }
 }
 
-Recording load(const PlanRecording& r, double rate_hz) {
+Recording load(const PlanRecording& r, double rate_hz) { return resample(read_plan_recording(r), rate_hz); }
+
+}  // namespace
+
+Recording read_plan_recording(const PlanRecording& r) {
   ReadOptions options;
   if (!r.skeleton.empty()) options.skeleton = r.skeleton;
   Recording recording = read_recording(r.file, options);
-  if (r.frames) recording = slice_frames(recording, r.frames->first, r.frames->second);
-  return resample(recording, rate_hz);
+  if (!r.frames) return recording;
+  const auto [first, last] = *r.frames;
+  if (last > recording.frame_count()) {
+    throw InputError(r.file, "frames = [" + std::to_string(first) + ", " + std::to_string(last) +
+                                 "] reach past its end: it has " + std::to_string(recording.frame_count()) +
+                                 " frames, and last is the first frame not taken");
+  }
+  return slice_frames(recording, first, last);
 }
-
-}  // namespace
 
 // The defaults are the code's own (TrainingParams{}), read through `get`, so this list
 // and the engine cannot disagree.

@@ -60,6 +60,11 @@ Plan read_plan(const std::string& path, const std::string& data_dir = "");
 // The same for a plan's text; `path` names it in messages and locates its recordings.
 Plan parse_plan(std::string_view text, const std::string& path, const std::string& data_dir = "");
 
+// One recording of a plan or an eval sequence, read and cut to its frames. Throws
+// InputError naming the file for a `frames` range that reaches past its last frame
+// (it was once cut short in silence).
+Recording read_plan_recording(const PlanRecording& r);
+
 // The plan's recordings, read, cut to their frames and resampled to its rate.
 std::vector<TrainingMotion> load_plan_motions(const Plan& plan);
 
