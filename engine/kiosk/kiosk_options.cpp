@@ -14,15 +14,29 @@ std::string number(double v) {
   return text;
 }
 
-// A duration that must be finite and within [low, high] seconds.
-std::string seconds_problem(const char* field, double value, double low, double high) {
-  if (!std::isfinite(value) || value < low || value > high) {
-    return std::string(field) + ": " + number(value) + " s is outside [" + number(low) + ", " + number(high) + "] s";
-  }
-  return "";
+constexpr KioskNumber kNumbers[] = {
+    {"get_ready_s", &KioskOptions::get_ready_s, 0.0, 60.0, false, "s"},
+    {"max_lag_s", &KioskOptions::max_lag_s, 0.0, 5.0, false, "s"},
+    {"calibration_absence_s", &KioskOptions::calibration_absence_s, 0.1, 3600.0, false, "s"},
+    {"play_absence_s", &KioskOptions::play_absence_s, 0.1, 86400.0, false, "s"},
+    {"training_timeout_s", &KioskOptions::training_timeout_s, 0.1, 3600.0, false, "s"},
+    {"presence_motion_mm", &KioskOptions::presence_motion_mm, 0.0, 1000.0, true, "mm"},
+    {"min_r2", &KioskOptions::min_r2, 0.0, 1.0, false, ""},
+    {"min_valid_fraction", &KioskOptions::min_valid_fraction, 0.0, 1.0, false, ""},
+};
+
+// "min_r2: 1.5 is outside [0, 1]", "get_ready_s: 90 s is outside [0, 60] s"; "" inside.
+std::string number_problem(const KioskNumber& n, double value) {
+  const bool inside = std::isfinite(value) && (n.above_low ? value > n.low : value >= n.low) && value <= n.high;
+  if (inside) return "";
+  const std::string unit = *n.unit != '\0' ? std::string(" ") + n.unit : std::string();
+  return std::string(n.field) + ": " + number(value) + unit + " is outside " + (n.above_low ? "(" : "[") +
+         number(n.low) + ", " + number(n.high) + "]" + unit;
 }
 
 }  // namespace
+
+std::span<const KioskNumber> kiosk_numbers() { return kNumbers; }
 
 std::vector<std::uint16_t> session_motion_list(const KioskOptions& options, const Tables& tables) {
   if (!options.session_motions.empty()) return options.session_motions;
@@ -48,23 +62,8 @@ std::string kiosk_options_problem(const KioskOptions& options, const Tables& tab
       }
     }
   }
-  for (const std::string& p : {seconds_problem("get_ready_s", options.get_ready_s, 0.0, 60.0),
-                               seconds_problem("max_lag_s", options.max_lag_s, 0.0, 5.0),
-                               seconds_problem("calibration_absence_s", options.calibration_absence_s, 0.1, 3600.0),
-                               seconds_problem("play_absence_s", options.play_absence_s, 0.1, 86400.0),
-                               seconds_problem("training_timeout_s", options.training_timeout_s, 0.1, 3600.0)}) {
-    if (!p.empty()) return p;
-  }
-  if (!std::isfinite(options.presence_motion_mm) || options.presence_motion_mm <= 0.0 ||
-      options.presence_motion_mm > 1000.0) {
-    return "presence_motion_mm: " + number(options.presence_motion_mm) + " mm is outside (0, 1000] mm";
-  }
-  if (!std::isfinite(options.min_r2) || options.min_r2 < 0.0 || options.min_r2 > 1.0) {
-    return "min_r2: " + number(options.min_r2) + " is outside [0, 1]";
-  }
-  if (!std::isfinite(options.min_valid_fraction) || options.min_valid_fraction < 0.0 ||
-      options.min_valid_fraction > 1.0) {
-    return "min_valid_fraction: " + number(options.min_valid_fraction) + " is outside [0, 1]";
+  for (const KioskNumber& n : kNumbers) {
+    if (std::string p = number_problem(n, options.*n.member); !p.empty()) return p;
   }
   return "";
 }

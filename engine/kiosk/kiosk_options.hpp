@@ -4,6 +4,7 @@
 // The integrator maps every field to a command-line and TOML key of the same name.
 // Times in seconds of the loop clock; validated against the installation's tables.
 #include <cstdint>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -44,6 +45,18 @@ struct KioskOptions {
   // root marker and at least half of the markers seen).
   double min_valid_fraction = 0.6;
 };
+
+// The kiosk's numbers and the ranges they must lie in: the one list that
+// kiosk_options_problem checks and that kata run's --kiosk-* options validate with (so a
+// configuration file's bad values are each reported at their line).
+struct KioskNumber {
+  const char* field;  // the KioskOptions field, also the key in a configuration's [kiosk]
+  double KioskOptions::*member;
+  double low, high;
+  bool above_low;    // (low, high] instead of [low, high]
+  const char* unit;  // "s", "mm", or "" for a ratio
+};
+std::span<const KioskNumber> kiosk_numbers();
 
 // The motions a session calibrates (session_motions, or every motion when empty).
 std::vector<std::uint16_t> session_motion_list(const KioskOptions& options, const Tables& tables);

@@ -663,21 +663,25 @@ TEST_F(KataKiosk, AKioskTableInTheConfigurationRunsTheKiosk) {
 }
 
 TEST_F(KataKiosk, ABadKioskValueIsRefusedWithItsKeyNamed) {
+  // Typed: a usage error, as any number out of its option's range.
   const test::CommandResult line = test::kata(replay(9) + " --kiosk --kiosk-min-r2 1.5 --check-config");
-  EXPECT_EQ(line.exit_code, 1) << line.out;
-  EXPECT_NE(line.out.find("--kiosk-min-r2 (config kiosk.min_r2): 1.5 is outside [0, 1]"), std::string::npos)
-      << line.out;
+  EXPECT_EQ(line.exit_code, 2) << line.out;
+  EXPECT_NE(line.out.find("--kiosk-min-r2: '1.5' is not a number in [0, 1]"), std::string::npos) << line.out;
   // The same when it runs (not only when checked), and for a motion the tables lack.
   const test::CommandResult motion = test::kata(replay(9) + " --kiosk --kiosk-session-motions 3");
   EXPECT_EQ(motion.exit_code, 1) << motion.out;
   EXPECT_NE(motion.out.find("--kiosk-session-motions (config kiosk.session_motions) [0]: motion 3 does not exist"),
             std::string::npos)
       << motion.out;
+  // In a configuration file: every bad value at once, each at its line.
   const std::string config = dir + "/bad-kiosk.toml";
-  std::ofstream(config) << "[kiosk]\nenabled = true\nplay_absence_s = -1.0\n";
+  std::ofstream(config) << "[kiosk]\nenabled = true\nplay_absence_s = -1.0\nmin_r2 = 2.0\n";
   const test::CommandResult file = test::kata(replay(9) + " --config " + config + " --check-config");
   EXPECT_EQ(file.exit_code, 1) << file.out;
-  EXPECT_NE(file.out.find("(config kiosk.play_absence_s): "), std::string::npos) << file.out;
+  EXPECT_NE(file.out.find("bad-kiosk.toml:3:1: key 'kiosk.play_absence_s'"), std::string::npos) << file.out;
+  EXPECT_NE(file.out.find("'-1' is not a number in [0.1, 86400]"), std::string::npos) << file.out;
+  EXPECT_NE(file.out.find("bad-kiosk.toml:4:1: key 'kiosk.min_r2'"), std::string::npos) << file.out;
+  EXPECT_NE(file.out.find("'2' is not a number in [0, 1]"), std::string::npos) << file.out;
 }
 
 TEST_F(KataKiosk, ControlOptionsWithoutTheKioskAreRefused) {

@@ -6,12 +6,16 @@
 // supervises: it tells the service manager READY=1 once the first period ran, feeds
 // its watchdog only while the loop is healthy (engine/loop/loop_health.hpp) and says
 // STOPPING=1 at the end; housekeeping sends the status line (service_status.hpp).
+#include <algorithm>
 #include <array>
 #include <cstdio>
 #include <memory>
+#include <stdexcept>
 #include <string>
+#include <string_view>
 #include <vector>
 
+#include "engine/kiosk/kiosk_options.hpp"
 #include "engine/kiosk/kiosk_processor.hpp"
 #include "engine/loop/loop_health.hpp"
 #include "hal/net/endpoint.hpp"
@@ -342,8 +346,8 @@ CLI::Validator peer_spec() {
       "ADDR[:PORT]");
 }
 
-// The kiosk's options, one per KioskOptions field, named after it (docs/kiosk.md).
-// Their values are judged by KioskOptions' own validation against the tables.
+// The kiosk's options, one per KioskOptions field, named after it (docs/kiosk.md). The
+// session's motions are judged against the tables when they are read.
 void add_kiosk_options(CLI::App& command, EngineSpec& e) {
   // "--kiosk-enabled" first, so its configuration key is kiosk.enabled (a top-level
   // `kiosk = true` could not stand beside the [kiosk] table in TOML).
@@ -360,29 +364,32 @@ void add_kiosk_options(CLI::App& command, EngineSpec& e) {
       ->capture_default_str();
   command.add_option("--kiosk-session-motions", k.session_motions,
                      "installation motion ids a visitor calibrates, in order (default: every motion)");
-  // The kiosk's numbers, each with its unit in its name; defaults from KioskOptions.
-  struct KioskNumber {
-    const char* name;
-    double KioskOptions::*field;
+  // The kiosk's numbers, each with its unit in its name; defaults from KioskOptions, the
+  // ranges from kiosk_numbers() (so a bad value, typed or in a configuration file, is
+  // refused with the others at its place, before anything opens).
+  struct KioskNumberHelp {
+    const char* field;
     const char* help;
   };
-  static constexpr KioskNumber kKioskNumbers[] = {
-      {"--kiosk-get-ready-s", &KioskOptions::get_ready_s, "seconds the actor's first frame is held before each motion"},
-      {"--kiosk-max-lag-s", &KioskOptions::max_lag_s, "longest reaction lag (s): recorded after the actor ends"},
-      {"--kiosk-calibration-absence-s", &KioskOptions::calibration_absence_s,
-       "CALIBRATE -> ATTRACT after this many seconds with no one moving in view"},
-      {"--kiosk-play-absence-s", &KioskOptions::play_absence_s,
-       "PLAY -> ATTRACT after this many seconds with no one moving in view"},
-      {"--kiosk-training-timeout-s", &KioskOptions::training_timeout_s,
-       "seconds training may take before PLAY falls back to the default tables"},
-      {"--kiosk-presence-motion-mm", &KioskOptions::presence_motion_mm, "movement (mm) that counts as someone there"},
-      {"--kiosk-min-r2", &KioskOptions::min_r2,
-       "the visitor's tables are used only if every primitive's R^2 reaches this"},
-      {"--kiosk-min-valid-fraction", &KioskOptions::min_valid_fraction,
-       "... and this fraction of each motion's recorded frames is valid"},
+  static constexpr KioskNumberHelp kHelp[] = {
+      {"get_ready_s", "seconds the actor's first frame is held before each motion"},
+      {"max_lag_s", "longest reaction lag (s): recorded after the actor ends"},
+      {"calibration_absence_s", "CALIBRATE -> ATTRACT after this many seconds with no one moving in view"},
+      {"play_absence_s", "PLAY -> ATTRACT after this many seconds with no one moving in view"},
+      {"training_timeout_s", "seconds training may take before PLAY falls back to the default tables"},
+      {"presence_motion_mm", "movement (mm) that counts as someone there"},
+      {"min_r2", "the visitor's tables are used only if every primitive's R^2 reaches this"},
+      {"min_valid_fraction", "... and this fraction of each motion's recorded frames is valid"},
   };
-  for (const KioskNumber& number : kKioskNumbers) {
-    command.add_option(number.name, k.*number.field, number.help)->capture_default_str();
+  for (const KioskNumber& number : kiosk_numbers()) {
+    const auto help = std::find_if(std::begin(kHelp), std::end(kHelp),
+                                   [&](const KioskNumberHelp& h) { return std::string_view(h.field) == number.field; });
+    if (help == std::end(kHelp)) throw std::logic_error(std::string("no help for kiosk number ") + number.field);
+    std::string name = std::string("--kiosk-") + number.field;
+    std::replace(name.begin(), name.end(), '_', '-');
+    command.add_option(name, k.*number.member, help->help)
+        ->check(number.above_low ? number_above(number.low, number.high) : number_in(number.low, number.high))
+        ->capture_default_str();
   }
 }
 
