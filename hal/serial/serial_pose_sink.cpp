@@ -19,6 +19,10 @@ const char* error_text(int error) noexcept {
   return text != nullptr ? text : "unknown error";
 }
 
+// open(), termios and close() need little; the auxiliary threads of kThreadTable
+// (platform/linux/realtime.hpp) have as much, above aarch64's PTHREAD_STACK_MIN of 128 KiB.
+constexpr std::size_t kReopenerStackBytes = 256 * 1024;
+
 bool is_vanished(int error) noexcept {
   return error == EIO || error == ENXIO || error == ENODEV || error == EBADF || error == EPIPE;
 }
@@ -58,13 +62,28 @@ SerialPoseSink::SerialPoseSink(SerialSinkOptions options, Clock& clock, LinkLogF
   } else {
     connected_.store(true, std::memory_order_relaxed);
   }
-  reopener_ = std::thread([this] { run_reopener(); });
+  pthread_attr_t attributes;
+  pthread_attr_init(&attributes);
+  pthread_attr_setstacksize(&attributes, kReopenerStackBytes);
+  const int started = pthread_create(
+      &reopener_, &attributes,
+      [](void* sink) -> void* {
+        static_cast<SerialPoseSink*>(sink)->run_reopener();
+        return nullptr;
+      },
+      this);
+  pthread_attr_destroy(&attributes);
+  if (started != 0) {
+    if (fd_ >= 0) ::close(fd_);
+    throw std::runtime_error("serial sink " + options_.device +
+                             ": cannot start its reopener thread: " + error_text(started));
+  }
 }
 
 SerialPoseSink::~SerialPoseSink() {
   slot_.store(kStop, std::memory_order_release);
   slot_.notify_one();
-  reopener_.join();
+  pthread_join(reopener_, nullptr);
   // Whatever the reopener left: a descriptor it was to close, one it opened that send()
   // never picked up.
   if (close_fd_ >= 0) ::close(close_fd_);

@@ -17,6 +17,8 @@
 // attempt is due (by the injected clock), hands it over through one atomic slot with a
 // futex wake, and picks up the result at a later call; it never waits for it.
 // counters() and faults() may be read from any thread.
+#include <pthread.h>
+
 #include <array>
 #include <atomic>
 #include <bitset>
@@ -24,7 +26,6 @@
 #include <span>
 #include <string>
 #include <string_view>
-#include <thread>
 
 #include "engine/loop/counters.hpp"
 #include "engine/ports/clock.hpp"
@@ -108,7 +109,9 @@ class SerialPoseSink final : public PoseSink {
   std::atomic<bool> connected_{false};
   CountsOf<SinkCounters> counts_;
   CountsOf<SerialSinkFaults> faults_;
-  std::thread reopener_;  // last: started once everything it reads exists
+  // Last: started once everything it reads exists. A pthread, for its small stack: the
+  // run's mlockall would otherwise lock a default stack of 8 MiB for it.
+  pthread_t reopener_{};
 };
 
 }  // namespace kata::serial
