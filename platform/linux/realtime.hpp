@@ -34,6 +34,7 @@ enum class ThreadRole : std::size_t {
   kTraining,
   kControlPort,
   kSinkWriter,
+  kSourceOpener,
 };
 
 struct ThreadSpec {
@@ -51,10 +52,11 @@ struct ThreadSpec {
 // session) and the control port (signed control datagrams; it sleeps in ppoll on its
 // socket, and a flood costs only it). A sink that may block (the WebSocket server's
 // writes to browsers, engine/loop/sink_fanout.hpp) has a writer thread of its own, also
-// on the normal scheduler: a stalled browser holds only it. Priorities stay below 99 so kernel threads that run at 99 (watchdogs,
+// on the normal scheduler: a stalled browser holds only it. So does the opener of a
+// source absent at start (tools/run/deferred_source.hpp: a handshake that blocks). Priorities stay below 99 so kernel threads that run at 99 (watchdogs,
 // migration) keep precedence. No pinning by default: a kiosk with cores to spare pins
 // the three real-time threads off CPU 0, where interrupts tend to land.
-inline constexpr std::array<ThreadSpec, 7> kThreadTable{{
+inline constexpr std::array<ThreadSpec, 8> kThreadTable{{
     {"kata-acquire", 80, 256 * 1024, -1},
     {"kata-control", 70, 512 * 1024, -1},
     {"kata-output", 60, 256 * 1024, -1},
@@ -62,6 +64,7 @@ inline constexpr std::array<ThreadSpec, 7> kThreadTable{{
     {"kata-train", 0, 2 * 1024 * 1024, -1},
     {"kata-ctlport", 0, 256 * 1024, -1},
     {"kata-sinkwrite", 0, 256 * 1024, -1},
+    {"kata-srcopen", 0, 1024 * 1024, -1},
 }};
 
 inline const ThreadSpec& thread_spec(ThreadRole role) { return kThreadTable[static_cast<std::size_t>(role)]; }

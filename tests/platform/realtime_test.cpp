@@ -45,6 +45,7 @@ TEST(RealtimeTable, HasOneRowPerRoleWithSaneValues) {
   EXPECT_EQ(thread_spec(ThreadRole::kTraining).fifo_priority, 0);
   EXPECT_EQ(thread_spec(ThreadRole::kControlPort).fifo_priority, 0);
   EXPECT_EQ(thread_spec(ThreadRole::kSinkWriter).fifo_priority, 0);
+  EXPECT_EQ(thread_spec(ThreadRole::kSourceOpener).fifo_priority, 0);
 }
 
 TEST(RealtimeReport, SummarisesInOneLine) {

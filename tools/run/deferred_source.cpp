@@ -16,7 +16,7 @@ DeferredSource::DeferredSource(MarkerLayout layout, std::string waiting_text, Op
       clock_(clock),
       retry_every_ns_(retry_every_ns) {
   if (retry_every_ns_ <= 0) throw std::invalid_argument("deferred source: the retry interval must be positive");
-  opener_ = std::thread([this] { keep_trying(); });
+  opener_ = RealtimeThread::start(thread_spec(ThreadRole::kSourceOpener), [this] { keep_trying(); });
 }
 
 DeferredSource::~DeferredSource() {

@@ -14,10 +14,10 @@
 #include <memory>
 #include <mutex>
 #include <string>
-#include <thread>
 
 #include "engine/ports/clock.hpp"
 #include "engine/ports/mocap_source.hpp"
+#include "platform/linux/realtime.hpp"
 
 namespace kata::cli {
 
@@ -57,8 +57,8 @@ class DeferredSource final : public MocapSource {
   std::atomic<MocapSource*> ready_{nullptr};
   std::mutex mutex_;
   std::condition_variable wake_;
-  bool stop_ = false;  // under mutex_
-  std::thread opener_;
+  bool stop_ = false;      // under mutex_
+  RealtimeThread opener_;  // kata-srcopen, from the one table (its stack is locked with the rest)
 };
 
 }  // namespace kata::cli
