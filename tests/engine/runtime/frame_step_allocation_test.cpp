@@ -99,15 +99,20 @@ std::vector<Frame> step_inputs(const StepTablesShape& shape, std::size_t count) 
   return frames;
 }
 
-TEST(FrameStepAllocations, ExactlyZeroOverOneHundredThousandStepsOfEveryRecogniserAndRetriever) {
+// Small tables: the loops below are 920,000 steps in a Debug build. Their size changes
+// how long a step takes, not whether it allocates (every buffer is sized at load).
+StepTablesShape small_shape() {
   StepTablesShape shape;
-  // Small tables: the loop is 900,000 steps in a Debug build. Their size changes how
-  // long a step takes, not whether it allocates (every buffer is sized at load).
   shape.motions = 2;
   shape.primitives = 2;
   shape.frames = 10;
   shape.markers = 6;
   shape.variables = 3;
+  return shape;
+}
+
+TEST(FrameStepAllocations, ExactlyZeroOverOneHundredThousandStepsOfEveryRecogniserAndRetriever) {
+  const StepTablesShape shape = small_shape();
   const Tables t = test::step_tables(shape);
   ASSERT_EQ(validate_tables(t), "");
   constexpr std::size_t kSteps = 100000;
@@ -158,12 +163,7 @@ TEST(FrameStepAllocations, ExactlyZeroOverOneHundredThousandStepsOfEveryRecognis
 // second (the loop above fixes the scale, so it never does). A new user every 100
 // frames, so the calibration runs two hundred times.
 TEST(FrameStepAllocations, ZeroWhileTheBodySizeIsCalibratedForEachNewUser) {
-  StepTablesShape shape;
-  shape.motions = 2;
-  shape.primitives = 2;
-  shape.frames = 10;
-  shape.markers = 6;
-  shape.variables = 3;
+  const StepTablesShape shape = small_shape();
   const Tables t = test::step_tables(shape);
   ASSERT_EQ(validate_tables(t), "");
   constexpr std::size_t kSteps = 20000, kUserFrames = 100;
