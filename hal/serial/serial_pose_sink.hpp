@@ -13,9 +13,9 @@
 // there), and open(), termios set-up and close() of a tty are system calls that can
 // wait: a USB adapter's driver talks to the device in them, and close() may drain the
 // output. So the sink's own reopener thread (normal scheduler, asleep on a futex while
-// nothing is wanted) makes them. send() only decides when an
-// attempt is due (by the injected clock), hands it over through one atomic slot with a
-// futex wake, and picks up the result at a later call; it never waits for it.
+// nothing is wanted) makes them. send() only decides when an attempt is due (by the
+// injected clock), hands it over through one atomic slot with a futex wake, and picks
+// up the result at a later call; it never waits for it.
 // counters() and faults() may be read from any thread.
 #include <pthread.h>
 
