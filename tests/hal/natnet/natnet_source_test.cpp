@@ -11,7 +11,6 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
-#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -23,6 +22,7 @@
 
 #include "platform/linux/monotonic_clock.hpp"
 #include "tests/hal/natnet/natnet_test_server.hpp"
+#include "tests/hal/net/manual_clock.hpp"
 #include "tests/support/allocation_self_check.hpp"
 #include "tests/support/mocap_data.hpp"
 #include "tools/instrument/allocation_counter.hpp"
@@ -165,25 +165,9 @@ TEST_F(NatNetSourceTest, AServerLostFor2sIsReconnectedWithoutARestart) {
   EXPECT_TRUE(last.valid[0]);
 }
 
-// A clock that moves 1 us each time it is read, so that a deadline is a count of
-// readings: whether a burst of bad datagrams holds next_frame past its timeout does not
-// depend on how fast this machine reads them.
-class TickingClock final : public Clock {
- public:
-  std::int64_t now_ns() noexcept override { return now_.fetch_add(1000); }
-  void sleep_until(std::int64_t deadline_ns) noexcept override {
-    std::int64_t now = now_.load();
-    while (now < deadline_ns && !now_.compare_exchange_weak(now, deadline_ns)) {
-    }
-  }
-
- private:
-  std::atomic<std::int64_t> now_{1'000'000'000};
-};
-
 TEST_F(NatNetSourceTest, ABurstOfBadDatagramsDoesNotHoldTheCallerPastItsTimeout) {
   test::NatNetTestServer server(server_options());
-  TickingClock clock;
+  test::ManualClock clock(1'000'000'000, 1000);  // 1 us a reading: a deadline is a count of readings
   NatNetSource source(options_for(server), clock, quiet);
   Frame f;
   std::size_t frames = 0;
