@@ -15,14 +15,22 @@ std::string number(double v) {
 }
 
 constexpr KioskNumber kNumbers[] = {
-    {"get_ready_s", &KioskOptions::get_ready_s, 0.0, 60.0, false, "s"},
-    {"max_lag_s", &KioskOptions::max_lag_s, 0.0, 5.0, false, "s"},
-    {"calibration_absence_s", &KioskOptions::calibration_absence_s, 0.1, 3600.0, false, "s"},
-    {"play_absence_s", &KioskOptions::play_absence_s, 0.1, 86400.0, false, "s"},
-    {"training_timeout_s", &KioskOptions::training_timeout_s, 0.1, 3600.0, false, "s"},
-    {"presence_motion_mm", &KioskOptions::presence_motion_mm, 0.0, 1000.0, true, "mm"},
-    {"min_r2", &KioskOptions::min_r2, 0.0, 1.0, false, ""},
-    {"min_valid_fraction", &KioskOptions::min_valid_fraction, 0.0, 1.0, false, ""},
+    {"get_ready_s", &KioskOptions::get_ready_s, 0.0, 60.0, false, "s",
+     "seconds the actor's first frame is held before each motion"},
+    {"max_lag_s", &KioskOptions::max_lag_s, 0.0, 5.0, false, "s",
+     "longest reaction lag (s): recorded after the actor ends"},
+    {"calibration_absence_s", &KioskOptions::calibration_absence_s, 0.1, 3600.0, false, "s",
+     "CALIBRATE -> ATTRACT after this many seconds with no one moving in view"},
+    {"play_absence_s", &KioskOptions::play_absence_s, 0.1, 86400.0, false, "s",
+     "PLAY -> ATTRACT after this many seconds with no one moving in view"},
+    {"training_timeout_s", &KioskOptions::training_timeout_s, 0.1, 3600.0, false, "s",
+     "seconds training may take before PLAY falls back to the default tables"},
+    {"presence_motion_mm", &KioskOptions::presence_motion_mm, 0.0, 1000.0, true, "mm",
+     "movement (mm) that counts as someone there"},
+    {"min_r2", &KioskOptions::min_r2, 0.0, 1.0, false, "",
+     "the visitor's tables are used only if every primitive's R^2 reaches this"},
+    {"min_valid_fraction", &KioskOptions::min_valid_fraction, 0.0, 1.0, false, "",
+     "... and this fraction of each motion's recorded frames is valid"},
 };
 
 // "min_r2: 1.5 is outside [0, 1]", "get_ready_s: 90 s is outside [0, 60] s"; "" inside.

@@ -55,6 +55,7 @@ struct KioskNumber {
   double low, high;
   bool above_low;    // (low, high] instead of [low, high]
   const char* unit;  // "s", "mm", or "" for a ratio
+  const char* what;  // what it sets, as the command line's --help says
 };
 std::span<const KioskNumber> kiosk_numbers();
 

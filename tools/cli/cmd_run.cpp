@@ -10,9 +10,7 @@
 #include <array>
 #include <cstdio>
 #include <memory>
-#include <stdexcept>
 #include <string>
-#include <string_view>
 #include <vector>
 
 #include "engine/kiosk/kiosk_options.hpp"
@@ -365,29 +363,12 @@ void add_kiosk_options(CLI::App& command, EngineSpec& e) {
   command.add_option("--kiosk-session-motions", k.session_motions,
                      "installation motion ids a visitor calibrates, in order (default: every motion)");
   // The kiosk's numbers, each with its unit in its name; defaults from KioskOptions, the
-  // ranges from kiosk_numbers() (so a bad value, typed or in a configuration file, is
-  // refused with the others at its place, before anything opens).
-  struct KioskNumberHelp {
-    const char* field;
-    const char* help;
-  };
-  static constexpr KioskNumberHelp kHelp[] = {
-      {"get_ready_s", "seconds the actor's first frame is held before each motion"},
-      {"max_lag_s", "longest reaction lag (s): recorded after the actor ends"},
-      {"calibration_absence_s", "CALIBRATE -> ATTRACT after this many seconds with no one moving in view"},
-      {"play_absence_s", "PLAY -> ATTRACT after this many seconds with no one moving in view"},
-      {"training_timeout_s", "seconds training may take before PLAY falls back to the default tables"},
-      {"presence_motion_mm", "movement (mm) that counts as someone there"},
-      {"min_r2", "the visitor's tables are used only if every primitive's R^2 reaches this"},
-      {"min_valid_fraction", "... and this fraction of each motion's recorded frames is valid"},
-  };
+  // ranges and help from kiosk_numbers() (so a bad value, typed or in a configuration
+  // file, is refused with the others at its place, before anything opens).
   for (const KioskNumber& number : kiosk_numbers()) {
-    const auto help = std::find_if(std::begin(kHelp), std::end(kHelp),
-                                   [&](const KioskNumberHelp& h) { return std::string_view(h.field) == number.field; });
-    if (help == std::end(kHelp)) throw std::logic_error(std::string("no help for kiosk number ") + number.field);
     std::string name = std::string("--kiosk-") + number.field;
     std::replace(name.begin(), name.end(), '_', '-');
-    command.add_option(name, k.*number.member, help->help)
+    command.add_option(name, k.*number.member, number.what)
         ->check(number.above_low ? number_above(number.low, number.high) : number_in(number.low, number.high))
         ->capture_default_str();
   }
