@@ -7,8 +7,9 @@
 namespace kata {
 
 std::int64_t period_ns_for_rate(double rate_hz) {
-  if (!(rate_hz > 0.0) || !(rate_hz <= 10000.0)) {
-    throw std::invalid_argument("loop rate must be in (0, 10000] Hz, not " + std::to_string(rate_hz));
+  if (!(rate_hz > 0.0) || !(rate_hz <= kMaxLoopRateHz)) {
+    throw std::invalid_argument("loop rate must be in (0, " + std::to_string(static_cast<int>(kMaxLoopRateHz)) +
+                                "] Hz, not " + std::to_string(rate_hz));
   }
   return static_cast<std::int64_t>(std::llround(1e9 / rate_hz));
 }

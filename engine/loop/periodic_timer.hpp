@@ -16,8 +16,11 @@
 
 namespace kata {
 
+// The fastest a kata loop runs: a period of 100 us.
+inline constexpr double kMaxLoopRateHz = 10000.0;
+
 // The period of a loop running rate_hz times a second, rounded to the nanosecond.
-// Throws std::invalid_argument unless rate_hz is in (0, 10000] (kata's loops' range).
+// Throws std::invalid_argument unless rate_hz is in (0, kMaxLoopRateHz].
 std::int64_t period_ns_for_rate(double rate_hz);
 
 // What one wake-up of the loop served.

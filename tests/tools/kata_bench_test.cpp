@@ -334,13 +334,14 @@ TEST_F(KataBench, BadCommandLinesGiveOneClearError) {
   };
   const std::string input = path("asfamc/cmu135/135_04.amc");
   const Case cases[] = {
-      {bench("--rate fast"), "--rate 'fast': expected a rate in Hz in [0.1, 10000] (as kata run) or 'max'"},
-      {bench("--rate 0.05"), "--rate '0.05'"},
+      {bench("--rate fast"), "--rate: 'fast' is not a number in [0.1, 10000] (as kata run), nor 'max'"},
+      {bench("--rate 0.05"), "--rate: '0.05'"},
       // A window without a whole period measured nothing, and was reported as if it had.
       {bench("--rate 1 --duration 1"), "a window of 0.5 s at 1 Hz holds no whole period: nothing to measure"},
-      {bench("--rate 0"), "--rate '0'"},
-      {bench("--rate 20000"), "--rate '20000'"},
-      {bench("--rate 30x"), "--rate '30x'"},
+      {bench("--rate 0"), "--rate: '0'"},
+      {bench("--rate 20000"), "--rate: '20000'"},
+      {bench("--rate 30x"), "--rate: '30x'"},
+      {bench("--rate nan"), "--rate: 'nan'"},
       {bench("--duration-s 1 --window-s 2"), "--window-s 2 is longer than --duration-s 1"},
       {bench("--duration 1 --window 2"), "--window-s 2 is longer than --duration-s 1"},  // the old names
       {bench("--rate max --a-a"), "--a-a compares two sleeping loops: it needs a --rate in Hz, not max"},

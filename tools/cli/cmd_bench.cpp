@@ -9,7 +9,6 @@
 // distributions and their ratio, misses, drops, throughput and allocations after start.
 #include <algorithm>
 #include <atomic>
-#include <cerrno>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -65,13 +64,12 @@ void apply_rate(const std::string& text, EngineSpec& engine) {
     engine.rate_hz = 30.0;  // checked by the loop, unused when unpaced
     return;
   }
-  char* end = nullptr;
-  errno = 0;
-  const double hz = std::strtod(text.c_str(), &end);
-  if (text.empty() || end != text.c_str() + text.size() || errno != 0 || !(hz >= 0.1) || !(hz <= 10000.0)) {
-    throw usage_error("--rate '" + text + "': expected a rate in Hz in [0.1, 10000] (as kata run) or 'max'");
+  // kata run's check, so that both commands take the same rates.
+  std::string value = text;
+  if (const std::string problem = loop_rate()(value); !problem.empty()) {
+    throw usage_error("--rate: " + problem + " (as kata run), nor 'max'");
   }
-  engine.rate_hz = hz;
+  engine.rate_hz = std::strtod(text.c_str(), nullptr);
 }
 
 struct WindowTimes {
@@ -528,8 +526,9 @@ void add_bench_command(CLI::App& app) {
                      "markers matched to the tables' user markers by label)");
   command
       ->add_option("--rate", o->rate,
-                   "control periods per second, or 'max': periods back to back without sleeping (the sustained "
-                   "frame rate; no bare loop then)")
+                   "control periods per second, " + loop_rate().get_description() +
+                       " (as kata run), or 'max': periods back to back without sleeping (the sustained frame "
+                       "rate; no bare loop then)")
       ->capture_default_str();
   command
       ->add_option("--duration-s,--duration", o->duration_s,

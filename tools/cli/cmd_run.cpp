@@ -6,7 +6,6 @@
 // supervises: it tells the service manager READY=1 once the first period ran, feeds
 // its watchdog only while the loop is healthy (engine/loop/loop_health.hpp) and says
 // STOPPING=1 at the end; housekeeping sends the status line (service_status.hpp).
-#include <algorithm>
 #include <array>
 #include <cstdio>
 #include <memory>
@@ -366,9 +365,7 @@ void add_kiosk_options(CLI::App& command, EngineSpec& e) {
   // ranges and help from kiosk_numbers() (so a bad value, typed or in a configuration
   // file, is refused with the others at its place, before anything opens).
   for (const KioskNumber& number : kiosk_numbers()) {
-    std::string name = std::string("--kiosk-") + number.field;
-    std::replace(name.begin(), name.end(), '_', '-');
-    command.add_option(name, k.*number.member, number.what)
+    command.add_option(kiosk_option_name(number.field), k.*number.member, number.what)
         ->check(number.above_low ? number_above(number.low, number.high) : number_in(number.low, number.high))
         ->capture_default_str();
   }
@@ -491,7 +488,7 @@ void add_run_command(CLI::App& app) {
       ->check(osc_prefix_spec());
   command->add_option("--rate", e.rate_hz, "control periods (= packets) per second")
       ->capture_default_str()
-      ->check(number_in(0.1, 10000.0));
+      ->check(loop_rate());
   command
       ->add_option("--gpio", e.gpio,
                    "GPIO lines CHIP:BUTTON,LED,PIN (e.g. gpiochip0:17,27,22): the start/mode button (a press "

@@ -5,6 +5,8 @@
 #include <cstdlib>
 #include <filesystem>
 
+#include "engine/loop/periodic_timer.hpp"
+
 namespace kata::cli {
 
 namespace {
@@ -33,6 +35,8 @@ std::string number_text(double value) {
 
 CLI::Validator number_in(double lo, double hi) { return number_check(lo, hi, true); }
 CLI::Validator number_above(double lo, double hi) { return number_check(lo, hi, false); }
+
+CLI::Validator loop_rate() { return number_in(0.1, kMaxLoopRateHz); }
 
 void check_output_folder(const std::string& option, const std::string& path) {
   const std::filesystem::path dir = std::filesystem::path(path).parent_path();

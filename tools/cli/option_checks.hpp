@@ -15,6 +15,10 @@ CLI::Validator number_in(double lo, double hi);
 // A finite number in (lo, hi]: above lo (a rate, a duration, a scale), at most hi.
 CLI::Validator number_above(double lo, double hi);
 
+// kata run's and kata bench's --rate, control periods per second: [0.1, kMaxLoopRateHz]
+// (slower than 0.1 Hz, a period of 10 s, is no control loop).
+CLI::Validator loop_rate();
+
 // A number as a message shows it: "%g" (10000, 0.1, 120), not to_string's 120.000000.
 std::string number_text(double value);
 

@@ -1,5 +1,6 @@
 #include "tools/run/engine_runtime.hpp"
 
+#include <algorithm>
 #include <cstdio>
 #include <exception>
 #include <map>
@@ -247,6 +248,12 @@ std::unique_ptr<Gpio> open_gpio(const EngineSpec& o, Clock& clock) {
 
 }  // namespace
 
+std::string kiosk_option_name(std::string_view field) {
+  std::string name = "--kiosk-" + std::string(field);
+  std::replace(name.begin() + 8, name.end(), '_', '-');
+  return name;
+}
+
 std::string kiosk_options_problem_for_cli(const KioskOptions& options, const Tables& tables) {
   const std::string problem = kiosk_options_problem(options, tables);
   if (problem.empty()) return problem;
@@ -256,12 +263,8 @@ std::string kiosk_options_problem_for_cli(const KioskOptions& options, const Tab
   // "session_motions[1]: ..." names an entry: the key is the part before '['.
   const std::string entry = problem.substr(0, colon);
   const std::string field = entry.substr(0, entry.find('['));
-  std::string option = field;
-  for (char& c : option) {
-    if (c == '_') c = '-';
-  }
   const std::string index = entry.substr(field.size());
-  return "--kiosk-" + option + " (config kiosk." + field + ")" + (index.empty() ? "" : " " + index) +
+  return kiosk_option_name(field) + " (config kiosk." + field + ")" + (index.empty() ? "" : " " + index) +
          problem.substr(colon);
 }
 

@@ -9,6 +9,7 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <CLI/CLI.hpp>
@@ -70,6 +71,10 @@ struct EngineSpec {
   bool control = false;  // requires kiosk
   ControlPortOptions control_options;
 };
+
+// The command-line option of a KioskOptions field: "--kiosk-" and the field's name with
+// '-' for '_' ("min_r2" -> "--kiosk-min-r2"); its configuration key is kiosk.FIELD.
+std::string kiosk_option_name(std::string_view field);
 
 // The kiosk options' problem for these tables with the command-line option and the
 // configuration key named ("--kiosk-min-r2 (config kiosk.min_r2): 1.5 is outside
