@@ -82,12 +82,8 @@ struct Link {
 std::unique_ptr<Link> open_link(const std::string& spec) {
   auto link = std::make_unique<Link>();
   if (spec.rfind("udp:", 0) == 0) {
-    net::HostPort bind_to;
-    try {
-      bind_to = net::parse_bind_spec(spec.substr(4));  // a bare port: loopback
-    } catch (const std::invalid_argument& e) {
-      throw usage_error(std::string("--listen ") + e.what());
-    }
+    const net::HostPort bind_to =  // a bare port: loopback
+        named_spec("--listen", spec.substr(4), [](const std::string& s) { return net::parse_bind_spec(s); });
     // Room for seconds of packets while a PNG is written (headless) or a frame presented.
     const net::BoundUdp socket = net::bind_udp(net::resolve_udp(bind_to, true), "--listen " + spec,
                                                {.nonblocking = true, .receive_buffer_bytes = 4 * 1024 * 1024});
@@ -96,12 +92,8 @@ std::unique_ptr<Link> open_link(const std::string& spec) {
     return link;
   }
   if (spec.rfind("serial:", 0) == 0) {
-    serial::SerialSpec serial_spec;
-    try {
-      serial_spec = serial::parse_serial_spec(spec.substr(7));
-    } catch (const std::invalid_argument& e) {
-      throw usage_error(std::string("--listen ") + e.what());
-    }
+    const serial::SerialSpec serial_spec =
+        named_spec("--listen", spec.substr(7), [](const std::string& s) { return serial::parse_serial_spec(s); });
     const serial::OpenedLine line =
         serial::open_raw_serial_line(serial_spec.device.c_str(), serial_spec.baud, O_RDONLY);
     if (line.fd < 0) {
