@@ -27,6 +27,7 @@ add_library(kata_runtime
   runtime/recogniser.cpp
   runtime/recognition_metrics.cpp
   runtime/move_detector.cpp
+  runtime/step_work.cpp
   loop/latency_histogram.cpp
   loop/periodic_timer.cpp
   loop/control_loop.cpp

@@ -157,6 +157,9 @@ TEST_F(KataRun, ReplayOfARealRecordingToUdpGives3000PacketsWithoutGapsAndEvalsAc
   EXPECT_EQ(test::final_stats_figure(run.out, "packets out"), static_cast<long long>(kPackets)) << run.out;
   EXPECT_EQ(test::final_stats_figure(run.out, "packet queue"), 0) << run.out;
   EXPECT_NE(run.out.find("real-time:"), std::string::npos) << run.out;  // what RT was granted, said once
+  // The step's work on these tables, measured before the loop started (step_work.hpp).
+  EXPECT_NE(run.out.find("kata run: the frame step, measured on the tables' poses: median "), std::string::npos)
+      << run.out;
   check_packets(packets);
   std::printf("%s", run.out.c_str());  // the stats lines and latencies, for the log
 }

@@ -184,6 +184,10 @@ void run(const RunOptions& o) {
     reset_allocation_count();
     engine.count_loop_thread_allocations();
   }
+  std::fprintf(stderr, "kata run: the frame step, measured on the tables' poses: %s\n",
+               step_work_text(engine.step_work()).c_str());
+  if (!engine.step_work_problem().empty())
+    std::fprintf(stderr, "kata run: warning: %s\n", engine.step_work_problem().c_str());
   const RealtimeReport report = engine.start(o.stats_s, &StatusReporter::emit_to_active);
   // Said once; the run goes on with whatever was granted.
   std::fprintf(stderr, "kata run: %s\n", report.summary().c_str());

@@ -1,6 +1,7 @@
 #include "tools/run/engine_runtime.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <exception>
 #include <map>
@@ -369,6 +370,12 @@ EngineRuntime::EngineRuntime(const EngineSpec& spec)
   params.recogniser.kind = kRecognisers.at(spec.recogniser);
   params.retriever.kind = kRetrievers.at(spec.retriever);
   step_ = std::make_unique<FrameStep>(tables_, params);
+  // A step of its own, so that the loop's starts fresh: ten seconds of frames at the
+  // tables' rate (at least 100), timed before anything runs.
+  step_work_ = measure_step_work(tables_, params, clock_,
+                                 std::max<std::size_t>(100, static_cast<std::size_t>(10.0 * tables_.rate_hz)));
+  step_work_problem_ = kata::step_work_problem(
+      step_work_, spec.unpaced ? 0 : static_cast<std::int64_t>(std::llround(1e9 / spec.rate_hz)));
 
   ControlLoopOptions options;
   options.rate_hz = spec.rate_hz;

@@ -23,6 +23,7 @@
 #include "engine/ports/mocap_source.hpp"
 #include "engine/ports/pose_sink.hpp"
 #include "engine/runtime/frame_step.hpp"
+#include "engine/runtime/step_work.hpp"
 #include "engine/tables/tables.hpp"
 #include "hal/natnet/natnet_source.hpp"
 #include "platform/linux/monotonic_clock.hpp"
@@ -147,6 +148,11 @@ class EngineRuntime {
   // ends it), then tells the trainer to stop and waits for it and the control port.
   void join();
 
+  // The frame step's work, measured on the tables' reference poses when they loaded,
+  // and what it means for the period ("" when the step fits; engine/runtime/step_work.hpp).
+  const StepWork& step_work() const noexcept { return step_work_; }
+  const std::string& step_work_problem() const noexcept { return step_work_problem_; }
+
   ControlLoop& loop() noexcept { return *loop_; }
   MonotonicClock& clock() noexcept { return clock_; }
   const Tables& tables() const noexcept { return tables_; }
@@ -193,6 +199,8 @@ class EngineRuntime {
   std::uint16_t web_port_ = 0;
   std::unique_ptr<Gpio> gpio_;
   std::unique_ptr<FrameStep> step_;
+  StepWork step_work_;
+  std::string step_work_problem_;
   std::unique_ptr<CalibrationTrainer> trainer_;
   std::unique_ptr<PeriodProcessor> processor_;
   KioskProcessor* kiosk_ = nullptr;  // processor_ when it is the kiosk

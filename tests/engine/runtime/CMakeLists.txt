@@ -9,8 +9,9 @@ add_executable(runtime_tests
   recognition_metrics_test.cpp
   reference_distances_test.cpp
   move_detector_test.cpp
+  step_work_test.cpp
 )
-target_link_libraries(runtime_tests PRIVATE kata_test_support GTest::gtest_main kata_warnings)
+target_link_libraries(runtime_tests PRIVATE kata_test_support kata::platform GTest::gtest_main kata_warnings)
 kata_discover_tests(runtime_tests LABELS unit)
 
 # The frame step's zero-allocation proof: the allocation counter replaces the global
