@@ -25,8 +25,9 @@ const Eigen::Vector3d& centre(const GroupSeries& series, int group, std::size_t 
 
 double wrap_angle(double a) { return std::remainder(a, 2 * std::numbers::pi); }
 
-// Circular median of the per-frame yaw of the left-to-right vector (see the header).
-double recording_heading(const GroupSeries& series) {
+// Circular median of the per-frame yaw of the left-to-right vector (see the header),
+// over the first `frames` frames (0: all).
+double recording_heading(const GroupSeries& series, std::size_t frames = 0) {
   // The thighs and upper arms sit square to the heading whatever the limbs do; a sparse
   // set without them falls back on the feet and hands, which stand square at rest and
   // leave it only while they move (the circular median outvotes those frames).
@@ -45,10 +46,11 @@ double recording_heading(const GroupSeries& series) {
     throw AlignmentError(
         "alignment needs a left and a right group (thighs, upper arms, feet or hands) to find the heading");
   }
+  const std::size_t counted = frames == 0 ? series.frames() : std::min(frames, series.frames());
   std::vector<double> yaw;
-  yaw.reserve(series.frames());
+  yaw.reserve(counted);
   double sum_cos = 0, sum_sin = 0;
-  for (std::size_t f = 0; f < series.frames(); ++f) {
+  for (std::size_t f = 0; f < counted; ++f) {
     Eigen::Vector3d right = Eigen::Vector3d::Zero();
     for (const auto& [l, r] : pairs) right += centre(series, r, f) - centre(series, l, f);
     if (std::hypot(right.x(), right.y()) < 1e-6) continue;
@@ -350,6 +352,37 @@ double change_amplitude(const AlignmentFeatures& a, const std::vector<double>& w
   return frames > 0 ? std::sqrt(sum / static_cast<double>(frames)) : 0.0;
 }
 
+// The pose path's features (DtwPath::kPose): per frame, the centres of `groups`
+// relative to the origin (the pelvis, else the groups' mean), turned by the facing of
+// the first frames, over the first frame's height; [frame * 3 * groups + 3 * g + axis].
+std::vector<double> pose_features(const GroupSeries& series, const std::vector<int>& groups, int pelvis) {
+  const std::size_t n = series.frames(), width = 3 * groups.size();
+  const auto heading_frames = static_cast<std::size_t>(std::max(1.0, std::round(kPoseHeadingSeconds * series.rate_hz)));
+  const Eigen::Matrix3d to_heading =
+      Eigen::AngleAxisd(-recording_heading(series, heading_frames), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  double lowest = std::numeric_limits<double>::infinity(), highest = -lowest;
+  for (std::size_t g = 0; g < series.position.size(); ++g) {
+    lowest = std::min(lowest, series.position[g][0].z());
+    highest = std::max(highest, series.position[g][0].z());
+  }
+  const double height = highest - lowest;
+  if (!(height > 1e-6)) throw AlignmentError("alignment: the body has no height in its first frame");
+  std::vector<double> out(n * width);
+  for (std::size_t f = 0; f < n; ++f) {
+    Eigen::Vector3d origin = Eigen::Vector3d::Zero();
+    if (pelvis >= 0) {
+      origin = centre(series, pelvis, f);
+    } else {
+      for (const int g : groups) origin += centre(series, g, f) / static_cast<double>(groups.size());
+    }
+    for (std::size_t g = 0; g < groups.size(); ++g) {
+      const Eigen::Vector3d v = to_heading * (centre(series, groups[g], f) - origin) / height;
+      for (int axis = 0; axis < 3; ++axis) out[f * width + 3 * g + static_cast<std::size_t>(axis)] = v[axis];
+    }
+  }
+  return out;
+}
+
 // The user's features scaled to the actor's amplitude (DtwParams::match_amplitude).
 AlignmentFeatures amplitude_matched(const FeaturePair& f) {
   AlignmentFeatures out = f.user;
@@ -392,7 +425,38 @@ FramePairs align_dtw(const GroupSeries& user, const GroupSeries& actor, const Dt
   if (!(params.band_fraction > 0)) throw std::invalid_argument("align_dtw: the band fraction must be > 0");
   const FeaturePair f = features_of(user, actor);
   const std::size_t n = user.frames(), m = actor.frames();
-  const AlignmentFeatures user_path = params.match_amplitude ? amplitude_matched(f) : f.user;
+  const bool by_pose = params.path == DtwPath::kPose;
+  const AlignmentFeatures user_path = !by_pose && params.match_amplitude ? amplitude_matched(f) : f.user;
+  // The pose path compares the groups both recordings have, the pelvis as the origin
+  // when both have it (and then not compared: it is always at zero).
+  std::vector<int> user_groups, actor_groups;
+  int user_pelvis = -1, actor_pelvis = -1;
+  std::vector<double> user_pose, actor_pose;
+  if (by_pose) {
+    for (const std::string& name : user.names) {
+      const int a = group_index(actor, name.c_str());
+      if (a < 0) continue;
+      if (name == "pelvis") {
+        user_pelvis = group_index(user, "pelvis");
+        actor_pelvis = a;
+        continue;
+      }
+      user_groups.push_back(group_index(user, name.c_str()));
+      actor_groups.push_back(a);
+    }
+    user_pose = pose_features(user, user_groups, user_pelvis);
+    actor_pose = pose_features(actor, actor_groups, actor_pelvis);
+  }
+  const std::size_t width = 3 * user_groups.size();
+  const auto distance = [&](std::size_t i, std::size_t j) {
+    if (!by_pose) return feature_distance(user_path, i, f.actor, j, f.weights, params.criteria.velocity_weight_s);
+    double sum = 0;
+    for (std::size_t k = 0; k < width; ++k) {
+      const double d = user_pose[i * width + k] - actor_pose[j * width + k];
+      sum += d * d;
+    }
+    return std::sqrt(sum);
+  };
 
   // The band, stored row after row in flat arrays sized once.
   const DtwBand band = dtw_band(n, m, params.band_fraction);
@@ -408,7 +472,7 @@ FramePairs align_dtw(const GroupSeries& user, const GroupSeries& actor, const Dt
 
   for (std::size_t i = 0; i < n; ++i) {
     for (std::size_t j = lo[i]; j <= hi[i]; ++j) {
-      const double d = feature_distance(user_path, i, f.actor, j, f.weights, params.criteria.velocity_weight_s);
+      const double d = distance(i, j);
       if (i == 0 && j == 0) {
         total[at(i, j)] = d;
         continue;

@@ -79,7 +79,28 @@ struct AlignmentCriteria {
   double max_path_disagreement = kMaxPathDisagreement;
 };
 
+// What the DTW path pairs (DtwParams::path): frames that look alike, or the same phase
+// of the motion. The motion check scores the path on the direction features either way.
+enum class DtwPath {
+  // Frames whose poses are alike: every group centre both recordings have, relative to
+  // the pelvis (else their mean), turned so that the body faces +Y as it stood in its
+  // first frames (kPoseHeadingSeconds), over the body's height in its first frame
+  // (highest minus lowest group centre); Euclidean distance. A user who kicks lower
+  // than the actor is paired at their top with the actor frame whose leg is as high.
+  kPose,
+  // Frames at the same phase of the motion: the direction features below
+  // (feature_distance), with match_amplitude. A user's top is paired with the actor's
+  // top, however high each kicks.
+  kPhase,
+};
+// The first frames whose facing the pose path turns by: a sixth of a second, at rest
+// before the motion (the facing during a throw turns with it).
+inline constexpr double kPoseHeadingSeconds = 1.0 / 6.0;
+
 struct DtwParams {
+  // kPhase by default (the motion check's calibration, and the synthetic users whose
+  // truth is the phase); training pairs by pose (training_dtw_defaults).
+  DtwPath path = DtwPath::kPhase;
   // Half-width of the Sakoe-Chiba band around the diagonal that joins the first and
   // the last frames, as a fraction of the longer recording (at least one frame, and
   // at least the diagonal's slope so that the band stays connected).

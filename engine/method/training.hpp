@@ -35,7 +35,8 @@ inline StepwiseParams training_stepwise_defaults() {
 
 inline DtwParams training_dtw_defaults() {
   DtwParams p;
-  p.match_amplitude = true;
+  p.path = DtwPath::kPose;
+  p.match_amplitude = true;  // for kPhase
   return p;
 }
 

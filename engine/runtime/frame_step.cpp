@@ -27,6 +27,9 @@ struct FrameStep::State {
   // What was shown last: a frame without usable input or without a usable estimate
   // holds it (without kPoseValid), so the display has something to keep showing.
   PoseOutput last;
+  // The pattern floor lifted `last` above the frame its retrieval gave: it holds there
+  // until the retrieval passes it (FrameStep::step).
+  bool last_lifted = false;
   // The motion recognised at the last frame that had input (kNoMotion before any):
   // kPoseSwitched marks a change of it.
   std::uint16_t recognised_motion = kNoMotion;
@@ -92,6 +95,7 @@ void FrameStep::reset() noexcept {
   state_->recogniser->reset();
   state_->retriever->reset();
   state_->last = PoseOutput{};
+  state_->last_lifted = false;
   state_->recognised_motion = kNoMotion;
   state_->course.reset();
   if (!state_->scale_fixed) {
@@ -190,6 +194,7 @@ PoseOutput FrameStep::step(const Frame& frame) noexcept {
     if (mask != all) flags |= kPoseDegraded;
     out.flags = static_cast<std::uint8_t>(flags | kPoseRest | (std::isfinite(y) ? kPoseValid : 0));
     s.last = out;
+    s.last_lifted = false;
     return out;
   }
   primitive_index = place.primitive;
@@ -213,6 +218,7 @@ PoseOutput FrameStep::step(const Frame& frame) noexcept {
     }
     out.flags = flags;
     s.last = out;
+    s.last_lifted = false;
     return out;
   }
   if (!std::isfinite(y)) {
@@ -220,6 +226,7 @@ PoseOutput FrameStep::step(const Frame& frame) noexcept {
     // kMaxCoordinateMm); treat it as no estimate rather than retrieve with it.
     out.flags = static_cast<std::uint8_t>(flags | kPoseDegraded);
     s.last = out;
+    s.last_lifted = false;
     return out;
   }
   const Retrieval retrieval = s.retriever->retrieve(motion, primitive_index, y);
@@ -235,11 +242,17 @@ PoseOutput FrameStep::step(const Frame& frame) noexcept {
     const std::uint32_t reached = shown_here ? std::max(s.last.actor_frame, out.actor_frame) : out.actor_frame;
     out.actor_frame = std::max(out.actor_frame, std::min(pattern_frame, reached + 1));
   }
+  // A frame the floor lifted holds until the retrieval passes it, also when the
+  // recogniser's match falls back or names another primitive: the floor may move the
+  // actor on, never make it go back.
+  if (s.pattern_floor && shown_here && s.last_lifted) out.actor_frame = std::max(out.actor_frame, s.last.actor_frame);
+  const bool lifted = out.actor_frame > retrieval.actor_frame;
   out.estimate = static_cast<float>(y);
   out.score = retrieval.score;
   out.flags = static_cast<std::uint8_t>(flags | kPoseValid);
   out.regression_subset = static_cast<std::uint8_t>(mask);
   s.last = out;
+  s.last_lifted = lifted;
   return out;
 }
 

@@ -317,6 +317,27 @@ TEST_F(Cli, TrainReadsEverySettingFromThePlanAndRefusesOneOutOfRange) {
   EXPECT_NE(range.out.find("segmentation.smoothing_frames: must be an odd number from 1 to 31 frames"),
             std::string::npos)
       << range.out;
+  // A word-valued setting: how the DTW pairs frames. The phase trains other pairs than
+  // the pose (the default), so other variables are selected.
+  const CommandResult phase =
+      kata("train " + plan_with("phase.toml", "[alignment]\npair_by = \"phase\"\n") + " --data-dir " + kick + " -o " +
+           dir + "/phase.tables --report " + dir + "/phase.json");
+  ASSERT_EQ(phase.exit_code, 0) << phase.out;
+  const CommandResult pose = kata("train " + plan_with("pose.toml", "") + " --data-dir " + kick + " -o " + dir +
+                                  "/pose.tables --report " + dir + "/pose.json");
+  ASSERT_EQ(pose.exit_code, 0) << pose.out;
+  const auto variables_of = [&](const std::string& report) {
+    std::ifstream file(report);
+    const auto json = nlohmann::json::parse(file);
+    std::string all;
+    for (const auto& p : json["motions"][0]["primitives"]) all += p["variables"].dump();
+    return all;
+  };
+  EXPECT_NE(variables_of(dir + "/phase.json"), variables_of(dir + "/pose.json"));
+  const CommandResult word = kata("train " + plan_with("word.toml", "[alignment]\npair_by = \"time\"\n") +
+                                  " --data-dir " + kick + " -o " + dir + "/x.tables");
+  EXPECT_EQ(word.exit_code, 1);
+  EXPECT_NE(word.out.find("alignment.pair_by: must be \"pose\" or \"phase\""), std::string::npos) << word.out;
   const CommandResult unknown = kata("train " + plan_with("unknown.toml", "[regression]\nmax_variable = 3\n") +
                                      " --data-dir " + kick + " -o " + dir + "/x.tables");
   EXPECT_EQ(unknown.exit_code, 1);
@@ -490,8 +511,10 @@ const EvalFixture& eval_fixture() {
         "/u3_truth.csv");
     {
       std::ofstream plan(e.dir + "/punch.toml");
-      plan << "rate_hz = 30\nalign = \"dtw\"\n[[motion]]\nname = \"punch\"\nactor = { file = \"punch.trc\" }\n"
-           << "users = [ { file = \"u1.trc\" }, { file = \"u2.trc\" } ]\n";
+      // Synthetic users' truth is the phase of the actor's motion (they reach 60 % as far):
+      // paired by phase, as that truth is (training's default pairs by pose).
+      plan << "rate_hz = 30\nalign = \"dtw\"\n[alignment]\npair_by = \"phase\"\n[[motion]]\nname = \"punch\"\n"
+           << "actor = { file = \"punch.trc\" }\nusers = [ { file = \"u1.trc\" }, { file = \"u2.trc\" } ]\n";
     }
     run("train " + e.dir + "/punch.toml -o " + e.dir + "/punch.tables");
     e.tables = e.dir + "/punch.tables";

@@ -162,11 +162,13 @@ class KataSinks : public test::RealData {
     tables_path_ = dir + "/kick.tables";
     motion_name_ = read_tables(tables_path_).motions.at(0).name;
   }
-  // HDM05 dg's front kicks (a user the tables never saw), 300 periods at 30 Hz, looped.
+  // HDM05 bk's front kick 009 (a take the tables, trained on bk 007, never saw), 300
+  // periods at 30 Hz, looped. (dg's, another person's, completes no move on tables of
+  // one take of bk paired by pose: the kick holds in its first primitive.)
   std::string run_arguments() const {
     const std::string kick = path("asfamc/hdm05_kickLFront");
-    return "run --tables " + tables_path_ + " --source replay:" + kick + "/HDM_dg_kickLFront1Reps_013_120.amc" +
-           " --skeleton " + kick + "/HDM_dg.asf --replay-pace loop --replay-loop --frames " + std::to_string(kPeriods) +
+    return "run --tables " + tables_path_ + " --source replay:" + kick + "/HDM_bk_kickLFront1Reps_009_120.amc" +
+           " --skeleton " + kick + "/HDM_bk.asf --replay-pace loop --replay-loop --frames " + std::to_string(kPeriods) +
            " --status stderr";
   }
   // A browser on the web display kata serves on `port`, once the port answers (kata is

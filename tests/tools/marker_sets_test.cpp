@@ -231,7 +231,8 @@ TEST_F(MarkerSets, SixTrackersTrainAndPlayAKickNearlyAsTheFullSetDoes) {
   EXPECT_LE(six.pose_p90, 1.3 * full.pose_p90) << "full " << full.pose_p90 << " mm";
 
   // Five (no waist) train too, from the head as origin; kata train warns of the
-  // primitive whose fit does not carry to the take left out (measured: 22-36, -0.076).
+  // primitive whose fit does not carry to the take left out (measured: 22-36, -0.187;
+  // -0.076 when training paired by phase).
   for (const char* n : {"013", "014"}) {
     ASSERT_EQ(kata("convert " + take("dg", n) +
                    " --rate 30 --markers head=Head,lhand=LeftHand,rhand=RightHand,lfoot=LeftFoot,rfoot=RightFoot -o " +
@@ -250,8 +251,7 @@ TEST_F(MarkerSets, SixTrackersTrainAndPlayAKickNearlyAsTheFullSetDoes) {
   ASSERT_EQ(five.exit_code, 0) << five.out;
   EXPECT_NE(five.out.find("grouping trackers6 (5 parts"), std::string::npos) << five.out;
   EXPECT_NE(five.out.find("origin: head"), std::string::npos) << five.out;
-  EXPECT_NE(five.out.find("warning: motion 'kick', primitive 22-36: predictive R2 -0.0"), std::string::npos)
-      << five.out;
+  EXPECT_NE(five.out.find("warning: motion 'kick', primitive 22-36: predictive R2 -0."), std::string::npos) << five.out;
 
   // Without a foot there is no body to place: refused, naming what is missing.
   const CommandResult no_foot =

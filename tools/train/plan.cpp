@@ -59,6 +59,15 @@ PlanRecording read_recording(const toml::node* node, const std::filesystem::path
   return r;
 }
 
+// "\"or\" or \"and\"", "\"a\", \"b\" or \"c\"".
+std::string choice_text(const PlanChoice& c) {
+  std::string out;
+  for (std::size_t i = 0; i < c.words.size(); ++i) {
+    out += (i == 0 ? "" : i + 1 == c.words.size() ? " or " : ", ") + std::string("\"") + c.words[i] + "\"";
+  }
+  return out;
+}
+
 std::string number_text(double v) {
   char text[32];
   std::snprintf(text, sizeof text, "%g", v);
@@ -70,6 +79,7 @@ std::string number_text(double v) {
 void read_settings(const toml::table& root, const std::string& plan, TrainingParams& params) {
   std::set<std::string> tables;
   for (const PlanSetting& s : plan_settings()) tables.insert(s.table);
+  for (const PlanChoice& c : plan_choices()) tables.insert(c.table);
   for (const std::string& table_name : tables) {
     const toml::node* node = root.get(table_name);
     if (node == nullptr) continue;
@@ -79,7 +89,9 @@ void read_settings(const toml::table& root, const std::string& plan, TrainingPar
     for (const PlanSetting& s : plan_settings()) {
       if (table_name == s.table) known.insert(s.key);
     }
-    if (table_name == "segmentation") known.insert("mdpp_rule");
+    for (const PlanChoice& c : plan_choices()) {
+      if (table_name == c.table) known.insert(c.key);
+    }
     refuse_unknown_keys(*table, known, plan, table_name);
     for (const PlanSetting& s : plan_settings()) {
       if (table_name != s.table) continue;
@@ -94,12 +106,14 @@ void read_settings(const toml::table& root, const std::string& plan, TrainingPar
       if (s.odd && static_cast<long long>(*v) % 2 == 0) fail(plan, where, "must be an odd number from " + range);
       s.set(params, *v);
     }
-    if (table_name == "segmentation") {
-      if (const toml::node* rule = table->get("mdpp_rule")) {
-        const auto v = rule->value<std::string>();
-        if (!v || (*v != "or" && *v != "and")) fail(plan, "segmentation.mdpp_rule", "must be \"or\" or \"and\"");
-        params.segmentation.rule = *v == "and" ? MdppRule::kAnd : MdppRule::kOr;
-      }
+    for (const PlanChoice& c : plan_choices()) {
+      if (table_name != c.table) continue;
+      const toml::node* value = table->get(c.key);
+      if (value == nullptr) continue;
+      const auto v = value->value<std::string>();
+      const auto word = v ? std::find(c.words.begin(), c.words.end(), *v) : c.words.end();
+      if (word == c.words.end()) fail(plan, table_name + "." + c.key, "must be " + choice_text(c));
+      c.set(params, static_cast<std::size_t>(word - c.words.begin()));
     }
   }
   if (params.stepwise.min_variables > params.stepwise.max_variables) {
@@ -206,6 +220,25 @@ const std::vector<PlanSetting>& plan_settings() {
   return settings;
 }
 
+const std::vector<PlanChoice>& plan_choices() {
+  static const std::vector<PlanChoice> choices = {
+      {"segmentation",
+       "mdpp_rule",
+       {"or", "and"},
+       "discard a waveform that is short or slow (\"and\": short and slow, as printed in the paper)",
+       [](const TrainingParams& p) { return p.segmentation.rule == MdppRule::kAnd ? "and" : "or"; },
+       [](TrainingParams& p, std::size_t word) { p.segmentation.rule = word == 1 ? MdppRule::kAnd : MdppRule::kOr; }},
+      {"alignment",
+       "pair_by",
+       {"pose", "phase"},
+       "dtw: pair a user frame with the actor frame whose pose is alike (\"phase\": at the same phase of the "
+       "motion, however high or wide each moves; docs/method.md section 6)",
+       [](const TrainingParams& p) { return p.dtw.path == DtwPath::kPose ? "pose" : "phase"; },
+       [](TrainingParams& p, std::size_t word) { p.dtw.path = word == 0 ? DtwPath::kPose : DtwPath::kPhase; }},
+  };
+  return choices;
+}
+
 std::string plan_settings_help() {
   const TrainingParams defaults;
   std::string out;
@@ -217,9 +250,10 @@ std::string plan_settings_help() {
            number_text(s.min) + "-" + number_text(s.max) + ", default " + number_text(s.get(defaults)) +
            "): " + s.what + "\n";
   }
-  out +=
-      "  [segmentation] mdpp_rule (\"or\" or \"and\", default \"or\"): discard a waveform that is short or "
-      "slow (\"and\": short and slow, as printed in the paper)\n";
+  for (const PlanChoice& c : plan_choices()) {
+    out += "  [" + std::string(c.table) + "] " + c.key + " (" + choice_text(c) + ", default \"" + c.get(defaults) +
+           "\"): " + c.what + "\n";
+  }
   return out;
 }
 

@@ -48,6 +48,17 @@ struct PlanSetting {
 };
 const std::vector<PlanSetting>& plan_settings();
 
+// A training setting that is one of a few words (segmentation.mdpp_rule = "or").
+struct PlanChoice {
+  const char* table;
+  const char* key;
+  std::vector<const char*> words;
+  const char* what;
+  const char* (*get)(const TrainingParams&);       // the word params stand for
+  void (*set)(TrainingParams&, std::size_t word);  // index into words
+};
+const std::vector<PlanChoice>& plan_choices();
+
 // "[segmentation] smoothing_frames (frames, odd, 1-31, default 3): ..." per setting,
 // for --help.
 std::string plan_settings_help();

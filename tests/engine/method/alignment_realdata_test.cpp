@@ -13,6 +13,7 @@
 #include "engine/core/resample.hpp"
 #include "engine/io/asf_amc.hpp"
 #include "engine/method/alignment.hpp"
+#include "engine/method/training.hpp"
 #include "engine/synth/synthetic_user.hpp"
 #include "tests/support/mocap_data.hpp"
 
@@ -241,6 +242,85 @@ TEST_F(AlignRealData, ASyntheticUserOfARealKickIsPairedWithItsTrueFrames) {
     const SyntheticUser synced = synthesize_user(actor, groups, p);
     const FramePairs sync = align_sync(group_series(synced.user, groups, 5), actor_series, 15);
     EXPECT_NEAR(sync.lag_frames, p.reaction_lag_s * 30.0, 1.0);
+  }
+}
+
+}  // namespace
+}  // namespace kata
+
+namespace kata {
+namespace {
+
+// The actor frame of each user frame in a truth file ("frame,actor_frame" rows).
+std::vector<int> truth_of(const std::string& file) {
+  std::vector<int> out;
+  FILE* f = std::fopen(file.c_str(), "r");
+  if (f == nullptr) return out;
+  char header[64];
+  if (std::fgets(header, sizeof header, f) != nullptr) {
+    int user = 0, actor = 0;
+    while (std::fscanf(f, "%d,%d", &user, &actor) == 2) out.push_back(actor);
+  }
+  std::fclose(f);
+  return out;
+}
+
+// Training's pairs (align_dtw with training_dtw_defaults: the pose path) of every bk and
+// dg take with bd 001, against the independent per-frame truth of ../shared/data/truth,
+// beside the phase path that training used before (docs/method.md section 6, "Pairing
+// by pose"). Frame error |kata's actor frame - the truth's|, pose error the mean
+// distance over the actor's joints between the two actor frames, each pose centred.
+TEST_F(AlignRealData, TrainingPairsByPoseAsTheIndependentTruthDoes) {
+  for (const char* motion : {"kick", "throw"}) {
+    const Clip actor = load(motion, "bd", 1);
+    const std::string dir =
+        std::string("asfamc/") + (motion == std::string("kick") ? "hdm05_kickLFront/" : "hdm05_throwBasketball/");
+    const std::string clip = motion == std::string("kick") ? "kickLFront1Reps" : "throwBasketball";
+    const Recording poses = resample(
+        read_amc(path(dir + "HDM_bd_" + clip + "_001_120.amc"), read_asf(path(dir + "HDM_bd.asf")), 120.0), 30.0);
+    const auto pose_error = [&](std::size_t a, std::size_t b) {
+      const Frame fa = poses.frame(a), fb = poses.frame(b);
+      const std::size_t markers = poses.layout().count();
+      Eigen::Vector3d ca = Eigen::Vector3d::Zero(), cb = Eigen::Vector3d::Zero();
+      for (std::size_t m = 0; m < markers; ++m) {
+        ca += fa.position_mm[m].cast<double>() / static_cast<double>(markers);
+        cb += fb.position_mm[m].cast<double>() / static_cast<double>(markers);
+      }
+      double sum = 0;
+      for (std::size_t m = 0; m < markers; ++m) {
+        sum += ((fa.position_mm[m].cast<double>() - ca) - (fb.position_mm[m].cast<double>() - cb)).norm();
+      }
+      return sum / static_cast<double>(markers);
+    };
+    double pose_p90[2] = {0, 0};
+    for (const DtwPath path_kind : {DtwPath::kPose, DtwPath::kPhase}) {
+      DtwParams params = training_dtw_defaults();
+      params.path = path_kind;
+      std::vector<double> frames, pose;
+      for (const char* person : {"bk", "dg"}) {
+        for (const Clip& user : clips(motion, person)) {
+          const FramePairs pairs = align_dtw(user.series, actor.series, params);
+          const std::string take = user.name.substr(user.name.size() - 3);
+          const std::vector<int> truth =
+              truth_of(test::truth_file(std::string(motion) + "_" + person + take + "_vs_bd001.csv"));
+          ASSERT_EQ(truth.size(), pairs.size()) << user.name;
+          for (std::size_t u = 0; u < truth.size(); ++u) {
+            const auto shown = pairs.actor_frame[u], right = static_cast<std::size_t>(truth[u]);
+            frames.push_back(std::abs(static_cast<double>(shown) - static_cast<double>(right)));
+            pose.push_back(pose_error(shown, right));
+          }
+        }
+      }
+      const bool by_pose = path_kind == DtwPath::kPose;
+      pose_p90[by_pose ? 0 : 1] = quantile(pose, 0.9);
+      std::printf("%s, %s path: frame error median %.0f p90 %.0f; pose error median %.0f mm p90 %.0f mm (%zu frames)\n",
+                  motion, by_pose ? "pose" : "phase", quantile(frames, 0.5), quantile(frames, 0.9), quantile(pose, 0.5),
+                  quantile(pose, 0.9), frames.size());
+      if (by_pose) {
+        EXPECT_LE(quantile(frames, 0.5), 1.0) << motion;
+      }
+    }
+    EXPECT_LT(pose_p90[0], pose_p90[1]) << motion << ": the pose path should agree with the truth better";
   }
 }
 

@@ -29,7 +29,11 @@ inline const PunchTables& punch_tables() {
       user.seed = seed;
       motion.users.push_back(synthesize_user(t.actor, groups, user).user);
     }
-    t.tables = train({motion}, TrainingParams{}).tables;
+    // The synthetic users' truth is the phase of the punch (they reach 60 % as far), so
+    // they are paired by phase (training's default pairs by pose; docs/method.md section 6).
+    TrainingParams params;
+    params.dtw.path = DtwPath::kPhase;
+    t.tables = train({motion}, params).tables;
     return t;
   }();
   return trained;
