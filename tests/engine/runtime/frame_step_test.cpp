@@ -140,6 +140,39 @@ TEST(FrameStep, AFlattenedRegressionIsLiftedTowardsThePatternAFramePerStep) {
   }
 }
 
+// What the floor lifted holds: the recogniser's match falling back (the user's pose
+// resembles an earlier reference frame again) must not make the actor go back below the
+// frame the floor showed, while the regression's own frame lies below it.
+TEST(FrameStep, AFrameThePatternFloorLiftedHoldsWhenTheMatchFallsBack) {
+  const StepTablesShape shape;
+  Tables t = test::step_tables(shape);
+  for (SubsetRegression& r : t.motions[0].primitives[1].subsets) {
+    for (double& c : r.coefficient) c *= 0.25;
+    r.intercept *= 0.25;
+  }
+  FrameStep floored(t, params());
+  floored.set_coordinate_scale(1.0);
+  PoseOutput out = walk_to(floored, shape, 0, 1, phase(23, shape.frames));
+  const Frame at23 = test::step_user_frame(shape, 0, 1, phase(23, shape.frames));
+  for (int k = 0; k < 20; ++k) out = floored.step(at23);
+  const std::uint32_t lifted = shape.frames + 23;
+  ASSERT_EQ(out.actor_frame, lifted) << "the floor took the actor to the pattern's frame";
+  // The user's pose goes back to phase 20: the match falls back to frame 20's place.
+  const Frame at20 = test::step_user_frame(shape, 0, 1, phase(20, shape.frames));
+  for (int k = 0; k < 10; ++k) {
+    out = floored.step(at20);
+    EXPECT_EQ(out.primitive, 1);
+    EXPECT_EQ(out.actor_frame, lifted) << "step " << k << ": held, not sent back to " << shape.frames + 20;
+  }
+  // On again to phase 30: the floor moves the actor on from there, a frame per step.
+  const Frame at30 = test::step_user_frame(shape, 0, 1, phase(30, shape.frames));
+  for (int k = 0; k < 3; ++k) {
+    const std::uint32_t before = out.actor_frame;
+    out = floored.step(at30);
+    EXPECT_EQ(out.actor_frame, before + 1) << "step " << k;
+  }
+}
+
 TEST(FrameStep, EveryMarkerInvalidOrNoRootGivesNoInputAndKeepsTheLastFrame) {
   const StepTablesShape shape;
   const Tables t = test::step_tables(shape);
