@@ -120,6 +120,31 @@ TEST(AlignDtw, RecoversTheWarpOfAShorterStifferUser) {
   }
 }
 
+// The pose path (training's default, DtwPath::kPose) pairs frames that look alike. A
+// user with the actor's body and range of motion looks like the actor at the same
+// phase, so it recovers the true frames as the phase path does.
+TEST(AlignDtw, ThePosePathRecoversAKnownTimeWarpOfTheActorsOwnBody) {
+  const Actor actor = punch_actor();
+  DtwParams pose;
+  pose.path = DtwPath::kPose;
+  for (std::uint32_t seed = 1; seed <= 5; ++seed) {
+    SCOPED_TRACE(seed);
+    SyntheticUserParams p = same_body(seed);
+    p.time_warp = 0.2;
+    p.reaction_lag_s = 0.2;
+    p.noise_mm = 3.0;
+    const SyntheticUser user = synthesize_user(actor.recording, actor.groups, p);
+    const FramePairs pairs = align_dtw(group_series(user.user, actor.groups, kWindow), actor.series, pose);
+    expect_monotone_and_complete(pairs, user.user.frame_count(), actor.series.frames());
+    const std::vector<double> err = pairing_errors(pairs, user.actor_frame);
+    // Measured: median at most 1, p90 up to 5.9 frames (three of the five seeds above 4,
+    // where the phase path stays within 4: the
+    // pose path has no velocity term to tell apart frames that look alike).
+    EXPECT_LE(quantile(err, 0.5), 1.0);
+    EXPECT_LE(quantile(err, 0.9), 6.0);
+  }
+}
+
 TEST(AlignDtw, PairsStayInsideTheBand) {
   const Actor actor = punch_actor();
   SyntheticUserParams p = same_body(3);
