@@ -138,8 +138,8 @@ TEST(AlignDtw, ThePosePathRecoversAKnownTimeWarpOfTheActorsOwnBody) {
     expect_monotone_and_complete(pairs, user.user.frame_count(), actor.series.frames());
     const std::vector<double> err = pairing_errors(pairs, user.actor_frame);
     // Measured: median at most 1, p90 up to 5.9 frames (three of the five seeds above 4,
-    // where the phase path stays within 4: the
-    // pose path has no velocity term to tell apart frames that look alike).
+    // where the phase path stays within 4: the pose path has no velocity term to tell
+    // apart frames that look alike).
     EXPECT_LE(quantile(err, 0.5), 1.0);
     EXPECT_LE(quantile(err, 0.9), 6.0);
   }
