@@ -226,7 +226,10 @@ TEST_F(MarkerSets, SixTrackersTrainAndPlayAKickNearlyAsTheFullSetDoes) {
   const Figures full = play("full"), six = play("six");
   // The goal for six trackers (docs/method.md, "Fewer markers"): frame error
   // median <= 3 and pose p90 at most 1.3 times the full set's, over the whole takes.
-  // Measured: full 1 / 76 mm, six 1 / 76 mm.
+  // Measured: full 1 / 103.5 mm, six 1 / 76.4 mm (with the phase pairs before
+  // 2026-12-25: 1 / 76 each).
+  std::printf("  dg's kicks, full set: frame median %.0f, pose p90 %.1f mm; six trackers: %.0f, %.1f mm\n", full.median,
+              full.pose_p90, six.median, six.pose_p90);
   EXPECT_LE(six.median, 3.0);
   EXPECT_LE(six.pose_p90, 1.3 * full.pose_p90) << "full " << full.pose_p90 << " mm";
 
