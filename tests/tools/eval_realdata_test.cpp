@@ -383,17 +383,6 @@ namespace {
 // personal tables (trained on the person's own other takes) and pooled tables (trained
 // on the other people's takes, the person left out). The figures of docs/runtime.md,
 // "Rests and the whole take".
-class WholeTakeRealData : public test::RealData {
- protected:
-  Recording load(const char* folder, const char* who, const char* clip, int number) {
-    const std::string dir = std::string("asfamc/") + folder + "/";
-    char name[96];
-    std::snprintf(name, sizeof name, "HDM_%s_%s_%03d_120.amc", who, clip, number);
-    const AsfSkeleton skeleton = read_asf(path(dir + "HDM_" + who + ".asf"));
-    return resample(read_amc(path(dir + name), skeleton, kDefaultAmcRateHz), kRateHz);
-  }
-};
-
 struct Take {
   const char* who;
   int number;
@@ -405,6 +394,47 @@ struct WholeTakeCase {
   std::vector<Take> train, play;
   // Pinned as measured: frame error median and p90 (actor frames), pose error p90 (mm).
   double frame_median, frame_p90, pose_p90;
+};
+
+class WholeTakeRealData : public test::RealData {
+ protected:
+  Recording load(const char* folder, const char* who, const char* clip, int number) {
+    const std::string dir = std::string("asfamc/") + folder + "/";
+    char name[96];
+    std::snprintf(name, sizeof name, "HDM_%s_%s_%03d_120.amc", who, clip, number);
+    const AsfSkeleton skeleton = read_asf(path(dir + "HDM_" + who + ".asf"));
+    return resample(read_amc(path(dir + name), skeleton, kDefaultAmcRateHz), kRateHz);
+  }
+  // Tables trained on c.train (actor bd 001), c.play played as new visitors, against the
+  // independent truth; the users' markers cut to `markers` when it is not empty (the
+  // actor keeps its full set), as `kata convert --markers` does.
+  cli::FrameErrorScore score(const WholeTakeCase& c, const std::vector<std::string>& markers = {}) {
+    const char* folder = c.kick ? kKick : kThrow;
+    const char* clip = c.kick ? "kickLFront1Reps" : "throwBasketball";
+    const auto user = [&](const Take& t) {
+      const Recording take = load(folder, t.who, clip, t.number);
+      return markers.empty() ? take : select_markers(take, markers);
+    };
+    TrainingMotion motion{c.kick ? "kick" : "throw", load(folder, "bd", clip, 1), {}};
+    for (const Take& t : c.train) motion.users.push_back(user(t));
+    const TrainingResult trained = train({motion}, TrainingParams{});
+    std::vector<EvalPlay> plays;
+    for (const Take& t : c.play) {
+      EvalPlay play;
+      play.name = std::string(t.who) + std::to_string(t.number);
+      play.recording = cli::prepare_play(trained.tables, user(t), play.name);
+      play.motion = 0;
+      char truth[64];
+      std::snprintf(truth, sizeof truth, "%s_%s%03d_vs_bd001.csv", c.kick ? "kick" : "throw", t.who, t.number);
+      play.truth =
+          cli::resample_truth(cli::read_truth(test::truth_file(truth)), kRateHz, kRateHz, play.recording.frame_count());
+      plays.push_back(std::move(play));
+    }
+    EvalParams params;  // the engine's defaults: smoothed recogniser, predicted rule, calibrated body size
+    params.reset_each_play = true;
+    const EvalReport r = cli::evaluate(trained.tables, plays, params);
+    return *r.selected(params).frame_error;
+  }
 };
 
 TEST_F(WholeTakeRealData, PersonalAndPooledTablesAgainstTheIndependentTruth) {
@@ -428,31 +458,8 @@ TEST_F(WholeTakeRealData, PersonalAndPooledTablesAgainstTheIndependentTruth) {
       {"pooled throw, bk left out", false, join(takes("bd", 2, 3), takes("dg", 7, 9)), takes("bk", 4, 6), 5, 27, 208.2},
       {"pooled throw, dg left out", false, join(takes("bd", 2, 3), takes("bk", 4, 6)), takes("dg", 7, 9), 2, 7, 126.7},
   };
-  const EvalParams params = [] {
-    EvalParams p;  // the engine's defaults: smoothed recogniser, predicted rule, calibrated body size
-    p.reset_each_play = true;
-    return p;
-  }();
   for (const WholeTakeCase& c : cases) {
-    const char* folder = c.kick ? kKick : kThrow;
-    const char* clip = c.kick ? "kickLFront1Reps" : "throwBasketball";
-    TrainingMotion motion{c.kick ? "kick" : "throw", load(folder, "bd", clip, 1), {}};
-    for (const Take& t : c.train) motion.users.push_back(load(folder, t.who, clip, t.number));
-    const TrainingResult trained = train({motion}, TrainingParams{});
-    std::vector<EvalPlay> plays;
-    for (const Take& t : c.play) {
-      EvalPlay play;
-      play.name = std::string(t.who) + std::to_string(t.number);
-      play.recording = cli::prepare_play(trained.tables, load(folder, t.who, clip, t.number), play.name);
-      play.motion = 0;
-      char truth[64];
-      std::snprintf(truth, sizeof truth, "%s_%s%03d_vs_bd001.csv", c.kick ? "kick" : "throw", t.who, t.number);
-      play.truth =
-          cli::resample_truth(cli::read_truth(test::truth_file(truth)), kRateHz, kRateHz, play.recording.frame_count());
-      plays.push_back(std::move(play));
-    }
-    const EvalReport r = cli::evaluate(trained.tables, plays, params);
-    const cli::FrameErrorScore& e = *r.selected(params).frame_error;
+    const cli::FrameErrorScore e = score(c);
     std::printf(
         "  %-28s frames %4.0f / %4.0f   pose %6.1f / %6.1f mm   (%zu frames, %zu of another motion, %zu with "
         "nothing shown)\n",
@@ -467,6 +474,38 @@ TEST_F(WholeTakeRealData, PersonalAndPooledTablesAgainstTheIndependentTruth) {
     EXPECT_LE(e.median, c.frame_median) << c.name;
     EXPECT_LE(e.p90, c.frame_p90 + 1.0) << c.name;
     EXPECT_LE(e.pose_p90_mm, c.pose_p90 + 2.0) << c.name;
+  }
+}
+
+// Six trackers (head, hands, waist, feet: the user's takes cut to six joints, for
+// training and play) against the full set, personal tables, kicks and throws: the goal
+// of docs/method.md section 2.2 (frame error median <= 3 and pose error p90 at most 1.3
+// times the full set's, over the whole takes).
+TEST_F(WholeTakeRealData, SixTrackersPlayNearlyAsTheFullSetDoes) {
+  const auto takes = [](const char* who, int first, int last) {
+    std::vector<Take> out;
+    for (int n = first; n <= last; ++n) out.push_back({who, n});
+    return out;
+  };
+  const std::vector<WholeTakeCase> cases = {
+      {"personal kick, dg", true, takes("dg", 13, 14), takes("dg", 15, 18), 0, 0, 0},
+      {"personal kick, bk", true, takes("bk", 7, 8), takes("bk", 9, 12), 0, 0, 0},
+      {"personal throw, dg", false, takes("dg", 7, 7), takes("dg", 8, 9), 0, 0, 0},
+      {"personal throw, bk", false, takes("bk", 4, 4), takes("bk", 5, 6), 0, 0, 0},
+  };
+  // The pins of WholeTakeCase are not used here: the goal itself is checked. Measured:
+  // kick dg 1 frame, 76.4 / 103.5 mm (0.74); kick bk 1, 76.8 / 246.3 (0.31); throw dg 3,
+  // 107.8 / 110.9 (0.97); throw bk 3, 145.2 / 128.3 (1.13). With the phase pairs before
+  // 2026-12-25 bk's throw failed both (7 frames, 1.53).
+  const std::vector<std::string> six = {"head", "lhand", "rhand", "root", "lfoot", "rfoot"};
+  for (const WholeTakeCase& c : cases) {
+    const cli::FrameErrorScore full = score(c), trackers = score(c, six);
+    std::printf("  %-20s full set: frames %.0f / %.0f, pose p90 %.1f mm; six trackers: %.0f / %.0f, %.1f mm (%.2f)\n",
+                c.name, full.median, full.p90, full.pose_p90_mm, trackers.median, trackers.p90, trackers.pose_p90_mm,
+                trackers.pose_p90_mm / full.pose_p90_mm);
+    EXPECT_EQ(trackers.wrong_motion_frames + trackers.no_output_frames, 0u) << c.name;
+    EXPECT_LE(trackers.median, 3.0) << c.name;
+    EXPECT_LE(trackers.pose_p90_mm, 1.3 * full.pose_p90_mm) << c.name;
   }
 }
 
