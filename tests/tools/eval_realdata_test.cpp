@@ -388,6 +388,13 @@ struct Take {
   int number;
 };
 
+// Takes first..last of one person.
+std::vector<Take> takes(const char* who, int first, int last) {
+  std::vector<Take> out;
+  for (int n = first; n <= last; ++n) out.push_back({who, n});
+  return out;
+}
+
 struct WholeTakeCase {
   const char* name;
   bool kick;
@@ -439,11 +446,6 @@ class WholeTakeRealData : public test::RealData {
 
 TEST_F(WholeTakeRealData, PersonalAndPooledTablesAgainstTheIndependentTruth) {
   const std::vector<Take> bd_kicks = {{"bd", 2}, {"bd", 3}, {"bd", 4}, {"bd", 5}, {"bd", 6}};
-  const auto takes = [](const char* who, int first, int last) {
-    std::vector<Take> out;
-    for (int n = first; n <= last; ++n) out.push_back({who, n});
-    return out;
-  };
   const auto join = [](std::vector<Take> a, const std::vector<Take>& b) {
     a.insert(a.end(), b.begin(), b.end());
     return a;
@@ -482,11 +484,6 @@ TEST_F(WholeTakeRealData, PersonalAndPooledTablesAgainstTheIndependentTruth) {
 // of docs/method.md section 2.2 (frame error median <= 3 and pose error p90 at most 1.3
 // times the full set's, over the whole takes).
 TEST_F(WholeTakeRealData, SixTrackersPlayNearlyAsTheFullSetDoes) {
-  const auto takes = [](const char* who, int first, int last) {
-    std::vector<Take> out;
-    for (int n = first; n <= last; ++n) out.push_back({who, n});
-    return out;
-  };
   const std::vector<WholeTakeCase> cases = {
       {"personal kick, dg", true, takes("dg", 13, 14), takes("dg", 15, 18), 0, 0, 0},
       {"personal kick, bk", true, takes("bk", 7, 8), takes("bk", 9, 12), 0, 0, 0},

@@ -86,9 +86,9 @@ void expect_monotone_and_complete(const FramePairs& pairs, std::size_t user_fram
 // DTW of the synthetic user `p` against the actor: the pairs are complete and monotone,
 // and within the given error quantiles (frames) of the truth.
 void expect_dtw_recovers_the_truth(const Actor& actor, const SyntheticUserParams& p, double median, double p90,
-                                   double max_cost) {
+                                   double max_cost, const DtwParams& params = {}) {
   const SyntheticUser user = synthesize_user(actor.recording, actor.groups, p);
-  const FramePairs pairs = align_dtw(group_series(user.user, actor.groups, kWindow), actor.series);
+  const FramePairs pairs = align_dtw(group_series(user.user, actor.groups, kWindow), actor.series, params);
   expect_monotone_and_complete(pairs, user.user.frame_count(), actor.series.frames());
   const std::vector<double> err = pairing_errors(pairs, user.actor_frame);
   EXPECT_LE(quantile(err, 0.5), median);
@@ -96,15 +96,20 @@ void expect_dtw_recovers_the_truth(const Actor& actor, const SyntheticUserParams
   EXPECT_LT(pairs.mean_cost, max_cost);
 }
 
+// The actor's body with a known time warp, lag and noise.
+SyntheticUserParams warped_same_body(std::uint32_t seed) {
+  SyntheticUserParams p = same_body(seed);
+  p.time_warp = 0.2;
+  p.reaction_lag_s = 0.2;
+  p.noise_mm = 3.0;
+  return p;
+}
+
 TEST(AlignDtw, RecoversAKnownTimeWarpWithLagAndNoise) {
   const Actor actor = punch_actor();
   for (std::uint32_t seed = 1; seed <= 5; ++seed) {
     SCOPED_TRACE(seed);
-    SyntheticUserParams p = same_body(seed);
-    p.time_warp = 0.2;
-    p.reaction_lag_s = 0.2;
-    p.noise_mm = 3.0;
-    expect_dtw_recovers_the_truth(actor, p, 1.0, 4.0, 0.1);
+    expect_dtw_recovers_the_truth(actor, warped_same_body(seed), 1.0, 4.0, 0.1);
   }
 }
 
@@ -129,19 +134,10 @@ TEST(AlignDtw, ThePosePathRecoversAKnownTimeWarpOfTheActorsOwnBody) {
   pose.path = DtwPath::kPose;
   for (std::uint32_t seed = 1; seed <= 5; ++seed) {
     SCOPED_TRACE(seed);
-    SyntheticUserParams p = same_body(seed);
-    p.time_warp = 0.2;
-    p.reaction_lag_s = 0.2;
-    p.noise_mm = 3.0;
-    const SyntheticUser user = synthesize_user(actor.recording, actor.groups, p);
-    const FramePairs pairs = align_dtw(group_series(user.user, actor.groups, kWindow), actor.series, pose);
-    expect_monotone_and_complete(pairs, user.user.frame_count(), actor.series.frames());
-    const std::vector<double> err = pairing_errors(pairs, user.actor_frame);
     // Measured: median at most 1, p90 up to 5.9 frames (three of the five seeds above 4,
     // where the phase path stays within 4: the pose path has no velocity term to tell
     // apart frames that look alike).
-    EXPECT_LE(quantile(err, 0.5), 1.0);
-    EXPECT_LE(quantile(err, 0.9), 6.0);
+    expect_dtw_recovers_the_truth(actor, warped_same_body(seed), 1.0, 6.0, 0.1, pose);
   }
 }
 

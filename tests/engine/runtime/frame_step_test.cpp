@@ -108,13 +108,20 @@ TEST(FrameStep, NoVisibleSelectedMarkerHoldsTheFrameShownWithoutValid) {
 // the actor frame it was paired with (the pattern floor), reached at a frame per step
 // beyond the frame shown, so that a pose like a later reference frame cannot make the
 // animation jump (docs/method.md section 7).
-TEST(FrameStep, AFlattenedRegressionIsLiftedTowardsThePatternAFramePerStep) {
-  const StepTablesShape shape;
+// The step tables with primitive 1 of motion 0 flattened: its regressions give a quarter
+// of the true estimate (a regression that does not carry to this user).
+Tables flattened_second_primitive(const StepTablesShape& shape) {
   Tables t = test::step_tables(shape);
   for (SubsetRegression& r : t.motions[0].primitives[1].subsets) {
     for (double& c : r.coefficient) c *= 0.25;
     r.intercept *= 0.25;
   }
+  return t;
+}
+
+TEST(FrameStep, AFlattenedRegressionIsLiftedTowardsThePatternAFramePerStep) {
+  const StepTablesShape shape;
+  const Tables t = flattened_second_primitive(shape);
   const std::uint32_t true_frame = shape.frames + 23;  // phase 23/39 of primitive 1
   FrameStepParams paper_params = params();
   paper_params.pattern_floor = false;
@@ -145,11 +152,7 @@ TEST(FrameStep, AFlattenedRegressionIsLiftedTowardsThePatternAFramePerStep) {
 // frame the floor showed, while the regression's own frame lies below it.
 TEST(FrameStep, AFrameThePatternFloorLiftedHoldsWhenTheMatchFallsBack) {
   const StepTablesShape shape;
-  Tables t = test::step_tables(shape);
-  for (SubsetRegression& r : t.motions[0].primitives[1].subsets) {
-    for (double& c : r.coefficient) c *= 0.25;
-    r.intercept *= 0.25;
-  }
+  const Tables t = flattened_second_primitive(shape);
   FrameStep floored(t, params());
   floored.set_coordinate_scale(1.0);
   PoseOutput out = walk_to(floored, shape, 0, 1, phase(23, shape.frames));
