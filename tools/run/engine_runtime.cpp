@@ -250,9 +250,9 @@ std::unique_ptr<Gpio> open_gpio(const EngineSpec& o, Clock& clock) {
 }  // namespace
 
 std::string kiosk_option_name(std::string_view field) {
-  std::string name = "--kiosk-" + std::string(field);
-  std::replace(name.begin() + 8, name.end(), '_', '-');
-  return name;
+  std::string option(field);
+  std::replace(option.begin(), option.end(), '_', '-');
+  return "--kiosk-" + option;
 }
 
 std::string kiosk_options_problem_for_cli(const KioskOptions& options, const Tables& tables) {
