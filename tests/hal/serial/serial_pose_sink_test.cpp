@@ -283,8 +283,12 @@ TEST(SerialPoseSink, AVanishedDeviceIsCountedLoggedOnceAndReopened) {
   }
   EXPECT_EQ(decoder.counters().packets, 100u);
 
-  // Mid-stream, the device goes away: every send fails, fast, and is counted.
+  // Mid-stream, the device goes away: every send fails, fast, and is counted. Its
+  // stable name goes with it, as udev removes a by-id link; the pty's own /dev/pts
+  // number would be handed to the next pty any process opens, and a reopen would find
+  // that one (a parallel test's) under the old name.
   pty->close();
+  std::filesystem::remove(link);
   std::uint32_t failed = 0;
   for (int i = 0; i < 300; ++i, ++s) {
     clock.advance(10'000'000);  // 3 s of 10 ms periods
@@ -303,7 +307,6 @@ TEST(SerialPoseSink, AVanishedDeviceIsCountedLoggedOnceAndReopened) {
 
   // The device comes back under the same name: the sink reopens it on its schedule.
   auto replugged = std::make_unique<Pty>();
-  std::filesystem::remove(link);
   std::filesystem::create_symlink(replugged->path(), link);
   clock.advance(kInterval);
   PoseStreamDecoder after;
@@ -358,9 +361,17 @@ void count_line(const char*) noexcept { ++g_counted_lines; }
 TEST(SerialPoseSink, TheCounterSeesADeliberateNewAndMalloc) { test::expect_deliberate_allocations_counted(); }
 
 TEST(SerialPoseSink, SendingNeverAllocatesNotEvenWhileTheDeviceIsGone) {
+  // A stable name that vanishes with the device (see AVanishedDeviceIsCountedLoggedOnceAndReopened:
+  // a /dev/pts number is reused by the next pty opened anywhere).
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("kata_serial_alloc_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const std::filesystem::path link = dir / "display";
+  std::filesystem::remove(link);
   auto pty = std::make_unique<Pty>();
+  std::filesystem::create_symlink(pty->path(), link);
   test::ManualClock clock(0);
-  SerialPoseSink sink({pty->path(), 115200, 50'000'000}, clock, count_line);
+  SerialPoseSink sink({link.string(), 115200, 50'000'000}, clock, count_line);
   std::vector<std::array<std::uint8_t, kPosePacketBytes>> packets;
   for (std::uint32_t s = 0; s < 1000; ++s) packets.push_back(bytes_of(awkward_packet(s)));
   PoseStreamDecoder decoder;
@@ -376,6 +387,7 @@ TEST(SerialPoseSink, SendingNeverAllocatesNotEvenWhileTheDeviceIsGone) {
     read_packets(*pty, decoder, 1, [](const PosePacket&) {});
   }
   pty->close();  // vanish, failed reopens (on the reopener thread, which the count sees too), logging
+  std::filesystem::remove(link);
   for (std::uint32_t s = 500; s < 1000; ++s) {
     clock.advance(10'000'000);
     {
@@ -390,6 +402,7 @@ TEST(SerialPoseSink, SendingNeverAllocatesNotEvenWhileTheDeviceIsGone) {
   EXPECT_EQ(sink.counters().failures, 500u);
   EXPECT_GE(sink.faults().reopen_failures, 90u);
   EXPECT_EQ(g_counted_lines, 2u) << "vanished, reopen failed: once each";
+  std::filesystem::remove_all(dir);
 }
 
 TEST(SerialPoseSink, RefusesUnsupportedBaudsAndMissingDevicesClearly) {
