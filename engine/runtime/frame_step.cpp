@@ -199,8 +199,16 @@ PoseOutput FrameStep::step(const Frame& frame) noexcept {
   }
   primitive_index = place.primitive;
   const unsigned mask = s.masks[primitive_index];
-  const double y = s.estimates[primitive_index];
   const PrimitiveTable& primitive = primitives[primitive_index];
+  const double y = s.estimates[primitive_index];
+  // The frame is retrieved from the estimate as the course counts it: from where the
+  // user began the primitive (motion_course.hpp). The output reports the regression's
+  // own estimate, y^, as it always has.
+  const double first = primitive.objective.front(), last = primitive.objective.back();
+  const double y_from_start =
+      place.start_progress == 0.0
+          ? y
+          : first + relative_progress(s.progress[primitive_index], place.start_progress) * (last - first);
   const unsigned all = (1u << primitive.variables.size()) - 1u;
   if (mask != all) flags |= kPoseDegraded;
 
@@ -229,7 +237,7 @@ PoseOutput FrameStep::step(const Frame& frame) noexcept {
     s.last_lifted = false;
     return out;
   }
-  const Retrieval retrieval = s.retriever->retrieve(motion, primitive_index, y);
+  const Retrieval retrieval = s.retriever->retrieve(motion, primitive_index, y_from_start);
   out.actor_frame = retrieval.actor_frame;
   if (s.pattern_floor && recognition.primitive.primitive == primitive_index) {
     // The recogniser's own evidence of how far the user is: the actor frame paired

@@ -64,9 +64,12 @@ double MotionCourse::memory_of(int p) const noexcept {
   return std::max(2.0, 0.5 * static_cast<double>(primitive(p).actor_end - primitive(p).actor_start));
 }
 
-void MotionCourse::enter_primitive(int p, double progress) noexcept {
+void MotionCourse::enter_primitive(int p, double progress, double start) noexcept {
   stage_ = 2 * p + 1;
-  smoothed_ = peak_ = std::isfinite(progress) ? progress : 0.0;
+  // Only a start below the done mark can be counted from (the course never enters a
+  // primitive whose estimate is past it); anything else counts from the table's start.
+  start_ = std::isfinite(start) && start > 0.0 && start < kDoneProgress ? start : 0.0;
+  smoothed_ = peak_ = std::isfinite(progress) ? relative(progress) : 0.0;
   other_frames_ = 0;
 }
 
@@ -120,7 +123,7 @@ CoursePlace MotionCourse::step(std::uint16_t motion, std::uint16_t recognised, s
       named_at < kDoneProgress) {
     // Only into the primitive: a placement into a rest would move the actor's rest
     // frame without evidence of where the user stands.
-    enter_primitive(recognised, named_at);
+    enter_primitive(recognised, named_at, 0.0);
     return advance();
   }
 
@@ -135,7 +138,11 @@ CoursePlace MotionCourse::step(std::uint16_t motion, std::uint16_t recognised, s
     const std::uint32_t shown =
         last_shown != kNoFrame ? std::clamp(last_shown, p.actor_start, p.actor_end - 1) : p.actor_end - 1;
     if (after < count_ && recognised == after && !(at(after) >= kDoneProgress)) {
-      enter_primitive(after, at(after));
+      // Straight on from the primitive before, which went past its middle: the user is
+      // at this one's start now, wherever its regression puts them (a kick lower than
+      // training's has its way back's estimate part way down at the top), and its
+      // progress counts from here. A name that comes earlier is no such evidence.
+      enter_primitive(after, at(after), smoothed_ >= kTurnBackPeak ? at(after) : 0.0);
     } else if (smoothed_ >= kDoneProgress) {
       // Done: the actor plays on from the frame shown last into the rest after it.
       enter_rest(current + 1, shown + 1);
@@ -144,7 +151,7 @@ CoursePlace MotionCourse::step(std::uint16_t motion, std::uint16_t recognised, s
       enter_rest(current + 1, shown);
       rest_last_ = shown;
     } else if (std::isfinite(at(current))) {
-      smoothed_ = kProgressSmoothing * at(current) + (1.0 - kProgressSmoothing) * smoothed_;
+      smoothed_ = kProgressSmoothing * relative(at(current)) + (1.0 - kProgressSmoothing) * smoothed_;
       peak_ = std::max(peak_, smoothed_);
     }
     return advance();
@@ -167,11 +174,11 @@ CoursePlace MotionCourse::step(std::uint16_t motion, std::uint16_t recognised, s
   const int skip = (next + 1) % count_;
   const bool skip_rose = current == 0 && count_ > 2 && skip_rise_.update(at(skip), memory_of(skip));
   if (again_rose && recognised == current - 1 && recognised != next) {
-    enter_primitive(current - 1, at(current - 1));
+    enter_primitive(current - 1, at(current - 1), 0.0);
   } else if ((next_rose && (recognised == next || (at(next) >= 0.0 && at(next) < kDoneProgress))) || matched_rose) {
-    enter_primitive(next, at(next));
+    enter_primitive(next, at(next), 0.0);
   } else if (skip_rose && recognised == skip && at(skip) >= 0.0 && at(skip) < kDoneProgress) {
-    enter_primitive(skip, at(skip));
+    enter_primitive(skip, at(skip), 0.0);
   }
   return advance();
 }
@@ -181,6 +188,7 @@ CoursePlace MotionCourse::advance() noexcept {
   out.in_primitive = (stage_ % 2) == 1;
   if (out.in_primitive) {
     out.primitive = static_cast<std::uint16_t>(stage_ / 2);
+    out.start_progress = start_;
     return out;
   }
   out.primitive = static_cast<std::uint16_t>((stage_ / 2) % count_);

@@ -20,7 +20,9 @@
 //    passed the middle, it fell by kBeginRise below its peak (the user passed its end or
 //    gave it up; the estimate of a primitive only grows through it); then the rest
 //    after it. Left early for the next primitive (not for a repetition) when the
-//    recogniser names that one;
+//    recogniser names that one; the user is at that one's start then, so its progress
+//    counts from where its estimate stood (CoursePlace::start_progress: progress q is
+//    shown as (q - start) / (1 - start), its end where the regression puts it);
 //  - in the rest before primitive j (after the last: the first again): j begins when
 //    its smoothed progress has risen by kBeginRise above its lowest since the rest
 //    began (forgetting over half j's duration) and the recogniser names j or the
@@ -66,7 +68,15 @@ struct CoursePlace {
   // the move detector follows its estimate there.
   std::uint16_t primitive = 0;
   std::uint32_t rest_frame = 0;  // in a rest: the actor frame to show
+  // In a primitive: the progress its estimate had when the user began it, from which
+  // its progress counts (relative_progress); 0 unless it was entered straight from the
+  // primitive before.
+  double start_progress = 0.0;
 };
+
+// Progress q counted from `start` (CoursePlace::start_progress): 0 there, 1 at the
+// primitive's end as before. start < 1.
+inline double relative_progress(double q, double start) noexcept { return (q - start) / (1.0 - start); }
 
 class MotionCourse {
  public:
@@ -96,7 +106,9 @@ class MotionCourse {
 
   // This frame's place; in a rest, the actor frame moves on for the next.
   CoursePlace advance() noexcept;
-  void enter_primitive(int primitive, double progress) noexcept;
+  // start: the progress at which the user is at the primitive's start (0: the table's).
+  void enter_primitive(int primitive, double progress, double start) noexcept;
+  double relative(double progress) const noexcept { return relative_progress(progress, start_); }
   void enter_rest(int rest, std::uint32_t frame) noexcept;
   const PrimitiveTable& primitive(int p) const noexcept;
   std::uint32_t rest_first(int rest) const noexcept;
@@ -114,6 +126,7 @@ class MotionCourse {
   // In a primitive: its progress, smoothed, and the highest that reached.
   double smoothed_ = 0.0;
   double peak_ = 0.0;
+  double start_ = 0.0;  // CoursePlace::start_progress
   // In a rest: the next primitive rising, and the one before the rest rising again.
   Rise next_rise_;
   Rise again_rise_;

@@ -383,6 +383,51 @@ TEST(FrameStep, AMoveGivenUpHalfWayIsLeftNotRunBackwards) {
   EXPECT_GE(lowest_inside + 12, top) << "the actor ran back through the primitive";
 }
 
+// A user whose kick is lower than training's: at the top, the way back's regression
+// already puts them part way down (here 0.4 of primitive 1, reaching its end as the
+// user does). Entered straight from primitive 0 on the recogniser's word, primitive 1
+// counts from where its estimate stood: the actor is shown from its first frame and
+// follows the user to its end. A name that comes before primitive 0 passed its middle
+// is no evidence that the user is at primitive 1's start: the estimate is used as it is.
+TEST(FrameStep, APrimitiveEnteredFromTheOneBeforeCountsFromWhereItsEstimateStood) {
+  const StepTablesShape shape;  // 2 primitives of 40 frames back to back, no rests
+  Tables t = test::step_tables(shape);
+  constexpr double kAhead = 0.4;
+  const double range = shape.objective_step_mm * (shape.frames - 1);
+  for (MotionTable& m : t.motions) {
+    for (SubsetRegression& r : m.primitives[1].subsets) {
+      // y = range (0.4 + 0.6 s) for a user at phase s of primitive 1.
+      for (double& c : r.coefficient) c *= 1.0 - kAhead;
+      r.intercept = r.intercept * (1.0 - kAhead) + kAhead * range;
+    }
+  }
+  const std::uint32_t first = t.motions[1].primitives[1].actor_start;
+  for (const double before : {0.7, 0.3}) {
+    SCOPED_TRACE(before);
+    FrameStep step(t, params(RecogniserKind::kInstant, RetrieverKind::kNearest));
+    step.set_coordinate_scale(1.0);  // these poses are no body to calibrate on
+    for (int k = 0; k < 5; ++k) step.step(test::step_user_frame(shape, 1, 0, 0.0));
+    PoseOutput out;
+    for (int k = 1; k <= 10; ++k) out = step.step(test::step_user_frame(shape, 1, 0, before * k / 10.0));
+    ASSERT_EQ(out.flags & kPoseRest, 0);
+    ASSERT_EQ(out.primitive, 0);
+    out = step.step(test::step_user_frame(shape, 1, 1, 0.0));  // the recogniser names primitive 1
+    ASSERT_EQ(out.flags & kPoseRest, 0);
+    ASSERT_EQ(out.primitive, 1);
+    // The regression's own estimate is reported either way.
+    EXPECT_NEAR(out.estimate, kAhead * range, 1e-2);
+    if (before > 0.5) {
+      EXPECT_EQ(out.actor_frame, first);
+      const double s = phase(20, shape.frames);
+      out = step.step(test::step_user_frame(shape, 1, 1, s));
+      EXPECT_EQ(out.actor_frame, first + 20);
+      EXPECT_NEAR(out.estimate, range * (kAhead + (1.0 - kAhead) * s), 1e-2);
+    } else {
+      EXPECT_EQ(out.actor_frame, first + 16);  // 0.4 of 39 frames, rounded to the nearest objective
+    }
+  }
+}
+
 // Repetitions of a single-primitive motion: each comes out of the rest after the last
 // repetition, which is the rest before the first.
 TEST(FrameStep, EachRepetitionOfAMoveBeginsFromTheRest) {
