@@ -1,5 +1,7 @@
 #include "engine/core/resample.hpp"
 #include <algorithm>
+#include <cmath>
+#include <numbers>
 
 #include <cmath>
 #include <cstdio>
@@ -130,6 +132,26 @@ Recording slice_frames(const Recording& recording, std::size_t first, std::size_
   for (std::size_t f = first; f < last; ++f) {
     for (std::size_t m = 0; m < markers; ++m) {
       positions[m] = recording.position(f, m);
+      valid[m] = recording.valid(f, m);
+    }
+    out.append_frame(positions, valid);
+  }
+  return out;
+}
+
+Recording turn_about_vertical(const Recording& recording, double degrees) {
+  if (!std::isfinite(degrees)) throw std::invalid_argument("turn: the angle must be a finite number of degrees");
+  const double radians = degrees * std::numbers::pi / 180.0;
+  const double c = std::cos(radians), s = std::sin(radians);
+  Recording out = empty_like(recording, recording.layout(), recording.rate_hz());
+  const std::size_t markers = recording.marker_count();
+  out.reserve_frames(recording.frame_count());
+  std::vector<Vec3f> positions(markers);
+  std::vector<bool> valid(markers);
+  for (std::size_t f = 0; f < recording.frame_count(); ++f) {
+    for (std::size_t m = 0; m < markers; ++m) {
+      const Vec3f& p = recording.position(f, m);
+      positions[m] = Vec3f(static_cast<float>(c * p.x() - s * p.y()), static_cast<float>(s * p.x() + c * p.y()), p.z());
       valid[m] = recording.valid(f, m);
     }
     out.append_frame(positions, valid);

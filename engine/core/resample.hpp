@@ -30,4 +30,10 @@ Recording select_markers(const Recording& recording, const std::vector<std::stri
 // Frames [first, last) (clamped to the recording).
 Recording slice_frames(const Recording& recording, std::size_t first, std::size_t last);
 
+// Every marker turned about the vertical (Z) axis through the origin by `degrees`,
+// counter-clockwise seen from above: the same take as a capture system whose axes lie
+// otherwise in the room would have recorded it. Validity is kept. Throws
+// std::invalid_argument when degrees is not finite.
+Recording turn_about_vertical(const Recording& recording, double degrees);
+
 }  // namespace kata

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <sstream>
 #include <string>
 #include <tuple>
 #include <vector>
@@ -133,6 +134,35 @@ TEST_F(Cli, ConvertResamplesAndTakesASubsetToTrcAndCsv) {
   std::size_t rows = 0;
   for (std::string line; std::getline(in, line);) ++rows;
   EXPECT_EQ(rows, 329u);  // 1316 frames at 120 Hz -> frames 0, 4, ..., 1312
+}
+
+// --turn: the take as a capture system whose axes lie otherwise records it.
+TEST_F(Cli, ConvertTurnsARecordingAboutTheVertical) {
+  const std::string plain = temp_dir() + "/plain.csv", turned = temp_dir() + "/turned.csv";
+  const std::string source = path("asfamc/cmu135/135_04.amc") + " --skeleton " + path("asfamc/cmu135/135.asf");
+  ASSERT_EQ(kata("convert " + source + " --rate 30 -o " + plain).exit_code, 0);
+  const CommandResult run = kata("convert " + source + " --rate 30 --turn 90 -o " + turned);
+  ASSERT_EQ(run.exit_code, 0) << run.out;
+  const auto first_row = [](const std::string& file) {
+    std::ifstream in(file);
+    std::string line;
+    std::getline(in, line);  // header
+    std::getline(in, line);
+    std::vector<double> values;
+    std::stringstream fields(line);
+    for (std::string v; std::getline(fields, v, ',');) values.push_back(std::stod(v));
+    return values;
+  };
+  const std::vector<double> a = first_row(plain), b = first_row(turned);
+  ASSERT_EQ(a.size(), b.size());
+  ASSERT_GE(a.size(), 5u);
+  // frame, time_s, then root x, y, z: (x, y, z) -> (-y, x, z).
+  EXPECT_NEAR(b[2], -a[3], 0.01);
+  EXPECT_NEAR(b[3], a[2], 0.01);
+  EXPECT_NEAR(b[4], a[4], 0.01);
+  const CommandResult bad = kata("convert " + source + " --turn 400 -o " + turned);
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.out.find("--turn"), std::string::npos) << bad.out;
 }
 
 TEST_F(Cli, BadInputGivesOneLineErrorsAndNonZeroExits) {

@@ -20,6 +20,7 @@ struct ConvertOptions {
   double rate_hz = 0.0;
   std::string markers;
   CLI::Option* markers_option = nullptr;  // given at all: --markers '' is an empty list, refused
+  double turn_deg = 0.0;
   std::string output;
 };
 
@@ -56,6 +57,7 @@ void run_convert(const ConvertOptions& o) {
     }
   }
   if (o.rate_hz > 0) recording = resample(recording, o.rate_hz);
+  if (o.turn_deg != 0.0) recording = turn_about_vertical(recording, o.turn_deg);
   write_recording(recording, o.output);
   std::printf("wrote %s: %zu markers, %zu frames at %g Hz, mm, Z up\n", o.output.c_str(), recording.marker_count(),
               recording.frame_count(), recording.rate_hz());
@@ -65,7 +67,9 @@ void run_convert(const ConvertOptions& o) {
 
 void add_convert_command(CLI::App& app) {
   auto* command = app.add_subcommand(
-      "convert", "Write a recording as TRC, CSV or C3D (mm, Z up), resampled and/or a marker subset");
+      "convert",
+      "Write a recording as TRC, CSV or C3D (mm, Z up), resampled, turned about the vertical and/or a "
+      "marker subset");
   auto o = std::make_shared<ConvertOptions>();
   o->input.add_to(*command);
   command->add_option("--rate", o->rate_hz, "resample to this rate (Hz), e.g. 30 for the paper's setting")
@@ -74,6 +78,13 @@ void add_convert_command(CLI::App& app) {
       "--markers", o->markers,
       "keep only these markers, in this order (comma-separated labels; LABEL=NEW writes LABEL's marker "
       "under the label NEW, e.g. LFWT=LASI to make another system's marker set)");
+  command
+      ->add_option("--turn", o->turn_deg,
+                   "turn every marker about the vertical axis through the origin by DEG degrees, "
+                   "counter-clockwise seen from above: the take as a capture system whose axes lie otherwise "
+                   "would record it (tools/measure/capture_axes.sh measures how much that matters)")
+      ->check(number_in(-360.0, 360.0))
+      ->type_name("DEG");
   command->add_option("-o,--output", o->output, "output file, .trc, .csv or .c3d")->required();
   command->callback([o]() { run_convert(*o); });
 }

@@ -10,6 +10,11 @@
 # Data: KATA_MOCAP_DIR (default ../shared/data/mocap), KATA_TRUTH_DIR (default ../shared/data/truth).
 # KATA_MARKER_SETS: which of the sets to measure (default "31 12 8 6 5"; "31" alone: the full set).
 # KATA_EVAL_ARGS: more options for every kata eval (e.g. --no-pattern-floor).
+# KATA_TURN_DEG: turn every user take about the vertical by this many degrees (kata
+#   convert --turn): the takes as a capture system whose axes lie otherwise would record
+#   them (tools/measure/capture_axes.sh). Default 0.
+# KEEP_DIR: write the takes, plans, tables and per-frame CSVs there and keep them
+#   (default: a temporary folder, removed).
 set -euo pipefail
 KATA=${1:-build/dev/tools/kata}
 MOCAP=${KATA_MOCAP_DIR:-../shared/data/mocap}
@@ -17,8 +22,8 @@ TRUTH=${KATA_TRUTH_DIR:-../shared/data/truth}
 for d in "$MOCAP/asfamc" "$TRUTH"; do [ -d "$d" ] || { echo "sparse_markers: no folder $d (set KATA_MOCAP_DIR / KATA_TRUTH_DIR)" >&2; exit 1; }; done
 # The plans are written in a temporary folder, and a plan's relative paths are its folder's.
 MOCAP=$(realpath "$MOCAP") TRUTH=$(realpath "$TRUTH") KATA=$(realpath "$KATA")
-WORK=$(mktemp -d)
-trap 'rm -rf "$WORK"' EXIT
+WORK=${KEEP_DIR:-$(mktemp -d)}; mkdir -p "$WORK"; WORK=$(realpath "$WORK")
+[ -n "${KEEP_DIR:-}" ] || trap 'rm -rf "$WORK"' EXIT
 
 declare -A SETS=(
   [31]=""
@@ -41,7 +46,8 @@ convert() {  # motion person number markers -> trc path
   local f; f=$(folder_of "$1"); local out="$WORK/$1_$2$3_$4.trc"
   if [ ! -f "$out" ]; then
     local keep=(); [ -n "${SETS[$4]}" ] && keep=(--markers "${SETS[$4]}")
-    "$KATA" convert "$f/HDM_$2_$(clip_of "$1")_$3_120.amc" --skeleton "$f/HDM_$2.asf" --rate 30 "${keep[@]}" -o "$out" >/dev/null
+    "$KATA" convert "$f/HDM_$2_$(clip_of "$1")_$3_120.amc" --skeleton "$f/HDM_$2.asf" --rate 30 "${keep[@]}" \
+      --turn "${KATA_TURN_DEG:-0}" -o "$out" >/dev/null
   fi
   echo "$out"
 }

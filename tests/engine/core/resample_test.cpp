@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "engine/core/resample.hpp"
 
 namespace kata {
@@ -54,6 +56,30 @@ TEST(SelectMarkers, UnknownLabelIsNamedWithTheKnownOnes) {
   } catch (const std::invalid_argument& e) {
     EXPECT_STREQ(e.what(), "no marker 'Q' in the recording; its markers are: A B");
   }
+}
+
+TEST(TurnAboutVertical, TurnsEveryMarkerCounterClockwiseSeenFromAboveAndKeepsHeightAndValidity) {
+  const Recording r = turn_about_vertical(ramp(6, 10.0), 90.0);
+  ASSERT_EQ(r.frame_count(), 6u);
+  EXPECT_EQ(r.layout().labels, (std::vector<std::string>{"A", "B"}));
+  EXPECT_DOUBLE_EQ(r.rate_hz(), 10.0);
+  // A at (3, 0, 0) goes to (0, 3, 0); B at (0, 3, 0) to (-3, 0, 0).
+  EXPECT_NEAR(r.position(3, 0).x(), 0.0f, 1e-5f);
+  EXPECT_NEAR(r.position(3, 0).y(), 3.0f, 1e-5f);
+  EXPECT_NEAR(r.position(3, 1).x(), -3.0f, 1e-5f);
+  EXPECT_NEAR(r.position(3, 1).y(), 0.0f, 1e-5f);
+  EXPECT_FALSE(r.valid(5, 1));
+  EXPECT_TRUE(r.valid(4, 1));
+  // Heights and distances are kept; a full turn back gives the recording again.
+  const Recording back = turn_about_vertical(r, -90.0);
+  for (std::size_t f = 0; f < 6; ++f) {
+    EXPECT_NEAR(back.position(f, 0).x(), static_cast<float>(f), 1e-4f);
+    if (back.valid(f, 1)) {
+      EXPECT_NEAR(back.position(f, 1).y(), static_cast<float>(f), 1e-4f);
+    }
+    EXPECT_FLOAT_EQ(back.position(f, 0).z(), 0.0f);
+  }
+  EXPECT_THROW(turn_about_vertical(r, std::nan("")), std::invalid_argument);
 }
 
 TEST(SliceFrames, TakesAClampedRange) {
