@@ -1,10 +1,9 @@
 #include "engine/core/resample.hpp"
 #include <algorithm>
-#include <cmath>
-#include <numbers>
 
 #include <cmath>
 #include <cstdio>
+#include <numbers>
 #include <stdexcept>
 
 namespace kata {

@@ -66,8 +66,10 @@ double MotionCourse::memory_of(int p) const noexcept {
 
 void MotionCourse::enter_primitive(int p, double progress, double start) noexcept {
   stage_ = 2 * p + 1;
-  // Only a start below the done mark can be counted from (the course never enters a
-  // primitive whose estimate is past it); anything else counts from the table's start.
+  // Counted from a start inside the primitive only: above its first frame's objective
+  // (an estimate that lags is the pattern floor's to lift) and below the done mark (the
+  // course never enters a primitive whose estimate is past it); anything else counts
+  // from the table's start.
   start_ = std::isfinite(start) && start > 0.0 && start < kDoneProgress ? start : 0.0;
   smoothed_ = peak_ = std::isfinite(progress) ? relative(progress) : 0.0;
   other_frames_ = 0;

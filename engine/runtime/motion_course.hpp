@@ -20,9 +20,12 @@
 //    passed the middle, it fell by kBeginRise below its peak (the user passed its end or
 //    gave it up; the estimate of a primitive only grows through it); then the rest
 //    after it. Left early for the next primitive (not for a repetition) when the
-//    recogniser names that one; the user is at that one's start then, so its progress
-//    counts from where its estimate stood (CoursePlace::start_progress: progress q is
-//    shown as (q - start) / (1 - start), its end where the regression puts it);
+//    recogniser names that one. When the one it leaves went past its middle
+//    (kTurnBackPeak), the user is at the next one's start then, so that one's progress
+//    counts from where its estimate stood when that was above its start
+//    (CoursePlace::start_progress: progress q is shown as (q - start) / (1 - start), its
+//    end where the regression puts it; an estimate at or below the start is used as it
+//    is, and the pattern floor lifts one that lags);
 //  - in the rest before primitive j (after the last: the first again): j begins when
 //    its smoothed progress has risen by kBeginRise above its lowest since the rest
 //    began (forgetting over half j's duration) and the recogniser names j or the
@@ -69,8 +72,9 @@ struct CoursePlace {
   std::uint16_t primitive = 0;
   std::uint32_t rest_frame = 0;  // in a rest: the actor frame to show
   // In a primitive: the progress its estimate had when the user began it, from which
-  // its progress counts (relative_progress); 0 unless it was entered straight from the
-  // primitive before.
+  // its progress counts (relative_progress), in (0, kDoneProgress); 0 unless it was
+  // entered straight from the primitive before, past that one's middle, with its
+  // estimate above its start.
   double start_progress = 0.0;
 };
 
