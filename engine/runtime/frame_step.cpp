@@ -201,14 +201,6 @@ PoseOutput FrameStep::step(const Frame& frame) noexcept {
   const unsigned mask = s.masks[primitive_index];
   const PrimitiveTable& primitive = primitives[primitive_index];
   const double y = s.estimates[primitive_index];
-  // The frame is retrieved from the estimate as the course counts it: from where the
-  // user began the primitive (motion_course.hpp). The output reports the regression's
-  // own estimate, y^, as it always has.
-  const double first = primitive.objective.front(), last = primitive.objective.back();
-  const double y_from_start =
-      place.start_progress == 0.0
-          ? y
-          : first + relative_progress(s.progress[primitive_index], place.start_progress) * (last - first);
   const unsigned all = (1u << primitive.variables.size()) - 1u;
   if (mask != all) flags |= kPoseDegraded;
 
@@ -237,6 +229,14 @@ PoseOutput FrameStep::step(const Frame& frame) noexcept {
     s.last_lifted = false;
     return out;
   }
+  // The frame is retrieved from the estimate as the course counts it: from where the
+  // user began the primitive (motion_course.hpp). The output reports the regression's
+  // own estimate, y^, as it always has.
+  const double first = primitive.objective.front(), last = primitive.objective.back();
+  const double y_from_start =
+      place.start_progress == 0.0
+          ? y
+          : first + relative_progress(s.progress[primitive_index], place.start_progress) * (last - first);
   const Retrieval retrieval = s.retriever->retrieve(motion, primitive_index, y_from_start);
   out.actor_frame = retrieval.actor_frame;
   if (s.pattern_floor && recognition.primitive.primitive == primitive_index) {

@@ -98,6 +98,33 @@ void read_packets(Pty& pty, PoseStreamDecoder& decoder, std::uint64_t count, OnP
   }
 }
 
+// A stable device name (like /dev/serial/by-id/...) in a folder of its own, removed
+// with it: it points at a pty while the device is there and is gone while it is not, as
+// udev keeps a by-id link. A pty's own /dev/pts number is handed to the next pty any
+// process opens, so a test that reopens after a close must give the sink this name,
+// never the pty's path: a reopen would find that other pty (a parallel test's).
+class StableName {
+ public:
+  explicit StableName(const std::string& tag)
+      : dir_(std::filesystem::temp_directory_path() / ("kata_serial_" + tag + "_" + std::to_string(::getpid()))) {
+    std::filesystem::remove_all(dir_);
+    std::filesystem::create_directories(dir_);
+  }
+  ~StableName() {
+    std::error_code ignored;
+    std::filesystem::remove_all(dir_, ignored);
+  }
+  StableName(const StableName&) = delete;
+  StableName& operator=(const StableName&) = delete;
+
+  std::string path() const { return (dir_ / "display").string(); }
+  void point_at(const std::string& device) const { std::filesystem::create_symlink(device, dir_ / "display"); }
+  void remove() const { std::filesystem::remove(dir_ / "display"); }
+
+ private:
+  std::filesystem::path dir_;
+};
+
 // The sink opens and closes on its reopener thread; send() picks the result up at its
 // next call. These wait for the thread in real time (at most 2 s), the injected clock
 // standing still, so that the counts stay those of the clock's schedule.
@@ -168,18 +195,14 @@ TEST(SerialPoseSink, ASecondWriterOnTheSameLineIsRefused) {
 }
 
 TEST(SerialPoseSink, ADeviceAbsentAtStartIsOpenedWhenItAppears) {
-  const std::filesystem::path dir =
-      std::filesystem::temp_directory_path() / ("kata_serial_late_" + std::to_string(::getpid()));
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
-  const std::filesystem::path link = dir / "display";
+  const StableName name("late");
   test::ManualClock clock(0);
   constexpr std::int64_t kInterval = 250'000'000;
-  SerialPoseSink sink({link.string(), 115200, kInterval}, clock, record_log);
+  SerialPoseSink sink({name.path(), 115200, kInterval}, clock, record_log);
   EXPECT_FALSE(sink.connected());
   EXPECT_FALSE(sink.send(bytes_of(awkward_packet(0))));  // nothing there yet: counted, not thrown
   Pty pty;
-  std::filesystem::create_symlink(pty.path(), link);
+  name.point_at(pty.path());
   clock.advance(kInterval);
   EXPECT_TRUE(send_once_reopened(sink, bytes_of(awkward_packet(1))));
   EXPECT_TRUE(sink.connected());
@@ -188,7 +211,6 @@ TEST(SerialPoseSink, ADeviceAbsentAtStartIsOpenedWhenItAppears) {
   read_packets(pty, decoder, 1, [&](const PosePacket& p) { got.push_back(p.sequence); });
   EXPECT_EQ(got, (std::vector<std::uint32_t>{1}));
   EXPECT_EQ(sink.counters().reopens, 1u);
-  std::filesystem::remove_all(dir);
 }
 
 TEST(SerialPoseSink, ThreeThousandPacketsArriveByteExact) {
@@ -265,15 +287,12 @@ TEST(SerialPoseSink, AFullBufferDropsPacketsButNeverCorruptsOnes) {
 TEST(SerialPoseSink, AVanishedDeviceIsCountedLoggedOnceAndReopened) {
   g_log.clear();
   // The sink opens a stable name (like /dev/serial/by-id/...) that points at the pty.
-  const std::filesystem::path dir =
-      std::filesystem::temp_directory_path() / ("kata_serial_" + std::to_string(::getpid()));
-  std::filesystem::create_directories(dir);
-  const std::filesystem::path link = dir / "display";
+  const StableName name("vanish");
   auto pty = std::make_unique<Pty>();
-  std::filesystem::create_symlink(pty->path(), link);
+  name.point_at(pty->path());
   test::ManualClock clock(0);
   constexpr std::int64_t kInterval = 250'000'000;
-  SerialPoseSink sink({link.string(), 115200, kInterval}, clock, record_log);
+  SerialPoseSink sink({name.path(), 115200, kInterval}, clock, record_log);
 
   PoseStreamDecoder decoder;
   std::uint32_t s = 0;
@@ -283,12 +302,10 @@ TEST(SerialPoseSink, AVanishedDeviceIsCountedLoggedOnceAndReopened) {
   }
   EXPECT_EQ(decoder.counters().packets, 100u);
 
-  // Mid-stream, the device goes away: every send fails, fast, and is counted. Its
-  // stable name goes with it, as udev removes a by-id link; the pty's own /dev/pts
-  // number would be handed to the next pty any process opens, and a reopen would find
-  // that one (a parallel test's) under the old name.
+  // Mid-stream, the device goes away, and its stable name with it: every send fails,
+  // fast, and is counted.
   pty->close();
-  std::filesystem::remove(link);
+  name.remove();
   std::uint32_t failed = 0;
   for (int i = 0; i < 300; ++i, ++s) {
     clock.advance(10'000'000);  // 3 s of 10 ms periods
@@ -307,7 +324,7 @@ TEST(SerialPoseSink, AVanishedDeviceIsCountedLoggedOnceAndReopened) {
 
   // The device comes back under the same name: the sink reopens it on its schedule.
   auto replugged = std::make_unique<Pty>();
-  std::filesystem::create_symlink(replugged->path(), link);
+  name.point_at(replugged->path());
   clock.advance(kInterval);
   PoseStreamDecoder after;
   std::vector<std::uint32_t> seen;
@@ -324,7 +341,6 @@ TEST(SerialPoseSink, AVanishedDeviceIsCountedLoggedOnceAndReopened) {
   EXPECT_EQ(after.counters().missing, 0u);
   EXPECT_EQ(after.counters().framing_errors, 0u);
   EXPECT_EQ(log_lines_containing("reopened"), 1u);
-  std::filesystem::remove_all(dir);
 }
 
 TEST(SerialPoseSink, AHangupIsAVanishAndTheSameDeviceReopens) {
@@ -361,17 +377,11 @@ void count_line(const char*) noexcept { ++g_counted_lines; }
 TEST(SerialPoseSink, TheCounterSeesADeliberateNewAndMalloc) { test::expect_deliberate_allocations_counted(); }
 
 TEST(SerialPoseSink, SendingNeverAllocatesNotEvenWhileTheDeviceIsGone) {
-  // A stable name that vanishes with the device (see AVanishedDeviceIsCountedLoggedOnceAndReopened:
-  // a /dev/pts number is reused by the next pty opened anywhere).
-  const std::filesystem::path dir =
-      std::filesystem::temp_directory_path() / ("kata_serial_alloc_" + std::to_string(::getpid()));
-  std::filesystem::create_directories(dir);
-  const std::filesystem::path link = dir / "display";
-  std::filesystem::remove(link);
+  const StableName name("alloc");  // it vanishes with the device
   auto pty = std::make_unique<Pty>();
-  std::filesystem::create_symlink(pty->path(), link);
+  name.point_at(pty->path());
   test::ManualClock clock(0);
-  SerialPoseSink sink({link.string(), 115200, 50'000'000}, clock, count_line);
+  SerialPoseSink sink({name.path(), 115200, 50'000'000}, clock, count_line);
   std::vector<std::array<std::uint8_t, kPosePacketBytes>> packets;
   for (std::uint32_t s = 0; s < 1000; ++s) packets.push_back(bytes_of(awkward_packet(s)));
   PoseStreamDecoder decoder;
@@ -387,7 +397,7 @@ TEST(SerialPoseSink, SendingNeverAllocatesNotEvenWhileTheDeviceIsGone) {
     read_packets(*pty, decoder, 1, [](const PosePacket&) {});
   }
   pty->close();  // vanish, failed reopens (on the reopener thread, which the count sees too), logging
-  std::filesystem::remove(link);
+  name.remove();
   for (std::uint32_t s = 500; s < 1000; ++s) {
     clock.advance(10'000'000);
     {
@@ -402,7 +412,6 @@ TEST(SerialPoseSink, SendingNeverAllocatesNotEvenWhileTheDeviceIsGone) {
   EXPECT_EQ(sink.counters().failures, 500u);
   EXPECT_GE(sink.faults().reopen_failures, 90u);
   EXPECT_EQ(g_counted_lines, 2u) << "vanished, reopen failed: once each";
-  std::filesystem::remove_all(dir);
 }
 
 TEST(SerialPoseSink, RefusesUnsupportedBaudsAndMissingDevicesClearly) {
