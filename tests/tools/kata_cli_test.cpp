@@ -8,7 +8,6 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
-#include <sstream>
 #include <string>
 #include <tuple>
 #include <vector>
@@ -16,6 +15,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "engine/io/read_recording.hpp"
 #include "tests/support/mocap_data.hpp"
 #include "tests/tools/allocation_report.hpp"
 #include "tests/tools/kata_command.hpp"
@@ -136,30 +136,27 @@ TEST_F(Cli, ConvertResamplesAndTakesASubsetToTrcAndCsv) {
   EXPECT_EQ(rows, 329u);  // 1316 frames at 120 Hz -> frames 0, 4, ..., 1312
 }
 
-// --turn: the take as a capture system whose axes lie otherwise records it.
+// --turn: the take as a capture system whose axes lie otherwise records it: every
+// marker of every frame at (-y, x, z) for a quarter turn, validity kept.
 TEST_F(Cli, ConvertTurnsARecordingAboutTheVertical) {
-  const std::string plain = temp_dir() + "/plain.csv", turned = temp_dir() + "/turned.csv";
+  const std::string plain = temp_dir() + "/plain.trc", turned = temp_dir() + "/turned.trc";
   const std::string source = path("asfamc/cmu135/135_04.amc") + " --skeleton " + path("asfamc/cmu135/135.asf");
   ASSERT_EQ(kata("convert " + source + " --rate 30 -o " + plain).exit_code, 0);
   const CommandResult run = kata("convert " + source + " --rate 30 --turn 90 -o " + turned);
   ASSERT_EQ(run.exit_code, 0) << run.out;
-  const auto first_row = [](const std::string& file) {
-    std::ifstream in(file);
-    std::string line;
-    std::getline(in, line);  // header
-    std::getline(in, line);
-    std::vector<double> values;
-    std::stringstream fields(line);
-    for (std::string v; std::getline(fields, v, ',');) values.push_back(std::stod(v));
-    return values;
-  };
-  const std::vector<double> a = first_row(plain), b = first_row(turned);
-  ASSERT_EQ(a.size(), b.size());
-  ASSERT_GE(a.size(), 5u);
-  // frame, time_s, then root x, y, z: (x, y, z) -> (-y, x, z).
-  EXPECT_NEAR(b[2], -a[3], 0.01);
-  EXPECT_NEAR(b[3], a[2], 0.01);
-  EXPECT_NEAR(b[4], a[4], 0.01);
+  const Recording a = read_recording(plain), b = read_recording(turned);
+  ASSERT_EQ(a.frame_count(), b.frame_count());
+  ASSERT_EQ(a.layout().labels, b.layout().labels);
+  ASSERT_GT(a.frame_count(), 0u);
+  for (std::size_t f = 0; f < a.frame_count(); ++f) {
+    for (std::size_t m = 0; m < a.marker_count(); ++m) {
+      ASSERT_EQ(a.valid(f, m), b.valid(f, m)) << f << " " << m;
+      if (!a.valid(f, m)) continue;
+      ASSERT_NEAR(b.position(f, m).x(), -a.position(f, m).y(), 0.01) << f << " " << m;
+      ASSERT_NEAR(b.position(f, m).y(), a.position(f, m).x(), 0.01) << f << " " << m;
+      ASSERT_NEAR(b.position(f, m).z(), a.position(f, m).z(), 0.01) << f << " " << m;
+    }
+  }
   const CommandResult bad = kata("convert " + source + " --turn 400 -o " + turned);
   EXPECT_EQ(bad.exit_code, 2);
   EXPECT_NE(bad.out.find("--turn"), std::string::npos) << bad.out;
