@@ -48,7 +48,7 @@ struct FrameStep::State {
         retriever(make_retriever(t, params.retriever)),
         pattern_floor(params.pattern_floor),
         calibration(t, static_cast<std::size_t>(std::max(1.0, std::round(t.rate_hz * kCalibrationSeconds)))),
-        course(t) {}
+        course(t, params.pattern_floor) {}
 
   // Feeds the calibration until it succeeds; a failed one starts over.
   void calibrate(const Frame& frame) noexcept {
@@ -230,11 +230,13 @@ PoseOutput FrameStep::step(const Frame& frame) noexcept {
     return out;
   }
   // The frame is retrieved from the estimate as the course counts it: from where the
-  // user began the primitive (motion_course.hpp). The output reports the regression's
-  // own estimate, y^, as it always has.
+  // user began the primitive (motion_course.hpp), or at its start where the course does
+  // not believe the estimate and the pattern floor leads. The output reports the
+  // regression's own estimate, y^, as it always has.
   const double first = primitive.objective.front(), last = primitive.objective.back();
   const double y_from_start =
-      place.start_progress == 0.0
+      place.pattern_led ? first
+      : place.start_progress == 0.0
           ? y
           : first + relative_progress(s.progress[primitive_index], place.start_progress) * (last - first);
   const Retrieval retrieval = s.retriever->retrieve(motion, primitive_index, y_from_start);

@@ -35,8 +35,9 @@ bool MotionCourse::Rise::update(double at, double memory_frames) noexcept {
   return rose;
 }
 
-MotionCourse::MotionCourse(const Tables& tables) noexcept
+MotionCourse::MotionCourse(const Tables& tables, bool pattern_floor) noexcept
     : tables_(tables),
+      pattern_floor_(pattern_floor),
       resync_frames_(static_cast<std::uint32_t>(std::max(1.0, std::round(kResyncSeconds * tables.rate_hz)))) {}
 
 void MotionCourse::reset() noexcept {
@@ -72,6 +73,7 @@ void MotionCourse::enter_primitive(int p, double progress, double start) noexcep
   // from the table's start.
   start_ = std::isfinite(start) && start > 0.0 && start < kDoneProgress ? start : 0.0;
   smoothed_ = peak_ = std::isfinite(progress) ? relative(progress) : 0.0;
+  pattern_led_ = false;
   other_frames_ = 0;
 }
 
@@ -139,7 +141,19 @@ CoursePlace MotionCourse::step(std::uint16_t motion, std::uint16_t recognised, s
     const PrimitiveTable& p = primitive(current);
     const std::uint32_t shown =
         last_shown != kNoFrame ? std::clamp(last_shown, p.actor_start, p.actor_end - 1) : p.actor_end - 1;
-    if (after < count_ && recognised == after && !(at(after) >= kDoneProgress)) {
+    // How far the actor shown is through the primitive: the pattern floor may have
+    // lifted it beyond what the estimate says.
+    const std::uint32_t span = p.actor_end - 1 - p.actor_start;
+    const double shown_place =
+        last_shown != kNoFrame && span > 0 ? static_cast<double>(shown - p.actor_start) / span : 0.0;
+    if (after < count_ && recognised == after && at(after) >= kDoneProgress && pattern_floor_ &&
+        std::max(smoothed_, shown_place) >= kTurnBackPeak) {
+      // Straight on, but the next one's regression says the user is already past its
+      // end where they are at its start: it does not carry to this user (bk's throws on
+      // tables of bd and dg). The recogniser, which named it, leads it instead.
+      enter_primitive(after, 0.0, 0.0);
+      pattern_led_ = true;
+    } else if (after < count_ && recognised == after && !(at(after) >= kDoneProgress)) {
       // Straight on from the primitive before, which went past its middle: the user is
       // at this one's start now, wherever its regression puts them (a kick lower than
       // training's has its way back's estimate part way down at the top), and its
@@ -152,6 +166,13 @@ CoursePlace MotionCourse::step(std::uint16_t motion, std::uint16_t recognised, s
       // Turned back: the actor stops where the user turned, until the next begins.
       enter_rest(current + 1, shown);
       rest_last_ = shown;
+    } else if (pattern_led_) {
+      // The matched pattern frame's place is the progress, while the recogniser names
+      // this primitive (its match in another primitive says nothing of this one).
+      if (recognised == current && std::isfinite(matched_progress)) {
+        smoothed_ = kProgressSmoothing * matched_progress + (1.0 - kProgressSmoothing) * smoothed_;
+        peak_ = std::max(peak_, smoothed_);
+      }
     } else if (std::isfinite(at(current))) {
       smoothed_ = kProgressSmoothing * relative(at(current)) + (1.0 - kProgressSmoothing) * smoothed_;
       peak_ = std::max(peak_, smoothed_);
@@ -191,6 +212,7 @@ CoursePlace MotionCourse::advance() noexcept {
   if (out.in_primitive) {
     out.primitive = static_cast<std::uint16_t>(stage_ / 2);
     out.start_progress = start_;
+    out.pattern_led = pattern_led_;
     return out;
   }
   out.primitive = static_cast<std::uint16_t>((stage_ / 2) % count_);

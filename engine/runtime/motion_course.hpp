@@ -25,7 +25,13 @@
 //    counts from where its estimate stood when that was above its start
 //    (CoursePlace::start_progress: progress q is shown as (q - start) / (1 - start), its
 //    end where the regression puts it; an estimate at or below the start is used as it
-//    is, and the pattern floor lifts one that lags);
+//    is, and the pattern floor lifts one that lags). When the next one's estimate is
+//    already past its done mark there, its regression does not carry to this user (at
+//    a primitive's start its estimate belongs near the start), and with the pattern
+//    floor on the recogniser's pattern leads it instead (CoursePlace::pattern_led): the
+//    actor is shown from its start, the floor moves it on, and its progress is the
+//    matched pattern frame's while the recogniser names it. "Past its middle" counts
+//    the frame shown too, which the floor may have lifted beyond the estimate;
 //  - in the rest before primitive j (after the last: the first again): j begins when
 //    its smoothed progress has risen by kBeginRise above its lowest since the rest
 //    began (forgetting over half j's duration) and the recogniser names j or the
@@ -76,6 +82,9 @@ struct CoursePlace {
   // entered straight from the primitive before, past that one's middle, with its
   // estimate above its start.
   double start_progress = 0.0;
+  // In a primitive: its estimate is not believed (entered with it past the done mark):
+  // the frame is retrieved at its start, and the pattern floor moves it on.
+  bool pattern_led = false;
 };
 
 // Progress q counted from `start` (CoursePlace::start_progress): 0 there, 1 at the
@@ -84,8 +93,10 @@ inline double relative_progress(double q, double start) noexcept { return (q - s
 
 class MotionCourse {
  public:
-  // tables must have passed validate_tables and outlive the course.
-  explicit MotionCourse(const Tables& tables) noexcept;
+  // tables must have passed validate_tables and outlive the course. pattern_floor: the
+  // frame step lifts the frame shown to the recogniser's matched pattern
+  // (FrameStepParams::pattern_floor), without which a primitive cannot be pattern led.
+  MotionCourse(const Tables& tables, bool pattern_floor) noexcept;
 
   void reset() noexcept;
 
@@ -121,6 +132,7 @@ class MotionCourse {
   double memory_of(int p) const noexcept;
 
   const Tables& tables_;
+  bool pattern_floor_ = true;
   std::uint32_t resync_frames_ = 1;
   std::uint16_t motion_ = kNoMotion;
   int count_ = 0;  // primitives of motion_
@@ -130,7 +142,8 @@ class MotionCourse {
   // In a primitive: its progress, smoothed, and the highest that reached.
   double smoothed_ = 0.0;
   double peak_ = 0.0;
-  double start_ = 0.0;  // CoursePlace::start_progress
+  double start_ = 0.0;        // CoursePlace::start_progress
+  bool pattern_led_ = false;  // CoursePlace::pattern_led
   // In a rest: the next primitive rising, and the one before the rest rising again.
   Rise next_rise_;
   Rise again_rise_;

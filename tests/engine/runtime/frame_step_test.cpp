@@ -428,6 +428,64 @@ TEST(FrameStep, APrimitiveEnteredFromTheOneBeforeCountsFromWhereItsEstimateStood
   }
 }
 
+// A user for whom the next primitive's regression does not carry: at its start, its
+// estimate is already past its end (here 1.3 of primitive 1's range, wherever the user
+// is). Named by the recogniser straight after primitive 0 passed its middle, it is
+// entered anyway and its recogniser leads it: the actor is shown from its first frame,
+// follows the matched pattern frame one frame per step at most, and rests after it once
+// the pattern reached its end. Without the pattern floor the course keeps the user in
+// primitive 0 (nothing could move the actor through primitive 1).
+TEST(FrameStep, APrimitiveWhoseEstimateIsPastItsEndAtItsStartIsLedByThePattern) {
+  const StepTablesShape shape;  // 2 primitives of 40 frames back to back, no rests
+  Tables t = test::step_tables(shape);
+  const double range = shape.objective_step_mm * (shape.frames - 1);
+  for (MotionTable& m : t.motions) {
+    for (SubsetRegression& r : m.primitives[1].subsets) {
+      std::fill(r.coefficient.begin(), r.coefficient.end(), 0.0f);
+      r.intercept = static_cast<float>(1.3 * range);
+    }
+  }
+  const std::uint32_t first = t.motions[1].primitives[1].actor_start;
+  for (const bool floor : {true, false}) {
+    SCOPED_TRACE(floor);
+    FrameStepParams p = params(RecogniserKind::kInstant, RetrieverKind::kNearest);
+    p.pattern_floor = floor;
+    FrameStep step(t, p);
+    step.set_coordinate_scale(1.0);  // these poses are no body to calibrate on
+    for (int k = 0; k < 5; ++k) step.step(test::step_user_frame(shape, 1, 0, 0.0));
+    PoseOutput out;
+    for (int k = 1; k <= 10; ++k) out = step.step(test::step_user_frame(shape, 1, 0, 0.7 * k / 10.0));
+    ASSERT_EQ(out.flags & kPoseRest, 0);
+    ASSERT_EQ(out.primitive, 0);
+    out = step.step(test::step_user_frame(shape, 1, 1, 0.0));  // the recogniser names primitive 1
+    if (!floor) {
+      EXPECT_EQ(out.primitive, 0);
+      EXPECT_LT(out.actor_frame, first);
+      continue;
+    }
+    ASSERT_EQ(out.flags & kPoseRest, 0);
+    ASSERT_EQ(out.primitive, 1);
+    EXPECT_EQ(out.actor_frame, first);
+    EXPECT_NEAR(out.estimate, 1.3 * range, 1e-2);  // the regression's own estimate, reported
+    std::uint32_t shown = out.actor_frame;
+    for (std::uint32_t k = 1; k < shape.frames; ++k) {
+      out = step.step(test::step_user_frame(shape, 1, 1, phase(k, shape.frames)));
+      if ((out.flags & kPoseRest) != 0) {
+        EXPECT_GE(k, 30u) << "done before the pattern neared the end";
+        break;
+      }
+      EXPECT_EQ(out.primitive, 1) << k;
+      EXPECT_GE(out.actor_frame, shown) << k;
+      EXPECT_LE(out.actor_frame, shown + 1) << k;
+      EXPECT_GE(out.actor_frame + 1, first + k) << k;  // one frame behind the user at most
+      shown = out.actor_frame;
+    }
+    for (int k = 0; k < 5; ++k) out = step.step(test::step_user_frame(shape, 1, 1, 1.0));
+    EXPECT_EQ(out.flags & kPoseRest, kPoseRest);
+    EXPECT_GE(shown, first + 30);
+  }
+}
+
 // Repetitions of a single-primitive motion: each comes out of the rest after the last
 // repetition, which is the rest before the first.
 TEST(FrameStep, EachRepetitionOfAMoveBeginsFromTheRest) {
