@@ -23,6 +23,26 @@ double resampled_frames(std::size_t frames, double rate_hz, double target_hz) {
   // rounding (e.g. 120 -> 30 Hz).
   return std::floor(duration * target_hz + 1e-9) + 1.0;
 }
+
+// Frames [first, last) of a recording with every position passed through `move` and
+// validity kept: the one copy loop behind slicing and turning.
+template <class Move>
+Recording copy_frames(const Recording& recording, std::size_t first, std::size_t last, Move move) {
+  Recording out = empty_like(recording, recording.layout(), recording.rate_hz());
+  const std::size_t markers = recording.marker_count();
+  out.reserve_frames(last - first);
+  std::vector<Vec3f> positions(markers);
+  std::vector<bool> valid(markers);
+  for (std::size_t f = first; f < last; ++f) {
+    for (std::size_t m = 0; m < markers; ++m) {
+      positions[m] = move(recording.position(f, m));
+      valid[m] = recording.valid(f, m);
+    }
+    out.append_frame(positions, valid);
+  }
+  return out;
+}
+
 }  // namespace
 
 std::size_t resampled_frame_count(std::size_t frames, double rate_hz, double target_hz) {
@@ -123,39 +143,16 @@ Recording select_markers(const Recording& recording, const std::vector<std::stri
 Recording slice_frames(const Recording& recording, std::size_t first, std::size_t last) {
   last = std::min(last, recording.frame_count());
   first = std::min(first, last);
-  Recording out = empty_like(recording, recording.layout(), recording.rate_hz());
-  const std::size_t markers = recording.marker_count();
-  out.reserve_frames(last - first);
-  std::vector<Vec3f> positions(markers);
-  std::vector<bool> valid(markers);
-  for (std::size_t f = first; f < last; ++f) {
-    for (std::size_t m = 0; m < markers; ++m) {
-      positions[m] = recording.position(f, m);
-      valid[m] = recording.valid(f, m);
-    }
-    out.append_frame(positions, valid);
-  }
-  return out;
+  return copy_frames(recording, first, last, [](const Vec3f& p) { return p; });
 }
 
 Recording turn_about_vertical(const Recording& recording, double degrees) {
   if (!std::isfinite(degrees)) throw std::invalid_argument("turn: the angle must be a finite number of degrees");
   const double radians = degrees * std::numbers::pi / 180.0;
   const double c = std::cos(radians), s = std::sin(radians);
-  Recording out = empty_like(recording, recording.layout(), recording.rate_hz());
-  const std::size_t markers = recording.marker_count();
-  out.reserve_frames(recording.frame_count());
-  std::vector<Vec3f> positions(markers);
-  std::vector<bool> valid(markers);
-  for (std::size_t f = 0; f < recording.frame_count(); ++f) {
-    for (std::size_t m = 0; m < markers; ++m) {
-      const Vec3f& p = recording.position(f, m);
-      positions[m] = Vec3f(static_cast<float>(c * p.x() - s * p.y()), static_cast<float>(s * p.x() + c * p.y()), p.z());
-      valid[m] = recording.valid(f, m);
-    }
-    out.append_frame(positions, valid);
-  }
-  return out;
+  return copy_frames(recording, 0, recording.frame_count(), [c, s](const Vec3f& p) {
+    return Vec3f(static_cast<float>(c * p.x() - s * p.y()), static_cast<float>(s * p.x() + c * p.y()), p.z());
+  });
 }
 
 }  // namespace kata

@@ -52,12 +52,6 @@ bool starts_with_ignoring_case(std::string_view s, std::string_view prefix) {
   return s.size() >= prefix.size() && equals_ignoring_case(s.substr(0, prefix.size()), prefix);
 }
 
-std::string format_number(double value) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "%g", value);
-  return buffer;
-}
-
 // A token as it may appear in a message: at most 40 characters, control bytes shown as
 // '?' so that a hostile file cannot write escape sequences to the user's terminal.
 std::string quoted(std::string_view token) {
@@ -198,7 +192,7 @@ class BvhParser {
   Recording parse() {
     if (!(std::isfinite(options_.mm_per_unit) && options_.mm_per_unit > 0.0)) {
       throw InputError(file_,
-                       "BVH unit of " + format_number(options_.mm_per_unit) + " mm is not a positive finite number");
+                       "BVH unit of " + number_text(options_.mm_per_unit) + " mm is not a positive finite number");
     }
     parse_hierarchy();
     return parse_motion();
@@ -372,7 +366,7 @@ class BvhParser {
     const double frame_time = cursor_.to_double(labelled_value("Time:"), "Frame Time");
     const double rate_hz = 1.0 / frame_time;
     if (!(std::isfinite(frame_time) && frame_time > 0.0 && std::isfinite(rate_hz))) {
-      fail("Frame Time must be a positive number of seconds, found " + format_number(frame_time));
+      fail("Frame Time must be a positive number of seconds, found " + number_text(frame_time));
     }
     if (const std::string_view extra = trim(tokens_.rest_of_line()); !extra.empty()) {
       fail("unexpected " + quoted(extra) + " after Frame Time (motion rows start on the next line)");

@@ -1,6 +1,7 @@
 #include "engine/io/input_error.hpp"
 
 #include <cerrno>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -73,6 +74,12 @@ std::string read_file_bytes(const std::string& path, std::size_t max_bytes, std:
   in.seekg(0, std::ios::beg);
   if (size > 0 && !in.read(bytes.data(), size)) throw InputError(path, "read failed");
   return bytes;
+}
+
+std::string number_text(double value) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%g", value);
+  return text;
 }
 
 }  // namespace kata

@@ -37,6 +37,11 @@ class InputError : public std::runtime_error {
 std::string read_file_bytes(const std::string& path, std::size_t max_bytes, std::string_view magic = {},
                             const char* not_what = "");
 
+// A number as a message shows it: the shortest of fixed or exponent notation, no
+// trailing zeros ("%g": 0.5, 120, 1e+06). Every error and report that echoes a value the
+// user gave uses it, so one value reads the same everywhere.
+std::string number_text(double value);
+
 // Upper bound of any input file kata reads: 1 GiB.
 inline constexpr std::size_t kMaxInputFileBytes = std::size_t{1} << 30;
 

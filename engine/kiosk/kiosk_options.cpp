@@ -1,18 +1,13 @@
 #include "engine/kiosk/kiosk_options.hpp"
 
 #include <cmath>
-#include <cstdio>
 #include <stdexcept>
+
+#include "engine/io/input_error.hpp"
 
 namespace kata {
 
 namespace {
-
-std::string number(double v) {
-  char text[64];
-  std::snprintf(text, sizeof text, "%g", v);
-  return text;
-}
 
 constexpr KioskNumber kNumbers[] = {
     {"get_ready_s", &KioskOptions::get_ready_s, 0.0, 60.0, false, "s",
@@ -38,8 +33,8 @@ std::string number_problem(const KioskNumber& n, double value) {
   const bool inside = std::isfinite(value) && (n.above_low ? value > n.low : value >= n.low) && value <= n.high;
   if (inside) return "";
   const std::string unit = *n.unit != '\0' ? std::string(" ") + n.unit : std::string();
-  return std::string(n.field) + ": " + number(value) + unit + " is outside " + (n.above_low ? "(" : "[") +
-         number(n.low) + ", " + number(n.high) + "]" + unit;
+  return std::string(n.field) + ": " + number_text(value) + unit + " is outside " + (n.above_low ? "(" : "[") +
+         number_text(n.low) + ", " + number_text(n.high) + "]" + unit;
 }
 
 }  // namespace

@@ -1,7 +1,6 @@
 #include "tools/cli/option_checks.hpp"
 
 #include <cmath>
-#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 
@@ -26,12 +25,6 @@ CLI::Validator number_check(double lo, double hi, bool lo_included) {
 }
 
 }  // namespace
-
-std::string number_text(double value) {
-  char text[32];
-  std::snprintf(text, sizeof text, "%g", value);
-  return text;
-}
 
 CLI::Validator number_in(double lo, double hi) { return number_check(lo, hi, true); }
 CLI::Validator number_above(double lo, double hi) { return number_check(lo, hi, false); }

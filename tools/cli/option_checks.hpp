@@ -8,6 +8,8 @@
 
 #include <CLI/CLI.hpp>
 
+#include "engine/io/input_error.hpp"  // number_text
+
 namespace kata::cli {
 
 // A finite number in [lo, hi]; "--rate: 'nan' is not a number in [0.1, 10000]".
@@ -18,9 +20,6 @@ CLI::Validator number_above(double lo, double hi);
 // kata run's and kata bench's --rate, control periods per second: [0.1, kMaxLoopRateHz]
 // (slower than 0.1 Hz, a period of 10 s, is no control loop).
 CLI::Validator loop_rate();
-
-// A number as a message shows it: "%g" (10000, 0.1, 120), not to_string's 120.000000.
-std::string number_text(double value);
 
 // A command-line mistake found after parsing: options that do not go together, or a
 // value that only the command can judge. Reported as CLI11's own errors are: exit 2

@@ -4,7 +4,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -66,12 +65,6 @@ std::string choice_text(const PlanChoice& c) {
     out += (i == 0 ? "" : i + 1 == c.words.size() ? " or " : ", ") + std::string("\"") + c.words[i] + "\"";
   }
   return out;
-}
-
-std::string number_text(double v) {
-  char text[32];
-  std::snprintf(text, sizeof text, "%g", v);
-  return text;
 }
 
 // Reads the settings tables of the plan into params, refusing unknown keys and values
