@@ -196,6 +196,7 @@ CoursePlace MotionCourse::step(std::uint16_t motion, std::uint16_t recognised, s
   // user whose estimate of the next one does not rise, or who leaves it out).
   const int skip = (next + 1) % count_;
   const bool skip_rose = current == 0 && count_ > 2 && skip_rise_.update(at(skip), memory_of(skip));
+  if (current > 0 && current < count_ && recognised == current - 1) pace_by_pattern(matched_progress, last_shown);
   if (again_rose && recognised == current - 1 && recognised != next) {
     enter_primitive(current - 1, at(current - 1), 0.0);
   } else if ((next_rose && (recognised == next || (at(next) >= 0.0 && at(next) < kDoneProgress))) || matched_rose) {
@@ -204,6 +205,18 @@ CoursePlace MotionCourse::step(std::uint16_t motion, std::uint16_t recognised, s
     enter_primitive(skip, at(skip), 0.0);
   }
   return advance();
+}
+
+void MotionCourse::pace_by_pattern(double matched_progress, std::uint32_t last_shown) noexcept {
+  if (!std::isfinite(matched_progress)) return;
+  const PrimitiveTable& before = primitive(stage_ / 2 - 1);
+  if (rest_frame_ >= before.actor_end) return;  // past it: the rest's own frames
+  const double pattern_frame =
+      before.actor_start + std::clamp(matched_progress, 0.0, 1.0) * (before.actor_end - 1 - before.actor_start);
+  const auto ceiling = static_cast<std::uint32_t>(std::ceil(pattern_frame));
+  if (rest_frame_ <= ceiling) return;
+  // Never back below the frame shown: the actor waits for the user, it does not rewind.
+  rest_frame_ = std::max(ceiling, last_shown != kNoFrame ? std::min(last_shown, rest_frame_) : 0u);
 }
 
 CoursePlace MotionCourse::advance() noexcept {

@@ -49,6 +49,11 @@
 //    primitive plays through to its last frame (the actor stands waiting as the user
 //    does); a rest after a primitive holds its first frame (an empty rest: the
 //    primitive's last frame; after a turn back: the frame where the user turned).
+//    Between primitives, what is left of the primitive before is played no faster than
+//    the user goes: while the recogniser names that primitive, the actor goes no
+//    further than its matched pattern frame (a primitive done by an estimate that ran
+//    ahead of the user). Not after the last primitive: a user standing there looks like
+//    its end for as long as they stand, and the actor would never reach its rest.
 // The thresholds are fractions of each primitive's own objective range or duration, so
 // they hold for any body size, range of motion or tempo; only kResyncSeconds is a time
 // (how long a name must persist before it counts).
@@ -121,6 +126,9 @@ class MotionCourse {
 
   // This frame's place; in a rest, the actor frame moves on for the next.
   CoursePlace advance() noexcept;
+  // In a rest between primitives, while the recogniser names the primitive before it:
+  // the actor frame shown is no later than that primitive's matched pattern frame.
+  void pace_by_pattern(double matched_progress, std::uint32_t last_shown) noexcept;
   // start: the progress at which the user is at the primitive's start (0: the table's).
   void enter_primitive(int primitive, double progress, double start) noexcept;
   double relative(double progress) const noexcept { return relative_progress(progress, start_); }

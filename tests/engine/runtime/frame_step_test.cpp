@@ -441,8 +441,8 @@ TEST(FrameStep, APrimitiveWhoseEstimateIsPastItsEndAtItsStartIsLedByThePattern) 
   const double range = shape.objective_step_mm * (shape.frames - 1);
   for (MotionTable& m : t.motions) {
     for (SubsetRegression& r : m.primitives[1].subsets) {
-      std::fill(r.coefficient.begin(), r.coefficient.end(), 0.0f);
-      r.intercept = static_cast<float>(1.3 * range);
+      std::fill(r.coefficient.begin(), r.coefficient.end(), 0.0);
+      r.intercept = 1.3 * range;
     }
   }
   const std::uint32_t first = t.motions[1].primitives[1].actor_start;
@@ -484,6 +484,72 @@ TEST(FrameStep, APrimitiveWhoseEstimateIsPastItsEndAtItsStartIsLedByThePattern) 
     EXPECT_EQ(out.flags & kPoseRest, kPoseRest);
     EXPECT_GE(shown, first + 30);
   }
+}
+
+// A primitive whose objective is reached half way through it (a foot that steps and
+// stands while the body goes on): the markers its regression reads stop there, its
+// estimate reaches its end when the user is half way, and the course judges it done. What
+// is left of it (the rest between primitives 0 and 1 is empty: its frame is primitive
+// 0's last) is played no faster than the user goes: while the recogniser names primitive
+// 0, the actor goes no further than the matched pattern frame (the markers that go on
+// moving carry it), and never back. At the actor's own tempo it would run ahead of a
+// user who moves at half that tempo.
+TEST(FrameStep, WhatIsLeftOfAPrimitiveDoneTooEarlyIsPlayedAtTheUsersPace) {
+  const StepTablesShape shape;  // 2 primitives of 40 frames back to back, no rests
+  Tables t = test::step_tables(shape);
+  // The objective, and the regression that predicts it from user markers 1-3: y = 2
+  // range s for a user at phase s, the objective of the user's own frame until half way.
+  const double range = shape.objective_step_mm * (shape.frames - 1);
+  for (MotionTable& m : t.motions) {
+    PrimitiveTable& p = m.primitives[0];
+    for (std::size_t k = 0; k < p.objective.size(); ++k) {
+      p.objective[k] = static_cast<float>(std::min(range, 2.0 * shape.objective_step_mm * k));
+    }
+    for (SubsetRegression& r : p.subsets) {
+      for (double& c : r.coefficient) c *= 2.0;
+      r.intercept *= 2.0;
+    }
+  }
+  ASSERT_EQ(validate_tables(t), "");
+  // The user: markers 1-3 (the regressions' variables) stop at phase 0.5, the others
+  // go on to the end of the primitive.
+  const auto user_at = [&](double s) {
+    Frame f = test::step_user_frame(shape, 1, 0, s);
+    const Frame planted = test::step_user_frame(shape, 1, 0, std::min(s, 0.5));
+    for (std::size_t u = 1; u <= 3; ++u) f.position_mm[u] = planted.position_mm[u];
+    return f;
+  };
+  FrameStep step(t, params(RecogniserKind::kInstant, RetrieverKind::kPredicted));
+  step.set_coordinate_scale(1.0);  // these poses are no body to calibrate on
+  for (int k = 0; k < 5; ++k) step.step(user_at(0.0));
+  const int steps = 2 * static_cast<int>(shape.frames - 1);  // half an actor frame per step
+  std::uint32_t shown = 0, at_done = 0, last_between = 0;
+  double done_at = -1.0;
+  bool entered = false;
+  for (int k = 1; k <= steps; ++k) {
+    const double s = static_cast<double>(k) / steps;
+    const PoseOutput out = step.step(user_at(s));
+    ASSERT_EQ(out.flags & kPoseValid, kPoseValid) << s;
+    EXPECT_GE(out.actor_frame, shown) << s << ": the actor went back";
+    shown = out.actor_frame;
+    if ((out.flags & kPoseRest) == 0) {
+      entered = true;
+      continue;
+    }
+    if (!entered) continue;  // the rest before the motion
+    ASSERT_EQ(out.primitive, 1) << s << ": the rest between primitives 0 and 1";
+    if (done_at < 0.0) {
+      done_at = s;
+      at_done = shown;
+    }
+    const auto user_frame = static_cast<std::uint32_t>(std::lround(s * (shape.frames - 1)));
+    EXPECT_LE(shown, std::max(at_done, user_frame + 1)) << s << ": ahead of the user";
+    last_between = shown;
+  }
+  ASSERT_GT(done_at, 0.0);
+  EXPECT_LT(done_at, 0.6);               // done early, as the estimate says
+  EXPECT_LT(at_done, 25u);               // with a good part of the primitive still to come
+  EXPECT_GE(last_between, at_done + 5);  // ... which the actor goes through with the user
 }
 
 // Repetitions of a single-primitive motion: each comes out of the rest after the last
