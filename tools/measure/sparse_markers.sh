@@ -13,8 +13,9 @@
 # KATA_TURN_DEG: turn every user take about the vertical by this many degrees (kata
 #   convert --turn): the takes as a capture system whose axes lie otherwise would record
 #   them (tools/measure/capture_axes.sh). Default 0.
-# KEEP_DIR: write the takes, plans, tables and per-frame CSVs there and keep them
-#   (default: a temporary folder, removed).
+# KEEP_DIR: write the takes, the plan, and per case (TABLES-MOTION-PERSON-MARKERS) its
+#   sequence, tables and per-frame CSV (kata eval --out: the frame shown and the true
+#   one, the pose error) there and keep them (default: a temporary folder, removed).
 set -euo pipefail
 KATA=${1:-build/dev/tools/kata}
 MOCAP=${KATA_MOCAP_DIR:-../shared/data/mocap}
@@ -54,7 +55,8 @@ convert() {  # motion person number markers -> trc path
 
 measure() {  # kind motion person markers "users..." "played..."
   local kind=$1 motion=$2 person=$3 markers=$4 users=$5 played=$6 f plan seq
-  f=$(folder_of "$motion"); plan="$WORK/plan.toml"; seq="$WORK/seq.toml"
+  local name="$kind-$motion-$person-$markers"  # this case's files: NAME.seq.toml, .tables, .csv (per frame)
+  f=$(folder_of "$motion"); plan="$WORK/plan.toml"; seq="$WORK/$name.seq.toml"
   { echo "rate_hz = 30"; echo "[[motion]]"; echo "name = \"$motion\""
     echo "actor = { file = \"$f/HDM_bd_$(clip_of "$motion")_001_120.amc\", skeleton = \"$f/HDM_bd.asf\" }"
     echo "users = ["; for u in $users; do echo "  { file = \"$(convert "$motion" "${u%%:*}" "${u##*:}" "$markers")\" },"; done; echo "]"; } > "$plan"
@@ -63,12 +65,13 @@ measure() {  # kind motion person markers "users..." "played..."
     { echo "[[play]]"; echo "motion = \"$motion\""; echo "file = \"$(convert "$motion" "$person" "$n" "$markers")\""
       echo "truth = \"$TRUTH/${motion}_${person}${n}_vs_bd001.csv\""; echo "truth_rate_hz = 30"; } >> "$seq"
   done
-  if ! "$KATA" train "$plan" -o "$WORK/t.tables" --no-leave-one-out > "$WORK/train.txt" 2>&1; then
+  if ! "$KATA" train "$plan" -o "$WORK/$name.tables" --no-leave-one-out > "$WORK/train.txt" 2>&1; then
     echo "sparse_markers: $kind $motion $person $markers: $(tail -1 "$WORK/train.txt")" >&2
     echo "$kind,$motion,$person,$markers,refused,,,"; return
   fi
   # shellcheck disable=SC2086  # KATA_EVAL_ARGS: words, as typed
-  "$KATA" eval --tables "$WORK/t.tables" --sequence "$seq" --reset-each-play --json ${KATA_EVAL_ARGS:-} > "$WORK/eval.json"
+  "$KATA" eval --tables "$WORK/$name.tables" --sequence "$seq" --reset-each-play --json ${KATA_EVAL_ARGS:-} \
+    --out "$WORK/$name.csv" > "$WORK/eval.json"
   python3 -c "import json,sys; e=json.load(open(sys.argv[1]))['frame_error']; print(','.join(['$kind','$motion','$person','$markers', '%g' % e['median'], '%g' % e['p90'], '%.0f' % e['pose_median_mm'], '%.0f' % e['pose_p90_mm']]))" "$WORK/eval.json"
 }
 
