@@ -38,8 +38,9 @@ std::string read_file_bytes(const std::string& path, std::size_t max_bytes, std:
                             const char* not_what = "");
 
 // A number as a message shows it: the shortest of fixed or exponent notation, no
-// trailing zeros ("%g": 0.5, 120, 1e+06). Every error and report that echoes a value the
-// user gave uses it, so one value reads the same everywhere.
+// trailing zeros ("%g": 0.5, 120, 1e+06), as the printf reports print it, for the
+// messages built as strings (readers' and option checks' errors), so that one value
+// reads the same in both.
 std::string number_text(double value);
 
 // Upper bound of any input file kata reads: 1 GiB.
