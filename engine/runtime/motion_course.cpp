@@ -211,9 +211,11 @@ void MotionCourse::pace_by_pattern(double matched_progress, std::uint32_t last_s
   if (!std::isfinite(matched_progress)) return;
   const PrimitiveTable& before = primitive(stage_ / 2 - 1);
   if (rest_frame_ >= before.actor_end) return;  // past it: the rest's own frames
-  const double pattern_frame =
-      before.actor_start + std::clamp(matched_progress, 0.0, 1.0) * (before.actor_end - 1 - before.actor_start);
-  const auto ceiling = static_cast<std::uint32_t>(std::ceil(pattern_frame));
+  // The matched progress is the pattern's actor frame over the primitive's span (the
+  // frame step's `matched`): rounding gives that frame back, where a ceiling could add
+  // one for the last bit of a division.
+  const auto ceiling = static_cast<std::uint32_t>(std::lround(
+      before.actor_start + std::clamp(matched_progress, 0.0, 1.0) * (before.actor_end - 1 - before.actor_start)));
   if (rest_frame_ <= ceiling) return;
   // Never back below the frame shown: the actor waits for the user, it does not rewind.
   rest_frame_ = std::max(ceiling, last_shown != kNoFrame ? std::min(last_shown, rest_frame_) : 0u);
