@@ -77,6 +77,11 @@ void MotionCourse::enter_primitive(int p, double progress, double start) noexcep
   other_frames_ = 0;
 }
 
+void MotionCourse::enter_pattern_led(int p) noexcept {
+  enter_primitive(p, 0.0, 0.0);
+  pattern_led_ = true;
+}
+
 void MotionCourse::enter_rest(int rest, std::uint32_t frame) noexcept {
   stage_ = 2 * rest;
   rest_last_ = rest_hold(rest);
@@ -151,8 +156,7 @@ CoursePlace MotionCourse::step(std::uint16_t motion, std::uint16_t recognised, s
       // Straight on, but the next one's regression says the user is already past its
       // end where they are at its start: it does not carry to this user (bk's throws on
       // tables of bd and dg). The recogniser, which named it, leads it instead.
-      enter_primitive(after, 0.0, 0.0);
-      pattern_led_ = true;
+      enter_pattern_led(after);
     } else if (after < count_ && recognised == after && !(at(after) >= kDoneProgress)) {
       // Straight on from the primitive before, which went past its middle: the user is
       // at this one's start now, wherever its regression puts them (a kick lower than
@@ -197,6 +201,25 @@ CoursePlace MotionCourse::step(std::uint16_t motion, std::uint16_t recognised, s
   const int skip = (next + 1) % count_;
   const bool skip_rose = current == 0 && count_ > 2 && skip_rise_.update(at(skip), memory_of(skip));
   if (current > 0 && current < count_ && recognised == current - 1) pace_by_pattern(matched_progress, last_shown);
+  // Straight on through an empty rest: the primitive before ends where this one begins,
+  // so a user who finished it is at this one's start, and the recogniser's word is the
+  // evidence "straight on" takes inside a primitive (the order in which the name and the
+  // done judgement come is the frames' accident). Entered the same way: counted from
+  // where its estimate stands, or led by the pattern when that is past its done mark.
+  // The match must have left the primitive's first reference frame: a user still at the
+  // end of the one before looks like that frame (the two primitives meet there).
+  const bool empty_rest =
+      current > 0 && current < count_ && primitive(current - 1).actor_end == primitive(current).actor_start;
+  if (empty_rest && recognised == next && matched_progress > 0.0 && std::isfinite(at(next))) {
+    if (!(at(next) >= kDoneProgress)) {
+      enter_primitive(next, at(next), at(next));
+      return advance();
+    }
+    if (pattern_floor_) {
+      enter_pattern_led(next);
+      return advance();
+    }
+  }
   if (again_rose && recognised == current - 1 && recognised != next) {
     enter_primitive(current - 1, at(current - 1), 0.0);
   } else if ((next_rose && (recognised == next || (at(next) >= 0.0 && at(next) < kDoneProgress))) || matched_rose) {

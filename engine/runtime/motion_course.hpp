@@ -40,7 +40,11 @@
 //    frame it matches moved on by kBeginRise of the pattern. The primitive before the
 //    rest begins again (a repetition) on the same rise with the recogniser's word, and
 //    from the rest before the motion the second primitive may begin so too (a user
-//    whose first primitive's estimate does not rise, or whom the recogniser sees late);
+//    whose first primitive's estimate does not rise, or whom the recogniser sees late).
+//    An empty rest (the primitive before ends where j begins) is left straight on, as
+//    from inside the primitive before: on the recogniser naming j with its matched
+//    frame past j's first, counted from where j's estimate stands, or led by the
+//    pattern when that is past its done mark;
 //  - placed, inside a primitive, when the recogniser has named it, unexpected, for
 //    kResyncSeconds and its estimate rose by kBeginRise meanwhile into its range (a user
 //    who arrived in the middle of the motion, or skipped part of it);
@@ -131,6 +135,8 @@ class MotionCourse {
   void pace_by_pattern(double matched_progress, std::uint32_t last_shown) noexcept;
   // start: the progress at which the user is at the primitive's start (0: the table's).
   void enter_primitive(int primitive, double progress, double start) noexcept;
+  // Its estimate is not believed: shown from its start, the matched pattern its progress.
+  void enter_pattern_led(int primitive) noexcept;
   double relative(double progress) const noexcept { return relative_progress(progress, start_); }
   void enter_rest(int rest, std::uint32_t frame) noexcept;
   const PrimitiveTable& primitive(int p) const noexcept;

@@ -486,6 +486,47 @@ TEST(FrameStep, APrimitiveWhoseEstimateIsPastItsEndAtItsStartIsLedByThePattern) 
   }
 }
 
+// Straight on through an empty rest: primitive 0 ends where primitive 1 begins, the
+// user finishes primitive 0 and goes on into primitive 1, and the recogniser names
+// primitive 1 only once primitive 0 was judged done (the course is in the rest between
+// them). As straight from inside primitive 0, the recogniser's word takes them in, and
+// primitive 1 counts from where its estimate stood: its regression puts the user 0.4 of
+// the way through at its start (a kick lower than training's), and the actor is shown
+// with the user from its first frame. A match still at primitive 1's first reference
+// frame is the pose that ends primitive 0 too, and is not taken for the next. Without
+// the rule, the rest waits for a rise: the actor holds primitive 0's last frame for 7
+// steps and is then shown half way through primitive 1, 12 frames ahead of the user.
+TEST(FrameStep, TheRecognisersWordAfterAPrimitiveIsDoneTakesTheUserStraightOnThroughAnEmptyRest) {
+  const StepTablesShape shape;  // 2 primitives of 40 frames back to back, no rests
+  Tables t = test::step_tables(shape);
+  constexpr double kAhead = 0.4;
+  const double range = shape.objective_step_mm * (shape.frames - 1);
+  for (MotionTable& m : t.motions) {
+    for (SubsetRegression& r : m.primitives[1].subsets) {
+      for (double& c : r.coefficient) c *= 1.0 - kAhead;
+      r.intercept = r.intercept * (1.0 - kAhead) + kAhead * range;
+    }
+  }
+  const std::uint32_t first = t.motions[1].primitives[1].actor_start;
+  FrameStep step(t, params(RecogniserKind::kInstant, RetrieverKind::kNearest));
+  step.set_coordinate_scale(1.0);  // these poses are no body to calibrate on
+  for (int k = 0; k < 5; ++k) step.step(test::step_user_frame(shape, 1, 0, 0.0));
+  PoseOutput out;
+  for (int k = 1; k <= 10; ++k) out = step.step(test::step_user_frame(shape, 1, 0, k / 10.0));
+  for (int k = 0; k < 3 && (out.flags & kPoseRest) == 0; ++k) out = step.step(test::step_user_frame(shape, 1, 0, 1.0));
+  ASSERT_EQ(out.flags & kPoseRest, kPoseRest) << "primitive 0 done";
+  ASSERT_EQ(out.primitive, 1);
+  out = step.step(test::step_user_frame(shape, 1, 1, 0.0));  // named, matched at its first frame
+  EXPECT_EQ(out.flags & kPoseRest, kPoseRest);
+  for (std::uint32_t k = 1; k <= 30; ++k) {
+    out = step.step(test::step_user_frame(shape, 1, 1, phase(k, shape.frames)));
+    ASSERT_EQ(out.flags & kPoseRest, 0) << k;
+    ASSERT_EQ(out.primitive, 1) << k;
+    EXPECT_LE(out.actor_frame, first + k + 1) << k << ": ahead of the user";
+    EXPECT_GE(out.actor_frame + 2, first + k) << k << ": behind the user";
+  }
+}
+
 // A primitive whose objective is reached half way through it (a foot that steps and
 // stands while the body goes on): the markers its regression reads stop there, its
 // estimate reaches its end when the user is half way, and the course judges it done. What
