@@ -188,7 +188,8 @@ CoursePlace MotionCourse::step(std::uint16_t motion, std::uint16_t recognised, s
   // of it without the rest of the motion), when its estimate rises out of its start.
   // The repetition needs the recogniser's word; the next one takes it, or an estimate
   // inside its range (a recogniser naming the wrong primitive at rest must not hold
-  // the user there).
+  // the user there), between primitives only while it names one of the two around the
+  // rest (below).
   const int next = current % count_;
   const bool next_rose = next_rise_.update(at(next), memory_of(next));
   const bool again_rose = current > 0 && again_rise_.update(at(current - 1), memory_of(current - 1));
@@ -200,7 +201,15 @@ CoursePlace MotionCourse::step(std::uint16_t motion, std::uint16_t recognised, s
   // user whose estimate of the next one does not rise, or who leaves it out).
   const int skip = (next + 1) % count_;
   const bool skip_rose = current == 0 && count_ > 2 && skip_rise_.update(at(skip), memory_of(skip));
-  if (current > 0 && current < count_ && recognised == current - 1) pace_by_pattern(matched_progress, last_shown);
+  // Between primitives, what is left of the one before moves on only on the
+  // recogniser's evidence: at its matched pattern's pace while it names that one, at
+  // the actor's own tempo while it names the next (the user is where the two meet).
+  // A name of any other primitive says nothing of where the user is (a user standing
+  // still resembles the start or end of more than one): the actor waits, and a rise of
+  // the next one's estimate does not take the user in without its name then.
+  const bool between = current > 0 && current < count_;
+  if (between && recognised == current - 1) pace_by_pattern(matched_progress, last_shown);
+  const bool wait = between && recognised != next && recognised != current - 1;
   // Straight on through an empty rest: the primitive before ends where this one begins,
   // so a user who finished it is at this one's start, and the recogniser's word is the
   // evidence "straight on" takes inside a primitive (the order in which the name and the
@@ -208,8 +217,7 @@ CoursePlace MotionCourse::step(std::uint16_t motion, std::uint16_t recognised, s
   // where its estimate stands, or led by the pattern when that is past its done mark.
   // The match must have left the primitive's first reference frame: a user still at the
   // end of the one before looks like that frame (the two primitives meet there).
-  const bool empty_rest =
-      current > 0 && current < count_ && primitive(current - 1).actor_end == primitive(current).actor_start;
+  const bool empty_rest = between && primitive(current - 1).actor_end == primitive(current).actor_start;
   if (empty_rest && recognised == next && matched_progress > 0.0 && std::isfinite(at(next))) {
     if (!(at(next) >= kDoneProgress)) {
       enter_primitive(next, at(next), at(next));
@@ -222,12 +230,13 @@ CoursePlace MotionCourse::step(std::uint16_t motion, std::uint16_t recognised, s
   }
   if (again_rose && recognised == current - 1 && recognised != next) {
     enter_primitive(current - 1, at(current - 1), 0.0);
-  } else if ((next_rose && (recognised == next || (at(next) >= 0.0 && at(next) < kDoneProgress))) || matched_rose) {
+  } else if ((next_rose && (recognised == next || (!wait && at(next) >= 0.0 && at(next) < kDoneProgress))) ||
+             matched_rose) {
     enter_primitive(next, at(next), 0.0);
   } else if (skip_rose && recognised == skip && at(skip) >= 0.0 && at(skip) < kDoneProgress) {
     enter_primitive(skip, at(skip), 0.0);
   }
-  return advance();
+  return advance(!wait);
 }
 
 void MotionCourse::pace_by_pattern(double matched_progress, std::uint32_t last_shown) noexcept {
@@ -244,7 +253,7 @@ void MotionCourse::pace_by_pattern(double matched_progress, std::uint32_t last_s
   rest_frame_ = std::max(ceiling, last_shown != kNoFrame ? std::min(last_shown, rest_frame_) : 0u);
 }
 
-CoursePlace MotionCourse::advance() noexcept {
+CoursePlace MotionCourse::advance(bool play_on) noexcept {
   CoursePlace out;
   out.in_primitive = (stage_ % 2) == 1;
   if (out.in_primitive) {
@@ -255,7 +264,7 @@ CoursePlace MotionCourse::advance() noexcept {
   }
   out.primitive = static_cast<std::uint16_t>((stage_ / 2) % count_);
   out.rest_frame = rest_frame_;
-  rest_frame_ = std::min(rest_frame_ + 1, std::max(rest_frame_, rest_last_));
+  if (play_on) rest_frame_ = std::min(rest_frame_ + 1, std::max(rest_frame_, rest_last_));
   return out;
 }
 

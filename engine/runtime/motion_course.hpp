@@ -36,7 +36,8 @@
 //    its smoothed progress has risen by kBeginRise above its lowest since the rest
 //    began (forgetting over half j's duration) and the recogniser names j or the
 //    progress lies inside j's range (an estimate far outside its primitive is
-//    extrapolation, not evidence); or when the recogniser names j and the reference
+//    extrapolation, not evidence; between primitives, only while the recogniser names
+//    one of the two around the rest: below); or when the recogniser names j and the reference
 //    frame it matches moved on by kBeginRise of the pattern. The primitive before the
 //    rest begins again (a repetition) on the same rise with the recogniser's word, and
 //    from the rest before the motion the second primitive may begin so too (a user
@@ -56,8 +57,11 @@
 //    Between primitives, what is left of the primitive before is played no faster than
 //    the user goes: while the recogniser names that primitive, the actor goes no
 //    further than its matched pattern frame (a primitive done by an estimate that ran
-//    ahead of the user). Not after the last primitive: a user standing there looks like
-//    its end for as long as they stand, and the actor would never reach its rest.
+//    ahead of the user), and while it names any primitive but that one or the next the
+//    actor waits (a name that says nothing of where the user is), nor does a rise of
+//    the next one's estimate begin it without its name. Not after the last
+//    primitive: a user standing there looks like its end for as long as they stand, and
+//    the actor would never reach its rest.
 // The thresholds are fractions of each primitive's own objective range or duration, so
 // they hold for any body size, range of motion or tempo; only kResyncSeconds is a time
 // (how long a name must persist before it counts).
@@ -128,8 +132,9 @@ class MotionCourse {
     bool update(double progress, double memory_frames) noexcept;
   };
 
-  // This frame's place; in a rest, the actor frame moves on for the next.
-  CoursePlace advance() noexcept;
+  // This frame's place; in a rest, the actor frame moves on for the next unless told
+  // to wait.
+  CoursePlace advance(bool play_on = true) noexcept;
   // In a rest between primitives, while the recogniser names the primitive before it:
   // the actor frame shown is no later than that primitive's matched pattern frame.
   void pace_by_pattern(double matched_progress, std::uint32_t last_shown) noexcept;

@@ -593,6 +593,86 @@ TEST(FrameStep, WhatIsLeftOfAPrimitiveDoneTooEarlyIsPlayedAtTheUsersPace) {
   EXPECT_GE(last_between, at_done + 5);  // ... which the actor goes through with the user
 }
 
+// The same primitive done too early, now the second of three, and a user who stops
+// half way through it and stands: the recogniser, which found them in primitive 1,
+// names primitive 0 while they stand (a pose at rest resembles more than one
+// primitive's start or end). Neither the primitive before the rest nor the next, that
+// name says nothing of where the user is, and the actor waits where it was instead of
+// playing the rest of primitive 1 at its own tempo, nor does a rise of primitive 2's
+// estimate without its name take the user into it; when the user goes on, the actor
+// goes on with them.
+TEST(FrameStep, WhatIsLeftOfAPrimitiveDoneTooEarlyWaitsWhileTheRecogniserNamesAnother) {
+  StepTablesShape shape;
+  shape.primitives = 3;  // of 40 frames back to back, no rests
+  Tables t = test::step_tables(shape);
+  const double range = shape.objective_step_mm * (shape.frames - 1);
+  for (MotionTable& m : t.motions) {
+    PrimitiveTable& p = m.primitives[1];
+    for (std::size_t k = 0; k < p.objective.size(); ++k) {
+      p.objective[k] = static_cast<float>(std::min(range, 2.0 * shape.objective_step_mm * k));
+    }
+    for (SubsetRegression& r : p.subsets) {
+      for (double& c : r.coefficient) c *= 2.0;
+      r.intercept *= 2.0;
+    }
+  }
+  ASSERT_EQ(validate_tables(t), "");
+  const auto user_at = [&](double s) {  // in primitive 1; markers 1-3 stop at phase 0.5
+    Frame f = test::step_user_frame(shape, 1, 1, s);
+    const Frame planted = test::step_user_frame(shape, 1, 1, std::min(s, 0.5));
+    for (std::size_t u = 1; u <= 3; ++u) f.position_mm[u] = planted.position_mm[u];
+    return f;
+  };
+  FrameStep step(t, params(RecogniserKind::kInstant, RetrieverKind::kPredicted));
+  step.set_coordinate_scale(1.0);  // these poses are no body to calibrate on
+  for (int k = 0; k < 5; ++k) step.step(test::step_user_frame(shape, 1, 0, 0.0));
+  for (std::uint32_t k = 1; k < shape.frames; ++k)
+    step.step(test::step_user_frame(shape, 1, 0, phase(k, shape.frames)));
+  // Through primitive 1 at half the actor's tempo until it is judged done.
+  const int steps = 2 * static_cast<int>(shape.frames - 1);
+  PoseOutput out;
+  int k = 1;
+  for (; k <= steps; ++k) {
+    out = step.step(user_at(static_cast<double>(k) / steps));
+    if ((out.flags & kPoseRest) != 0) break;
+  }
+  ASSERT_EQ(out.flags & kPoseRest, kPoseRest) << "primitive 1 done early";
+  ASSERT_EQ(out.primitive, 2);
+  const double stood = static_cast<double>(k) / steps;
+  ASSERT_LT(stood, 0.6);
+  const std::uint32_t first = t.motions[1].primitives[1].actor_start;
+  ASSERT_LT(out.actor_frame, first + 30) << "a good part of primitive 1 still to come";
+  // The user moves as in primitive 0 (its end looks like them), which raises primitive
+  // 2's estimate inside its range (every primitive here reads the same markers); then
+  // stands, named primitive 0. The frame moved on at the step before is shown, and
+  // then held; without primitive 2's name its rise does not take the user into it.
+  const std::uint32_t at_done = out.actor_frame;
+  out = step.step(test::step_user_frame(shape, 1, 0, 0.3));
+  const std::uint32_t waiting = out.actor_frame;
+  EXPECT_LE(waiting, at_done + 1);
+  for (int n = 1; n <= 8; ++n) {  // under kResyncSeconds of primitive 0's name
+    out = step.step(test::step_user_frame(shape, 1, 0, 0.3 + 0.04 * n));
+    ASSERT_EQ(out.flags & kPoseRest, kPoseRest) << n << ": taken into primitive " << out.primitive;
+    EXPECT_EQ(out.actor_frame, waiting) << n << ": the actor played on";
+  }
+  for (int n = 0; n < 20; ++n) {
+    out = step.step(test::step_user_frame(shape, 1, 0, 1.0));
+    ASSERT_EQ(out.flags & kPoseRest, kPoseRest) << n;
+    EXPECT_EQ(out.actor_frame, waiting) << n << ": the actor played on while the user stood";
+  }
+  // The user goes on: the actor with them, at their pace.
+  for (int n = 1; k + n <= steps; ++n) {
+    const double s = static_cast<double>(k + n) / steps;
+    out = step.step(user_at(s));
+    if ((out.flags & kPoseRest) == 0) break;  // primitive 2
+    EXPECT_GE(out.actor_frame, waiting) << s;
+    EXPECT_LE(out.actor_frame,
+              std::max(waiting, first + static_cast<std::uint32_t>(std::lround(s * (shape.frames - 1))) + 1))
+        << s << ": ahead of the user";
+  }
+  EXPECT_GT(out.actor_frame, waiting + 5);
+}
+
 // Repetitions of a single-primitive motion: each comes out of the rest after the last
 // repetition, which is the rest before the first.
 TEST(FrameStep, EachRepetitionOfAMoveBeginsFromTheRest) {
