@@ -37,11 +37,12 @@
 //    began (forgetting over half j's duration) and the recogniser names j or the
 //    progress lies inside j's range (an estimate far outside its primitive is
 //    extrapolation, not evidence; between primitives, only while the recogniser names
-//    one of the two around the rest: below); or when the recogniser names j and the reference
-//    frame it matches moved on by kBeginRise of the pattern. The primitive before the
-//    rest begins again (a repetition) on the same rise with the recogniser's word, and
-//    from the rest before the motion the second primitive may begin so too (a user
-//    whose first primitive's estimate does not rise, or whom the recogniser sees late).
+//    one of the two around the rest: below); or when the recogniser names j and the
+//    reference frame it matches moved on by kBeginRise of the pattern. The primitive
+//    before the rest begins again (a repetition) on the same rise with the recogniser's
+//    word, and from the rest before the motion the second primitive may begin so too (a
+//    user whose first primitive's estimate does not rise, or whom the recogniser sees
+//    late).
 //    An empty rest (the primitive before ends where j begins) is left straight on, as
 //    from inside the primitive before: on the recogniser naming j with its matched
 //    frame past j's first, counted from where j's estimate stands, or led by the
@@ -59,9 +60,9 @@
 //    further than its matched pattern frame (a primitive done by an estimate that ran
 //    ahead of the user), and while it names any primitive but that one or the next the
 //    actor waits (a name that says nothing of where the user is), nor does a rise of
-//    the next one's estimate begin it without its name. Not after the last
-//    primitive: a user standing there looks like its end for as long as they stand, and
-//    the actor would never reach its rest.
+//    the next one's estimate begin it without its name. Not after the last primitive:
+//    a user standing there looks like its end for as long as they stand, and the actor
+//    would never reach its rest.
 // The thresholds are fractions of each primitive's own objective range or duration, so
 // they hold for any body size, range of motion or tempo; only kResyncSeconds is a time
 // (how long a name must persist before it counts).
