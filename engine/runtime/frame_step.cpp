@@ -30,6 +30,18 @@ struct FrameStep::State {
   // The pattern floor lifted `last` above the frame its retrieval gave: it holds there
   // until the retrieval passes it (FrameStep::step).
   bool last_lifted = false;
+  // The actor frame the recogniser's matched reference frame stood for at the last
+  // frame, when it named the primitive shown (else kNoPatternFrame): how fast the
+  // pattern moves, which bounds how fast the actor may run ahead of it.
+  static constexpr std::uint32_t kNoPatternFrame = 0xFFFFFFFFu;
+  std::uint32_t last_pattern_frame = kNoPatternFrame;
+  // Keeps what this frame shows for the next one, and returns it.
+  PoseOutput show(const PoseOutput& out, bool lifted = false, std::uint32_t pattern_frame = kNoPatternFrame) noexcept {
+    last = out;
+    last_lifted = lifted;
+    last_pattern_frame = pattern_frame;
+    return out;
+  }
   // The motion recognised at the last frame that had input (kNoMotion before any):
   // kPoseSwitched marks a change of it.
   std::uint16_t recognised_motion = kNoMotion;
@@ -94,8 +106,7 @@ bool FrameStep::calibrated() const noexcept { return state_->calibrated; }
 void FrameStep::reset() noexcept {
   state_->recogniser->reset();
   state_->retriever->reset();
-  state_->last = PoseOutput{};
-  state_->last_lifted = false;
+  state_->show(PoseOutput{});
   state_->recognised_motion = kNoMotion;
   state_->course.reset();
   if (!state_->scale_fixed) {
@@ -193,9 +204,7 @@ PoseOutput FrameStep::step(const Frame& frame) noexcept {
     const unsigned all = (1u << reported.variables.size()) - 1u;
     if (mask != all) flags |= kPoseDegraded;
     out.flags = static_cast<std::uint8_t>(flags | kPoseRest | (std::isfinite(y) ? kPoseValid : 0));
-    s.last = out;
-    s.last_lifted = false;
-    return out;
+    return s.show(out);
   }
   primitive_index = place.primitive;
   const unsigned mask = s.masks[primitive_index];
@@ -217,17 +226,13 @@ PoseOutput FrameStep::step(const Frame& frame) noexcept {
       out.score = 0.0f;
     }
     out.flags = flags;
-    s.last = out;
-    s.last_lifted = false;
-    return out;
+    return s.show(out);
   }
   if (!std::isfinite(y)) {
     // Only a coordinate of absurd magnitude can get here (the frame caps them at
     // kMaxCoordinateMm); treat it as no estimate rather than retrieve with it.
     out.flags = static_cast<std::uint8_t>(flags | kPoseDegraded);
-    s.last = out;
-    s.last_lifted = false;
-    return out;
+    return s.show(out);
   }
   // The frame is retrieved from the estimate as the course counts it: from where the
   // user began the primitive (motion_course.hpp), or at its start where the course does
@@ -241,7 +246,8 @@ PoseOutput FrameStep::step(const Frame& frame) noexcept {
           : first + relative_progress(s.progress[primitive_index], place.start_progress) * (last - first);
   const Retrieval retrieval = s.retriever->retrieve(motion, primitive_index, y_from_start);
   out.actor_frame = retrieval.actor_frame;
-  if (s.pattern_floor && recognition.primitive.primitive == primitive_index) {
+  const bool named_here = recognition.primitive.primitive == primitive_index;
+  if (s.pattern_floor && named_here) {
     // The recogniser's own evidence of how far the user is: the actor frame paired
     // with the reference frame their pose matches. A regression that does not carry
     // to this take or person flattens (its estimate stops rising while the user goes
@@ -256,14 +262,23 @@ PoseOutput FrameStep::step(const Frame& frame) noexcept {
   // recogniser's match falls back or names another primitive: the floor may move the
   // actor on, never make it go back.
   if (s.pattern_floor && shown_here && s.last_lifted) out.actor_frame = std::max(out.actor_frame, s.last.actor_frame);
+  if (s.pattern_floor && shown_here && named_here && s.last_pattern_frame != State::kNoPatternFrame) {
+    // The same evidence bounds the other side: ahead of the matched pattern frame the
+    // actor goes no faster than the pattern moves, plus the floor's one frame per step. A
+    // regression that does not carry can also race (a way back whose estimate crosses
+    // the primitive in a third of its frames); the pattern frame itself, and the frame
+    // shown before, stay reachable.
+    const std::int64_t moved = static_cast<std::int64_t>(pattern_frame) - s.last_pattern_frame;
+    const std::int64_t fastest = s.last.actor_frame + std::max<std::int64_t>(1, moved + 1);
+    const auto limit = static_cast<std::uint32_t>(std::max<std::int64_t>(fastest, pattern_frame));
+    out.actor_frame = std::min(out.actor_frame, limit);
+  }
   const bool lifted = out.actor_frame > retrieval.actor_frame;
   out.estimate = static_cast<float>(y);
   out.score = retrieval.score;
   out.flags = static_cast<std::uint8_t>(flags | kPoseValid);
   out.regression_subset = static_cast<std::uint8_t>(mask);
-  s.last = out;
-  s.last_lifted = lifted;
-  return out;
+  return s.show(out, lifted, named_here ? pattern_frame : State::kNoPatternFrame);
 }
 
 }  // namespace kata

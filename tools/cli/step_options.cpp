@@ -66,8 +66,8 @@ void add_step_options(CLI::App& command, StepChoice& choice, EvalParams& params,
   command.add_flag_callback(
       "--no-pattern-floor", [&params] { params.selected.pattern_floor = false; },
       "retrieve inside a primitive by the regression alone, as the paper does: without the recogniser's matched "
-      "pattern frame as a floor under the actor frame (kata's, on by default; docs/method.md section 7, 'The pattern "
-      "as a floor')");
+      "pattern frame as a floor under the actor frame and a limit on how fast the actor runs ahead of it (kata's, on "
+      "by default; docs/method.md section 7, 'The pattern as a floor')");
   command
       .add_option("--scale", params.coordinate_scale,
                   "body-size factor applied to the root-relative coordinates (the tables' body size / the user's); "

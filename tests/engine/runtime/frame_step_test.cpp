@@ -527,6 +527,53 @@ TEST(FrameStep, TheRecognisersWordAfterAPrimitiveIsDoneTakesTheUserStraightOnThr
   }
 }
 
+// A primitive whose regression races: its estimate crosses the primitive three times as
+// fast as the user (a way back whose estimate is at its end a third of the way down).
+// The recogniser's matched pattern frame follows the user, one frame per step; the
+// actor may run ahead of it no faster than the pattern moves plus one frame per step,
+// and never falls behind it. Without the pattern floor (the paper's retrieval) the
+// regression alone decides, and the actor runs at three frames per step.
+TEST(FrameStep, AheadOfTheMatchedPatternTheActorGoesNoFasterThanThePatternMovesPlusOneFrame) {
+  const StepTablesShape shape;  // 2 primitives of 40 frames back to back, no rests
+  Tables t = test::step_tables(shape);
+  for (MotionTable& m : t.motions) {
+    for (SubsetRegression& r : m.primitives[0].subsets) {  // y = 3 range s
+      for (double& c : r.coefficient) c *= 3.0;
+      r.intercept *= 3.0;
+    }
+  }
+  const std::uint32_t first = t.motions[1].primitives[0].actor_start;
+  for (const bool floor : {true, false}) {
+    SCOPED_TRACE(floor);
+    FrameStepParams p = params(RecogniserKind::kInstant, RetrieverKind::kNearest);
+    p.pattern_floor = floor;
+    FrameStep step(t, p);
+    step.set_coordinate_scale(1.0);  // these poses are no body to calibrate on
+    for (int k = 0; k < 5; ++k) step.step(test::step_user_frame(shape, 1, 0, 0.0));
+    std::uint32_t shown = 0, fastest = 0;
+    bool entered = false;
+    for (std::uint32_t k = 1; k <= 10; ++k) {
+      const PoseOutput out = step.step(test::step_user_frame(shape, 1, 0, phase(k, shape.frames)));
+      if ((out.flags & kPoseRest) != 0) continue;  // the rest before the motion
+      ASSERT_EQ(out.primitive, 0) << k;
+      if (entered) fastest = std::max(fastest, out.actor_frame - shown);
+      if (floor) {
+        EXPECT_GE(out.actor_frame, first + k) << k << ": behind the pattern";
+      }
+      entered = true;
+      shown = out.actor_frame;
+    }
+    ASSERT_TRUE(entered);
+    if (floor) {
+      EXPECT_LE(fastest, 2u);
+      EXPECT_LE(shown, first + 24);  // at the user's frame 10
+    } else {
+      EXPECT_GE(fastest, 3u);
+      EXPECT_GE(shown, first + 29);
+    }
+  }
+}
+
 // A primitive whose objective is reached half way through it (a foot that steps and
 // stands while the body goes on): the markers its regression reads stop there, its
 // estimate reaches its end when the user is half way, and the course judges it done. What
