@@ -75,8 +75,8 @@ class FrameStep {
   // through the actor's rests and primitives in order, so a user at rest before a move
   // sees the actor's rest before it, never the end of the move that looks alike. Inside
   // a primitive the actor frame is retrieved from its estimate (with the actor frame
-  // paired with the recogniser's matched reference frame as a floor,
-  // FrameStepParams::pattern_floor); in a rest the output
+  // paired with the recogniser's matched reference frame as a floor and a limit on how
+  // fast the actor runs ahead of it, FrameStepParams::pattern_floor); in a rest the output
   // carries kPoseRest (with kPoseValid when the next primitive's estimate exists), the
   // actor frame of the rest, and the primitive that comes next with its estimate.
   PoseOutput step(const Frame& frame) noexcept;
