@@ -273,6 +273,33 @@ Tables with_rests(Tables t, std::uint32_t before, std::uint32_t between, std::ui
   return t;
 }
 
+// Primitive p of every motion reaches its objective half way through (a foot that
+// steps and stands while the body goes on): the objective, and the regression that
+// predicts it from user markers 1-3, are y = 2 range s for a user at phase s, the
+// objective of the user's own frame until half way.
+void reach_the_objective_half_way(Tables& t, const StepTablesShape& shape, std::size_t p) {
+  const double range = shape.objective_step_mm * (shape.frames - 1);
+  for (MotionTable& m : t.motions) {
+    PrimitiveTable& prim = m.primitives[p];
+    for (std::size_t k = 0; k < prim.objective.size(); ++k) {
+      prim.objective[k] = static_cast<float>(std::min(range, 2.0 * shape.objective_step_mm * k));
+    }
+    for (SubsetRegression& r : prim.subsets) {
+      for (double& c : r.coefficient) c *= 2.0;
+      r.intercept *= 2.0;
+    }
+  }
+}
+
+// The user of such a primitive (motion 1, primitive p) at phase s: markers 1-3 (the
+// regressions' variables) stop at phase 0.5, the others go on to its end.
+Frame planted_half_way(const StepTablesShape& shape, std::size_t p, double s) {
+  Frame f = test::step_user_frame(shape, 1, p, s);
+  const Frame planted = test::step_user_frame(shape, 1, p, std::min(s, 0.5));
+  for (std::size_t u = 1; u <= 3; ++u) f.position_mm[u] = planted.position_mm[u];
+  return f;
+}
+
 // The course of a motion (engine/runtime/motion_course.hpp) through the step: the rest
 // before the move, the move, the rest after it.
 TEST(FrameStep, TheActorRestsBeforeTheMoveMovesWithTheUserAndRestsAfterIt) {
@@ -585,28 +612,9 @@ TEST(FrameStep, AheadOfTheMatchedPatternTheActorGoesNoFasterThanThePatternMovesP
 TEST(FrameStep, WhatIsLeftOfAPrimitiveDoneTooEarlyIsPlayedAtTheUsersPace) {
   const StepTablesShape shape;  // 2 primitives of 40 frames back to back, no rests
   Tables t = test::step_tables(shape);
-  // The objective, and the regression that predicts it from user markers 1-3: y = 2
-  // range s for a user at phase s, the objective of the user's own frame until half way.
-  const double range = shape.objective_step_mm * (shape.frames - 1);
-  for (MotionTable& m : t.motions) {
-    PrimitiveTable& p = m.primitives[0];
-    for (std::size_t k = 0; k < p.objective.size(); ++k) {
-      p.objective[k] = static_cast<float>(std::min(range, 2.0 * shape.objective_step_mm * k));
-    }
-    for (SubsetRegression& r : p.subsets) {
-      for (double& c : r.coefficient) c *= 2.0;
-      r.intercept *= 2.0;
-    }
-  }
+  reach_the_objective_half_way(t, shape, 0);
   ASSERT_EQ(validate_tables(t), "");
-  // The user: markers 1-3 (the regressions' variables) stop at phase 0.5, the others
-  // go on to the end of the primitive.
-  const auto user_at = [&](double s) {
-    Frame f = test::step_user_frame(shape, 1, 0, s);
-    const Frame planted = test::step_user_frame(shape, 1, 0, std::min(s, 0.5));
-    for (std::size_t u = 1; u <= 3; ++u) f.position_mm[u] = planted.position_mm[u];
-    return f;
-  };
+  const auto user_at = [&](double s) { return planted_half_way(shape, 0, s); };
   FrameStep step(t, params(RecogniserKind::kInstant, RetrieverKind::kPredicted));
   step.set_coordinate_scale(1.0);  // these poses are no body to calibrate on
   for (int k = 0; k < 5; ++k) step.step(user_at(0.0));
@@ -652,24 +660,9 @@ TEST(FrameStep, WhatIsLeftOfAPrimitiveDoneTooEarlyWaitsWhileTheRecogniserNamesAn
   StepTablesShape shape;
   shape.primitives = 3;  // of 40 frames back to back, no rests
   Tables t = test::step_tables(shape);
-  const double range = shape.objective_step_mm * (shape.frames - 1);
-  for (MotionTable& m : t.motions) {
-    PrimitiveTable& p = m.primitives[1];
-    for (std::size_t k = 0; k < p.objective.size(); ++k) {
-      p.objective[k] = static_cast<float>(std::min(range, 2.0 * shape.objective_step_mm * k));
-    }
-    for (SubsetRegression& r : p.subsets) {
-      for (double& c : r.coefficient) c *= 2.0;
-      r.intercept *= 2.0;
-    }
-  }
+  reach_the_objective_half_way(t, shape, 1);
   ASSERT_EQ(validate_tables(t), "");
-  const auto user_at = [&](double s) {  // in primitive 1; markers 1-3 stop at phase 0.5
-    Frame f = test::step_user_frame(shape, 1, 1, s);
-    const Frame planted = test::step_user_frame(shape, 1, 1, std::min(s, 0.5));
-    for (std::size_t u = 1; u <= 3; ++u) f.position_mm[u] = planted.position_mm[u];
-    return f;
-  };
+  const auto user_at = [&](double s) { return planted_half_way(shape, 1, s); };
   FrameStep step(t, params(RecogniserKind::kInstant, RetrieverKind::kPredicted));
   step.set_coordinate_scale(1.0);  // these poses are no body to calibrate on
   for (int k = 0; k < 5; ++k) step.step(test::step_user_frame(shape, 1, 0, 0.0));
