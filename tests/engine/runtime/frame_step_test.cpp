@@ -273,6 +273,19 @@ Tables with_rests(Tables t, std::uint32_t before, std::uint32_t between, std::ui
   return t;
 }
 
+// Primitive p of every motion as a user whose estimate of it starts `ahead` of the way
+// through (a kick lower than training's): y = range (ahead + (1 - ahead) s) for a user
+// at phase s, reaching its end as the user does.
+void start_the_estimate_ahead(Tables& t, const StepTablesShape& shape, std::size_t p, double ahead) {
+  const double range = shape.objective_step_mm * (shape.frames - 1);
+  for (MotionTable& m : t.motions) {
+    for (SubsetRegression& r : m.primitives[p].subsets) {
+      for (double& c : r.coefficient) c *= 1.0 - ahead;
+      r.intercept = r.intercept * (1.0 - ahead) + ahead * range;
+    }
+  }
+}
+
 // Primitive p of every motion reaches its objective half way through (a foot that
 // steps and stands while the body goes on): the objective, and the regression that
 // predicts it from user markers 1-3, are y = 2 range s for a user at phase s, the
@@ -421,13 +434,7 @@ TEST(FrameStep, APrimitiveEnteredFromTheOneBeforeCountsFromWhereItsEstimateStood
   Tables t = test::step_tables(shape);
   constexpr double kAhead = 0.4;
   const double range = shape.objective_step_mm * (shape.frames - 1);
-  for (MotionTable& m : t.motions) {
-    for (SubsetRegression& r : m.primitives[1].subsets) {
-      // y = range (0.4 + 0.6 s) for a user at phase s of primitive 1.
-      for (double& c : r.coefficient) c *= 1.0 - kAhead;
-      r.intercept = r.intercept * (1.0 - kAhead) + kAhead * range;
-    }
-  }
+  start_the_estimate_ahead(t, shape, 1, kAhead);  // y = range (0.4 + 0.6 s)
   const std::uint32_t first = t.motions[1].primitives[1].actor_start;
   for (const double before : {0.7, 0.3}) {
     SCOPED_TRACE(before);
@@ -526,14 +533,7 @@ TEST(FrameStep, APrimitiveWhoseEstimateIsPastItsEndAtItsStartIsLedByThePattern) 
 TEST(FrameStep, TheRecognisersWordAfterAPrimitiveIsDoneTakesTheUserStraightOnThroughAnEmptyRest) {
   const StepTablesShape shape;  // 2 primitives of 40 frames back to back, no rests
   Tables t = test::step_tables(shape);
-  constexpr double kAhead = 0.4;
-  const double range = shape.objective_step_mm * (shape.frames - 1);
-  for (MotionTable& m : t.motions) {
-    for (SubsetRegression& r : m.primitives[1].subsets) {
-      for (double& c : r.coefficient) c *= 1.0 - kAhead;
-      r.intercept = r.intercept * (1.0 - kAhead) + kAhead * range;
-    }
-  }
+  start_the_estimate_ahead(t, shape, 1, 0.4);
   const std::uint32_t first = t.motions[1].primitives[1].actor_start;
   FrameStep step(t, params(RecogniserKind::kInstant, RetrieverKind::kNearest));
   step.set_coordinate_scale(1.0);  // these poses are no body to calibrate on
