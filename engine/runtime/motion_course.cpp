@@ -232,7 +232,15 @@ CoursePlace MotionCourse::step(std::uint16_t motion, std::uint16_t recognised, s
     enter_primitive(current - 1, at(current - 1), 0.0);
   } else if ((next_rose && (recognised == next || (!wait && at(next) >= 0.0 && at(next) < kDoneProgress))) ||
              matched_rose) {
-    enter_primitive(next, at(next), 0.0);
+    // A rise past the middle while the recogniser's match is still at the primitive's
+    // first reference frame: regression and recogniser disagree by more than half the
+    // primitive, and the user's pose is that of its start (a stance the regression was
+    // not trained on: bk's kick in take 012, its estimate 0.86 of the way at the take's
+    // third frame). As straight on from the primitive before, its progress counts from
+    // where its estimate stands. A smaller lead is believed: a recogniser that lags a
+    // fast start matches the start for a while too.
+    const bool looks_like_start = recognised == next && !(matched_progress > 0.0) && at(next) >= kTurnBackPeak;
+    enter_primitive(next, at(next), looks_like_start ? at(next) : 0.0);
   } else if (skip_rose && recognised == skip && at(skip) >= 0.0 && at(skip) < kDoneProgress) {
     enter_primitive(skip, at(skip), 0.0);
   }

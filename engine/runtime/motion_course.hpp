@@ -42,7 +42,10 @@
 //    before the rest begins again (a repetition) on the same rise with the recogniser's
 //    word, and from the rest before the motion the second primitive may begin so too (a
 //    user whose first primitive's estimate does not rise, or whom the recogniser sees
-//    late).
+//    late). A rise that puts j past its middle (kTurnBackPeak) while the recogniser
+//    names j with its match still at j's first reference frame counts from where j's
+//    estimate stands (CoursePlace::start_progress): the user's pose is that of j's
+//    start, wherever a regression that does not carry to them puts it.
 //    An empty rest (the primitive before ends where j begins) is left straight on, as
 //    from inside the primitive before: on the recogniser naming j with its matched
 //    frame past j's first, counted from where j's estimate stands, or led by the
@@ -94,7 +97,8 @@ struct CoursePlace {
   // In a primitive: the progress its estimate had when the user began it, from which
   // its progress counts (relative_progress), in (0, kDoneProgress); 0 unless it was
   // entered straight from the primitive before, past that one's middle, with its
-  // estimate above its start.
+  // estimate above its start, or from a rest on an estimate past its middle while the
+  // recogniser matched its first reference frame.
   double start_progress = 0.0;
   // In a primitive: its estimate is not believed (entered with it past the done mark):
   // the frame is retrieved at its start, and the pattern floor moves it on.

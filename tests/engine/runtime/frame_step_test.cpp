@@ -394,6 +394,79 @@ TEST(FrameStep, AUserAtRestWhomTheRecogniserTakesForTheEndIsShownBeforeTheMove) 
   }
 }
 
+// A user at rest before the move whose regression of its first primitive does not
+// carry (a stance the training takes did not have: here a marker that the primitive's
+// regression reads, leant off along an axis no reference pattern moves on, so that the
+// recogniser still matches the primitive's first reference frame): the estimate jumps
+// from the start past the middle (0.7 of the way) while the user's pose is the start's.
+// The estimate and the recogniser disagree by more than half the primitive, and the
+// user's pose is the evidence: the primitive counts from where its estimate stood, as
+// straight on from a primitive before. The actor is shown from its first frame and
+// follows the user from there. An estimate that has not passed the middle is believed
+// (a recogniser that lags a fast start). Without the rule the actor is shown 27 frames
+// into the primitive while the user stands at its start.
+TEST(FrameStep, AnEstimatePastTheMiddleWhileThePoseIsStillTheStartsCountsFromWhereItStood) {
+  const StepTablesShape shape;  // 2 primitives of 40 frames, sharing their variables
+  const double range = shape.objective_step_mm * (shape.frames - 1);
+  for (const double lean_fraction : {0.7, 0.3}) {
+    SCOPED_TRACE(lean_fraction);
+    Tables t = with_rests(test::step_tables(shape), 10, 5, 10);
+    // Primitive 0 reads user markers 1 and 2 along x, as before, and marker 3 along z:
+    // y = range (1 - lean_fraction) s + z3 for a user at phase s.
+    for (MotionTable& m : t.motions) {
+      PrimitiveTable& prim = m.primitives[0];
+      prim.variables[2] = {3, 2};
+      for (unsigned mask = 1; mask < 8u; ++mask) {
+        SubsetRegression& r = prim.subsets[mask - 1];
+        r.intercept = 0.0;
+        const int along_x = static_cast<int>(mask & 1u) + static_cast<int>((mask >> 1) & 1u);
+        for (std::size_t i = 0; i < 3; ++i) {
+          r.coefficient[i] = 0.0;
+          if ((mask & (1u << i)) == 0) continue;
+          if (i == 2) {
+            r.coefficient[i] = 1.0;
+            continue;
+          }
+          const std::size_t u = i + 1;
+          r.coefficient[i] = range * (1.0 - lean_fraction) / (200.0 * test::user_marker_gain(u) * along_x);
+          r.intercept -= r.coefficient[i] * 40.0 * static_cast<double>(u);
+        }
+      }
+    }
+    ASSERT_EQ(validate_tables(t), "");
+    const std::uint32_t first = t.motions[1].primitives[0].actor_start;
+    const auto user_at = [&](double s, double lean_mm) {
+      Frame f = test::step_user_frame(shape, 1, 0, s);
+      f.position_mm[3].z() += static_cast<float>(lean_mm);
+      return f;
+    };
+    FrameStep step(t, params(RecogniserKind::kInstant, RetrieverKind::kNearest));
+    step.set_coordinate_scale(1.0);  // these poses are no body to calibrate on
+    for (int k = 0; k < 12; ++k) step.step(user_at(0.0, 0.0));
+    const double lean = lean_fraction * range;
+    PoseOutput out = step.step(user_at(0.0, lean));
+    for (int k = 0; k < 3 && (out.flags & kPoseRest) != 0; ++k) out = step.step(user_at(0.0, lean));
+    ASSERT_EQ(out.flags & kPoseRest, 0) << "the estimate rose: the move begins";
+    ASSERT_EQ(out.primitive, 0);
+    EXPECT_NEAR(out.estimate, lean, 1e-2);  // the regression's own estimate, reported
+    if (lean_fraction < 0.5) {
+      EXPECT_EQ(out.actor_frame, first + 12);  // 0.3 of 39 frames, rounded to the nearest objective
+      continue;
+    }
+    EXPECT_EQ(out.actor_frame, first);
+    for (int k = 0; k < 5; ++k) {
+      out = step.step(user_at(0.0, lean));
+      EXPECT_EQ(out.actor_frame, first) << k << ": the user stands at the start";
+    }
+    for (std::uint32_t k = 1; k <= 30; ++k) {
+      out = step.step(user_at(phase(k, shape.frames), lean));
+      ASSERT_EQ(out.flags & kPoseRest, 0) << k;
+      EXPECT_LE(out.actor_frame, first + k + 1) << k << ": ahead of the user";
+      EXPECT_GE(out.actor_frame + 1, first + k) << k << ": behind the user";
+    }
+  }
+}
+
 // A move given up half way: the estimate, past the middle, falls back; the primitive is
 // over (the actor does not run back through it), and the next one can begin.
 TEST(FrameStep, AMoveGivenUpHalfWayIsLeftNotRunBackwards) {
