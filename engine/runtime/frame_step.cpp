@@ -264,12 +264,13 @@ PoseOutput FrameStep::step(const Frame& frame) noexcept {
   if (s.pattern_floor && shown_here && s.last_lifted) out.actor_frame = std::max(out.actor_frame, s.last.actor_frame);
   if (s.pattern_floor && shown_here && named_here && s.last_pattern_frame != State::kNoPatternFrame) {
     // The same evidence bounds the other side: ahead of the matched pattern frame the
-    // actor goes no faster than the pattern moves, plus the floor's one frame per step. A
-    // regression that does not carry can also race (a way back whose estimate crosses
-    // the primitive in a third of its frames); the pattern frame itself, and the frame
-    // shown before, stay reachable.
+    // actor goes no faster than the pattern moves, and a frame per step (the actor's own
+    // tempo) while the pattern stands or falls back (a recogniser that lags or sticks
+    // among frames that look alike). A regression that does not carry can also race (a
+    // way back whose estimate crosses the primitive in a third of its frames); the
+    // pattern frame itself, and the frame shown before, stay reachable.
     const std::int64_t moved = static_cast<std::int64_t>(pattern_frame) - s.last_pattern_frame;
-    const std::int64_t fastest = s.last.actor_frame + std::max<std::int64_t>(1, moved + 1);
+    const std::int64_t fastest = s.last.actor_frame + std::max<std::int64_t>(1, moved);
     const auto limit = static_cast<std::uint32_t>(std::max<std::int64_t>(fastest, pattern_frame));
     out.actor_frame = std::min(out.actor_frame, limit);
   }

@@ -18,9 +18,9 @@ struct FrameStepParams {
   RetrieverParams retriever;
   // Inside a primitive that the recogniser names, never show an actor frame earlier
   // than the one its matched reference frame stands for, and run ahead of it no faster
-  // than it moves plus a frame per step (docs/method.md section 7, "The pattern as a
-  // floor"; kata's, the paper retrieves by the regression alone). Off: the paper's
-  // retrieval, for comparing the two.
+  // than it moves, or a frame per step while it stands (docs/method.md section 7, "The
+  // pattern as a floor"; kata's, the paper retrieves by the regression alone). Off: the
+  // paper's retrieval, for comparing the two.
   bool pattern_floor = true;
 };
 

@@ -451,14 +451,14 @@ TEST_F(WholeTakeRealData, PersonalAndPooledTablesAgainstTheIndependentTruth) {
     return a;
   };
   const std::vector<WholeTakeCase> cases = {
-      {"personal kick, dg", true, takes("dg", 13, 14), takes("dg", 15, 18), 1, 4, 82.7},
-      {"personal kick, bk", true, takes("bk", 7, 8), takes("bk", 9, 12), 2, 7, 134.2},
+      {"personal kick, dg", true, takes("dg", 13, 14), takes("dg", 15, 18), 1, 4, 76.4},
+      {"personal kick, bk", true, takes("bk", 7, 8), takes("bk", 9, 12), 2, 7, 133.4},
       {"personal throw, dg", false, takes("dg", 7, 7), takes("dg", 8, 9), 2, 5, 110.9},
-      {"personal throw, bk", false, takes("bk", 4, 4), takes("bk", 5, 6), 1, 4, 92.1},
+      {"personal throw, bk", false, takes("bk", 4, 4), takes("bk", 5, 6), 1, 4, 93.0},
       {"pooled kick, bk left out", true, join(bd_kicks, takes("dg", 13, 18)), takes("bk", 7, 12), 1, 3, 76.4},
       {"pooled kick, dg left out", true, join(bd_kicks, takes("bk", 7, 12)), takes("dg", 13, 18), 1, 4, 76.4},
       {"pooled throw, bk left out", false, join(takes("bd", 2, 3), takes("dg", 7, 9)), takes("bk", 4, 6), 3, 20, 208.2},
-      {"pooled throw, dg left out", false, join(takes("bd", 2, 3), takes("bk", 4, 6)), takes("dg", 7, 9), 2, 6, 118.5},
+      {"pooled throw, dg left out", false, join(takes("bd", 2, 3), takes("bk", 4, 6)), takes("dg", 7, 9), 2, 6, 118.1},
   };
   for (const WholeTakeCase& c : cases) {
     const cli::FrameErrorScore e = score(c);
@@ -473,11 +473,12 @@ TEST_F(WholeTakeRealData, PersonalAndPooledTablesAgainstTheIndependentTruth) {
     // before counts from where its estimate stood, or is led by the pattern where that
     // estimate is past its end, and what is left of a primitive done early plays at the
     // pattern's pace, the recogniser's word takes the user straight on through an empty
-    // rest, another name makes the actor wait, and the actor runs ahead of the pattern no
-    // faster than it moves plus a frame per step, and a rise from a rest past the middle
-    // while the pose is still the start's counts from there), 1 frame and 2 mm of slack for
-    // rounding: every median meets them; of the pose p90s the two pooled kicks do (76.4
-    // mm each). docs/runtime.md says why.
+    // rest, another name makes the actor wait, the actor runs ahead of the pattern no
+    // faster than it moves (a frame per step while it stands), and a rise from a rest past
+    // the middle while the pose is still the start's counts from there), 1 frame and 2 mm
+    // of slack for rounding: every median meets them; of the pose p90s the two pooled
+    // kicks do (76.4 mm each; dg's personal kick is that same distance, against 60 mm).
+    // docs/runtime.md says why.
     EXPECT_LE(e.median, c.frame_median) << c.name;
     EXPECT_LE(e.p90, c.frame_p90 + 1.0) << c.name;
     EXPECT_LE(e.pose_p90_mm, c.pose_p90 + 2.0) << c.name;
@@ -496,8 +497,8 @@ TEST_F(WholeTakeRealData, SixTrackersPlayNearlyAsTheFullSetDoes) {
       {"personal throw, bk", false, takes("bk", 4, 4), takes("bk", 5, 6), 0, 0, 0},
   };
   // The pins of WholeTakeCase are not used here: the goal itself is checked. Measured:
-  // kick dg 1 frame, 76.4 / 82.7 mm (0.92); kick bk 1, 76.8 / 134.2 (0.57); throw dg 3,
-  // 106.9 / 110.9 (0.96); throw bk 1, 73.1 / 92.1 (0.79). With the phase pairs before
+  // kick dg 1 frame, 76.4 / 76.4 mm (1.00); kick bk 1, 76.4 / 133.4 (0.57); throw dg 3,
+  // 106.9 / 110.9 (0.96); throw bk 1, 71.1 / 93.0 (0.76). With the phase pairs before
   // 2026-12-25 bk's throw failed both (7 frames, 1.53).
   const std::vector<std::string> six = {"head", "lhand", "rhand", "root", "lfoot", "rfoot"};
   for (const WholeTakeCase& c : cases) {

@@ -630,10 +630,13 @@ TEST(FrameStep, TheRecognisersWordAfterAPrimitiveIsDoneTakesTheUserStraightOnThr
 // A primitive whose regression races: its estimate crosses the primitive three times as
 // fast as the user (a way back whose estimate is at its end a third of the way down).
 // The recogniser's matched pattern frame follows the user, one frame per step; the
-// actor may run ahead of it no faster than the pattern moves plus one frame per step,
-// and never falls behind it. Without the pattern floor (the paper's retrieval) the
-// regression alone decides, and the actor runs at three frames per step.
-TEST(FrameStep, AheadOfTheMatchedPatternTheActorGoesNoFasterThanThePatternMovesPlusOneFrame) {
+// actor, entered where the regression put it (frame 9 at the user's frame 3: the first
+// frame of a primitive has no pattern speed to go by), runs ahead of it no faster than
+// the pattern moves, and never falls behind it. Without the pattern floor (the paper's
+// retrieval) the regression alone decides, and the actor runs at three frames per step.
+// Until the pattern's own speed the limit allowed a frame per step more (frame 23 at the
+// user's frame 10: the lead grew by a frame each step).
+TEST(FrameStep, AheadOfTheMatchedPatternTheActorGoesNoFasterThanThePatternMoves) {
   const StepTablesShape shape;  // 2 primitives of 40 frames back to back, no rests
   Tables t = test::step_tables(shape);
   for (MotionTable& m : t.motions) {
@@ -665,8 +668,8 @@ TEST(FrameStep, AheadOfTheMatchedPatternTheActorGoesNoFasterThanThePatternMovesP
     }
     ASSERT_TRUE(entered);
     if (floor) {
-      EXPECT_LE(fastest, 2u);
-      EXPECT_LE(shown, first + 24);  // at the user's frame 10
+      EXPECT_LE(fastest, 1u);
+      EXPECT_LE(shown, first + 16);  // at the user's frame 10: the lead of the entry, no more
     } else {
       EXPECT_GE(fastest, 3u);
       EXPECT_GE(shown, first + 29);
