@@ -236,7 +236,7 @@ CoursePlace MotionCourse::step(std::uint16_t motion, std::uint16_t recognised, s
     // first reference frame: regression and recogniser disagree by more than half the
     // primitive, and the user's pose is that of its start (a stance the regression was
     // not trained on: bk's kick in take 012, its estimate 0.86 of the way at the take's
-    // third frame). As straight on from the primitive before, its progress counts from
+    // fourth frame). As straight on from the primitive before, its progress counts from
     // where its estimate stands. A smaller lead is believed: a recogniser that lags a
     // fast start matches the start for a while too.
     const bool looks_like_start = recognised == next && !(matched_progress > 0.0) && at(next) >= kTurnBackPeak;
