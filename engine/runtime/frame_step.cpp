@@ -35,6 +35,7 @@ struct FrameStep::State {
   // pattern moves, which bounds how fast the actor may run ahead of it.
   static constexpr std::uint32_t kNoPatternFrame = 0xFFFFFFFFu;
   std::uint32_t last_pattern_frame = kNoPatternFrame;
+  StepEvidence evidence;  // FrameStep::evidence
   // Keeps what this frame shows for the next one, and returns it.
   PoseOutput show(const PoseOutput& out, bool lifted = false, std::uint32_t pattern_frame = kNoPatternFrame) noexcept {
     last = out;
@@ -102,11 +103,13 @@ const Tables& FrameStep::tables() const noexcept { return state_->tables; }
 double FrameStep::coordinate_scale() const noexcept { return state_->scale; }
 double FrameStep::body_size_mm() const noexcept { return state_->body_size_mm; }
 bool FrameStep::calibrated() const noexcept { return state_->calibrated; }
+const StepEvidence& FrameStep::evidence() const noexcept { return state_->evidence; }
 
 void FrameStep::reset() noexcept {
   state_->recogniser->reset();
   state_->retriever->reset();
   state_->show(PoseOutput{});
+  state_->evidence = StepEvidence{};
   state_->recognised_motion = kNoMotion;
   state_->course.reset();
   if (!state_->scale_fixed) {
@@ -120,6 +123,7 @@ void FrameStep::reset() noexcept {
 PoseOutput FrameStep::step(const Frame& frame) noexcept {
   State& s = *state_;
   const Tables& tables = s.tables;
+  s.evidence = StepEvidence{};
   // Until proven otherwise this period holds the last output, flagged as having no input.
   PoseOutput out = s.last;
   out.flags = kPoseNoInput;
@@ -184,6 +188,8 @@ PoseOutput FrameStep::step(const Frame& frame) noexcept {
   const std::uint32_t recognised_span = recognised.actor_end - recognised.actor_start - 1;
   const double matched =
       recognised_span > 0 ? static_cast<double>(pattern_frame - recognised.actor_start) / recognised_span : 0.0;
+  s.evidence.recognised_primitive = recognition.primitive.primitive;
+  s.evidence.pattern_frame = pattern_frame;
   const CoursePlace place = s.course.step(
       motion, primitive_index, std::span<const double>(s.progress.data(), primitives.size()), matched, last_shown);
 
@@ -246,6 +252,7 @@ PoseOutput FrameStep::step(const Frame& frame) noexcept {
           : first + relative_progress(s.progress[primitive_index], place.start_progress) * (last - first);
   const Retrieval retrieval = s.retriever->retrieve(motion, primitive_index, y_from_start);
   out.actor_frame = retrieval.actor_frame;
+  s.evidence.retrieved_frame = retrieval.actor_frame;
   const bool named_here = recognition.primitive.primitive == primitive_index;
   if (s.pattern_floor && named_here) {
     // The recogniser's own evidence of how far the user is: the actor frame paired

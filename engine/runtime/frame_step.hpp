@@ -24,6 +24,18 @@ struct FrameStepParams {
   bool pattern_floor = true;
 };
 
+// What the step weighed at its last frame, beside what it showed (kata eval --out; for
+// reading a take frame by frame): the primitive the recogniser named, the actor frame
+// its matched reference frame stands for, and the frame the retrieval gave. kNone where
+// the step did not get that far (no input, no decision yet), or showed a rest (no
+// retrieval).
+struct StepEvidence {
+  static constexpr std::uint32_t kNone = 0xFFFFFFFFu;
+  std::uint32_t recognised_primitive = kNone;
+  std::uint32_t pattern_frame = kNone;
+  std::uint32_t retrieved_frame = kNone;
+};
+
 class FrameStep {
  public:
   // tables must have passed validate_tables (read_tables does) and outlive the step.
@@ -80,6 +92,8 @@ class FrameStep {
   // carries kPoseRest (with kPoseValid when the next primitive's estimate exists), the
   // actor frame of the rest, and the primitive that comes next with its estimate.
   PoseOutput step(const Frame& frame) noexcept;
+  // Of the last step (all kNone before the first and after reset).
+  const StepEvidence& evidence() const noexcept;
 
  private:
   struct State;

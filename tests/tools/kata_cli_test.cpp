@@ -718,9 +718,34 @@ TEST(CliEval, ReportsEveryFigureAsJsonAndWritesTheCsv) {
   const std::vector<std::string> rows = read_lines(csv);
   ASSERT_FALSE(rows.empty());
   EXPECT_EQ(rows.front(),
-            "frame,motion,primitive,actor_frame,estimate,score,flags,true_motion,true_actor_frame,pose_error_mm");
+            "frame,motion,primitive,actor_frame,estimate,score,flags,true_motion,true_actor_frame,pose_error_mm,"
+            "recognised_primitive,pattern_frame,retrieved_frame");
   EXPECT_EQ(rows.size() - 1, f.user_frames);
   EXPECT_EQ(rows[1].rfind("0,", 0), 0u) << rows[1];
+  // What the step weighed: a valid row inside a primitive has the recogniser's primitive,
+  // its matched pattern frame and the retrieval's frame; a rest row has no retrieval.
+  std::size_t inside = 0;
+  for (std::size_t k = 1; k < rows.size(); ++k) {
+    std::vector<std::string> c;
+    for (std::size_t at = 0;;) {
+      const std::size_t comma = rows[k].find(',', at);
+      c.push_back(rows[k].substr(at, comma == std::string::npos ? std::string::npos : comma - at));
+      if (comma == std::string::npos) break;
+      at = comma + 1;
+    }
+    ASSERT_EQ(c.size(), 13u) << rows[k];
+    const int flags = std::stoi(c[6]);
+    if ((flags & 1) == 0) continue;
+    EXPECT_FALSE(c[10].empty()) << rows[k];
+    EXPECT_FALSE(c[11].empty()) << rows[k];
+    if ((flags & 32) != 0) {
+      EXPECT_TRUE(c[12].empty()) << rows[k] << ": a rest has no retrieval";
+    } else {
+      ++inside;
+      EXPECT_FALSE(c[12].empty()) << rows[k];
+    }
+  }
+  EXPECT_GT(inside, 0u);
   EXPECT_EQ(rows.back().rfind(std::to_string(f.user_frames - 1) + ",punch,", 0), 0u) << rows.back();
 }
 
@@ -797,7 +822,8 @@ TEST_F(Cli, EvalScoresTheHdm05TruthOfAWholeTakeFramesAndPoses) {
   const std::vector<std::string> rows = read_lines(dir + "/one.csv");
   ASSERT_EQ(rows.size() - 1, truth_rows);
   EXPECT_EQ(rows.front(),
-            "frame,motion,primitive,actor_frame,estimate,score,flags,true_motion,true_actor_frame,pose_error_mm");
+            "frame,motion,primitive,actor_frame,estimate,score,flags,true_motion,true_actor_frame,pose_error_mm,"
+            "recognised_primitive,pattern_frame,retrieved_frame");
   EXPECT_NE(rows[1].find(",kick,0.000,0.0"), std::string::npos) << rows[1];  // at rest, the actor's first frame
   // --no-pattern-floor: the paper's retrieval alone; on this take it shows other frames.
   const CommandResult paper = kata("eval --tables " + dir + "/kick.tables " + input + " --truth " + truth +
@@ -912,7 +938,9 @@ TEST_F(Cli, EvalPlaysARealSequenceOfTwoMotionsAndScoresTheSwitches) {
   }
   const std::vector<std::string> rows = read_lines(dir + "/seq.csv");
   ASSERT_EQ(rows.size() - 1, frames);
-  EXPECT_EQ(rows.front(), "frame,motion,primitive,actor_frame,estimate,score,flags,true_motion");
+  EXPECT_EQ(rows.front(),
+            "frame,motion,primitive,actor_frame,estimate,score,flags,true_motion,recognised_primitive,pattern_frame,"
+            "retrieved_frame");
   const std::size_t first_throw = j["plays"][1]["first_frame"].get<std::size_t>();
   EXPECT_NE(rows[1 + first_throw].find(",throw"), std::string::npos) << rows[1 + first_throw];  // true_motion column
 

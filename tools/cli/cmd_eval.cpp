@@ -270,7 +270,8 @@ void print_report(const EvalCommandOptions& o, const Tables& tables, const EvalR
 void write_outputs_csv(const Tables& tables, const EvalReport& r, const std::string& path) {
   const bool with_truth = !r.truth.empty();
   std::string text = "frame,motion,primitive,actor_frame,estimate,score,flags,true_motion";
-  text += with_truth ? ",true_actor_frame,pose_error_mm\n" : "\n";
+  text += with_truth ? ",true_actor_frame,pose_error_mm" : "";
+  text += ",recognised_primitive,pattern_frame,retrieved_frame\n";
   text.reserve(text.size() + 80 * r.outputs.size());
   char row[256];
   for (std::size_t k = 0; k < r.outputs.size(); ++k) {
@@ -308,6 +309,12 @@ void write_outputs_csv(const Tables& tables, const EvalReport& r, const std::str
       } else {
         text += ",,";
       }
+    }
+    // What the step weighed (FrameStep::evidence): empty where it did not get that far.
+    const StepEvidence& e = r.evidence[k];
+    for (const std::uint32_t v : {e.recognised_primitive, e.pattern_frame, e.retrieved_frame}) {
+      text += ",";
+      if (v != StepEvidence::kNone) text += std::to_string(v);
     }
     text += "\n";
   }
@@ -401,7 +408,10 @@ void add_eval_command(CLI::App& app) {
                       "write the selected pair's outputs as CSV, one row per input frame (0-based, at the tables' "
                       "rate): frame,motion (name),primitive (index in the motion),actor_frame (at the tables' rate),"
                       "estimate (mm),score,flags (1 valid, 2 switched, 4 degraded, 8 no input, 32 rest),true_motion"
-                      "[,true_actor_frame,pose_error_mm]; fields empty where the output is not valid");
+                      "[,true_actor_frame,pose_error_mm],recognised_primitive,pattern_frame (the actor frame the "
+                      "recogniser's matched reference frame stands for),retrieved_frame (the retrieval's, before the "
+                      "pattern floor; empty in a rest); fields empty where the output is not valid or the step did not "
+                      "get that far");
   add_step_options(*command, o->step, o->params, "of the --out rows, the timing and the continuity table",
                    "of the --out rows, the timing and the recognition table");
   command

@@ -45,6 +45,7 @@ StepOutputs run_pair(const Tables& tables, const std::vector<Frame>& frames, con
                      double coordinate_scale, const std::vector<std::size_t>& resets, std::vector<double>* step_us) {
   StepOutputs run;
   run.outputs.resize(frames.size());
+  run.evidence.resize(frames.size());
   FrameStep step(tables, step_params);
   if (coordinate_scale > 0.0) step.set_coordinate_scale(coordinate_scale);
   std::size_t next_reset = 0;
@@ -57,6 +58,7 @@ StepOutputs run_pair(const Tables& tables, const std::vector<Frame>& frames, con
     run.outputs[k] = step.step(frames[k]);
     const auto stop = std::chrono::steady_clock::now();
     set_allocation_counting(false);
+    run.evidence[k] = step.evidence();
     if (step_us != nullptr) (*step_us)[k] = std::chrono::duration<double, std::micro>(stop - start).count();
   }
   run.body_size_mm = step.body_size_mm();
@@ -331,6 +333,9 @@ EvalReport evaluate(const Tables& tables, const std::vector<EvalPlay>& plays, co
       reset_allocation_count();
       StepOutputs pair = run_pair(tables, frames, step_params, params.coordinate_scale, resets, &step_us);
       outputs = std::move(pair.outputs);
+      const bool selected_pair = step_params.recogniser.kind == params.selected.recogniser.kind &&
+                                 step_params.retriever.kind == params.selected.retriever.kind;
+      if (selected_pair) report.evidence = std::move(pair.evidence);
       report.body_size_mm = pair.body_size_mm;
       report.coordinate_scale = pair.coordinate_scale;
       EvalRun& run = report.runs[ri][ti];

@@ -130,7 +130,8 @@ struct EvalReport {
   // is known: engine/runtime/recognition_metrics.hpp's scores, its switch windows
   // taken from the noise-free input.
   std::optional<std::array<RecognitionScore, 3>> recognition;
-  std::vector<PoseOutput> outputs;  // per frame, of the selected pair
+  std::vector<PoseOutput> outputs;     // per frame, of the selected pair
+  std::vector<StepEvidence> evidence;  // per frame, of the selected pair: what its step weighed
   // false: this build cannot count every allocation (a sanitizer build counts operator
   // new alone), so the runs' allocations are not reported.
   bool allocations_counted = false;
@@ -152,8 +153,9 @@ EvalReport evaluate(const Tables& tables, const std::vector<EvalPlay>& plays, co
 // evaluate() gives it (the same input, noise and calibration), for what needs the
 // outputs but no scores (`kata render`). Throws as evaluate() for plays that do not fit.
 struct StepOutputs {
-  std::vector<PoseOutput> outputs;  // per frame of the plays, in order
-  double body_size_mm = 0.0;        // NaN: calibration failed, or the scale was given
+  std::vector<PoseOutput> outputs;     // per frame of the plays, in order
+  std::vector<StepEvidence> evidence;  // per frame, what the step weighed (FrameStep::evidence)
+  double body_size_mm = 0.0;           // NaN: calibration failed, or the scale was given
   double coordinate_scale = 1.0;
 };
 StepOutputs run_selected_step(const Tables& tables, const std::vector<EvalPlay>& plays, const EvalParams& params);

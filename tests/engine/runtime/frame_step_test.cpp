@@ -313,6 +313,46 @@ Frame planted_half_way(const StepTablesShape& shape, std::size_t p, double s) {
   return f;
 }
 
+// What the step weighed, beside what it showed: the recogniser's primitive, the actor
+// frame its matched reference frame stands for and the retrieval's frame; none of them
+// before the first step, after reset, without input, and (the retrieval) in a rest.
+TEST(FrameStep, EvidenceSaysWhatTheStepWeighed) {
+  const StepTablesShape shape;
+  const Tables t = with_rests(test::step_tables(shape), 10, 5, 10);
+  FrameStep step(t, params(RecogniserKind::kInstant, RetrieverKind::kNearest));
+  step.set_coordinate_scale(1.0);  // these poses are no body to calibrate on
+  const auto none = [](const StepEvidence& e) {
+    return e.recognised_primitive == StepEvidence::kNone && e.pattern_frame == StepEvidence::kNone &&
+           e.retrieved_frame == StepEvidence::kNone;
+  };
+  EXPECT_TRUE(none(step.evidence()));
+  const std::uint32_t first = t.motions[1].primitives[0].actor_start;
+  PoseOutput out = step.step(test::step_user_frame(shape, 1, 0, 0.0));
+  ASSERT_EQ(out.flags & kPoseRest, kPoseRest);
+  EXPECT_EQ(step.evidence().recognised_primitive, 0u);
+  EXPECT_EQ(step.evidence().pattern_frame, first);
+  EXPECT_EQ(step.evidence().retrieved_frame, StepEvidence::kNone) << "a rest has no retrieval";
+  for (int k = 1; k <= 20 && (out.flags & kPoseRest) != 0; ++k) {
+    out = step.step(test::step_user_frame(shape, 1, 0, phase(k, shape.frames)));
+  }
+  ASSERT_EQ(out.flags & kPoseRest, 0);
+  for (std::uint32_t k = 12; k <= 20; ++k) {
+    out = step.step(test::step_user_frame(shape, 1, 0, phase(k, shape.frames)));
+    EXPECT_EQ(step.evidence().recognised_primitive, 0u) << k;
+    EXPECT_EQ(step.evidence().pattern_frame, first + k) << k;    // the instant match is exact here
+    EXPECT_EQ(step.evidence().retrieved_frame, first + k) << k;  // and so is the regression
+    EXPECT_EQ(out.actor_frame, first + k) << k;
+  }
+  Frame nothing = test::step_user_frame(shape, 1, 0, 0.5);
+  for (std::size_t m = 0; m < shape.markers; ++m) nothing.valid[m] = false;
+  out = step.step(nothing);
+  EXPECT_EQ(out.flags, kPoseNoInput);
+  EXPECT_TRUE(none(step.evidence())) << "no input: nothing weighed";
+  step.step(test::step_user_frame(shape, 1, 0, 0.5));
+  step.reset();
+  EXPECT_TRUE(none(step.evidence()));
+}
+
 // The course of a motion (engine/runtime/motion_course.hpp) through the step: the rest
 // before the move, the move, the rest after it.
 TEST(FrameStep, TheActorRestsBeforeTheMoveMovesWithTheUserAndRestsAfterIt) {
