@@ -17,12 +17,19 @@ namespace {
 
 using test::StepTablesShape;
 
+// pattern_floor false: the paper's retrieval, by the regression alone.
 FrameStepParams params(RecogniserKind recogniser = RecogniserKind::kInstant,
-                       RetrieverKind retriever = RetrieverKind::kNearest) {
+                       RetrieverKind retriever = RetrieverKind::kNearest, bool pattern_floor = true) {
   FrameStepParams p;
   p.recogniser.kind = recogniser;
   p.retriever.kind = retriever;
+  p.pattern_floor = pattern_floor;
   return p;
+}
+
+// The user stands at the start of motion 1 for a few frames (the rest before it).
+void stand_at_the_start(FrameStep& step, const StepTablesShape& shape) {
+  for (int k = 0; k < 5; ++k) step.step(test::step_user_frame(shape, 1, 0, 0.0));
 }
 
 // Phase of actor frame k of a primitive of L frames.
@@ -123,9 +130,7 @@ TEST(FrameStep, AFlattenedRegressionIsLiftedTowardsThePatternAFramePerStep) {
   const StepTablesShape shape;
   const Tables t = flattened_second_primitive(shape);
   const std::uint32_t true_frame = shape.frames + 23;  // phase 23/39 of primitive 1
-  FrameStepParams paper_params = params();
-  paper_params.pattern_floor = false;
-  FrameStep paper(t, paper_params), floored(t, params());
+  FrameStep paper(t, params(RecogniserKind::kInstant, RetrieverKind::kNearest, false)), floored(t, params());
   for (FrameStep* step : {&paper, &floored}) step->set_coordinate_scale(1.0);  // no body to calibrate on
   const PoseOutput by_regression = walk_to(paper, shape, 0, 1, phase(23, shape.frames));
   ASSERT_EQ(by_regression.primitive, 1);
@@ -553,7 +558,7 @@ TEST(FrameStep, APrimitiveEnteredFromTheOneBeforeCountsFromWhereItsEstimateStood
     SCOPED_TRACE(before);
     FrameStep step(t, params(RecogniserKind::kInstant, RetrieverKind::kNearest));
     step.set_coordinate_scale(1.0);  // these poses are no body to calibrate on
-    for (int k = 0; k < 5; ++k) step.step(test::step_user_frame(shape, 1, 0, 0.0));
+    stand_at_the_start(step, shape);
     PoseOutput out;
     for (int k = 1; k <= 10; ++k) out = step.step(test::step_user_frame(shape, 1, 0, before * k / 10.0));
     ASSERT_EQ(out.flags & kPoseRest, 0);
@@ -595,11 +600,9 @@ TEST(FrameStep, APrimitiveWhoseEstimateIsPastItsEndAtItsStartIsLedByThePattern) 
   const std::uint32_t first = t.motions[1].primitives[1].actor_start;
   for (const bool floor : {true, false}) {
     SCOPED_TRACE(floor);
-    FrameStepParams p = params(RecogniserKind::kInstant, RetrieverKind::kNearest);
-    p.pattern_floor = floor;
-    FrameStep step(t, p);
+    FrameStep step(t, params(RecogniserKind::kInstant, RetrieverKind::kNearest, floor));
     step.set_coordinate_scale(1.0);  // these poses are no body to calibrate on
-    for (int k = 0; k < 5; ++k) step.step(test::step_user_frame(shape, 1, 0, 0.0));
+    stand_at_the_start(step, shape);
     PoseOutput out;
     for (int k = 1; k <= 10; ++k) out = step.step(test::step_user_frame(shape, 1, 0, 0.7 * k / 10.0));
     ASSERT_EQ(out.flags & kPoseRest, 0);
@@ -650,7 +653,7 @@ TEST(FrameStep, TheRecognisersWordAfterAPrimitiveIsDoneTakesTheUserStraightOnThr
   const std::uint32_t first = t.motions[1].primitives[1].actor_start;
   FrameStep step(t, params(RecogniserKind::kInstant, RetrieverKind::kNearest));
   step.set_coordinate_scale(1.0);  // these poses are no body to calibrate on
-  for (int k = 0; k < 5; ++k) step.step(test::step_user_frame(shape, 1, 0, 0.0));
+  stand_at_the_start(step, shape);
   PoseOutput out;
   for (int k = 1; k <= 10; ++k) out = step.step(test::step_user_frame(shape, 1, 0, k / 10.0));
   for (int k = 0; k < 3 && (out.flags & kPoseRest) == 0; ++k) out = step.step(test::step_user_frame(shape, 1, 0, 1.0));
@@ -688,11 +691,9 @@ TEST(FrameStep, AheadOfTheMatchedPatternTheActorGoesNoFasterThanThePatternMoves)
   const std::uint32_t first = t.motions[1].primitives[0].actor_start;
   for (const bool floor : {true, false}) {
     SCOPED_TRACE(floor);
-    FrameStepParams p = params(RecogniserKind::kInstant, RetrieverKind::kNearest);
-    p.pattern_floor = floor;
-    FrameStep step(t, p);
+    FrameStep step(t, params(RecogniserKind::kInstant, RetrieverKind::kNearest, floor));
     step.set_coordinate_scale(1.0);  // these poses are no body to calibrate on
-    for (int k = 0; k < 5; ++k) step.step(test::step_user_frame(shape, 1, 0, 0.0));
+    stand_at_the_start(step, shape);
     std::uint32_t shown = 0, fastest = 0;
     bool entered = false;
     for (std::uint32_t k = 1; k <= 10; ++k) {
@@ -781,7 +782,7 @@ TEST(FrameStep, WhatIsLeftOfAPrimitiveDoneTooEarlyWaitsWhileTheRecogniserNamesAn
   const auto user_at = [&](double s) { return planted_half_way(shape, 1, s); };
   FrameStep step(t, params(RecogniserKind::kInstant, RetrieverKind::kPredicted));
   step.set_coordinate_scale(1.0);  // these poses are no body to calibrate on
-  for (int k = 0; k < 5; ++k) step.step(test::step_user_frame(shape, 1, 0, 0.0));
+  stand_at_the_start(step, shape);
   for (std::uint32_t k = 1; k < shape.frames; ++k)
     step.step(test::step_user_frame(shape, 1, 0, phase(k, shape.frames)));
   // Through primitive 1 at half the actor's tempo until it is judged done.
