@@ -9,6 +9,7 @@
 #include <fstream>
 #include <iterator>
 #include <string>
+#include <string_view>
 #include <tuple>
 #include <vector>
 
@@ -16,6 +17,7 @@
 #include <nlohmann/json.hpp>
 
 #include "engine/io/read_recording.hpp"
+#include "engine/io/text_cursor.hpp"
 #include "tests/support/mocap_data.hpp"
 #include "tests/tools/allocation_report.hpp"
 #include "tests/tools/kata_command.hpp"
@@ -726,15 +728,9 @@ TEST(CliEval, ReportsEveryFigureAsJsonAndWritesTheCsv) {
   // its matched pattern frame and the retrieval's frame; a rest row has no retrieval.
   std::size_t inside = 0;
   for (std::size_t k = 1; k < rows.size(); ++k) {
-    std::vector<std::string> c;
-    for (std::size_t at = 0;;) {
-      const std::size_t comma = rows[k].find(',', at);
-      c.push_back(rows[k].substr(at, comma == std::string::npos ? std::string::npos : comma - at));
-      if (comma == std::string::npos) break;
-      at = comma + 1;
-    }
+    const std::vector<std::string_view> c = split_fields(rows[k], ',');
     ASSERT_EQ(c.size(), 13u) << rows[k];
-    const int flags = std::stoi(c[6]);
+    const int flags = std::stoi(std::string(c[6]));
     if ((flags & 1) == 0) continue;
     EXPECT_FALSE(c[10].empty()) << rows[k];
     EXPECT_FALSE(c[11].empty()) << rows[k];

@@ -333,9 +333,6 @@ EvalReport evaluate(const Tables& tables, const std::vector<EvalPlay>& plays, co
       reset_allocation_count();
       StepOutputs pair = run_pair(tables, frames, step_params, params.coordinate_scale, resets, &step_us);
       outputs = std::move(pair.outputs);
-      const bool selected_pair = step_params.recogniser.kind == params.selected.recogniser.kind &&
-                                 step_params.retriever.kind == params.selected.retriever.kind;
-      if (selected_pair) report.evidence = std::move(pair.evidence);
       report.body_size_mm = pair.body_size_mm;
       report.coordinate_scale = pair.coordinate_scale;
       EvalRun& run = report.runs[ri][ti];
@@ -349,6 +346,7 @@ EvalReport evaluate(const Tables& tables, const std::vector<EvalPlay>& plays, co
       if (step_params.recogniser.kind == params.selected.recogniser.kind &&
           step_params.retriever.kind == params.selected.retriever.kind) {
         report.outputs = outputs;
+        report.evidence = std::move(pair.evidence);
       }
     }
   }
